@@ -1,0 +1,1 @@
+# stewartd: the daemon (loop thread, command server, telemetry, systemd glue, main).

@@ -1,0 +1,8 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+if(STEWART_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+endif()
+
+# One folder per layer or scenario family; each adds its own test executables.
+stewart_add_subdirectories()

@@ -1,0 +1,2 @@
+# One folder per command-line tool.
+stewart_add_subdirectories()
