@@ -13,11 +13,15 @@ if(STEWART_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Adds every immediate subdirectory of the current source dir that has a CMakeLists.txt.
+# Adds every immediate subdirectory of the current source dir that has a CMakeLists.txt, except those
+# named in the arguments (already added explicitly).
 function(stewart_add_subdirectories)
   file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
   list(SORT children)
   foreach(child IN LISTS children)
+    if(child IN_LIST ARGN)
+      continue()
+    endif()
     if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
       add_subdirectory(${child})
     endif()

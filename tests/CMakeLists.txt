@@ -5,4 +5,5 @@ if(STEWART_BUILD_BENCHMARKS)
 endif()
 
 # One folder per layer or scenario family; each adds its own test executables.
-stewart_add_subdirectories()
+add_subdirectory(support)
+stewart_add_subdirectories(support)

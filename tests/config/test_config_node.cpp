@@ -49,3 +49,12 @@ TEST(ConfigNode, SequencesHaveIndexedKeys) {
   EXPECT_EQ(error_of([&] { root.at("nodes").as_doubles(3); }), "n.yaml:1: nodes[2]: expected a number, got 'x'");
   EXPECT_EQ(error_of([&] { root.at("nodes").as_doubles(2); }), "n.yaml:1: nodes: expected a list of 2 numbers, got 3");
 }
+
+#include "support/allocation_counter.hpp"
+
+TEST(AllocationCounter, SeesAnAllocation) {
+  stewart::test::AllocationGuard guard;
+  auto* p = new int(3);
+  EXPECT_EQ(guard.allocations(), 1u);
+  delete p;
+}
