@@ -1,0 +1,318 @@
+#include "daemon/protocol.hpp"
+
+#include <array>
+#include <cmath>
+#include <initializer_list>
+#include <limits>
+
+#include <fmt/format.h>
+
+namespace stewart::daemon::protocol {
+namespace {
+
+using nlohmann::json;
+
+struct CommandName {
+  const char* name;
+  Command command;
+};
+// "park" is an alias of "home": both move to the neutral pose.
+constexpr std::array<CommandName, 12> kCommandNames{{
+    {"hello", Command::kHello}, {"status", Command::kStatus}, {"enable", Command::kEnable},
+    {"disable", Command::kDisable}, {"reset", Command::kReset}, {"home", Command::kHome},
+    {"park", Command::kHome}, {"move", Command::kMove}, {"stream", Command::kStream},
+    {"stop", Command::kStop}, {"record", Command::kRecord}, {"inject_fault", Command::kInjectFault},
+}};
+
+const char* type_name(const json& value) {
+  if (value.is_number()) return "number";
+  return value.type_name();
+}
+
+// Thrown inside the parser only; parse_request() turns it into an Error.
+struct Reject {
+  ErrorCode code;
+  std::string message;
+};
+
+[[noreturn]] void reject(ErrorCode code, std::string message) { throw Reject{code, std::move(message)}; }
+
+void expect_fields(const json& object, const char* command, std::initializer_list<const char*> allowed) {
+  for (const auto& [key, value] : object.items()) {
+    bool known = key == "cmd" || key == "id";
+    for (const char* name : allowed) known = known || key == name;
+    if (!known) {
+      std::string list = "cmd, id";
+      for (const char* name : allowed) list += fmt::format(", {}", name);
+      reject(ErrorCode::kUnknownField, fmt::format("{}: unknown field '{}' (allowed: {})", command, key, list));
+    }
+  }
+}
+
+const json& require(const json& object, const char* command, const char* field) {
+  const auto it = object.find(field);
+  if (it == object.end()) reject(ErrorCode::kMissingField, fmt::format("{}: missing field '{}'", command, field));
+  return *it;
+}
+
+double number(const json& value, const std::string& where, double lo, double hi) {
+  if (!value.is_number()) {
+    reject(ErrorCode::kWrongType, fmt::format("{}: expected a number, got {}", where, type_name(value)));
+  }
+  const double x = value.get<double>();
+  if (!std::isfinite(x)) reject(ErrorCode::kNotFinite, fmt::format("{}: value is not finite", where));
+  if (x < lo || x > hi) {
+    reject(ErrorCode::kOutOfRange, fmt::format("{}: {} is outside [{}, {}]", where, x, lo, hi));
+  }
+  return x;
+}
+
+Pose pose_field(const json& object, const char* command, const Limits& limits) {
+  const json& value = require(object, command, "pose");
+  if (!value.is_array()) {
+    reject(ErrorCode::kWrongType,
+           fmt::format("{}: pose: expected an array of 6 numbers [x, y, z, roll, pitch, yaw], got {}", command,
+                       type_name(value)));
+  }
+  if (value.size() != 6) {
+    reject(ErrorCode::kWrongType,
+           fmt::format("{}: pose: expected 6 numbers [x, y, z, roll, pitch, yaw], got {}", command, value.size()));
+  }
+  static constexpr std::array<const char*, 6> kNames{"x", "y", "z", "roll", "pitch", "yaw"};
+  Pose pose;
+  for (int i = 0; i < 6; ++i) {
+    const double bound = i < 3 ? limits.max_abs_position : limits.max_abs_angle;
+    pose[i] = number(value[static_cast<std::size_t>(i)], fmt::format("{}: pose[{}] ({})", command, i, kNames[i]),
+                     -bound, bound);
+  }
+  return pose;
+}
+
+std::string string_field(const json& object, const char* command, const char* field) {
+  const json& value = require(object, command, field);
+  if (!value.is_string()) {
+    reject(ErrorCode::kWrongType, fmt::format("{}: {}: expected a string, got {}", command, field, type_name(value)));
+  }
+  return value.get<std::string>();
+}
+
+std::optional<std::int64_t> read_id(const json& object) {
+  const auto it = object.find("id");
+  if (it == object.end()) return std::nullopt;
+  if (it->is_number_unsigned()) {
+    const auto u = it->get<std::uint64_t>();
+    if (u > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+      reject(ErrorCode::kOutOfRange, "id: must fit in a signed 64-bit integer");
+    }
+    return static_cast<std::int64_t>(u);
+  }
+  if (it->is_number_integer()) return it->get<std::int64_t>();
+  reject(ErrorCode::kWrongType, fmt::format("id: expected an integer, got {}", type_name(*it)));
+}
+
+Request parse_object(const json& object, const Limits& limits, std::optional<std::int64_t> id) {
+  Request request;
+  request.id = id;
+  const json& cmd = require(object, "request", "cmd");
+  if (!cmd.is_string()) reject(ErrorCode::kWrongType, fmt::format("cmd: expected a string, got {}", type_name(cmd)));
+  const auto name = cmd.get<std::string>();
+  const CommandName* found = nullptr;
+  for (const auto& entry : kCommandNames) {
+    if (name == entry.name) found = &entry;
+  }
+  if (found == nullptr) {
+    std::string list;
+    for (const auto& entry : kCommandNames) list += fmt::format("{}{}", list.empty() ? "" : ", ", entry.name);
+    reject(ErrorCode::kUnknownCommand, fmt::format("unknown command '{}' (known: {})", name, list));
+  }
+  request.command = found->command;
+  const char* c = found->name;
+  switch (request.command) {
+    case Command::kHello:
+    case Command::kStatus:
+    case Command::kEnable:
+    case Command::kDisable:
+    case Command::kReset:
+    case Command::kHome:
+    case Command::kStop:
+      expect_fields(object, c, {});
+      break;
+    case Command::kMove:
+      expect_fields(object, c, {"pose", "duration"});
+      request.pose = pose_field(object, c, limits);
+      if (object.contains("duration")) {
+        request.duration = number(object["duration"], fmt::format("{}: duration", c), 0.0, limits.max_duration);
+      }
+      break;
+    case Command::kStream:
+      expect_fields(object, c, {"t", "pose"});
+      request.t = number(require(object, c, "t"), fmt::format("{}: t", c), -limits.max_abs_time, limits.max_abs_time);
+      request.pose = pose_field(object, c, limits);
+      break;
+    case Command::kRecord: {
+      expect_fields(object, c, {"action", "path"});
+      const std::string action = string_field(object, c, "action");
+      if (action == "start") {
+        request.record = RecordAction::kStart;
+        request.path = string_field(object, c, "path");
+        if (request.path.empty() || request.path.front() != '/') {
+          reject(ErrorCode::kOutOfRange, fmt::format("{}: path: must be an absolute path, got '{}'", c, request.path));
+        }
+        if (request.path.size() > limits.max_path_bytes || request.path.find('\0') != std::string::npos) {
+          reject(ErrorCode::kOutOfRange,
+                 fmt::format("{}: path: longer than {} bytes or contains NUL", c, limits.max_path_bytes));
+        }
+      } else if (action == "stop") {
+        request.record = RecordAction::kStop;
+        if (object.contains("path")) reject(ErrorCode::kUnknownField, "record: 'path' is only taken by action start");
+      } else {
+        reject(ErrorCode::kOutOfRange, fmt::format("{}: action: expected 'start' or 'stop', got '{}'", c, action));
+      }
+      break;
+    }
+    case Command::kInjectFault: {
+      expect_fields(object, c, {"drive", "kind"});
+      const json& drive = require(object, c, "drive");
+      if (!drive.is_number_integer()) {
+        reject(ErrorCode::kWrongType, fmt::format("{}: drive: expected an integer 0..5, got {}", c, type_name(drive)));
+      }
+      const auto index = drive.get<std::int64_t>();
+      if (index < 0 || index >= static_cast<std::int64_t>(kLegs)) {
+        reject(ErrorCode::kOutOfRange, fmt::format("{}: drive: {} is outside 0..5", c, index));
+      }
+      request.drive = static_cast<int>(index);
+      const std::string kind = string_field(object, c, "kind");
+      if (kind == "fault") {
+        request.fault = InjectedFault::kFault;
+      } else if (kind == "no_heartbeat") {
+        request.fault = InjectedFault::kNoHeartbeat;
+      } else if (kind == "silent") {
+        request.fault = InjectedFault::kSilent;
+      } else {
+        reject(ErrorCode::kOutOfRange,
+               fmt::format("{}: kind: expected 'fault', 'no_heartbeat' or 'silent', got '{}'", c, kind));
+      }
+      break;
+    }
+  }
+  return request;
+}
+
+}  // namespace
+
+const char* to_string(ErrorCode code) noexcept {
+  switch (code) {
+    case ErrorCode::kOk: return "ok";
+    case ErrorCode::kMalformedJson: return "malformed_json";
+    case ErrorCode::kNotAnObject: return "not_an_object";
+    case ErrorCode::kUnknownCommand: return "unknown_command";
+    case ErrorCode::kMissingField: return "missing_field";
+    case ErrorCode::kWrongType: return "wrong_type";
+    case ErrorCode::kNotFinite: return "not_finite";
+    case ErrorCode::kOutOfRange: return "out_of_range";
+    case ErrorCode::kUnknownField: return "unknown_field";
+    case ErrorCode::kLineTooLong: return "line_too_long";
+    case ErrorCode::kRateLimited: return "rate_limited";
+    case ErrorCode::kQueueFull: return "queue_full";
+    case ErrorCode::kOutsideWorkspace: return "outside_workspace";
+    case ErrorCode::kNotEnabled: return "not_enabled";
+    case ErrorCode::kFaultLatched: return "fault_latched";
+    case ErrorCode::kBadState: return "bad_state";
+    case ErrorCode::kStreamOrder: return "stream_order";
+    case ErrorCode::kIoError: return "io_error";
+    case ErrorCode::kUnsupported: return "unsupported";
+    case ErrorCode::kTimeout: return "timeout";
+    case ErrorCode::kPlannerRejected: return "planner_rejected";
+    case ErrorCode::kShuttingDown: return "shutting_down";
+    case ErrorCode::kInternal: return "internal";
+  }
+  return "unknown";
+}
+
+const char* to_string(Command command) noexcept {
+  for (const auto& entry : kCommandNames) {
+    if (entry.command == command) return entry.name;
+  }
+  return "unknown";
+}
+
+const char* to_string(InjectedFault kind) noexcept {
+  switch (kind) {
+    case InjectedFault::kFault: return "fault";
+    case InjectedFault::kNoHeartbeat: return "no_heartbeat";
+    case InjectedFault::kSilent: return "silent";
+  }
+  return "unknown";
+}
+
+ParseResult parse_request(std::string_view line, const Limits& limits) {
+  ParseResult result;
+  json object;
+  try {
+    object = json::parse(line.begin(), line.end());
+  } catch (const json::parse_error& e) {
+    // JSON has no NaN or infinity; a client that sends them gets the non-finite error, not a syntax one.
+    for (const char* word : {"NaN", "nan", "Infinity", "inf"}) {
+      if (line.find(word) != std::string_view::npos) {
+        result.error = {ErrorCode::kNotFinite,
+                        fmt::format("malformed JSON at byte {}: NaN and Infinity are not valid numbers", e.byte)};
+        return result;
+      }
+    }
+    // e.byte is 1-based; the library's own what() is long and names internal ids, so keep only the gist.
+    std::string what = e.what();
+    const auto pos = what.find("syntax error");
+    result.error = {ErrorCode::kMalformedJson,
+                    fmt::format("malformed JSON at byte {}: {}", e.byte,
+                                pos == std::string::npos ? what : what.substr(pos))};
+    return result;
+  } catch (const json::out_of_range& e) {
+    // 1e999 and the like overflow a double: the value would be infinite.
+    result.error = {ErrorCode::kNotFinite, fmt::format("number too large (not finite as a double): {}", e.what())};
+    return result;
+  } catch (const json::exception& e) {
+    result.error = {ErrorCode::kMalformedJson, fmt::format("malformed JSON: {}", e.what())};
+    return result;
+  }
+  if (!object.is_object()) {
+    result.error = {ErrorCode::kNotAnObject,
+                    fmt::format("a request must be a JSON object like {{\"cmd\":\"status\"}}, got {}",
+                                type_name(object))};
+    return result;
+  }
+  try {
+    result.id = read_id(object);
+    result.request = parse_object(object, limits, result.id);
+  } catch (const Reject& r) {
+    result.error = {r.code, r.message};
+  } catch (const json::exception& e) {
+    result.error = {ErrorCode::kWrongType, fmt::format("invalid request: {}", e.what())};
+  }
+  return result;
+}
+
+nlohmann::json ok_response(const std::optional<std::int64_t>& id) {
+  json response = {{"ok", true}};
+  if (id) response["id"] = *id;
+  return response;
+}
+
+nlohmann::json error_response(const std::optional<std::int64_t>& id, ErrorCode code, std::string_view message) {
+  json response = {{"ok", false}};
+  if (id) response["id"] = *id;
+  response["error"] = {{"code", to_string(code)}, {"number", static_cast<int>(code)}, {"message", message}};
+  return response;
+}
+
+std::string to_line(const nlohmann::json& response) {
+  // Replace invalid UTF-8 (e.g. echoed bytes of a bad request) instead of throwing.
+  std::string line = response.dump(-1, ' ', false, json::error_handler_t::replace);
+  line += '\n';
+  return line;
+}
+
+nlohmann::json make_request(Command command, std::int64_t id) {
+  return json{{"cmd", to_string(command)}, {"id", id}};
+}
+
+}  // namespace stewart::daemon::protocol
