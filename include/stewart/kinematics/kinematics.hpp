@@ -61,6 +61,11 @@ class Kinematics {
   /// Stroke and joint-angle limits both hold at pose x.
   bool feasible(const Pose& x) const noexcept;
 
+  /// Joint axes against which joint deflection is measured: the neutral-pose leg direction at base joint i
+  /// (base frame) and at platform joint i (platform frame). Unit vectors.
+  const Vec3& base_joint_axis(std::size_t i) const noexcept { return base_axis_[i]; }
+  const Vec3& platform_joint_axis(std::size_t i) const noexcept { return platform_axis_[i]; }
+
  private:
   RigGeometry geometry_;
   std::array<Vec3, 6> base_axis_;      // neutral leg direction at the base joint (base frame)

@@ -57,6 +57,7 @@ struct WorkspaceConfig {
   /// Optional map file written by `stewart-kin --write-map` (empty: build at start-up). A file whose
   /// fingerprint does not match the geometry and this config is rejected.
   std::string map_file;
+  ConfigLocation source;  ///< the `workspace` section (grid errors found at build name it)
 };
 
 }  // namespace stewart

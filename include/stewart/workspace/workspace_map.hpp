@@ -36,7 +36,9 @@ struct WorkspaceStats {
   static constexpr double kPercentiles[10] = {1, 5, 10, 25, 50, 75, 90, 95, 99, 100};
   double kappa_percentile[10] = {};
   std::size_t kappa_samples = 0;
-  double build_seconds = 0;  ///< time build() took (0 when loaded)
+  double build_seconds = 0;  ///< time build() or load() took [s]
+  /// A reachable cell lies on the grid's outer layer: the grid may cut the reachable workspace off.
+  bool reachable_touches_boundary = false;
 };
 
 class WorkspaceMap {
@@ -81,7 +83,7 @@ class WorkspaceMap {
   std::size_t index(int ix, int iy, int iz) const noexcept {
     return (static_cast<std::size_t>(iz) * n_[1] + iy) * n_[0] + ix;
   }
-  void apply_rated(const RatedRegion& rated);
+  void apply_rated(const Kinematics& kinematics, const WorkspaceConfig& config);
   void compute_stats(const Kinematics& kinematics, const WorkspaceConfig& config);
 
   GridSpec grid_;
