@@ -1,0 +1,39 @@
+#pragma once
+// Settings of the online planner: the `planner:` section of a rig file. Set-up only (allocates, throws
+// ConfigError naming file:line:key); the planner then trusts the values.
+
+#include "stewart/config/config_node.hpp"
+
+namespace stewart::planner {
+
+/// Which velocity bound regulation runs (paper section 2.4).
+enum class VelocityScaling {
+  kPaper,  ///< lambda_v from the workspace level and kappa (eqs 62-66), the default
+  kNone,   ///< lambda_v = 1 everywhere (the paper's comparison run)
+};
+
+struct PlannerConfig {
+  double ts = 0.002;                 ///< sampling period [s]
+  VelocityScaling velocity_scaling = VelocityScaling::kPaper;
+  /// Fraction of the acceleration bounds the filter's switching surface plans with (0, 1]. Below 1 it
+  /// brakes a little early, which leaves room when the state-dependent bounds tighten while braking.
+  double braking_margin = 0.85;
+  /// Stream playback delay [s]: the reference runs this far behind the newest sample's timestamp, so
+  /// that a little of the path ahead is known.
+  double stream_delay = 0.03;
+  /// Targets (and stream samples) must keep this distance from both stroke ends [m]; the paths between
+  /// them are checked against the exact stroke at path_check_samples points.
+  double stroke_margin = 0.001;
+  int path_check_samples = 64;
+  /// A leg acceleration counts as a violation above limit * (1 + tolerance) (round-off) [-].
+  double violation_tolerance = 1e-6;
+};
+
+/// Parses the optional `planner:` section of a rig file's root node (defaults when absent). Keys:
+/// ts, velocity_scaling (paper | none), braking_margin, stream_delay, stroke_margin,
+/// path_check_samples, violation_tolerance. Unknown keys and out-of-range values are errors.
+PlannerConfig load_planner_config(const ConfigNode& root);
+
+const char* to_string(VelocityScaling scaling) noexcept;
+
+}  // namespace stewart::planner

@@ -1,0 +1,133 @@
+#include "stewart/planner/path.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stewart::planner {
+
+void LocalPath::set_hold(const Pose& pose) noexcept {
+  kind_ = Kind::kHold;
+  p0_ = p1_ = pose;
+  m0_ = m1_ = Vec6::Zero();
+}
+
+void LocalPath::set_line(const Pose& from, const Pose& to) noexcept {
+  kind_ = Kind::kLine;
+  p0_ = from;
+  p1_ = to;
+}
+
+void LocalPath::set_hermite(const Pose& p0, const Vec6& m0, const Pose& p1, const Vec6& m1) noexcept {
+  kind_ = Kind::kHermite;
+  p0_ = p0;
+  p1_ = p1;
+  m0_ = m0;
+  m1_ = m1;
+}
+
+void LocalPath::set_stream(const Pose& start, double start_time) noexcept {
+  kind_ = Kind::kStream;
+  first_ = 0;
+  count_ = 0;
+  closed_ = false;
+  // Three copies: segment 0 then starts at `start` at rest (B-spline point (C0 + 4 C1 + C2)/6 with
+  // derivatives (C2 - C0)/2 and C0 - 2 C1 + C2, all zero).
+  for (int i = 0; i < 3; ++i) append(start, start_time);
+}
+
+bool LocalPath::append(const Pose& pose, double time) noexcept {
+  if (count_ >= kStreamCapacity) return false;
+  const std::int64_t g = end_point();
+  points_[slot(g)] = pose;
+  times_[slot(g)] = time;
+  ++count_;
+  return true;
+}
+
+void LocalPath::close_stream() noexcept {
+  if (kind_ != Kind::kStream || closed_ || count_ == 0) return;
+  const Pose last = point(end_point() - 1);
+  const double t = point_time(end_point() - 1);
+  // Two more copies of the last point: the final segment ends exactly on it with zero velocity. If the
+  // ring is full the path simply keeps ending where it is known (s_end), also at rest.
+  if (stream_free() >= 2) {
+    append(last, t);
+    append(last, t);
+  }
+  closed_ = true;
+}
+
+void LocalPath::discard_before(double s) noexcept {
+  if (kind_ != Kind::kStream) return;
+  // Segment j uses points j .. j+3, so everything below floor(s) is no longer needed.
+  const auto keep = static_cast<std::int64_t>(std::floor(std::max(s, 0.0)));
+  while (first_ < keep && count_ > 4) {
+    ++first_;
+    --count_;
+  }
+}
+
+double LocalPath::s_begin() const noexcept {
+  return kind_ == Kind::kStream ? static_cast<double>(first_) : 0.0;
+}
+
+double LocalPath::s_end() const noexcept {
+  switch (kind_) {
+    case Kind::kHold:
+      return 0.0;
+    case Kind::kLine:
+    case Kind::kHermite:
+      return 1.0;
+    case Kind::kStream:
+      return count_ >= 4 ? static_cast<double>(end_point() - 3) : static_cast<double>(first_);
+  }
+  return 0.0;
+}
+
+void LocalPath::eval(double s, PathPoint& out) const noexcept {
+  s = std::clamp(s, s_begin(), s_end());
+  switch (kind_) {
+    case Kind::kHold:
+      out.pose = p0_;
+      out.d1.setZero();
+      out.d2.setZero();
+      return;
+    case Kind::kLine:
+      out.d1 = p1_ - p0_;
+      out.pose = p0_ + s * out.d1;
+      out.d2.setZero();
+      return;
+    case Kind::kHermite: {
+      const double s2 = s * s, s3 = s2 * s;
+      const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
+      const double d00 = 6 * s2 - 6 * s, d10 = 3 * s2 - 4 * s + 1, d01 = -6 * s2 + 6 * s, d11 = 3 * s2 - 2 * s;
+      const double e00 = 12 * s - 6, e10 = 6 * s - 4, e01 = -12 * s + 6, e11 = 6 * s - 2;
+      out.pose = h00 * p0_ + h10 * m0_ + h01 * p1_ + h11 * m1_;
+      out.d1 = d00 * p0_ + d10 * m0_ + d01 * p1_ + d11 * m1_;
+      out.d2 = e00 * p0_ + e10 * m0_ + e01 * p1_ + e11 * m1_;
+      return;
+    }
+    case Kind::kStream: {
+      if (count_ < 4) {  // nothing known beyond the start
+        out.pose = points_[slot(first_)];
+        out.d1.setZero();
+        out.d2.setZero();
+        return;
+      }
+      auto j = static_cast<std::int64_t>(std::floor(s));
+      j = std::clamp(j, first_, end_point() - 4);
+      const double t = s - static_cast<double>(j), t2 = t * t, t3 = t2 * t, u = 1 - t;
+      const Pose& c0 = point(j);
+      const Pose& c1 = point(j + 1);
+      const Pose& c2 = point(j + 2);
+      const Pose& c3 = point(j + 3);
+      // Uniform cubic B-spline basis and its derivatives.
+      out.pose = (u * u * u * c0 + (3 * t3 - 6 * t2 + 4) * c1 + (-3 * t3 + 3 * t2 + 3 * t + 1) * c2 + t3 * c3) / 6.0;
+      out.d1 = (-u * u * c0 + (3 * t2 - 4 * t) * c1 + (-3 * t2 + 2 * t + 1) * c2 + t2 * c3) / 2.0;
+      out.d2 = u * c0 + (3 * t - 2) * c1 + (1 - 3 * t) * c2 + t * c3;
+      return;
+    }
+  }
+}
+
+}  // namespace stewart::planner
