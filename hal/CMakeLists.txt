@@ -5,4 +5,4 @@ file(GLOB_RECURSE hal_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cp
 add_library(stewart_hal STATIC ${hal_sources})
 add_library(stewart::hal ALIAS stewart_hal)
 target_include_directories(stewart_hal PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(stewart_hal PUBLIC stewart::core fmt::fmt Threads::Threads PRIVATE stewart::warnings)
+target_link_libraries(stewart_hal PUBLIC stewart::core fmt::fmt Threads::Threads PRIVATE spdlog::spdlog stewart::warnings)

@@ -1,0 +1,122 @@
+#include "hal/canopen/drive_control.hpp"
+
+namespace stewart::canopen {
+
+using cia402::State;
+namespace cw = cia402::controlword;
+
+void DriveControl::reset() noexcept {
+  goal_ = Goal::kDisabled;
+  state_ = State::kUnknown;
+  statusword_ = 0;
+  has_statusword_ = false;
+  failure_ = {};
+  reset_phase_ = ResetPhase::kIdle;
+  waiting_in_ = State::kUnknown;
+}
+
+void DriveControl::request_fault_reset(TimePoint now) noexcept {
+  failure_ = {};
+  goal_ = Goal::kDisabled;
+  waiting_in_ = State::kUnknown;
+  reset_phase_ = ResetPhase::kLow;
+  reset_started_ = now;
+}
+
+void DriveControl::on_statusword(std::uint16_t statusword, TimePoint /*now*/) noexcept {
+  statusword_ = statusword;
+  has_statusword_ = true;
+  state_ = cia402::decode_statusword(statusword);
+  const bool drive_fault = state_ == State::kFault || state_ == State::kFaultReactionActive;
+  if (drive_fault && !failure_ && reset_phase_ == ResetPhase::kIdle) {
+    Failure f;
+    f.kind = FailureKind::kDriveFault;
+    f.node = node_;
+    f.code = statusword;
+    f.state = state_;
+    failure_ = f;
+  }
+}
+
+void DriveControl::fail(const Failure& failure) noexcept {
+  if (failure_) return;
+  failure_ = failure;
+  if (failure_.node == 0) failure_.node = node_;
+  if (failure_.state == State::kUnknown) failure_.state = state_;
+  reset_phase_ = ResetPhase::kIdle;
+}
+
+std::uint16_t DriveControl::next_controlword(TimePoint now) noexcept {
+  if (reset_phase_ != ResetPhase::kIdle) {
+    const bool in_fault = state_ == State::kFault || state_ == State::kFaultReactionActive;
+    if (reset_phase_ == ResetPhase::kLow) {
+      reset_phase_ = ResetPhase::kHigh;  // one cycle with bit 7 low makes the next one a rising edge
+      return cw::kDisableVoltage;
+    }
+    if (in_fault && now - reset_started_ < timeout_) return cw::kFaultReset;
+    reset_phase_ = ResetPhase::kIdle;
+    if (in_fault) {  // the drive did not leave fault: its fault is still there
+      Failure f;
+      f.kind = FailureKind::kDriveFault;
+      f.node = node_;
+      f.code = statusword_;
+      f.state = state_;
+      failure_ = f;
+    }
+    return cw::kDisableVoltage;
+  }
+
+  if (failure_) {
+    // Master-side failure on a drive that may still be live: bring it to a stop on its own ramp.
+    if (state_ == State::kOperationEnabled || state_ == State::kQuickStopActive) return cw::kQuickStop;
+    return cw::kDisableVoltage;
+  }
+
+  switch (goal_) {
+    case Goal::kDisabled: waiting_in_ = State::kUnknown; return cw::kDisableVoltage;
+    case Goal::kQuickStop: waiting_in_ = State::kUnknown; return cw::kQuickStop;
+    case Goal::kEnabled: break;
+  }
+
+  if (state_ == State::kOperationEnabled) {
+    waiting_in_ = State::kUnknown;
+    return cw::kEnableOperation;
+  }
+  if (state_ != waiting_in_) {
+    waiting_in_ = state_;
+    waiting_since_ = now;
+  } else if (now - waiting_since_ > timeout_) {
+    Failure f;
+    f.kind = FailureKind::kEnableTimeout;
+    f.node = node_;
+    f.code = static_cast<std::uint32_t>(timeout_.count());
+    f.state = state_;
+    failure_ = f;
+    waiting_in_ = State::kUnknown;
+    return cw::kDisableVoltage;
+  }
+  switch (state_) {
+    case State::kSwitchOnDisabled: return cw::kShutdown;
+    case State::kReadyToSwitchOn: return cw::kSwitchOn;
+    case State::kSwitchedOn: return cw::kEnableOperation;
+    case State::kQuickStopActive: return cw::kEnableOperation;  // transition 16
+    default: return cw::kDisableVoltage;  // not ready / unknown: wait (the time-out still runs)
+  }
+}
+
+hal::DriveState DriveControl::hal_state() const noexcept {
+  if (failure_) return hal::DriveState::kFault;
+  switch (state_) {
+    case State::kOperationEnabled: return hal::DriveState::kEnabled;
+    case State::kQuickStopActive: return hal::DriveState::kQuickStop;
+    case State::kFault:
+    case State::kFaultReactionActive: return reset_phase_ != ResetPhase::kIdle ? hal::DriveState::kDisabled
+                                                                               : hal::DriveState::kFault;
+    case State::kUnknown:
+      if (!has_statusword_) return hal::DriveState::kOffline;
+      [[fallthrough]];
+    default: return goal_ == Goal::kEnabled ? hal::DriveState::kEnabling : hal::DriveState::kDisabled;
+  }
+}
+
+}  // namespace stewart::canopen
