@@ -9,6 +9,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <utility>
@@ -243,7 +244,12 @@ std::error_code SocketCanBus::receive(CanFrame& frame, std::chrono::steady_clock
       return {err, std::system_category()};
     }
     const auto now = std::chrono::steady_clock::now();
-    if (now >= deadline) return std::make_error_code(std::errc::timed_out);
+    if (now >= deadline) {
+      // The kernel reports a downed interface once, to whichever call comes first (often a send):
+      // look at the flags so that a receiver does not mistake it for silence.
+      if (!interface_up()) return std::make_error_code(std::errc::network_down);
+      return std::make_error_code(std::errc::timed_out);
+    }
     const auto wait = std::chrono::duration_cast<std::chrono::nanoseconds>(deadline - now).count();
     const timespec ts{static_cast<time_t>(wait / 1'000'000'000), static_cast<long>(wait % 1'000'000'000)};
     pollfd pfd{fd_, POLLIN, 0};
@@ -254,6 +260,13 @@ std::error_code SocketCanBus::receive(CanFrame& frame, std::chrono::steady_clock
       return std::make_error_code(std::errc::network_down);
     }
   }
+}
+
+bool SocketCanBus::interface_up() const noexcept {
+  ifreq ifr{};
+  std::memcpy(ifr.ifr_name, interface_.c_str(), std::min(interface_.size() + 1, sizeof ifr.ifr_name));
+  if (::ioctl(fd_, SIOCGIFFLAGS, &ifr) < 0) return false;  // gone (ENODEV)
+  return (ifr.ifr_flags & IFF_UP) != 0;
 }
 
 BusCounters SocketCanBus::counters() const noexcept {

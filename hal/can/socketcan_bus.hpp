@@ -66,8 +66,9 @@ class SocketCanBus final : public CanBus {
   std::error_code send(const CanFrame& frame) noexcept override;
 
   /// RT-safe with a past deadline (one non-blocking read); otherwise waits in ppoll until a frame
-  /// arrives or the deadline passes (timed_out). Error frames update state() and counters and are only
-  /// returned when options.receive_error_frames is set.
+  /// arrives or the deadline passes (timed_out). When nothing arrived, the interface flags are checked
+  /// (one ioctl) so that a downed interface reports network_down instead of timed_out. Error frames
+  /// update state() and counters and are only returned when options.receive_error_frames is set.
   std::error_code receive(CanFrame& frame, std::chrono::steady_clock::time_point deadline) noexcept override;
 
   BusState state() const noexcept override { return state_.load(std::memory_order_relaxed); }
@@ -79,6 +80,7 @@ class SocketCanBus final : public CanBus {
 
  private:
   void account_error_frame(const CanFrame& frame) noexcept;
+  bool interface_up() const noexcept;
 
   std::string interface_;
   bool deliver_errors_;

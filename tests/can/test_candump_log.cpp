@@ -162,7 +162,7 @@ TEST(CandumpLog, RandomFramesRoundTrip) {
 
 TEST(CandumpLog, CanUtilsParsesOurLinesTheSameWay) {
   // canplayer's "stdout=<if>" assignment parses every line with can-utils' parser and prints it back
-  // with its own formatter: identical text means identical frames.
+  // with its own formatter (timestamp, interface, frame): identical text means identical frames.
   if (!tool_exists(STEWART_CANPLAYER)) GTEST_SKIP() << "canplayer (can-utils) not installed";
   const auto& args = stewart::test::property_args();
   std::mt19937_64 rng(args.seed + 1);
@@ -174,7 +174,7 @@ TEST(CandumpLog, CanUtilsParsesOurLinesTheSameWay) {
       CandumpRecord r{1702461234 + i, static_cast<std::uint32_t>(rng() % 1000000), "vcan0", random_frame(rng)};
       const std::string line = format_candump_line(r);
       out << line << '\n';
-      expected += line.substr(line.find(' ') + 1) + '\n';  // canplayer prints "iface ID#DATA"
+      expected += line + '\n';
     }
   }
   const std::string printed = run(std::string(STEWART_CANPLAYER) + " -t -I " + path.string() + " stdout=vcan0 2>&1");
@@ -184,13 +184,7 @@ TEST(CandumpLog, CanUtilsParsesOurLinesTheSameWay) {
   if (printed.find("Address family not supported") != std::string::npos) {
     GTEST_SKIP() << "canplayer needs kernel CAN support (AF_CAN) even for stdout=; run in tools/vcan-vm";
   }
-  // canplayer pads the interface name to a column; normalise runs of spaces.
-  std::string normalised;
-  for (std::size_t i = 0; i < printed.size(); ++i) {
-    if (printed[i] == ' ' && !normalised.empty() && normalised.back() == ' ') continue;
-    normalised += printed[i];
-  }
-  EXPECT_EQ(normalised, expected);
+  EXPECT_EQ(printed, expected);
 }
 
 TEST(CandumpLog, Log2ascConvertsEveryLine) {
