@@ -12,3 +12,25 @@ limits:
   stroke_max: 2.1                     # longest leg length [m]
   velocity: 0.2                       # |ldot| limit [m/s]
   acceleration: 0.6                   # |lddot| limit [m/s^2]
+  # joint_angle_max_deg: 30         # optional: deflection from the neutral leg direction at either joint
+
+# Workspace levels (paper section 2.4): reachable = some orientation of the range is feasible at a
+# position, total-orientation = every orientation of the range is, rated = the region below (checked at
+# start-up to lie inside total-orientation). The paper does not give its range; +-5 deg on all three
+# angles leaves a usable total-orientation workspace on this rig (0.16 m^3, z 1.35..1.81 m).
+workspace:
+  orientation_range_deg: {roll: 5, pitch: 5, yaw: 5, samples: 5}   # +- about neutral; 5^3 samples
+  grid: {x: [-1.0, 1.0], y: [-1.0, 1.0], z: [1.1, 2.0], resolution: 0.02}   # [m]; 100 x 100 x 45 cells
+  rated: {shape: cylinder, centre: [0, 0], radius: 0.2, z: [1.45, 1.65]}    # [m]
+  # map_file: paper-rig.map          # optional: load the map written by `stewart-kin --write-map`
+
+# Velocity bound scaling lambda_v (eqs 62-66), the paper's values. On this rig kappa stays within about
+# 2.5..3.4 over the total-orientation workspace, so kappa0 = 10 / kappac = 20 never engage and only the
+# region levels act; `stewart-kin --map-stats` prints the distribution and percentile-derived thresholds,
+# which can be used instead with kappa0_percentile / kappac_percentile (e.g. 50 and 99).
+regulation:
+  enabled: true
+  lambda_min: 0.8                     # eq 63, in the intermediate region
+  lambda_out: 0.4                     # eq 64, in the outer region
+  kappa0: 10                          # eq 63 normal threshold
+  kappac: 20                          # eq 63 critical threshold

@@ -9,7 +9,8 @@ namespace stewart {
 double characteristic_length(const Mat6& twist_jacobian) noexcept;
 
 /// kappa = sigma_max(Jn) / sigma_min(Jn) with Jn = [Jp, l_c Jr] (eqs 55-58). >= 1; +infinity at a
-/// singularity. Pass the twist Jacobian (Kinematics::twist_jacobian), not the pose Jacobian.
+/// singularity (numerically: kappa above ~1e6, or a non-finite J). Pass the twist Jacobian
+/// (Kinematics::twist_jacobian), not the pose Jacobian.
 double condition_number(const Mat6& twist_jacobian) noexcept;
 
 }  // namespace stewart

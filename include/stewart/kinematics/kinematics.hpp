@@ -6,6 +6,8 @@
 //
 // Every member after construction is noexcept, allocation-free and safe on the RT thread.
 
+#include <Eigen/Geometry>
+
 #include "stewart/kinematics/geometry.hpp"
 #include "stewart/types.hpp"
 
