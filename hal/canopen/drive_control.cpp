@@ -12,13 +12,13 @@ void DriveControl::reset() noexcept {
   has_statusword_ = false;
   failure_ = {};
   reset_phase_ = ResetPhase::kIdle;
-  waiting_in_ = State::kUnknown;
+  waiting_ = false;
 }
 
 void DriveControl::request_fault_reset(TimePoint now) noexcept {
   failure_ = {};
   goal_ = Goal::kDisabled;
-  waiting_in_ = State::kUnknown;
+  waiting_ = false;
   reset_phase_ = ResetPhase::kLow;
   reset_started_ = now;
 }
@@ -73,16 +73,17 @@ std::uint16_t DriveControl::next_controlword(TimePoint now) noexcept {
   }
 
   switch (goal_) {
-    case Goal::kDisabled: waiting_in_ = State::kUnknown; return cw::kDisableVoltage;
-    case Goal::kQuickStop: waiting_in_ = State::kUnknown; return cw::kQuickStop;
+    case Goal::kDisabled: waiting_ = false; return cw::kDisableVoltage;
+    case Goal::kQuickStop: waiting_ = false; return cw::kQuickStop;
     case Goal::kEnabled: break;
   }
 
   if (state_ == State::kOperationEnabled) {
-    waiting_in_ = State::kUnknown;
+    waiting_ = false;
     return cw::kEnableOperation;
   }
-  if (state_ != waiting_in_) {
+  if (!waiting_ || state_ != waiting_in_) {
+    waiting_ = true;
     waiting_in_ = state_;
     waiting_since_ = now;
   } else if (now - waiting_since_ > timeout_) {
@@ -92,7 +93,7 @@ std::uint16_t DriveControl::next_controlword(TimePoint now) noexcept {
     f.code = static_cast<std::uint32_t>(timeout_.count());
     f.state = state_;
     failure_ = f;
-    waiting_in_ = State::kUnknown;
+    waiting_ = false;
     return cw::kDisableVoltage;
   }
   switch (state_) {

@@ -67,7 +67,8 @@ class DriveControl {
   Failure failure_{};
   ResetPhase reset_phase_ = ResetPhase::kIdle;
   TimePoint reset_started_{};
-  cia402::State waiting_in_ = cia402::State::kUnknown;  ///< state the enable sequence waits to leave
+  bool waiting_ = false;                                ///< the enable sequence is timing a transition
+  cia402::State waiting_in_ = cia402::State::kUnknown;  ///< state it waits to leave
   TimePoint waiting_since_{};
 };
 

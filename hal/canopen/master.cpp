@@ -135,8 +135,14 @@ void Master::produce_heartbeat(TimePoint t) noexcept {
 void Master::fail_setup(const Failure& failure) {
   if (!last_failure_) last_failure_ = failure;
   const int leg = leg_of(failure.node);
-  if (leg >= 0) control_[static_cast<std::size_t>(leg)].fail(failure);
+  if (leg >= 0) mark_failed(static_cast<std::size_t>(leg), failure);
   throw CanopenError(failure);
+}
+
+void Master::mark_failed(std::size_t leg, const Failure& failure) noexcept {
+  control_[leg].fail(failure);
+  drives_[leg].failure = control_[leg].failure();
+  drives_[leg].hal_state = hal::DriveState::kFault;
 }
 
 void Master::send_setup(const can::CanFrame& frame) {
@@ -223,7 +229,7 @@ void Master::configure() {
       configure_drive(i);
     } catch (const CanopenError& e) {
       if (!last_failure_) last_failure_ = e.failure();
-      if (e.failure().node != 0) control_[i].fail(e.failure());
+      if (e.failure().node != 0) mark_failed(i, e.failure());
       throw;
     }
   }
@@ -328,9 +334,11 @@ void Master::deactivate() noexcept {
   if (!operational_) return;
   for (auto& c : control_) c.request_disable();
   requests_.store(0, std::memory_order_relaxed);
+  const TimePoint t = now();
+  cycle_read(t);
   LegVector hold;
   for (std::size_t i = 0; i < kLegs; ++i) hold[static_cast<Eigen::Index>(i)] = drives_[i].actual_position;
-  cycle_write(hold, now());
+  cycle_write(hold, t);
   for (const auto& d : drives_) {
     if (bus_.send(encode_nmt(NmtCommand::kEnterPreOperational, d.node))) ++send_errors_;
   }

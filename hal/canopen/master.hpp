@@ -152,6 +152,7 @@ class Master final : private SdoLink {
   void configure_drive(std::size_t leg);
   void produce_heartbeat(TimePoint now) noexcept;
   [[noreturn]] void fail_setup(const Failure& failure);
+  void mark_failed(std::size_t leg, const Failure& failure) noexcept;
 
   /// Handles one received frame (set-up and cycle). RT-safe.
   void dispatch(const can::CanFrame& frame, TimePoint now) noexcept;

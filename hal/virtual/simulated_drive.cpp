@@ -1,0 +1,555 @@
+#include "hal/virtual/simulated_drive.hpp"
+
+#include <cmath>
+
+#include "hal/canopen/emcy.hpp"
+#include "hal/canopen/pdo.hpp"
+#include "hal/canopen/sdo.hpp"
+
+namespace stewart::sim {
+
+using canopen::NmtCommand;
+using canopen::NmtState;
+using canopen::SdoAbort;
+using canopen::cia402::State;
+namespace obj = canopen::cia402::object;
+namespace cob = canopen::cob;
+
+namespace {
+constexpr std::uint32_t abort(SdoAbort a) noexcept { return static_cast<std::uint32_t>(a); }
+constexpr double kStoppedVelocity = 1e-4;  ///< [m/s] below this a stopping ramp is complete
+constexpr std::uint8_t kRegGeneric = 0x01, kRegCommunication = 0x10, kRegProfile = 0x20;
+
+bool power_on_state(State s) noexcept {
+  return s == State::kSwitchedOn || s == State::kOperationEnabled || s == State::kQuickStopActive ||
+         s == State::kFaultReactionActive;
+}
+}  // namespace
+
+SimulatedDrive::SimulatedDrive(const SimulatedDriveParams& params) noexcept : p_(params), servo_(params.servo) {
+  servo_.reset(p_.initial_length);
+  command_ = p_.initial_length;
+}
+
+double SimulatedDrive::period_s() const noexcept { return ip_value_ * std::pow(10.0, ip_exponent_); }
+
+std::int32_t SimulatedDrive::actual_counts() const noexcept {
+  std::int32_t c = 0;
+  p_.units.to_counts(servo_.state().position, c);
+  return c;
+}
+
+std::uint16_t SimulatedDrive::statusword() const noexcept {
+  namespace sw = canopen::cia402::statusword;
+  std::uint16_t w = canopen::cia402::statusword_bits(state_);
+  if (state_ == State::kReadyToSwitchOn || power_on_state(state_)) w |= sw::kVoltageEnabled;
+  w |= sw::kRemote;
+  if (following_error_) w |= sw::kFollowingError;
+  if (state_ == State::kOperationEnabled && std::abs(command_ - servo_.state().position) < 1.0 / p_.units.counts_per_metre()) {
+    w |= sw::kTargetReached;
+  }
+  return w;
+}
+
+void SimulatedDrive::reset_communication() noexcept {
+  heartbeat_ms_ = 0;
+  consumer_ = 0;
+  consumer_armed_ = false;
+  consumer_lost_ = false;
+  sync_cob_ = cob::kSync;
+  cycle_period_us_ = 0;
+  for (std::uint32_t k = 0; k < 4; ++k) {
+    rpdo_comm_[k] = PdoComm{canopen::kPdoInvalid | (cob::kRpdo1 + 0x100u * k + p_.node), 255};
+    tpdo_comm_[k] = PdoComm{canopen::kPdoInvalid | (cob::kTpdo1 + 0x100u * k + p_.node), 255};
+  }
+  // Predefined connection set: PDO 1 valid with a default mapping (event-driven), the rest off.
+  rpdo_comm_[0].cob_id = cob::kRpdo1 + p_.node;
+  tpdo_comm_[0].cob_id = cob::kTpdo1 + p_.node;
+  rpdo_map_ = PdoMap{1, {canopen::kMapControlword, 0, 0, 0}};
+  tpdo_map_ = PdoMap{1, {canopen::kMapStatusword, 0, 0, 0}};
+  sync_count_ = 0;
+  rpdo_pending_ = false;
+}
+
+void SimulatedDrive::reset_application() noexcept {
+  state_ = State::kSwitchOnDisabled;  // not ready -> switch on disabled happens during the reset
+  controlword_ = 0;
+  mode_ = 0;
+  ip_value_ = 1;
+  ip_exponent_ = -3;
+  error_register_ = 0;
+  following_error_ = false;
+  pending_fault_ = 0;
+  command_ = servo_.state().position;
+  target_counts_ = actual_counts();
+  servo_.reset(servo_.state().position);
+}
+
+void SimulatedDrive::boot(can::CanBus& bus, TimePoint now) noexcept {
+  nmt_ = NmtState::kBootUp;
+  send(bus, canopen::encode_heartbeat(p_.node, NmtState::kBootUp));
+  nmt_ = NmtState::kPreOperational;
+  next_heartbeat_ = now;
+  last_motion_ = now;
+}
+
+void SimulatedDrive::power_on(can::CanBus& bus, TimePoint now) noexcept {
+  reset_communication();
+  reset_application();
+  boot(bus, now);
+}
+
+void SimulatedDrive::send(can::CanBus& bus, const can::CanFrame& frame) noexcept {
+  if (faults_.silent) return;
+  (void)bus.send(frame);  // a simulated drive has nobody to report a failed send to
+}
+
+void SimulatedDrive::send_emcy(can::CanBus& bus, std::uint16_t code, std::uint8_t reg) noexcept {
+  error_register_ = reg;
+  last_error_ = code;
+  ++emcys_;
+  canopen::Emcy e;
+  e.node = p_.node;
+  e.code = code;
+  e.register_ = reg;
+  send(bus, canopen::encode_emcy(e));
+}
+
+void SimulatedDrive::start_fault(can::CanBus& bus, std::uint16_t code, std::uint8_t reg) noexcept {
+  if (state_ == State::kFault || state_ == State::kFaultReactionActive) return;
+  send_emcy(bus, code, reg);
+  // Fault reaction: stop on the drive's own ramp when the power stage is on, then fault.
+  state_ = power_on_state(state_) ? State::kFaultReactionActive : State::kFault;
+  command_ = servo_.state().position;
+}
+
+// ---------------------------------------------------------------- frames
+
+void SimulatedDrive::on_frame(const can::CanFrame& frame, can::CanBus& bus, TimePoint now) noexcept {
+  if (frame.error || frame.extended || frame.rtr) return;
+  if (frame.id == cob::kNmt) {
+    if (const auto m = canopen::decode_nmt(frame); m && (m->node == 0 || m->node == p_.node)) on_nmt(m->command, bus, now);
+    return;
+  }
+  if (nmt_ == NmtState::kStopped) return;  // stopped: NMT (and our heartbeat) only
+  if (frame.id == (sync_cob_ & 0x7FF) && canopen::is_sync(frame)) {
+    if (nmt_ == NmtState::kOperational) on_sync(bus, now);
+    return;
+  }
+  if (frame.id == cob::kSdoRequest + p_.node) {
+    on_sdo(frame, bus);
+    return;
+  }
+  if ((rpdo_comm_[0].cob_id & canopen::kPdoInvalid) == 0 && frame.id == (rpdo_comm_[0].cob_id & 0x7FF)) {
+    if (nmt_ == NmtState::kOperational) on_rpdo(frame);
+    return;
+  }
+  const auto consumer_node = static_cast<NodeId>((consumer_ >> 16) & 0x7F);
+  if (consumer_node != 0 && (consumer_ & 0xFFFF) != 0 && frame.id == cob::kHeartbeat + consumer_node) {
+    if (canopen::decode_heartbeat(frame)) {
+      consumer_armed_ = true;  // monitoring starts with the first heartbeat (CiA 301)
+      consumer_lost_ = false;
+      consumer_seen_ = now;
+    }
+  }
+}
+
+void SimulatedDrive::on_nmt(NmtCommand command, can::CanBus& bus, TimePoint now) noexcept {
+  switch (command) {
+    case NmtCommand::kStart: nmt_ = NmtState::kOperational; break;
+    case NmtCommand::kStop: nmt_ = NmtState::kStopped; break;
+    case NmtCommand::kEnterPreOperational: nmt_ = NmtState::kPreOperational; break;
+    case NmtCommand::kResetNode:
+      reset_communication();
+      reset_application();
+      boot(bus, now);
+      break;
+    case NmtCommand::kResetCommunication:
+      reset_communication();
+      boot(bus, now);
+      break;
+  }
+}
+
+void SimulatedDrive::tick(can::CanBus& bus, TimePoint now) noexcept {
+  if (pending_fault_ != 0) {
+    const std::uint16_t code = pending_fault_;
+    pending_fault_ = 0;
+    start_fault(bus, code, static_cast<std::uint8_t>(kRegGeneric | kRegProfile));
+  }
+  if (heartbeat_ms_ > 0 && nmt_ != NmtState::kBootUp && now >= next_heartbeat_) {
+    if (!faults_.no_heartbeat) send(bus, canopen::encode_heartbeat(p_.node, nmt_));
+    const auto period = std::chrono::milliseconds{heartbeat_ms_};
+    next_heartbeat_ = (now - next_heartbeat_ > period) ? now + period : next_heartbeat_ + period;
+  }
+  // Without SYNC (master dead, bus lost) the drive's own control loop keeps running: holding, or
+  // braking in quick stop / fault reaction.
+  const auto period = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(period_s()));
+  if (now - last_motion_ > 2 * period) {
+    if (now - last_motion_ > std::chrono::seconds{1}) last_motion_ = now - period;  // after a long pause
+    while (now - last_motion_ >= period) {
+      move_one_period(bus);
+      last_motion_ += period;
+    }
+  }
+  const auto timeout = std::chrono::milliseconds{consumer_ & 0xFFFF};
+  if (consumer_armed_ && timeout.count() > 0 && now - consumer_seen_ > timeout) {
+    consumer_armed_ = false;  // one event per loss; re-armed by the next heartbeat
+    consumer_lost_ = true;
+    if (power_on_state(state_)) {
+      start_fault(bus, canopen::emcy_code::kHeartbeat, static_cast<std::uint8_t>(kRegGeneric | kRegCommunication));
+    } else {
+      send_emcy(bus, canopen::emcy_code::kHeartbeat, static_cast<std::uint8_t>(kRegGeneric | kRegCommunication));
+    }
+  }
+}
+
+void SimulatedDrive::on_rpdo(const can::CanFrame& frame) noexcept {
+  std::size_t byte = 0;
+  std::uint16_t cw = controlword_;
+  std::int32_t target = target_counts_;
+  for (std::size_t i = 0; i < rpdo_map_.count; ++i) {
+    const std::uint32_t e = rpdo_map_.entries[i];
+    const std::size_t bytes = (e & 0xFF) / 8;
+    if (byte + bytes > frame.dlc) return;  // too short for the mapping: ignored
+    std::uint32_t v = 0;
+    for (std::size_t b = 0; b < bytes; ++b) v |= static_cast<std::uint32_t>(frame.data[byte + b]) << (8 * b);
+    byte += bytes;
+    if ((e >> 16) == obj::kControlword) cw = static_cast<std::uint16_t>(v);
+    if ((e >> 16) == obj::kTargetPosition) target = static_cast<std::int32_t>(v);
+  }
+  rpdo_controlword_ = cw;
+  rpdo_target_ = target;
+  rpdo_pending_ = true;  // acts at the next SYNC (this simulation moves only on SYNC, whatever the type)
+}
+
+void SimulatedDrive::on_sync(can::CanBus& bus, TimePoint now) noexcept {
+  ++syncs_;
+  ++sync_count_;
+  // 1. Sample and send the TPDO (synchronous types 1..240: every `type`-th SYNC).
+  const PdoComm& tc = tpdo_comm_[0];
+  if ((tc.cob_id & canopen::kPdoInvalid) == 0 && tc.type >= 1 && tc.type <= 240 && sync_count_ % tc.type == 0) {
+    can::CanFrame f;
+    f.id = tc.cob_id & 0x7FF;
+    std::size_t byte = 0;
+    for (std::size_t i = 0; i < tpdo_map_.count; ++i) {
+      const std::uint32_t e = tpdo_map_.entries[i];
+      std::uint32_t v = 0;
+      std::uint8_t size = 0;
+      sdo_read(static_cast<std::uint16_t>(e >> 16), static_cast<std::uint8_t>((e >> 8) & 0xFF), v, size);
+      for (std::size_t b = 0; b < (e & 0xFF) / 8; ++b) f.data[byte++] = static_cast<std::uint8_t>(v >> (8 * b));
+    }
+    f.dlc = static_cast<std::uint8_t>(byte);
+    send(bus, f);
+  }
+  // 2. Apply the RPDO received before this SYNC.
+  if (rpdo_pending_) {
+    rpdo_pending_ = false;
+    target_counts_ = rpdo_target_;
+    apply_controlword(rpdo_controlword_, bus);
+  } else {
+    apply_controlword(controlword_, bus);
+  }
+  // 3. Move for one interpolation period.
+  move_one_period(bus);
+  last_motion_ = now;
+}
+
+void SimulatedDrive::move_one_period(can::CanBus& bus) noexcept {
+  const double position = servo_.state().position;
+  if (state_ == State::kOperationEnabled && mode_ == canopen::cia402::kModeCsp) {
+    command_ = p_.units.to_metres(target_counts_);
+  } else {
+    command_ = position;  // quick stop / fault reaction: brake on the drive's own limits; otherwise hold
+  }
+  if (power_on_state(state_)) {
+    servo_.update(command_, period_s());
+  } else {
+    servo_.reset(position);  // power stage off: brake engaged, the cylinder stands
+  }
+  if (state_ == State::kFaultReactionActive && std::abs(servo_.state().velocity) < kStoppedVelocity) {
+    state_ = State::kFault;
+    servo_.reset(servo_.state().position);
+  }
+  if (state_ == State::kOperationEnabled && mode_ == canopen::cia402::kModeCsp &&
+      std::abs(command_ - servo_.state().position) > p_.following_error_limit) {
+    following_error_ = true;
+    start_fault(bus, canopen::emcy_code::kFollowingError, static_cast<std::uint8_t>(kRegGeneric | kRegProfile));
+  }
+}
+
+void SimulatedDrive::apply_controlword(std::uint16_t cw, can::CanBus& bus) noexcept {
+  using canopen::cia402::Command;
+  const bool reset_edge = (cw & 0x80) != 0 && (controlword_ & 0x80) == 0;
+  controlword_ = cw;
+  if (state_ == State::kFault) {
+    if (reset_edge && !consumer_lost_) {
+      state_ = State::kSwitchOnDisabled;
+      following_error_ = false;
+      error_register_ = 0;
+      send_emcy(bus, canopen::emcy_code::kNoError, 0);
+    }
+    return;
+  }
+  if (state_ == State::kFaultReactionActive || state_ == State::kNotReadyToSwitchOn) return;
+  const Command c = canopen::cia402::decode_controlword(cw);
+  const State before = state_;
+  switch (state_) {
+    case State::kSwitchOnDisabled:
+      if (c == Command::kShutdown) state_ = State::kReadyToSwitchOn;
+      break;
+    case State::kReadyToSwitchOn:
+      if (c == Command::kSwitchOn) state_ = State::kSwitchedOn;
+      if (c == Command::kDisableVoltage || c == Command::kQuickStop) state_ = State::kSwitchOnDisabled;
+      break;
+    case State::kSwitchedOn:
+      if (c == Command::kEnableOperation && !faults_.fail_to_enable) state_ = State::kOperationEnabled;
+      if (c == Command::kShutdown) state_ = State::kReadyToSwitchOn;
+      if (c == Command::kDisableVoltage || c == Command::kQuickStop) state_ = State::kSwitchOnDisabled;
+      break;
+    case State::kOperationEnabled:
+      if (c == Command::kSwitchOn) state_ = State::kSwitchedOn;
+      if (c == Command::kShutdown) state_ = State::kReadyToSwitchOn;
+      if (c == Command::kDisableVoltage) state_ = State::kSwitchOnDisabled;
+      if (c == Command::kQuickStop) state_ = State::kQuickStopActive;
+      break;
+    case State::kQuickStopActive:
+      if (c == Command::kDisableVoltage) state_ = State::kSwitchOnDisabled;
+      if (c == Command::kEnableOperation && std::abs(servo_.state().velocity) < kStoppedVelocity) {
+        state_ = State::kOperationEnabled;  // transition 16, once stopped
+      }
+      break;
+    default: break;
+  }
+  if (state_ == State::kOperationEnabled && before != State::kOperationEnabled) {
+    // Entering operation: hold where the cylinder is until a new target arrives.
+    target_counts_ = actual_counts();
+    command_ = servo_.state().position;
+  }
+}
+
+// ---------------------------------------------------------------- SDO server
+
+void SimulatedDrive::on_sdo(const can::CanFrame& frame, can::CanBus& bus) noexcept {
+  if (nmt_ != NmtState::kPreOperational && nmt_ != NmtState::kOperational) return;
+  const auto m = canopen::decode_sdo(frame, false);
+  if (!m) return;
+  if (m->kind == canopen::SdoKind::kAbort) return;  // the client gave up: nothing is in progress
+  std::uint32_t code = 0;
+  if (faults_.abort_index != 0 && m->index == faults_.abort_index) {
+    code = faults_.abort_code;
+  } else if (m->kind == canopen::SdoKind::kUploadRequest) {
+    std::uint32_t value = 0;
+    std::uint8_t size = 0;
+    code = sdo_read(m->index, m->sub, value, size);
+    if (code == 0) {
+      send(bus, canopen::encode_sdo_upload_response(p_.node, m->index, m->sub, value, size));
+      return;
+    }
+  } else if (m->kind == canopen::SdoKind::kDownloadRequest) {
+    code = sdo_write(m->index, m->sub, m->value, m->size, (m->command & 0x01) != 0);
+    if (code == 0) {
+      send(bus, canopen::encode_sdo_download_response(p_.node, m->index, m->sub));
+      return;
+    }
+  } else {
+    code = abort(SdoAbort::kBadCommand);  // segmented / block transfers are not offered
+  }
+  send(bus, canopen::encode_sdo_abort(p_.node, m->index, m->sub, code, false));
+}
+
+std::uint32_t SimulatedDrive::sdo_read(std::uint16_t index, std::uint8_t sub, std::uint32_t& value,
+                                       std::uint8_t& size) const noexcept {
+  const auto one = [&](std::uint32_t v, std::uint8_t s) {
+    if (sub != 0) return abort(SdoAbort::kNoSubIndex);
+    value = v;
+    size = s;
+    return 0u;
+  };
+  switch (index) {
+    case obj::kDeviceType: return one(faults_.device_type != 0 ? faults_.device_type : p_.device_type, 4);
+    case obj::kErrorRegister: return one(error_register_, 1);
+    case obj::kSyncCobId: return one(sync_cob_, 4);
+    case obj::kCyclePeriod: return one(cycle_period_us_, 4);
+    case obj::kProducerHeartbeat: return one(heartbeat_ms_, 2);
+    case obj::kConsumerHeartbeat:
+      if (sub == 0) { value = 1; size = 1; return 0; }
+      if (sub == 1) { value = consumer_; size = 4; return 0; }
+      return abort(SdoAbort::kNoSubIndex);
+    case obj::kControlword: return one(controlword_, 2);
+    case obj::kStatusword: return one(statusword(), 2);
+    case obj::kModeOfOperation: return one(static_cast<std::uint8_t>(mode_), 1);
+    case obj::kModeDisplay: return one(static_cast<std::uint8_t>(mode_), 1);
+    case obj::kActualPosition: return one(static_cast<std::uint32_t>(actual_counts()), 4);
+    case obj::kActualVelocity:
+      return one(static_cast<std::uint32_t>(static_cast<std::int32_t>(
+                     std::lround(servo_.state().velocity * p_.units.counts_per_metre()))), 4);
+    case obj::kTargetPosition: return one(static_cast<std::uint32_t>(target_counts_), 4);
+    case obj::kInterpolationPeriod:
+      if (sub == 0) { value = 2; size = 1; return 0; }
+      if (sub == 1) { value = ip_value_; size = 1; return 0; }
+      if (sub == 2) { value = static_cast<std::uint8_t>(ip_exponent_); size = 1; return 0; }
+      return abort(SdoAbort::kNoSubIndex);
+    default: break;
+  }
+  const auto comm = [&](const PdoComm& c) {
+    if (sub == 0) { value = 2; size = 1; return 0u; }
+    if (sub == 1) { value = c.cob_id; size = 4; return 0u; }
+    if (sub == 2) { value = c.type; size = 1; return 0u; }
+    return abort(SdoAbort::kNoSubIndex);
+  };
+  const auto map = [&](const PdoMap& m) {
+    if (sub == 0) { value = m.count; size = 1; return 0u; }
+    if (sub <= 4) { value = m.entries[sub - 1u]; size = 4; return 0u; }
+    return abort(SdoAbort::kNoSubIndex);
+  };
+  if (index >= obj::kRpdoCommunication && index < obj::kRpdoCommunication + 4) return comm(rpdo_comm_[index - obj::kRpdoCommunication]);
+  if (index >= obj::kTpdoCommunication && index < obj::kTpdoCommunication + 4) return comm(tpdo_comm_[index - obj::kTpdoCommunication]);
+  if (index == obj::kRpdoMapping) return map(rpdo_map_);
+  if (index == obj::kTpdoMapping) return map(tpdo_map_);
+  return abort(SdoAbort::kNoObject);
+}
+
+std::uint32_t SimulatedDrive::write_pdo_comm(PdoComm& comm, std::uint32_t default_cob, bool implemented,
+                                             std::uint8_t sub, std::uint32_t value) noexcept {
+  if (sub == 0) return abort(SdoAbort::kReadOnly);
+  if (sub == 1) {
+    const bool valid = (value & canopen::kPdoInvalid) == 0;
+    if (valid && !implemented) return abort(SdoAbort::kBadValue);  // only PDO 1 carries data here
+    if (valid && (value & 0x7FF) != default_cob) return abort(SdoAbort::kBadValue);
+    if (valid && (comm.cob_id & canopen::kPdoInvalid) == 0 && value != comm.cob_id) {
+      return abort(SdoAbort::kBadValue);  // CiA 301: a valid COB-ID is changed only via invalid
+    }
+    comm.cob_id = value;
+    return 0;
+  }
+  if (sub == 2) {
+    if (value > 240 && value < 254) return abort(SdoAbort::kBadValue);
+    comm.type = static_cast<std::uint8_t>(value);
+    return 0;
+  }
+  return abort(SdoAbort::kNoSubIndex);
+}
+
+std::uint32_t SimulatedDrive::write_pdo_map(PdoMap& map, const PdoComm& comm, bool receive, std::uint8_t sub,
+                                            std::uint32_t value) noexcept {
+  if (sub > 4) return abort(SdoAbort::kNoSubIndex);
+  if ((comm.cob_id & canopen::kPdoInvalid) == 0) return abort(SdoAbort::kWrongState);  // invalidate first
+  if (sub == 0) {
+    if (value > 4) return abort(SdoAbort::kBadValue);
+    std::uint32_t bits = 0;
+    for (std::size_t i = 0; i < value; ++i) bits += map.entries[i] & 0xFF;
+    if (bits > 64) return abort(SdoAbort::kPdoTooLong);
+    map.count = static_cast<std::uint8_t>(value);
+    return 0;
+  }
+  if (map.count != 0) return abort(SdoAbort::kWrongState);  // CiA 301: sub 0 = 0 before changing entries
+  const auto idx = static_cast<std::uint16_t>(value >> 16);
+  const auto s = static_cast<std::uint8_t>((value >> 8) & 0xFF);
+  const auto bits = static_cast<std::uint8_t>(value & 0xFF);
+  bool mappable = false;
+  if (receive) {
+    mappable = (idx == obj::kControlword && s == 0 && bits == 16) || (idx == obj::kTargetPosition && s == 0 && bits == 32);
+  } else {
+    mappable = (idx == obj::kStatusword && s == 0 && bits == 16) || (idx == obj::kActualPosition && s == 0 && bits == 32) ||
+               (idx == obj::kActualVelocity && s == 0 && bits == 32) || (idx == obj::kModeDisplay && s == 0 && bits == 8);
+  }
+  if (!mappable) return abort(SdoAbort::kNotMappable);
+  map.entries[sub - 1u] = value;
+  return 0;
+}
+
+std::uint32_t SimulatedDrive::sdo_write(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size,
+                                        bool size_known) noexcept {
+  // Size of the object addressed (0: no such object / sub-index); read-only objects answer first.
+  std::uint32_t current = 0;
+  std::uint8_t object_size = 0;
+  if (const std::uint32_t code = sdo_read(index, sub, current, object_size); code != 0) return code;
+  if (size_known && size != object_size) return abort(SdoAbort::kLengthMismatch);
+  const bool comm_object = (index >= obj::kRpdoCommunication && index < obj::kRpdoCommunication + 4) ||
+                           (index >= obj::kTpdoCommunication && index < obj::kTpdoCommunication + 4) ||
+                           index == obj::kRpdoMapping || index == obj::kTpdoMapping;
+  if (comm_object && nmt_ == NmtState::kOperational) return abort(SdoAbort::kWrongState);
+  switch (index) {
+    case obj::kDeviceType:
+    case obj::kErrorRegister:
+    case obj::kStatusword:
+    case obj::kModeDisplay:
+    case obj::kActualPosition:
+    case obj::kActualVelocity: return abort(SdoAbort::kReadOnly);
+    case obj::kSyncCobId:
+      if ((value & 0x7FF) != cob::kSync) return abort(SdoAbort::kBadValue);
+      sync_cob_ = value;
+      return 0;
+    case obj::kCyclePeriod: cycle_period_us_ = value; return 0;
+    case obj::kProducerHeartbeat:
+      heartbeat_ms_ = static_cast<std::uint16_t>(value);
+      return 0;
+    case obj::kConsumerHeartbeat:
+      if (sub == 0) return abort(SdoAbort::kReadOnly);
+      if (((value >> 16) & 0xFF) == p_.node) return abort(SdoAbort::kBadValue);  // cannot watch itself
+      consumer_ = value;
+      consumer_armed_ = false;
+      consumer_lost_ = false;
+      return 0;
+    case obj::kControlword: {
+      // Needs a bus for the EMCY of a fault reset; SDO control is rare: apply at the next SYNC.
+      rpdo_controlword_ = static_cast<std::uint16_t>(value);
+      rpdo_target_ = target_counts_;
+      rpdo_pending_ = true;
+      return 0;
+    }
+    case obj::kModeOfOperation: {
+      const auto mode = static_cast<std::int8_t>(value & 0xFF);
+      if (mode != 0 && mode != canopen::cia402::kModeCsp) return abort(SdoAbort::kBadValue);
+      if (state_ == State::kOperationEnabled && mode != mode_) return abort(SdoAbort::kWrongState);
+      mode_ = mode;
+      return 0;
+    }
+    case obj::kTargetPosition: target_counts_ = static_cast<std::int32_t>(value); return 0;
+    case obj::kInterpolationPeriod: {
+      if (sub == 0) return abort(SdoAbort::kReadOnly);
+      if (sub == 1) {
+        if (value == 0) return abort(SdoAbort::kBadValue);
+        ip_value_ = static_cast<std::uint8_t>(value);
+        return 0;
+      }
+      const auto e = static_cast<std::int8_t>(value & 0xFF);
+      if (e < -6 || e > -1) return abort(SdoAbort::kBadValue);
+      ip_exponent_ = e;
+      return 0;
+    }
+    default: break;
+  }
+  if (index >= obj::kRpdoCommunication && index < obj::kRpdoCommunication + 4) {
+    const std::uint32_t k = index - obj::kRpdoCommunication;
+    return write_pdo_comm(rpdo_comm_[k], cob::kRpdo1 + 0x100u * k + p_.node, k == 0, sub, value);
+  }
+  if (index >= obj::kTpdoCommunication && index < obj::kTpdoCommunication + 4) {
+    const std::uint32_t k = index - obj::kTpdoCommunication;
+    return write_pdo_comm(tpdo_comm_[k], cob::kTpdo1 + 0x100u * k + p_.node, k == 0, sub, value);
+  }
+  if (index == obj::kRpdoMapping) return write_pdo_map(rpdo_map_, rpdo_comm_[0], true, sub, value);
+  if (index == obj::kTpdoMapping) return write_pdo_map(tpdo_map_, tpdo_comm_[0], false, sub, value);
+  return abort(SdoAbort::kNoObject);
+}
+
+DriveSnapshot SimulatedDrive::snapshot() const noexcept {
+  DriveSnapshot s;
+  s.node = p_.node;
+  s.nmt = nmt_;
+  s.state = state_;
+  s.statusword = statusword();
+  s.controlword = controlword_;
+  s.mode = mode_;
+  s.position = servo_.state().position;
+  s.velocity = servo_.state().velocity;
+  s.target = command_;
+  s.last_error = last_error_;
+  s.syncs = syncs_;
+  s.emcys = emcys_;
+  s.heartbeat_consumer_armed = consumer_armed_;
+  return s;
+}
+
+}  // namespace stewart::sim

@@ -1,0 +1,158 @@
+#pragma once
+// One simulated CiA 402 servo drive (a CANopen slave) for the virtual rig, the tests and
+// stewart-drivesim: boot-up, NMT, an SDO server for the objects the master configures (with the
+// standard aborts for everything else), PDO mapping as configured, a TPDO on each SYNC, heartbeat
+// producer and consumer (the fault reaction runs when the master's heartbeat stops), the power state
+// machine, CSP following through stewart::ServoModel with the drive's own limits, a following-error
+// fault with EMCY, and fault injection. Product code, not a test fake.
+//
+// Not thread-safe: one thread calls everything (SimulatedDriveSet serialises access). All methods are
+// noexcept and do not allocate; frames go out through the CanBus passed in.
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+
+#include "hal/can/can_bus.hpp"
+#include "hal/canopen/canopen_config.hpp"
+#include "hal/canopen/cia402.hpp"
+#include "hal/canopen/nmt.hpp"
+#include "hal/canopen/pdo.hpp"
+#include "stewart/servo/servo_model.hpp"
+
+namespace stewart::sim {
+
+using canopen::NodeId;
+
+struct SimulatedDriveParams {
+  NodeId node = 1;
+  canopen::DriveUnits units;
+  ServoParams servo{60.0, 1.0, 0.25, 1.0, 4};
+  double following_error_limit = 0.02;  ///< [m]
+  double initial_length = 1.425;        ///< [m] at power-on
+  std::uint32_t device_type = 0x00020192;  ///< 0x1000: profile 402, servo drive
+};
+
+/// Faults to inject. A value type: set_faults() replaces the whole set.
+struct DriveFaults {
+  bool fail_to_enable = false;     ///< ignores "enable operation": stays switched on
+  bool silent = false;             ///< sends nothing at all (as if unplugged); still hears the bus
+  bool no_heartbeat = false;       ///< stops its heartbeat only
+  std::uint32_t device_type = 0;   ///< nonzero: reported in 0x1000 instead of the real one
+  std::uint16_t abort_index = 0;   ///< nonzero: every SDO access to this index aborts with abort_code
+  std::uint32_t abort_code = 0x08000022;
+};
+
+/// What a test or the tool can observe.
+struct DriveSnapshot {
+  NodeId node = 0;
+  canopen::NmtState nmt = canopen::NmtState::kBootUp;
+  canopen::cia402::State state = canopen::cia402::State::kNotReadyToSwitchOn;
+  std::uint16_t statusword = 0;
+  std::uint16_t controlword = 0;
+  std::int8_t mode = 0;
+  double position = 0.0;       ///< [m]
+  double velocity = 0.0;       ///< [m/s]
+  double target = 0.0;         ///< commanded [m]
+  std::uint16_t last_error = 0;  ///< last EMCY code sent
+  std::uint64_t syncs = 0;
+  std::uint64_t emcys = 0;
+  bool heartbeat_consumer_armed = false;
+};
+
+class SimulatedDrive {
+ public:
+  using TimePoint = std::chrono::steady_clock::time_point;
+
+  explicit SimulatedDrive(const SimulatedDriveParams& params) noexcept;
+
+  /// Power on: application and communication reset, then the boot-up message.
+  void power_on(can::CanBus& bus, TimePoint now) noexcept;
+  /// Handles one frame seen on the bus (NMT, SYNC, RPDO, SDO request, heartbeats of others).
+  void on_frame(const can::CanFrame& frame, can::CanBus& bus, TimePoint now) noexcept;
+  /// Time-driven work: heartbeat producer, heartbeat consumer, injected faults.
+  void tick(can::CanBus& bus, TimePoint now) noexcept;
+
+  void set_faults(const DriveFaults& faults) noexcept { faults_ = faults; }
+  const DriveFaults& faults() const noexcept { return faults_; }
+  /// Fault now: fault reaction (stop on the quick-stop ramp), then fault, with an EMCY of `code`.
+  void fault_now(std::uint16_t code) noexcept { pending_fault_ = code == 0 ? 0x1000 : code; }
+
+  DriveSnapshot snapshot() const noexcept;
+  NodeId node() const noexcept { return p_.node; }
+
+ private:
+  struct PdoComm {
+    std::uint32_t cob_id = canopen::kPdoInvalid;
+    std::uint8_t type = 255;
+  };
+  struct PdoMap {
+    std::uint8_t count = 0;
+    std::array<std::uint32_t, 4> entries{};
+  };
+
+  void reset_communication() noexcept;
+  void reset_application() noexcept;
+  void boot(can::CanBus& bus, TimePoint now) noexcept;
+  void send(can::CanBus& bus, const can::CanFrame& frame) noexcept;
+  void send_emcy(can::CanBus& bus, std::uint16_t code, std::uint8_t reg) noexcept;
+  void on_nmt(canopen::NmtCommand command, can::CanBus& bus, TimePoint now) noexcept;
+  void on_sdo(const can::CanFrame& frame, can::CanBus& bus) noexcept;
+  /// SDO access; returns 0 or an abort code.
+  std::uint32_t sdo_read(std::uint16_t index, std::uint8_t sub, std::uint32_t& value, std::uint8_t& size) const noexcept;
+  std::uint32_t sdo_write(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size,
+                          bool size_known) noexcept;
+  std::uint32_t write_pdo_comm(PdoComm& comm, std::uint32_t default_cob, bool implemented, std::uint8_t sub,
+                               std::uint32_t value) noexcept;
+  std::uint32_t write_pdo_map(PdoMap& map, const PdoComm& comm, bool receive, std::uint8_t sub,
+                              std::uint32_t value) noexcept;
+  void on_rpdo(const can::CanFrame& frame) noexcept;
+  void on_sync(can::CanBus& bus, TimePoint now) noexcept;
+  void move_one_period(can::CanBus& bus) noexcept;
+  void apply_controlword(std::uint16_t cw, can::CanBus& bus) noexcept;
+  void start_fault(can::CanBus& bus, std::uint16_t code, std::uint8_t reg) noexcept;
+  std::uint16_t statusword() const noexcept;
+  std::int32_t actual_counts() const noexcept;
+  double period_s() const noexcept;
+
+  SimulatedDriveParams p_;
+  DriveFaults faults_;
+  ServoModel servo_;
+  std::uint16_t pending_fault_ = 0;
+
+  // NMT and communication objects
+  canopen::NmtState nmt_ = canopen::NmtState::kBootUp;
+  std::uint16_t heartbeat_ms_ = 0;        ///< 0x1017
+  std::uint32_t consumer_ = 0;            ///< 0x1016:1
+  std::uint32_t sync_cob_ = 0x80;         ///< 0x1005
+  std::uint32_t cycle_period_us_ = 0;     ///< 0x1006
+  std::array<PdoComm, 4> rpdo_comm_{};
+  std::array<PdoComm, 4> tpdo_comm_{};
+  PdoMap rpdo_map_{};
+  PdoMap tpdo_map_{};
+  TimePoint next_heartbeat_{};
+  TimePoint consumer_seen_{};
+  TimePoint last_motion_{};               ///< last servo update (SYNC or free-running)
+  bool consumer_armed_ = false;
+  bool consumer_lost_ = false;            ///< heartbeat loss not yet cleared by a heartbeat
+  std::uint32_t sync_count_ = 0;
+
+  // CiA 402 application
+  canopen::cia402::State state_ = canopen::cia402::State::kNotReadyToSwitchOn;
+  std::uint16_t controlword_ = 0;
+  bool rpdo_pending_ = false;
+  std::uint16_t rpdo_controlword_ = 0;
+  std::int32_t rpdo_target_ = 0;
+  std::int8_t mode_ = 0;                  ///< 0x6060
+  std::int32_t target_counts_ = 0;        ///< 0x607A
+  double command_ = 0.0;                  ///< [m] what the servo follows
+  std::uint8_t ip_value_ = 1;             ///< 0x60C2:1
+  std::int8_t ip_exponent_ = -3;          ///< 0x60C2:2
+  std::uint8_t error_register_ = 0;       ///< 0x1001
+  bool following_error_ = false;
+  std::uint16_t last_error_ = 0;
+  std::uint64_t syncs_ = 0;
+  std::uint64_t emcys_ = 0;
+};
+
+}  // namespace stewart::sim

@@ -1,0 +1,110 @@
+#include "hal/virtual/simulated_drive_set.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace stewart::sim {
+
+SimulatedDriveParams drive_params(const canopen::CanopenConfig& config, std::size_t leg) {
+  SimulatedDriveParams p;
+  p.node = config.drives.at(leg).node_id;
+  p.units = config.drives[leg].units;
+  p.servo = config.simulation.servo;
+  p.following_error_limit = config.simulation.following_error_limit;
+  p.initial_length = std::isnan(config.simulation.initial_length) ? p.units.offset : config.simulation.initial_length;
+  return p;
+}
+
+namespace {
+std::array<SimulatedDrive, kLegs> make_drives(const canopen::CanopenConfig& config) {
+  return {SimulatedDrive(drive_params(config, 0)), SimulatedDrive(drive_params(config, 1)),
+          SimulatedDrive(drive_params(config, 2)), SimulatedDrive(drive_params(config, 3)),
+          SimulatedDrive(drive_params(config, 4)), SimulatedDrive(drive_params(config, 5))};
+}
+}  // namespace
+
+SimulatedDriveSet::SimulatedDriveSet(can::CanBus& bus, const canopen::CanopenConfig& config)
+    : bus_(bus), drives_(make_drives(config)) {
+  static_assert(kLegs == 6, "make_drives lists six drives");
+}
+
+SimulatedDriveSet::~SimulatedDriveSet() { stop(); }
+
+void SimulatedDriveSet::power_on(TimePoint now) {
+  std::lock_guard lock(mutex_);
+  for (auto& d : drives_) d.power_on(bus_, now);
+}
+
+std::size_t SimulatedDriveSet::step(TimePoint now) {
+  std::lock_guard lock(mutex_);
+  std::size_t handled = 0;
+  can::CanFrame frame;
+  while (!bus_.receive(frame, TimePoint{})) {
+    for (auto& d : drives_) d.on_frame(frame, bus_, now);
+    ++handled;
+  }
+  for (auto& d : drives_) d.tick(bus_, now);
+  return handled;
+}
+
+void SimulatedDriveSet::start(std::chrono::microseconds tick) {
+  if (running_.exchange(true)) throw std::logic_error("SimulatedDriveSet::start: already running");
+  stop_ = false;
+  power_on(std::chrono::steady_clock::now());
+  thread_ = std::thread([this, tick] { run(tick); });
+}
+
+void SimulatedDriveSet::stop() {
+  if (!running_.load()) return;
+  stop_ = true;
+  if (thread_.joinable()) thread_.join();
+  running_ = false;
+}
+
+void SimulatedDriveSet::run(std::chrono::microseconds tick) {
+  can::CanFrame frame;
+  while (!stop_.load(std::memory_order_relaxed)) {
+    const auto now = std::chrono::steady_clock::now();
+    const std::error_code ec = bus_.receive(frame, now + tick);
+    std::lock_guard lock(mutex_);
+    const auto t = std::chrono::steady_clock::now();
+    if (!ec) {
+      for (auto& d : drives_) d.on_frame(frame, bus_, t);
+      while (!bus_.receive(frame, TimePoint{})) {
+        for (auto& d : drives_) d.on_frame(frame, bus_, t);
+      }
+    } else if (ec == std::errc::network_down) {
+      std::this_thread::sleep_for(tick);  // our controller is bus-off: nothing to hear
+    }
+    for (auto& d : drives_) d.tick(bus_, t);
+  }
+}
+
+void SimulatedDriveSet::set_faults(std::size_t leg, const DriveFaults& faults) {
+  std::lock_guard lock(mutex_);
+  drives_.at(leg).set_faults(faults);
+}
+
+DriveFaults SimulatedDriveSet::faults(std::size_t leg) const {
+  std::lock_guard lock(mutex_);
+  return drives_.at(leg).faults();
+}
+
+void SimulatedDriveSet::fault_now(std::size_t leg, std::uint16_t emcy_code) {
+  std::lock_guard lock(mutex_);
+  drives_.at(leg).fault_now(emcy_code);
+}
+
+DriveSnapshot SimulatedDriveSet::snapshot(std::size_t leg) const {
+  std::lock_guard lock(mutex_);
+  return drives_.at(leg).snapshot();
+}
+
+int SimulatedDriveSet::leg_of(NodeId node) const noexcept {
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    if (drives_[i].node() == node) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+}  // namespace stewart::sim

@@ -1,0 +1,12 @@
+# CANopen master and simulated CiA 402 drives, on the in-process virtual bus (runs everywhere).
+add_executable(test_canopen_codecs test_codecs.cpp)
+target_link_libraries(test_canopen_codecs PRIVATE stewart::hal GTest::gtest_main stewart::warnings)
+gtest_discover_tests(test_canopen_codecs)
+
+add_executable(test_canopen_config test_config_and_load.cpp)
+target_link_libraries(test_canopen_config PRIVATE stewart::hal stewart::test_support stewart::warnings)
+stewart_add_property_test(test_canopen_config 20000)
+
+add_executable(test_canopen_master test_master.cpp test_sdo.cpp)
+target_link_libraries(test_canopen_master PRIVATE stewart::hal stewart::test_support GTest::gtest_main stewart::warnings)
+gtest_discover_tests(test_canopen_master)

@@ -1,0 +1,268 @@
+// Bus-load formula, the canopen config section (file:line:key errors), unit conversion round trips
+// (random cases: --count / --seed) and the master-side CiA 402 state machine.
+#include <gtest/gtest.h>
+
+#include <functional>
+#include <random>
+
+#include "hal/canopen/bus_load.hpp"
+#include "hal/canopen/canopen_config.hpp"
+#include "hal/canopen/drive_control.hpp"
+#include "support/property_args.hpp"
+
+using namespace stewart::canopen;
+using stewart::ConfigError;
+using stewart::ConfigNode;
+
+namespace {
+const char* kSection = R"(canopen:
+  interface: vcan0
+  cycle_us: 2000
+  master_node_id: 100
+  counts_per_revolution: 10000
+  lead: 0.005
+  offset: 1.4
+  drives:
+    - {node_id: 11}
+    - {node_id: 12, offset: 1.41}
+    - {node_id: 13}
+    - {node_id: 14, lead: 0.01}
+    - {node_id: 15}
+    - {node_id: 16, counts_per_revolution: 4096}
+  simulation:
+    max_velocity: 0.3
+)";
+
+std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string with(const std::string& from, const std::string& to) {
+  std::string s = kSection;
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return s.replace(at, from.size(), to);
+}
+
+CanopenConfig parse(const std::string& text) {
+  return parse_canopen_config(ConfigNode::parse(text, "rig.yaml").at("canopen"));
+}
+}  // namespace
+
+TEST(BusLoad, WorstCaseFrameLengthsFromDesign) {
+  EXPECT_EQ(worst_case_frame_bits(8), 135u);
+  EXPECT_EQ(worst_case_frame_bits(6), 115u);
+  EXPECT_EQ(worst_case_frame_bits(0), 55u);
+  EXPECT_EQ(worst_case_frame_bits(1), 65u);
+}
+
+TEST(BusLoad, SixBytePdosAt500HzLeaveRoomEightBytePdosDoNot) {
+  BusLoadInput in;  // 1 Mbit/s, 2 ms, 6 drives, 6-byte PDOs
+  in.master_heartbeat_ms = in.drive_heartbeat_ms = 0;
+  BusLoad load = compute_bus_load(in);
+  EXPECT_EQ(load.cyclic_bits, 55u + 12u * 115u);
+  EXPECT_NEAR(load.cyclic, 0.7175, 1e-12);
+  in.rpdo_bytes = in.tpdo_bytes = 8;
+  EXPECT_NEAR(compute_bus_load(in).cyclic, 0.8375, 1e-12);
+  // heartbeats of the master and six drives every 20 ms: 7 x 65 bits / 20 ms = 2.275 %
+  in = BusLoadInput{};
+  load = compute_bus_load(in);
+  EXPECT_NEAR(load.heartbeat, 7 * 65 / 20000.0, 1e-12);
+  EXPECT_NEAR(load.total, load.cyclic + load.heartbeat, 1e-15);
+  EXPECT_LT(load.total, kMaxBusLoad);
+  in.cycle_us = 1000;  // 1 kHz does not fit
+  EXPECT_GT(compute_bus_load(in).total, 1.0);
+}
+
+TEST(CanopenConfig, ParsesEverythingWithOverrides) {
+  const CanopenConfig c = parse(kSection);
+  EXPECT_EQ(c.interface, "vcan0");
+  EXPECT_EQ(c.master_node_id, 100);
+  EXPECT_EQ(c.drives[0].node_id, 11);
+  EXPECT_EQ(c.drives[5].node_id, 16);
+  EXPECT_DOUBLE_EQ(c.drives[0].units.offset, 1.4);
+  EXPECT_DOUBLE_EQ(c.drives[1].units.offset, 1.41);
+  EXPECT_DOUBLE_EQ(c.drives[3].units.lead, 0.01);
+  EXPECT_DOUBLE_EQ(c.drives[5].units.counts_per_revolution, 4096);
+  EXPECT_DOUBLE_EQ(c.drives[5].units.lead, 0.005);
+  EXPECT_DOUBLE_EQ(c.simulation.servo.max_velocity, 0.3);
+  EXPECT_EQ(c.sdo_retries, 2u);
+}
+
+TEST(CanopenConfig, ErrorsNameFileLineAndKey) {
+  EXPECT_EQ(error_of([&] { parse(with("    - {node_id: 13}", "    - {node_id: 12}")); }),
+            "rig.yaml:11: canopen.drives[2].node_id: node id 12 already used by drive 1");
+  EXPECT_EQ(error_of([&] { parse(with("    - {node_id: 15}", "    - {node_id: 100}")); }),
+            "rig.yaml:13: canopen.drives[4].node_id: node id 100 is the master's own id (master_node_id)");
+  EXPECT_EQ(error_of([&] { parse(with("    - {node_id: 15}", "    - {node_id: 128}")); }),
+            "rig.yaml:13: canopen.drives[4].node_id: node id 128 outside 1..127");
+  EXPECT_EQ(error_of([&] { parse(with("  lead: 0.005", "  laed: 0.005")); }).rfind("rig.yaml:6: canopen.laed: unknown key", 0),
+            0u);
+  EXPECT_EQ(error_of([&] { parse(with("    - {node_id: 16, counts_per_revolution: 4096}\n", "")); }),
+            "rig.yaml:9: canopen.drives: expected a sequence of exactly 6 drives (leg 0..5)");
+  EXPECT_EQ(error_of([&] { parse(with("  cycle_us: 2000", "  cycle_us: 2001")); }),
+            "rig.yaml:3: canopen.cycle_us: 2001 us cannot be written to 0x60C2 (value 1..255 times 10^-3..10^-6 s)");
+  EXPECT_EQ(error_of([&] { parse(with("  cycle_us: 2000", "  cycle_us: 1000")); }).rfind(
+                "rig.yaml:3: canopen.cycle_us: bus load 1", 0),
+            0u);
+  EXPECT_NE(error_of([&] { parse(with("  master_node_id: 100", "  master_node_id: 100\n  drive_consumer_timeout_ms: 20")); })
+                .find("canopen.drive_consumer_timeout_ms: 20 ms must be longer than master_heartbeat_ms"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { parse(with("    max_velocity: 0.3", "    max_velocity: -1")); }).find("simulation.max_velocity"),
+            std::string::npos);
+}
+
+TEST(InterpolationPeriod, ExactEncodings) {
+  InterpolationPeriod ip;
+  ASSERT_TRUE(interpolation_period(2000, ip));
+  EXPECT_EQ(ip.value, 2);
+  EXPECT_EQ(ip.exponent, -3);
+  ASSERT_TRUE(interpolation_period(500, ip));
+  EXPECT_EQ(ip.value, 5);
+  EXPECT_EQ(ip.exponent, -4);
+  ASSERT_TRUE(interpolation_period(250, ip));
+  EXPECT_EQ(ip.value, 25);
+  EXPECT_EQ(ip.exponent, -5);
+  EXPECT_FALSE(interpolation_period(2001, ip));
+  EXPECT_FALSE(interpolation_period(1'000'000, ip));
+}
+
+TEST(DriveUnits, RoundTripWithinHalfACountOnRandomLengths) {
+  const auto& args = stewart::test::property_args();
+  std::mt19937_64 rng(args.seed);
+  std::uniform_real_distribution<double> cpr(1000, 1 << 20), lead(0.001, 0.05), offset(0.5, 2.0), stroke(0.0, 1.0);
+  for (std::uint64_t i = 0; i < args.count; ++i) {
+    const DriveUnits u{cpr(rng), lead(rng), offset(rng)};
+    const double length = u.offset + stroke(rng);
+    std::int32_t counts = 0;
+    ASSERT_TRUE(u.to_counts(length, counts)) << "case " << i << " seed " << args.seed;
+    ASSERT_LE(std::abs(u.to_metres(counts) - length), 0.5 / u.counts_per_metre() * (1 + 1e-9))
+        << "case " << i << " seed " << args.seed;
+    std::int32_t again = 0;
+    ASSERT_TRUE(u.to_counts(u.to_metres(counts), again));
+    ASSERT_EQ(again, counts) << "case " << i;
+  }
+  const DriveUnits u{131072, 0.001, 0.0};  // 1.3e8 counts per metre
+  std::int32_t c = 0;
+  EXPECT_FALSE(u.to_counts(100.0, c));  // outside int32
+  EXPECT_FALSE(u.to_counts(std::nan(""), c));
+  EXPECT_TRUE(u.to_counts(-10.0, c));
+  EXPECT_EQ(c, -1310720000);
+}
+
+namespace {
+using Clock = std::chrono::steady_clock;
+namespace cw = cia402::controlword;
+std::uint16_t sw(cia402::State s) { return static_cast<std::uint16_t>(cia402::statusword_bits(s) | 0x0210); }
+}  // namespace
+
+TEST(DriveControl, WalksTheEnableSequenceOneTransitionPerStatusword) {
+  using cia402::State;
+  DriveControl d(3, std::chrono::milliseconds{100});
+  Clock::time_point t{};
+  EXPECT_EQ(d.hal_state(), stewart::hal::DriveState::kOffline);
+  d.on_statusword(sw(State::kSwitchOnDisabled), t);
+  EXPECT_EQ(d.next_controlword(t), cw::kDisableVoltage);
+  EXPECT_EQ(d.hal_state(), stewart::hal::DriveState::kDisabled);
+  d.request_enable();
+  EXPECT_EQ(d.next_controlword(t), cw::kShutdown);
+  EXPECT_EQ(d.hal_state(), stewart::hal::DriveState::kEnabling);
+  d.on_statusword(sw(State::kReadyToSwitchOn), t);
+  EXPECT_EQ(d.next_controlword(t), cw::kSwitchOn);
+  d.on_statusword(sw(State::kSwitchedOn), t);
+  EXPECT_EQ(d.next_controlword(t), cw::kEnableOperation);
+  d.on_statusword(sw(State::kOperationEnabled), t);
+  EXPECT_EQ(d.next_controlword(t), cw::kEnableOperation);
+  EXPECT_EQ(d.hal_state(), stewart::hal::DriveState::kEnabled);
+  d.request_quick_stop();
+  EXPECT_EQ(d.next_controlword(t), cw::kQuickStop);
+  d.on_statusword(sw(State::kQuickStopActive), t);
+  EXPECT_EQ(d.hal_state(), stewart::hal::DriveState::kQuickStop);
+  d.request_disable();
+  EXPECT_EQ(d.next_controlword(t), cw::kDisableVoltage);
+  EXPECT_FALSE(d.failure());
+}
+
+TEST(DriveControl, EachTransitionHasItsOwnTimeOut) {
+  using cia402::State;
+  using std::chrono::milliseconds;
+  DriveControl d(4, milliseconds{100});
+  Clock::time_point t{};
+  d.on_statusword(sw(State::kSwitchOnDisabled), t);
+  d.request_enable();
+  EXPECT_EQ(d.next_controlword(t), cw::kShutdown);
+  t += milliseconds{90};
+  d.on_statusword(sw(State::kReadyToSwitchOn), t);
+  EXPECT_EQ(d.next_controlword(t), cw::kSwitchOn);  // the clock restarts for this transition
+  t += milliseconds{90};
+  d.on_statusword(sw(State::kSwitchedOn), t);
+  EXPECT_EQ(d.next_controlword(t), cw::kEnableOperation);
+  t += milliseconds{100};
+  EXPECT_EQ(d.next_controlword(t), cw::kEnableOperation);  // exactly the time-out: still waiting
+  t += milliseconds{1};
+  EXPECT_EQ(d.next_controlword(t), cw::kDisableVoltage);
+  ASSERT_TRUE(d.failure());
+  EXPECT_EQ(d.failure().kind, FailureKind::kEnableTimeout);
+  EXPECT_EQ(d.failure().state, State::kSwitchedOn);
+  EXPECT_EQ(d.hal_state(), stewart::hal::DriveState::kFault);
+  EXPECT_EQ(describe(d.failure()), "node 4: enable time-out: stuck in 'switched on' for more than 100 ms");
+}
+
+TEST(DriveControl, FaultResetIsARisingEdgeOfBit7) {
+  using cia402::State;
+  DriveControl d(2, std::chrono::milliseconds{100});
+  Clock::time_point t{};
+  d.on_statusword(sw(State::kFault), t);
+  ASSERT_TRUE(d.failure());
+  EXPECT_EQ(d.failure().kind, FailureKind::kDriveFault);
+  EXPECT_EQ(d.next_controlword(t), cw::kDisableVoltage);
+  d.request_fault_reset(t);
+  EXPECT_FALSE(d.failure());
+  const std::uint16_t first = d.next_controlword(t);
+  const std::uint16_t second = d.next_controlword(t);
+  EXPECT_EQ(first & 0x80, 0);  // low first ...
+  EXPECT_EQ(second & 0x80, 0x80);  // ... then high: a rising edge whatever the drive saw before
+  d.on_statusword(sw(State::kSwitchOnDisabled), t);
+  EXPECT_EQ(d.next_controlword(t), cw::kDisableVoltage);
+  EXPECT_FALSE(d.failure());
+  EXPECT_EQ(d.hal_state(), stewart::hal::DriveState::kDisabled);
+}
+
+TEST(DriveControl, ResetThatDoesNotClearTheDriveFaultRelatches) {
+  using cia402::State;
+  DriveControl d(2, std::chrono::milliseconds{50});
+  Clock::time_point t{};
+  d.on_statusword(sw(State::kFault), t);
+  d.request_fault_reset(t);
+  d.next_controlword(t);
+  EXPECT_EQ(d.next_controlword(t), cw::kFaultReset);
+  t += std::chrono::milliseconds{60};
+  d.on_statusword(sw(State::kFault), t);
+  d.next_controlword(t);
+  ASSERT_TRUE(d.failure());
+  EXPECT_EQ(d.failure().kind, FailureKind::kDriveFault);
+}
+
+TEST(DriveControl, MasterSideFailureQuickStopsALiveDrive) {
+  using cia402::State;
+  DriveControl d(1, std::chrono::milliseconds{100});
+  Clock::time_point t{};
+  d.on_statusword(sw(State::kOperationEnabled), t);
+  d.request_enable();
+  EXPECT_EQ(d.next_controlword(t), cw::kEnableOperation);
+  Failure f{FailureKind::kHeartbeatLost, 1};
+  f.code = 120;
+  d.fail(f);
+  Failure later{FailureKind::kTpdoMissing, 1};
+  d.fail(later);  // the first failure is the cause and stays
+  EXPECT_EQ(d.failure().kind, FailureKind::kHeartbeatLost);
+  EXPECT_EQ(d.next_controlword(t), cw::kQuickStop);
+  EXPECT_EQ(describe(d.failure()), "node 1: heartbeat lost (none for 120 ms)");
+}
+
+STEWART_PROPERTY_MAIN()
