@@ -29,3 +29,8 @@ set_tests_properties(test_socketcan_vcan PROPERTIES LABELS "vcan")
 # The same set-up checks on a kernel with CAN (missing / non-CAN interface messages).
 add_test(NAME test_socketcan_setup_vcan COMMAND test_socketcan_setup)
 set_tests_properties(test_socketcan_setup_vcan PROPERTIES LABELS "vcan")
+
+if(STEWART_BUILD_BENCHMARKS)
+  add_executable(bench_can_bus bench_can_bus.cpp)
+  target_link_libraries(bench_can_bus PRIVATE stewart::hal benchmark::benchmark stewart::warnings)
+endif()

@@ -92,6 +92,10 @@ vm_args=(--build-dir "$build_dir" --file "$work/run-tests.sh")
 while read -r exe; do vm_args+=(--file "$exe"); done < "$work/exes.txt"
 [ -d "$src_root/tests/data" ] && vm_args+=(--file "$src_root/tests/data")
 for f in "${files[@]:-}"; do [ -n "$f" ] && vm_args+=(--file "$f"); done
+# Sanitizer and gtest settings of the caller apply inside the VM too.
+for v in ASAN_OPTIONS UBSAN_OPTIONS LSAN_OPTIONS GTEST_COLOR GTEST_BRIEF; do
+  [ -n "${!v:-}" ] && vm_args+=(--env "$v=${!v}")
+done
 set +e
 "$here/vm-run.sh" "${vm_args[@]}" --log "$work/console.log" -- sh "$work/run-tests.sh"
 status=$?
