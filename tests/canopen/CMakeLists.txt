@@ -10,3 +10,12 @@ stewart_add_property_test(test_canopen_config 20000)
 add_executable(test_canopen_master test_master.cpp test_sdo.cpp)
 target_link_libraries(test_canopen_master PRIVATE stewart::hal stewart::test_support GTest::gtest_main stewart::warnings)
 gtest_discover_tests(test_canopen_master)
+
+add_executable(test_drivesim_commands test_drivesim_commands.cpp)
+target_link_libraries(test_drivesim_commands PRIVATE stewart_drivesim_commands stewart::hal GTest::gtest_main stewart::warnings)
+gtest_discover_tests(test_drivesim_commands)
+
+if(STEWART_BUILD_BENCHMARKS)
+  add_executable(bench_canopen_cycle bench_canopen_cycle.cpp)
+  target_link_libraries(bench_canopen_cycle PRIVATE stewart::hal benchmark::benchmark stewart::warnings)
+endif()

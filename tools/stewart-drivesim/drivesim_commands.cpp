@@ -1,0 +1,136 @@
+#include "drivesim_commands.hpp"
+
+#include <fmt/format.h>
+
+#include <sstream>
+#include <vector>
+
+#include "hal/canopen/emcy.hpp"
+
+namespace stewart::sim {
+
+namespace {
+const char* kHelp =
+    "commands:\n"
+    "  status                       node, NMT state, CiA 402 state, position, velocity, last EMCY per drive\n"
+    "  fault LEG|all [CODE]         fault now with EMCY CODE (hex, default 1000)\n"
+    "  silent LEG|all on|off        stop answering anything (as if unplugged)\n"
+    "  heartbeat LEG|all on|off     stop (off) / resume (on) the heartbeat only\n"
+    "  enable-fail LEG|all on|off   refuse 'enable operation'\n"
+    "  device-type LEG|all HEX      report this 0x1000 value (0 = the real one)\n"
+    "  abort LEG|all INDEX CODE     abort every SDO to INDEX with CODE (hex; INDEX 0 = off)\n"
+    "  clear LEG|all                remove every injected fault\n"
+    "  quit";
+
+struct Bad {
+  std::string message;
+};
+
+std::vector<std::size_t> legs_of(const std::string& word) {
+  if (word == "all") return {0, 1, 2, 3, 4, 5};
+  if (word.size() == 1 && word[0] >= '0' && word[0] < static_cast<char>('0' + kLegs)) {
+    return {static_cast<std::size_t>(word[0] - '0')};
+  }
+  throw Bad{fmt::format("leg '{}' is not 0..5 or all", word)};
+}
+
+std::uint32_t hex_of(const std::string& word, const char* what, std::uint64_t max) {
+  std::size_t used = 0;
+  unsigned long long v = 0;
+  try {
+    v = std::stoull(word, &used, 16);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (word.empty() || used != word.size() || v > max) {
+    throw Bad{fmt::format("{} '{}' is not a hex number up to 0x{:X}", what, word, max)};
+  }
+  return static_cast<std::uint32_t>(v);
+}
+
+bool on_off(const std::string& word) {
+  if (word == "on") return true;
+  if (word == "off") return false;
+  throw Bad{fmt::format("expected on or off, got '{}'", word)};
+}
+}  // namespace
+
+CommandReply run_drivesim_command(SimulatedDriveSet& drives, const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> w;
+  for (std::string s; in >> s;) w.push_back(s);
+  CommandReply reply;
+  if (w.empty()) return reply;
+  const auto need = [&](std::size_t lo, std::size_t hi) {
+    if (w.size() < lo || w.size() > hi) {
+      throw Bad{fmt::format("'{}' takes {} argument(s); see help", w[0], lo == hi ? std::to_string(lo - 1)
+                                                                                   : fmt::format("{}..{}", lo - 1, hi - 1))};
+    }
+  };
+  try {
+    const std::string& cmd = w[0];
+    if (cmd == "help") {
+      reply.text = kHelp;
+    } else if (cmd == "quit" || cmd == "exit") {
+      reply.quit = true;
+    } else if (cmd == "status") {
+      need(1, 1);
+      for (std::size_t i = 0; i < kLegs; ++i) {
+        const DriveSnapshot s = drives.snapshot(i);
+        reply.text += fmt::format("leg {} node {:3} {:16} {:22} pos {:.6f} m vel {:+.4f} m/s emcy 0x{:04X} ({})\n", i,
+                                  s.node, canopen::to_string(s.nmt), canopen::cia402::to_string(s.state), s.position,
+                                  s.velocity, s.last_error, canopen::emcy_code_name(s.last_error));
+      }
+      if (!reply.text.empty()) reply.text.pop_back();
+    } else if (cmd == "fault") {
+      need(2, 3);
+      const auto code = w.size() == 3 ? hex_of(w[2], "EMCY code", 0xFFFF) : 0x1000u;
+      if (code == 0) throw Bad{"EMCY code 0 means 'no error'; give a fault code"};
+      for (auto leg : legs_of(w[1])) drives.fault_now(leg, static_cast<std::uint16_t>(code));
+      reply.text = fmt::format("fault 0x{:04X} injected", code);
+    } else if (cmd == "silent" || cmd == "heartbeat" || cmd == "enable-fail") {
+      need(3, 3);
+      const bool on = on_off(w[2]);
+      for (auto leg : legs_of(w[1])) {
+        DriveFaults f = drives.faults(leg);
+        if (cmd == "silent") f.silent = on;
+        if (cmd == "heartbeat") f.no_heartbeat = !on;
+        if (cmd == "enable-fail") f.fail_to_enable = on;
+        drives.set_faults(leg, f);
+      }
+      reply.text = "ok";
+    } else if (cmd == "device-type") {
+      need(3, 3);
+      const auto value = hex_of(w[2], "device type", 0xFFFFFFFF);
+      for (auto leg : legs_of(w[1])) {
+        DriveFaults f = drives.faults(leg);
+        f.device_type = value;
+        drives.set_faults(leg, f);
+      }
+      reply.text = "ok";
+    } else if (cmd == "abort") {
+      need(4, 4);
+      const auto index = hex_of(w[2], "index", 0xFFFF);
+      const auto code = hex_of(w[3], "abort code", 0xFFFFFFFF);
+      for (auto leg : legs_of(w[1])) {
+        DriveFaults f = drives.faults(leg);
+        f.abort_index = static_cast<std::uint16_t>(index);
+        f.abort_code = code;
+        drives.set_faults(leg, f);
+      }
+      reply.text = "ok";
+    } else if (cmd == "clear") {
+      need(2, 2);
+      for (auto leg : legs_of(w[1])) drives.set_faults(leg, DriveFaults{});
+      reply.text = "ok";
+    } else {
+      throw Bad{fmt::format("unknown command '{}' (try help)", cmd)};
+    }
+  } catch (const Bad& bad) {
+    reply.ok = false;
+    reply.text = bad.message;
+  }
+  return reply;
+}
+
+}  // namespace stewart::sim

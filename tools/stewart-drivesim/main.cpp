@@ -1,0 +1,107 @@
+// stewart-drivesim: the six simulated CiA 402 drives of a rig on a SocketCAN interface (vcan0 in
+// tests, or a real bus for a bench master), so that stewartd or can-utils can talk to them as to real
+// drives. Node ids, units and the servo model come from the `canopen:` section of a config file.
+// Faults are injected with commands on stdin (see `help`), or SIGUSR1 (fault every drive now).
+
+#include <poll.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <csignal>
+#include <iostream>
+#include <string>
+
+#include "drivesim_commands.hpp"
+#include "hal/can/socketcan_bus.hpp"
+#include "hal/canopen/canopen_config.hpp"
+#include "hal/virtual/simulated_drive_set.hpp"
+#include "stewart/config/config_node.hpp"
+
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+volatile std::sig_atomic_t g_fault = 0;
+void on_stop(int) { g_stop = 1; }
+void on_fault(int) { g_fault = 1; }
+
+/// The section at a dotted path ("canopen", "hal.canopen").
+stewart::ConfigNode section_at(const stewart::ConfigNode& root, const std::string& path) {
+  stewart::ConfigNode node = root;
+  std::size_t start = 0;
+  while (start <= path.size()) {
+    const std::size_t dot = path.find('.', start);
+    node = node.at(path.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  return node;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Six simulated CiA 402 drives on a SocketCAN interface"};
+  std::string config_path;
+  std::string section = "canopen";
+  std::string interface;
+  bool quiet = false;
+  app.add_option("-c,--config", config_path, "YAML config with a canopen section (default: nodes 1..6, defaults)");
+  app.add_option("-s,--section", section, "dotted path of the canopen section in the config")->capture_default_str();
+  app.add_option("-i,--interface", interface, "SocketCAN interface (default: the config's canopen.interface)");
+  app.add_flag("-q,--quiet", quiet, "no prompt or banner (for scripts)");
+  CLI11_PARSE(app, argc, argv);
+
+  stewart::canopen::CanopenConfig config;
+  try {
+    if (!config_path.empty()) {
+      config = stewart::canopen::parse_canopen_config(section_at(stewart::ConfigNode::load_file(config_path), section));
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "stewart-drivesim: " << e.what() << "\n";
+    return 2;
+  }
+  if (!interface.empty()) config.interface = interface;
+
+  std::unique_ptr<stewart::can::SocketCanBus> bus;
+  try {
+    bus = std::make_unique<stewart::can::SocketCanBus>(config.interface);
+  } catch (const std::exception& e) {
+    std::cerr << "stewart-drivesim: cannot open CAN interface '" << config.interface << "': " << e.what() << "\n";
+    return 2;
+  }
+
+  std::signal(SIGINT, on_stop);
+  std::signal(SIGTERM, on_stop);
+  std::signal(SIGUSR1, on_fault);
+  stewart::sim::SimulatedDriveSet drives(*bus, config);
+  drives.start();
+  if (!quiet) {
+    std::cout << "stewart-drivesim: 6 drives (nodes";
+    for (const auto& d : config.drives) std::cout << ' ' << static_cast<int>(d.node_id);
+    std::cout << ") on " << config.interface << "; type help\n" << std::flush;
+  }
+
+  bool stdin_open = true;
+  std::string line;
+  while (!g_stop) {
+    if (g_fault) {
+      g_fault = 0;
+      for (std::size_t i = 0; i < stewart::kLegs; ++i) drives.fault_now(i, 0x1000);
+      std::cout << "SIGUSR1: fault injected on every drive\n" << std::flush;
+    }
+    if (!stdin_open) {
+      ::pause();  // woken by a signal
+      continue;
+    }
+    pollfd pfd{STDIN_FILENO, POLLIN, 0};
+    if (::poll(&pfd, 1, 200) <= 0) continue;
+    if (!std::getline(std::cin, line)) {
+      stdin_open = false;  // keep running until a signal, e.g. when started in the background
+      continue;
+    }
+    const auto reply = stewart::sim::run_drivesim_command(drives, line);
+    if (reply.quit) break;
+    if (!reply.text.empty()) (reply.ok ? std::cout : std::cerr) << (reply.ok ? "" : "error: ") << reply.text << "\n";
+    std::cout << std::flush;
+  }
+  drives.stop();
+  return 0;
+}
