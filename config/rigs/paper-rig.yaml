@@ -20,7 +20,8 @@ limits:
 # angles leaves a usable total-orientation workspace on this rig (0.16 m^3, z 1.35..1.81 m).
 workspace:
   orientation_range_deg: {roll: 5, pitch: 5, yaw: 5, samples: 5}   # +- about neutral; 5^3 samples
-  grid: {x: [-1.0, 1.0], y: [-1.0, 1.0], z: [1.1, 2.0], resolution: 0.02}   # [m]; 100 x 100 x 45 cells
+  grid: {x: [-1.01, 1.01], y: [-1.01, 1.01], z: [1.09, 2.01], resolution: 0.02}  # [m]; 101 x 101 x 46 cells,
+                                      # centred on x = y = 0 and on z = 1.10, 1.12, ..., 2.00
   rated: {shape: cylinder, centre: [0, 0], radius: 0.2, z: [1.45, 1.65]}    # [m]
   # map_file: paper-rig.map          # optional: load the map written by `stewart-kin --write-map`
 

@@ -10,6 +10,12 @@ target_link_libraries(test_kinematics_property PRIVATE stewart::core stewart::te
 target_compile_definitions(test_kinematics_property PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 stewart_add_property_test(test_kinematics_property 100000)
 
+# The stewart-kin tool on the paper's rig, run as a user would, its output checked against known values.
+add_test(NAME stewart_kin_paper_rig
+         COMMAND ${PROJECT_SOURCE_DIR}/tools/stewart-kin/check_stewart_kin.sh $<TARGET_FILE:stewart-kin>
+                 ${PROJECT_SOURCE_DIR}/config/rigs/paper-rig.yaml)
+set_tests_properties(stewart_kin_paper_rig PROPERTIES TIMEOUT 300)
+
 if(STEWART_BUILD_BENCHMARKS)
   add_executable(bench_kinematics bench_kinematics.cpp)
   target_link_libraries(bench_kinematics PRIVATE stewart::core benchmark::benchmark stewart::warnings)

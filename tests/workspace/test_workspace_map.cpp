@@ -39,9 +39,9 @@ std::string error_of(const std::function<void()>& f) {
 
 TEST(WorkspaceMap, BuildsFastEnoughForStartUp) {
   const WorkspaceMap& map = paper_map();
-  EXPECT_EQ(map.nx(), 100);
-  EXPECT_EQ(map.ny(), 100);
-  EXPECT_EQ(map.nz(), 45);
+  EXPECT_EQ(map.nx(), 101);
+  EXPECT_EQ(map.ny(), 101);
+  EXPECT_EQ(map.nz(), 46);
   std::printf("paper rig map: %d x %d x %d cells at %.3f m, built in %.3f s\n", map.nx(), map.ny(), map.nz(),
               map.grid().resolution, map.stats().build_seconds);
   EXPECT_FALSE(map.stats().reachable_touches_boundary) << "the grid cuts the reachable workspace off";
