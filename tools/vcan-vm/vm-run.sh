@@ -14,14 +14,15 @@
 #   --timeout S     kill the VM after S seconds (default 170: a VM run stays under 3 minutes)
 #   --interactive   run COMMAND, then leave a shell on the console (qemu's stdio; Ctrl-A X quits qemu)
 #   --log FILE      also write the serial console to FILE
+#   --omit-payload  boot without the payload archive (selftest.sh: proves a missing payload fails)
 #
 # The VM itself is built and cached by build-vm.sh under DIR/vcan-vm/ on first use.
 # Exit status: the command's; 124 on time-out; 125 when the VM failed (no marker, missing payload).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 
-usage() { sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
-build_dir="" cwd=/payload timeout_s=170 interactive=0 log=""
+usage() { sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
+build_dir="" cwd=/payload timeout_s=170 interactive=0 log="" omit_payload=0
 files=() envs=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -32,6 +33,7 @@ while [ $# -gt 0 ]; do
     --timeout) timeout_s=$2; shift 2 ;;
     --interactive) interactive=1; shift ;;
     --log) log=$2; shift 2 ;;
+    --omit-payload) omit_payload=1; shift ;;
     --) shift; break ;;
     -h|--help) usage ;;
     *) echo "vm-run: unknown argument '$1'" >&2; usage ;;
@@ -81,7 +83,7 @@ for f in "${files[@]:-}"; do [ -n "$f" ] && add_path "$f"; done
 grep -q "\$'" "$root/payload/run.sh" && { echo "vm-run: command or environment contains characters that cannot be passed to the VM shell" >&2; exit 125; }
 chmod +x "$root/payload/run.sh"
 (cd "$root" && find . -mindepth 1 | LC_ALL=C sort | busybox cpio -o -H newc 2>/dev/null) > "$work/payload.cpio"
-cat "$vm/base.cpio.gz" "$work/payload.cpio" > "$work/initrd"
+if [ "$omit_payload" = 1 ]; then cp "$vm/base.cpio.gz" "$work/initrd"; else cat "$vm/base.cpio.gz" "$work/payload.cpio" > "$work/initrd"; fi
 
 # ---- boot ----
 append="console=ttyS0 quiet panic=-1 mitigations=off tsc=reliable cryptomgr.notests"
@@ -98,7 +100,7 @@ timeout --kill-after=5 "$timeout_s" "${qemu[@]}" -serial stdio -append "$append"
   | tr -d '\r' | tee "$console" ${log:+"$log"}
 qemu_status=${PIPESTATUS[0]}
 set -e
-elapsed=$(echo "$(date +%s.%N) - $start" | bc 2>/dev/null || echo "?")
+elapsed=$(awk -v a="$start" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }')
 
 if [ "$qemu_status" = 124 ] || [ "$qemu_status" = 137 ]; then
   echo "vm-run: VM timed out after $timeout_s s" >&2
