@@ -35,6 +35,13 @@ struct ActuatorFeedback {
   std::uint64_t stale_cycles = 0;  ///< cycles since complete feedback was last received
 };
 
+/// Faults the virtual backend can inject into one simulated drive (tests; never on real drives).
+enum class SimulatedFault : std::uint8_t {
+  kFault,        ///< the drive faults now (statusword FAULT, EMCY)
+  kNoHeartbeat,  ///< the drive stops producing its heartbeat
+  kSilent,       ///< the drive stops answering altogether
+};
+
 struct ActuatorCommand {
   LegVector position = LegVector::Zero();  ///< commanded leg lengths [m] (CSP target)
 };
@@ -64,8 +71,21 @@ class ActuatorHal {
   /// Sends the leg position targets and the SYNC for this cycle.
   virtual Result write(const ActuatorCommand& command) noexcept = 0;
 
-  /// Reason of the last failure (lifecycle or cycle). Not RT (returns a copy).
+  /// Reason of the last failure (lifecycle or cycle). Not RT (returns a copy); call it from the thread
+  /// that owns the HAL (set-up, or after the loop stopped).
   virtual std::string last_error() const = 0;
+
+  /// Backend name for logs and `hello` ("virtual", "canopen"). Any thread.
+  virtual const char* backend_name() const noexcept = 0;
+
+  /// Virtual backend only: injects `fault` into simulated drive `drive` (0..5). RT thread, noexcept, no
+  /// allocation. Returns false when the backend has no simulated drives (real hardware) or the index is
+  /// out of range.
+  virtual bool inject_fault(std::size_t drive, SimulatedFault fault) noexcept {
+    (void)drive;
+    (void)fault;
+    return false;
+  }
 };
 
 }  // namespace stewart::hal

@@ -15,9 +15,10 @@ target_include_directories(stewart_daemon PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(stewart_daemon
   PUBLIC stewart::protocol stewart::hal stewart::core nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt Threads::Threads
   PRIVATE stewart::warnings)
+target_compile_definitions(stewart_daemon PUBLIC STEWARTD_VERSION="${PROJECT_VERSION}")
 if(SYSTEMD_FOUND)
-  target_link_libraries(stewart_daemon PRIVATE PkgConfig::SYSTEMD)
-  target_compile_definitions(stewart_daemon PRIVATE STEWART_HAVE_SYSTEMD=1)
+  target_link_libraries(stewart_daemon PUBLIC PkgConfig::SYSTEMD)
+  target_compile_definitions(stewart_daemon PUBLIC STEWART_HAVE_SYSTEMD=1)
 endif()
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)

@@ -1,5 +1,6 @@
 #pragma once
-// Bounded single-producer / single-consumer queue of trivially copyable values. It carries commands from
+// Bounded single-producer / single-consumer queue of plain values (no owning members: copying one must
+// not allocate, which trivial destructibility enforces for the usual suspects such as std::string). It carries commands from
 // the command server to the loop thread, acknowledgements back, log events and recorder samples out of
 // the loop. Wait-free on both sides: one acquire load and one release store per operation, no locks, no
 // allocation after construction (the storage is a member array).
@@ -15,7 +16,7 @@ namespace stewart::daemon {
 template <typename T, std::size_t Capacity>
 class SpscQueue {
   static_assert(Capacity >= 2 && (Capacity & (Capacity - 1)) == 0, "capacity must be a power of two");
-  static_assert(std::is_trivially_copyable_v<T>, "elements are copied by value across threads");
+  static_assert(std::is_trivially_destructible_v<T>, "elements must not own memory (copies must not allocate)");
 
  public:
   /// Producer side only. RT-safe, never blocks or allocates. Returns false (and drops nothing) when full.

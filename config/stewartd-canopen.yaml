@@ -1,0 +1,46 @@
+# stewartd on the paper's rig with real CiA 402 drives on can0 (run by systemd: systemd/stewartd.service).
+#   stewartd --config /etc/stewartd/stewartd-canopen.yaml --check-config
+rig: rigs/paper-rig.yaml
+
+hal:
+  backend: canopen
+
+canopen:
+  interface: can0
+  bitrate: 1000000
+  master_node_id: 127
+  master_heartbeat_ms: 20
+  drive_heartbeat_ms: 20
+  heartbeat_timeout_ms: 100
+  drive_consumer_timeout_ms: 100  # the drives quick-stop by themselves if stewartd dies
+  sdo_timeout_ms: 50
+  sdo_retries: 2
+  boot_timeout_ms: 3000
+  enable_timeout_ms: 500
+  tpdo_missing_cycles: 5
+  counts_per_revolution: 131072   # set from the drives' data sheet
+  lead: 0.01                      # [m/rev]
+  offset: 1.425                   # leg length at 0 counts [m]; calibrate per drive below if needed
+  drives:
+    - {node_id: 1}
+    - {node_id: 2}
+    - {node_id: 3}
+    - {node_id: 4}
+    - {node_id: 5}
+    - {node_id: 6}
+
+daemon:
+  socket: /run/stewartd/stewartd.sock
+  socket_mode: "0660"
+  period_ms: 2
+  log_level: info
+  stream_timeout_ms: 100
+  enable_timeout_ms: 2000
+  shutdown_timeout_ms: 10000
+  home_duration_s: 0
+  watchdog: true
+  realtime:
+    fifo_priority: 80
+    lock_memory: true
+    cpu: 1
+  clients: {max: 16, max_line_bytes: 4096, requests_per_second: 2000, burst: 200}

@@ -1,0 +1,10 @@
+#include "hal/backends/canopen_hal.hpp"
+
+namespace stewart::hal {
+
+CanopenHal::CanopenHal(const canopen::CanopenConfig& config) : MasterHal("canopen:" + config.interface) {
+  bus_ = std::make_unique<can::SocketCanBus>(config.interface);
+  init_master(*bus_, config);
+}
+
+}  // namespace stewart::hal

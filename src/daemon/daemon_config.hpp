@@ -1,0 +1,62 @@
+#pragma once
+// The deployment config of stewartd (config/stewartd-*.yaml): which rig file, which HAL backend, the
+// CANopen bus, and the daemon's own settings. Validated once at start-up; every error names
+// file:line:key (stewart::ConfigError). The loop then trusts the values.
+//
+//   rig: rigs/paper-rig.yaml        # relative to this file
+//   hal:
+//     backend: virtual              # virtual (simulated drives) | canopen (real drives)
+//   canopen: {...}                  # hal/canopen/canopen_config.hpp; cycle_us follows daemon.period_ms
+//   daemon:
+//     socket: /run/stewartd/stewartd.sock
+//     socket_mode: "0660"
+//     period_ms: 2                  # must equal the rig's planner.ts
+//     log_level: info               # trace | debug | info | warn | error
+//     stream_timeout_ms: 100
+//     enable_timeout_ms: 2000
+//     shutdown_timeout_ms: 10000
+//     home_duration_s: 0            # 0 = as fast as the limits allow
+//     watchdog: true                # sd_notify WATCHDOG=1 from the loop's health
+//     realtime: {fifo_priority: 80, lock_memory: true, cpu: 1}
+//     clients: {max: 16, max_line_bytes: 4096, requests_per_second: 2000, burst: 200}
+
+#include <string>
+
+#include "daemon/command_server.hpp"
+#include "daemon/realtime.hpp"
+#include "hal/canopen/canopen_config.hpp"
+#include "stewart/config/rig_config.hpp"
+#include "stewart/planner/planner_config.hpp"
+
+namespace stewart::daemon {
+
+enum class Backend { kVirtual, kCanopen };
+const char* to_string(Backend backend) noexcept;
+
+struct DaemonSettings {
+  double period = 0.002;           ///< loop period [s]
+  std::string log_level = "info";
+  double stream_timeout = 0.1;     ///< [s]
+  double enable_timeout = 2.0;     ///< [s]
+  double shutdown_timeout = 10.0;  ///< [s]
+  double home_duration = 0.0;      ///< [s]; 0 = as fast as allowed
+  bool watchdog = true;
+  RealtimeSettings realtime;
+  ServerOptions server;
+};
+
+struct DeploymentConfig {
+  std::string file;      ///< this config's path
+  std::string rig_file;  ///< resolved path of the rig file
+  RigConfig rig;
+  planner::PlannerConfig planner;
+  Backend backend = Backend::kVirtual;
+  canopen::CanopenConfig canopen;
+  DaemonSettings daemon;
+};
+
+/// Loads and validates a deployment config and the rig file it names. Throws ConfigError.
+/// `socket_override` (non-empty) replaces daemon.socket (the command line's --socket).
+DeploymentConfig load_deployment_config(const std::string& path, const std::string& socket_override = {});
+
+}  // namespace stewart::daemon

@@ -1,0 +1,244 @@
+// stewartd: the motion controller daemon. Start-up (config, rig model, HAL), then three threads: the
+// 500 Hz loop (RT), the command server, and housekeeping (loop log events, recorder, systemd watchdog).
+// The main thread waits for SIGTERM / SIGINT and runs the orderly shutdown: stop on the path, disable
+// the drives, deactivate the HAL, exit 0.
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <thread>
+
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#ifdef STEWART_HAVE_SYSTEMD
+#include <systemd/sd-daemon.h>
+#endif
+
+#include "daemon/command_server.hpp"
+#include "daemon/controller.hpp"
+#include "daemon/daemon_config.hpp"
+#include "daemon/loop_thread.hpp"
+#include "daemon/rig_model.hpp"
+#include "daemon/service.hpp"
+#include "hal/backends/canopen_hal.hpp"
+#include "hal/backends/virtual_hal.hpp"
+
+namespace {
+
+using namespace stewart;
+using namespace stewart::daemon;
+
+double to_ms(std::int64_t ns) { return static_cast<double>(ns) * 1e-6; }
+
+void notify(const char* state) {
+#ifdef STEWART_HAVE_SYSTEMD
+  sd_notify(0, state);
+#else
+  (void)state;
+#endif
+}
+
+/// Watchdog interval from systemd (0 = not asked for).
+std::chrono::microseconds watchdog_interval() {
+#ifdef STEWART_HAVE_SYSTEMD
+  std::uint64_t usec = 0;
+  if (sd_watchdog_enabled(0, &usec) > 0) return std::chrono::microseconds(usec);
+#endif
+  return std::chrono::microseconds(0);
+}
+
+void setup_logging(const std::string& level) {
+  auto logger = spdlog::stderr_color_mt("stewartd");
+  // Under systemd, journald adds its own timestamps.
+  logger->set_pattern(std::getenv("JOURNAL_STREAM") != nullptr ? "%^%l%$: %v" : "[%Y-%m-%d %H:%M:%S.%e] [%^%l%$] %v");
+  spdlog::set_default_logger(logger);
+  spdlog::set_level(spdlog::level::from_str(level));
+  spdlog::flush_on(spdlog::level::warn);
+}
+
+std::unique_ptr<hal::ActuatorHal> make_hal(const DeploymentConfig& config) {
+  if (config.backend == Backend::kCanopen) return std::make_unique<hal::CanopenHal>(config.canopen);
+  return std::make_unique<hal::VirtualHal>(config.canopen);
+}
+
+int run(const DeploymentConfig& config, RigModel& model) {
+  // Signals are taken synchronously by the main thread; every thread started below inherits the mask.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  ::signal(SIGPIPE, SIG_IGN);
+
+  auto hal = make_hal(config);
+  auto commands = std::make_unique<CommandQueue>();
+  auto acks = std::make_unique<AckQueue>();
+  auto telemetry = std::make_unique<Seqlock<Telemetry>>();
+  auto log = std::make_unique<RtLog>();
+  Recorder recorder;
+
+  ControllerSettings settings;
+  settings.period = config.daemon.period;
+  settings.stream_timeout = config.daemon.stream_timeout;
+  settings.enable_timeout = config.daemon.enable_timeout;
+  settings.shutdown_timeout = config.daemon.shutdown_timeout;
+  settings.neutral_pose = config.rig.geometry.neutral_pose;
+  auto controller = std::make_unique<Controller>(settings, *hal, *model.planner, *commands, *acks, *telemetry, *log,
+                                                 recorder);
+  const auto period_ns = static_cast<std::int64_t>(std::llround(config.daemon.period * 1e9));
+  LoopThread loop(period_ns, *controller, config.daemon.realtime);
+
+  RealtimeOutcome realtime;
+  Service::Context context;
+  context.config = &config;
+  context.planner = model.planner.get();
+  context.commands = commands.get();
+  context.acks = acks.get();
+  context.telemetry = telemetry.get();
+  context.recorder = &recorder;
+  context.realtime = &realtime;
+  context.backend = hal->backend_name();
+  Service service(context);
+  CommandServer server(config.daemon.server, service);
+  service.attach(&server.counters());
+  try {
+    server.open();
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+  // The drives' heartbeat consumers run from activate() on: start the loop right after it.
+  spdlog::info("HAL {}: configuring the drives", hal->backend_name());
+  if (hal->configure() != hal::Result::kOk || hal->activate() != hal::Result::kOk) {
+    spdlog::error("HAL {}: {}", hal->backend_name(), hal->last_error());
+    hal->deactivate();
+    return 1;
+  }
+  const auto load = canopen::compute_bus_load(config.canopen.bus_load_input());
+  spdlog::info("HAL {}: drives operational (disabled); bus load {:.1f} % at {} us", hal->backend_name(),
+               load.total * 100, config.canopen.cycle_us);
+
+  realtime = loop.start();
+  for (const auto& warning : realtime.warnings) spdlog::warn("realtime: {}", warning);
+  spdlog::info("loop running at {:.0f} Hz (SCHED_FIFO {}, mlockall {}, pinned {})", 1.0 / config.daemon.period,
+               realtime.fifo ? "yes" : "no", realtime.memory_locked ? "yes" : "no", realtime.pinned ? "yes" : "no");
+
+  std::thread server_thread([&] { server.run(); });
+
+  std::atomic<bool> housekeeping_stop{false};
+  const auto watchdog = config.daemon.watchdog ? watchdog_interval() : std::chrono::microseconds(0);
+  std::thread housekeeping([&] {
+    auto last_ping = std::chrono::steady_clock::now();
+    std::uint64_t last_cycles = loop.cycles();
+    while (!housekeeping_stop.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      log->drain();
+      recorder.drain();
+      const auto now = std::chrono::steady_clock::now();
+      if (watchdog.count() > 0 && now - last_ping >= watchdog / 4) {
+        // Only a loop that still advances keeps the watchdog quiet: a stuck loop gets the daemon restarted.
+        const std::uint64_t cycles = loop.cycles();
+        if (cycles != last_cycles) notify("WATCHDOG=1");
+        last_cycles = cycles;
+        last_ping = now;
+      }
+    }
+    log->drain();
+  });
+
+  notify("READY=1\nSTATUS=loop running, drives disabled");
+  spdlog::info("ready: command socket {}", config.daemon.server.socket_path);
+
+  // Wait for SIGTERM / SIGINT (or the loop ending by itself).
+  int signal_number = 0;
+  while (signal_number == 0 && !loop.finished()) {
+    timespec timeout{0, 100'000'000};
+    const int s = sigtimedwait(&signals, nullptr, &timeout);
+    if (s > 0) signal_number = s;
+  }
+  if (signal_number != 0) spdlog::info("{}: stopping on the path, then disabling the drives", strsignal(signal_number));
+  notify("STOPPING=1\nSTATUS=stopping");
+  controller->request_shutdown();
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration<double>(config.daemon.shutdown_timeout + 1.0);
+  while (!loop.finished() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const bool clean = loop.finished();
+  loop.request_stop();
+  loop.join();
+  server.request_stop();
+  server_thread.join();
+  server.close();
+  const Telemetry last = telemetry->load();
+  if (last.fault != FaultReason::kNone) {
+    spdlog::warn("fault latched at exit: {} (drive {}); HAL: {}", to_string(last.fault), last.fault_drive,
+                 hal->last_error());
+  }
+  hal->deactivate();
+  const std::uint64_t rows = recorder.stop();
+  housekeeping_stop = true;
+  housekeeping.join();
+  if (rows > 0) spdlog::info("recorder: {} rows written", rows);
+  spdlog::info("loop: {} cycles, {} overruns, lateness p50/p99/max {:.3f}/{:.3f}/{:.3f} ms, compute p50/p99/max "
+               "{:.3f}/{:.3f}/{:.3f} ms",
+               last.timing.cycles, last.timing.overruns, to_ms(last.timing.lateness_p50), to_ms(last.timing.lateness_p99),
+               to_ms(last.timing.lateness_max), to_ms(last.timing.compute_p50), to_ms(last.timing.compute_p99),
+               to_ms(last.timing.compute_max));
+  if (!clean) {
+    spdlog::error("shutdown did not complete within {} s; drives deactivated anyway", config.daemon.shutdown_timeout);
+    return 1;
+  }
+  spdlog::info("stopped cleanly");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"stewartd: motion controller daemon for electric-cylinder Stewart platforms"};
+  std::string config_path = "config/stewartd-virtual.yaml";
+  std::string socket;
+  std::string log_level;
+  bool check_config = false;
+  app.add_option("-c,--config", config_path, "deployment config (YAML)")->capture_default_str();
+  app.add_option("--socket", socket, "command socket path (overrides daemon.socket)");
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error (overrides daemon.log_level)")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+  app.add_flag("--check-config", check_config, "validate the config, print the derived figures and exit");
+  app.set_version_flag("--version", std::string("stewartd ") + STEWARTD_VERSION);
+  CLI11_PARSE(app, argc, argv);
+
+  DeploymentConfig config;
+  try {
+    config = load_deployment_config(config_path, socket);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "stewartd: invalid configuration: %s\n", e.what());
+    return 2;
+  }
+  setup_logging(log_level.empty() ? config.daemon.log_level : log_level);
+  try {
+    spdlog::info("stewartd {}: config {}, rig {}", STEWARTD_VERSION, config.file, config.rig_file);
+    RigModel model(config);
+    if (check_config) {
+      std::fputs(check_config_report(config, model).c_str(), stdout);
+      std::puts("configuration OK");
+      return 0;
+    }
+    return run(config, model);
+  } catch (const std::exception& e) {
+    if (check_config) {
+      std::fprintf(stderr, "stewartd: invalid configuration: %s\n", e.what());
+      return 2;
+    }
+    spdlog::critical("{}", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,84 @@
+#pragma once
+// The loop's state as the rest of the daemon sees it: one trivially copyable snapshot published through
+// a seqlock every cycle (status, watchdog, server-side checks), and the loop-timing figures.
+
+#include <array>
+#include <cstdint>
+
+#include "hal/actuator_hal.hpp"
+#include "stewart/planner/planner.hpp"
+#include "stewart/workspace/workspace_map.hpp"
+
+namespace stewart::daemon {
+
+/// Power state of the six drives as the controller drives them.
+enum class PowerState : std::uint8_t {
+  kDisabled,   ///< drives disabled; commands hold the actual position
+  kEnabling,   ///< CiA 402 enable sequence in progress
+  kEnabled,    ///< drives follow the planner
+  kDisabling,  ///< braking to rest on the path, then disable
+  kQuickStop,  ///< a drive fault: all six were sent quick stop
+};
+const char* to_string(PowerState state) noexcept;
+
+/// Why a fault was latched (cleared only by `reset`).
+enum class FaultReason : std::uint8_t {
+  kNone,
+  kDriveFault,        ///< a drive reported FAULT / EMCY
+  kDriveLost,         ///< a drive went offline (heartbeat or TPDO time-out)
+  kDriveLeftEnabled,  ///< a drive left operation enabled by itself (quick stop, disabled)
+  kHalError,          ///< read/write of the HAL failed
+  kEnableFailed,      ///< the enable sequence did not complete in time
+  kPlannerRejected,   ///< the planner refused a target while moving; it stopped on the path
+  kPlannerNumerical,  ///< a non-finite value in the planner
+  kPlannerReset,      ///< the planner could not start from the drives' positions (FK / stroke)
+  kInjected,          ///< fault injected by a test command (virtual backend)
+};
+const char* to_string(FaultReason reason) noexcept;
+
+/// Loop timing since start [ns]; quantiles are refreshed every 100 cycles.
+struct LoopTiming {
+  std::uint64_t cycles = 0;        ///< cycles executed
+  std::uint64_t overruns = 0;      ///< deadlines missed (a cycle ended after the next deadline)
+  std::int64_t period_ns = 0;
+  std::int64_t started_ns = 0;     ///< CLOCK_MONOTONIC of the first deadline
+  std::int64_t lateness_p50 = 0, lateness_p99 = 0, lateness_max = 0;  ///< wake-up after the deadline
+  std::int64_t compute_p50 = 0, compute_p99 = 0, compute_max = 0;     ///< read + step + write
+};
+
+struct Telemetry {
+  std::int64_t time_ns = 0;  ///< CLOCK_MONOTONIC of this cycle
+  LoopTiming timing;
+  PowerState power = PowerState::kDisabled;
+  planner::Status planner_status = planner::Status::kNotReset;
+  bool shutting_down = false;
+  bool finished = false;  ///< shutdown complete: drives disabled, the loop may end
+
+  FaultReason fault = FaultReason::kNone;
+  int fault_drive = -1;                 ///< drive concerned, -1 = none / all
+  std::uint16_t fault_error_code = 0;   ///< EMCY error code of that drive
+  hal::DriveState fault_drive_state = hal::DriveState::kOffline;
+  std::uint64_t faults = 0;             ///< faults latched since start
+
+  std::array<double, 6> pose{};         ///< commanded pose [m, rad]
+  std::array<double, 6> legs{};         ///< commanded leg lengths [m]
+  std::array<double, 6> leg_velocities{};  ///< commanded [m/s]
+  std::array<double, 6> actual{};       ///< actual leg lengths [m]
+  std::array<hal::DriveState, 6> drives{};
+  std::array<std::uint16_t, 6> error_codes{};
+  std::uint64_t stale_cycles = 0;
+
+  double s = 0, sdot = 0, lambda_v = 1, kappa = 0, velocity_ratio = 0, acceleration_ratio = 0;
+  WorkspaceLevel level = WorkspaceLevel::kOutside;
+  std::uint64_t target_id = 0;          ///< id of the current move (0: none)
+  std::array<double, 6> target{};       ///< its target pose
+  bool target_reached = false;          ///< at rest at the target of the last move
+  planner::PlannerCounters planner_counters{};
+
+  std::uint64_t commands = 0;           ///< commands taken from the queue
+  std::uint64_t stream_samples = 0, stream_rejected = 0, stream_timeouts = 0;
+  double stream_last_t = 0;             ///< time of the last accepted stream sample [s]
+  std::uint64_t recorder_dropped = 0;
+};
+
+}  // namespace stewart::daemon
