@@ -34,3 +34,7 @@ if(STEWART_BUILD_BENCHMARKS)
   add_executable(bench_can_bus bench_can_bus.cpp)
   target_link_libraries(bench_can_bus PRIVATE stewart::hal benchmark::benchmark stewart::warnings)
 endif()
+
+add_executable(test_virtual_bus_property test_virtual_bus_property.cpp)
+target_link_libraries(test_virtual_bus_property PRIVATE stewart::hal stewart::test_support GTest::gtest stewart::warnings)
+stewart_add_property_test(test_virtual_bus_property 2000)

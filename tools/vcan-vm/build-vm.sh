@@ -9,6 +9,7 @@
 # Needs: apt-get (download only, no root), dpkg-deb, xz, gzip, busybox-static, can-utils, iproute2, binutils.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
+. "$here/lib.sh"
 
 build_dir="" rebuild=0
 while [ $# -gt 0 ]; do
@@ -34,7 +35,7 @@ exec 9>"$vm/.lock"
 flock 9
 
 if [ "$rebuild" = 1 ]; then rm -f "$vm/vmlinux" "$vm/base.cpio.gz" "$vm/kernel.txt"; fi
-if [ -s "$vm/vmlinux" ] && [ -s "$vm/base.cpio.gz" ] && [ -s "$vm/kernel.txt" ] && [ "$here/init.sh" -ot "$vm/base.cpio.gz" ]; then
+if [ -s "$vm/vmlinux" ] && [ -s "$vm/base.cpio.gz" ] && [ -s "$vm/kernel.txt" ] && [ "$here/init.sh" -ot "$vm/base.cpio.gz" ] && [ "$0" -ot "$vm/base.cpio.gz" ]; then
   exit 0
 fi
 
@@ -84,9 +85,7 @@ copy_with_libs() {
   local src=$1 dst=$2
   mkdir -p "$(dirname "$root$dst")"
   cp -L "$src" "$root$dst"
-  ldd "$src" 2>/dev/null | awk '/=> \// { print $3 } /^\t\/[^ ]+ \(/ { print $1 }' | while read -r lib; do
-    [ -e "$root$lib" ] || { mkdir -p "$(dirname "$root$lib")"; cp -L "$lib" "$root$lib"; }
-  done
+  copy_libs "$root" "$src"
 }
 copy_with_libs "$(readlink -f "$(command -v ip)")" /sbin/ip  # called as /sbin/ip: a bare 'ip' is busybox's
 for tool in $(dpkg -L can-utils | grep -E '^/usr/bin/'); do

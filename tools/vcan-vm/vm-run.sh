@@ -20,6 +20,7 @@
 # Exit status: the command's; 124 on time-out; 125 when the VM failed (no marker, missing payload).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
+. "$here/lib.sh"
 
 usage() { sed -n '2,23p' "$0" | sed 's/^# \{0,1\}//' >&2; exit 2; }
 build_dir="" cwd=/payload timeout_s=170 interactive=0 log="" omit_payload=0
@@ -52,11 +53,6 @@ trap 'rm -rf "$work"' EXIT
 root="$work/root"
 mkdir -p "$root/payload"
 
-copy_libs() {
-  ldd "$1" 2>/dev/null | awk '/=> \// { print $3 } /^\t\/[^ ]+ \(/ { print $1 }' | while read -r lib; do
-    [ -e "$root$lib" ] || { mkdir -p "$(dirname "$root$lib")"; cp -L "$lib" "$root$lib"; }
-  done
-}
 add_path() {
   local src dst
   src=$(realpath -s "$1")
@@ -65,7 +61,7 @@ add_path() {
   cp -rL "$src" "$root$src"
   # ELF executables and libraries anywhere in what was copied bring their libraries.
   while IFS= read -r -d '' f; do
-    if [ "$(head -c 4 "$f" | od -An -c | tr -d ' ')" = '177ELF' ]; then copy_libs "$f"; fi
+    if [ "$(head -c 4 "$f" | od -An -c | tr -d ' ')" = '177ELF' ]; then copy_libs "$root" "$f"; fi
   done < <(find "$root$src" -type f -print0)
   return 0
 }
