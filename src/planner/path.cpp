@@ -44,6 +44,12 @@ bool LocalPath::append(const Pose& pose, double time) noexcept {
   return true;
 }
 
+bool LocalPath::drop_last() noexcept {
+  if (kind_ != Kind::kStream || count_ <= 3) return false;
+  --count_;
+  return true;
+}
+
 void LocalPath::close_stream() noexcept {
   if (kind_ != Kind::kStream || closed_ || count_ == 0) return;
   const Pose last = point(end_point() - 1);

@@ -29,8 +29,9 @@ struct PathPoint {
 class LocalPath {
  public:
   enum class Kind : std::uint8_t { kHold, kLine, kHermite, kStream };
-  /// Control points kept by a stream path (about 0.25 s at 500 Hz); older ones are discarded behind s.
-  static constexpr std::size_t kStreamCapacity = 128;
+  /// Control points kept by a stream path (0.5 s at 500 Hz, enough for a playback delay of a few
+  /// hundred ms); older ones are discarded behind s.
+  static constexpr std::size_t kStreamCapacity = 256;
 
   LocalPath() noexcept { set_hold(Pose::Zero()); }
 
@@ -44,6 +45,10 @@ class LocalPath {
   /// Appends a control point with its stream time [s]. False when the ring is full (the caller keeps
   /// the sample for later or drops it). Extends s_end() by one once four points exist.
   bool append(const Pose& pose, double time) noexcept;
+  /// Removes the newest control point (a sample whose new segment failed a check). False if none.
+  bool drop_last() noexcept;
+  /// Sets the stream time of control point g (global index) [s].
+  void set_point_time(std::int64_t g, double time) noexcept { times_[slot(g)] = time; }
   /// Closes the stream: the last point is repeated twice, so the path ends exactly on it, at rest.
   void close_stream() noexcept;
   /// Frees control points no longer needed behind parameter s (keeps the segment containing s).

@@ -19,8 +19,9 @@
 //   3. workspace level and kappa of the current pose -> lambda_v (paper mode) or 1;
 //   4. reference o(t): cosine law of eq 67 stretched to the move's duration ("as fast as allowed" when
 //      the duration is 0), or the stream's timestamps played back with a fixed delay;
-//   5. the improved scaling filter (scaling_filter.hpp) under min(lambda_v V+, stopping bound before
-//      the end of the known path) and [a-, a+] (least violation when a+ < a-);
+//   5. the improved scaling filter (scaling_filter.hpp) under min(lambda_v V+, braking profile: the speed
+//      from which the end of the known path is reachable at rest, braking_profile.hpp) and [a-, a+]
+//      (least violation when a+ < a-);
 //   6. integrate s; the next leg velocities T'(s_k+1) sdot_k+1 are checked against the leg velocity
 //      limit and sdot_k+1 is lowered if needed (such cycles are counted as velocity-guarded).
 // The output row k is consistent: pose P(s_k), lengths T(s_k), velocities T'(s_k) sdot_k, accelerations
@@ -32,9 +33,11 @@
 #include "stewart/kinematics/forward_kinematics.hpp"
 #include "stewart/kinematics/kinematics.hpp"
 #include "stewart/planner/bounds.hpp"
+#include "stewart/planner/braking_profile.hpp"
 #include "stewart/planner/path.hpp"
 #include "stewart/planner/planner_config.hpp"
 #include "stewart/planner/scaling_filter.hpp"
+#include "stewart/planner/time_law.hpp"
 #include "stewart/types.hpp"
 #include "stewart/workspace/velocity_regulation.hpp"
 #include "stewart/workspace/workspace_map.hpp"
@@ -108,7 +111,9 @@ struct Checked {
 /// Counters since reset() (monotonic).
 struct PlannerCounters {
   std::uint64_t cycles = 0;
-  std::uint64_t infeasible_cycles = 0;   ///< a+ < a-: least-violation acceleration used
+  /// a+ < a- (least-violation acceleration used), or the velocity guard needed an acceleration
+  /// outside [a-, a+] to keep the next leg velocities within their limit
+  std::uint64_t infeasible_cycles = 0;
   std::uint64_t converted_cycles = 0;    ///< same-signed bounds handled by the converter
   std::uint64_t velocity_guard_cycles = 0;  ///< sdot lowered so that the next leg velocities stay in limit
   std::uint64_t acceleration_violation_cycles = 0;  ///< some |lddot_i| above the limit (must all be infeasible ones)
@@ -117,6 +122,7 @@ struct PlannerCounters {
   std::uint64_t moves = 0;               ///< moves adopted
   std::uint64_t retargets = 0;           ///< moves adopted while moving (blend paths)
   std::uint64_t rejected_moves = 0;      ///< submitted moves rejected at adoption
+  std::uint64_t deferred_moves = 0;      ///< retargets that stopped first (no feasible blend), then moved
   std::uint64_t stream_samples = 0;      ///< samples appended to the stream path
   std::uint64_t rejected_samples = 0;    ///< samples refused (time not increasing, buffer full, path check)
   std::uint64_t stops = 0;               ///< request_stop() calls honoured
@@ -141,7 +147,7 @@ struct PlannerOutput {
   LegVector accelerations = LegVector::Zero();  ///< T'(s) sddot + T''(s) sdot^2 [m/s^2]
   double velocity_ratio = 0;      ///< max_i |ldot_i| / limit
   double acceleration_ratio = 0;  ///< max_i |lddot_i| / limit
-  bool infeasible = false;        ///< a+ < a- this cycle
+  bool infeasible = false;        ///< this cycle's acceleration could not satisfy every limit (see counters)
   bool converted = false;         ///< converter active this cycle
   bool velocity_guarded = false;  ///< sdot_k+1 lowered this cycle
   bool acceleration_violation = false;  ///< acceleration_ratio above 1 (+ tolerance) this cycle
@@ -208,7 +214,6 @@ class Planner {
   void adopt_move(const PreparedMove& move) noexcept;
   void adopt_stream_start(const StreamSample& first) noexcept;
   Reference stream_reference() noexcept;
-  double stopping_bound(double s, double brake) const noexcept;
   Status fail_numerical(PlannerOutput& out) noexcept;
 
   const Kinematics* kin_;
@@ -220,6 +225,8 @@ class Planner {
 
   Mode mode_ = Mode::kUninitialised;
   LocalPath path_;
+  LocalPath probe_;          // scratch for checking candidate paths (no stream data used)
+  BrakingProfile profile_;   // speed limit from which the end of path_ is reachable at rest
   FilterState state_;
   Eval cur_;                 // evaluation at state_.s on path_
   double time_ = 0;          // planner time of the next row [s]
@@ -229,6 +236,8 @@ class Planner {
   bool stop_requested_ = false;
   bool stream_end_requested_ = false;
   bool rejected_this_cycle_ = false;
+  bool deferred_ = false;    // pending_ waits for the stop that its blend needed
+  double angle_radius_ = 1;  // weight of angles against positions when sizing blend tangents [m/rad]
   double stream_clock_offset_ = 0;  // stream time = planner time + offset
   std::int64_t stream_cursor_ = 0;  // control point whose time interval holds the reference
   std::uint32_t path_id_ = 0;

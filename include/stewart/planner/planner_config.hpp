@@ -18,9 +18,11 @@ struct PlannerConfig {
   /// Fraction of the acceleration bounds the filter's switching surface plans with (0, 1]. Below 1 it
   /// brakes a little early, which leaves room when the state-dependent bounds tighten while braking.
   double braking_margin = 0.85;
-  /// Stream playback delay [s]: the reference runs this far behind the newest sample's timestamp, so
-  /// that a little of the path ahead is known.
-  double stream_delay = 0.03;
+  /// Stream playback delay [s]: the reference runs this far behind the sample timestamps, so that part
+  /// of the path ahead is known. The planner must be able to stop within the known path, so a stream
+  /// is followed at full speed only while the lookahead covers the stopping distance: about
+  /// v <= 2 * a_leg * delay for leg speed v (0.2 s on the paper's rig gives 0.24 m/s > its 0.2 m/s).
+  double stream_delay = 0.2;
   /// Targets (and stream samples) must keep this distance from both stroke ends [m]; the paths between
   /// them are checked against the exact stroke at path_check_samples points.
   double stroke_margin = 0.001;

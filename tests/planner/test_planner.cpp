@@ -1,0 +1,293 @@
+// The planner on the paper's rig: moves, arrival on state-dependent bounds, durations, retargets,
+// rejection, stop requests, streams, and that step() does not allocate.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+
+#include "planner/planner_fixture.hpp"
+#include "support/allocation_counter.hpp"
+
+namespace stewart::planner {
+namespace {
+
+using test::check_row;
+using test::planner_rig;
+using test::prepared_move;
+
+struct RunResult {
+  int rows = 0;
+  int finished_at = -1;
+  double max_s_over_end = -1e9;
+  std::string first_violation;
+  PlannerOutput last;
+};
+
+// Steps until the planner reports `until` (or max_rows), checking every row.
+RunResult run(Planner& p, int max_rows, Status until = Status::kFinished, const std::function<void(int, const PlannerOutput&)>& each = {}) {
+  RunResult r;
+  PlannerOutput prev, out;
+  bool have_prev = false;
+  for (int k = 0; k < max_rows; ++k) {
+    const Status st = p.step(out);
+    EXPECT_FALSE(is_error(st)) << to_string(st);
+    const std::string why = check_row(p, out, have_prev ? &prev : nullptr);
+    if (!why.empty() && r.first_violation.empty()) r.first_violation = "row " + std::to_string(k) + ": " + why;
+    r.max_s_over_end = std::max(r.max_s_over_end, out.s - out.s_end);
+    if (each) each(k, out);
+    ++r.rows;
+    prev = out;
+    have_prev = true;
+    if (st == until) {
+      r.finished_at = k;
+      break;
+    }
+  }
+  r.last = out;
+  return r;
+}
+
+Pose neutral() { return planner_rig().kin.geometry().neutral_pose; }
+
+Planner make_planner(VelocityScaling scaling = VelocityScaling::kPaper) {
+  const auto& rig = planner_rig();
+  PlannerConfig cfg = rig.config;
+  cfg.velocity_scaling = scaling;
+  return Planner(rig.kin, &rig.map, rig.regulation, cfg);
+}
+
+TEST(Planner, StepBeforeResetIsAnError) {
+  Planner p = make_planner();
+  PlannerOutput out;
+  EXPECT_EQ(p.step(out), Status::kNotReset);
+  EXPECT_FALSE(p.reset(Pose::Constant(std::nan(""))));
+}
+
+TEST(Planner, MoveAsFastAsAllowedArrivesExactlyWithinLimits) {
+  Planner p = make_planner();
+  ASSERT_TRUE(p.reset(neutral()));
+  Pose target = neutral();
+  target << 0.15, -0.1, 1.65, 0.05, -0.03, 0.08;
+  p.submit(prepared_move(p, neutral(), target));
+  const RunResult r = run(p, 20000);
+  EXPECT_EQ(r.first_violation, "");
+  ASSERT_GT(r.finished_at, 0) << "never finished";
+  EXPECT_LT((r.last.pose - target).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_EQ(p.counters().end_clamp_cycles, 0u);
+  EXPECT_EQ(p.counters().acceleration_violation_cycles, p.counters().infeasible_cycles == 0 ? 0u
+                                                                                          : p.counters().acceleration_violation_cycles);
+  // It is a minimum-time law: some leg runs at its velocity limit on the way.
+  double vr = 0;
+  Planner q = make_planner();
+  q.reset(neutral());
+  q.submit(prepared_move(q, neutral(), target));
+  run(q, 20000, Status::kFinished, [&](int, const PlannerOutput& o) { vr = std::max(vr, o.velocity_ratio); });
+  EXPECT_GT(vr, 0.95);
+}
+
+// DESIGN.md's measured failure: a long heave with a reference that runs ahead overshot the end on
+// state-dependent bounds. Here: heaves over most of the stroke, up and down, must arrive exactly.
+TEST(Planner, LongHeavesArriveExactlyOnStateDependentBounds) {
+  for (double z0 : {1.25, 1.3, 1.9}) {
+    for (double z1 : {1.95, 1.3, 1.22}) {
+      if (std::abs(z1 - z0) < 0.3) continue;
+      Pose a = neutral(), b = neutral();
+      a[2] = z0;
+      b[2] = z1;
+      Planner p = make_planner();
+      if (!p.check_pose(a).empty() || !p.check_pose(b).empty()) continue;
+      ASSERT_TRUE(p.reset(a));
+      p.submit(prepared_move(p, a, b));
+      const RunResult r = run(p, 40000, Status::kFinished, [&](int k, const PlannerOutput& o) {
+        if (std::getenv("PLANNER_TRACE") && k % 20 == 0)
+          std::printf("%g->%g t %.3f s %.6f sdot %.5f sddot %.4f vf %.4f V+ %.4f a- %.4f a+ %.4f\n", z0, z1, o.time, o.s,
+                      o.sdot, o.sddot, o.v_filter, o.bounds.V_plus, o.bounds.a_minus, o.bounds.a_plus);
+      });
+      EXPECT_EQ(r.first_violation, "") << z0 << " -> " << z1;
+      ASSERT_GT(r.finished_at, 0) << z0 << " -> " << z1;
+      EXPECT_LE(r.max_s_over_end, 0.0);
+      EXPECT_LT(std::abs(r.last.pose[2] - z1), 1e-9);
+      EXPECT_EQ(p.counters().end_clamp_cycles, 0u) << z0 << " -> " << z1;
+      EXPECT_EQ(p.counters().acceleration_violation_cycles, 0u) << z0 << " -> " << z1;
+    }
+  }
+}
+
+TEST(Planner, MoveWithDurationFollowsTheCosineLaw) {
+  Planner p = make_planner();
+  ASSERT_TRUE(p.reset(neutral()));
+  Pose target = neutral();
+  target[0] += 0.05;
+  target[5] += 0.02;
+  p.submit(prepared_move(p, neutral(), target, 4.0));
+  double worst = 0;
+  const RunResult r = run(p, 5000, Status::kFinished, [&](int, const PlannerOutput& o) {
+    worst = std::max(worst, std::abs(o.s - o.o));
+  });
+  EXPECT_EQ(r.first_violation, "");
+  ASSERT_GT(r.finished_at, 0);
+  EXPECT_NEAR(r.finished_at * 0.002, 4.0, 0.05);  // a slow move is not scaled: it ends on time
+  EXPECT_LT(worst, 1e-3);
+}
+
+TEST(Planner, RetargetKeepsPoseAndLegVelocityContinuous) {
+  Planner p = make_planner();
+  ASSERT_TRUE(p.reset(neutral()));
+  Pose t1 = neutral(), t2 = neutral();
+  t1[0] += 0.25;
+  t2[1] += 0.2;
+  t2[3] += 0.05;
+  p.submit(prepared_move(p, neutral(), t1));
+  RunResult r = run(p, 400, Status::kFinished);
+  ASSERT_LT(r.finished_at, 0) << "should still be moving";
+  ASSERT_GT(r.last.sdot, 0);
+  const PlannerOutput before = r.last;
+  p.submit(prepared_move(p, before.pose, t2));
+  PlannerOutput after;
+  p.step(after);
+  EXPECT_EQ(p.counters().retargets, 1u);
+  EXPECT_EQ(check_row(p, after, &before), "");
+  EXPECT_NE(after.path_id, before.path_id);
+  r = run(p, 20000);
+  EXPECT_EQ(r.first_violation, "");
+  ASSERT_GT(r.finished_at, 0);
+  EXPECT_LT((r.last.pose - t2).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(Planner, TargetsOutsideTheStrokeOrWorkspaceAreRejectedWithAReason) {
+  Planner p = make_planner();
+  ASSERT_TRUE(p.reset(neutral()));
+  Pose high = neutral();
+  high[2] = 2.3;
+  auto c = p.validate_move({high, 0.0, 0}, neutral());
+  EXPECT_FALSE(c.ok());
+  EXPECT_NE(c.reason.find("outside the stroke"), std::string::npos) << c.reason;
+  Pose bad = neutral();
+  bad[0] = std::nan("");
+  EXPECT_NE(p.validate_move({bad, 0.0, 0}, neutral()).reason.find("non-finite"), std::string::npos);
+  EXPECT_NE(p.validate_move({neutral(), -1.0, 0}, neutral()).reason.find("duration"), std::string::npos);
+  // An invalid (default) move is ignored and nothing moves.
+  p.submit(PreparedMove{});
+  PlannerOutput out;
+  EXPECT_EQ(p.step(out), Status::kIdle);
+  EXPECT_EQ(out.sdot, 0.0);
+}
+
+TEST(Planner, StopRequestBrakesOnThePathWithinLimits) {
+  Planner p = make_planner();
+  ASSERT_TRUE(p.reset(neutral()));
+  Pose t = neutral();
+  t[1] -= 0.3;
+  p.submit(prepared_move(p, neutral(), t));
+  RunResult r = run(p, 200, Status::kFinished);
+  ASSERT_GT(r.last.sdot, 0);
+  p.request_stop();
+  r = run(p, 5000, Status::kIdle);
+  EXPECT_EQ(r.first_violation, "");
+  ASSERT_GT(r.finished_at, 0);
+  EXPECT_EQ(r.last.sdot, 0.0);
+  PlannerOutput out;
+  EXPECT_EQ(p.step(out), Status::kIdle);
+  EXPECT_EQ(out.velocities.norm(), 0.0);
+}
+
+// A stream that stops arriving: the planner never runs past the last known part of the path and
+// comes to rest there within the limits; end_stream() then takes it to the last sample exactly.
+TEST(Planner, StreamNeverRunsPastTheKnownPathAndStopsThere) {
+  Planner p = make_planner();
+  ASSERT_TRUE(p.reset(neutral()));
+  const double dt = 0.01;  // 100 Hz samples
+  int sent = 0;
+  Pose last = Pose::Zero();
+  auto sample_at = [&](int i) {
+    Pose x = neutral();
+    const double t = i * dt;
+    x[0] += 0.08 * std::sin(1.5 * t);
+    x[2] += 0.05 * (1 - std::cos(2.0 * t));
+    x[4] += 0.03 * std::sin(t);
+    return StreamSample{t, x};
+  };
+  PlannerOutput prev, out;
+  bool have_prev = false;
+  double max_over = -1;
+  for (int k = 0; k < 3000; ++k) {
+    const double now = k * 0.002;
+    while (sent < 250 && sent * dt <= now + 0.04) {  // samples arrive a little ahead, then stop at 2.5 s
+      const auto c = p.validate_sample(sample_at(sent));
+      ASSERT_TRUE(c.ok()) << c.reason;
+      ASSERT_TRUE(p.push_sample(c.value));
+      last = c.value.sample().pose;
+      ++sent;
+    }
+    const Status st = p.step(out);
+    ASSERT_FALSE(is_error(st));
+    const std::string why = test::check_row(p, out, have_prev ? &prev : nullptr);
+    ASSERT_EQ(why, "") << "row " << k;
+    max_over = std::max(max_over, out.s - out.s_end);
+    prev = out;
+    have_prev = true;
+  }
+  EXPECT_LE(max_over, 0.0);
+  EXPECT_EQ(out.status, Status::kStreamWaiting);
+  EXPECT_EQ(out.sdot, 0.0);
+  EXPECT_EQ(out.s, out.s_end);
+  EXPECT_EQ(p.counters().end_clamp_cycles, 0u);
+  EXPECT_EQ(p.counters().rejected_samples, 0u);
+  p.end_stream();
+  const RunResult r = run(p, 5000, Status::kFinished, [&](int k, const PlannerOutput& o) {
+    if (std::getenv("PLANNER_TRACE") && k < 60) {
+      std::printf("t %.3f %s s %.6f/%.6f sdot %.5f sddot %.4f a- %.4f a+ %.4f acc %.4f guard %d o %.4f vf %.4f\n",
+                  o.time, to_string(o.status), o.s, o.s_end, o.sdot, o.sddot, o.bounds.a_minus, o.bounds.a_plus,
+                  o.acceleration_ratio, o.velocity_guarded ? 1 : 0, o.o, o.v_filter);
+    }
+  });
+  EXPECT_EQ(r.first_violation, "");
+  ASSERT_GT(r.finished_at, 0);
+  EXPECT_LT((r.last.pose - last).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(Planner, StreamSamplesMustHaveIncreasingTime) {
+  Planner p = make_planner();
+  ASSERT_TRUE(p.reset(neutral()));
+  auto c = p.validate_sample({1.0, neutral()});
+  ASSERT_TRUE(c.ok());
+  EXPECT_TRUE(p.push_sample(c.value));
+  EXPECT_FALSE(p.push_sample(c.value));
+  EXPECT_EQ(p.counters().rejected_samples, 1u);
+}
+
+TEST(Planner, StepDoesNotAllocate) {
+  Planner p = make_planner();
+  ASSERT_TRUE(p.reset(neutral()));
+  Pose t1 = neutral(), t2 = neutral();
+  t1[0] += 0.2;
+  t2[2] -= 0.1;
+  const PreparedMove m1 = prepared_move(p, neutral(), t1), m2 = prepared_move(p, t1, t2);
+  std::vector<PreparedSample> samples;
+  for (int i = 0; i < 100; ++i) {
+    Pose x = t2;
+    x[1] += 0.001 * i;
+    samples.push_back(p.validate_sample({0.01 * i, x}).value);
+  }
+  PlannerOutput out;
+  test::AllocationGuard guard;
+  p.submit(m1);
+  for (int k = 0; k < 300; ++k) p.step(out);
+  p.submit(m2);  // retarget while moving
+  for (int k = 0; k < 3000 && out.status != Status::kFinished; ++k) p.step(out);
+  for (int i = 0; i < 100; ++i) {
+    p.push_sample(samples[i]);
+    p.step(out);
+    p.step(out);
+    p.step(out);
+    p.step(out);
+    p.step(out);
+  }
+  p.request_stop();
+  for (int k = 0; k < 1000; ++k) p.step(out);
+  EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_GT(p.counters().stream_samples, 50u);
+}
+
+}  // namespace
+}  // namespace stewart::planner
