@@ -35,3 +35,13 @@ regulation:
   lambda_out: 0.4                     # eq 64, in the outer region
   kappa0: 10                          # eq 63 normal threshold
   kappac: 20                          # eq 63 critical threshold
+
+# Online planner (docs/planner.md). All keys optional; these are the defaults.
+planner:
+  ts: 0.002                 # sampling period [s]
+  velocity_scaling: paper   # paper: lambda_v of eqs 62-66 | none: lambda_v = 1
+  braking_margin: 0.85      # fraction of |a-| the filter and the braking profile plan with
+  stream_delay: 0.2         # stream playback delay [s]; full leg speed needs about v / (2 a) = 0.17 s
+  stroke_margin: 0.001      # targets keep this far from both stroke ends [m]
+  path_check_samples: 64    # points at which a new path is checked against the stroke
+  violation_tolerance: 1.0e-6  # leg acceleration counts as a violation above limit * (1 + this)
