@@ -5,6 +5,15 @@ namespace stewart::canopen {
 using cia402::State;
 namespace cw = cia402::controlword;
 
+Failure DriveControl::drive_fault_failure() const noexcept {
+  Failure f;
+  f.kind = FailureKind::kDriveFault;
+  f.node = node_;
+  f.code = statusword_;
+  f.state = state_;
+  return f;
+}
+
 void DriveControl::reset() noexcept {
   goal_ = Goal::kDisabled;
   state_ = State::kUnknown;
@@ -28,14 +37,7 @@ void DriveControl::on_statusword(std::uint16_t statusword, TimePoint /*now*/) no
   has_statusword_ = true;
   state_ = cia402::decode_statusword(statusword);
   const bool drive_fault = state_ == State::kFault || state_ == State::kFaultReactionActive;
-  if (drive_fault && !failure_ && reset_phase_ == ResetPhase::kIdle) {
-    Failure f;
-    f.kind = FailureKind::kDriveFault;
-    f.node = node_;
-    f.code = statusword;
-    f.state = state_;
-    failure_ = f;
-  }
+  if (drive_fault && !failure_ && reset_phase_ == ResetPhase::kIdle) failure_ = drive_fault_failure();
 }
 
 void DriveControl::fail(const Failure& failure) noexcept {
@@ -55,14 +57,7 @@ std::uint16_t DriveControl::next_controlword(TimePoint now) noexcept {
     }
     if (in_fault && now - reset_started_ < timeout_) return cw::kFaultReset;
     reset_phase_ = ResetPhase::kIdle;
-    if (in_fault) {  // the drive did not leave fault: its fault is still there
-      Failure f;
-      f.kind = FailureKind::kDriveFault;
-      f.node = node_;
-      f.code = statusword_;
-      f.state = state_;
-      failure_ = f;
-    }
+    if (in_fault) failure_ = drive_fault_failure();  // the drive did not leave fault: its fault is still there
     return cw::kDisableVoltage;
   }
 

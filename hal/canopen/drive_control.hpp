@@ -57,6 +57,7 @@ class DriveControl {
  private:
   enum class ResetPhase : std::uint8_t { kIdle, kLow, kHigh };
   void set_goal(Goal goal) noexcept { goal_ = goal; }
+  Failure drive_fault_failure() const noexcept;
 
   NodeId node_ = 0;
   std::chrono::milliseconds timeout_{500};

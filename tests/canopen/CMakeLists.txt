@@ -19,3 +19,9 @@ if(STEWART_BUILD_BENCHMARKS)
   add_executable(bench_canopen_cycle bench_canopen_cycle.cpp)
   target_link_libraries(bench_canopen_cycle PRIVATE stewart::hal benchmark::benchmark stewart::warnings)
 endif()
+
+# Over a real kernel CAN stack (vcan0): run by tools/vcan-vm, skipped with the reason elsewhere.
+add_executable(test_canopen_vcan test_canopen_vcan.cpp)
+target_link_libraries(test_canopen_vcan PRIVATE stewart::hal GTest::gtest_main stewart::warnings)
+add_test(NAME test_canopen_vcan COMMAND test_canopen_vcan)
+set_tests_properties(test_canopen_vcan PROPERTIES LABELS "vcan" TIMEOUT 120)

@@ -6,13 +6,17 @@
 #include "rig.hpp"
 
 namespace {
+/// Boots and enables the rig; false (benchmark marked as failed) when that does not work.
+bool ready(stewart::test::CanopenRig& rig, benchmark::State& state) {
+  rig.boot();
+  if (rig.enable_all()) return true;
+  state.SkipWithError("drives did not enable");
+  return false;
+}
+
 void BM_MasterCycle(benchmark::State& state) {
   stewart::test::CanopenRig rig;
-  rig.boot();
-  if (!rig.enable_all()) {
-    state.SkipWithError("drives did not enable");
-    return;
-  }
+  if (!ready(rig, state)) return;
   const stewart::LegVector hold = rig.actual();
   auto t = rig.now();
   for (auto _ : state) {
@@ -29,11 +33,7 @@ BENCHMARK(BM_MasterCycle);
 
 void BM_SimulatedDrivesStep(benchmark::State& state) {
   stewart::test::CanopenRig rig;
-  rig.boot();
-  if (!rig.enable_all()) {
-    state.SkipWithError("drives did not enable");
-    return;
-  }
+  if (!ready(rig, state)) return;
   const stewart::LegVector hold = rig.actual();
   auto t = rig.now();
   for (auto _ : state) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <thread>
 #include <vector>
 
@@ -61,6 +62,7 @@ TEST(CanopenMaster, BootsConfiguresEnablesAndFollowsALegSequence) {
     ASSERT_TRUE(rig.master().all_enabled()) << "cycle " << k;
   }
   // Servo lag at 0.157 m/s with omega_n = 60 rad/s: 2 v / omega_n = 5.2 mm; the drives never fault.
+  std::printf("worst following lag over %d cycles: %.2f mm\n", cycles, worst * 1e3);
   EXPECT_LT(worst, 0.008);
   EXPECT_GT(worst, 0.001);  // and they really are a lag, not a copy of the command
   for (std::size_t i = 0; i < kLegs; ++i) {
@@ -433,6 +435,21 @@ TEST(CanopenMasterFailure, DeadMasterMakesEveryDriveStopOnItsOwn) {
     EXPECT_EQ(s.state, cia402::State::kFault) << i;
     EXPECT_LT(std::abs(s.velocity), 1e-3) << i;
   }
+}
+
+TEST(CanopenMasterFailure, DriveThatRebootsWhileOperational) {
+  CanopenRig rig;
+  rig.boot();
+  ASSERT_TRUE(rig.enable_all());
+  auto& tester = rig.bus().add_endpoint("tester");
+  ASSERT_FALSE(tester.send(encode_nmt(NmtCommand::kResetNode, 2)));  // e.g. a brown-out of drive 2
+  const LegVector hold = rig.actual();
+  rig.advance(std::chrono::microseconds{100});
+  for (int k = 0; k < 3; ++k) rig.cycle(hold);
+  EXPECT_EQ(rig.master().drive(1).failure.kind, FailureKind::kDriveRebooted);
+  EXPECT_EQ(rig.master().drive(1).hal_state, DriveState::kFault);
+  EXPECT_EQ(rig.master().last_error(), "node 2: drive rebooted (boot-up message while operational)");
+  for (std::size_t i : {0u, 2u, 3u, 4u, 5u}) EXPECT_FALSE(rig.master().drive(i).failure) << i;
 }
 
 TEST(CanopenMaster, QuickStopAndDisableRequests) {
