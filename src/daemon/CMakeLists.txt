@@ -1,14 +1,16 @@
 # stewartd: the daemon (loop thread, command server, telemetry, systemd glue, main).
-# stewart::protocol is the request/response definition shared with stewartctl (no HAL, no planner);
+# stewart::protocol is the request/response definition and the socket client shared with stewartctl
+# (no HAL, no planner);
 # stewart_daemon holds everything else but main() so that the tests link the same code.
-add_library(stewart_protocol STATIC protocol.cpp)
+add_library(stewart_protocol STATIC protocol.cpp client.cpp)
 add_library(stewart::protocol ALIAS stewart_protocol)
 target_include_directories(stewart_protocol PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(stewart_protocol PUBLIC nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen
   PRIVATE stewart::warnings)
 
 file(GLOB daemon_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-list(REMOVE_ITEM daemon_sources ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/protocol.cpp)
+list(REMOVE_ITEM daemon_sources ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/protocol.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/client.cpp)
 add_library(stewart_daemon STATIC ${daemon_sources})
 add_library(stewart::daemon ALIAS stewart_daemon)
 target_include_directories(stewart_daemon PUBLIC ${PROJECT_SOURCE_DIR}/src)

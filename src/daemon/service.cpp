@@ -166,9 +166,12 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
         return protocol::error_response(id, ErrorCode::kNotEnabled,
                                         fmt::format("the drives are {}: enable first", to_string(t.power)));
       }
-      // A new stream may restart its clock once the previous one has come to rest.
-      const bool at_rest = t.planner_status != planner::Status::kStreaming;
-      if (stream_seen_ && request.t <= last_stream_t_ && !at_rest) {
+      // Samples closer together than the stream time-out belong to one stream and need increasing t;
+      // after a time-out a new stream may start its clock anew.
+      const auto now = std::chrono::steady_clock::now();
+      const bool same_stream =
+          stream_seen_ && now - last_stream_wall_ < std::chrono::duration<double>(ctx_.config->daemon.stream_timeout);
+      if (same_stream && request.t <= last_stream_t_) {
         return protocol::error_response(
             id, ErrorCode::kStreamOrder,
             fmt::format("stream: t = {} s is not after the previous sample's t = {} s", request.t, last_stream_t_));
@@ -182,6 +185,7 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
         return protocol::error_response(id, ErrorCode::kQueueFull, "stream: the loop's command queue is full");
       }
       last_stream_t_ = request.t;
+      last_stream_wall_ = now;
       stream_seen_ = true;
       return protocol::ok_response(id);
     }

@@ -55,6 +55,7 @@ class Service final : public RequestHandler {
   std::map<std::uint64_t, Pending> pending_;
   double last_stream_t_ = 0;
   bool stream_seen_ = false;
+  std::chrono::steady_clock::time_point last_stream_wall_{};
   std::chrono::steady_clock::duration answer_timeout_;
 };
 

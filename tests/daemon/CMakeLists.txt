@@ -6,3 +6,13 @@ add_executable(test_lockfree test_lockfree.cpp)
 target_link_libraries(test_lockfree PRIVATE stewart::daemon stewart::test_support GTest::gtest stewart::warnings)
 stewart_add_property_test(test_protocol 20000)
 stewart_add_property_test(test_lockfree 200)
+
+# End-to-end: the real stewartd on the virtual backend, through its socket only.
+add_executable(test_daemon test_daemon.cpp daemon_process.cpp)
+target_link_libraries(test_daemon PRIVATE stewart::protocol GTest::gtest_main stewart::warnings)
+target_compile_definitions(test_daemon PRIVATE STEWARTD_BINARY="$<TARGET_FILE:stewartd>"
+  STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_daemon stewartd)
+add_test(NAME test_daemon COMMAND test_daemon)
+# Each case runs a daemon with a 500 Hz loop: run them alone so the shared cores are not oversubscribed.
+set_tests_properties(test_daemon PROPERTIES LABELS "daemon" TIMEOUT 600 RUN_SERIAL TRUE)

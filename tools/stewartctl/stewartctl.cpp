@@ -2,10 +2,7 @@
 // (src/daemon/protocol.hpp). Human-readable output by default, the daemon's JSON with --json.
 // Exit status: 0 ok, 1 the daemon answered with an error, 2 usage or connection problem.
 
-#include <poll.h>
-#include <sys/socket.h>
-#include <sys/un.h>
-#include <unistd.h>
+
 
 #include <chrono>
 #include <cmath>
@@ -23,6 +20,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "daemon/client.hpp"
 #include "daemon/protocol.hpp"
 
 namespace {
@@ -30,78 +28,9 @@ namespace {
 using nlohmann::json;
 using stewart::daemon::protocol::Command;
 using Clock = std::chrono::steady_clock;
+using stewart::daemon::Client;
 
 constexpr double kDeg = 3.14159265358979323846 / 180.0;
-
-class Connection {
- public:
-  explicit Connection(const std::string& path) {
-    fd_ = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
-    if (fd_ < 0) throw std::runtime_error(fmt::format("socket: {}", std::strerror(errno)));
-    sockaddr_un address{};
-    address.sun_family = AF_UNIX;
-    if (path.size() >= sizeof(address.sun_path)) throw std::runtime_error("socket path too long: " + path);
-    std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
-    if (::connect(fd_, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) != 0) {
-      const int err = errno;
-      ::close(fd_);
-      throw std::runtime_error(fmt::format("cannot connect to stewartd at {}: {}{}", path, std::strerror(err),
-                                           err == ENOENT || err == ECONNREFUSED ? " (is the daemon running?)" : ""));
-    }
-  }
-  ~Connection() { ::close(fd_); }
-  Connection(const Connection&) = delete;
-  Connection& operator=(const Connection&) = delete;
-
-  void send_line(const std::string& line) {
-    std::string data = line + "\n";
-    std::size_t off = 0;
-    while (off < data.size()) {
-      const ssize_t n = ::send(fd_, data.data() + off, data.size() - off, MSG_NOSIGNAL);
-      if (n < 0) {
-        if (errno == EINTR) continue;
-        throw std::runtime_error(fmt::format("send to stewartd: {}", std::strerror(errno)));
-      }
-      off += static_cast<std::size_t>(n);
-    }
-  }
-
-  /// Next response line, or nullopt when none arrived within `timeout`.
-  std::optional<json> receive(std::chrono::milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    for (;;) {
-      const auto newline = buffer_.find('\n');
-      if (newline != std::string::npos) {
-        std::string line = buffer_.substr(0, newline);
-        buffer_.erase(0, newline + 1);
-        return json::parse(line);
-      }
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
-      if (left < 0) return std::nullopt;
-      pollfd p{fd_, POLLIN, 0};
-      if (::poll(&p, 1, static_cast<int>(left)) <= 0) continue;
-      char chunk[65536];
-      const ssize_t n = ::recv(fd_, chunk, sizeof(chunk), 0);
-      if (n == 0) throw std::runtime_error("stewartd closed the connection");
-      if (n < 0) {
-        if (errno == EINTR || errno == EAGAIN) continue;
-        throw std::runtime_error(fmt::format("receive from stewartd: {}", std::strerror(errno)));
-      }
-      buffer_.append(chunk, static_cast<std::size_t>(n));
-    }
-  }
-
-  json request(const json& request, std::chrono::milliseconds timeout) {
-    send_line(request.dump());
-    auto response = receive(timeout);
-    if (!response) throw std::runtime_error(fmt::format("no answer from stewartd within {} ms", timeout.count()));
-    return *response;
-  }
-
- private:
-  int fd_ = -1;
-  std::string buffer_;
-};
 
 std::string fmt_pose(const json& pose) {
   if (!pose.is_array() || pose.size() != 6) return "?";
@@ -177,7 +106,7 @@ json pose_json(const std::vector<double>& v, bool degrees) {
 }
 
 /// Waits until the move `target_id` is reached (0 on success) or a fault is latched (1).
-int wait_reached(Connection& c, std::uint64_t target_id, double timeout_s, bool as_json) {
+int wait_reached(Client& c, std::uint64_t target_id, double timeout_s, bool as_json) {
   const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
   std::int64_t id = 1000;
   while (Clock::now() < deadline) {
@@ -239,7 +168,7 @@ std::vector<Sample> read_stream_file(const std::string& path, bool degrees) {
 }
 
 /// Sends the samples at the pace of their timestamps; collects the answers as they come.
-int stream(Connection& c, const std::vector<Sample>& samples, bool as_json) {
+int stream(Client& c, const std::vector<Sample>& samples, bool as_json) {
   const auto start = Clock::now();
   std::uint64_t errors = 0, answered = 0;
   std::string first_error;
@@ -334,7 +263,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   const auto timeout = std::chrono::milliseconds(static_cast<long>(timeout_s * 1000));
   try {
-    Connection c(socket_path);
+    Client c(socket_path);
     for (auto& [sub, command] : simple) {
       if (sub->parsed()) return report(c.request(stewart::daemon::protocol::make_request(command, 1), timeout), as_json);
     }
