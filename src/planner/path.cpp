@@ -25,14 +25,15 @@ void LocalPath::set_hermite(const Pose& p0, const Vec6& m0, const Pose& p1, cons
   m1_ = m1;
 }
 
-void LocalPath::set_stream(const Pose& start, double start_time) noexcept {
+void LocalPath::set_stream(const Pose& start, const Pose& first, double start_time) noexcept {
   kind_ = Kind::kStream;
   first_ = 0;
   count_ = 0;
   closed_ = false;
-  // Three copies: segment 0 then starts at `start` at rest (B-spline point (C0 + 4 C1 + C2)/6 with
-  // derivatives (C2 - C0)/2 and C0 - 2 C1 + C2, all zero).
-  for (int i = 0; i < 3; ++i) append(start, start_time);
+  // B-spline point (C0 + 4 C1 + C2) / 6 = start, derivatives (C2 - C0) / 2 = first - start and
+  // C0 - 2 C1 + C2 = 0 once C2 = first is appended.
+  append(2.0 * start - first, start_time);
+  append(start, start_time);
 }
 
 bool LocalPath::append(const Pose& pose, double time) noexcept {
@@ -51,15 +52,14 @@ bool LocalPath::drop_last() noexcept {
 }
 
 void LocalPath::close_stream() noexcept {
-  if (kind_ != Kind::kStream || closed_ || count_ == 0) return;
+  if (kind_ != Kind::kStream || closed_ || count_ < 2) return;
+  // One more point, the reflection of the one before the last sample L: the final segment then ends
+  // exactly on L ((C + 4 L + 2 L - C) / 6) with a regular tangent L - C and zero P'', so the bounds stay
+  // meaningful up to the end (the platform comes to rest there through sdot -> 0). If the ring is full
+  // the path keeps ending where it is known (s_end), also reached at rest.
   const Pose last = point(end_point() - 1);
-  const double t = point_time(end_point() - 1);
-  // Two more copies of the last point: the final segment ends exactly on it with zero velocity. If the
-  // ring is full the path simply keeps ending where it is known (s_end), also at rest.
-  if (stream_free() >= 2) {
-    append(last, t);
-    append(last, t);
-  }
+  const Pose before = point(end_point() - 2);
+  if (stream_free() >= 1) append(2.0 * last - before, point_time(end_point() - 1));
   closed_ = true;
 }
 

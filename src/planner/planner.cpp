@@ -203,10 +203,11 @@ bool Planner::push_sample(const PreparedSample& prepared) noexcept {
       ++counters_.rejected_samples;
       return false;
     }
+    // Control point c sits near s = c - 1: the start pose (point 1) at s = 0 is given the time
+    // first sample - delay, the first sample (point 2, s = 1) keeps its own time.
     const Pose start = cur_.p.pose;
     const double t0 = sample.time - config_.stream_delay;
-    path_.set_stream(start, t0);
-    path_.set_point_time(2, sample.time - 0.5 * config_.stream_delay);
+    path_.set_stream(start, sample.pose, t0);
     stream_clock_offset_ = t0 - time_;  // the reference at the next row is at stream time t0
     stream_cursor_ = 1;
     state_ = {};

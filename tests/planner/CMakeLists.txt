@@ -14,3 +14,12 @@ target_compile_definitions(test_planner_property PRIVATE STEWART_SOURCE_DIR="${P
 target_link_libraries(test_planner_property PRIVATE stewart::core stewart::test_support stewart::warnings)
 stewart_add_property_test(test_planner_property 10000)
 set_tests_properties(test_planner_property PROPERTIES TIMEOUT 1200)
+
+# stewart-plan on its example target files: runs, and reports no limit violations.
+foreach(example moves.yaml stream.csv)
+  add_test(NAME stewart_plan_${example}
+           COMMAND stewart-plan -c ${PROJECT_SOURCE_DIR}/config/rigs/paper-rig.yaml
+                   -t ${PROJECT_SOURCE_DIR}/tools/stewart-plan/examples/${example})
+  set_tests_properties(stewart_plan_${example} PROPERTIES
+    PASS_REGULAR_EXPRESSION "0 cycles above, 0 infeasible cycles" FAIL_REGULAR_EXPRESSION "rejected  |NUMERICAL")
+endforeach()

@@ -54,14 +54,15 @@ TEST(LocalPath, StreamSplineIsC2StartsAndEndsAtRest) {
   std::mt19937_64 rng(2);
   LocalPath path;
   const Pose start = random_pose(rng);
-  path.set_stream(start, 0.0);
+  std::vector<Pose> samples{random_pose(rng)};
+  path.set_stream(start, samples[0], 0.0);
+  ASSERT_TRUE(path.append(samples[0], 0.01));
   EXPECT_EQ(path.s_end(), 0.0);
-  std::vector<Pose> samples;
-  for (int i = 0; i < 300; ++i) {
+  for (int i = 1; i < 300; ++i) {
     samples.push_back(random_pose(rng));
     ASSERT_TRUE(path.append(samples.back(), 0.01 * (i + 1)));
     const double s_end = path.s_end();
-    EXPECT_EQ(s_end, std::max(0.0, static_cast<double>(i + 1 + 3 - 3)));
+    EXPECT_EQ(s_end, static_cast<double>(i));  // points: 2 + (i + 1); segments known: that - 3
     // the part already known never changes: check the join at the previous end is C2
     if (s_end >= 2) {
       const double j = s_end - 1;
@@ -78,25 +79,29 @@ TEST(LocalPath, StreamSplineIsC2StartsAndEndsAtRest) {
   }
   PathPoint p;
   path.eval(path.s_begin(), p);
-  // a stream's first segment starts at rest at the start pose
+  // a stream's first segment starts at the start pose, heading for the first sample
   LocalPath fresh;
-  fresh.set_stream(start, 0.0);
+  fresh.set_stream(start, samples[0], 0.0);
   fresh.append(samples[0], 0.01);
+  fresh.append(samples[1], 0.02);
   fresh.eval(0.0, p);
   EXPECT_LT((p.pose - start).norm(), 1e-12);
-  EXPECT_LT(p.d1.norm(), 1e-12);
+  EXPECT_LT((p.d1 - (samples[0] - start)).norm(), 1e-12);
   EXPECT_LT(p.d2.norm(), 1e-12);
-  // closing ends exactly on the last sample, at rest
+  // closing ends exactly on the last sample, with a regular tangent and no curvature
+  const double open_end = path.s_end();
   path.close_stream();
+  EXPECT_EQ(path.s_end(), open_end + 1);
   path.eval(path.s_end(), p);
   EXPECT_LT((p.pose - samples.back()).norm(), 1e-12);
-  EXPECT_LT(p.d1.norm(), 1e-12);
+  EXPECT_LT((p.d1 - (samples.back() - samples[samples.size() - 2])).norm(), 1e-12);
+  EXPECT_LT(p.d2.norm(), 1e-12);
 }
 
 TEST(LocalPath, StreamRingRefusesWhenFull) {
   LocalPath path;
-  path.set_stream(Pose::Zero(), 0.0);
-  std::size_t accepted = 3;
+  path.set_stream(Pose::Zero(), Pose::Zero(), 0.0);
+  std::size_t accepted = 2;
   while (path.append(Pose::Zero(), 1.0)) ++accepted;
   EXPECT_EQ(accepted, LocalPath::kStreamCapacity);
 }

@@ -39,17 +39,18 @@ class LocalPath {
   void set_line(const Pose& from, const Pose& to) noexcept;
   void set_hermite(const Pose& p0, const Vec6& m0, const Pose& p1, const Vec6& m1) noexcept;
 
-  /// Starts a stream path at rest at `start` (three copies of it as the first control points, so that
-  /// P(0) = start with P'(0) = P''(0) = 0). `start_time` is the stream time given to it [s].
-  void set_stream(const Pose& start, double start_time) noexcept;
+  /// Starts a stream path at `start` heading for `first` (the first sample, which the caller appends
+  /// next): control points 2 start - first and start, so that P(0) = start, P'(0) = first - start and
+  /// P''(0) = 0. A regular tangent keeps the bounds near s = 0 meaningful (three copies of `start`
+  /// would give P' ~ s^2 there). Both points get `start_time` [s].
+  void set_stream(const Pose& start, const Pose& first, double start_time) noexcept;
   /// Appends a control point with its stream time [s]. False when the ring is full (the caller keeps
   /// the sample for later or drops it). Extends s_end() by one once four points exist.
   bool append(const Pose& pose, double time) noexcept;
   /// Removes the newest control point (a sample whose new segment failed a check). False if none.
   bool drop_last() noexcept;
-  /// Sets the stream time of control point g (global index) [s].
-  void set_point_time(std::int64_t g, double time) noexcept { times_[slot(g)] = time; }
-  /// Closes the stream: the last point is repeated twice, so the path ends exactly on it, at rest.
+  /// Closes the stream: one more control point makes the path end exactly on the last sample (with a
+  /// regular tangent; the planner brings sdot to 0 there).
   void close_stream() noexcept;
   /// Frees control points no longer needed behind parameter s (keeps the segment containing s).
   void discard_before(double s) noexcept;

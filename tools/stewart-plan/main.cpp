@@ -1,0 +1,46 @@
+// stewart-plan: the online planner run offline. A rig file and a target file (moves and/or a
+// timestamped pose stream, YAML or CSV; see docs/planner.md) -> one CSV row per 2 ms cycle and a
+// summary on stdout.
+//
+//   stewart-plan -c config/rigs/paper-rig.yaml -t moves.yaml -o plan.csv [--scaling none]
+#include <CLI/CLI.hpp>
+
+#include <fstream>
+#include <iostream>
+
+#include "plan_support.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"stewart-plan: run the online planner offline on a target file"};
+  std::string rig_file, target_file, out_file, map_file, scaling;
+  app.add_option("-c,--config", rig_file, "rig file (config/rigs/*.yaml)")->required()->check(CLI::ExistingFile);
+  app.add_option("-t,--targets", target_file, "target file: .yaml/.yml or CSV")->required()->check(CLI::ExistingFile);
+  app.add_option("-o,--out", out_file, "CSV output, one row per cycle (default: none)");
+  app.add_option("--map", map_file, "workspace map file (default: workspace.map_file, else built)");
+  app.add_option("--scaling", scaling, "override planner.velocity_scaling")->check(CLI::IsMember({"paper", "none"}));
+  CLI11_PARSE(app, argc, argv);
+  try {
+    const stewart::tools::PlanRig rig = stewart::tools::load_plan_rig(rig_file, map_file);
+    stewart::planner::PlannerConfig config = rig.planner;
+    if (!scaling.empty()) {
+      config.velocity_scaling =
+          scaling == "none" ? stewart::planner::VelocityScaling::kNone : stewart::planner::VelocityScaling::kPaper;
+    }
+    const stewart::tools::TargetScript script = stewart::tools::load_target_script(target_file);
+    std::ofstream csv;
+    if (!out_file.empty()) {
+      csv.open(out_file);
+      if (!csv) throw std::runtime_error("cannot write " + out_file);
+      stewart::tools::write_csv_header(csv);
+    }
+    const auto summary = stewart::tools::run_script(rig, config, script, [&](const auto& row) {
+      if (csv.is_open()) stewart::tools::write_csv_row(csv, row);
+    });
+    stewart::tools::print_summary(std::cout, rig, summary);
+    if (!out_file.empty()) std::cout << "csv                 " << out_file << "\n";
+    return summary.numerical_error ? 3 : (summary.rejected.empty() ? 0 : 1);
+  } catch (const std::exception& e) {
+    std::cerr << "stewart-plan: " << e.what() << "\n";
+    return 2;
+  }
+}
