@@ -24,10 +24,16 @@ namespace {
 
 constexpr const char* kIf = "vcan0";
 
-#define REQUIRE_VCAN0()                                                      \
-  do {                                                                       \
-    const std::string why = SocketCanBus::probe(kIf);                        \
-    if (!why.empty()) GTEST_SKIP() << "vcan0 is not usable here: " << why;   \
+// Skips with the reason where vcan0 is missing, except under the vcan harness (it sets
+// STEWART_REQUIRE_VCAN=1): there a missing vcan0 is a failure, never a silent skip.
+#define REQUIRE_VCAN0()                                                                 \
+  do {                                                                                  \
+    const std::string why = SocketCanBus::probe(kIf);                                   \
+    if (!why.empty()) {                                                                 \
+      const char* required = std::getenv("STEWART_REQUIRE_VCAN");                       \
+      if (required != nullptr && std::string(required) == "1") FAIL() << "vcan0: " << why; \
+      GTEST_SKIP() << "vcan0 is not usable here: " << why;                              \
+    }                                                                                   \
   } while (0)
 
 CanFrame make(std::uint32_t id, std::uint8_t dlc, bool ext = false, bool rtr = false) {

@@ -6,24 +6,27 @@
 # It says which way it ran, and fails (non-zero) when there are no vcan tests, when neither way is
 # possible, or when a test fails: it never skips silently.
 #
-#   tools/vcan-vm/run-vcan-tests.sh --build-dir DIR [--mode auto|host|vm] [--file PATH]... [-- EXTRA_TEST_ARGS...]
+#   tools/vcan-vm/run-vcan-tests.sh --build-dir DIR [--mode auto|host|vm] [--file PATH]... [--timeout S]
+#                                   [-- EXTRA_TEST_ARGS...]
 #
 #   --mode       auto (default; env STEWART_VCAN_MODE), host (fail if the host cannot), vm (always the VM)
 #   --file PATH  extra data for the tests inside the VM (tests/data is always included when it exists)
+#   --timeout S  limit for the whole VM run (default 170 s)
 #   EXTRA        appended to every test command, e.g. -- --gtest_filter='SocketCanVcan.*'
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 src_root=$(cd "$here/../.." && pwd)
 
-build_dir="" mode=${STEWART_VCAN_MODE:-auto}
+build_dir="" mode=${STEWART_VCAN_MODE:-auto} vm_timeout=170
 files=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --build-dir) build_dir=$2; shift 2 ;;
     --mode) mode=$2; shift 2 ;;
     --file) files+=("$2"); shift 2 ;;
+    --timeout) vm_timeout=$2; shift 2 ;;
     --) shift; break ;;
-    -h|--help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "run-vcan-tests: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -88,7 +91,7 @@ fi
 echo "run-vcan-tests: host has no usable vcan0 ($host_reason); running $count vcan test(s) IN THE QEMU VM"
 command -v qemu-system-x86_64 >/dev/null ||
   { echo "run-vcan-tests: neither way works: no vcan0 here and qemu-system-x86_64 is missing (tools/install-deps.sh)" >&2; exit 1; }
-vm_args=(--build-dir "$build_dir" --file "$work/run-tests.sh")
+vm_args=(--build-dir "$build_dir" --timeout "$vm_timeout" --file "$work/run-tests.sh")
 while read -r exe; do vm_args+=(--file "$exe"); done < "$work/exes.txt"
 [ -d "$src_root/tests/data" ] && vm_args+=(--file "$src_root/tests/data")
 for f in "${files[@]:-}"; do [ -n "$f" ] && vm_args+=(--file "$f"); done
