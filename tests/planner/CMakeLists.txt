@@ -23,3 +23,9 @@ foreach(example moves.yaml stream.csv)
   set_tests_properties(stewart_plan_${example} PROPERTIES
     PASS_REGULAR_EXPRESSION "0 cycles above, 0 infeasible cycles" FAIL_REGULAR_EXPRESSION "rejected  |NUMERICAL")
 endforeach()
+
+if(STEWART_BUILD_BENCHMARKS)
+  add_executable(bench_planner bench_planner.cpp planner_fixture.cpp)
+  target_compile_definitions(bench_planner PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_link_libraries(bench_planner PRIVATE stewart::core stewart::test_support benchmark::benchmark stewart::warnings)
+endif()
