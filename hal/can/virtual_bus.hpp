@@ -78,7 +78,8 @@ class VirtualBus::Endpoint final : public CanBus {
   Endpoint& operator=(const Endpoint&) = delete;
 
   /// RT-safe: no allocation, no lock, never blocks. Hands the frame to every other endpoint. Errors:
-  /// network_down while this endpoint is bus-off, invalid_argument for dlc > 8 or an id out of range.
+  /// network_down while this endpoint is bus-off, invalid_argument for dlc > 8, an id out of range or
+  /// an error frame (those come from a controller, see inject_state()).
   /// A frame dropped by fault injection still returns success (the sender cannot tell) and counts
   /// as a tx error.
   std::error_code send(const CanFrame& frame) noexcept override;
