@@ -25,11 +25,11 @@ void DriveControl::reset() noexcept {
 }
 
 void DriveControl::request_fault_reset(TimePoint now) noexcept {
-  failure_ = {};
   goal_ = Goal::kDisabled;
   waiting_ = false;
   reset_phase_ = ResetPhase::kLow;
   reset_started_ = now;
+  edge_started_ = now;
 }
 
 void DriveControl::on_statusword(std::uint16_t statusword, TimePoint /*now*/) noexcept {
@@ -51,14 +51,25 @@ void DriveControl::fail(const Failure& failure) noexcept {
 std::uint16_t DriveControl::next_controlword(TimePoint now) noexcept {
   if (reset_phase_ != ResetPhase::kIdle) {
     const bool in_fault = state_ == State::kFault || state_ == State::kFaultReactionActive;
-    if (reset_phase_ == ResetPhase::kLow) {
-      reset_phase_ = ResetPhase::kHigh;  // one cycle with bit 7 low makes the next one a rising edge
+    if (!in_fault) {  // the drive is out of fault (or never was): the reset is done
+      reset_phase_ = ResetPhase::kIdle;
+      failure_ = {};
       return cw::kDisableVoltage;
     }
-    if (in_fault && now - reset_started_ < timeout_) return cw::kFaultReset;
-    reset_phase_ = ResetPhase::kIdle;
-    if (in_fault) failure_ = drive_fault_failure();  // the drive did not leave fault: its fault is still there
-    return cw::kDisableVoltage;
+    if (now - reset_started_ > timeout_) {  // the drive keeps its fault: the cause is still there
+      reset_phase_ = ResetPhase::kIdle;
+      if (!failure_) failure_ = drive_fault_failure();
+      return cw::kDisableVoltage;
+    }
+    if (state_ == State::kFaultReactionActive || reset_phase_ == ResetPhase::kLow) {
+      // Bit 7 low while the drive is still stopping (an edge then is ignored) and for one cycle before
+      // the edge, so the edge is seen whatever the drive saw before.
+      reset_phase_ = state_ == State::kFaultReactionActive ? ResetPhase::kLow : ResetPhase::kHigh;
+      edge_started_ = now;
+      return cw::kDisableVoltage;
+    }
+    if (now - edge_started_ > kEdgeRetry) reset_phase_ = ResetPhase::kLow;  // not taken: another edge
+    return cw::kFaultReset;
   }
 
   if (failure_) {
@@ -106,8 +117,7 @@ hal::DriveState DriveControl::hal_state() const noexcept {
     case State::kOperationEnabled: return hal::DriveState::kEnabled;
     case State::kQuickStopActive: return hal::DriveState::kQuickStop;
     case State::kFault:
-    case State::kFaultReactionActive: return reset_phase_ != ResetPhase::kIdle ? hal::DriveState::kDisabled
-                                                                               : hal::DriveState::kFault;
+    case State::kFaultReactionActive: return hal::DriveState::kFault;
     case State::kUnknown:
       if (!has_statusword_) return hal::DriveState::kOffline;
       [[fallthrough]];

@@ -28,9 +28,11 @@ class DriveControl {
   void request_enable() noexcept { set_goal(Goal::kEnabled); }
   void request_disable() noexcept { set_goal(Goal::kDisabled); }
   void request_quick_stop() noexcept { set_goal(Goal::kQuickStop); }
-  /// Starts a fault reset: one cycle with bit 7 low, then bit 7 high until the drive leaves fault (or
-  /// the transition time-out), then disabled. Clears the latched failure; a cause that persists
-  /// (heartbeat still lost, bus still off) is latched again by the master on its next check.
+  /// Starts a fault reset: bit 7 low while the drive is in fault reaction and for one cycle, then high
+  /// (a rising edge, repeated every kEdgeRetry) until the drive leaves fault, then disabled. The
+  /// latched failure stays until the drive has left fault; after the transition time-out it stays.
+  /// A master-side cause that persists (heartbeat still lost, bus still off) is latched again by the
+  /// master on its next check.
   void request_fault_reset(TimePoint now) noexcept;
 
   /// Feeds the statusword of the latest TPDO.
@@ -56,6 +58,7 @@ class DriveControl {
 
  private:
   enum class ResetPhase : std::uint8_t { kIdle, kLow, kHigh };
+  static constexpr std::chrono::milliseconds kEdgeRetry{20};
   void set_goal(Goal goal) noexcept { goal_ = goal; }
   Failure drive_fault_failure() const noexcept;
 
@@ -68,6 +71,7 @@ class DriveControl {
   Failure failure_{};
   ResetPhase reset_phase_ = ResetPhase::kIdle;
   TimePoint reset_started_{};
+  TimePoint edge_started_{};
   bool waiting_ = false;                                ///< the enable sequence is timing a transition
   cia402::State waiting_in_ = cia402::State::kUnknown;  ///< state it waits to leave
   TimePoint waiting_since_{};

@@ -411,15 +411,18 @@ CycleResult Master::cycle_read(TimePoint t) noexcept {
   sync_sent_ = false;
 
   bool fault = false;
+  bool failed = false;
   for (std::size_t i = 0; i < kLegs; ++i) {
     DriveStatus& d = drives_[i];
     const DriveControl& c = control_[i];
     d.state = c.drive_state();
     d.failure = c.failure();
     if (d.failure && !last_failure_) last_failure_ = d.failure;
+    failed = failed || d.failure;
     d.hal_state = c.hal_state();
     fault = fault || d.hal_state == hal::DriveState::kFault;
   }
+  if (!failed) last_failure_ = {};  // every failure has been reset
   return fault ? CycleResult::kFault : CycleResult::kOk;
 }
 

@@ -25,3 +25,7 @@ add_executable(test_canopen_vcan test_canopen_vcan.cpp)
 target_link_libraries(test_canopen_vcan PRIVATE stewart::hal GTest::gtest_main stewart::warnings)
 add_test(NAME test_canopen_vcan COMMAND test_canopen_vcan)
 set_tests_properties(test_canopen_vcan PROPERTIES LABELS "vcan" TIMEOUT 120)
+
+add_executable(test_canopen_master_property test_master_property.cpp)
+target_link_libraries(test_canopen_master_property PRIVATE stewart::hal stewart::test_support stewart::warnings)
+stewart_add_property_test(test_canopen_master_property 100)

@@ -213,39 +213,47 @@ TEST(DriveControl, EachTransitionHasItsOwnTimeOut) {
   EXPECT_EQ(describe(d.failure()), "node 4: enable time-out: stuck in 'switched on' for more than 100 ms");
 }
 
-TEST(DriveControl, FaultResetIsARisingEdgeOfBit7) {
+TEST(DriveControl, FaultResetIsARisingEdgeOfBit7AfterTheFaultReaction) {
   using cia402::State;
-  DriveControl d(2, std::chrono::milliseconds{100});
+  using std::chrono::milliseconds;
+  DriveControl d(2, milliseconds{500});
   Clock::time_point t{};
-  d.on_statusword(sw(State::kFault), t);
+  d.on_statusword(sw(State::kFaultReactionActive), t);
   ASSERT_TRUE(d.failure());
   EXPECT_EQ(d.failure().kind, FailureKind::kDriveFault);
-  EXPECT_EQ(d.next_controlword(t), cw::kDisableVoltage);
   d.request_fault_reset(t);
-  EXPECT_FALSE(d.failure());
-  const std::uint16_t first = d.next_controlword(t);
-  const std::uint16_t second = d.next_controlword(t);
-  EXPECT_EQ(first & 0x80, 0);  // low first ...
-  EXPECT_EQ(second & 0x80, 0x80);  // ... then high: a rising edge whatever the drive saw before
+  // still stopping: an edge now would be ignored by the drive, so bit 7 stays low
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(d.next_controlword(t += milliseconds{2}) & 0x80, 0);
+  d.on_statusword(sw(State::kFault), t);
+  EXPECT_EQ(d.next_controlword(t += milliseconds{2}) & 0x80, 0);     // low for one more cycle ...
+  EXPECT_EQ(d.next_controlword(t += milliseconds{2}), cw::kFaultReset);  // ... then the rising edge
+  EXPECT_TRUE(d.failure());  // latched until the drive has left fault
+  EXPECT_EQ(d.hal_state(), stewart::hal::DriveState::kFault);
   d.on_statusword(sw(State::kSwitchOnDisabled), t);
-  EXPECT_EQ(d.next_controlword(t), cw::kDisableVoltage);
+  EXPECT_EQ(d.next_controlword(t += milliseconds{2}), cw::kDisableVoltage);
   EXPECT_FALSE(d.failure());
   EXPECT_EQ(d.hal_state(), stewart::hal::DriveState::kDisabled);
 }
 
-TEST(DriveControl, ResetThatDoesNotClearTheDriveFaultRelatches) {
+TEST(DriveControl, EdgeIsRepeatedAndAPersistentFaultStaysLatched) {
   using cia402::State;
-  DriveControl d(2, std::chrono::milliseconds{50});
+  using std::chrono::milliseconds;
+  DriveControl d(2, milliseconds{100});
   Clock::time_point t{};
   d.on_statusword(sw(State::kFault), t);
   d.request_fault_reset(t);
-  d.next_controlword(t);
-  EXPECT_EQ(d.next_controlword(t), cw::kFaultReset);
-  t += std::chrono::milliseconds{60};
-  d.on_statusword(sw(State::kFault), t);
-  d.next_controlword(t);
+  int edges = 0;
+  std::uint16_t previous = 0;
+  for (int i = 0; i < 60; ++i) {
+    const std::uint16_t word = d.next_controlword(t += milliseconds{2});
+    if ((word & 0x80) && !(previous & 0x80)) ++edges;
+    previous = word;
+  }
+  EXPECT_GE(edges, 3);  // the drive did not take the first edge: more are offered within the time-out
   ASSERT_TRUE(d.failure());
   EXPECT_EQ(d.failure().kind, FailureKind::kDriveFault);
+  EXPECT_FALSE(d.resetting());
+  EXPECT_EQ(d.next_controlword(t), cw::kDisableVoltage);
 }
 
 TEST(DriveControl, MasterSideFailureQuickStopsALiveDrive) {
