@@ -145,11 +145,12 @@ void Controller::apply(const LoopCommand& c) noexcept {
       if (out_.power != PowerState::kDisabled || enabling_.active) {
         return ack(c.ticket, ErrorCode::kBadState, "enable is only possible from disabled");
       }
+      // A drive already in fault cannot enable (an offline one gets until the enable time-out: right
+      // after start-up the first TPDOs may not have arrived yet).
       for (std::size_t i = 0; i < kLegs; ++i) {
-        if (feedback_.state[i] == hal::DriveState::kFault || feedback_.state[i] == hal::DriveState::kOffline) {
-          latch(feedback_.state[i] == hal::DriveState::kFault ? FaultReason::kDriveFault : FaultReason::kDriveLost,
-                static_cast<int>(i), false);
-          return ack(c.ticket, ErrorCode::kFaultLatched, "a drive is in fault or offline (see status): reset first");
+        if (feedback_.state[i] == hal::DriveState::kFault) {
+          latch(FaultReason::kDriveFault, static_cast<int>(i), false);
+          return ack(c.ticket, ErrorCode::kFaultLatched, "a drive is in fault (see status): reset first");
         }
       }
       hal_.request_enable(feedback_.position);
@@ -253,7 +254,9 @@ void Controller::progress_enable() noexcept {
     if (feedback_.state[i] != hal::DriveState::kEnabled && not_enabled < 0) not_enabled = static_cast<int>(i);
     if (feedback_.state[i] == hal::DriveState::kFault && faulted < 0) faulted = static_cast<int>(i);
   }
-  if (feedback_.any_fault) {
+  // Only a drive in FAULT ends the attempt early: right after start-up drives may still show offline
+  // until their first TPDO, and a drive that stays offline fails at the deadline.
+  if (faulted >= 0) {
     latch(FaultReason::kEnableFailed, faulted, true);
   } else if (feedback_.all_enabled) {
     // Start the planner at the pose the drives actually hold, so that enabling never jumps.

@@ -16,3 +16,10 @@ add_dependencies(test_daemon stewartd)
 add_test(NAME test_daemon COMMAND test_daemon)
 # Each case runs a daemon with a 500 Hz loop: run them alone so the shared cores are not oversubscribed.
 set_tests_properties(test_daemon PROPERTIES LABELS "daemon" TIMEOUT 600 RUN_SERIAL TRUE)
+
+# The loop body is allocation-free (counting operator new on the loop's thread).
+add_executable(test_loop_alloc test_loop_alloc.cpp)
+target_link_libraries(test_loop_alloc PRIVATE stewart::daemon stewart::test_support GTest::gtest stewart::warnings)
+target_compile_definitions(test_loop_alloc PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+stewart_add_property_test(test_loop_alloc 300)
+set_tests_properties(test_loop_alloc PROPERTIES RUN_SERIAL TRUE)

@@ -1,0 +1,192 @@
+// The loop body allocates nothing: Controller::cycle with the virtual backend (CANopen master + six
+// simulated drives on the in-process bus) through enable, a move, a retarget, a stream with its
+// time-out, a stop, an injected fault and the shutdown sequence, at the real 2 ms period. Every heap
+// allocation on the loop's thread is counted (tests/support/allocation_counter.hpp).
+#include <gtest/gtest.h>
+
+#include <time.h>
+
+#include <cmath>
+#include <random>
+
+#include "daemon/controller.hpp"
+#include "daemon/daemon_config.hpp"
+#include "daemon/rig_model.hpp"
+#include "hal/backends/virtual_hal.hpp"
+#include "support/allocation_counter.hpp"
+#include "support/property_args.hpp"
+
+namespace stewart::daemon {
+namespace {
+
+std::int64_t now_ns() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+}
+
+struct Rig {
+  DeploymentConfig config = load_deployment_config(std::string(STEWART_SOURCE_DIR) + "/config/stewartd-virtual.yaml");
+  RigModel model{config};
+  hal::VirtualHal hal{config.canopen};
+  CommandQueue commands;
+  AckQueue acks;
+  Seqlock<Telemetry> telemetry;
+  RtLog log;
+  Recorder recorder;
+  std::unique_ptr<Controller> controller;
+  LoopTiming timing;
+  std::int64_t deadline = 0;
+
+  Rig() {
+    EXPECT_EQ(hal.configure(), hal::Result::kOk) << hal.last_error();
+    EXPECT_EQ(hal.activate(), hal::Result::kOk) << hal.last_error();
+    ControllerSettings s;
+    s.period = config.daemon.period;
+    s.stream_timeout = config.daemon.stream_timeout;
+    s.neutral_pose = config.rig.geometry.neutral_pose;
+    controller = std::make_unique<Controller>(s, hal, *model.planner, commands, acks, telemetry, log, recorder);
+    timing.period_ns = 2'000'000;
+    deadline = now_ns();
+    timing.started_ns = deadline;
+  }
+  ~Rig() { hal.deactivate(); }
+
+  /// Runs n cycles at the real period (sleeping to absolute deadlines like the loop thread).
+  void run(int n) {
+    for (int i = 0; i < n; ++i) {
+      deadline += timing.period_ns;
+      const timespec t{static_cast<time_t>(deadline / 1'000'000'000), static_cast<long>(deadline % 1'000'000'000)};
+      clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr);
+      controller->cycle(now_ns(), timing);
+      ++timing.cycles;
+    }
+  }
+  void push(LoopCommand::Kind kind, std::uint64_t ticket = 0) {
+    LoopCommand c;
+    c.kind = kind;
+    c.ticket = ticket;
+    ASSERT_TRUE(commands.try_push(c));
+  }
+  Pose pose() const {
+    Pose p;
+    const auto& t = controller->telemetry();
+    for (int i = 0; i < 6; ++i) p[i] = t.pose[static_cast<std::size_t>(i)];
+    return p;
+  }
+};
+
+TEST(LoopAllocation, CycleNeverAllocates) {
+  Rig rig;
+  std::mt19937_64 rng(test::property_args().seed);
+  std::uniform_real_distribution<double> small(-0.04, 0.04);
+  const Pose neutral = rig.config.rig.geometry.neutral_pose;
+
+  // Targets are validated off the loop (this allocates, as it does on the server thread).
+  auto prepare_move = [&](const Pose& from, double duration, std::uint64_t id) {
+    Pose target = neutral;
+    for (int i = 0; i < 3; ++i) target[i] += small(rng);
+    for (int i = 3; i < 6; ++i) target[i] += small(rng) * 0.5;
+    auto checked = rig.model.planner->validate_move({target, duration, id}, from);
+    EXPECT_TRUE(checked.ok()) << checked.reason;
+    return checked.value;
+  };
+
+  const std::size_t before_all = test::thread_allocation_count();
+  std::size_t during = 0;
+  auto guarded = [&](auto&& body) {
+    const test::AllocationGuard guard;
+    body();
+    during += guard.allocations();
+  };
+
+  guarded([&] { rig.push(LoopCommand::Kind::kEnable, 1); rig.run(200); });
+  ASSERT_EQ(rig.controller->telemetry().power, PowerState::kEnabled)
+      << to_string(rig.controller->telemetry().fault) << " drive " << rig.controller->telemetry().fault_drive << ": "
+      << rig.hal.last_error();
+
+  const auto cases = std::max<std::uint64_t>(1, test::property_args().count / 100);
+  for (std::uint64_t k = 0; k < cases; ++k) {
+    LoopCommand move;
+    move.kind = LoopCommand::Kind::kMove;
+    move.ticket = 10 + k;
+    move.move = prepare_move(rig.pose(), 0.6, 10 + k);
+    guarded([&] { ASSERT_TRUE(rig.commands.try_push(move)); rig.run(150); });
+    // A retarget while moving (blend path).
+    move.move = prepare_move(rig.pose(), 0.0, 100 + k);
+    guarded([&] { ASSERT_TRUE(rig.commands.try_push(move)); rig.run(300); });
+  }
+
+  // A stream starts at rest: let the last move finish.
+  guarded([&] {
+    for (int i = 0; i < 3000 && rig.controller->telemetry().planner_status != planner::Status::kFinished; ++i) {
+      rig.run(1);
+    }
+  });
+  ASSERT_EQ(rig.controller->telemetry().planner_status, planner::Status::kFinished);
+
+  // A stream of 40 samples at 100 Hz, then silence: the time-out ends it.
+  std::vector<LoopCommand> samples;
+  const Pose start = rig.pose();
+  for (int i = 0; i < 40; ++i) {
+    Pose p = start;
+    p[2] += 0.01 * std::sin(0.05 * i);
+    auto checked = rig.model.planner->validate_sample({0.01 * i, p});
+    ASSERT_TRUE(checked.ok()) << checked.reason;
+    LoopCommand c;
+    c.kind = LoopCommand::Kind::kStreamSample;
+    c.sample = checked.value;
+    samples.push_back(c);
+  }
+  guarded([&] {
+    for (const auto& c : samples) {
+      ASSERT_TRUE(rig.commands.try_push(c));
+      rig.run(5);
+    }
+    rig.run(200);
+  });
+  EXPECT_EQ(rig.controller->telemetry().stream_timeouts, 1u);
+  EXPECT_EQ(rig.controller->telemetry().stream_samples, samples.size());
+
+  // Stop, a fault with quick stop, reset, shutdown.
+  guarded([&] {
+    rig.push(LoopCommand::Kind::kStop, 2);
+    rig.run(50);
+    LoopCommand fault;
+    fault.kind = LoopCommand::Kind::kInjectFault;
+    fault.drive = 3;
+    fault.ticket = 3;
+    ASSERT_TRUE(rig.commands.try_push(fault));
+    rig.run(50);
+  });
+  EXPECT_EQ(rig.controller->telemetry().fault, FaultReason::kDriveFault);
+  guarded([&] {
+    rig.push(LoopCommand::Kind::kReset, 4);
+    rig.run(100);
+    rig.controller->request_shutdown();
+    rig.run(100);
+  });
+  EXPECT_TRUE(rig.controller->telemetry().finished);
+
+  EXPECT_EQ(during, 0u) << "the loop body allocated " << during << " times";
+  // The guard itself works: an allocation in a guarded section is seen.
+  std::size_t seen = 0;
+  {
+    const test::AllocationGuard guard;
+    auto* p = new int(1);
+    asm volatile("" : : "r"(p) : "memory");  // keep the allocation: the point is to see it
+    delete p;
+    seen = guard.allocations();
+  }
+  EXPECT_EQ(seen, 1u);
+  (void)before_all;
+  LoopAck ack;
+  std::size_t acks = 0;
+  while (rig.acks.try_pop(ack)) ++acks;
+  EXPECT_GE(acks, 4u);
+}
+
+}  // namespace
+}  // namespace stewart::daemon
+
+STEWART_PROPERTY_MAIN()
