@@ -32,6 +32,10 @@ while [ $# -gt 0 ]; do
 done
 [ -n "$build_dir" ] || { echo "run-vcan-tests: --build-dir DIR is required" >&2; exit 2; }
 case "$mode" in auto|host|vm) ;; *) echo "run-vcan-tests: --mode must be auto, host or vm, not '$mode'" >&2; exit 2 ;; esac
+if [ ! -f "$build_dir/CTestTestfile.cmake" ]; then
+  echo "run-vcan-tests: '$build_dir' is not a configured and built CMake build directory (cmake -S . -B $build_dir && cmake --build $build_dir)" >&2
+  exit 1
+fi
 build_dir=$(cd "$build_dir" && pwd)
 
 work=$(mktemp -d "${TMPDIR:-/tmp}/stewart-vcan.XXXXXX")
