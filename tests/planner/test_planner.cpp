@@ -246,6 +246,46 @@ TEST(Planner, StreamNeverRunsPastTheKnownPathAndStopsThere) {
   EXPECT_LT((r.last.pose - last).cwiseAbs().maxCoeff(), 1e-9);
 }
 
+TEST(Planner, StreamCannotStartWhileAMoveRuns) {
+  Planner p = make_planner();
+  ASSERT_TRUE(p.reset(neutral()));
+  Pose t = neutral();
+  t[0] += 0.2;
+  p.submit(prepared_move(p, neutral(), t));
+  run(p, 100, Status::kFinished);
+  const auto c = p.validate_sample({0.0, t});
+  ASSERT_TRUE(c.ok());
+  EXPECT_FALSE(p.push_sample(c.value));
+  EXPECT_EQ(p.counters().rejected_samples, 1u);
+  const RunResult r = run(p, 20000);  // the move goes on undisturbed
+  EXPECT_EQ(r.first_violation, "");
+  EXPECT_GT(r.finished_at, 0);
+}
+
+TEST(Planner, RetargetBehindTheMotionTurnsAroundWithinLimits) {
+  for (const double back : {0.0, 0.02, 0.25}) {
+    Planner p = make_planner();
+    ASSERT_TRUE(p.reset(neutral()));
+    Pose t1 = neutral();
+    t1[1] += 0.3;
+    t1[5] += 0.1;
+    p.submit(prepared_move(p, neutral(), t1));
+    RunResult r = run(p, 500, Status::kFinished);
+    ASSERT_GT(r.last.sdot, 0);
+    Pose t2 = r.last.pose;
+    t2[1] -= back;  // behind the current motion (0: the current pose itself)
+    p.submit(prepared_move(p, r.last.pose, t2));
+    PlannerOutput after;
+    p.step(after);
+    EXPECT_EQ(check_row(p, after, &r.last), "") << "back " << back;
+    r = run(p, 20000);
+    EXPECT_EQ(r.first_violation, "") << "back " << back;
+    ASSERT_GT(r.finished_at, 0) << "back " << back;
+    EXPECT_LT((r.last.pose - t2).cwiseAbs().maxCoeff(), 1e-9) << "back " << back;
+    EXPECT_EQ(p.counters().retargets + p.counters().deferred_moves, 1u) << "back " << back;
+  }
+}
+
 TEST(Planner, StreamSamplesMustHaveIncreasingTime) {
   Planner p = make_planner();
   ASSERT_TRUE(p.reset(neutral()));
