@@ -6,9 +6,14 @@
 #include <unistd.h>
 
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
 #include <thread>
 
 #include "hal/can/can_error.hpp"
+#include "hal/can/candump_log.hpp"
 #include "hal/can/socketcan_bus.hpp"
 #include "support/allocation_counter.hpp"
 
@@ -55,6 +60,37 @@ std::vector<CanFrame> drain(SocketCanBus& bus, std::chrono::milliseconds quiet =
   while (!bus.receive(f, Clock::now() + quiet)) out.push_back(f);
   return out;
 }
+
+// Receivers without a filter on vcan0 (raw sockets: ours and candump's), from /proc/net/can/rcvlist_all.
+int unfiltered_receivers() {
+  std::ifstream in("/proc/net/can/rcvlist_all");
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    std::istringstream words(line);
+    std::string dev;
+    if (words >> dev && dev == kIf) ++n;
+  }
+  return n;
+}
+
+std::vector<CanFrame> random_frames(std::size_t n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<CanFrame> out;
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool ext = rng() % 3 == 0;
+    const bool rtr = rng() % 8 == 0;
+    CanFrame f = make(static_cast<std::uint32_t>(rng() & (ext ? 0x1FFFFFFFU : 0x7FFU)),
+                      static_cast<std::uint8_t>(rng() % 9), ext, rtr);
+    if (!rtr) {
+      for (std::uint8_t b = 0; b < f.dlc; ++b) f.data[b] = static_cast<std::uint8_t>(rng());
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+
+bool have_tool(const char* name) { return std::system((std::string("command -v ") + name + " >/dev/null").c_str()) == 0; }
 
 }  // namespace
 
@@ -236,4 +272,47 @@ TEST(SocketCanVcan, SendAndReceiveDoNotAllocate) {
   }
   EXPECT_EQ(guard.allocations(), 0u);
   EXPECT_EQ(received, 200);
+}
+
+TEST(SocketCanVcan, CandumpCaptureOfOurFramesReadsBackIdentically) {
+  REQUIRE_VCAN0();
+  if (!have_tool("candump")) GTEST_SKIP() << "candump (can-utils) not installed";
+  const auto frames = random_frames(40, 11);
+  const auto path = std::filesystem::temp_directory_path() / "stewart-candump-capture.log";
+  SocketCanBus tx(kIf);
+  const int before = unfiltered_receivers();
+  const std::string cmd = "candump -L -n " + std::to_string(frames.size()) + " vcan0 > " + path.string() + " &";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const auto give_up = Clock::now() + 20s;  // candump has opened its socket when the receiver list grows
+  while (unfiltered_receivers() <= before && Clock::now() < give_up) std::this_thread::sleep_for(10ms);
+  ASSERT_GT(unfiltered_receivers(), before) << "candump did not start";
+  for (const auto& f : frames) ASSERT_FALSE(tx.send(f));
+  while (unfiltered_receivers() > before && Clock::now() < give_up) std::this_thread::sleep_for(10ms);  // exits after -n
+  const auto records = stewart::can::read_candump_log(path.string());
+  std::filesystem::remove(path);
+  ASSERT_EQ(records.size(), frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    EXPECT_EQ(records[i].frame, frames[i]) << "frame " << i;
+    EXPECT_EQ(records[i].interface, "vcan0");
+  }
+}
+
+TEST(SocketCanVcan, CanplayerReplaysOurLogOntoTheBus) {
+  REQUIRE_VCAN0();
+  if (!have_tool("canplayer")) GTEST_SKIP() << "canplayer (can-utils) not installed";
+  const auto frames = random_frames(40, 12);
+  const auto path = std::filesystem::temp_directory_path() / "stewart-replay.log";
+  {
+    std::ofstream out(path);
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      out << stewart::can::format_candump_line({1702461234, static_cast<std::uint32_t>(i * 1000), "can7", frames[i]}) << '\n';
+    }
+  }
+  SocketCanBus rx(kIf);
+  // Recorded on "can7", replayed onto vcan0 (interface assignment), 1 ms apart as logged.
+  ASSERT_EQ(std::system(("canplayer -I " + path.string() + " vcan0=can7").c_str()), 0);
+  const auto got = drain(rx, 200ms);
+  std::filesystem::remove(path);
+  ASSERT_EQ(got.size(), frames.size());
+  for (std::size_t i = 0; i < frames.size(); ++i) EXPECT_EQ(got[i], frames[i]) << "frame " << i;
 }
