@@ -452,6 +452,30 @@ TEST(CanopenMasterFailure, DriveThatRebootsWhileOperational) {
   for (std::size_t i : {0u, 2u, 3u, 4u, 5u}) EXPECT_FALSE(rig.master().drive(i).failure) << i;
 }
 
+TEST(CanopenMaster, OtherNodeIdsMasterIdAndUnits) {
+  CanopenConfig c = CanopenRig::default_config();
+  c.master_node_id = 100;
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    c.drives[i].node_id = static_cast<NodeId>(21 + 2 * i);
+    const double k = static_cast<double>(i);
+    c.drives[i].units = DriveUnits{4096.0 + 1000.0 * k, 0.005, 1.4 + 0.01 * k};
+  }
+  c.simulation.initial_length = std::nan("");  // each drive starts at its own offset (0 counts)
+  CanopenRig rig(c);
+  rig.boot();
+  ASSERT_TRUE(rig.enable_all());
+  for (std::size_t i = 0; i < kLegs; ++i) EXPECT_NEAR(rig.master().drive(i).actual_position, c.drives[i].units.offset, 1e-9);
+  LegVector target = rig.actual() + LegVector::Constant(0.002);
+  for (int k = 0; k < 200; ++k) rig.cycle(target);
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    const double resolution = 1.0 / c.drives[i].units.counts_per_metre();
+    EXPECT_NEAR(rig.master().drive(i).actual_position, target[static_cast<Eigen::Index>(i)], resolution) << i;
+    EXPECT_NEAR(rig.drives().snapshot(i).position, target[static_cast<Eigen::Index>(i)], resolution) << i;
+    EXPECT_EQ(rig.drives().snapshot(i).node, 21 + 2 * i);
+  }
+  EXPECT_FALSE(rig.master().any_fault()) << rig.master().last_error();
+}
+
 TEST(CanopenMaster, QuickStopAndDisableRequests) {
   CanopenRig rig;
   rig.boot();
