@@ -67,7 +67,11 @@ void parse_daemon(const ConfigNode& node, DaemonSettings& d) {
 const char* to_string(Backend backend) noexcept { return backend == Backend::kVirtual ? "virtual" : "canopen"; }
 
 DeploymentConfig load_deployment_config(const std::string& path, const std::string& socket_override) {
-  const ConfigNode root = ConfigNode::load_file(path);
+  return load_deployment_config(ConfigNode::load_file(path), socket_override);
+}
+
+DeploymentConfig load_deployment_config(const ConfigNode& root, const std::string& socket_override) {
+  const std::string& path = root.file();
   root.expect_only({"rig", "hal", "canopen", "daemon"});
   DeploymentConfig config;
   config.file = path;

@@ -58,5 +58,8 @@ struct DeploymentConfig {
 /// Loads and validates a deployment config and the rig file it names. Throws ConfigError.
 /// `socket_override` (non-empty) replaces daemon.socket (the command line's --socket).
 DeploymentConfig load_deployment_config(const std::string& path, const std::string& socket_override = {});
+/// The same from an already parsed root (its file() names the config; a relative rig path is resolved
+/// against that file's directory). Used by the config fuzzer.
+DeploymentConfig load_deployment_config(const ConfigNode& root, const std::string& socket_override = {});
 
 }  // namespace stewart::daemon
