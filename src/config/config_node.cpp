@@ -172,6 +172,10 @@ double ConfigNode::get_positive(const std::string& key, double fallback) const {
 void ConfigNode::expect_only(std::initializer_list<const char*> allowed) const {
   if (!node_.IsMap()) throw error("expected a map");
   for (auto it = node_.begin(); it != node_.end(); ++it) {
+    if (!it->first.IsScalar()) {  // e.g. "[a]: 1" or "{a: 1}: 2" (found by tests/fuzz/fuzz_config_loader)
+      const YAML::Mark mark = it->first.Mark();
+      throw ConfigError(file_, mark.line >= 0 ? mark.line + 1 : line(), key_path_, "a map key must be a plain name");
+    }
     const std::string key = it->first.as<std::string>();
     bool known = false;
     for (const char* a : allowed) known = known || key == a;
