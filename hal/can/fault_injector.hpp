@@ -43,7 +43,7 @@ class FaultInjector {
   /// RT: decides the fate of one frame. No allocation, no lock. Counts judged frames for drop_nth.
   FaultVerdict judge(const CanFrame& frame) noexcept;
 
-  /// Frames dropped / delayed by this injector so far.
+  /// Frames dropped / delayed by this injector so far. RT-safe (relaxed atomic loads).
   std::uint64_t dropped() const noexcept { return dropped_.load(std::memory_order_relaxed); }
   std::uint64_t delayed() const noexcept { return delayed_.load(std::memory_order_relaxed); }
 

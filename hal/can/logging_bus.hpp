@@ -39,6 +39,7 @@ class CandumpLoggingBus final : public CanBus {
   std::error_code send(const CanFrame& frame) noexcept override;
   /// Same waiting rules as the inner bus; queues a record for every frame received.
   std::error_code receive(CanFrame& frame, std::chrono::steady_clock::time_point deadline) noexcept override;
+  /// state / counters / name: the inner bus's (RT-safe when the inner bus's are).
   BusState state() const noexcept override { return inner_.state(); }
   BusCounters counters() const noexcept override { return inner_.counters(); }
   const char* name() const noexcept override { return inner_.name(); }

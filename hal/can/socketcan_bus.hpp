@@ -71,8 +71,12 @@ class SocketCanBus final : public CanBus {
   /// update state() and counters and are only returned when options.receive_error_frames is set.
   std::error_code receive(CanFrame& frame, std::chrono::steady_clock::time_point deadline) noexcept override;
 
+  /// RT-safe: the state the last received error frame announced (kErrorActive until one arrives;
+  /// receiving a data frame while bus-off means the controller restarted).
   BusState state() const noexcept override { return state_.load(std::memory_order_relaxed); }
+  /// RT-safe snapshot; tec/rec as carried by the last error frame with CAN_ERR_CNT.
   BusCounters counters() const noexcept override;
+  /// The interface name. RT-safe.
   const char* name() const noexcept override { return interface_.c_str(); }
 
   /// The socket, for callers that multiplex it with other descriptors. Owned by this object.

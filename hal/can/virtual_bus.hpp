@@ -56,7 +56,9 @@ class VirtualBus {
 
   /// Frames that reached the bus (sent by a node that was not bus-off and not dropped). RT-safe.
   std::uint64_t frames_on_bus() const noexcept { return frames_on_bus_.load(std::memory_order_relaxed); }
+  /// Endpoints added so far. RT-safe.
   std::size_t endpoint_count() const noexcept { return count_.load(std::memory_order_acquire); }
+  /// The bus name given at construction. RT-safe (no copy).
   const std::string& name() const noexcept { return name_; }
 
  private:
@@ -92,9 +94,11 @@ class VirtualBus::Endpoint final : public CanBus {
   BusState state() const noexcept override;
   /// RT-safe snapshot. rx_errors includes receive-ring overflows; tec/rec follow the injected state.
   BusCounters counters() const noexcept override;
+  /// RT-safe (no copy).
   const char* name() const noexcept override { return name_.c_str(); }
 
-  /// Fault injection on the frames this endpoint sends. Thread-safe.
+  /// Fault injection on the frames this endpoint sends. Thread-safe; see FaultInjector for which calls
+  /// are set-up (may throw) and which are RT-safe.
   FaultInjector& tx_faults() noexcept { return tx_faults_; }
 
   /// Forces this endpoint's controller into `state` (error-warning, error-passive, bus-off, or
