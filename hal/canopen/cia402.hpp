@@ -24,6 +24,7 @@ inline constexpr std::uint16_t kTpdoCommunication = 0x1800;
 inline constexpr std::uint16_t kTpdoMapping = 0x1A00;
 inline constexpr std::uint16_t kControlword = 0x6040;
 inline constexpr std::uint16_t kStatusword = 0x6041;
+inline constexpr std::uint16_t kErrorCode = 0x603F;            ///< last error code (as in the EMCY)
 inline constexpr std::uint16_t kModeOfOperation = 0x6060;
 inline constexpr std::uint16_t kModeDisplay = 0x6061;
 inline constexpr std::uint16_t kActualPosition = 0x6064;       ///< [counts]

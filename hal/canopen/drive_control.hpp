@@ -41,6 +41,11 @@ class DriveControl {
   /// failure is kept: it is the cause, later ones are consequences.
   void fail(const Failure& failure) noexcept;
 
+  /// Sets the detail (the drive's error code) of a latched failure that has none yet.
+  void annotate_failure(std::uint32_t detail) noexcept {
+    if (failure_ && failure_.detail == 0) failure_.detail = detail;
+  }
+
   /// The controlword to send this cycle; checks the enable time-out.
   std::uint16_t next_controlword(TimePoint now) noexcept;
 

@@ -54,6 +54,10 @@ std::string describe(const Failure& f) {
     case FailureKind::kEnableTimeout:
       return fmt::format("{}: enable time-out: stuck in '{}' for more than {} ms", who, cia402::to_string(f.state), f.code);
     case FailureKind::kDriveFault:
+      if (f.detail != 0) {
+        return fmt::format("{}: drive fault (statusword 0x{:04X}), error code 0x{:04X} ({})", who, f.code, f.detail,
+                           emcy_code_name(static_cast<std::uint16_t>(f.detail)));
+      }
       return fmt::format("{}: drive fault (statusword 0x{:04X})", who, f.code);
     case FailureKind::kEmcy:
       return fmt::format("{}: EMCY 0x{:04X} ({}), error register 0x{:02X}", who, f.code,

@@ -19,7 +19,7 @@ enum class FailureKind : std::uint8_t {
   kWrongDeviceType,   ///< 0x1000 is not profile 402 (code = device type)
   kWrongMode,         ///< 0x6061 did not show CSP (code = mode display)
   kEnableTimeout,     ///< a CiA 402 transition did not happen in time (state = where it stuck)
-  kDriveFault,        ///< the statusword shows fault (code = statusword)
+  kDriveFault,        ///< the statusword shows fault (code = statusword, detail = the drive's error code)
   kEmcy,              ///< the drive sent an emergency (code = error code, detail = error register)
   kHeartbeatLost,     ///< no heartbeat within the consumer time-out (code = ms since the last one)
   kNmtState,          ///< heartbeat shows a state other than operational while operational (code = state)

@@ -103,7 +103,11 @@ void Master::dispatch(const can::CanFrame& frame, TimePoint t) noexcept {
       d.actual_position = position;
       d.statusword = pdo->statusword;
       d.tpdo_this_cycle = true;
-      control_[static_cast<std::size_t>(leg)].on_statusword(pdo->statusword, t);
+      DriveControl& control = control_[static_cast<std::size_t>(leg)];
+      control.on_statusword(pdo->statusword, t);
+      if (control.failure().kind == FailureKind::kDriveFault && d.last_emcy.code != 0) {
+        control.annotate_failure(d.last_emcy.code);  // the drive's own reason, from its EMCY / 0x603F
+      }
       return;
     }
     case CobKind::kEmcy: {
@@ -293,6 +297,24 @@ void Master::configure_drive(std::size_t leg) {
   drives_[leg].actual_counts = counts;
   drives_[leg].target_counts = counts;
   drives_[leg].actual_position = config_.drives[leg].units.to_metres(counts);
+
+  // A drive still in fault from an earlier session (e.g. it lost the heartbeat of a master that was
+  // killed) needs a fault reset before it enables: say so now, with its error code (0x603F).
+  const auto sw = static_cast<std::uint16_t>(sdo_.upload(n, obj::kStatusword, 0));
+  const cia402::State state = cia402::decode_statusword(sw);
+  if (state == cia402::State::kFault || state == cia402::State::kFaultReactionActive) {
+    std::uint16_t code = 0;
+    try {
+      code = static_cast<std::uint16_t>(sdo_.upload(n, obj::kErrorCode, 0));
+    } catch (const CanopenError&) {
+      code = 0;  // 0x603F is optional: the fault is reported without its code
+    }
+    drives_[leg].last_emcy.node = n;
+    drives_[leg].last_emcy.code = code;
+    spdlog::warn("canopen: node {} is in fault (statusword 0x{:04X}, error code 0x{:04X}: {}); it needs a fault "
+                 "reset before it can be enabled",
+                 n, sw, code, emcy_code_name(code));
+  }
 }
 
 void Master::activate() {

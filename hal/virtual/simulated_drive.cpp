@@ -378,6 +378,7 @@ std::uint32_t SimulatedDrive::sdo_read(std::uint16_t index, std::uint8_t sub, st
       return abort(SdoAbort::kNoSubIndex);
     case obj::kControlword: return one(controlword_, 2);
     case obj::kStatusword: return one(statusword(), 2);
+    case obj::kErrorCode: return one(last_error_, 2);
     case obj::kModeOfOperation: return one(static_cast<std::uint8_t>(mode_), 1);
     case obj::kModeDisplay: return one(static_cast<std::uint8_t>(mode_), 1);
     case obj::kActualPosition: return one(static_cast<std::uint32_t>(actual_counts()), 4);
@@ -474,6 +475,7 @@ std::uint32_t SimulatedDrive::sdo_write(std::uint16_t index, std::uint8_t sub, s
     case obj::kDeviceType:
     case obj::kErrorRegister:
     case obj::kStatusword:
+    case obj::kErrorCode:
     case obj::kModeDisplay:
     case obj::kActualPosition:
     case obj::kActualVelocity: return abort(SdoAbort::kReadOnly);

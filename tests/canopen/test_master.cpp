@@ -126,7 +126,7 @@ TEST(CanopenMaster, BootsConfiguresEnablesAndFollowsALegSequence) {
       {0x2F, 0x1A00, 0, 2},          {0x23, 0x1800, 1, 0x181},      {0x23, 0x1401, 1, 0x80000301},
       {0x23, 0x1801, 1, 0x80000281}, {0x23, 0x1402, 1, 0x80000401}, {0x23, 0x1802, 1, 0x80000381},
       {0x23, 0x1403, 1, 0x80000501}, {0x23, 0x1803, 1, 0x80000481}, {0x2F, 0x6060, 0, 8},
-      {0x40, 0x6061, 0, 0},          {0x40, 0x6064, 0, 0}};
+      {0x40, 0x6061, 0, 0},          {0x40, 0x6064, 0, 0},          {0x40, 0x6041, 0, 0}};
   std::size_t req = 0;
   int answers = 0;
   for (; at < records.size() && records[at].frame.id != 0x602; ++at) {
@@ -336,6 +336,26 @@ TEST(CanopenMasterFailure, DriveFaultWithEmcyThenFaultResetAndEnableAgain) {
   EXPECT_FALSE(rig.master().drive(1).failure);
   EXPECT_EQ(rig.master().drive(1).hal_state, DriveState::kDisabled);
   EXPECT_EQ(rig.drives().snapshot(1).state, cia402::State::kSwitchOnDisabled);
+  EXPECT_TRUE(rig.enable_all());
+}
+
+TEST(CanopenMasterFailure, DriveStillInFaultFromAnEarlierSessionIsReportedWithItsCode) {
+  CanopenRig rig;
+  rig.power_on();
+  rig.drives().fault_now(3, 0x8130);  // as after losing the heartbeat of a killed master
+  rig.advance(std::chrono::microseconds{100});
+  rig.master().configure();  // reads 0x6041 and 0x603F of the faulted drive, logs a warning
+  EXPECT_EQ(rig.master().drive(3).last_emcy.code, 0x8130);
+  rig.master().activate();
+  const LegVector hold = rig.actual();
+  for (int k = 0; k < 3; ++k) rig.cycle(hold);
+  const DriveStatus& d = rig.master().drive(3);
+  EXPECT_EQ(d.failure.kind, FailureKind::kDriveFault);
+  EXPECT_EQ(describe(d.failure),
+            "node 4: drive fault (statusword 0x0208), error code 0x8130 (heartbeat / life guard error)");
+  rig.master().request_fault_reset();
+  for (int k = 0; k < 5; ++k) rig.cycle(hold);
+  EXPECT_FALSE(rig.master().drive(3).failure);
   EXPECT_TRUE(rig.enable_all());
 }
 
