@@ -13,10 +13,13 @@ namespace {
 
 constexpr double kDeg = 0.017453292519943295;
 
-ConfigLocation location_of(const ConfigNode& node) { return {node.file(), node.line(), node.key_path()}; }
+ConfigLocation location_of(const ConfigNode& node) {
+  return {node.file(), node.line(), node.key_path()};
+}
 
 std::array<Vec3, 6> parse_joints(const ConfigNode& node) {
-  if (!node.is_sequence() || node.size() != 6) throw node.error("expected a list of 6 joints [x, y, z] in metres");
+  if (!node.is_sequence() || node.size() != 6)
+    throw node.error("expected a list of 6 joints [x, y, z] in metres");
   std::array<Vec3, 6> joints;
   for (std::size_t i = 0; i < 6; ++i) {
     const auto v = node.at(i).as_doubles(3);
@@ -29,7 +32,8 @@ std::array<Vec3, 6> parse_joints(const ConfigNode& node) {
 std::pair<double, double> parse_range(const ConfigNode& parent, const std::string& key) {
   const ConfigNode node = parent.at(key);
   const auto v = node.as_doubles(2);
-  if (!(v[0] < v[1])) throw node.error(fmt::format("expected [min, max] with min < max, got [{}, {}]", v[0], v[1]));
+  if (!(v[0] < v[1]))
+    throw node.error(fmt::format("expected [min, max] with min < max, got [{}, {}]", v[0], v[1]));
   return {v[0], v[1]};
 }
 
@@ -39,26 +43,30 @@ LegLimits parse_limits(const ConfigNode& node) {
   lim.stroke_min = node.get_positive("stroke_min");
   lim.stroke_max = node.get_positive("stroke_max");
   if (!(lim.stroke_max > lim.stroke_min)) {
-    throw node.error_at("stroke_max", fmt::format("must exceed stroke_min ({} m), got {} m", lim.stroke_min,
-                                                  lim.stroke_max));
+    throw node.error_at(
+        "stroke_max", fmt::format("must exceed stroke_min ({} m), got {} m", lim.stroke_min, lim.stroke_max));
   }
   lim.velocity = node.get_positive("velocity");
   lim.acceleration = node.get_positive("acceleration");
-  if (node.has("joint_angle_max_deg")) lim.joint_angle_max = node.get_double_in("joint_angle_max_deg", 1, 90) * kDeg;
+  if (node.has("joint_angle_max_deg"))
+    lim.joint_angle_max = node.get_double_in("joint_angle_max_deg", 1, 90) * kDeg;
   return lim;
 }
 
 RigGeometry parse_geometry(const ConfigNode& node, const LegLimits& limits) {
-  node.expect_only({"base_radius", "platform_radius", "base_short_side_angle_deg", "platform_short_side_angle_deg",
-                    "base_first_pair_deg", "platform_first_pair_deg", "base_joints", "platform_joints",
-                    "neutral_height"});
+  node.expect_only({"base_radius", "platform_radius", "base_short_side_angle_deg",
+                    "platform_short_side_angle_deg", "base_first_pair_deg", "platform_first_pair_deg",
+                    "base_joints", "platform_joints", "neutral_height"});
   RigGeometry g;
   g.limits = limits;
   const bool explicit_joints = node.has("base_joints") || node.has("platform_joints");
   if (explicit_joints) {
-    for (const char* key : {"base_radius", "platform_radius", "base_short_side_angle_deg",
-                            "platform_short_side_angle_deg", "base_first_pair_deg", "platform_first_pair_deg"}) {
-      if (node.has(key)) throw node.error_at(key, "give either explicit base_joints/platform_joints or the paired layout, not both");
+    for (const char* key :
+         {"base_radius", "platform_radius", "base_short_side_angle_deg", "platform_short_side_angle_deg",
+          "base_first_pair_deg", "platform_first_pair_deg"}) {
+      if (node.has(key))
+        throw node.error_at(
+            key, "give either explicit base_joints/platform_joints or the paired layout, not both");
     }
     g.base_joints = parse_joints(node.at("base_joints"));
     g.platform_joints = parse_joints(node.at("platform_joints"));
@@ -80,14 +88,16 @@ RigGeometry parse_geometry(const ConfigNode& node, const LegLimits& limits) {
   Kinematics(g).inverse(g.neutral_pose, l);
   for (std::size_t i = 0; i < kLegs; ++i) {
     if (l[i] < limits.stroke_min || l[i] > limits.stroke_max) {
-      throw node.error_at("neutral_height",
-                          fmt::format("leg {} is {:.4f} m long at the neutral pose, outside the stroke [{}, {}] m", i,
-                                      l[i], limits.stroke_min, limits.stroke_max));
+      throw node.error_at(
+          "neutral_height",
+          fmt::format("leg {} is {:.4f} m long at the neutral pose, outside the stroke [{}, {}] m", i, l[i],
+                      limits.stroke_min, limits.stroke_max));
     }
   }
   Mat6 J;
   Kinematics(g).twist_jacobian(g.neutral_pose, J);
-  if (std::abs(J.determinant()) < 1e-9) throw node.error("the neutral pose is singular (check the joint layout)");
+  if (std::abs(J.determinant()) < 1e-9)
+    throw node.error("the neutral pose is singular (check the joint layout)");
   return g;
 }
 
@@ -149,8 +159,8 @@ WorkspaceConfig parse_workspace(const ConfigNode& node, const std::string& rig_d
 }
 
 RegulationConfig parse_regulation(const ConfigNode& node) {
-  node.expect_only({"enabled", "lambda_min", "lambda_out", "kappa0", "kappac", "kappa0_percentile",
-                    "kappac_percentile"});
+  node.expect_only(
+      {"enabled", "lambda_min", "lambda_out", "kappa0", "kappac", "kappa0_percentile", "kappac_percentile"});
   RegulationConfig r;
   r.source = location_of(node);
   r.enabled = node.get_bool("enabled", true);
@@ -189,6 +199,8 @@ RigConfig load_rig_config(const ConfigNode& root) {
   return rig;
 }
 
-RigConfig load_rig_config_file(const std::string& path) { return load_rig_config(ConfigNode::load_file(path)); }
+RigConfig load_rig_config_file(const std::string& path) {
+  return load_rig_config(ConfigNode::load_file(path));
+}
 
 }  // namespace stewart

@@ -7,10 +7,14 @@ namespace stewart {
 
 const char* to_string(FkStatus status) noexcept {
   switch (status) {
-    case FkStatus::kConverged: return "converged";
-    case FkStatus::kMaxIterations: return "max_iterations";
-    case FkStatus::kSingular: return "singular";
-    case FkStatus::kInvalidInput: return "invalid_input";
+    case FkStatus::kConverged:
+      return "converged";
+    case FkStatus::kMaxIterations:
+      return "max_iterations";
+    case FkStatus::kSingular:
+      return "singular";
+    case FkStatus::kInvalidInput:
+      return "invalid_input";
   }
   return "unknown";
 }

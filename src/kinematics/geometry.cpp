@@ -7,7 +7,9 @@ namespace stewart {
 namespace {
 constexpr double kThird = 2.0943951023931953;  // 120 deg [rad]
 
-Vec3 on_circle(double radius, double angle) { return {radius * std::cos(angle), radius * std::sin(angle), 0.0}; }
+Vec3 on_circle(double radius, double angle) {
+  return {radius * std::cos(angle), radius * std::sin(angle), 0.0};
+}
 }  // namespace
 
 std::array<Vec3, 6> paired_base_joints(const PairedLayout& layout) {

@@ -90,8 +90,8 @@ EulerRates euler_rates(const Pose& P, const Vec6& dP) noexcept {
   EulerRates e;
   e.c1 = Vec3(cy * cp, sy * cp, -sp);
   e.c2 = Vec3(-sy, cy, 0);
-  const Vec3 wz(0, 0, dP[5]);           // angular velocity of the Rz frame
-  const Vec3 wzy = wz + dP[4] * e.c2;   // of the Rz Ry frame
+  const Vec3 wz(0, 0, dP[5]);          // angular velocity of the Rz frame
+  const Vec3 wzy = wz + dP[4] * e.c2;  // of the Rz Ry frame
   e.dc1 = wzy.cross(e.c1);
   e.dc2 = wz.cross(e.c2);
   e.omega = dP[3] * e.c1 + dP[4] * e.c2 + wz;
@@ -152,7 +152,8 @@ unsigned Kinematics::stroke_mask(const LegVector& lengths) const noexcept {
   unsigned mask = 0;
   for (std::size_t i = 0; i < kLegs; ++i) {
     // written so that NaN is outside
-    if (lengths[i] >= geometry_.limits.stroke_min && lengths[i] <= geometry_.limits.stroke_max) mask |= 1u << i;
+    if (lengths[i] >= geometry_.limits.stroke_min && lengths[i] <= geometry_.limits.stroke_max)
+      mask |= 1u << i;
   }
   return mask;
 }

@@ -29,8 +29,9 @@ VelocityRegulation::VelocityRegulation(const RegulationConfig& config, const Wor
   const ConfigLocation& at = config.source;
   auto fail = [&](const std::string& msg) { return ConfigError(at.file, at.line, at.key, msg); };
   if (!(config.lambda_out > 0 && config.lambda_out <= config.lambda_min && config.lambda_min < 1)) {
-    throw fail(fmt::format("need 0 < lambda_out <= lambda_min < 1 (eq 65), got lambda_out = {}, lambda_min = {}",
-                           config.lambda_out, config.lambda_min));
+    throw fail(
+        fmt::format("need 0 < lambda_out <= lambda_min < 1 (eq 65), got lambda_out = {}, lambda_min = {}",
+                    config.lambda_out, config.lambda_min));
   }
   if (config.kappa0_percentile || config.kappac_percentile) {
     if (stats == nullptr) throw fail("kappa percentiles need the workspace map's statistics");
@@ -55,10 +56,13 @@ double VelocityRegulation::lambda_kappa(double kappa) const noexcept {
 double VelocityRegulation::lambda_v(WorkspaceLevel level, double kappa) const noexcept {
   if (!config_.enabled) return 1.0;
   switch (level) {
-    case WorkspaceLevel::kRated: return 1.0;
-    case WorkspaceLevel::kTotalOrientation: return lambda_kappa(kappa);
+    case WorkspaceLevel::kRated:
+      return 1.0;
+    case WorkspaceLevel::kTotalOrientation:
+      return lambda_kappa(kappa);
     case WorkspaceLevel::kReachable:
-    case WorkspaceLevel::kOutside: break;
+    case WorkspaceLevel::kOutside:
+      break;
   }
   return config_.lambda_out;
 }

@@ -18,10 +18,14 @@ namespace stewart {
 
 const char* to_string(WorkspaceLevel level) noexcept {
   switch (level) {
-    case WorkspaceLevel::kOutside: return "outside";
-    case WorkspaceLevel::kReachable: return "reachable";
-    case WorkspaceLevel::kTotalOrientation: return "total_orientation";
-    case WorkspaceLevel::kRated: return "rated";
+    case WorkspaceLevel::kOutside:
+      return "outside";
+    case WorkspaceLevel::kReachable:
+      return "reachable";
+    case WorkspaceLevel::kTotalOrientation:
+      return "total_orientation";
+    case WorkspaceLevel::kRated:
+      return "rated";
   }
   return "unknown";
 }
@@ -94,8 +98,8 @@ std::string infeasibility(const Kinematics& kin, const SampleSet& s, std::size_t
       const Vec3 u = q / l;
       const double c = std::min(u.dot(kin.base_joint_axis(i)), u.dot(s.platform_axis[o][i]));
       if (c < cos_max) {
-        return fmt::format("leg {} joint angle {:.2f} deg > {:.2f} deg", i, std::acos(std::clamp(c, -1.0, 1.0)) * kRad2Deg,
-                           lim.joint_angle_max * kRad2Deg);
+        return fmt::format("leg {} joint angle {:.2f} deg > {:.2f} deg", i,
+                           std::acos(std::clamp(c, -1.0, 1.0)) * kRad2Deg, lim.joint_angle_max * kRad2Deg);
       }
     }
   }
@@ -186,19 +190,21 @@ WorkspaceMap WorkspaceMap::build(const Kinematics& kin, const WorkspaceConfig& c
   std::size_t total = 1;
   for (int k = 0; k < 3; ++k) {
     const double span = g.max[k] - g.min[k];
-    if (!(span > 0)) throw error_at(config.source, fmt::format("grid: max must exceed min on axis {}", "xyz"[k]));
+    if (!(span > 0))
+      throw error_at(config.source, fmt::format("grid: max must exceed min on axis {}", "xyz"[k]));
     map.n_[k] = static_cast<int>(std::ceil(span / g.resolution - 1e-9));
     map.grid_.max[k] = g.min[k] + map.n_[k] * g.resolution;
     total *= static_cast<std::size_t>(map.n_[k]);
   }
   if (total > 50'000'000) {
-    throw error_at(config.source, fmt::format("grid of {} x {} x {} cells is too large (at most 5e7 cells)", map.n_[0],
-                                              map.n_[1], map.n_[2]));
+    throw error_at(config.source, fmt::format("grid of {} x {} x {} cells is too large (at most 5e7 cells)",
+                                              map.n_[0], map.n_[1], map.n_[2]));
   }
   map.flags_.assign(total, 0);
   map.levels_.assign(total, 0);
   map.kappa_.assign(total, std::numeric_limits<float>::quiet_NaN());
 
+  map.check_rated_region(config);  // before the expensive part
   const SampleSet samples = make_samples(kin, config.orientation);
   const RigGeometry& geo = kin.geometry();
   // z slices are independent: split them over the cores.
@@ -242,7 +248,7 @@ WorkspaceMap WorkspaceMap::build(const Kinematics& kin, const WorkspaceConfig& c
   return map;
 }
 
-void WorkspaceMap::apply_rated(const Kinematics& kin, const WorkspaceConfig& config) {
+void WorkspaceMap::check_rated_region(const WorkspaceConfig& config) const {
   const RatedRegion& rated = config.rated;
   Vec3 lo, hi;
   if (rated.shape == RatedRegion::Shape::kBox) {
@@ -253,12 +259,25 @@ void WorkspaceMap::apply_rated(const Kinematics& kin, const WorkspaceConfig& con
     hi = Vec3(rated.centre.x() + rated.radius, rated.centre.y() + rated.radius, rated.z_max);
   }
   if ((lo.array() < grid_.min.array()).any() || (hi.array() > grid_.max.array()).any()) {
-    throw error_at(rated.source,
-                   fmt::format("rated region [{:.3f}, {:.3f}] x [{:.3f}, {:.3f}] x [{:.3f}, {:.3f}] m is not inside the "
-                               "workspace grid [{:.3f}, {:.3f}] x [{:.3f}, {:.3f}] x [{:.3f}, {:.3f}] m",
-                               lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z(), grid_.min.x(), grid_.max.x(),
-                               grid_.min.y(), grid_.max.y(), grid_.min.z(), grid_.max.z()));
+    throw error_at(
+        rated.source,
+        fmt::format("rated region [{:.3f}, {:.3f}] x [{:.3f}, {:.3f}] x [{:.3f}, {:.3f}] m is not inside the "
+                    "workspace grid [{:.3f}, {:.3f}] x [{:.3f}, {:.3f}] x [{:.3f}, {:.3f}] m",
+                    lo.x(), hi.x(), lo.y(), hi.y(), lo.z(), hi.z(), grid_.min.x(), grid_.max.x(),
+                    grid_.min.y(), grid_.max.y(), grid_.min.z(), grid_.max.z()));
   }
+  bool any = false;
+  for (int iz = 0; iz < n_[2] && !any; ++iz)
+    for (int iy = 0; iy < n_[1] && !any; ++iy)
+      for (int ix = 0; ix < n_[0] && !any; ++ix) any = rated.contains(cell_centre(ix, iy, iz));
+  if (!any) {
+    throw error_at(rated.source, fmt::format("rated region contains no grid cell centre (grid resolution {} m)",
+                                             grid_.resolution));
+  }
+}
+
+void WorkspaceMap::apply_rated(const Kinematics& kin, const WorkspaceConfig& config) {
+  const RatedRegion& rated = config.rated;
   std::size_t inside = 0, bad = 0;
   Vec3 first_bad = Vec3::Zero();
   for (int iz = 0; iz < n_[2]; ++iz)
@@ -274,10 +293,6 @@ void WorkspaceMap::apply_rated(const Kinematics& kin, const WorkspaceConfig& con
           first_bad = p;
         }
       }
-  if (inside == 0) {
-    throw error_at(rated.source, fmt::format("rated region contains no grid cell centre (grid resolution {} m)",
-                                             grid_.resolution));
-  }
   if (bad > 0) {
     const SampleSet samples = make_samples(kin, config.orientation);
     std::string why;
@@ -285,14 +300,17 @@ void WorkspaceMap::apply_rated(const Kinematics& kin, const WorkspaceConfig& con
       why = infeasibility(kin, samples, o, first_bad);
       if (!why.empty()) {
         const Vec3 a = samples.angles[o] * kRad2Deg;
-        why = fmt::format("orientation offset (roll, pitch, yaw) = ({:.2f}, {:.2f}, {:.2f}) deg is infeasible: {}",
-                          a.x(), a.y(), a.z(), why);
+        why = fmt::format(
+            "where the orientation offset (roll, pitch, yaw) = ({:.2f}, {:.2f}, {:.2f}) deg is infeasible: "
+            "{}",
+            a.x(), a.y(), a.z(), why);
       }
     }
-    throw error_at(rated.source,
-                   fmt::format("rated region is not inside the total-orientation workspace: {} of its {} grid cells "
-                               "are not total-orientation, e.g. at ({:.3f}, {:.3f}, {:.3f}) m {}",
-                               bad, inside, first_bad.x(), first_bad.y(), first_bad.z(), why));
+    throw error_at(
+        rated.source,
+        fmt::format("rated region is not inside the total-orientation workspace: {} of its {} grid cells "
+                    "are not total-orientation, e.g. at ({:.3f}, {:.3f}, {:.3f}) m, {}",
+                    bad, inside, first_bad.x(), first_bad.y(), first_bad.z(), why));
   }
 }
 
@@ -307,7 +325,8 @@ void WorkspaceMap::compute_stats(const Kinematics& kin, const WorkspaceConfig& c
       for (int ix = 0; ix < n_[0]; ++ix) {
         const std::size_t idx = index(ix, iy, iz);
         ++s.cells[levels_[idx]];
-        const bool edge = ix == 0 || iy == 0 || iz == 0 || ix == n_[0] - 1 || iy == n_[1] - 1 || iz == n_[2] - 1;
+        const bool edge =
+            ix == 0 || iy == 0 || iz == 0 || ix == n_[0] - 1 || iy == n_[1] - 1 || iz == n_[2] - 1;
         if (edge && (flags_[idx] & kReachableBit)) s.reachable_touches_boundary = true;
         if (!(flags_[idx] & kTotalBit)) continue;
         total_cells.push_back(idx);
@@ -390,7 +409,9 @@ bool WorkspaceMap::reachable(int ix, int iy, int iz) const noexcept {
 bool WorkspaceMap::total_orientation(int ix, int iy, int iz) const noexcept {
   return flags_[index(ix, iy, iz)] & kTotalBit;
 }
-float WorkspaceMap::kappa(int ix, int iy, int iz) const noexcept { return kappa_[index(ix, iy, iz)]; }
+float WorkspaceMap::kappa(int ix, int iy, int iz) const noexcept {
+  return kappa_[index(ix, iy, iz)];
+}
 
 Vec3 WorkspaceMap::cell_centre(int ix, int iy, int iz) const noexcept {
   return grid_.min + grid_.resolution * Vec3(ix + 0.5, iy + 0.5, iz + 0.5);
@@ -416,11 +437,13 @@ void WorkspaceMap::save(const std::string& path) const {
   put(out, fingerprint_);
   for (int k = 0; k < 3; ++k) put(out, n_[k]);
   out.write(reinterpret_cast<const char*>(flags_.data()), static_cast<std::streamsize>(flags_.size()));
-  out.write(reinterpret_cast<const char*>(kappa_.data()), static_cast<std::streamsize>(kappa_.size() * sizeof(float)));
+  out.write(reinterpret_cast<const char*>(kappa_.data()),
+            static_cast<std::streamsize>(kappa_.size() * sizeof(float)));
   if (!out) throw std::runtime_error("error writing workspace map '" + path + "'");
 }
 
-WorkspaceMap WorkspaceMap::load(const std::string& path, const Kinematics& kin, const WorkspaceConfig& config) {
+WorkspaceMap WorkspaceMap::load(const std::string& path, const Kinematics& kin,
+                                const WorkspaceConfig& config) {
   const auto t0 = std::chrono::steady_clock::now();
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read workspace map '" + path + "'");
@@ -431,22 +454,25 @@ WorkspaceMap WorkspaceMap::load(const std::string& path, const Kinematics& kin, 
   get(in, version);
   get(in, endian);
   get(in, fp);
-  if (!in || std::memcmp(magic, kMagic, sizeof kMagic) != 0 || version != kFormatVersion || endian != kEndianMark) {
+  if (!in || std::memcmp(magic, kMagic, sizeof kMagic) != 0 || version != kFormatVersion ||
+      endian != kEndianMark) {
     throw std::runtime_error("'" + path + "' is not a stewartd workspace map (version 1)");
   }
   const std::uint64_t expected = fingerprint_of(kin.geometry(), config);
   if (fp != expected) {
-    throw std::runtime_error(fmt::format("workspace map '{}' was built for another geometry or workspace config "
-                                         "(fingerprint {:016x}, expected {:016x}): rebuild it with stewart-kin "
-                                         "--write-map",
-                                         path, fp, expected));
+    throw std::runtime_error(
+        fmt::format("workspace map '{}' was built for another geometry or workspace config "
+                    "(fingerprint {:016x}, expected {:016x}): rebuild it with stewart-kin "
+                    "--write-map",
+                    path, fp, expected));
   }
   WorkspaceMap map;
   map.grid_ = config.grid;
   std::size_t total = 1;
   for (int k = 0; k < 3; ++k) {
     get(in, map.n_[k]);
-    const int n = static_cast<int>(std::ceil((config.grid.max[k] - config.grid.min[k]) / config.grid.resolution - 1e-9));
+    const int n = static_cast<int>(
+        std::ceil((config.grid.max[k] - config.grid.min[k]) / config.grid.resolution - 1e-9));
     if (!in || map.n_[k] != n) throw std::runtime_error("workspace map '" + path + "': grid size mismatch");
     map.grid_.max[k] = config.grid.min[k] + n * config.grid.resolution;
     total *= static_cast<std::size_t>(n);
@@ -458,11 +484,12 @@ WorkspaceMap WorkspaceMap::load(const std::string& path, const Kinematics& kin, 
   if (!in || in.peek() != std::char_traits<char>::eof()) {
     throw std::runtime_error("workspace map '" + path + "' is truncated or has trailing data");
   }
+  map.check_rated_region(config);
   map.levels_.resize(total);
   for (std::size_t i = 0; i < total; ++i) {
     const std::uint8_t f = map.flags_[i];
     if (f > 3 || f == kTotalBit) throw std::runtime_error("workspace map '" + path + "' is corrupt");
-    map.levels_[i] = static_cast<std::uint8_t>((f & kTotalBit) ? WorkspaceLevel::kTotalOrientation
+    map.levels_[i] = static_cast<std::uint8_t>((f & kTotalBit)       ? WorkspaceLevel::kTotalOrientation
                                                : (f & kReachableBit) ? WorkspaceLevel::kReachable
                                                                      : WorkspaceLevel::kOutside);
   }

@@ -9,7 +9,9 @@
 
 namespace stewart::test {
 
-inline std::string paper_rig_path() { return std::string(STEWART_SOURCE_DIR) + "/config/rigs/paper-rig.yaml"; }
+inline std::string paper_rig_path() {
+  return std::string(STEWART_SOURCE_DIR) + "/config/rigs/paper-rig.yaml";
+}
 
 inline const RigConfig& paper_rig() {
   static const RigConfig rig = load_rig_config_file(paper_rig_path());
@@ -17,7 +19,9 @@ inline const RigConfig& paper_rig() {
 }
 
 /// Uniform in [-1, 1].
-inline double unit(std::mt19937_64& rng) { return std::uniform_real_distribution<double>(-1.0, 1.0)(rng); }
+inline double unit(std::mt19937_64& rng) {
+  return std::uniform_real_distribution<double>(-1.0, 1.0)(rng);
+}
 
 /// A random pose around the neutral pose: +-0.35 m in x, y, +-0.25 m in z, +-10 deg in each angle.
 inline Pose random_pose(std::mt19937_64& rng, const Pose& neutral) {

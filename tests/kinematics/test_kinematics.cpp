@@ -23,7 +23,9 @@ const Kinematics& kin() {
   return k;
 }
 
-double angle_deg(const Vec3& v) { return std::atan2(v.y(), v.x()) / kDeg; }
+double angle_deg(const Vec3& v) {
+  return std::atan2(v.y(), v.x()) / kDeg;
+}
 
 TEST(Geometry, PairedLayoutOfThePaperRig) {
   const RigGeometry& g = test::paper_rig().geometry;
@@ -287,7 +289,8 @@ TEST(ConditionNumber, SymmetricPosesWithRepeatedSingularValues) {
   Mat6 D = Mat6::Zero();
   D.diagonal() << 2, 1, 1, 2, 1, 1;
   EXPECT_NEAR(condition_number(D), 2.0, 1e-12);  // l_c = 1 here
-  D.diagonal() << 2, 2, 1, 1, 0.5, 0.5;  // l_c = sqrt(9 / 1.5): singular values 2, 2, 1, sqrt 6, sqrt 6 / 2 (x2)
+  D.diagonal() << 2, 2, 1, 1, 0.5,
+      0.5;  // l_c = sqrt(9 / 1.5): singular values 2, 2, 1, sqrt 6, sqrt 6 / 2 (x2)
   EXPECT_NEAR(condition_number(D), std::sqrt(6.0), 1e-12);
   EXPECT_NEAR(condition_number(Mat6::Identity()), 1.0, 1e-12);
 }

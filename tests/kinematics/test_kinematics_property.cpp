@@ -47,9 +47,10 @@ TEST(Property, InverseThenForwardKinematicsRoundTrip) {
   }
   RecordProperty("worst_iterations_previous_cycle", worst_cycle);
   RecordProperty("worst_iterations_neutral_seed", worst_cold);
-  std::printf("FK round trip, %llu cases: max iterations %d (previous-cycle seed), %d (neutral seed); max pose "
-              "error %.2e\n",
-              static_cast<unsigned long long>(args.count), worst_cycle, worst_cold, worst_error);
+  std::printf(
+      "FK round trip, %llu cases: max iterations %d (previous-cycle seed), %d (neutral seed); max pose "
+      "error %.2e\n",
+      static_cast<unsigned long long>(args.count), worst_cycle, worst_cold, worst_error);
 }
 
 /// A smooth random path through a feasible pose: P(s) = P0 + a (s - s0) + b (s - s0)^2 + c sin(w (s - s0)).
@@ -104,7 +105,7 @@ TEST(Property, PathDerivativesMatchCentralDifferences) {
     kin().path_derivatives(path.at(s + h), path.d1(s + h), path.d2(s + h), Tp, dTp, ddTp);
     kin().path_derivatives(path.at(s - h), path.d1(s - h), path.d2(s - h), Tm, dTm, ddTm);
     const double e1 = rel_error(dT, (Tp - Tm) / (2 * h));
-    const double e2 = rel_error(ddT, (dTp - dTm) / (2 * h));        // T'' against d/ds of T'
+    const double e2 = rel_error(ddT, (dTp - dTm) / (2 * h));         // T'' against d/ds of T'
     const double e2b = rel_error(ddT, (Tp - 2 * T + Tm) / (h * h));  // against the second difference of T
     ASSERT_LT(e1, 1e-6) << "seed " << args.seed << " case " << n;
     ASSERT_LT(e2, 1e-6) << "seed " << args.seed << " case " << n;
@@ -113,9 +114,10 @@ TEST(Property, PathDerivativesMatchCentralDifferences) {
     worst2 = std::max(worst2, e2);
     worst2b = std::max(worst2b, e2b);
   }
-  std::printf("T'/T'' vs central differences, %llu paths: max relative error T' %.2e, T'' %.2e (from T'), "
-              "%.2e (second difference of T)\n",
-              static_cast<unsigned long long>(count), worst1, worst2, worst2b);
+  std::printf(
+      "T'/T'' vs central differences, %llu paths: max relative error T' %.2e, T'' %.2e (from T'), "
+      "%.2e (second difference of T)\n",
+      static_cast<unsigned long long>(count), worst1, worst2, worst2b);
 }
 
 }  // namespace

@@ -53,7 +53,9 @@ std::string replace(std::string text, const std::string& from, const std::string
   return text.replace(pos, from.size(), to);
 }
 
-RigConfig load(const std::string& text) { return load_rig_config(ConfigNode::parse(text, "rig.yaml")); }
+RigConfig load(const std::string& text) {
+  return load_rig_config(ConfigNode::parse(text, "rig.yaml"));
+}
 
 TEST(RigConfig, ThePaperRigFile) {
   const RigConfig& rig = test::paper_rig();
@@ -81,36 +83,42 @@ TEST(RigConfig, ThePaperRigFile) {
 TEST(RigConfig, ExplicitJointsGiveTheSameRig) {
   const RigConfig paired = load(kRig);
   std::string joints = "  base_joints:\n";
-  for (const Vec3& a : paired.geometry.base_joints) joints += fmt::format("    - [{:.17g}, {:.17g}, 0]\n", a.x(), a.y());
+  for (const Vec3& a : paired.geometry.base_joints)
+    joints += fmt::format("    - [{:.17g}, {:.17g}, 0]\n", a.x(), a.y());
   joints += "  platform_joints:\n";
-  for (const Vec3& b : paired.geometry.platform_joints) joints += fmt::format("    - [{:.17g}, {:.17g}, 0]\n", b.x(), b.y());
-  const std::string text = replace(kRig,
-                                   "  base_radius: 1.1\n  platform_radius: 0.82\n  base_short_side_angle_deg: 15.7\n"
-                                   "  platform_short_side_angle_deg: 14.0\n",
-                                   joints);
+  for (const Vec3& b : paired.geometry.platform_joints)
+    joints += fmt::format("    - [{:.17g}, {:.17g}, 0]\n", b.x(), b.y());
+  const std::string text =
+      replace(kRig,
+              "  base_radius: 1.1\n  platform_radius: 0.82\n  base_short_side_angle_deg: 15.7\n"
+              "  platform_short_side_angle_deg: 14.0\n",
+              joints);
   const RigConfig expl = load(text);
   for (int i = 0; i < 6; ++i) {
     EXPECT_EQ(expl.geometry.base_joints[i], paired.geometry.base_joints[i]);
     EXPECT_EQ(expl.geometry.platform_joints[i], paired.geometry.platform_joints[i]);
   }
-  EXPECT_NE(error_of([&] { load(replace(text, "  neutral_height", "  base_radius: 1\n  neutral_height")); }).find(
-                "give either explicit base_joints/platform_joints or the paired layout"),
+  EXPECT_NE(error_of([&] {
+              load(replace(text, "  neutral_height", "  base_radius: 1\n  neutral_height"));
+            }).find("give either explicit base_joints/platform_joints or the paired layout"),
             std::string::npos);
-  const std::string seven = error_of(
-      [&] { load(replace(text, "  platform_joints:\n", "  platform_joints:\n    - [0, 0, 0]\n")); });
+  const std::string seven =
+      error_of([&] { load(replace(text, "  platform_joints:\n", "  platform_joints:\n    - [0, 0, 0]\n")); });
   EXPECT_EQ(seven.find("rig.yaml:"), 0u) << seven;
   EXPECT_NE(seven.find("geometry.platform_joints: expected a list of 6 joints"), std::string::npos) << seven;
 }
 
 TEST(RigConfig, ErrorsNameFileLineAndKey) {
-  EXPECT_EQ(error_of([] { load(replace(kRig, "  velocity: 0.2", "  velocity: 0.2\n  velocty: 3")); }),
-            "rig.yaml:11: limits.velocty: unknown key (allowed: stroke_min, stroke_max, velocity, acceleration, "
-            "joint_angle_max_deg)");
+  EXPECT_EQ(
+      error_of([] { load(replace(kRig, "  velocity: 0.2", "  velocity: 0.2\n  velocty: 3")); }),
+      "rig.yaml:11: limits.velocty: unknown key (allowed: stroke_min, stroke_max, velocity, acceleration, "
+      "joint_angle_max_deg)");
   EXPECT_EQ(error_of([] { load(replace(kRig, "stroke_max: 2.1", "stroke_max: 1.4")); }),
             "rig.yaml:9: limits.stroke_max: must exceed stroke_min (1.425 m), got 1.4 m");
-  EXPECT_EQ(error_of([] { load(replace(kRig, "neutral_height: 1.58", "neutral_height: 1.1")); }),
-            "rig.yaml:6: geometry.neutral_height: leg 0 is 1.3491 m long at the neutral pose, outside the stroke "
-            "[1.425, 2.1] m");
+  EXPECT_EQ(
+      error_of([] { load(replace(kRig, "neutral_height: 1.58", "neutral_height: 1.1")); }),
+      "rig.yaml:6: geometry.neutral_height: leg 0 is 1.3491 m long at the neutral pose, outside the stroke "
+      "[1.425, 2.1] m");
   EXPECT_EQ(error_of([] { load(replace(kRig, "shape: cylinder", "shape: sphere")); }),
             "rig.yaml:15: workspace.rated.shape: expected 'box' or 'cylinder', got 'sphere'");
   EXPECT_EQ(error_of([] { load(replace(kRig, "lambda_out: 0.4", "lambda_out: 0.9")); }),
@@ -121,9 +129,10 @@ TEST(RigConfig, ErrorsNameFileLineAndKey) {
             "rig.yaml:14: workspace.grid.z: expected [min, max] with min < max, got [2, 1.1]");
   EXPECT_EQ(error_of([] { load(replace(kRig, "regulation:", "regulaton:")); }).substr(0, 30),
             "rig.yaml:16: regulaton: unknow");
-  EXPECT_EQ(error_of([] { load(replace(kRig, "{roll: 5,", "{roll: 5, samples: 4,")); }),
-            "rig.yaml:13: workspace.orientation_range_deg.samples: must be odd, in [3, 15] (includes 0 and the "
-            "extremes), got 4");
+  EXPECT_EQ(
+      error_of([] { load(replace(kRig, "{roll: 5,", "{roll: 5, samples: 4,")); }),
+      "rig.yaml:13: workspace.orientation_range_deg.samples: must be odd, in [3, 15] (includes 0 and the "
+      "extremes), got 4");
 }
 
 TEST(RigConfig, BoxRatedRegionPercentilesAndMapFile) {

@@ -32,10 +32,10 @@ std::string error_of(const std::function<void()>& f) {
 TEST(VelocityRegulation, Eq63LambdaKappaBranchesAndBoundaries) {
   const VelocityRegulation reg(paper());
   EXPECT_EQ(reg.lambda_kappa(1.0), 1.0);
-  EXPECT_EQ(reg.lambda_kappa(10.0), 1.0);  // kappa == kappa0: first branch
+  EXPECT_EQ(reg.lambda_kappa(10.0), 1.0);                  // kappa == kappa0: first branch
   EXPECT_NEAR(reg.lambda_kappa(10.0 + 1e-9), 1.0, 1e-10);  // continuous at kappa0
   EXPECT_LT(reg.lambda_kappa(10.0 + 1e-9), 1.0);
-  EXPECT_DOUBLE_EQ(reg.lambda_kappa(15.0), 0.9);   // midpoint: 1 - 0.2 * 0.5
+  EXPECT_DOUBLE_EQ(reg.lambda_kappa(15.0), 0.9);  // midpoint: 1 - 0.2 * 0.5
   EXPECT_DOUBLE_EQ(reg.lambda_kappa(12.5), 0.95);
   EXPECT_NEAR(reg.lambda_kappa(20.0 - 1e-9), 0.8, 1e-10);  // continuous at kappac
   EXPECT_GT(reg.lambda_kappa(20.0 - 1e-9), 0.8);
@@ -101,7 +101,8 @@ TEST(VelocityRegulation, PercentileThresholdsFromTheMapStatistics) {
   RegulationConfig c = paper();
   c.kappa0_percentile = 50;
   c.kappac_percentile = 99;
-  EXPECT_NE(error_of([&] { VelocityRegulation{c}; }).find("need the workspace map's statistics"), std::string::npos);
+  EXPECT_NE(error_of([&] { VelocityRegulation{c}; }).find("need the workspace map's statistics"),
+            std::string::npos);
   const VelocityRegulation reg(c, &s);
   EXPECT_DOUBLE_EQ(reg.kappa0(), 2.9);
   EXPECT_DOUBLE_EQ(reg.kappac(), 3.3);

@@ -135,6 +135,7 @@ TEST(WorkspaceMap, ClassifyDoesNotAllocate) {
 
 TEST(WorkspaceMap, RejectsARatedRegionNotInsideTotalOrientation) {
   WorkspaceConfig config = test::paper_rig().workspace;
+  config.grid.resolution = 0.04;  // coarse: the message is what matters here (and ASan builds are slow)
   config.rated.radius = 0.6;
   const std::string msg = error_of([&] { WorkspaceMap::build(kin(), config); });
   const ConfigLocation& at = config.rated.source;
@@ -183,8 +184,9 @@ TEST(WorkspaceMap, SaveLoadRoundTripAndStaleMapRejected) {
 
   RigGeometry other = test::paper_rig().geometry;
   other.limits.stroke_max = 2.05;
-  EXPECT_NE(error_of([&] { WorkspaceMap::load(path, Kinematics(other), test::paper_rig().workspace); })
-                .find("was built for another geometry or workspace config"),
+  EXPECT_NE(error_of([&] {
+              WorkspaceMap::load(path, Kinematics(other), test::paper_rig().workspace);
+            }).find("was built for another geometry or workspace config"),
             std::string::npos);
   WorkspaceConfig moved = test::paper_rig().workspace;
   moved.rated.radius = 0.1;
@@ -194,12 +196,14 @@ TEST(WorkspaceMap, SaveLoadRoundTripAndStaleMapRejected) {
   EXPECT_NE(error_of([&] { WorkspaceMap::load(path, kin(), test::paper_rig().workspace); }).find("truncated"),
             std::string::npos);
   { std::ofstream(path) << "not a map"; }
-  EXPECT_NE(error_of([&] { WorkspaceMap::load(path, kin(), test::paper_rig().workspace); })
-                .find("is not a stewartd workspace map"),
+  EXPECT_NE(error_of([&] {
+              WorkspaceMap::load(path, kin(), test::paper_rig().workspace);
+            }).find("is not a stewartd workspace map"),
             std::string::npos);
   std::filesystem::remove(path);
-  EXPECT_NE(error_of([&] { WorkspaceMap::load(path, kin(), test::paper_rig().workspace); }).find("cannot read"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([&] { WorkspaceMap::load(path, kin(), test::paper_rig().workspace); }).find("cannot read"),
+      std::string::npos);
 }
 
 TEST(WorkspaceMap, KappaDistributionMatchesTheDesignNote) {

@@ -1,20 +1,32 @@
 #!/usr/bin/env bash
 # ctest stewart_kin_paper_rig: runs stewart-kin on the paper's rig as a user would and checks its output.
 #   check_stewart_kin.sh <stewart-kin binary> <rig file>
+# The first call builds the workspace map and writes it; the others load it (fast, also under ASan).
 set -euo pipefail
 kin=$1
 rig=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail() { echo "FAIL: $*" >&2; exit 1; }
+passed=0
+ok() { passed=$((passed + 1)); }
+poses=(-p 0,0,1.58,0,0,0 -p 0.3,0,1.6,0,0,0 -p 0,0,1.22,0,0,0 -p 0,0,2.05,0,0,0 -p 0.1,-0.05,1.62,3,-2,4)
 
-# Poses as arguments (CSV out) and the same poses as CSV on stdin must agree.
-"$kin" -c "$rig" -p 0,0,1.58,0,0,0 -p 0.3,0,1.6,0,0,0 -p 0,0,1.22,0,0,0 -p 0,0,2.05,0,0,0 -p 0.1,-0.05,1.62,3,-2,4 \
-  > "$tmp/args.csv"
-printf 'x,y,z,roll,pitch,yaw\n# comment\n0,0,1.58,0,0,0\n0.3 0 1.6 0 0 0\n0,0,1.22,0,0,0\n0,0,2.05,0,0,0\n0.1,-0.05,1.62,3,-2,4\n' |
-  "$kin" -c "$rig" > "$tmp/stdin.csv"
-cmp -s "$tmp/args.csv" "$tmp/stdin.csv" || fail "stdin and --pose outputs differ"
+# Bad input: named, exit status 2, before any map is built.
+set +e
+msg=$("$kin" -c "$rig" -p 0,0,1.58,0,0 2>&1); rc=$?
+set -e
+[ $rc -eq 2 ] && [[ $msg == *"--pose #1: expected 6 numbers x,y,z,roll,pitch,yaw, got 5"* ]] || fail "bad pose: rc $rc, '$msg'"
+ok
+printf 'rated: nonsense\n' > "$tmp/bad.yaml"
+set +e
+msg=$("$kin" -c "$tmp/bad.yaml" -p 0,0,1.58,0,0,0 2>&1); rc=$?
+set -e
+[ $rc -eq 2 ] && [[ $msg == *"bad.yaml:1: rated: unknown key"* ]] || fail "bad config: rc $rc, '$msg'"
+ok
 
+# Poses as arguments, CSV out; the map built here and written for the calls below.
+"$kin" -c "$rig" --write-map "$tmp/rig.map" "${poses[@]}" > "$tmp/args.csv" 2>/dev/null
 /usr/bin/python3 - "$tmp/args.csv" <<'PY' || fail "CSV output"
 import csv, sys
 rows = list(csv.DictReader(open(sys.argv[1])))
@@ -37,43 +49,48 @@ t = rows[4]
 check(t["fk_status"] == "converged" and float(t["fk_error"]) < 1e-9, "tilted FK")
 check(abs(float(t["fk_roll_deg"]) - 3) < 1e-6 and abs(float(t["fk_yaw_deg"]) - 4) < 1e-6, "FK angles in degrees")
 PY
+ok
+
+# The same poses as CSV on stdin (header, comment, blanks as separators), with the loaded map: same output.
+printf 'x,y,z,roll,pitch,yaw\n# comment\n0,0,1.58,0,0,0\n0.3 0 1.6 0 0 0\n0,0,1.22,0,0,0\n0,0,2.05,0,0,0\n0.1,-0.05,1.62,3,-2,4\n' |
+  "$kin" -c "$rig" --map "$tmp/rig.map" > "$tmp/stdin.csv"
+cmp -s "$tmp/args.csv" "$tmp/stdin.csv" || fail "stdin with the loaded map differs from --pose with the built map"
+ok
 
 # JSON lines.
-"$kin" -c "$rig" -f json -p 0,0,1.58,0,0,0 -p 0,0,2.05,0,0,0 > "$tmp/out.json"
+"$kin" -c "$rig" --map "$tmp/rig.map" -f json -p 0,0,1.58,0,0,0 -p 0,0,2.05,0,0,0 > "$tmp/out.json"
 /usr/bin/python3 - "$tmp/out.json" <<'PY' || fail "JSON output"
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 assert len(rows) == 2
 assert rows[0]["level"] == "rated" and rows[0]["within_stroke"] == [True] * 6, rows[0]
-assert abs(rows[0]["lengths"][0] - 1.76253) < 1e-5 and rows[0]["fk"]["status"] == "converged"
+assert abs(rows[0]["lengths"][0] - 1.762533) < 1e-6 and rows[0]["fk"]["status"] == "converged"
 assert rows[1]["level"] == "outside" and rows[1]["lambda_v"] == 0.4 and rows[1]["within_stroke"] == [False] * 6
 PY
+ok
 
 # Map statistics: volumes and the kappa distribution; the paper's kappa0 never engages on this rig.
-"$kin" -c "$rig" --map-stats > "$tmp/stats.txt"
+"$kin" -c "$rig" --map "$tmp/rig.map" --map-stats > "$tmp/stats.txt"
 grep -q "^total-orientation " "$tmp/stats.txt" || fail "stats: no total-orientation volume"
 grep -q "eq 63 never engages" "$tmp/stats.txt" || fail "stats: kappa0 = 10 should never engage"
 grep -q "suggested thresholds" "$tmp/stats.txt" || fail "stats: no suggested thresholds"
+ok
 
-# Map file round trip: the loaded map classifies the same.
-"$kin" -c "$rig" --write-map "$tmp/rig.map" 2>/dev/null
-"$kin" -c "$rig" --map "$tmp/rig.map" -p 0,0,1.58,0,0,0 -p 0.3,0,1.6,0,0,0 -p 0,0,1.22,0,0,0 -p 0,0,2.05,0,0,0 \
-  -p 0.1,-0.05,1.62,3,-2,4 > "$tmp/loaded.csv"
-cmp -s "$tmp/args.csv" "$tmp/loaded.csv" || fail "loaded map output differs"
-
-# Slice picture.
-"$kin" -c "$rig" --map-slice "$tmp/slice.png" 2>/dev/null
-[ "$(head -c 4 "$tmp/slice.png" | od -An -c | tr -d ' ')" = "211PNG" ] || fail "slice is not a PNG"
-
-# Bad input: named, exit status 2.
+# A stale map (other config) is refused.
+sed 's/stroke_max: 2.1 /stroke_max: 2.05/' "$rig" > "$tmp/other.yaml"
 set +e
-msg=$("$kin" -c "$rig" -p 0,0,1.58,0,0 2>&1); rc=$?
+msg=$("$kin" -c "$tmp/other.yaml" --map "$tmp/rig.map" -p 0,0,1.58,0,0,0 2>&1); rc=$?
 set -e
-[ $rc -eq 2 ] && [[ $msg == *"expected 6 numbers"* ]] || fail "bad pose: rc $rc, '$msg'"
-printf 'rated: nonsense\n' > "$tmp/bad.yaml"
-set +e
-msg=$("$kin" -c "$tmp/bad.yaml" -p 0,0,1.58,0,0,0 2>&1); rc=$?
-set -e
-[ $rc -eq 2 ] && [[ $msg == *"bad.yaml:1: rated: unknown key"* ]] || fail "bad config: rc $rc, '$msg'"
+[ $rc -eq 3 ] && [[ $msg == *"was built for another geometry or workspace config"* ]] || fail "stale map: rc $rc, '$msg'"
+ok
 
-echo "stewart-kin checks: 9 passed, 0 failed"
+# Slice pictures (matplotlib).
+"$kin" -c "$rig" --map "$tmp/rig.map" --map-slice "$tmp/slice.png" --slice-csv "$tmp/slice.csv" 2>/dev/null
+[ "$(head -c 4 "$tmp/slice.png" | od -An -c | tr -d ' ')" = "211PNG" ] || fail "z slice is not a PNG"
+[ "$(grep -c ',3,' "$tmp/slice.csv")" -gt 100 ] || fail "z slice has no rated cells"
+ok
+"$kin" -c "$rig" --map "$tmp/rig.map" --map-slice "$tmp/slice_y.png" --slice-axis y --slice-at 0 2>/dev/null
+[ "$(head -c 4 "$tmp/slice_y.png" | od -An -c | tr -d ' ')" = "211PNG" ] || fail "y slice is not a PNG"
+ok
+
+echo "stewart-kin checks: $passed passed, 0 failed"

@@ -9,9 +9,9 @@
 // Per pose: six leg lengths [m], within stroke per leg, kappa (eqs 55-58), workspace level, lambda_v
 // (eqs 62-66) and the pose found by forward kinematics from the leg lengths. Positions in metres, angles
 // in degrees unless --radians. Exit status: 0 ok, 2 bad input or config, 3 map/plot failure.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -95,14 +95,16 @@ struct Result {
 
 void print_csv_header(bool radians) {
   const char* a = radians ? "rad" : "deg";
-  std::printf("x,y,z,roll_%s,pitch_%s,yaw_%s,l1,l2,l3,l4,l5,l6,in1,in2,in3,in4,in5,in6,kappa,level,lambda_v,"
-              "fk_status,fk_x,fk_y,fk_z,fk_roll_%s,fk_pitch_%s,fk_yaw_%s,fk_iterations,fk_error\n",
-              a, a, a, a, a, a);
+  std::printf(
+      "x,y,z,roll_%s,pitch_%s,yaw_%s,l1,l2,l3,l4,l5,l6,in1,in2,in3,in4,in5,in6,kappa,level,lambda_v,"
+      "fk_status,fk_x,fk_y,fk_z,fk_roll_%s,fk_pitch_%s,fk_yaw_%s,fk_iterations,fk_error\n",
+      a, a, a, a, a, a);
 }
 
 std::string fmt_pose(const Pose& x, bool radians) {
   const double s = radians ? 1.0 : 1.0 / kDeg;
-  return fmt::format("{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}", x[0], x[1], x[2], x[3] * s, x[4] * s, x[5] * s);
+  return fmt::format("{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}", x[0], x[1], x[2], x[3] * s, x[4] * s,
+                     x[5] * s);
 }
 
 void print_csv(const Result& r, bool radians) {
@@ -130,8 +132,10 @@ void print_json(const Result& r, bool radians) {
   j["kappa"] = std::isfinite(r.kappa) ? nlohmann::json(r.kappa) : nlohmann::json(nullptr);
   j["level"] = to_string(r.level);
   j["lambda_v"] = r.lambda_v;
-  j["fk"] = {{"status", to_string(r.fk_status)}, {"pose", pose_json(r.fk_pose, radians)},
-             {"iterations", r.fk_iterations}, {"error", r.fk_error}};
+  j["fk"] = {{"status", to_string(r.fk_status)},
+             {"pose", pose_json(r.fk_pose, radians)},
+             {"iterations", r.fk_iterations},
+             {"error", r.fk_error}};
   std::printf("%s\n", j.dump().c_str());
 }
 
@@ -164,43 +168,52 @@ void print_stats(const RigConfig& rig, const WorkspaceMap& map, const VelocityRe
   const OrientationRange& o = rig.workspace.orientation;
   std::string out;
   out += fmt::format("workspace map of {}\n", rig.source_file);
-  out += fmt::format("grid: {} x {} x {} = {} cells of {:.3f} m, x [{:g}, {:g}] y [{:g}, {:g}] z [{:g}, {:g}] m; {} in "
-                     "{:.3f} s\n",
-                     map.nx(), map.ny(), map.nz(), map.cell_count(), g.resolution, g.min.x(), g.max.x(), g.min.y(),
-                     g.max.y(), g.min.z(), g.max.z(), loaded ? "loaded" : "built", s.build_seconds);
+  out += fmt::format(
+      "grid: {} x {} x {} = {} cells of {:.3f} m, x [{:g}, {:g}] y [{:g}, {:g}] z [{:g}, {:g}] m; {} in "
+      "{:.3f} s\n",
+      map.nx(), map.ny(), map.nz(), map.cell_count(), g.resolution, g.min.x(), g.max.x(), g.min.y(),
+      g.max.y(), g.min.z(), g.max.z(), loaded ? "loaded" : "built", s.build_seconds);
   out += fmt::format("orientation range: roll +-{:g}, pitch +-{:g}, yaw +-{:g} deg, {} samples per angle\n",
                      o.roll_max / kDeg, o.pitch_max / kDeg, o.yaw_max / kDeg, o.samples);
-  if (s.reachable_touches_boundary) out += "WARNING: the reachable workspace touches the grid boundary: enlarge the grid\n";
+  if (s.reachable_touches_boundary)
+    out += "WARNING: the reachable workspace touches the grid boundary: enlarge the grid\n";
   out += "region             cells     volume [m^3]\n";
-  out += fmt::format("reachable          {:8}  {:.4f}\n", s.cells[1] + s.cells[2] + s.cells[3], s.region_volume[1]);
+  out += fmt::format("reachable          {:8}  {:.4f}\n", s.cells[1] + s.cells[2] + s.cells[3],
+                     s.region_volume[1]);
   out += fmt::format("total-orientation  {:8}  {:.4f}\n", s.cells[2] + s.cells[3], s.region_volume[2]);
   out += fmt::format("rated              {:8}  {:.4f}\n", s.cells[3], s.region_volume[3]);
-  out += fmt::format("level counts: outside {}, reachable only {}, total-orientation only {}, rated {}\n", s.cells[0],
-                     s.cells[1], s.cells[2], s.cells[3]);
-  out += fmt::format("kappa at the neutral orientation over the total-orientation cells: min {:.4f}, mean {:.4f}, max "
-                     "{:.4f}\n",
-                     s.kappa_min, s.kappa_mean, s.kappa_max);
-  out += fmt::format("kappa percentiles over the total-orientation workspace ({} samples, one random orientation of "
-                     "the range per cell):\n",
-                     s.kappa_samples);
+  out += fmt::format("level counts: outside {}, reachable only {}, total-orientation only {}, rated {}\n",
+                     s.cells[0], s.cells[1], s.cells[2], s.cells[3]);
+  out += fmt::format(
+      "kappa at the neutral orientation over the total-orientation cells: min {:.4f}, mean {:.4f}, max "
+      "{:.4f}\n",
+      s.kappa_min, s.kappa_mean, s.kappa_max);
+  out += fmt::format(
+      "kappa percentiles over the total-orientation workspace ({} samples, one random orientation of "
+      "the range per cell):\n",
+      s.kappa_samples);
   out += percent_table(s);
   const RegulationConfig& rc = rig.regulation;
   out += fmt::format("regulation: {}, lambda_min {:g}, lambda_out {:g}, kappa0 {:.4g}, kappac {:.4g}{}\n",
-                     rc.enabled ? "enabled" : "disabled", rc.lambda_min, rc.lambda_out, reg.kappa0(), reg.kappac(),
-                     rc.kappa0_percentile || rc.kappac_percentile ? " (from percentiles)" : "");
+                     rc.enabled ? "enabled" : "disabled", rc.lambda_min, rc.lambda_out, reg.kappa0(),
+                     reg.kappac(), rc.kappa0_percentile || rc.kappac_percentile ? " (from percentiles)" : "");
   const double above0 = share_above(s, reg.kappa0()), abovec = share_above(s, reg.kappac());
   if (above0 <= 0) {
-    out += fmt::format("  eq 63 never engages: kappa0 = {:.4g} is above every sampled kappa (max {:.4f}); only the "
-                       "region levels act\n",
-                       reg.kappa0(), s.kappa_percentile[9]);
+    out += fmt::format(
+        "  eq 63 never engages: kappa0 = {:.4g} is above every sampled kappa (max {:.4f}); only the "
+        "region levels act\n",
+        reg.kappa0(), s.kappa_percentile[9]);
   } else {
-    out += fmt::format("  about {:.1f} % of the total-orientation samples have kappa > kappa0 (scaled), {:.1f} % have "
-                       "kappa >= kappac (lambda_min)\n",
-                       above0, abovec);
+    out += fmt::format(
+        "  about {:.1f} % of the total-orientation samples have kappa > kappa0 (scaled), {:.1f} % have "
+        "kappa >= kappac (lambda_min)\n",
+        above0, abovec);
   }
-  out += fmt::format("suggested thresholds from this distribution: kappa0 = p50 = {:.4f}, kappac = p99 = {:.4f}\n",
-                     s.kappa_percentile[4], s.kappa_percentile[8]);
-  out += "  (regulation: kappa0_percentile: 50, kappac_percentile: 99; or p75 / p99: kappa0_percentile: 75)\n";
+  out += fmt::format(
+      "suggested thresholds from this distribution: kappa0 = p50 = {:.4f}, kappac = p99 = {:.4f}\n",
+      s.kappa_percentile[4], s.kappa_percentile[8]);
+  out +=
+      "  (regulation: kappa0_percentile: 50, kappac_percentile: 99; or p75 / p99: kappa0_percentile: 75)\n";
   std::fputs(out.c_str(), stdout);
 }
 
@@ -232,16 +245,17 @@ int write_slice(const RigConfig& rig, const WorkspaceMap& map, char axis, double
         idx[va] = v;
         const Vec3 c = map.cell_centre(idx[0], idx[1], idx[2]);
         const float k = map.kappa(idx[0], idx[1], idx[2]);
-        std::fprintf(out, "%.4f,%.4f,%d,%s\n", c[ua], c[va], static_cast<int>(map.level(idx[0], idx[1], idx[2])),
+        std::fprintf(out, "%.4f,%.4f,%d,%s\n", c[ua], c[va],
+                     static_cast<int>(map.level(idx[0], idx[1], idx[2])),
                      std::isnan(k) ? "nan" : fmt::format("{:.4f}", k).c_str());
       }
     std::fclose(out);
   }
   const double centre = map.grid().min[a] + (slice + 0.5) * map.grid().resolution;
-  const std::string title = fmt::format("{}: {} = {:.3f} m", std::filesystem::path(rig.source_file).filename().string(),
-                                        axis, centre);
-  const std::string cmd = fmt::format("/usr/bin/python3 '{}' --input '{}' --output '{}' --title '{}'", script, csv,
-                                      png, title);
+  const std::string title = fmt::format(
+      "{}: {} = {:.3f} m", std::filesystem::path(rig.source_file).filename().string(), axis, centre);
+  const std::string cmd =
+      fmt::format("/usr/bin/python3 '{}' --input '{}' --output '{}' --title '{}'", script, csv, png, title);
   const int rc = std::system(cmd.c_str());
   if (csv_path_opt.empty()) std::filesystem::remove(csv);
   if (rc != 0) {
@@ -263,15 +277,20 @@ int run(int argc, char** argv) {
   std::optional<double> slice_at;
   app.add_option("-c,--config", config_path, "rig file (geometry, limits, workspace, regulation)")
       ->capture_default_str();
-  app.add_option("-p,--pose", pose_args, "pose x,y,z,roll,pitch,yaw [m, deg]; repeatable. Without it, poses are read "
-                                         "as CSV from stdin (unless a map action is given)");
-  app.add_option("-f,--format", format, "output format")->check(CLI::IsMember({"csv", "json"}))->capture_default_str();
+  app.add_option("-p,--pose", pose_args,
+                 "pose x,y,z,roll,pitch,yaw [m, deg]; repeatable. Without it, poses are read "
+                 "as CSV from stdin (unless a map action is given)");
+  app.add_option("-f,--format", format, "output format")
+      ->check(CLI::IsMember({"csv", "json"}))
+      ->capture_default_str();
   app.add_flag("--radians", radians, "angles in and out are in radians (default degrees)");
-  app.add_option("--map", map_file, "load the workspace map from this file (default: workspace.map_file, else build)");
+  app.add_option("--map", map_file,
+                 "load the workspace map from this file (default: workspace.map_file, else build)");
   app.add_option("--write-map", write_map, "write the workspace map to this file");
   app.add_flag("--map-stats", map_stats, "print volumes per level and the kappa distribution");
   app.add_option("--map-slice", slice_png, "write a PNG of a map slice showing the three regions");
-  app.add_option("--slice-axis", slice_axis, "axis normal to the slice")->check(CLI::IsMember({"x", "y", "z"}))
+  app.add_option("--slice-axis", slice_axis, "axis normal to the slice")
+      ->check(CLI::IsMember({"x", "y", "z"}))
       ->capture_default_str();
   app.add_option("--slice-at", slice_at, "slice position on that axis [m] (default: the neutral pose)");
   app.add_option("--slice-csv", slice_csv, "also keep the slice data as CSV here");
@@ -282,7 +301,14 @@ int run(int argc, char** argv) {
     return app.exit(e);
   }
 
+  // Input first, so that a typo fails before the map is built.
+  const bool map_action = map_stats || !write_map.empty() || !slice_png.empty();
+  std::vector<Pose> poses;
+  for (std::size_t i = 0; i < pose_args.size(); ++i) {
+    poses.push_back(parse_pose(pose_args[i], radians, fmt::format("--pose #{}", i + 1)));
+  }
   const RigConfig rig = load_rig_config_file(config_path);
+  if (pose_args.empty() && !map_action) poses = read_stdin_poses(radians);
   const Kinematics kin(rig.geometry);
   const std::string map_source = !map_file.empty() ? map_file : rig.workspace.map_file;
   const bool loaded = !map_source.empty();
@@ -290,7 +316,6 @@ int run(int argc, char** argv) {
       loaded ? WorkspaceMap::load(map_source, kin, rig.workspace) : WorkspaceMap::build(kin, rig.workspace);
   const VelocityRegulation reg(rig.regulation, &map.stats());
 
-  const bool map_action = map_stats || !write_map.empty() || !slice_png.empty();
   int rc = 0;
   if (!write_map.empty()) {
     map.save(write_map);
@@ -304,11 +329,6 @@ int run(int argc, char** argv) {
     if (rc != 0) return rc;
   }
 
-  std::vector<Pose> poses;
-  for (std::size_t i = 0; i < pose_args.size(); ++i) {
-    poses.push_back(parse_pose(pose_args[i], radians, fmt::format("--pose #{}", i + 1)));
-  }
-  if (pose_args.empty() && !map_action) poses = read_stdin_poses(radians);
   if (poses.empty()) return rc;
 
   if (format == "csv") print_csv_header(radians);
@@ -326,7 +346,8 @@ int run(int argc, char** argv) {
     r.lambda_v = reg.lambda_v(r.level, r.kappa);
     // FK as the daemon runs it: from the previous solution (the previous cycle), else from neutral.
     r.fk_status = fk.solve(r.lengths, seed, r.fk_pose);
-    if (r.fk_status != FkStatus::kConverged) r.fk_status = fk.solve(r.lengths, rig.geometry.neutral_pose, r.fk_pose);
+    if (r.fk_status != FkStatus::kConverged)
+      r.fk_status = fk.solve(r.lengths, rig.geometry.neutral_pose, r.fk_pose);
     r.fk_iterations = fk.iterations();
     r.fk_error = (r.fk_pose - x).cwiseAbs().maxCoeff();
     if (r.fk_status == FkStatus::kConverged) seed = r.fk_pose;

@@ -28,8 +28,8 @@ class ForwardKinematics {
   /// (or the seed) and must not be trusted.
   FkStatus solve(const LegVector& lengths, const Pose& seed, Pose& out) noexcept;
 
-  int iterations() const noexcept { return iterations_; }    ///< Newton steps of the last solve
-  double residual() const noexcept { return residual_; }     ///< max |F(out) - l| of the last solve [m]
+  int iterations() const noexcept { return iterations_; }  ///< Newton steps of the last solve
+  double residual() const noexcept { return residual_; }   ///< max |F(out) - l| of the last solve [m]
   const FkOptions& options() const noexcept { return options_; }
 
  private:

@@ -29,11 +29,11 @@ struct RigGeometry {
 
 /// The usual paired ("semi-regular hexagon") layout, as in the paper's rig.
 struct PairedLayout {
-  double base_radius = 0;                      ///< joint circle radius of the base [m]
-  double platform_radius = 0;                  ///< joint circle radius of the platform [m]
-  double base_short_side_angle = 0;            ///< angle between the two joints of a base pair [rad]
-  double platform_short_side_angle = 0;        ///< same for the platform [rad]
-  double base_first_pair_angle = 0;            ///< centre of base pair 0 (pairs at +0/120/240 deg) [rad]
+  double base_radius = 0;                ///< joint circle radius of the base [m]
+  double platform_radius = 0;            ///< joint circle radius of the platform [m]
+  double base_short_side_angle = 0;      ///< angle between the two joints of a base pair [rad]
+  double platform_short_side_angle = 0;  ///< same for the platform [rad]
+  double base_first_pair_angle = 0;      ///< centre of base pair 0 (pairs at +0/120/240 deg) [rad]
   double platform_first_pair_angle = 1.0471975511965976;  ///< centre of platform pair 0, default 60 deg [rad]
 };
 

@@ -19,7 +19,7 @@ struct RegulationConfig {
   /// total-orientation workspace (WorkspaceStats::kappa_percentile), replacing the numbers above.
   std::optional<double> kappa0_percentile;
   std::optional<double> kappac_percentile;
-  ConfigLocation source;    ///< where the section was configured
+  ConfigLocation source;  ///< where the section was configured
 };
 
 class VelocityRegulation {

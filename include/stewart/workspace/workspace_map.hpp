@@ -83,6 +83,7 @@ class WorkspaceMap {
   std::size_t index(int ix, int iy, int iz) const noexcept {
     return (static_cast<std::size_t>(iz) * n_[1] + iy) * n_[0] + ix;
   }
+  void check_rated_region(const WorkspaceConfig& config) const;  // inside the grid, contains a cell centre
   void apply_rated(const Kinematics& kinematics, const WorkspaceConfig& config);
   void compute_stats(const Kinematics& kinematics, const WorkspaceConfig& config);
 
