@@ -42,12 +42,14 @@ def main():
     ax[0].set_ylabel("pose [m]")
     ax[0].legend(ncol=6, fontsize=8)
     ax[0].set_title(f"stewartd run: {args.csv}")
-    ax[1].plot(t, col["s"], label="s")
-    ax[1].plot(t, col["sdot"], label="sdot [1/s]")
-    ax[1].plot(t, col["v_bound"], ":", label="velocity bound given to the filter")
+    # s counts 0..1 on a move and samples on a stream, so show dimensionless figures: how much of the
+    # velocity bound the filter uses, and the regulation's lambda_v.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        use = np.where(col["v_bound"] > 0, col["sdot"] / col["v_bound"], 0.0)
+    ax[1].plot(t, np.clip(use, 0, 1.5), label="sdot / velocity bound")
     ax[1].plot(t, col["lambda_v"], label="lambda_v")
-    ax[1].set_ylim(-0.1, max(2.0, float(np.nanmax(col["sdot"])) * 1.2))
-    ax[1].legend(ncol=4, fontsize=8)
+    ax[1].set_ylim(-0.05, 1.3)
+    ax[1].legend(ncol=2, fontsize=8)
     ax[1].set_ylabel("path")
     for i in range(6):
         ax[2].plot(t, legs[:, i], label=f"leg {i}")
