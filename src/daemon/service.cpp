@@ -171,6 +171,16 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
       const auto now = std::chrono::steady_clock::now();
       const bool same_stream =
           stream_seen_ && now - last_stream_wall_ < std::chrono::duration<double>(ctx_.config->daemon.stream_timeout);
+      const bool at_rest = t.sdot == 0.0 && (t.planner_status == planner::Status::kIdle ||
+                                             t.planner_status == planner::Status::kFinished ||
+                                             t.planner_status == planner::Status::kStreamWaiting);
+      if (!same_stream && !at_rest) {
+        return protocol::error_response(
+            id, ErrorCode::kBadState,
+            fmt::format("stream: a new stream starts at rest, but the platform is {} (a move is running, or the "
+                        "previous stream timed out after {} ms without samples and is coming to rest)",
+                        planner::to_string(t.planner_status), ctx_.config->daemon.stream_timeout * 1e3));
+      }
       if (same_stream && request.t <= last_stream_t_) {
         return protocol::error_response(
             id, ErrorCode::kStreamOrder,

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <functional>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -19,6 +20,21 @@ using nlohmann::json;
 using namespace std::chrono_literals;
 
 std::string virtual_config() { return DaemonProcess::source_dir() + "/config/stewartd-virtual.yaml"; }
+
+/// The virtual config with `from` replaced by `to` (and the rig path made absolute), in /tmp.
+std::string modified_config(const std::string& from, const std::string& to) {
+  std::ifstream in(virtual_config());
+  std::stringstream s;
+  s << in.rdbuf();
+  std::string text = s.str();
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  text.replace(text.find("rig: rigs/"), 10, "rig: " + DaemonProcess::source_dir() + "/config/rigs/");
+  const std::string path = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-" + std::to_string(std::hash<std::string>{}(to)) + ".yaml";
+  std::ofstream(path) << text;
+  return path;
+}
 
 json status(daemon::Client& c) {
   const json r = c.request({{"cmd", "status"}});
@@ -53,7 +69,11 @@ void enable(daemon::Client& c) {
 }
 
 TEST(Daemon, EnableMoveStreamAndStreamTimeout) {
-  DaemonProcess d(virtual_config());
+  // A 400 ms stream time-out: this shared test machine sometimes stalls a process for 100+ ms, which
+  // would end the 100 Hz stream early with the shipped 100 ms.
+  const std::string config = modified_config("stream_timeout_ms: 100", "stream_timeout_ms: 400");
+  DaemonProcess d(config);
+  ::unlink(config.c_str());
   auto c = d.connect();
   const json hello = c.request({{"cmd", "hello"}, {"id", 42}});
   EXPECT_EQ(hello["protocol"], 1);
