@@ -5,12 +5,12 @@ target_link_libraries(test_planner_units PRIVATE stewart::core stewart::test_sup
 gtest_discover_tests(test_planner_units)
 
 add_executable(test_planner test_planner.cpp planner_fixture.cpp)
-target_compile_definitions(test_planner PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(test_planner PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 target_link_libraries(test_planner PRIVATE stewart::core stewart::test_support GTest::gtest_main stewart::warnings)
 gtest_discover_tests(test_planner)
 
 add_executable(test_planner_property test_planner_property.cpp planner_fixture.cpp)
-target_compile_definitions(test_planner_property PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(test_planner_property PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 target_link_libraries(test_planner_property PRIVATE stewart::core stewart::test_support stewart::warnings)
 stewart_add_property_test(test_planner_property 10000)
 set_tests_properties(test_planner_property PROPERTIES TIMEOUT 1200)
@@ -26,6 +26,6 @@ endforeach()
 
 if(STEWART_BUILD_BENCHMARKS)
   add_executable(bench_planner bench_planner.cpp planner_fixture.cpp)
-  target_compile_definitions(bench_planner PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_definitions(bench_planner PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}")
   target_link_libraries(bench_planner PRIVATE stewart::core stewart::test_support benchmark::benchmark stewart::warnings)
 endif()

@@ -2,15 +2,42 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <cstdio>
 #include <sstream>
 
 namespace stewart::test {
+
+namespace {
+
+// Building the paper rig's map takes about a second (over a minute under ASan) and every gtest case runs
+// in its own process under ctest, so the first process saves it next to the test binaries and the others
+// load it (WorkspaceMap::load checks the fingerprint; anything wrong with the file means a rebuild).
+WorkspaceMap cached_map(const Kinematics& kin, const WorkspaceConfig& cfg) {
+  const std::string path = std::string(STEWART_TEST_CACHE_DIR) + "/paper-rig-test.map";
+  try {
+    return WorkspaceMap::load(path, kin, cfg);
+  } catch (const std::exception&) {
+  }
+  WorkspaceMap map = WorkspaceMap::build(kin, cfg);
+  const std::string tmp = path + "." + std::to_string(::getpid());
+  try {
+    map.save(tmp);
+    std::rename(tmp.c_str(), path.c_str());  // atomic: a concurrent reader sees the old or the new file
+  } catch (const std::exception&) {
+    std::remove(tmp.c_str());
+  }
+  return map;
+}
+
+}  // namespace
 
 const PlannerRig& planner_rig() {
   static const PlannerRig rig = [] {
     const RigConfig& cfg = paper_rig();
     Kinematics kin(cfg.geometry);
-    WorkspaceMap map = WorkspaceMap::build(kin, cfg.workspace);
+    WorkspaceMap map = cached_map(kin, cfg.workspace);
     VelocityRegulation reg(cfg.regulation, &map.stats());
     return PlannerRig{kin, std::move(map), reg, planner::load_planner_config(ConfigNode::load_file(paper_rig_path()))};
   }();
