@@ -63,6 +63,20 @@ TEST(Planner, StepBeforeResetIsAnError) {
   EXPECT_FALSE(p.reset(Pose::Constant(std::nan(""))));
 }
 
+TEST(Planner, StartsFromTheMeasuredLegLengths) {
+  Planner p = make_planner();
+  Pose measured = neutral();
+  measured << 0.07, -0.05, 1.62, 0.03, -0.02, 0.04;
+  LegVector l;
+  p.kinematics().inverse(measured, l);
+  ASSERT_TRUE(p.reset_from_lengths(l, neutral()));
+  PlannerOutput out;
+  EXPECT_EQ(p.step(out), Status::kIdle);
+  EXPECT_LT((out.pose - measured).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_LT((out.lengths - l).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_FALSE(p.reset_from_lengths(LegVector::Constant(5.0), neutral()));  // no such pose
+}
+
 TEST(Planner, MoveAsFastAsAllowedArrivesExactlyWithinLimits) {
   Planner p = make_planner();
   ASSERT_TRUE(p.reset(neutral()));
