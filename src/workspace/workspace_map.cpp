@@ -107,20 +107,26 @@ std::string infeasibility(const Kinematics& kin, const SampleSet& s, std::size_t
 }
 
 /// Reachable / total flags of one position: tests orientation samples until both answers are known.
-std::uint8_t classify_position(const Kinematics& kin, const SampleSet& s, const Vec3& p) noexcept {
+static_assert(sizeof(std::array<Vec3, 6>) == 18 * sizeof(double), "Vec3 arrays are read as plain doubles");
+
+std::uint8_t classify_position(const Kinematics& kin, const SampleSet& s, const Vec3& pos) noexcept {
+  // Plain scalars in the innermost loop (about 10^8 leg checks per map): as fast as the Eigen form when
+  // optimised, and ~20x faster in the -O0 sanitizer build, whose tests build maps too.
   const LegLimits& lim = kin.limits();
   const double lo2 = lim.stroke_min * lim.stroke_min, hi2 = lim.stroke_max * lim.stroke_max;
   const bool joints = lim.joint_angle_max > 0;
   const double cos_max = std::cos(lim.joint_angle_max);
+  const double px = pos.x(), py = pos.y(), pz = pos.z();
   bool any_ok = false, any_bad = false;
   for (std::size_t o = 0; o < s.c.size() && !(any_ok && any_bad); ++o) {
+    const double* c = s.c[o][0].data();  // 6 contiguous Vec3
     bool ok = true;
     for (std::size_t i = 0; i < kLegs && ok; ++i) {
-      const Vec3 q = p + s.c[o][i];
-      const double l2 = q.squaredNorm();
+      const double qx = px + c[3 * i], qy = py + c[3 * i + 1], qz = pz + c[3 * i + 2];
+      const double l2 = qx * qx + qy * qy + qz * qz;
       ok = l2 >= lo2 && l2 <= hi2;
       if (ok && joints) {
-        const Vec3 u = q / std::sqrt(l2);
+        const Vec3 u = Vec3(qx, qy, qz) / std::sqrt(l2);
         ok = u.dot(kin.base_joint_axis(i)) >= cos_max && u.dot(s.platform_axis[o][i]) >= cos_max;
       }
     }
