@@ -1,0 +1,530 @@
+// The daemon on a real kernel CAN bus, exactly as on a rig (issue 6): `stewart-drivesim` (six simulated
+// CiA 402 drives) and `stewartd` with the canopen backend run as separate processes on vcan0, while
+// `candump -l` captures the bus. Through the command socket only (and stewartctl --json): boot,
+// configure, enable, move, stream, stop, then a fault injected in one drive (drivesim's stdin) ->
+// coordinated stop (latched fault, all six legs stopped), reset, SIGTERM. Afterwards the capture is
+// checked against the daemon's own recording (`record start/stop`: the RPDO target positions per node,
+// cycle by cycle, in order), and replayed with `canplayer` into a second candump, read back with the
+// project's reader, which must yield the same frames and the same leg-command sequence.
+//
+// Label "vcan": run by tools/vcan-vm/run-vcan-tests.sh (in the CAN VM here). Without vcan0 it skips with
+// the reason, or fails when STEWART_REQUIRE_VCAN=1. Functional assertions only: the VM's timing is not
+// faithful, so every wait is a generous time-out.
+#include <fcntl.h>
+#include <glob.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include "daemon_process.hpp"
+#include "hal/can/candump_log.hpp"
+#include "hal/can/socketcan_bus.hpp"
+#include "hal/canopen/canopen_config.hpp"
+#include "hal/canopen/cob_id.hpp"
+#include "hal/canopen/pdo.hpp"
+#include "stewart/config/config_node.hpp"
+
+using namespace stewart;
+using nlohmann::json;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+const std::string kConfig = STEWART_VCAN_CONFIG;
+const std::string kDrivesim = STEWART_DRIVESIM_BINARY;
+const std::string kStewartctl = STEWARTCTL_BINARY;
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// A helper process (drive simulator, candump, canplayer, stewartctl): stdout+stderr to a file, stdin
+/// from a pipe when asked.
+class Child {
+ public:
+  Child(std::vector<std::string> args, const std::string& output, bool with_stdin = false,
+        const std::string& cwd = {})
+      : output_(output) {
+    int fds[2] = {-1, -1};
+    if (with_stdin && ::pipe(fds) != 0) throw std::runtime_error("pipe failed");
+    pid_ = ::fork();
+    if (pid_ < 0) throw std::runtime_error("fork failed");
+    if (pid_ == 0) {
+      if (with_stdin) {
+        ::dup2(fds[0], STDIN_FILENO);
+        ::close(fds[1]);
+      }
+      const int fd = ::open(output.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+      ::dup2(fd, STDOUT_FILENO);
+      ::dup2(fd, STDERR_FILENO);
+      if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) _exit(126);
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execvp(argv[0], argv.data());
+      _exit(127);
+    }
+    if (with_stdin) {
+      ::close(fds[0]);
+      stdin_ = fds[1];
+    }
+  }
+  ~Child() {
+    if (stdin_ >= 0) ::close(stdin_);
+    if (running()) {
+      ::kill(pid_, SIGKILL);
+      wait_exit(seconds(5));
+    }
+  }
+  Child(const Child&) = delete;
+  Child& operator=(const Child&) = delete;
+
+  void write_line(const std::string& line) {
+    const std::string l = line + "\n";
+    if (::write(stdin_, l.data(), l.size()) != static_cast<ssize_t>(l.size())) throw std::runtime_error("write failed");
+  }
+  bool running() {
+    if (status_) return false;
+    int st = 0;
+    if (::waitpid(pid_, &st, WNOHANG) == pid_) {
+      status_ = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      return false;
+    }
+    return true;
+  }
+  /// Exit status, or nullopt when still running after `timeout`.
+  std::optional<int> wait_exit(Clock::duration timeout) {
+    const auto deadline = Clock::now() + timeout;
+    while (running() && Clock::now() < deadline) std::this_thread::sleep_for(milliseconds(10));
+    return status_;
+  }
+  std::optional<int> stop(int signal, Clock::duration timeout) {
+    if (running()) ::kill(pid_, signal);
+    return wait_exit(timeout);
+  }
+  std::string output() const { return read_file(output_); }
+
+ private:
+  pid_t pid_ = -1;
+  int stdin_ = -1;
+  std::string output_;
+  std::optional<int> status_;
+};
+
+/// RPDO target positions [counts] of the six drives, one entry per SYNC.
+using CycleTargets = std::array<std::int32_t, 6>;
+
+struct DecodedCapture {
+  std::vector<CycleTargets> cycles;
+  std::size_t incomplete = 0;  ///< SYNCs not preceded by exactly the six RPDOs (a lost frame)
+};
+
+DecodedCapture decode_cycles(const std::vector<can::CandumpRecord>& log) {
+  DecodedCapture d;
+  CycleTargets current{};
+  unsigned seen = 0, count = 0;
+  for (const auto& r : log) {
+    const auto cob = canopen::classify_cob_id(r.frame.id);
+    if (cob.kind == canopen::CobKind::kRpdo1 && cob.node >= 1 && cob.node <= 6) {
+      if (const auto pdo = canopen::decode_rpdo(r.frame)) {
+        current[cob.node - 1u] = pdo->target_position;
+        seen |= 1u << (cob.node - 1u);
+        ++count;
+      }
+    } else if (cob.kind == canopen::CobKind::kSync && r.frame.dlc == 0) {
+      if (seen == 0x3F && count == 6) {
+        d.cycles.push_back(current);
+      } else if (count != 0) {
+        ++d.incomplete;
+      }
+      seen = count = 0;
+    }
+  }
+  return d;
+}
+
+/// The leg commands the daemon recorded, converted to counts, for the rows recorded while enabled.
+struct Recording {
+  std::vector<CycleTargets> rows;
+  std::size_t not_enabled = 0;
+  bool moved = false;  ///< some rows differ from the first one (the session did move)
+};
+
+Recording read_recording(const std::string& path, const canopen::CanopenConfig& config) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read the recording " + path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  {
+    std::stringstream h(line);
+    for (std::string c; std::getline(h, c, ',');) header.push_back(c);
+  }
+  auto column = [&](const std::string& name) {
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == name) return i;
+    }
+    throw std::runtime_error(path + ": no column " + name);
+  };
+  const std::size_t power = column("power");
+  std::array<std::size_t, 6> legs{};
+  for (int i = 0; i < 6; ++i) legs[static_cast<std::size_t>(i)] = column("l" + std::to_string(i));
+  Recording rec;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f;
+    std::stringstream s(line);
+    for (std::string c; std::getline(s, c, ',');) f.push_back(c);
+    if (f.size() != header.size()) throw std::runtime_error(path + ": short row '" + line + "'");
+    if (std::stoi(f[power]) != 2) {  // PowerState::kEnabled
+      ++rec.not_enabled;
+      continue;
+    }
+    CycleTargets t{};
+    for (std::size_t i = 0; i < 6; ++i) {
+      if (!config.drives[i].units.to_counts(std::stod(f[legs[i]]), t[i])) {
+        throw std::runtime_error(path + ": leg length out of range in '" + line + "'");
+      }
+    }
+    if (!rec.rows.empty() && t != rec.rows.front()) rec.moved = true;
+    rec.rows.push_back(t);
+  }
+  return rec;
+}
+
+/// Index of the capture cycle where the recorded sequence starts (every row equal within one count:
+/// the CSV keeps 9 significant digits, 0.13 counts), or a message saying why there is none.
+std::string align(const std::vector<CycleTargets>& capture, const std::vector<CycleTargets>& rows,
+                  std::size_t& offset) {
+  if (rows.empty()) return "the recording has no rows";
+  std::size_t best = 0, best_at = 0;
+  for (std::size_t o = 0; o + rows.size() <= capture.size(); ++o) {
+    std::size_t k = 0;
+    for (; k < rows.size(); ++k) {
+      bool same = true;
+      for (std::size_t i = 0; i < 6; ++i) same = same && std::abs(capture[o + k][i] - rows[k][i]) <= 1;
+      if (!same) break;
+    }
+    if (k == rows.size()) {
+      offset = o;
+      return {};
+    }
+    if (k > best) {
+      best = k;
+      best_at = o;
+    }
+  }
+  return "no run of " + std::to_string(capture.size()) + " captured cycles matches the " +
+         std::to_string(rows.size()) + " recorded rows; the longest match is " + std::to_string(best) +
+         " rows from cycle " + std::to_string(best_at);
+}
+
+canopen::CanopenConfig load_canopen() {
+  return canopen::parse_canopen_config(ConfigNode::load_file(kConfig).at("canopen"));
+}
+
+/// Shared by the ordered tests of the suite: one rig session.
+struct Session {
+  std::string dir;
+  std::unique_ptr<Child> drives, capture;
+  std::unique_ptr<test::DaemonProcess> daemon;
+  std::unique_ptr<daemon::Client> client;
+  std::string recording;
+  std::int64_t next_id = 1;
+
+  json request(json r, milliseconds timeout = milliseconds(30000)) {
+    r["id"] = next_id++;
+    return client->request(r, timeout);
+  }
+  json status() { return request({{"cmd", "status"}})["status"]; }
+  /// Polls status until pred(status) or the time-out; returns the last status.
+  template <typename Pred>
+  json wait_status(Pred pred, Clock::duration timeout) {
+    const auto deadline = Clock::now() + timeout;
+    json st = status();
+    while (!pred(st) && Clock::now() < deadline) {
+      std::this_thread::sleep_for(milliseconds(50));
+      st = status();
+    }
+    return st;
+  }
+  /// stewartctl --json CMD...: its parsed output and exit status.
+  json ctl(std::vector<std::string> args, int& exit_status) {
+    std::vector<std::string> argv{kStewartctl, "--json", "--timeout", "60", "-s", daemon->socket()};
+    argv.insert(argv.end(), args.begin(), args.end());
+    Child c(argv, dir + "/stewartctl.out");
+    exit_status = c.wait_exit(seconds(90)).value_or(-1);
+    const std::string out = c.output();
+    const auto first = out.find('{');
+    return first == std::string::npos ? json{{"raw", out}} : json::parse(out.substr(first, out.find('\n', first) - first));
+  }
+};
+
+Session* g_session = nullptr;
+
+std::string require_vcan0() {
+  const std::string why = can::SocketCanBus::probe("vcan0");
+  if (!why.empty() && std::getenv("STEWART_REQUIRE_VCAN") != nullptr &&
+      std::string(std::getenv("STEWART_REQUIRE_VCAN")) == "1") {
+    ADD_FAILURE() << "STEWART_REQUIRE_VCAN=1 but vcan0 cannot be used: " << why;
+  }
+  return why;
+}
+
+class DaemonOnVcan : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string why = require_vcan0();
+    if (!why.empty()) GTEST_SKIP() << why;
+    if (g_session == nullptr) GTEST_SKIP() << "no rig session (an earlier step failed)";
+  }
+  Session& s() { return *g_session; }
+};
+
+bool all_drives(const json& st, const std::string& state) {
+  for (const auto& d : st["drives"]) {
+    if (d["state"] != state) return false;
+  }
+  return st["drives"].size() == 6;
+}
+
+}  // namespace
+
+TEST(DaemonOnVcanBoot, DrivesimAndStewartdBootOnVcan0) {
+  const std::string why = require_vcan0();
+  if (!why.empty()) GTEST_SKIP() << why;
+  auto session = std::make_unique<Session>();
+  char dir_template[] = "/tmp/stewart-vcan-session.XXXXXX";
+  ASSERT_NE(::mkdtemp(dir_template), nullptr);
+  session->dir = dir_template;
+  session->recording = session->dir + "/record.csv";
+  session->drives = std::make_unique<Child>(
+      std::vector<std::string>{kDrivesim, "-c", kConfig, "-i", "vcan0", "-q"}, session->dir + "/drivesim.out", true);
+  // candump -l names its file candump-<date>.log in its working directory; a large socket buffer
+  // keeps up with 7,000 frames/s under emulation.
+  session->capture = std::make_unique<Child>(std::vector<std::string>{"candump", "-l", "-r", "8388608", "vcan0"},
+                                             session->dir + "/candump.out", false, session->dir);
+  std::this_thread::sleep_for(milliseconds(300));
+  ASSERT_TRUE(session->drives->running()) << session->drives->output();
+  ASSERT_TRUE(session->capture->running()) << "candump: " << session->capture->output();
+  // DaemonProcess waits until the socket answers hello: map build + CANopen boot and configuration.
+  session->daemon = std::make_unique<test::DaemonProcess>(kConfig);
+  session->client = std::make_unique<daemon::Client>(session->daemon->socket());
+  g_session = session.release();
+
+  auto& s = *g_session;
+  const json hello = s.request({{"cmd", "hello"}});
+  EXPECT_EQ(hello["backend"], "canopen");
+  const json st = s.wait_status([](const json& t) { return all_drives(t, "disabled"); }, seconds(20));
+  EXPECT_EQ(st["power"], "disabled");
+  EXPECT_FALSE(st["fault"]["latched"].get<bool>()) << st.dump();
+  EXPECT_TRUE(all_drives(st, "disabled")) << st["drives"].dump();
+  const std::string log = s.daemon->log();
+  EXPECT_NE(log.find("drives operational (disabled)"), std::string::npos) << log;
+  EXPECT_NE(log.find("canopen: vcan0"), std::string::npos) << log;
+}
+
+TEST_F(DaemonOnVcan, EnableThroughStewartctl) {
+  ASSERT_EQ(s().request({{"cmd", "record"}, {"action", "start"}, {"path", s().recording}})["ok"], true);
+  int rc = -1;
+  const json r = s().ctl({"enable"}, rc);
+  ASSERT_EQ(rc, 0) << r.dump() << "\n" << s().daemon->log();
+  EXPECT_EQ(r["ok"], true);
+  const json st = s().status();
+  EXPECT_EQ(st["power"], "enabled") << st.dump();
+  EXPECT_TRUE(all_drives(st, "enabled")) << st["drives"].dump();
+}
+
+TEST_F(DaemonOnVcan, MoveReachesTheTargetAndTheDrivesFollow) {
+  const json before = s().status();
+  std::vector<double> target = before["pose"].get<std::vector<double>>();
+  target[0] += 0.03;   // x + 3 cm
+  target[2] += 0.02;   // z + 2 cm
+  target[3] += 0.02;   // roll + 0.02 rad
+  const json r = s().request({{"cmd", "move"}, {"pose", target}, {"duration", 1.0}});
+  ASSERT_EQ(r["ok"], true) << r.dump();
+  const auto id = r["target_id"].get<std::uint64_t>();
+  const json st = s().wait_status(
+      [&](const json& t) { return t["target"]["reached"].get<bool>() || t["fault"]["latched"].get<bool>(); },
+      seconds(60));
+  ASSERT_TRUE(st["target"]["reached"].get<bool>()) << st.dump() << "\n" << s().daemon->log();
+  EXPECT_EQ(st["target"]["id"].get<std::uint64_t>(), id);
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(st["pose"][i].get<double>(), target[i], 1e-4) << "axis " << i;
+  // The drives (in the other process, over vcan0) followed: actual within 1 mm of the command at rest.
+  const json settled = s().wait_status(
+      [](const json& t) {
+        for (std::size_t i = 0; i < 6; ++i) {
+          if (std::abs(t["legs"]["commanded"][i].get<double>() - t["legs"]["actual"][i].get<double>()) > 1e-3)
+            return false;
+        }
+        return true;
+      },
+      seconds(10));
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_NEAR(settled["legs"]["actual"][i].get<double>(), settled["legs"]["commanded"][i].get<double>(), 1e-3)
+        << "leg " << i;
+    EXPECT_GT(std::abs(settled["legs"]["actual"][i].get<double>() - before["legs"]["actual"][i].get<double>()), 1e-3)
+        << "leg " << i << " did not move";
+  }
+  EXPECT_FALSE(settled["fault"]["latched"].get<bool>()) << settled.dump();
+}
+
+TEST_F(DaemonOnVcan, StreamIsFollowedThenStopBringsThePlatformToRest) {
+  const json before = s().status();
+  const std::vector<double> start = before["pose"].get<std::vector<double>>();
+  // 1.2 s of samples at 50 Hz: a 1 cm circle in y-z, starting at the current pose.
+  constexpr int kSamples = 60;
+  std::size_t answered_ok = 0;
+  const auto t0 = Clock::now();
+  for (int k = 0; k < kSamples; ++k) {
+    std::this_thread::sleep_until(t0 + milliseconds(20 * k));
+    const double t = 0.02 * k, phase = 2 * M_PI * t / 1.2;
+    std::vector<double> pose = start;
+    pose[1] += 0.01 * std::sin(phase);
+    pose[2] += 0.01 * (1 - std::cos(phase));
+    const json r = s().request({{"cmd", "stream"}, {"t", t}, {"pose", pose}}, milliseconds(10000));
+    if (r["ok"] == true) ++answered_ok;
+  }
+  EXPECT_EQ(answered_ok, static_cast<std::size_t>(kSamples));
+  const json during = s().status();
+  EXPECT_GE(during["stream"]["samples"].get<int>(), kSamples * 9 / 10) << during["stream"].dump();
+  EXPECT_EQ(s().request({{"cmd", "stop"}})["ok"], true);
+  // At rest: the commanded legs stop changing.
+  const json rest = s().wait_status(
+      [](const json& t) {
+        for (const auto& v : t["legs"]["velocity"]) {
+          if (std::abs(v.get<double>()) > 1e-6) return false;
+        }
+        return true;
+      },
+      seconds(30));
+  for (const auto& v : rest["legs"]["velocity"]) EXPECT_NEAR(v.get<double>(), 0.0, 1e-6) << rest.dump();
+  EXPECT_EQ(rest["power"], "enabled");
+  EXPECT_FALSE(rest["fault"]["latched"].get<bool>()) << rest.dump();
+  const json stopped = s().request({{"cmd", "record"}, {"action", "stop"}});
+  EXPECT_EQ(stopped["ok"], true);
+  EXPECT_GT(stopped["rows"].get<std::uint64_t>(), 500u) << stopped.dump();
+  EXPECT_EQ(rest["recorder"]["dropped_rows"].get<std::uint64_t>(), 0u);
+}
+
+TEST_F(DaemonOnVcan, FaultInOneDriveStopsAllLegsAndLatches) {
+  const json before = s().status();
+  ASSERT_EQ(before["power"], "enabled");
+  s().drives->write_line("fault 2 2310");  // drive of leg 2 (node 3): overcurrent, EMCY 0x2310
+  const json st = s().wait_status([](const json& t) { return t["fault"]["latched"].get<bool>(); }, seconds(20));
+  ASSERT_TRUE(st["fault"]["latched"].get<bool>()) << st.dump();
+  EXPECT_EQ(st["fault"]["reason"], "drive_fault");
+  EXPECT_EQ(st["fault"]["drive"], 2);
+  EXPECT_EQ(st["fault"]["error_code"], 0x2310);
+  // Coordinated stop: no drive stays enabled, and the legs stand still.
+  const json stopped = s().wait_status(
+      [](const json& t) {
+        for (const auto& d : t["drives"]) {
+          if (d["state"] == "enabled") return false;
+        }
+        return true;
+      },
+      seconds(20));
+  for (const auto& d : stopped["drives"]) EXPECT_NE(d["state"], "enabled") << stopped["drives"].dump();
+  EXPECT_EQ(stopped["power"], "quick_stop");
+  std::this_thread::sleep_for(milliseconds(500));
+  const json later = s().status();
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_NEAR(later["legs"]["actual"][i].get<double>(), stopped["legs"]["actual"][i].get<double>(), 1e-4)
+        << "leg " << i << " still moves";
+  }
+  EXPECT_TRUE(later["fault"]["latched"].get<bool>());
+  // Motion is refused while latched.
+  const json refused = s().request({{"cmd", "move"}, {"pose", later["pose"]}});
+  EXPECT_EQ(refused["ok"], false);
+  EXPECT_EQ(refused["error"]["code"], "fault_latched") << refused.dump();
+  // The drive side agrees: drivesim's own status shows no drive in "operation enabled".
+  s().drives->write_line("status");
+  std::this_thread::sleep_for(milliseconds(500));
+  const std::string drive_status = s().drives->output();
+  EXPECT_EQ(drive_status.find("operation enabled"), std::string::npos) << drive_status;
+}
+
+TEST_F(DaemonOnVcan, ResetClearsTheFaultAndTheDrivesEnableAgain) {
+  const json reset = s().request({{"cmd", "reset"}});
+  EXPECT_EQ(reset["ok"], true) << reset.dump() << "\n" << s().daemon->log();
+  const json st = s().status();
+  EXPECT_FALSE(st["fault"]["latched"].get<bool>()) << st.dump();
+  const json enable = s().request({{"cmd", "enable"}});
+  EXPECT_EQ(enable["ok"], true) << enable.dump();
+  EXPECT_TRUE(all_drives(s().status(), "enabled"));
+}
+
+TEST_F(DaemonOnVcan, SigtermStopsTheDaemonCleanly) {
+  const auto status = s().daemon->stop(SIGTERM, seconds(60));
+  ASSERT_TRUE(status.has_value()) << "stewartd did not exit\n" << s().daemon->log();
+  EXPECT_EQ(*status, 0) << s().daemon->log();
+  EXPECT_NE(s().daemon->log().find("stopped cleanly"), std::string::npos) << s().daemon->log();
+  EXPECT_TRUE(s().capture->stop(SIGINT, seconds(10)).has_value()) << s().capture->output();
+  EXPECT_TRUE(s().drives->stop(SIGTERM, seconds(10)).has_value());
+}
+
+TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
+  glob_t g{};
+  ASSERT_EQ(::glob((s().dir + "/candump-*.log").c_str(), 0, nullptr, &g), 0) << "no candump -l file in " << s().dir;
+  const std::string capture_path = g.gl_pathv[0];
+  ::globfree(&g);
+  const auto capture = can::read_candump_log(capture_path);
+  const auto decoded = decode_cycles(capture);
+  EXPECT_EQ(decoded.incomplete, 0u) << "cycles with a lost RPDO in " << capture_path;
+  const Recording rec = read_recording(s().recording, load_canopen());
+  EXPECT_EQ(rec.not_enabled, 0u) << "rows recorded while not enabled";
+  EXPECT_TRUE(rec.moved) << "the recording never moved";
+  std::size_t offset = 0;
+  const std::string why = align(decoded.cycles, rec.rows, offset);
+  EXPECT_EQ(why, "") << capture_path << " vs " << s().recording;
+  std::cout << capture.size() << " frames captured, " << decoded.cycles.size() << " cycles; the " << rec.rows.size()
+            << " recorded rows match cycles " << offset << ".." << offset + rec.rows.size() - 1 << "\n";
+
+  // Replay the capture with canplayer (gaps over 1 s skipped) into a second candump; read it back.
+  const std::string replay_dir = s().dir + "/replay";
+  ASSERT_EQ(::mkdir(replay_dir.c_str(), 0755), 0);
+  Child listener({"candump", "-l", "-r", "8388608", "vcan0"}, replay_dir + "/candump.out", false, replay_dir);
+  std::this_thread::sleep_for(milliseconds(300));
+  Child player({"canplayer", "-s", "1", "-I", capture_path}, s().dir + "/canplayer.out");
+  const auto played = player.wait_exit(seconds(120));
+  ASSERT_TRUE(played.has_value()) << "canplayer did not finish";
+  EXPECT_EQ(*played, 0) << player.output();
+  std::this_thread::sleep_for(milliseconds(500));
+  EXPECT_TRUE(listener.stop(SIGINT, seconds(10)).has_value()) << listener.output();
+  ASSERT_EQ(::glob((replay_dir + "/candump-*.log").c_str(), 0, nullptr, &g), 0) << "no replay capture";
+  const auto replayed = can::read_candump_log(g.gl_pathv[0]);
+  ::globfree(&g);
+  ASSERT_EQ(replayed.size(), capture.size()) << "frames lost in the replay";
+  for (std::size_t i = 0; i < capture.size(); ++i) {
+    ASSERT_EQ(replayed[i].frame, capture[i].frame) << "frame " << i << ": " << can::format_candump_line(replayed[i])
+                                                   << " vs " << can::format_candump_line(capture[i]);
+  }
+  const auto decoded_replay = decode_cycles(replayed);
+  std::size_t replay_offset = 0;
+  EXPECT_EQ(align(decoded_replay.cycles, rec.rows, replay_offset), "");
+  EXPECT_EQ(replay_offset, offset);
+}
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  ::testing::GTEST_FLAG(shuffle) = false;  // the steps of the session run in order
+  const int rc = RUN_ALL_TESTS();
+  delete g_session;
+  return rc;
+}
