@@ -94,11 +94,20 @@ void Controller::latch(FaultReason reason, int drive, bool quick_stop) noexcept 
     out_.power = PowerState::kQuickStop;
     planner_active_ = false;
   }
-  // Whoever waits for enable / disable learns it now.
-  if (enabling_.active) {
-    ack(enabling_.ticket, ErrorCode::kFaultLatched, "fault during enable (see status)");
-    enabling_.active = false;
-  }
+  // Whoever waits for enable learns it now.
+  cancel_enable(ErrorCode::kFaultLatched, "fault during enable (see status)");
+}
+
+void Controller::disable_now() noexcept {
+  hal_.request_disable();
+  out_.power = PowerState::kDisabled;
+  planner_active_ = false;
+}
+
+void Controller::cancel_enable(ErrorCode code, const char* message) noexcept {
+  if (!enabling_.active) return;
+  ack(enabling_.ticket, code, message);
+  enabling_.active = false;
 }
 
 void Controller::flush_acks() noexcept {
@@ -164,13 +173,8 @@ void Controller::apply(const LoopCommand& c) noexcept {
         planner_.request_stop();  // brake on the path first; disable once at rest
         out_.power = PowerState::kDisabling;
       } else {
-        hal_.request_disable();
-        out_.power = PowerState::kDisabled;
-        planner_active_ = false;
-        if (enabling_.active) {
-          ack(enabling_.ticket, ErrorCode::kBadState, "enable cancelled by disable");
-          enabling_.active = false;
-        }
+        disable_now();
+        cancel_enable(ErrorCode::kBadState, "enable cancelled by disable");
       }
       disabling_ = {c.ticket, cycle_ + cycles_for(settings_.disable_timeout + settings_.shutdown_timeout), true};
       return;
@@ -179,9 +183,7 @@ void Controller::apply(const LoopCommand& c) noexcept {
       if (resetting_.active) return ack(c.ticket, ErrorCode::kBadState, "reset already in progress");
       if (out_.power == PowerState::kQuickStop || feedback_.any_fault) {
         hal_.request_fault_reset();
-        hal_.request_disable();
-        out_.power = PowerState::kDisabled;
-        planner_active_ = false;
+        disable_now();
       }
       resetting_ = {c.ticket, cycle_ + cycles_for(settings_.reset_timeout), true};
       return;
@@ -234,14 +236,9 @@ void Controller::apply(const LoopCommand& c) noexcept {
         planner_.request_stop();
         out_.power = PowerState::kDisabling;
       } else if (out_.power != PowerState::kDisabling) {
-        hal_.request_disable();
-        out_.power = PowerState::kDisabled;
-        planner_active_ = false;
+        disable_now();
       }
-      if (enabling_.active) {
-        ack(enabling_.ticket, ErrorCode::kShuttingDown, "the daemon is shutting down");
-        enabling_.active = false;
-      }
+      cancel_enable(ErrorCode::kShuttingDown, "the daemon is shutting down");
       return ack(c.ticket, ErrorCode::kOk, "");
   }
 }
@@ -278,9 +275,7 @@ void Controller::finish_pending() noexcept {
   if (out_.power == PowerState::kDisabling && planner_.at_rest() &&
       (plan_.status == Status::kIdle || plan_.status == Status::kFinished ||
        plan_.status == Status::kStreamWaiting || planner::is_error(plan_.status))) {
-    hal_.request_disable();
-    out_.power = PowerState::kDisabled;
-    planner_active_ = false;
+    disable_now();
   }
   bool none_enabled = true;
   for (auto s : feedback_.state) none_enabled = none_enabled && s != hal::DriveState::kEnabled;

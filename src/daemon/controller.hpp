@@ -65,6 +65,8 @@ class Controller {
   void ack(std::uint64_t ticket, protocol::ErrorCode code, const char* message) noexcept;
   void latch(FaultReason reason, int drive, bool quick_stop) noexcept;
   void check_drives() noexcept;
+  void disable_now() noexcept;
+  void cancel_enable(protocol::ErrorCode code, const char* message) noexcept;
   void progress_enable() noexcept;
   void finish_pending() noexcept;
   void flush_acks() noexcept;

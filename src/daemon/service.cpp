@@ -13,6 +13,19 @@ json ms(std::int64_t ns) { return static_cast<double>(ns) * 1e-6; }
 
 json array6(const std::array<double, 6>& a) { return json(std::vector<double>(a.begin(), a.end())); }
 
+/// Motion commands need enabled drives and no latched fault (the loop checks again when it adopts them).
+std::optional<json> motion_refused(const Telemetry& t, const std::optional<std::int64_t>& id) {
+  if (t.fault != FaultReason::kNone) {
+    return protocol::error_response(id, ErrorCode::kFaultLatched,
+                                    fmt::format("fault latched ({}): reset first", to_string(t.fault)));
+  }
+  if (t.power != PowerState::kEnabled) {
+    return protocol::error_response(id, ErrorCode::kNotEnabled,
+                                    fmt::format("the drives are {}: enable first", to_string(t.power)));
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 json telemetry_json(const Telemetry& t) {
@@ -136,14 +149,7 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
     case Command::kHome:
     case Command::kMove: {
       const Telemetry t = ctx_.telemetry->load();
-      if (t.fault != FaultReason::kNone) {
-        return protocol::error_response(id, ErrorCode::kFaultLatched,
-                                        fmt::format("fault latched ({}): reset first", to_string(t.fault)));
-      }
-      if (t.power != PowerState::kEnabled) {
-        return protocol::error_response(id, ErrorCode::kNotEnabled,
-                                        fmt::format("the drives are {}: enable first", to_string(t.power)));
-      }
+      if (auto refused = motion_refused(t, id)) return refused;
       planner::MoveRequest move;
       move.pose = request.command == Command::kHome ? ctx_.config->rig.geometry.neutral_pose : request.pose;
       move.duration = request.command == Command::kHome ? ctx_.config->daemon.home_duration : request.duration;
@@ -158,14 +164,7 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
     }
     case Command::kStream: {
       const Telemetry t = ctx_.telemetry->load();
-      if (t.fault != FaultReason::kNone) {
-        return protocol::error_response(id, ErrorCode::kFaultLatched,
-                                        fmt::format("fault latched ({}): reset first", to_string(t.fault)));
-      }
-      if (t.power != PowerState::kEnabled) {
-        return protocol::error_response(id, ErrorCode::kNotEnabled,
-                                        fmt::format("the drives are {}: enable first", to_string(t.power)));
-      }
+      if (auto refused = motion_refused(t, id)) return refused;
       // Samples closer together than the stream time-out belong to one stream and need increasing t;
       // after a time-out a new stream may start its clock anew.
       const auto now = std::chrono::steady_clock::now();
