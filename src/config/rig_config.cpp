@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "stewart/kinematics/condition_number.hpp"
 #include "stewart/kinematics/kinematics.hpp"
 
 namespace stewart {
@@ -96,8 +97,9 @@ RigGeometry parse_geometry(const ConfigNode& node, const LegLimits& limits) {
   }
   Mat6 J;
   Kinematics(g).twist_jacobian(g.neutral_pose, J);
-  if (std::abs(J.determinant()) < 1e-9)
+  if (!std::isfinite(condition_number(J))) {
     throw node.error("the neutral pose is singular (check the joint layout)");
+  }
   return g;
 }
 

@@ -22,10 +22,11 @@ struct FkOptions {
 
 class ForwardKinematics {
  public:
+  /// Set-up. Keeps a reference: `kinematics` must outlive this object.
   explicit ForwardKinematics(const Kinematics& kinematics, FkOptions options = {});
 
-  /// Solves F(out) = lengths starting at seed. On anything but kConverged `out` holds the last iterate
-  /// (or the seed) and must not be trusted.
+  /// RT-safe. Solves F(out) = lengths starting at seed. On anything but kConverged `out` holds the last
+  /// iterate (or the seed) and must not be trusted.
   FkStatus solve(const LegVector& lengths, const Pose& seed, Pose& out) noexcept;
 
   int iterations() const noexcept { return iterations_; }  ///< Newton steps of the last solve
