@@ -159,10 +159,11 @@ DecodedCapture decode_cycles(const std::vector<can::CandumpRecord>& log) {
   return d;
 }
 
-/// The leg commands the daemon recorded, converted to counts, for the rows recorded while enabled.
+/// The leg commands the daemon recorded (every row: while not following, the daemon commands the actual
+/// position, as the master does), converted to counts.
 struct Recording {
   std::vector<CycleTargets> rows;
-  std::size_t not_enabled = 0;
+  std::size_t enabled = 0;  ///< rows recorded with power "enabled"
   bool moved = false;  ///< some rows differ from the first one (the session did move)
 };
 
@@ -191,10 +192,7 @@ Recording read_recording(const std::string& path, const canopen::CanopenConfig& 
     std::stringstream s(line);
     for (std::string c; std::getline(s, c, ',');) f.push_back(c);
     if (f.size() != header.size()) throw std::runtime_error(path + ": short row '" + line + "'");
-    if (std::stoi(f[power]) != 2) {  // PowerState::kEnabled
-      ++rec.not_enabled;
-      continue;
-    }
+    if (std::stoi(f[power]) == 2) ++rec.enabled;  // PowerState::kEnabled
     CycleTargets t{};
     for (std::size_t i = 0; i < 6; ++i) {
       if (!config.drives[i].units.to_counts(std::stod(f[legs[i]]), t[i])) {
@@ -329,7 +327,7 @@ TEST(DaemonOnVcanBoot, DrivesimAndStewartdBootOnVcan0) {
 
   auto& s = *g_session;
   const json hello = s.request({{"cmd", "hello"}});
-  EXPECT_EQ(hello["backend"], "canopen");
+  EXPECT_EQ(hello["backend"], "canopen:vcan0");
   const json st = s.wait_status([](const json& t) { return all_drives(t, "disabled"); }, seconds(20));
   EXPECT_EQ(st["power"], "disabled");
   EXPECT_FALSE(st["fault"]["latched"].get<bool>()) << st.dump();
@@ -488,7 +486,7 @@ TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
   const auto decoded = decode_cycles(capture);
   EXPECT_EQ(decoded.incomplete, 0u) << "cycles with a lost RPDO in " << capture_path;
   const Recording rec = read_recording(s().recording, load_canopen());
-  EXPECT_EQ(rec.not_enabled, 0u) << "rows recorded while not enabled";
+  EXPECT_GT(rec.enabled, 500u) << "rows recorded while enabled";
   EXPECT_TRUE(rec.moved) << "the recording never moved";
   std::size_t offset = 0;
   const std::string why = align(decoded.cycles, rec.rows, offset);

@@ -44,7 +44,7 @@ trap 'rm -rf "$work"' EXIT
 # ---- the tests: every ctest entry labelled vcan ----
 ctest --test-dir "$build_dir" -L vcan --show-only=json-v1 > "$work/tests.json" ||
   { echo "run-vcan-tests: ctest could not list the tests of $build_dir (configured?)" >&2; exit 1; }
-/usr/bin/python3 "$here/list-tests.py" "$@" < "$work/tests.json" > "$work/run-tests.sh" 3> "$work/exes.txt"
+/usr/bin/python3 "$here/list-tests.py" "$@" < "$work/tests.json" > "$work/run-tests.sh" 3> "$work/exes.txt" 4> "$work/required.txt"
 count=$(grep -c '^run_test ' "$work/run-tests.sh" || true)
 if [ "$count" = 0 ]; then
   echo "run-vcan-tests: no tests labelled 'vcan' in $build_dir (built with STEWART_BUILD_TESTS=ON?)" >&2
@@ -53,6 +53,10 @@ fi
 while read -r exe; do
   [ -x "$exe" ] || { echo "run-vcan-tests: test executable $exe is missing: build $build_dir first" >&2; exit 1; }
 done < "$work/exes.txt"
+# Files the tests need besides their executable (ctest REQUIRED_FILES: stewartd, stewart-drivesim, configs).
+while read -r req; do
+  [ -e "$req" ] || { echo "run-vcan-tests: $req (REQUIRED_FILES of a vcan test) is missing: build $build_dir first" >&2; exit 1; }
+done < "$work/required.txt"
 chmod +x "$work/run-tests.sh"
 
 # ---- can the host do it? ----
@@ -97,6 +101,7 @@ command -v qemu-system-x86_64 >/dev/null ||
   { echo "run-vcan-tests: neither way works: no vcan0 here and qemu-system-x86_64 is missing (tools/install-deps.sh)" >&2; exit 1; }
 vm_args=(--build-dir "$build_dir" --timeout "$vm_timeout" --file "$work/run-tests.sh")
 while read -r exe; do vm_args+=(--file "$exe"); done < "$work/exes.txt"
+while read -r req; do vm_args+=(--file "$req"); done < "$work/required.txt"
 [ -d "$src_root/tests/data" ] && vm_args+=(--file "$src_root/tests/data")
 for f in "${files[@]:-}"; do [ -n "$f" ] && vm_args+=(--file "$f"); done
 # Sanitizer and gtest settings of the caller apply inside the VM too.

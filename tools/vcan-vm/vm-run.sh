@@ -78,6 +78,12 @@ for f in "${files[@]:-}"; do [ -n "$f" ] && add_path "$f"; done
 # busybox sh does not understand bash's $'...' quoting that printf %q may produce for odd characters.
 grep -q "\$'" "$root/payload/run.sh" && { echo "vm-run: command or environment contains characters that cannot be passed to the VM shell" >&2; exit 125; }
 chmod +x "$root/payload/run.sh"
+if [ "$interactive" = 1 ]; then
+  # The console shell is a login shell started by /init, not by run.sh: give it the same environment
+  # (PATH with the payload's programs) and working directory through /etc/profile.
+  mkdir -p "$root/etc"
+  { for e in "${envs[@]:-}"; do [ -n "$e" ] && printf 'export %q\n' "$e"; done; printf 'cd %q\n' "$cwd"; } > "$root/etc/profile"
+fi
 (cd "$root" && find . -mindepth 1 | LC_ALL=C sort | busybox cpio -o -H newc 2>/dev/null) > "$work/payload.cpio"
 if [ "$omit_payload" = 1 ]; then cp "$vm/base.cpio.gz" "$work/initrd"; else cat "$vm/base.cpio.gz" "$work/payload.cpio" > "$work/initrd"; fi
 
