@@ -168,6 +168,8 @@ bool Planner::reset(const Pose& pose) noexcept {
   mode_ = Mode::kIdle;
   time_ = 0;
   move_start_ = 0;
+  law_shift_ = 0;
+  law_duration_ = 0;
   move_ = {};
   pending_ = {};
   stop_requested_ = stream_end_requested_ = rejected_this_cycle_ = deferred_ = false;
@@ -308,6 +310,30 @@ void Planner::adopt_move(const PreparedMove& move) noexcept {
   mode_ = Mode::kMove;
   move_ = req;
   move_start_ = time_;
+  law_shift_ = 0;
+  law_duration_ = req.duration;
+  if (moving && req.duration > 0) {
+    // A retarget with a duration: play the cosine law of eq 67 from the point t0 where its velocity,
+    // renormalised to what remains (o = (law(t0 + t) - law(t0)) / (1 - law(t0))), equals the current
+    // sdot, over a law of duration D + t0 so that the move still ends D after the retarget. Without
+    // this the reference would restart from rest and the filter would first brake to it.
+    const double d = req.duration;
+    auto rate = [&](double t0) {
+      const Reference r = cosine_law(t0, d + t0, 1.0);
+      return r.odot / std::max(1e-12, 1.0 - r.o);
+    };
+    double lo = 0, hi = d;  // rate grows with t0 (to infinity as t0 -> the law's end)
+    if (rate(hi) <= u0dot) {
+      lo = hi;
+    } else {
+      for (int it = 0; it < 40; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (rate(mid) < u0dot ? lo : hi) = mid;
+      }
+    }
+    law_shift_ = lo;
+    law_duration_ = d + lo;
+  }
   ++path_id_;
   ++counters_.moves;
   if (moving) ++counters_.retargets;
@@ -391,7 +417,14 @@ Status Planner::step(PlannerOutput& out) noexcept {
   // 4. Reference.
   Reference ref{state_.s, 0.0};
   if (mode_ == Mode::kMove) {
-    ref = cosine_law(time_ - move_start_, move_.duration, path_.s_end());
+    if (law_shift_ > 0) {
+      const Reference base = cosine_law(law_shift_, law_duration_, 1.0);
+      const Reference r = cosine_law(time_ - move_start_ + law_shift_, law_duration_, 1.0);
+      const double scale = path_.s_end() / (1.0 - base.o);
+      ref = r.o >= 1.0 ? Reference{path_.s_end(), 0.0} : Reference{(r.o - base.o) * scale, r.odot * scale};
+    } else {
+      ref = cosine_law(time_ - move_start_, law_duration_, path_.s_end());
+    }
   } else if (mode_ == Mode::kStream) {
     ref = stream_reference();
   }

@@ -168,6 +168,31 @@ TEST(Planner, RetargetKeepsPoseAndLegVelocityContinuous) {
   EXPECT_LT((r.last.pose - t2).cwiseAbs().maxCoeff(), 1e-9);
 }
 
+TEST(Planner, RetargetWithADurationContinuesTheCosineLawAtTheCurrentSpeed) {
+  Planner p = make_planner();
+  ASSERT_TRUE(p.reset(neutral()));
+  Pose t1 = neutral(), t2 = neutral();
+  t1[0] += 0.1;
+  t2[0] += 0.2;
+  t2[1] += 0.05;
+  p.submit(prepared_move(p, neutral(), t1, 3.0));
+  RunResult r = run(p, 500, Status::kFinished);  // 1 s into the 3 s law
+  ASSERT_GT(r.last.sdot, 0);
+  p.submit(prepared_move(p, r.last.pose, t2, 4.0));
+  PlannerOutput first;
+  p.step(first);
+  // The new reference starts at s = 0 with the current path speed, so the filter does not brake first.
+  EXPECT_NEAR(first.odot, first.sdot, 1e-6 * first.sdot);
+  EXPECT_EQ(first.o, 0.0);
+  double worst = 0;
+  r = run(p, 5000, Status::kFinished, [&](int, const PlannerOutput& o) { worst = std::max(worst, std::abs(o.s - o.o)); });
+  EXPECT_EQ(r.first_violation, "");
+  ASSERT_GT(r.finished_at, 0);
+  EXPECT_NEAR((r.finished_at + 1) * 0.002, 4.0, 0.05);
+  EXPECT_LT(worst, 2e-3);
+  EXPECT_LT((r.last.pose - t2).cwiseAbs().maxCoeff(), 1e-9);
+}
+
 TEST(Planner, TargetsOutsideTheStrokeOrWorkspaceAreRejectedWithAReason) {
   Planner p = make_planner();
   ASSERT_TRUE(p.reset(neutral()));

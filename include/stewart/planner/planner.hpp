@@ -231,6 +231,8 @@ class Planner {
   Eval cur_;                 // evaluation at state_.s on path_
   double time_ = 0;          // planner time of the next row [s]
   double move_start_ = 0;    // planner time at which the current move's reference started [s]
+  double law_shift_ = 0;     // retarget with a duration: the cosine law starts at this time [s]
+  double law_duration_ = 0;  // duration of the cosine law played (the move's, plus law_shift_) [s]
   MoveRequest move_;         // current move
   PreparedMove pending_;     // handed over, not yet adopted
   bool stop_requested_ = false;
