@@ -29,7 +29,8 @@ int decode(int status) { return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + 
 std::string DaemonProcess::binary() { return STEWARTD_BINARY; }
 std::string DaemonProcess::source_dir() { return STEWART_SOURCE_DIR; }
 
-DaemonProcess::DaemonProcess(const std::string& config, std::vector<std::string> extra) {
+DaemonProcess::DaemonProcess(const std::string& config, std::vector<std::string> extra,
+                             std::vector<std::string> env) {
   const int n = g_counter++;
   socket_ = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-" + std::to_string(n) + ".sock";
   log_path_ = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-" + std::to_string(n) + ".log";
@@ -41,6 +42,7 @@ DaemonProcess::DaemonProcess(const std::string& config, std::vector<std::string>
     const int fd = ::open(log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(fd, STDERR_FILENO);
     ::dup2(fd, STDOUT_FILENO);
+    for (auto& e : env) ::putenv(e.data());
     auto argv = argv_of(args);
     ::execv(argv[0], argv.data());
     _exit(127);

@@ -18,7 +18,9 @@ class DaemonProcess {
  public:
   /// Starts `stewartd --config <config> --socket <private path> <extra...>` with stderr to a log file,
   /// and waits until the socket answers `hello` (throws with the log's tail when it does not).
-  explicit DaemonProcess(const std::string& config, std::vector<std::string> extra = {});
+  /// `env` entries ("NAME=value") are added to the daemon's environment.
+  explicit DaemonProcess(const std::string& config, std::vector<std::string> extra = {},
+                         std::vector<std::string> env = {});
   ~DaemonProcess();  ///< SIGKILL if still running
   DaemonProcess(const DaemonProcess&) = delete;
   DaemonProcess& operator=(const DaemonProcess&) = delete;

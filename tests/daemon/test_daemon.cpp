@@ -2,10 +2,13 @@
 // behind the CANopen master, in-process bus), driven only through its command socket.
 #include <gtest/gtest.h>
 
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <unistd.h>
 
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <fstream>
 #include <sstream>
@@ -204,6 +207,11 @@ TEST(Daemon, EveryBadInputGetsItsErrorAndTheLoopKeepsRunning) {
     EXPECT_EQ((*a)["id"], 7);
   }
 
+  // The socket has the configured mode.
+  struct stat info {};
+  ASSERT_EQ(::stat(d.socket().c_str(), &info), 0);
+  EXPECT_EQ(info.st_mode & 0777, 0660u);
+
   // The loop kept running and nothing moved or faulted.
   const json st = status(c);
   EXPECT_GT(st["loop"]["cycles"].get<std::uint64_t>(), cycles_before);
@@ -293,6 +301,42 @@ TEST(Daemon, SigtermStopsOnThePathDisablesAndExitsZero) {
   EXPECT_EQ(last[col("power")], 0.0);  // disabled
   EXPECT_LT(last[col("s")], 1.0);      // stopped on the path before the end of the 3 s move
   ::unlink(csv.c_str());
+}
+
+// sd_notify: READY=1 once the loop runs, then WATCHDOG=1 while it advances, STOPPING=1 on SIGTERM
+// (a datagram socket stands in for systemd's NOTIFY_SOCKET).
+TEST(Daemon, NotifiesReadyAndWatchdog) {
+  const std::string path = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-notify.sock";
+  ::unlink(path.c_str());
+  const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)), 0);
+  const timeval timeout{1, 0};
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof(timeout));
+  std::string messages;
+  {
+    DaemonProcess d(virtual_config(), {}, {"NOTIFY_SOCKET=" + path, "WATCHDOG_USEC=400000"});
+    const auto deadline = std::chrono::steady_clock::now() + 20s;
+    while (messages.find("WATCHDOG=1") == std::string::npos && std::chrono::steady_clock::now() < deadline) {
+      char buffer[512];
+      const ssize_t n = ::recv(fd, buffer, sizeof(buffer), 0);
+      if (n > 0) messages.append(buffer, static_cast<std::size_t>(n)).append("|");
+    }
+    EXPECT_EQ(d.stop(), 0) << d.log();
+  }
+  char buffer[512];
+  for (ssize_t n; (n = ::recv(fd, buffer, sizeof(buffer), 0)) > 0;) {
+    messages.append(buffer, static_cast<std::size_t>(n)).append("|");
+  }
+  ::close(fd);
+  ::unlink(path.c_str());
+  const auto ready = messages.find("READY=1");
+  ASSERT_NE(ready, std::string::npos) << messages;
+  EXPECT_NE(messages.find("WATCHDOG=1", ready), std::string::npos) << messages;
+  EXPECT_NE(messages.find("STOPPING=1", ready), std::string::npos) << messages;
 }
 
 TEST(Daemon, CheckConfigPrintsFiguresAndBadConfigNamesFileLineKey) {
