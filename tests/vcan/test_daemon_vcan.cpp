@@ -22,6 +22,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -491,6 +492,11 @@ TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
   std::size_t offset = 0;
   const std::string why = align(decoded.cycles, rec.rows, offset);
   EXPECT_EQ(why, "") << capture_path << " vs " << s().recording;
+  // The comparison can fail: one leg command off by two counts in the middle of the recording.
+  auto altered = rec.rows;
+  altered[altered.size() / 2][3] += 2;
+  std::size_t unused = 0;
+  EXPECT_NE(align(decoded.cycles, altered, unused), "") << "an altered recording still matched the capture";
   std::cout << capture.size() << " frames captured, " << decoded.cycles.size() << " cycles; the " << rec.rows.size()
             << " recorded rows match cycles " << offset << ".." << offset + rec.rows.size() - 1 << "\n";
 
@@ -523,6 +529,14 @@ int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
   ::testing::GTEST_FLAG(shuffle) = false;  // the steps of the session run in order
   const int rc = RUN_ALL_TESTS();
-  delete g_session;
+  if (g_session != nullptr) {
+    const std::string dir = g_session->dir;
+    delete g_session;
+    if (rc == 0) {
+      std::filesystem::remove_all(dir);
+    } else {
+      std::cout << "session files (capture, recording, logs) kept in " << dir << "\n";
+    }
+  }
   return rc;
 }
