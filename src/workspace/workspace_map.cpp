@@ -187,6 +187,10 @@ std::uint64_t WorkspaceMap::fingerprint_of(const RigGeometry& g, const Workspace
   return h.h;
 }
 
+WorkspaceMap WorkspaceMap::create(const Kinematics& kin, const WorkspaceConfig& config) {
+  return config.map_file.empty() ? build(kin, config) : load(config.map_file, kin, config);
+}
+
 WorkspaceMap WorkspaceMap::build(const Kinematics& kin, const WorkspaceConfig& config) {
   const auto t0 = std::chrono::steady_clock::now();
   const GridSpec& g = config.grid;
@@ -277,8 +281,9 @@ void WorkspaceMap::check_rated_region(const WorkspaceConfig& config) const {
     for (int iy = 0; iy < n_[1] && !any; ++iy)
       for (int ix = 0; ix < n_[0] && !any; ++ix) any = rated.contains(cell_centre(ix, iy, iz));
   if (!any) {
-    throw error_at(rated.source, fmt::format("rated region contains no grid cell centre (grid resolution {} m)",
-                                             grid_.resolution));
+    throw error_at(
+        rated.source,
+        fmt::format("rated region contains no grid cell centre (grid resolution {} m)", grid_.resolution));
   }
 }
 

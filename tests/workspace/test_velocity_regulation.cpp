@@ -1,4 +1,5 @@
 // lambda_v (eqs 62-66): every branch, the boundaries of eq 63, validation, percentile thresholds.
+#include "support/error_of.hpp"
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -20,14 +21,7 @@ RegulationConfig paper() {
   return c;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+std::string error_of(const std::function<void()>& f) { return test::error_of<ConfigError>(f); }
 
 TEST(VelocityRegulation, Eq63LambdaKappaBranchesAndBoundaries) {
   const VelocityRegulation reg(paper());

@@ -181,6 +181,11 @@ TEST(WorkspaceMap, SaveLoadRoundTripAndStaleMapRejected) {
         ASSERT_TRUE(a == b || (std::isnan(a) && std::isnan(b)));
       }
   EXPECT_EQ(loaded.stats().kappa_percentile[4], map.stats().kappa_percentile[4]);
+  WorkspaceConfig with_file = test::paper_rig().workspace;
+  with_file.map_file = path;  // start-up loads it instead of building
+  const WorkspaceMap created = WorkspaceMap::create(kin(), with_file);
+  EXPECT_EQ(created.fingerprint(), map.fingerprint());
+  EXPECT_EQ(created.stats().cells[3], map.stats().cells[3]);
 
   RigGeometry other = test::paper_rig().geometry;
   other.limits.stroke_max = 2.05;

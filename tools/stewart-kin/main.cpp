@@ -310,10 +310,9 @@ int run(int argc, char** argv) {
   const RigConfig rig = load_rig_config_file(config_path);
   if (pose_args.empty() && !map_action) poses = read_stdin_poses(radians);
   const Kinematics kin(rig.geometry);
-  const std::string map_source = !map_file.empty() ? map_file : rig.workspace.map_file;
-  const bool loaded = !map_source.empty();
-  const WorkspaceMap map =
-      loaded ? WorkspaceMap::load(map_source, kin, rig.workspace) : WorkspaceMap::build(kin, rig.workspace);
+  const bool loaded = !map_file.empty() || !rig.workspace.map_file.empty();
+  const WorkspaceMap map = !map_file.empty() ? WorkspaceMap::load(map_file, kin, rig.workspace)
+                                             : WorkspaceMap::create(kin, rig.workspace);
   const VelocityRegulation reg(rig.regulation, &map.stats());
 
   int rc = 0;

@@ -31,8 +31,9 @@ struct WorkspaceStats {
   double region_volume[4] = {0, 0, 0, 0};
   /// kappa at the neutral orientation over the total-orientation cells.
   double kappa_min = 0, kappa_max = 0, kappa_mean = 0;
-  /// Percentiles of kappa over the total-orientation workspace, every orientation sample of every cell
-  /// (at p = 1, 5, 10, 25, 50, 75, 90, 95, 99, 100).
+  /// Percentiles of kappa over the total-orientation workspace (at p = 1, 5, 10, 25, 50, 75, 90, 95, 99,
+  /// 100): one orientation per cell drawn uniformly from the range with a fixed seed, at most 40000 cells
+  /// (strided), so the same map always reports the same numbers.
   static constexpr double kPercentiles[10] = {1, 5, 10, 25, 50, 75, 90, 95, 99, 100};
   double kappa_percentile[10] = {};
   std::size_t kappa_samples = 0;
@@ -43,10 +44,13 @@ struct WorkspaceStats {
 
 class WorkspaceMap {
  public:
-  /// Builds the map (set-up; ~1 s for the paper rig at 2 cm cells). Throws ConfigError naming
+  /// Builds the map (set-up, on all cores; 0.5 s for the paper rig at 2 cm cells). Throws ConfigError naming
   /// config.rated.source when the rated region is not inside the total-orientation workspace or not
   /// inside the grid, and ConfigError for an invalid grid.
   static WorkspaceMap build(const Kinematics& kinematics, const WorkspaceConfig& config);
+
+  /// What start-up does: load(config.map_file) when it is set, else build().
+  static WorkspaceMap create(const Kinematics& kinematics, const WorkspaceConfig& config);
 
   /// Loads a map written by save(). Throws std::runtime_error when the file is unreadable or corrupt,
   /// and when its fingerprint does not match `kinematics` + `config` (stale map).
