@@ -1,5 +1,6 @@
 // Bus-load formula, the canopen config section (file:line:key errors), unit conversion round trips
 // (random cases: --count / --seed) and the master-side CiA 402 state machine.
+#include "support/error_of.hpp"
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -33,14 +34,7 @@ const char* kSection = R"(canopen:
     max_velocity: 0.3
 )";
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string error_of(const std::function<void()>& f) { return stewart::test::error_of<ConfigError>(f); }
 
 std::string with(const std::string& from, const std::string& to) {
   std::string s = kSection;

@@ -1,3 +1,4 @@
+#include "support/error_of.hpp"
 #include "stewart/config/config_node.hpp"
 
 #include <gtest/gtest.h>
@@ -8,14 +9,7 @@ using stewart::ConfigError;
 using stewart::ConfigNode;
 
 namespace {
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string error_of(const std::function<void()>& f) { return stewart::test::error_of<ConfigError>(f); }
 }  // namespace
 
 TEST(ConfigNode, NamesFileLineAndKeyOfAWrongType) {
@@ -35,7 +29,7 @@ TEST(ConfigNode, RejectsNanAndUnknownKeysAndOutOfRange) {
   EXPECT_NE(error_of([&] { root.get_double("x"); }).find("c.yaml:1: x: expected a finite number"), std::string::npos);
   EXPECT_EQ(error_of([&] { root.expect_only({"x", "y"}); }), "c.yaml:3: veloc1ty: unknown key (allowed: x, y)");
   EXPECT_EQ(error_of([&] { root.get_double_in("y", 0, 1); }), "c.yaml:2: y: value 3 outside the allowed range [0, 1]");
-  EXPECT_EQ(error_of([&] { root.get_positive("veloc1ty"); }), "");
+  EXPECT_EQ(error_of([&] { root.get_positive("veloc1ty"); }), stewart::test::kNoError);
 }
 
 TEST(ConfigNode, SyntaxErrorAndMissingFile) {

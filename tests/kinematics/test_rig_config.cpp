@@ -1,4 +1,5 @@
 // Loading the rig file: the paper's rig, both geometry forms, and errors that name file:line:key.
+#include "support/error_of.hpp"
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -14,14 +15,7 @@ namespace {
 
 constexpr double kDeg = M_PI / 180;
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+std::string error_of(const std::function<void()>& f) { return test::error_of<ConfigError>(f); }
 
 const char* kRig = R"(geometry:
   base_radius: 1.1
