@@ -29,6 +29,10 @@ find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SYSTEMD IMPORTED_TARGET libsystemd)
 
+if(STEWART_BUILD_TESTS)
+  enable_testing()   # before the layers, so tools/ may register tests of their own
+endif()
+
 # Layers, bottom up: core (kinematics, workspace, planner; no I/O) -> hal (CAN, CANopen, simulated
 # drives) -> daemon -> tools. Tests and benchmarks sit beside them.
 add_subdirectory(src)
@@ -37,6 +41,5 @@ add_subdirectory(src/daemon)
 add_subdirectory(tools)
 
 if(STEWART_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
