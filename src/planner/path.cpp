@@ -114,8 +114,9 @@ void LocalPath::eval(double s, PathPoint& out) const noexcept {
       return;
     }
     case Kind::kStream: {
-      if (count_ < 4) {  // nothing known beyond the start
-        out.pose = points_[slot(first_)];
+      if (count_ < 4) {  // nothing known beyond the start: the start pose, control point 1 (point 0 is
+                         // its reflection through the start, not a pose the platform may be sent to)
+        out.pose = points_[slot(count_ >= 2 ? first_ + 1 : first_)];
         out.d1.setZero();
         out.d2.setZero();
         return;

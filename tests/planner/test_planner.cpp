@@ -368,5 +368,38 @@ TEST(Planner, StepDoesNotAllocate) {
   EXPECT_GT(p.counters().stream_samples, 50u);
 }
 
+
+// A second stream after the first one ended (e.g. a stream time-out in the daemon) starts at rest where the
+// platform stands: no step in the commanded pose, whatever the first new sample is.
+TEST(Planner, NextStreamStartsWhereThePlatformStands) {
+  Planner p = make_planner();
+  ASSERT_TRUE(p.reset(neutral()));
+  auto push = [&](double t, const Pose& x) {
+    const auto c = p.validate_sample({t, x});
+    ASSERT_TRUE(c.ok()) << c.reason;
+    ASSERT_TRUE(p.push_sample(c.value));
+  };
+  Pose a = neutral();
+  a[2] -= 0.012;
+  for (int i = 0; i <= 20; ++i) push(0.01 * i, neutral() + (a - neutral()) * (i / 20.0));
+  run(p, 400, Status::kStreamWaiting);
+  p.end_stream();
+  RunResult r = run(p, 5000, Status::kFinished);
+  ASSERT_GT(r.finished_at, 0);
+  const Pose rest = r.last.pose;
+  Pose b = neutral();
+  b[2] += 0.005;  // the next sample is 17 mm above where the platform stands
+  push(0.5, b);
+  push(0.51, b);
+  PlannerOutput prev = r.last, out;
+  for (int k = 0; k < 400; ++k) {
+    p.step(out);
+    ASSERT_LT((out.pose - prev.pose).cwiseAbs().maxCoeff(), 1e-3) << "row " << k << " status " << to_string(out.status);
+    ASSERT_EQ(check_row(p, out, &prev), "") << "row " << k;
+    prev = out;
+  }
+  EXPECT_LT((rest - r.last.pose).cwiseAbs().maxCoeff(), 1e-12);
+}
+
 }  // namespace
 }  // namespace stewart::planner
