@@ -122,8 +122,10 @@ TEST(Daemon, EnableMoveStreamAndStreamTimeout) {
     ASSERT_TRUE(s.value("ok", false)) << s.dump();
     std::this_thread::sleep_for(10ms);
   }
+  // Wait for the planner to finish, not only for sdot == 0: at rest at the end of the known part of the
+  // curve (just short of the last sample) the time-out may already be counted before the final bit.
   st = wait_for(c, [](const json& s) {
-    return s["stream"]["timeouts"].get<int>() >= 1 && s["path"]["sdot"].get<double>() == 0.0;
+    return s["stream"]["timeouts"].get<int>() >= 1 && s["planner"] == "finished";
   });
   EXPECT_EQ(st["stream"]["timeouts"], 1);
   EXPECT_EQ(st["stream"]["samples"], n + 1);
