@@ -34,10 +34,11 @@ if(STEWART_BUILD_TESTS)
 endif()
 
 # Layers, bottom up: core (kinematics, workspace, planner; no I/O) -> hal (CAN, CANopen, simulated
-# drives) -> daemon -> tools. Tests and benchmarks sit beside them.
+# drives) -> daemon (+ inputs: UDP packet decoders) -> tools. Tests and benchmarks sit beside them.
 add_subdirectory(src)
 add_subdirectory(hal)
 add_subdirectory(src/daemon)
+add_subdirectory(src/inputs)
 add_subdirectory(tools)
 
 if(STEWART_BUILD_TESTS)

@@ -245,7 +245,10 @@ const char* to_string(InjectedFault kind) noexcept {
   return "unknown";
 }
 
-ParseResult parse_request(std::string_view line, const Limits& limits) {
+namespace {
+
+/// Both entry points: parse, map JSON errors, validate. `datagram`: a stream sample without framing.
+ParseResult parse_line(std::string_view line, const Limits& limits, bool datagram) {
   ParseResult result;
   json object;
   try {
@@ -282,13 +285,26 @@ ParseResult parse_request(std::string_view line, const Limits& limits) {
   }
   try {
     result.id = read_id(object);
+    if (datagram && !object.contains("cmd")) object["cmd"] = "stream";
     result.request = parse_object(object, limits, result.id);
+    if (datagram && result.request->command != Command::kStream) {
+      result.request.reset();
+      reject(ErrorCode::kUnknownCommand, "a datagram carries one stream sample: cmd must be 'stream' or absent");
+    }
   } catch (const Reject& r) {
     result.error = {r.code, r.message};
   } catch (const json::exception& e) {
     result.error = {ErrorCode::kWrongType, fmt::format("invalid request: {}", e.what())};
   }
   return result;
+}
+
+}  // namespace
+
+ParseResult parse_request(std::string_view line, const Limits& limits) { return parse_line(line, limits, false); }
+
+ParseResult parse_stream_datagram(std::string_view text, const Limits& limits) {
+  return parse_line(text, limits, true);
 }
 
 nlohmann::json ok_response(const std::optional<std::int64_t>& id) {

@@ -105,6 +105,10 @@ struct Limits {
 /// Validates one request line (without its newline). Non-RT; never throws.
 ParseResult parse_request(std::string_view line, const Limits& limits = {});
 
+/// Validates one stream sample sent without the request framing (a UDP JSON datagram): the fields of
+/// `stream` ({"t": ..., "pose": [...]}), "cmd" optional but "stream" when given. Non-RT; never throws.
+ParseResult parse_stream_datagram(std::string_view text, const Limits& limits = {});
+
 /// Response builders. Non-RT (allocate).
 nlohmann::json ok_response(const std::optional<std::int64_t>& id);
 nlohmann::json error_response(const std::optional<std::int64_t>& id, ErrorCode code, std::string_view message);

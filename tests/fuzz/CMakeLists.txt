@@ -1,4 +1,4 @@
-# libFuzzer targets for the request parser and the config loaders. Built only with
+# libFuzzer targets for the request parser, the config loaders and the UDP input decoders. Built only with
 # -DSTEWART_BUILD_FUZZERS=ON and clang (tools/run-tests.sh: CXX=clang++, target fuzz_targets); ctest
 # label "fuzz" runs each for a bounded number of executions on a copy of the corpus in corpus/.
 if(NOT STEWART_BUILD_FUZZERS)
@@ -20,8 +20,11 @@ list(APPEND fuzz_config_loader_sources ${PROJECT_SOURCE_DIR}/src/daemon/daemon_c
   ${PROJECT_SOURCE_DIR}/src/planner/planner_config.cpp)
 set(fuzz_request_parser_libs stewart::protocol)
 set(fuzz_config_loader_libs stewart::daemon)
+file(GLOB fuzz_udp_decoders_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/inputs/*.cpp)
+list(APPEND fuzz_udp_decoders_sources ${PROJECT_SOURCE_DIR}/src/daemon/protocol.cpp)
+set(fuzz_udp_decoders_libs stewart::protocol stewart::core)
 
-foreach(name fuzz_request_parser fuzz_config_loader)
+foreach(name fuzz_request_parser fuzz_config_loader fuzz_udp_decoders)
   add_executable(${name} ${name}.cpp ${${name}_sources})
   target_compile_options(${name} PRIVATE ${fuzz_flags})
   target_link_options(${name} PRIVATE ${fuzz_flags})

@@ -1,0 +1,56 @@
+#include "stewart/inputs/axis.hpp"
+
+#include "stewart/inputs/decode_error.hpp"
+
+namespace stewart::inputs {
+namespace {
+constexpr std::array<const char*, kAxes> kAxisNames{"surge", "sway", "heave", "roll", "pitch", "yaw"};
+}  // namespace
+
+const char* to_string(Axis axis) noexcept {
+  const auto i = static_cast<std::size_t>(axis);
+  return i < kAxes ? kAxisNames[i] : "unknown";
+}
+
+std::optional<Axis> axis_from_string(std::string_view name) noexcept {
+  for (std::size_t i = 0; i < kAxes; ++i) {
+    if (name == kAxisNames[i]) return static_cast<Axis>(i);
+  }
+  return std::nullopt;
+}
+
+const char* to_string(DecodeError error) noexcept {
+  switch (error) {
+    case DecodeError::kNone:
+      return "none";
+    case DecodeError::kTooShort:
+      return "too_short";
+    case DecodeError::kTooLong:
+      return "too_long";
+    case DecodeError::kBadHeader:
+      return "bad_header";
+    case DecodeError::kBadTrailer:
+      return "bad_trailer";
+    case DecodeError::kBadMagic:
+      return "bad_magic";
+    case DecodeError::kBadVersion:
+      return "bad_version";
+    case DecodeError::kBadReserved:
+      return "bad_reserved";
+    case DecodeError::kBadNumber:
+      return "bad_number";
+    case DecodeError::kBadSeparator:
+      return "bad_separator";
+    case DecodeError::kNotFinite:
+      return "not_finite";
+    case DecodeError::kOutOfRange:
+      return "out_of_range";
+    case DecodeError::kBadJson:
+      return "bad_json";
+    case DecodeError::kCount:
+      break;
+  }
+  return "unknown";
+}
+
+}  // namespace stewart::inputs
