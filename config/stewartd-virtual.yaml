@@ -55,3 +55,25 @@ daemon:
     lock_memory: false
     cpu: -1
   clients: {max: 16, max_line_bytes: 4096, requests_per_second: 2000, burst: 200}
+
+inputs:
+  udp:                            # motion software on this machine (docs/inputs.md)
+    enabled: false                # tools/run-demo.sh turns it on for its last part
+    bind: 127.0.0.1
+    port: 4123
+    allow: [127.0.0.1]
+    max_rate_hz: 1000
+    engage_park: false
+    format: axis                  # 16-bit big-endian binary string "S" + 6 values + "\n"
+    axis:
+      encoding: u16
+      byte_order: big
+      header: "S"
+      trailer: "\n"
+      axes:
+        - {axis: surge, min: -0.08, max: 0.08}   # [m]
+        - {axis: sway,  min: -0.08, max: 0.08}
+        - {axis: heave, min: -0.05, max: 0.05}
+        - {axis: roll,  min: -5, max: 5}         # [deg]
+        - {axis: pitch, min: -5, max: 5}
+        - {axis: yaw,   min: -5, max: 5}

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The README's main command: builds stewartd and stewartctl, starts the daemon on the virtual rig (the
 # paper's platform, six simulated CiA 402 drives behind the CANopen master), drives a demo through
-# stewartctl (enable, three moves, a 6 s pose stream, home), records the run, writes a PNG plot,
-# prints a summary and shuts the daemon down with SIGTERM (stop on the path, disable, exit 0).
+# stewartctl (enable, three moves, a 6 s pose stream, home), ends with 4 s of motion-software input over
+# UDP (stewart-udp-send: 16-bit axis string at 200 Hz with jitter, loss and reordering), records the run,
+# writes a PNG plot, prints a summary and shuts the daemon down with SIGTERM (stop on the path, disable,
+# exit 0).
 #   tools/run-demo.sh            outputs in build/demo/ (STEWART_BUILD_DIR, STEWART_DEMO_DIR override)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,14 +17,29 @@ mkdir -p "$out"
 out=$(cd "$out" && pwd)
 echo "==== building stewartd and stewartctl ($build)"
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build "$build" -j "$(nproc)" --target stewartd stewartctl >/dev/null
+cmake --build "$build" -j "$(nproc)" --target stewartd stewartctl stewart-udp-send >/dev/null
 
 socket=$out/stewartd.sock
 log=$out/stewartd.log
 ctl() { "$build/tools/stewartctl/stewartctl" --socket "$socket" "$@"; }
 
+# The virtual config with its UDP input switched on, on a free loopback port.
+config=$out/stewartd-demo.yaml
+/usr/bin/python3 - "$root" "$config" <<'PY'
+import socket, sys
+root, path = sys.argv[1], sys.argv[2]
+text = open(f"{root}/config/stewartd-virtual.yaml").read()
+s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+s.bind(("127.0.0.1", 0))
+port = s.getsockname()[1]
+s.close()
+text = text.replace("rig: rigs/", f"rig: {root}/config/rigs/", 1)
+text = text.replace("    enabled: false ", "    enabled: true  ", 1).replace("    port: 4123", f"    port: {port}", 1)
+open(path, "w").write(text)
+PY
+
 echo "==== starting stewartd on the virtual rig (log: $log)"
-"$build/src/daemon/stewartd" --config config/stewartd-virtual.yaml --socket "$socket" >"$log" 2>&1 &
+"$build/src/daemon/stewartd" --config "$config" --socket "$socket" >"$log" 2>&1 &
 daemon=$!
 cleanup() { if kill -0 "$daemon" 2>/dev/null; then kill -KILL "$daemon"; fi; }
 trap cleanup EXIT
@@ -60,6 +77,24 @@ with open(sys.argv[1], "w") as f:
 PY
 ctl stream "$out/stream.csv" --deg
 sleep 0.5
+ctl home --wait
+echo "-- UDP: 4 s of surge, heave, roll and pitch as motion software sends it (axis string, 200 Hz,"
+echo "   2 ms jitter, 1 % loss, 1 % reordering), then silence: the platform comes to rest at neutral"
+/usr/bin/python3 - "$out/udp.csv" <<'PY'
+import math, sys
+with open(sys.argv[1], "w") as f:
+    f.write("# t surge sway heave roll pitch yaw (m, deg; offsets from neutral)\n")
+    for k in range(801):
+        t = k * 0.005
+        ramp = min(1.0, t / 1.0) * min(1.0, (4.0 - t) / 1.0)
+        ramp = ramp * ramp * (3 - 2 * ramp)
+        w = 2 * math.pi * 0.6 * t
+        f.write(f"{t:.3f} {0.04 * ramp * math.sin(w):.6f} 0 {0.02 * ramp * math.sin(2 * w):.6f} "
+                f"{2.5 * ramp * math.cos(w):.4f} {1.5 * ramp * math.sin(w):.4f} 0\n")
+PY
+"$build/tools/stewart-udp-send/stewart-udp-send" -c "$config" --csv "$out/udp.csv" --axes --deg --rate 200 \
+  --jitter-ms 2 --loss 0.01 --reorder 0.01
+sleep 0.6
 ctl home --wait
 ctl record stop
 echo "==== status"

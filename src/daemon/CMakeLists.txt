@@ -15,7 +15,7 @@ add_library(stewart_daemon STATIC ${daemon_sources})
 add_library(stewart::daemon ALIAS stewart_daemon)
 target_include_directories(stewart_daemon PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(stewart_daemon
-  PUBLIC stewart::protocol stewart::hal stewart::core nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt Threads::Threads
+  PUBLIC stewart::protocol stewart::inputs stewart::hal stewart::core nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt Threads::Threads
   PRIVATE stewart::warnings)
 target_compile_definitions(stewart_daemon PUBLIC STEWARTD_VERSION="${PROJECT_VERSION}")
 if(SYSTEMD_FOUND)

@@ -335,6 +335,10 @@ void Controller::cycle(std::int64_t now_ns, const LoopTiming& timing) noexcept {
     }
     apply(command);
   }
+  for (int n = 0; n < 32 && input_ != nullptr && input_->try_pop(command); ++n) {
+    ++out_.commands;
+    apply(command);  // stream samples, enable / disable; none waits for an answer (ticket 0)
+  }
 
   check_drives();
 

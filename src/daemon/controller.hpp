@@ -54,6 +54,10 @@ class Controller {
   /// allocation, no blocking.
   void cycle(std::int64_t now_ns, const LoopTiming& timing) noexcept;
 
+  /// Set-up, before the loop starts: a second command queue whose producer is an input thread (the
+  /// UDP receiver); the loop drains it after the command server's queue, up to 32 commands a cycle.
+  void attach_input(CommandQueue& input) noexcept { input_ = &input; }
+
   /// Any thread (the signal handler's thread): start the shutdown sequence at the next cycle.
   void request_shutdown() noexcept { shutdown_request_.store(true, std::memory_order_relaxed); }
 
@@ -77,6 +81,7 @@ class Controller {
   hal::ActuatorHal& hal_;
   planner::Planner& planner_;
   CommandQueue& commands_;
+  CommandQueue* input_ = nullptr;
   AckQueue& acks_;
   Seqlock<Telemetry>& telemetry_;
   RtLog& log_;

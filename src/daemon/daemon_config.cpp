@@ -72,7 +72,7 @@ DeploymentConfig load_deployment_config(const std::string& path, const std::stri
 
 DeploymentConfig load_deployment_config(const ConfigNode& root, const std::string& socket_override) {
   const std::string& path = root.file();
-  root.expect_only({"rig", "hal", "canopen", "daemon"});
+  root.expect_only({"rig", "hal", "canopen", "daemon", "inputs"});
   DeploymentConfig config;
   config.file = path;
 
@@ -100,6 +100,10 @@ DeploymentConfig load_deployment_config(const ConfigNode& root, const std::strin
 
   if (const auto daemon = root.find("daemon")) parse_daemon(*daemon, config.daemon);
   if (!socket_override.empty()) config.daemon.server.socket_path = socket_override;
+  if (const auto inputs = root.find("inputs")) {
+    inputs->expect_only({"udp"});
+    if (const auto udp = inputs->find("udp")) config.udp = inputs::parse_udp_input_config(*udp);
+  }
 
   // One period for everything: the planner's ts, the loop and the CANopen SYNC.
   if (std::abs(config.planner.ts - config.daemon.period) > 1e-9) {

@@ -19,6 +19,8 @@
 //     watchdog: true                # sd_notify WATCHDOG=1 from the loop's health
 //     realtime: {fifo_priority: 80, lock_memory: true, cpu: 1}
 //     clients: {max: 16, max_line_bytes: 4096, requests_per_second: 2000, burst: 200}
+//   inputs:
+//     udp: {...}                    # stewart/inputs/udp_input_config.hpp; off by default
 
 #include <string>
 
@@ -26,6 +28,7 @@
 #include "daemon/realtime.hpp"
 #include "hal/canopen/canopen_config.hpp"
 #include "stewart/config/rig_config.hpp"
+#include "stewart/inputs/udp_input_config.hpp"
 #include "stewart/planner/planner_config.hpp"
 
 namespace stewart::daemon {
@@ -53,6 +56,7 @@ struct DeploymentConfig {
   Backend backend = Backend::kVirtual;
   canopen::CanopenConfig canopen;
   DaemonSettings daemon;
+  inputs::UdpInputConfig udp;  ///< inputs.udp
 };
 
 /// Loads and validates a deployment config and the rig file it names. Throws ConfigError.

@@ -27,6 +27,7 @@
 #include "daemon/loop_thread.hpp"
 #include "daemon/rig_model.hpp"
 #include "daemon/service.hpp"
+#include "daemon/udp_receiver.hpp"
 #include "hal/backends/canopen_hal.hpp"
 #include "hal/backends/virtual_hal.hpp"
 
@@ -105,6 +106,27 @@ int run(const DeploymentConfig& config, RigModel& model) {
   context.recorder = &recorder;
   context.realtime = &realtime;
   context.backend = hal->backend_name();
+  // The UDP input, when configured: its own queue into the loop and its own thread.
+  auto udp_queue = std::make_unique<CommandQueue>();
+  std::unique_ptr<UdpReceiver> udp;
+  if (config.udp.enabled) {
+    UdpReceiver::Context udp_context;
+    udp_context.config = &config.udp;
+    udp_context.planner = model.planner.get();
+    udp_context.telemetry = telemetry.get();
+    udp_context.queue = udp_queue.get();
+    udp_context.neutral = config.rig.geometry.neutral_pose;
+    udp_context.stream_timeout = config.daemon.stream_timeout;
+    udp = std::make_unique<UdpReceiver>(udp_context);
+    try {
+      udp->open();
+    } catch (const std::exception& e) {
+      spdlog::error("{}", e.what());
+      return 1;
+    }
+    controller->attach_input(*udp_queue);
+    context.udp = &udp->counters();
+  }
   Service service(context);
   CommandServer server(config.daemon.server, service);
   service.attach(&server.counters());
@@ -131,6 +153,13 @@ int run(const DeploymentConfig& config, RigModel& model) {
                realtime.fifo ? "yes" : "no", realtime.memory_locked ? "yes" : "no", realtime.pinned ? "yes" : "no");
 
   std::thread server_thread([&] { server.run(); });
+  std::thread udp_thread;
+  if (udp) {
+    udp_thread = std::thread([&] { udp->run(); });
+    spdlog::info("UDP input: {}:{}, format {}, {} allowed source network(s), at most {} packets/s{}", config.udp.bind,
+                 config.udp.port, inputs::to_string(config.udp.format), config.udp.allow.size(),
+                 config.udp.max_rate_hz, config.udp.engage_park ? ", engage/park allowed" : "");
+  }
 
   std::atomic<bool> housekeeping_stop{false};
   const auto watchdog = config.daemon.watchdog ? watchdog_interval() : std::chrono::microseconds(0);
@@ -176,6 +205,11 @@ int run(const DeploymentConfig& config, RigModel& model) {
   loop.join();
   server.request_stop();
   server_thread.join();
+  if (udp) {
+    udp->request_stop();
+    udp_thread.join();
+    udp->close();
+  }
   server.close();
   const Telemetry last = telemetry->load();
   if (last.fault != FaultReason::kNone) {

@@ -1,5 +1,7 @@
 #include "daemon/service.hpp"
 
+#include <arpa/inet.h>
+
 #include <fmt/format.h>
 
 namespace stewart::daemon {
@@ -13,17 +15,10 @@ json ms(std::int64_t ns) { return static_cast<double>(ns) * 1e-6; }
 
 json array6(const std::array<double, 6>& a) { return json(std::vector<double>(a.begin(), a.end())); }
 
-/// Motion commands need enabled drives and no latched fault (the loop checks again when it adopts them).
-std::optional<json> motion_refused(const Telemetry& t, const std::optional<std::int64_t>& id) {
-  if (t.fault != FaultReason::kNone) {
-    return protocol::error_response(id, ErrorCode::kFaultLatched,
-                                    fmt::format("fault latched ({}): reset first", to_string(t.fault)));
-  }
-  if (t.power != PowerState::kEnabled) {
-    return protocol::error_response(id, ErrorCode::kNotEnabled,
-                                    fmt::format("the drives are {}: enable first", to_string(t.power)));
-  }
-  return std::nullopt;
+std::optional<json> refused_response(const std::optional<protocol::Error>& refused,
+                                     const std::optional<std::int64_t>& id) {
+  if (!refused) return std::nullopt;
+  return protocol::error_response(id, refused->code, refused->message);
 }
 
 }  // namespace
@@ -77,7 +72,7 @@ json telemetry_json(const Telemetry& t) {
   };
 }
 
-Service::Service(const Context& context) : ctx_(context) {
+Service::Service(const Context& context) : ctx_(context), stream_gate_(context.config->daemon.stream_timeout) {
   const auto& d = ctx_.config->daemon;
   answer_timeout_ = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(std::max(d.enable_timeout, d.shutdown_timeout) + 2.0));
@@ -115,7 +110,50 @@ json Service::status(const protocol::Request& request) const {
                                     {"memory_locked", ctx_.realtime->memory_locked},
                                     {"pinned", ctx_.realtime->pinned}};
   response["status"]["backend"] = ctx_.backend;
+  response["status"]["inputs"] = {{"udp", udp_status()}};
   return response;
+}
+
+json Service::udp_status() const {
+  const auto& config = ctx_.config->udp;
+  if (ctx_.udp == nullptr) return {{"enabled", false}};
+  const UdpCounters& u = *ctx_.udp;
+  json malformed = json::object();
+  std::uint64_t total = 0;
+  for (std::size_t i = 1; i < inputs::kDecodeErrorCount; ++i) {
+    const std::uint64_t n = u.malformed[i].load();
+    malformed[inputs::to_string(static_cast<inputs::DecodeError>(i))] = n;
+    total += n;
+  }
+  malformed["total"] = total;
+  const std::int64_t last = u.last_target_ns.load();
+  const double age = last == 0 ? -1.0
+                                : std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch() -
+                                                                std::chrono::nanoseconds(last))
+                                      .count();
+  char source[INET_ADDRSTRLEN] = "";
+  const std::uint32_t v4 = u.last_source_v4.load();
+  if (v4 != 0) inet_ntop(AF_INET, &v4, source, sizeof(source));
+  return {{"enabled", true},
+          {"bind", config.bind},
+          {"port", config.port},
+          {"format", inputs::to_string(config.format)},
+          {"engage_park", config.engage_park},
+          {"received", u.received.load()},
+          {"accepted", u.accepted.load()},
+          {"superseded", u.superseded.load()},
+          {"dropped_source", u.dropped_source.load()},
+          {"rate_limited", u.rate_limited.load()},
+          {"out_of_order", u.out_of_order.load()},
+          {"malformed", malformed},
+          {"refused", {{"not_enabled", u.not_enabled.load()}, {"not_at_rest", u.not_at_rest.load()},
+                       {"outside_workspace", u.outside_workspace.load()}, {"queue_full", u.queue_full.load()}}},
+          {"engage", u.engage.load()},
+          {"park", u.park.load()},
+          {"actions_refused", u.actions_refused.load()},
+          {"rate_hz", age >= 0 && age < 1.5 ? u.rate_hz.load() : 0.0},
+          {"last_target_age_s", age},
+          {"last_source", source}};
 }
 
 std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Request& request) {
@@ -149,7 +187,7 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
     case Command::kHome:
     case Command::kMove: {
       const Telemetry t = ctx_.telemetry->load();
-      if (auto refused = motion_refused(t, id)) return refused;
+      if (auto refused = refused_response(motion_refused(t), id)) return refused;
       planner::MoveRequest move;
       move.pose = request.command == Command::kHome ? ctx_.config->rig.geometry.neutral_pose : request.pose;
       move.duration = request.command == Command::kHome ? ctx_.config->daemon.home_duration : request.duration;
@@ -164,27 +202,8 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
     }
     case Command::kStream: {
       const Telemetry t = ctx_.telemetry->load();
-      if (auto refused = motion_refused(t, id)) return refused;
-      // Samples closer together than the stream time-out belong to one stream and need increasing t;
-      // after a time-out a new stream may start its clock anew.
       const auto now = std::chrono::steady_clock::now();
-      const bool same_stream =
-          stream_seen_ && now - last_stream_wall_ < std::chrono::duration<double>(ctx_.config->daemon.stream_timeout);
-      const bool at_rest = t.sdot == 0.0 && (t.planner_status == planner::Status::kIdle ||
-                                             t.planner_status == planner::Status::kFinished ||
-                                             t.planner_status == planner::Status::kStreamWaiting);
-      if (!same_stream && !at_rest) {
-        return protocol::error_response(
-            id, ErrorCode::kBadState,
-            fmt::format("stream: a new stream starts at rest, but the platform is {} (a move is running, or the "
-                        "previous stream timed out after {} ms without samples and is coming to rest)",
-                        planner::to_string(t.planner_status), ctx_.config->daemon.stream_timeout * 1e3));
-      }
-      if (same_stream && request.t <= last_stream_t_) {
-        return protocol::error_response(
-            id, ErrorCode::kStreamOrder,
-            fmt::format("stream: t = {} s is not after the previous sample's t = {} s", request.t, last_stream_t_));
-      }
+      if (auto refused = refused_response(stream_gate_.check(t, request.t, now), id)) return refused;
       planner::StreamSample sample{request.t, request.pose};
       auto checked = ctx_.planner->validate_sample(sample);
       if (!checked.ok()) return protocol::error_response(id, ErrorCode::kOutsideWorkspace, checked.reason);
@@ -193,9 +212,7 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
       if (!ctx_.commands->try_push(command)) {
         return protocol::error_response(id, ErrorCode::kQueueFull, "stream: the loop's command queue is full");
       }
-      last_stream_t_ = request.t;
-      last_stream_wall_ = now;
-      stream_seen_ = true;
+      stream_gate_.accepted(request.t, now);
       return protocol::ok_response(id);
     }
     case Command::kRecord: {

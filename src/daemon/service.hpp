@@ -13,6 +13,8 @@
 #include "daemon/controller.hpp"
 #include "daemon/daemon_config.hpp"
 #include "daemon/realtime.hpp"
+#include "daemon/stream_gate.hpp"
+#include "daemon/udp_receiver.hpp"
 
 namespace stewart::daemon {
 
@@ -31,6 +33,7 @@ class Service final : public RequestHandler {
     const ServerCounters* server = nullptr;
     const RealtimeOutcome* realtime = nullptr;
     const char* backend = "";
+    const UdpCounters* udp = nullptr;           ///< the UDP input's counters (null: input off)
   };
 
   explicit Service(const Context& context);
@@ -44,6 +47,7 @@ class Service final : public RequestHandler {
  private:
   std::optional<nlohmann::json> send(std::uint64_t ticket, const protocol::Request& request, LoopCommand command);
   nlohmann::json status(const protocol::Request& request) const;
+  nlohmann::json udp_status() const;
 
   struct Pending {
     std::optional<std::int64_t> id;
@@ -53,9 +57,7 @@ class Service final : public RequestHandler {
   };
   Context ctx_;
   std::map<std::uint64_t, Pending> pending_;
-  double last_stream_t_ = 0;
-  bool stream_seen_ = false;
-  std::chrono::steady_clock::time_point last_stream_wall_{};
+  StreamGate stream_gate_;
   std::chrono::steady_clock::duration answer_timeout_;
 };
 

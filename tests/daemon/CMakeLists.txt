@@ -17,6 +17,16 @@ add_test(NAME test_daemon COMMAND test_daemon)
 # Each case runs a daemon with a 500 Hz loop: run them alone so the shared cores are not oversubscribed.
 set_tests_properties(test_daemon PROPERTIES LABELS "daemon" TIMEOUT 600 RUN_SERIAL TRUE)
 
+# End-to-end UDP input: the real stewartd fed by the real stewart-udp-send and by hand-made datagrams.
+add_executable(test_udp_input test_udp_input.cpp daemon_process.cpp)
+target_link_libraries(test_udp_input PRIVATE stewart::protocol stewart::inputs fmt::fmt GTest::gtest_main
+  stewart::warnings)
+target_compile_definitions(test_udp_input PRIVATE STEWARTD_BINARY="$<TARGET_FILE:stewartd>"
+  STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_UDP_SEND="$<TARGET_FILE:stewart-udp-send>")
+add_dependencies(test_udp_input stewartd stewart-udp-send)
+add_test(NAME test_udp_input COMMAND test_udp_input)
+set_tests_properties(test_udp_input PROPERTIES LABELS "daemon" TIMEOUT 600 RUN_SERIAL TRUE)
+
 # The loop body is allocation-free (counting operator new on the loop's thread).
 add_executable(test_loop_alloc test_loop_alloc.cpp)
 target_link_libraries(test_loop_alloc PRIVATE stewart::daemon stewart::test_support GTest::gtest stewart::warnings)

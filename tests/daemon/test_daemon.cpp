@@ -15,61 +15,13 @@
 #include <thread>
 
 #include "daemon_process.hpp"
+#include "daemon_test_helpers.hpp"
 
 namespace stewart::test {
 namespace {
 
 using nlohmann::json;
 using namespace std::chrono_literals;
-
-std::string virtual_config() { return DaemonProcess::source_dir() + "/config/stewartd-virtual.yaml"; }
-
-/// The virtual config with `from` replaced by `to` (and the rig path made absolute), in /tmp.
-std::string modified_config(const std::string& from, const std::string& to) {
-  std::ifstream in(virtual_config());
-  std::stringstream s;
-  s << in.rdbuf();
-  std::string text = s.str();
-  const auto at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  text.replace(text.find("rig: rigs/"), 10, "rig: " + DaemonProcess::source_dir() + "/config/rigs/");
-  const std::string path = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-" + std::to_string(std::hash<std::string>{}(to)) + ".yaml";
-  std::ofstream(path) << text;
-  return path;
-}
-
-json status(daemon::Client& c) {
-  const json r = c.request({{"cmd", "status"}});
-  EXPECT_TRUE(r.value("ok", false)) << r.dump();
-  return r["status"];
-}
-
-json pose(double x, double y, double z, double roll, double pitch, double yaw) {
-  return json::array({x, y, z, roll, pitch, yaw});
-}
-
-/// Polls status until pred(status) or the time-out; returns the last status.
-template <typename Pred>
-json wait_for(daemon::Client& c, Pred pred, std::chrono::seconds timeout = 30s) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  json st = status(c);
-  while (!pred(st) && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(20ms);
-    st = status(c);
-  }
-  return st;
-}
-
-std::string error_code(const json& response) {
-  return response.value("ok", false) ? "ok" : response["error"]["code"].get<std::string>();
-}
-
-void enable(daemon::Client& c) {
-  const json r = c.request({{"cmd", "enable"}, {"id", 1}});
-  ASSERT_TRUE(r.value("ok", false)) << r.dump();
-  ASSERT_EQ(status(c)["power"], "enabled");
-}
 
 TEST(Daemon, EnableMoveStreamAndStreamTimeout) {
   // A 400 ms stream time-out: this shared test machine sometimes stalls a process for 100+ ms, which
