@@ -204,7 +204,7 @@ void Controller::apply(const LoopCommand& c) noexcept {
         ++out_.stream_rejected;  // the server answered already; count what the loop could not use
         return;
       }
-      if (planner_.push_sample(c.sample)) {
+      if (planner_.push_sample(c.sample) == planner::SampleResult::kAccepted) {
         ++out_.stream_samples;
         out_.stream_last_t = c.sample.sample().time;
         last_sample_ns_ = out_.time_ns;

@@ -12,6 +12,20 @@
 
 namespace stewart::planner {
 
+const char* to_string(SampleResult result) noexcept {
+  switch (result) {
+    case SampleResult::kAccepted: return "accepted";
+    case SampleResult::kInvalid: return "invalid";
+    case SampleResult::kBusy: return "busy";
+    case SampleResult::kTimeNotIncreasing: return "time_not_increasing";
+    case SampleResult::kBufferFull: return "buffer_full";
+    case SampleResult::kLeavesStroke: return "leaves_stroke";
+    case SampleResult::kTooFarBehind: return "too_far_behind";
+    case SampleResult::kModeMismatch: return "mode_mismatch";
+  }
+  return "?";
+}
+
 const char* to_string(Status status) noexcept {
   switch (status) {
     case Status::kIdle: return "idle";
@@ -28,6 +42,10 @@ const char* to_string(Status status) noexcept {
 }
 
 namespace {
+
+// Follow mode clips an outside sample by bisection on the segment from the neutral pose, to this
+// fraction of the segment.
+constexpr double kClipResolution = 1e-5;
 
 bool finite(const Vec6& v) noexcept { return v.allFinite(); }
 
@@ -122,17 +140,29 @@ Checked<PreparedMove> Planner::validate_move(const MoveRequest& request, const P
   return r;
 }
 
-Checked<PreparedSample> Planner::validate_sample(const StreamSample& sample) const {
+Checked<PreparedSample> Planner::validate_sample(const StreamSample& sample, StreamMode mode) const {
   Checked<PreparedSample> r;
   if (!std::isfinite(sample.time)) {
     r.reason = "stream sample time is not finite";
     return r;
   }
-  if (std::string why = check_pose(sample.pose); !why.empty()) {
-    r.reason = fmt::format("stream sample at t = {} s rejected: {}", sample.time, why);
-    return r;
-  }
   r.value.sample_ = sample;
+  r.value.mode_ = mode;
+  if (std::string why = check_pose(sample.pose); !why.empty()) {
+    const Pose home = kin_->geometry().neutral_pose;
+    if (mode == StreamMode::kPath || !sample.pose.allFinite() || !check_pose(home).empty()) {
+      r.reason = fmt::format("stream sample at t = {} s rejected: {}", sample.time, why);
+      return r;
+    }
+    // Follow mode: the feasible pose nearest to the sample on the segment from the neutral pose.
+    double lo = 0, hi = 1;
+    while (hi - lo > kClipResolution) {
+      const double mid = 0.5 * (lo + hi);
+      (check_pose(home + mid * (sample.pose - home)).empty() ? lo : hi) = mid;
+    }
+    r.value.sample_.pose = home + lo * (sample.pose - home);
+    r.value.clipped_ = true;
+  }
   r.value.valid_ = true;
   return r;
 }
@@ -195,15 +225,15 @@ void Planner::end_stream() noexcept { stream_end_requested_ = true; }
 
 void Planner::request_stop() noexcept { stop_requested_ = true; }
 
-bool Planner::push_sample(const PreparedSample& prepared) noexcept {
-  if (!prepared.valid() || mode_ == Mode::kUninitialised || mode_ == Mode::kFault) return false;
+SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
+  if (!prepared.valid() || mode_ == Mode::kUninitialised || mode_ == Mode::kFault) return SampleResult::kInvalid;
   const StreamSample& sample = prepared.sample();
   const bool streaming = mode_ == Mode::kStream && !path_.stream_closed();
   if (!streaming) {
     // A new stream starts at rest at the current pose.
     if (state_.sdot != 0.0 || mode_ == Mode::kMove || mode_ == Mode::kStopping || pending_.valid()) {
       ++counters_.rejected_samples;
-      return false;
+      return SampleResult::kBusy;
     }
     // Control point c sits near s = c - 1: the start pose (point 1) at s = 0 is given the time
     // first sample - delay, the first sample (point 2, s = 1) keeps its own time.
@@ -222,12 +252,13 @@ bool Planner::push_sample(const PreparedSample& prepared) noexcept {
   }
   if (!(sample.time > path_.point_time(path_.end_point() - 1))) {
     ++counters_.rejected_samples;
-    return false;
+    return SampleResult::kTimeNotIncreasing;
   }
   const double old_end = path_.s_end();
   if (!path_.append(sample.pose, sample.time)) {
     ++counters_.rejected_samples;
-    return false;
+    ++counters_.refused_buffer_full;
+    return SampleResult::kBufferFull;
   }
   // Check the segment this sample completed (the spline lies near, not on, the samples).
   const double new_end = path_.s_end();
@@ -240,11 +271,11 @@ bool Planner::push_sample(const PreparedSample& prepared) noexcept {
     if (!kin_->within_stroke(l) || !kin_->within_joint_limits(p.pose)) {
       path_.drop_last();
       ++counters_.rejected_samples;
-      return false;
+      return SampleResult::kLeavesStroke;
     }
   }
   ++counters_.stream_samples;
-  return true;
+  return SampleResult::kAccepted;
 }
 
 void Planner::adopt_move(const PreparedMove& move) noexcept {

@@ -10,6 +10,14 @@ const char* to_string(VelocityScaling scaling) noexcept {
   return "?";
 }
 
+const char* to_string(StreamMode mode) noexcept {
+  switch (mode) {
+    case StreamMode::kPath: return "path";
+    case StreamMode::kFollow: return "follow";
+  }
+  return "?";
+}
+
 PlannerConfig load_planner_config(const ConfigNode& root) {
   PlannerConfig c;
   const auto section = root.find("planner");
@@ -17,7 +25,7 @@ PlannerConfig load_planner_config(const ConfigNode& root) {
   const ConfigNode& n = *section;
   if (!n.is_map()) throw n.error("expected a map");
   n.expect_only({"ts", "velocity_scaling", "braking_margin", "stream_delay", "stroke_margin",
-                 "path_check_samples", "violation_tolerance"});
+                 "path_check_samples", "violation_tolerance", "stream_mode", "stream_max_lag", "follow_end_after"});
   c.ts = n.get_double_in("ts", 1e-4, 0.1, c.ts);
   if (const auto v = n.find("velocity_scaling")) {
     const std::string s = v->as_string();
@@ -36,6 +44,18 @@ PlannerConfig load_planner_config(const ConfigNode& root) {
   if (c.path_check_samples < 2 || c.path_check_samples > 4096) {
     throw n.error_at("path_check_samples", "expected an integer in [2, 4096]");
   }
+  if (const auto v = n.find("stream_mode")) {
+    const std::string s = v->as_string();
+    if (s == "path") {
+      c.stream_mode = StreamMode::kPath;
+    } else if (s == "follow") {
+      c.stream_mode = StreamMode::kFollow;
+    } else {
+      throw v->error("expected 'path' (keep the path through the samples) or 'follow' (head for the newest sample), got '" + s + "'");
+    }
+  }
+  c.stream_max_lag = n.get_double_in("stream_max_lag", 0.01, 60.0, c.stream_max_lag);
+  c.follow_end_after = n.get_double_in("follow_end_after", 0.01, 3600.0, c.follow_end_after);
   c.violation_tolerance = n.get_double_in("violation_tolerance", 0.0, 0.1, c.violation_tolerance);
   return c;
 }

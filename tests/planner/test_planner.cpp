@@ -254,7 +254,7 @@ TEST(Planner, StreamNeverRunsPastTheKnownPathAndStopsThere) {
     while (sent < 250 && sent * dt <= now + 0.04) {  // samples arrive a little ahead, then stop at 2.5 s
       const auto c = p.validate_sample(sample_at(sent));
       ASSERT_TRUE(c.ok()) << c.reason;
-      ASSERT_TRUE(p.push_sample(c.value));
+      ASSERT_EQ(p.push_sample(c.value), SampleResult::kAccepted);
       last = c.value.sample().pose;
       ++sent;
     }
@@ -294,7 +294,7 @@ TEST(Planner, StreamCannotStartWhileAMoveRuns) {
   run(p, 100, Status::kFinished);
   const auto c = p.validate_sample({0.0, t});
   ASSERT_TRUE(c.ok());
-  EXPECT_FALSE(p.push_sample(c.value));
+  EXPECT_EQ(p.push_sample(c.value), SampleResult::kBusy);
   EXPECT_EQ(p.counters().rejected_samples, 1u);
   const RunResult r = run(p, 20000);  // the move goes on undisturbed
   EXPECT_EQ(r.first_violation, "");
@@ -330,8 +330,8 @@ TEST(Planner, StreamSamplesMustHaveIncreasingTime) {
   ASSERT_TRUE(p.reset(neutral()));
   auto c = p.validate_sample({1.0, neutral()});
   ASSERT_TRUE(c.ok());
-  EXPECT_TRUE(p.push_sample(c.value));
-  EXPECT_FALSE(p.push_sample(c.value));
+  EXPECT_EQ(p.push_sample(c.value), SampleResult::kAccepted);
+  EXPECT_EQ(p.push_sample(c.value), SampleResult::kTimeNotIncreasing);
   EXPECT_EQ(p.counters().rejected_samples, 1u);
 }
 
@@ -377,7 +377,7 @@ TEST(Planner, NextStreamStartsWhereThePlatformStands) {
   auto push = [&](double t, const Pose& x) {
     const auto c = p.validate_sample({t, x});
     ASSERT_TRUE(c.ok()) << c.reason;
-    ASSERT_TRUE(p.push_sample(c.value));
+    ASSERT_EQ(p.push_sample(c.value), SampleResult::kAccepted);
   };
   Pose a = neutral();
   a[2] -= 0.012;

@@ -166,9 +166,12 @@ PlanSummary run_script(const PlanRig& rig, const planner::PlannerConfig& config,
     }
     while (next_sample < script.stream.size() && script.stream[next_sample].time <= t + 1e-9) {
       const auto checked = p.validate_sample(script.stream[next_sample]);
-      if (!checked.ok() || !p.push_sample(checked.value)) {
+      const planner::SampleResult result = checked.ok() ? p.push_sample(checked.value) : planner::SampleResult::kInvalid;
+      if (result != planner::SampleResult::kAccepted) {
         sum.rejected.push_back(fmt::format("line {}: {}", script.stream_lines[next_sample],
-                                           checked.ok() ? "sample refused by the planner" : checked.reason));
+                                           checked.ok() ? fmt::format("sample refused by the planner ({})",
+                                                                      planner::to_string(result))
+                                                        : checked.reason));
       }
       ++next_sample;
     }

@@ -87,18 +87,37 @@ struct StreamSample {
   Pose pose = Pose::Zero();
 };
 
-/// A validated stream sample (made by Planner::validate_sample only).
+/// A validated stream sample (made by Planner::validate_sample only), with the mode of the stream it
+/// belongs to. In follow mode a pose outside the stroke or workspace is clipped to a feasible pose by
+/// the validator (clipped() true); in path mode it is refused.
 class PreparedSample {
  public:
   PreparedSample() = default;
   bool valid() const noexcept { return valid_; }
   const StreamSample& sample() const noexcept { return sample_; }
+  StreamMode mode() const noexcept { return mode_; }
+  bool clipped() const noexcept { return clipped_; }
 
  private:
   friend class Planner;
   StreamSample sample_;
+  StreamMode mode_ = StreamMode::kPath;
+  bool clipped_ = false;
   bool valid_ = false;
 };
+
+/// What push_sample() did with a sample.
+enum class SampleResult : std::uint8_t {
+  kAccepted = 0,
+  kInvalid,           ///< not made by validate_sample, or the planner is not reset / in fault
+  kBusy,              ///< path mode: a new stream needs the platform at rest (a move or stop runs)
+  kTimeNotIncreasing, ///< path mode: the time is not after the previous sample's
+  kBufferFull,        ///< path mode: no room for the sample in the stream ring
+  kLeavesStroke,      ///< path mode: the path segment through the sample leaves the stroke
+  kTooFarBehind,      ///< path mode: playback is more than stream_max_lag behind the sample
+  kModeMismatch,      ///< the sample's mode differs from the running stream's
+};
+const char* to_string(SampleResult result) noexcept;
 
 /// Validation result (not RT: holds a string).
 template <class Prepared>
@@ -124,7 +143,11 @@ struct PlannerCounters {
   std::uint64_t rejected_moves = 0;      ///< submitted moves rejected at adoption
   std::uint64_t deferred_moves = 0;      ///< retargets that stopped first (no feasible blend), then moved
   std::uint64_t stream_samples = 0;      ///< samples appended to the stream path
-  std::uint64_t rejected_samples = 0;    ///< samples refused (time not increasing, buffer full, path check)
+  std::uint64_t rejected_samples = 0;    ///< samples refused, every reason (SampleResult other than kAccepted)
+  std::uint64_t refused_lag = 0;         ///< of those: kTooFarBehind (path mode fell behind)
+  std::uint64_t refused_buffer_full = 0; ///< of those: kBufferFull
+  std::uint64_t dropped_samples = 0;     ///< follow mode: samples superseded by a newer one before being reached
+  std::uint64_t clipped_samples = 0;     ///< follow mode: samples clipped to a feasible pose by the validator
   std::uint64_t stops = 0;               ///< request_stop() calls honoured
 };
 
@@ -171,7 +194,13 @@ class Planner {
   /// (check_pose), the duration, and the straight segment from `from` sampled against the stroke.
   Checked<PreparedMove> validate_move(const MoveRequest& request, const Pose& from) const;
   /// Validates one stream sample (finite time, check_pose).
-  Checked<PreparedSample> validate_sample(const StreamSample& sample) const;
+  Checked<PreparedSample> validate_sample(const StreamSample& sample) const {
+    return validate_sample(sample, config_.stream_mode);
+  }
+  /// Validates one sample of a stream of the given mode: finite time; path mode: check_pose; follow
+  /// mode: a pose that fails check_pose is clipped to the feasible pose nearest to it on the segment
+  /// from the neutral pose (bisection, 1e-5 of the segment).
+  Checked<PreparedSample> validate_sample(const StreamSample& sample, StreamMode mode) const;
 
   // ---- RT thread: noexcept, no allocation ----
   /// Starts at rest at `pose` (for example forward kinematics of the drive feedback at enable; see
@@ -187,7 +216,7 @@ class Planner {
   /// Appends a stream sample. The first sample while not streaming starts a stream, which needs the
   /// platform at rest (idle / finished / stream waiting); otherwise the sample is refused (false).
   /// False also when the time does not increase, the ring is full, or the new segment leaves the stroke.
-  bool push_sample(const PreparedSample& sample) noexcept;
+  SampleResult push_sample(const PreparedSample& sample) noexcept;
   /// The stream has ended: the path is extended to the last sample, where the platform comes to rest.
   void end_stream() noexcept;
   /// Brake to rest on the current path within the limits (faults, stream time-out, SIGTERM). Any

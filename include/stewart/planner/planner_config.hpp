@@ -2,6 +2,8 @@
 // Settings of the online planner: the `planner:` section of a rig file. Set-up only (allocates, throws
 // ConfigError naming file:line:key); the planner then trusts the values.
 
+#include <cstdint>
+
 #include "stewart/config/config_node.hpp"
 
 namespace stewart::planner {
@@ -10,6 +12,18 @@ namespace stewart::planner {
 enum class VelocityScaling {
   kPaper,  ///< lambda_v from the workspace level and kappa (eqs 62-66), the default
   kNone,   ///< lambda_v = 1 everywhere (the paper's comparison run)
+};
+
+/// How a pose stream is followed (chosen per stream; the default is PlannerConfig::stream_mode).
+enum class StreamMode : std::uint8_t {
+  /// The geometric path through the samples is kept and time scales (a B-spline played back
+  /// stream_delay behind the timestamps). Samples that would put playback more than stream_max_lag
+  /// behind are refused (counted, with the reason).
+  kPath,
+  /// For live inputs (motion cueing, game telemetry): the platform heads for the newest sample as fast
+  /// as the limits allow and never builds a backlog. Older samples not yet reached are dropped (counted);
+  /// samples outside the stroke or workspace are clipped to a feasible pose (counted).
+  kFollow,
 };
 
 struct PlannerConfig {
@@ -23,6 +37,14 @@ struct PlannerConfig {
   /// is followed at full speed only while the lookahead covers the stopping distance: about
   /// v <= 2 * a_leg * delay for leg speed v (0.2 s on the paper's rig gives 0.24 m/s > its 0.2 m/s).
   double stream_delay = 0.2;
+  /// Default stream mode of a stream whose start does not name one.
+  StreamMode stream_mode = StreamMode::kPath;
+  /// Path mode: a sample is refused (SampleResult::kTooFarBehind) when playback is this far behind
+  /// its timestamp [s] (the lag includes stream_delay).
+  double stream_max_lag = 1.0;
+  /// Follow mode: the stream ends (the platform holds the last target at rest, status finished) after
+  /// this long without samples [s].
+  double follow_end_after = 1.0;
   /// Targets (and stream samples) must keep this distance from both stroke ends [m]; the paths between
   /// them are checked against the exact stroke at path_check_samples points.
   double stroke_margin = 0.001;
@@ -33,9 +55,11 @@ struct PlannerConfig {
 
 /// Parses the optional `planner:` section of a rig file's root node (defaults when absent). Keys:
 /// ts, velocity_scaling (paper | none), braking_margin, stream_delay, stroke_margin,
-/// path_check_samples, violation_tolerance. Unknown keys and out-of-range values are errors.
+/// path_check_samples, violation_tolerance, stream_mode (path | follow), stream_max_lag,
+/// follow_end_after. Unknown keys and out-of-range values are errors.
 PlannerConfig load_planner_config(const ConfigNode& root);
 
 const char* to_string(VelocityScaling scaling) noexcept;
+const char* to_string(StreamMode mode) noexcept;
 
 }  // namespace stewart::planner

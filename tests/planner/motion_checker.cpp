@@ -1,0 +1,120 @@
+#include "planner/motion_checker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace stewart::test {
+
+namespace {
+
+// Worst excess over the limits of the step l0 -> l1 -> l2, in units of the limits (0 = within both).
+double excess(const LegVector& l2, const LegVector& l1, const LegVector& l0, double v_lim, double a_lim, double ts) {
+  const double v = (l2 - l1).cwiseAbs().maxCoeff() / ts;
+  const double a = (l2 - 2.0 * l1 + l0).cwiseAbs().maxCoeff() / (ts * ts);
+  const double v_tol = 2.0 * kLengthRoundOff / ts, a_tol = 4.0 * kLengthRoundOff / (ts * ts);
+  return std::max({0.0, (v - v_lim - v_tol) / v_lim, (a - a_lim - a_tol) / a_lim});
+}
+
+}  // namespace
+
+bool MotionChecker::next_length_exists(double s, double s_end, const LegVector& l1, const LegVector& l0) const {
+  const Kinematics& kin = p_->kinematics();
+  const LegLimits& lim = kin.limits();
+  const double ts = p_->config().ts;
+  const planner::LocalPath& path = p_->path();
+  planner::PathPoint pt;
+  LegVector T, dT, ddT;
+  auto f = [&](double x, double* slope) {
+    path.eval(x, pt);
+    kin.path_derivatives(pt.pose, pt.d1, pt.d2, T, dT, ddT);
+    if (slope != nullptr) *slope = dT.cwiseAbs().maxCoeff();
+    return excess(T, l1, l0, lim.velocity, lim.acceleration, ts);
+  };
+  // Scan forward in steps that move no leg by more than a quarter of one cycle of the acceleration
+  // limit (so no window of admissible lengths is stepped over), until some leg has moved more than one
+  // cycle of the velocity limit beyond where it is (nothing further can be admissible).
+  double x = s, best_x = s, slope = 0;
+  double best = f(x, &slope);
+  for (int i = 0; i < 200000 && best > 0 && x < s_end; ++i) {
+    x = std::min(s_end, x + 0.25 * lim.acceleration * ts * ts / std::max(slope, 1e-12));
+    const double e = f(x, &slope);
+    if (e < best) best = e, best_x = x;
+    if ((T - l1).cwiseAbs().maxCoeff() > 2.0 * lim.velocity * ts) break;
+  }
+  // Refine around the best scan point (the excess is piecewise smooth there).
+  const double h = 0.25 * lim.acceleration * ts * ts / std::max(slope, 1e-12);
+  double lo = std::max(s, best_x - h), hi = std::min(s_end, best_x + h);
+  for (int i = 0; i < 60 && best > 0; ++i) {
+    const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+    const double e1 = f(m1, nullptr), e2 = f(m2, nullptr);
+    best = std::min({best, e1, e2});
+    (e1 < e2 ? hi : lo) = e1 < e2 ? m2 : m1;
+  }
+  return best <= 0;
+}
+
+std::string MotionChecker::add(const planner::PlannerOutput& row) {
+  std::ostringstream why;
+  const LegLimits& lim = p_->kinematics().limits();
+  const double ts = p_->config().ts;
+  const LegVector& l = row.lengths;
+  ++stats_.rows;
+  if (!l.allFinite() || !row.pose.allFinite() || !std::isfinite(row.s) || !std::isfinite(row.sdot)) {
+    why << "non-finite command; ";
+  }
+  if (l.minCoeff() < lim.stroke_min || l.maxCoeff() > lim.stroke_max) why << "stroke exceeded: " << l.transpose() << "; ";
+  planner::PathPoint on;
+  p_->path().eval(row.s, on);
+  if ((on.pose - row.pose).cwiseAbs().maxCoeff() > 1e-12) why << "pose is not P(s) of the current path; ";
+  if (!(row.sdot >= 0)) why << "path speed " << row.sdot << " < 0; ";
+  if (n_ >= 1 && row.path_id == path_cur_ && row.s < s_cur_) {
+    why << "s went back from " << s_cur_ << " to " << row.s << " on one path; ";
+  }
+  if (n_ >= 1) {
+    const double v = (l - l_cur_).cwiseAbs().maxCoeff() / ts;
+    stats_.worst_velocity_ratio = std::max(stats_.worst_velocity_ratio, v / lim.velocity);
+    if (v > lim.velocity + 2.0 * kLengthRoundOff / ts) {
+      why << "leg velocity " << v << " m/s > limit " << lim.velocity << " (ratio " << v / lim.velocity << "); ";
+    }
+  }
+  if (n_ >= 2) {  // the acceleration of the previous row, now that its next length is known
+    const double a = (l - 2.0 * l_cur_ + l_prev_).cwiseAbs().maxCoeff() / (ts * ts);
+    const double ratio = a / lim.acceleration;
+    stats_.worst_acceleration_ratio = std::max(stats_.worst_acceleration_ratio, ratio);
+    const bool over = a > lim.acceleration + 4.0 * kLengthRoundOff / (ts * ts);
+    if (flag_cur_) {
+      if (over) ++stats_.flagged_over;
+    } else {
+      stats_.worst_unflagged_acceleration_ratio = std::max(stats_.worst_unflagged_acceleration_ratio, ratio);
+      if (over) why << "leg acceleration " << a << " m/s^2 > limit " << lim.acceleration << " (ratio " << ratio << ") on the previous row, not flagged infeasible; ";
+    }
+  }
+  if (row.infeasible) {
+    ++stats_.flagged;
+    // Legitimate only if no next length on the current path would have kept every leg within both limits.
+    if (n_ >= 1 && next_length_exists(row.s, row.s_end, l, l_cur_)) {
+      why << "flagged infeasible at s = " << row.s << " although a next length within both limits exists; ";
+    }
+  }
+  l_prev_ = n_ >= 1 ? l_cur_ : l;
+  l_cur_ = l;
+  s_cur_ = row.s;
+  path_cur_ = row.path_id;
+  flag_cur_ = row.infeasible;
+  ++n_;
+  return why.str();
+}
+
+std::string MotionChecker::ended_at_rest() const {
+  if (n_ < 2) return "fewer than two rows";
+  const double d = (l_cur_ - l_prev_).cwiseAbs().maxCoeff();
+  if (d > kLengthRoundOff) {
+    std::ostringstream why;
+    why << "not at rest at the end: the last two commanded lengths differ by " << d << " m";
+    return why.str();
+  }
+  return "";
+}
+
+}  // namespace stewart::test

@@ -1,0 +1,60 @@
+#pragma once
+// An independent judge of the commanded motion. It sees what goes to the drives, the leg lengths l_k of
+// every row, and judges them by finite differences with the rig's limits:
+//   v_k = (l_k - l_k-1) / Ts          within the velocity limit on every cycle;
+//   a_k = (l_k+1 - 2 l_k + l_k-1) / Ts^2  within the acceleration limit, except on rows flagged
+//                                     infeasible, and a flag is accepted only where no next length on the
+//                                     current path would keep every leg within both limits;
+// plus: no NaN, stroke never exceeded, sdot >= 0, s never decreasing on one path. It never reads the
+// planner's own derivative columns (velocities / accelerations) nor its bounds. To judge a flag it
+// evaluates the planner's current path with the kinematics (inverse kinematics only).
+
+#include <cstdint>
+#include <string>
+
+#include "stewart/planner/planner.hpp"
+
+namespace stewart::test {
+
+/// Round-off allowed on a commanded leg length [m]: inverse kinematics of a ~2 m leg from a pose is
+/// exact to a few 1e-16 m; this is a hundred times that. Finite differences get the matching allowance
+/// (2 / Ts for velocities, 4 / Ts^2 for accelerations: 1e-9 m/s and 1e-6 m/s^2 at Ts = 2 ms).
+inline constexpr double kLengthRoundOff = 1e-13;
+
+struct MotionStats {
+  std::uint64_t rows = 0;
+  std::uint64_t flagged = 0;                  ///< rows flagged infeasible (all checked legitimate)
+  std::uint64_t flagged_over = 0;             ///< of those, with an acceleration above the limit
+  double worst_velocity_ratio = 0;            ///< max |v| / limit
+  double worst_acceleration_ratio = 0;        ///< max |a| / limit over all rows
+  double worst_unflagged_acceleration_ratio = 0;  ///< max |a| / limit over rows not flagged
+};
+
+class MotionChecker {
+ public:
+  explicit MotionChecker(const planner::Planner& planner) noexcept : p_(&planner) {}
+
+  /// Judges `row` (just returned by step(); the planner's path is still the one it was made on) and
+  /// the acceleration of the row before it. Returns "" or what was violated.
+  std::string add(const planner::PlannerOutput& row);
+  /// After the run: the plan ended at rest (the last two commanded lengths equal). "" or the reason.
+  std::string ended_at_rest() const;
+  /// Forget the history (after a reset(), which may start anywhere).
+  void restart() noexcept { n_ = 0; }
+
+  const MotionStats& stats() const noexcept { return stats_; }
+
+ private:
+  /// True when some next length on the current path from s keeps every leg within both limits.
+  bool next_length_exists(double s, double s_end, const LegVector& l1, const LegVector& l0) const;
+
+  const planner::Planner* p_;
+  LegVector l_prev_ = LegVector::Zero(), l_cur_ = LegVector::Zero();
+  double s_cur_ = 0;
+  std::uint32_t path_cur_ = 0;
+  bool flag_cur_ = false;
+  std::uint64_t n_ = 0;  // rows seen since restart
+  MotionStats stats_;
+};
+
+}  // namespace stewart::test

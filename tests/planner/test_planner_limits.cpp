@@ -1,0 +1,225 @@
+// The limits hold whatever arrives: streams that ask more than the rig can give, stream starts and
+// retarget chains, judged by test::MotionChecker on the commanded leg lengths (finite differences),
+// never on the planner's own derivative columns.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <random>
+#include <vector>
+
+#include "planner/motion_checker.hpp"
+#include "planner/planner_fixture.hpp"
+
+namespace stewart::planner {
+namespace {
+
+using test::planner_rig;
+
+Pose neutral() { return planner_rig().kin.geometry().neutral_pose; }
+
+Planner make_planner(StreamMode mode = StreamMode::kPath) {
+  const auto& rig = planner_rig();
+  PlannerConfig cfg = rig.config;
+  cfg.stream_mode = mode;
+  return Planner(rig.kin, &rig.map, rig.regulation, cfg);
+}
+
+struct StreamRun {
+  test::MotionStats stats;
+  std::string first_violation;
+  PlannerOutput last;
+  std::uint64_t accepted = 0, refused = 0;
+  Pose last_accepted = Pose::Zero();
+  bool finished = false;
+};
+
+// Pushes each sample when planner time reaches its timestamp, closes the stream after the last one,
+// and steps until the planner is at rest (finished) or max_rows. Every row is judged.
+StreamRun run_stream(Planner& p, const std::vector<StreamSample>& samples, int max_rows) {
+  StreamRun r;
+  test::MotionChecker check(p);
+  std::size_t next = 0;
+  bool closed = false;
+  for (int k = 0; k < max_rows; ++k) {
+    const double now = k * p.config().ts;
+    while (next < samples.size() && samples[next].time <= now + 1e-9) {
+      const auto c = p.validate_sample(samples[next++]);
+      if (c.ok() && p.push_sample(c.value) == SampleResult::kAccepted) {
+        ++r.accepted;
+        r.last_accepted = c.value.sample().pose;
+      } else {
+        ++r.refused;
+      }
+    }
+    if (next == samples.size() && !closed) {
+      p.end_stream();
+      closed = true;
+    }
+    const Status st = p.step(r.last);
+    EXPECT_FALSE(is_error(st)) << to_string(st);
+    const std::string why = check.add(r.last);
+    if (!why.empty() && r.first_violation.empty()) r.first_violation = "row " + std::to_string(k) + ": " + why;
+    if (closed && st == Status::kFinished) {
+      // two more rows: the plan must hold still
+      for (int j = 0; j < 2; ++j) {
+        p.step(r.last);
+        const std::string w = check.add(r.last);
+        if (!w.empty() && r.first_violation.empty()) r.first_violation = "after finishing: " + w;
+      }
+      r.finished = true;
+      const std::string rest = check.ended_at_rest();
+      if (!rest.empty() && r.first_violation.empty()) r.first_violation = rest;
+      break;
+    }
+  }
+  r.stats = check.stats();
+  return r;
+}
+
+// Heave and sway with direction reversals, at `rate` Hz for `seconds`, asking about `factor` times the
+// leg velocity limit at its fastest (a heave of the paper's rig moves each leg at about 0.9 of the
+// platform's vertical speed).
+std::vector<StreamSample> reversing_stream(double rate, double seconds, double factor) {
+  std::vector<StreamSample> s;
+  const double v_leg = planner_rig().kin.limits().velocity;
+  const double amp = 0.08;                      // [m]
+  const double w = factor * v_leg / (0.9 * amp);  // peak vertical speed amp * w
+  for (int i = 0; i <= static_cast<int>(seconds * rate); ++i) {
+    const double t = i / rate;
+    Pose x = neutral();
+    x[2] += amp * std::sin(w * t) * std::min(1.0, t);  // reverses every pi / w seconds
+    x[1] += 0.3 * amp * std::sin(0.37 * w * t);
+    s.push_back({t, x});
+  }
+  return s;
+}
+
+// A cueing-like signal: a sum of incommensurate sines in every axis, up to about `factor` times the
+// leg velocity limit.
+std::vector<StreamSample> cueing_stream(double rate, double seconds, double factor) {
+  std::vector<StreamSample> s;
+  const double k = factor / 2.5;
+  for (int i = 0; i <= static_cast<int>(seconds * rate); ++i) {
+    const double t = i / rate;
+    Pose x = neutral();
+    x[0] += k * (0.05 * std::sin(2.1 * t) + 0.02 * std::sin(5.3 * t));
+    x[1] += k * (0.04 * std::sin(1.7 * t + 1) + 0.015 * std::sin(6.1 * t));
+    x[2] += k * (0.05 * std::sin(2.9 * t + 2) + 0.02 * std::sin(7.3 * t));
+    x[3] += k * 0.04 * std::sin(2.3 * t);
+    x[4] += k * 0.04 * std::sin(1.9 * t + 0.5);
+    x[5] += k * 0.05 * std::sin(1.3 * t);
+    s.push_back({t, x});
+  }
+  return s;
+}
+
+// Regression: a 100 Hz stream asking up to 4x the leg velocity limit with reversals drove the path speed
+// negative (the filter's last clamp to [a-, a+] overrode sdot >= 0 when both bounds were negative), s
+// stepped backwards, legs ran at 3.3x the velocity limit and the plan never finished.
+TEST(PlannerLimits, OverLimitReversingStreamStaysWithinTheLimitsAndFinishes) {
+  for (const StreamMode mode : {StreamMode::kPath, StreamMode::kFollow}) {
+    Planner p = make_planner(mode);
+    ASSERT_TRUE(p.reset(neutral()));
+    const auto samples = reversing_stream(100.0, 10.0, 4.0);
+    const StreamRun r = run_stream(p, samples, 60000);
+    EXPECT_EQ(r.first_violation, "") << to_string(mode);
+    EXPECT_TRUE(r.finished) << to_string(mode) << " ended " << to_string(r.last.status);
+    EXPECT_LT((r.last.pose - r.last_accepted).cwiseAbs().maxCoeff(), 1e-9) << to_string(mode);
+    EXPECT_GT(r.stats.worst_velocity_ratio, 0.9) << "the stream should drive the legs to their limit";
+  }
+}
+
+// Regression: a 20 s cueing-like stream asking up to 2.5x the velocity limit filled the buffer (samples
+// refused without a reason), ran above the acceleration limit on 1432 unflagged cycles (while the
+// planner's own lddot said 0.6) and a closed stream ended 11 mm short of its last accepted sample.
+TEST(PlannerLimits, OverLimitCueingStreamIsCommandedWithinTheLimits) {
+  for (const StreamMode mode : {StreamMode::kPath, StreamMode::kFollow}) {
+    Planner p = make_planner(mode);
+    ASSERT_TRUE(p.reset(neutral()));
+    const StreamRun r = run_stream(p, cueing_stream(100.0, 20.0, 2.5), 60000);
+    EXPECT_EQ(r.first_violation, "") << to_string(mode);
+    ASSERT_TRUE(r.finished) << to_string(mode);
+    EXPECT_LT((r.last.pose - r.last_accepted).cwiseAbs().maxCoeff(), 1e-9)
+        << to_string(mode) << ": a closed stream ends exactly on its last accepted sample";
+    const PlannerCounters& k = p.counters();
+    if (mode == StreamMode::kPath) {
+      // Falling behind is said, with a reason, not hidden in a full buffer.
+      EXPECT_EQ(k.refused_buffer_full, 0u);
+      EXPECT_GT(k.refused_lag, 0u);
+      EXPECT_EQ(r.refused, k.refused_lag + k.rejected_samples - k.refused_lag);
+    } else {
+      EXPECT_EQ(r.refused, 0u) << "follow mode refuses nothing";
+      EXPECT_GT(k.dropped_samples, 0u);
+    }
+  }
+}
+
+// Regression: at every stream start sddot jumped from the hold phase to a+, and the second difference
+// of the commanded lengths was 1.03-1.05x the acceleration limit on 11-12 unflagged cycles.
+TEST(PlannerLimits, StreamStartsStayWithinTheAccelerationLimit) {
+  for (const StreamMode mode : {StreamMode::kPath, StreamMode::kFollow}) {
+    for (const double factor : {0.5, 1.0, 3.0}) {
+      Planner p = make_planner(mode);
+      ASSERT_TRUE(p.reset(neutral()));
+      std::vector<StreamSample> samples;
+      for (int i = 0; i <= 100; ++i) {  // a ramp in heave from rest, then the stream closes
+        Pose x = neutral();
+        x[2] += factor * 0.2 * 0.01 * i;
+        x[0] += factor * 0.05 * 0.01 * i;
+        samples.push_back({0.01 * i, x});
+      }
+      const StreamRun r = run_stream(p, samples, 20000);
+      EXPECT_EQ(r.first_violation, "") << to_string(mode) << " factor " << factor;
+      EXPECT_TRUE(r.finished) << to_string(mode) << " factor " << factor;
+      EXPECT_EQ(r.stats.flagged, 0u) << to_string(mode) << " factor " << factor;
+    }
+  }
+}
+
+// Regression: a chain of 40 random targets with a retarget every 0.7 s showed a cycle at 1.0125x the
+// acceleration limit, unflagged, 28 ms after a retarget. Here 40 targets every 0.7 s and 40 every 4
+// cycles.
+TEST(PlannerLimits, RetargetChainsStayWithinTheLimits) {
+  for (const int every : {350, 4}) {
+    Planner p = make_planner();
+    ASSERT_TRUE(p.reset(neutral()));
+    test::MotionChecker check(p);
+    std::mt19937_64 rng(9);
+    std::string first;
+    PlannerOutput out;
+    p.step(out);
+    check.add(out);
+    int submitted = 0;
+    for (int t = 0; t < 40; ++t) {
+      for (int attempt = 0; attempt < 100; ++attempt) {
+        const Pose target = test::random_pose(rng, neutral());
+        const auto c = p.validate_move({target, 0.0, 1}, out.pose);
+        if (!c.ok()) continue;
+        p.submit(c.value);
+        ++submitted;
+        break;
+      }
+      for (int k = 0; k < every; ++k) {
+        p.step(out);
+        const std::string why = check.add(out);
+        if (!why.empty() && first.empty()) first = "target " + std::to_string(t) + " row " + std::to_string(k) + ": " + why;
+      }
+    }
+    for (int k = 0; k < 20000 && out.status != Status::kFinished; ++k) {
+      p.step(out);
+      const std::string why = check.add(out);
+      if (!why.empty() && first.empty()) first = "final approach row " + std::to_string(k) + ": " + why;
+    }
+    p.step(out);
+    check.add(out);
+    EXPECT_EQ(first, "") << "every " << every;
+    EXPECT_EQ(check.ended_at_rest(), "") << "every " << every;
+    EXPECT_EQ(out.status, Status::kFinished);
+    EXPECT_GT(submitted, 30);
+    EXPECT_GT(p.counters().retargets, 20u);
+  }
+}
+
+}  // namespace
+}  // namespace stewart::planner
