@@ -37,12 +37,16 @@ void LocalPath::set_stream(const Pose& start, const Pose& first, double start_ti
 }
 
 bool LocalPath::append(const Pose& pose, double time) noexcept {
-  if (count_ >= kStreamCapacity) return false;
+  if (count_ + 1 >= kStreamCapacity) return false;  // the last slot is kept for close_stream()
+  push_point(pose, time);
+  return true;
+}
+
+void LocalPath::push_point(const Pose& pose, double time) noexcept {
   const std::int64_t g = end_point();
   points_[slot(g)] = pose;
   times_[slot(g)] = time;
   ++count_;
-  return true;
 }
 
 bool LocalPath::drop_last() noexcept {
@@ -55,11 +59,11 @@ void LocalPath::close_stream() noexcept {
   if (kind_ != Kind::kStream || closed_ || count_ < 2) return;
   // One more point, the reflection of the one before the last sample L: the final segment then ends
   // exactly on L ((C + 4 L + 2 L - C) / 6) with a regular tangent L - C and zero P'', so the bounds stay
-  // meaningful up to the end (the platform comes to rest there through sdot -> 0). If the ring is full
-  // the path keeps ending where it is known (s_end), also reached at rest.
+  // meaningful up to the end (the platform comes to rest there through sdot -> 0). append() keeps a
+  // slot free for this point.
   const Pose last = point(end_point() - 1);
   const Pose before = point(end_point() - 2);
-  if (stream_free() >= 1) append(2.0 * last - before, point_time(end_point() - 1));
+  push_point(2.0 * last - before, point_time(end_point() - 1));
   closed_ = true;
 }
 

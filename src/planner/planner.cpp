@@ -46,6 +46,8 @@ namespace {
 // Follow mode clips an outside sample by bisection on the segment from the neutral pose, to this
 // fraction of the segment.
 constexpr double kClipResolution = 1e-5;
+// Converter offset as a fraction of (a+ - a-) (eq 25).
+constexpr double kConverterEpsilon = 0.01;
 
 bool finite(const Vec6& v) noexcept { return v.allFinite(); }
 
@@ -63,7 +65,10 @@ Planner::Planner(const Kinematics& kinematics, const WorkspaceMap* map, const Ve
       map_(map),
       regulation_(&regulation),
       config_(config),
-      filter_(config.ts, FilterOptions{config.braking_margin, 0.01, true, true}),
+      filter_(config.ts, FilterOptions{.braking_margin = config.braking_margin,
+                                        .epsilon = kConverterEpsilon,
+                                        .convert = true,
+                                        .velocity_guard = true}),
       fk_(kinematics) {
   if (!(config.ts > 0) || !(config.braking_margin > 0 && config.braking_margin <= 1) ||
       !(config.stream_delay >= 0) || config.path_check_samples < 2 || !(config.stroke_margin >= 0)) {
@@ -123,17 +128,12 @@ Checked<PreparedMove> Planner::validate_move(const MoveRequest& request, const P
   LocalPath line;
   line.set_line(from, request.pose);
   const int n = config_.path_check_samples;
-  for (int i = 0; i <= n; ++i) {
-    PathPoint p;
-    line.eval(static_cast<double>(i) / n, p);
-    LegVector l;
-    kin_->inverse(p.pose, l);
-    if (!kin_->within_stroke(l) || !kin_->within_joint_limits(p.pose)) {
-      r.reason = fmt::format("target rejected: the straight path from the current pose leaves the stroke or "
-                             "joint limits at {:.0f} % of the way (legs {:.4f} {:.4f} {:.4f} {:.4f} {:.4f} {:.4f} m)",
-                             100.0 * i / n, l[0], l[1], l[2], l[3], l[4], l[5]);
-      return r;
-    }
+  LegVector l;
+  if (const int i = first_outside_stroke(line, 0.0, 1.0, n, l); i >= 0) {
+    r.reason = fmt::format("target rejected: the straight path from the current pose leaves the stroke or "
+                           "joint limits at {:.0f} % of the way (legs {:.4f} {:.4f} {:.4f} {:.4f} {:.4f} {:.4f} m)",
+                           100.0 * i / n, l[0], l[1], l[2], l[3], l[4], l[5]);
+    return r;
   }
   r.value.request_ = request;
   r.value.valid_ = true;
@@ -175,17 +175,14 @@ void Planner::evaluate(double s, Eval& e) const noexcept {
   kin_->path_derivatives(e.p.pose, e.p.d1, e.p.d2, e.T, e.dT, e.ddT);
 }
 
-bool Planner::path_within_stroke(const LocalPath& path) const noexcept {
-  const int n = config_.path_check_samples;
-  const double a = path.s_begin(), b = path.s_end();
+int Planner::first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l) const noexcept {
+  PathPoint p;
   for (int i = 0; i <= n; ++i) {
-    PathPoint p;
     path.eval(a + (b - a) * i / n, p);
-    LegVector l;
     kin_->inverse(p.pose, l);
-    if (!finite(l) || !kin_->within_stroke(l) || !kin_->within_joint_limits(p.pose)) return false;
+    if (!finite(l) || !kin_->within_stroke(l) || !kin_->within_joint_limits(p.pose)) return i;
   }
-  return true;
+  return -1;
 }
 
 bool Planner::reset(const Pose& pose) noexcept {
@@ -202,10 +199,17 @@ bool Planner::reset(const Pose& pose) noexcept {
   law_duration_ = 0;
   move_ = {};
   pending_ = {};
+  follow_ = {};
+  recent_count_ = 0;
+  newest_pose_ = pose;
+  newest_time_ = 0;
+  stream_mode_ = config_.stream_mode;
   stop_requested_ = stream_end_requested_ = rejected_this_cycle_ = deferred_ = false;
   counters_ = {};
   ++path_id_;
   evaluate(0.0, cur_);
+  l_prev_ = cur_.T;
+  lag_time_ = 0;
   profile_.clear();
   last_good_ = {};
   return true;
@@ -225,15 +229,48 @@ void Planner::end_stream() noexcept { stream_end_requested_ = true; }
 
 void Planner::request_stop() noexcept { stop_requested_ = true; }
 
+void Planner::remember_sample(const Pose& pose, double time) noexcept {
+  newest_pose_ = pose;
+  newest_time_ = time;
+  recent_[recent_count_ % kRecentSamples] = {pose, time_};
+  ++recent_count_;
+}
+
+SampleResult Planner::refuse(SampleResult why) noexcept {
+  ++counters_.rejected_samples;
+  if (why == SampleResult::kTooFarBehind) ++counters_.refused_lag;
+  if (why == SampleResult::kBufferFull) ++counters_.refused_buffer_full;
+  return why;
+}
+
 SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
-  if (!prepared.valid() || mode_ == Mode::kUninitialised || mode_ == Mode::kFault) return SampleResult::kInvalid;
+  if (!prepared.valid() || mode_ == Mode::kUninitialised || mode_ == Mode::kFault) {
+    return refuse(SampleResult::kInvalid);
+  }
+  const bool path_streaming = mode_ == Mode::kStream && !path_.stream_closed();
+  if (prepared.mode() == StreamMode::kFollow) {
+    if (path_streaming) return refuse(SampleResult::kModeMismatch);
+    // Only the newest sample is kept: one that was handed over and not yet adopted is dropped.
+    if (follow_.pending.valid()) ++counters_.dropped_samples;
+    follow_.pending = prepared;
+    if (!follow_.active) {
+      follow_.active = true;
+      follow_.ending = false;
+      stream_end_requested_ = false;
+      stream_mode_ = StreamMode::kFollow;
+    }
+    follow_.last_arrival = time_;
+    if (prepared.clipped()) ++counters_.clipped_samples;
+    ++counters_.stream_samples;
+    remember_sample(prepared.sample().pose, prepared.sample().time);
+    return SampleResult::kAccepted;
+  }
+  if (follow_.active) return refuse(SampleResult::kModeMismatch);
   const StreamSample& sample = prepared.sample();
-  const bool streaming = mode_ == Mode::kStream && !path_.stream_closed();
-  if (!streaming) {
-    // A new stream starts at rest at the current pose.
+  if (!path_streaming) {
+    // A new path-mode stream starts at rest at the current pose.
     if (state_.sdot != 0.0 || mode_ == Mode::kMove || mode_ == Mode::kStopping || pending_.valid()) {
-      ++counters_.rejected_samples;
-      return SampleResult::kBusy;
+      return refuse(SampleResult::kBusy);
     }
     // Control point c sits near s = c - 1: the start pose (point 1) at s = 0 is given the time
     // first sample - delay, the first sample (point 2, s = 1) keeps its own time.
@@ -244,111 +281,91 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
     stream_cursor_ = 1;
     state_ = {};
     mode_ = Mode::kStream;
+    stream_mode_ = StreamMode::kPath;
     stream_end_requested_ = false;
     move_ = {};
+    lag_time_ = 0;
     ++path_id_;
     evaluate(0.0, cur_);
     profile_.clear();
+  } else if (lag_time_ > config_.stream_max_lag) {
+    return refuse(SampleResult::kTooFarBehind);
   }
-  if (!(sample.time > path_.point_time(path_.end_point() - 1))) {
-    ++counters_.rejected_samples;
-    return SampleResult::kTimeNotIncreasing;
-  }
+  if (!(sample.time > path_.point_time(path_.end_point() - 1))) return refuse(SampleResult::kTimeNotIncreasing);
   const double old_end = path_.s_end();
-  if (!path_.append(sample.pose, sample.time)) {
-    ++counters_.rejected_samples;
-    ++counters_.refused_buffer_full;
-    return SampleResult::kBufferFull;
-  }
+  if (!path_.append(sample.pose, sample.time)) return refuse(SampleResult::kBufferFull);
   // Check the segment this sample completed (the spline lies near, not on, the samples).
   const double new_end = path_.s_end();
-  for (double f : {0.25, 0.5, 0.75, 1.0}) {
-    if (new_end <= old_end) break;
-    PathPoint p;
-    path_.eval(old_end + f * (new_end - old_end), p);
-    LegVector l;
-    kin_->inverse(p.pose, l);
-    if (!kin_->within_stroke(l) || !kin_->within_joint_limits(p.pose)) {
-      path_.drop_last();
-      ++counters_.rejected_samples;
-      return SampleResult::kLeavesStroke;
-    }
+  LegVector l;
+  if (new_end > old_end && first_outside_stroke(path_, old_end, new_end, kSegmentStrokeChecks, l) >= 0) {
+    path_.drop_last();
+    return refuse(SampleResult::kLeavesStroke);
   }
   ++counters_.stream_samples;
+  remember_sample(sample.pose, sample.time);
   return SampleResult::kAccepted;
 }
 
-void Planner::adopt_move(const PreparedMove& move) noexcept {
-  const MoveRequest& req = move.request();
+bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id, int stroke_checks) noexcept {
   const Pose x0 = cur_.p.pose;
   const Vec6 xd0 = cur_.p.d1 * state_.sdot;  // current pose velocity
   const double speed = weighted_norm(xd0, angle_radius_);
+  const LegLimits& lim = kin_->limits();
   // Candidates are checked on probe_ (a member: LocalPath holds the stream ring, too big to copy).
   double u0dot = 0;
   Vec6 m0 = Vec6::Zero();
-  const Vec6 chord = req.pose - x0;
-  const bool moving = state_.sdot > 0 && speed > 1e-12;
+  const Vec6 chord = target - x0;
+  const bool moving = state_.sdot > 0 && speed > kMovingSpeed;
   bool found = false;
+  LegVector l;
   if (!moving) {
-    probe_.set_line(x0, req.pose);
-    found = path_within_stroke(probe_);
+    probe_.set_line(x0, target);
+    found = first_outside_stroke(probe_, 0.0, 1.0, stroke_checks, l) < 0;
   } else {
     // Blend: cubic Hermite from the current pose along the current pose velocity, ending on the target
     // along the chord; sdot is chosen so that P'(0) sdot is the current pose velocity (pose and leg
     // velocities continuous). The start tangent's length is at least the chord and twice the legs'
     // stopping distance; it is lengthened (which lowers sdot and the curvature term T'' sdot^2) until
     // the bounds at the start are regular (sdot <= V+, a- <= 0 <= a+), so the filter starts from a state
-    // it can handle. If no candidate is regular and inside the stroke, the move waits for a stop.
+    // it can handle. The cheap bounds test comes first, the stroke check only for a regular candidate.
+    // If no candidate is regular and inside the stroke, the target waits for a stop.
     const LegVector ldot = cur_.dT * state_.sdot;
-    const double leg_stop = ldot.cwiseAbs2().maxCoeff() / (2.0 * kin_->limits().acceleration);
-    const double base = std::max({weighted_norm(chord, angle_radius_), 2.0 * leg_stop, 1e-6});
+    const double leg_stop = ldot.cwiseAbs2().maxCoeff() / (2.0 * lim.acceleration);
+    const double base = std::max({weighted_norm(chord, angle_radius_), 2.0 * leg_stop, kMinBlendTangent});
     for (double factor : {1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 9.0}) {
       const double u = speed / (factor * base);
-      probe_.set_hermite(x0, xd0 / u, req.pose, chord);
-      if (!path_within_stroke(probe_)) continue;
+      probe_.set_hermite(x0, xd0 / u, target, chord);
       PathPoint p0;
       probe_.eval(0.0, p0);
       LegVector T, dT, ddT;
       kin_->path_derivatives(p0.pose, p0.d1, p0.d2, T, dT, ddT);
-      const PathBounds b = compute_bounds(dT, ddT, u, kin_->limits().velocity, kin_->limits().acceleration);
-      if (b.a_minus <= 0 && b.a_plus >= 0 && u <= b.V_plus * (1 + 1e-9)) {
-        u0dot = u;
-        found = true;
-        break;
-      }
+      const PathBounds b = compute_bounds(dT, ddT, u, lim.velocity, lim.acceleration);
+      if (!(b.a_minus <= 0 && b.a_plus >= 0 && u <= b.V_plus * (1 + kRegularStartSlack))) continue;
+      if (first_outside_stroke(probe_, 0.0, 1.0, stroke_checks, l) >= 0) continue;
+      u0dot = u;
+      m0 = xd0 / u;
+      found = true;
+      break;
     }
-    m0 = xd0 / std::max(u0dot, 1e-300);
   }
-  if (!found) {
-    if (moving) {
-      // No blend is both inside the stroke and regular: stop on the current path, then go from rest.
-      ++counters_.deferred_moves;
-      pending_ = move;
-      deferred_ = true;
-      mode_ = Mode::kStopping;
-    } else {
-      ++counters_.rejected_moves;
-      rejected_this_cycle_ = true;
-    }
-    return;
-  }
+  if (!found) return false;
   if (moving) {
-    path_.set_hermite(x0, m0, req.pose, chord);
+    path_.set_hermite(x0, m0, target, chord);
   } else {
-    path_.set_line(x0, req.pose);
+    path_.set_line(x0, target);
   }
   state_ = {0.0, u0dot};
   mode_ = Mode::kMove;
-  move_ = req;
+  move_ = {target, duration, id};
   move_start_ = time_;
   law_shift_ = 0;
-  law_duration_ = req.duration;
-  if (moving && req.duration > 0) {
+  law_duration_ = duration;
+  if (moving && duration > 0) {
     // A retarget with a duration: play the cosine law of eq 67 from the point t0 where its velocity,
     // renormalised to what remains (o = (law(t0 + t) - law(t0)) / (1 - law(t0))), equals the current
     // sdot, over a law of duration D + t0 so that the move still ends D after the retarget. Without
     // this the reference would restart from rest and the filter would first brake to it.
-    const double d = req.duration;
+    const double d = duration;
     auto rate = [&](double t0) {
       const Reference r = cosine_law(t0, d + t0, 1.0);
       return r.odot / std::max(1e-12, 1.0 - r.o);
@@ -369,7 +386,39 @@ void Planner::adopt_move(const PreparedMove& move) noexcept {
   ++counters_.moves;
   if (moving) ++counters_.retargets;
   evaluate(0.0, cur_);
-  profile_.build(path_, *kin_, 0.0, 1.0, config_.braking_margin, BrakingProfile::kMaxNodes);
+  profile_.build(path_, *kin_, 0.0, 1.0, config_.braking_margin, kMoveProfileNodes);
+  return true;
+}
+
+void Planner::adopt_move(const PreparedMove& move) noexcept {
+  const MoveRequest& req = move.request();
+  const bool moving = state_.sdot > 0;
+  if (adopt_target(req.pose, req.duration, req.id, config_.path_check_samples)) return;
+  if (moving) {
+    // No blend is both inside the stroke and regular: stop on the current path, then go from rest.
+    ++counters_.deferred_moves;
+    pending_ = move;
+    deferred_ = true;
+    mode_ = Mode::kStopping;
+  } else {
+    ++counters_.rejected_moves;
+    rejected_this_cycle_ = true;
+  }
+}
+
+void Planner::adopt_follow_target() noexcept {
+  const Pose target = follow_.pending.sample().pose;
+  const bool moving = state_.sdot > 0;
+  if (adopt_target(target, 0.0, 0, kFollowStrokeChecks)) {
+    follow_.pending = {};
+    return;
+  }
+  if (moving) {
+    mode_ = Mode::kStopping;  // no blend: stop on the current path; the sample is adopted from rest
+  } else {
+    follow_.pending = {};  // the straight line from rest leaves the stroke: this sample cannot be reached
+    ++counters_.dropped_samples;
+  }
 }
 
 Reference Planner::stream_reference() noexcept {
@@ -393,6 +442,37 @@ Reference Planner::stream_reference() noexcept {
   return r;
 }
 
+double Planner::stream_time_at(double s) const noexcept {
+  // Control point c sits near s = c - 1: interpolate the sample times of the points around s + 1.
+  const auto j = static_cast<std::int64_t>(std::floor(s)) + 1;
+  const std::int64_t last = path_.end_point() - 1;
+  if (j >= last) return path_.point_time(last);
+  const double f = s - std::floor(s);
+  const std::int64_t g = std::max(j, path_.first_point());
+  return path_.point_time(g) + f * (path_.point_time(g + 1) - path_.point_time(g));
+}
+
+void Planner::update_lag(const Pose& pose) noexcept {
+  lag_distance_ = 0;
+  lag_time_ = 0;
+  if (mode_ == Mode::kStream && stream_mode_ == StreamMode::kPath) {
+    lag_time_ = std::max(0.0, newest_time_ - stream_time_at(state_.s));
+    lag_distance_ = weighted_norm(newest_pose_ - pose, angle_radius_);
+  } else if (follow_.active) {
+    // Age of the recent sample nearest to the commanded pose, relative to the newest one.
+    lag_distance_ = weighted_norm(newest_pose_ - pose, angle_radius_);
+    const std::size_t n = std::min<std::size_t>(recent_count_, kRecentSamples);
+    double best = lag_distance_;
+    double arrival = recent_[(recent_count_ - 1) % kRecentSamples].arrival;
+    for (std::size_t k = 0; k < n; ++k) {
+      const RecentSample& r = recent_[(recent_count_ - 1 - k) % kRecentSamples];
+      const double d = weighted_norm(r.pose - pose, angle_radius_);
+      if (d < best) best = d, arrival = r.arrival;
+    }
+    lag_time_ = recent_[(recent_count_ - 1) % kRecentSamples].arrival - arrival;
+  }
+}
+
 Status Planner::fail_numerical(PlannerOutput& out) noexcept {
   mode_ = Mode::kFault;
   out = last_good_;
@@ -400,21 +480,14 @@ Status Planner::fail_numerical(PlannerOutput& out) noexcept {
   return out.status;
 }
 
-Status Planner::step(PlannerOutput& out) noexcept {
-  if (mode_ == Mode::kUninitialised) {
-    out = PlannerOutput{};
-    out.status = Status::kNotReset;
-    return out.status;
-  }
-  if (mode_ == Mode::kFault) return fail_numerical(out);
-  rejected_this_cycle_ = false;
-  const LegLimits& lim = kin_->limits();
-  const double ts = config_.ts;
+// ---------------------------------------------------------------------------------------------------
+// One cycle, phase by phase (the list in planner.hpp)
 
-  // 1. What was handed over since the last cycle.
+void Planner::adopt_handed_over() noexcept {
   if (stop_requested_) {
     stop_requested_ = false;
     pending_ = {};
+    follow_ = {};
     deferred_ = false;
     ++counters_.stops;
     if (mode_ == Mode::kMove || mode_ == Mode::kStream || mode_ == Mode::kStopping) {
@@ -425,50 +498,54 @@ Status Planner::step(PlannerOutput& out) noexcept {
     const PreparedMove move = pending_;
     pending_ = {};
     deferred_ = false;
+    follow_ = {};  // a move ends a follow stream
     adopt_move(move);
+  }
+  if (follow_.active && follow_.pending.valid() && mode_ != Mode::kStopping) adopt_follow_target();
+  if (follow_.active && !follow_.ending && time_ - follow_.last_arrival > config_.follow_end_after) {
+    stream_end_requested_ = true;  // silence: the follow stream ends at its last target
   }
   if (stream_end_requested_) {
     stream_end_requested_ = false;
     if (mode_ == Mode::kStream) path_.close_stream();
+    if (follow_.active) follow_.ending = true;
   }
+}
 
-  // 2. Bounds at the current state (s_k, sdot_k).
-  const double sdot = state_.sdot;
-  const PathBounds b = compute_bounds(cur_.dT, cur_.ddT, sdot, lim.velocity, lim.acceleration);
-
-  // 3. Workspace level, kappa, lambda_v.
+double Planner::velocity_scaling(double& kappa, WorkspaceLevel& level) const noexcept {
   const Vec3 position = cur_.p.pose.head<3>();
-  const WorkspaceLevel level = map_ != nullptr ? map_->classify(position) : WorkspaceLevel::kRated;
+  level = map_ != nullptr ? map_->classify(position) : WorkspaceLevel::kRated;
   Mat6 J;
   kin_->twist_jacobian(cur_.p.pose, J);
-  const double kappa = condition_number(J);
-  const double lambda =
-      config_.velocity_scaling == VelocityScaling::kNone ? 1.0 : regulation_->lambda_v(level, kappa);
+  kappa = condition_number(J);
+  return config_.velocity_scaling == VelocityScaling::kNone ? 1.0 : regulation_->lambda_v(level, kappa);
+}
 
-  // 4. Reference.
-  Reference ref{state_.s, 0.0};
+Reference Planner::reference() noexcept {
   if (mode_ == Mode::kMove) {
     if (law_shift_ > 0) {
       const Reference base = cosine_law(law_shift_, law_duration_, 1.0);
       const Reference r = cosine_law(time_ - move_start_ + law_shift_, law_duration_, 1.0);
       const double scale = path_.s_end() / (1.0 - base.o);
-      ref = r.o >= 1.0 ? Reference{path_.s_end(), 0.0} : Reference{(r.o - base.o) * scale, r.odot * scale};
-    } else {
-      ref = cosine_law(time_ - move_start_, law_duration_, path_.s_end());
+      return r.o >= 1.0 ? Reference{path_.s_end(), 0.0} : Reference{(r.o - base.o) * scale, r.odot * scale};
     }
-  } else if (mode_ == Mode::kStream) {
-    ref = stream_reference();
+    return cosine_law(time_ - move_start_, law_duration_, path_.s_end());
   }
+  if (mode_ == Mode::kStream) return stream_reference();
+  return {state_.s, 0.0};
+}
 
-  // 5. Path acceleration.
+double Planner::path_acceleration(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept {
+  const double ts = config_.ts;
+  const double sdot = state_.sdot;
   const double s_end = path_.s_end();
-  const double v_scaled = lambda * b.V_plus;
   // The braking profile bounds the speed at the end of this period (where s will be), so that the
   // platform can always come to rest at the end of the known path within the bounds ahead.
-  if (mode_ == Mode::kStream && (path_.s_end() != profile_.s_b() || path_.s_begin() > profile_.s_a())) {
+  if (mode_ == Mode::kStream && (s_end != profile_.s_b() || path_.s_begin() > profile_.s_a())) {
     const double from = std::max(path_.s_begin(), state_.s);
     const int segments = static_cast<int>(std::ceil(s_end - from));
-    profile_.build(path_, *kin_, from, s_end, config_.braking_margin, std::clamp(4 * segments + 1, 2, 65));
+    profile_.build(path_, *kin_, from, s_end, config_.braking_margin,
+                   std::clamp(4 * segments + 1, 2, kStreamProfileNodes));
   }
   // The profile is a continuous-time braking curve (v^2 = 2 D r); braking in whole periods needs
   // v^2 / (2 D) + v Ts / 2 <= r, so it is lowered by that half-period term (D: the deceleration now).
@@ -482,18 +559,22 @@ Status Planner::step(PlannerOutput& out) noexcept {
   double v_filter = std::min(v_scaled, profile_bound(sdot));
   v_filter = std::min(v_scaled, profile_bound(std::max(v_filter, 0.0)));
   v_filter = std::min(v_filter, profile_bound(std::max(v_filter, 0.0)));
+  c.v_filter = v_filter;
   const double lv = b.feasible() ? 0.0 : least_violation_acceleration(cur_.dT, cur_.ddT, sdot);
   double a = 0;
-  bool converted = false, guard_hit = false;
   if (mode_ == Mode::kMove || mode_ == Mode::kStream) {
-    const FilterOutput f = filter_.step(state_, {ref.o, ref.odot, v_filter, b.a_minus, b.a_plus, lv});
+    const FilterOutput f = filter_.step(state_, {.o = ref.o,
+                                                 .odot = ref.odot,
+                                                 .v_max = v_filter,
+                                                 .a_minus = b.a_minus,
+                                                 .a_plus = b.a_plus,
+                                                 .infeasible_acceleration = lv});
     a = f.sddot;
-    converted = f.converted;
+    c.converted = f.converted;
   } else if (mode_ == Mode::kStopping) {
-    // Brake as hard as the bounds allow, without reversing.
-    a = b.feasible() ? std::clamp(-sdot / ts, b.a_minus, b.a_plus) : std::max(lv, -sdot / ts);
+    // Brake as hard as the bounds allow, never reversing.
+    a = std::max(b.feasible() ? std::clamp(-sdot / ts, b.a_minus, b.a_plus) : lv, -sdot / ts);
   }
-
   // Exact arrival: within two periods of the end, land on it at rest with the two-period deadbeat pair
   // (a0 now, a1 = -sdot/Ts - a0 next) when both fit the bounds: s_k+2 = s_end, sdot_k+2 = 0.
   if ((mode_ == Mode::kMove || mode_ == Mode::kStream) && b.feasible()) {
@@ -506,119 +587,270 @@ Status Planner::step(PlannerOutput& out) noexcept {
         // current bounds can be meaningless, e.g. where a stream path starts with zero tangent).
         Eval end;
         evaluate(s_end, end);
+        const LegLimits& lim = kin_->limits();
         const PathBounds be = compute_bounds(end.dT, end.ddT, sdot + a0 * ts, lim.velocity, lim.acceleration);
         if (a1 >= be.a_minus && a1 <= be.a_plus) a = a0;
       }
     }
   }
+  return a;
+}
 
-  // 6. Integrate; keep s on the known path; keep the next leg velocities within their limit.
+void Planner::commit_next(double a, Cycle& c) noexcept {
+  const LegLimits& lim = kin_->limits();
+  const double ts = config_.ts;
+  const double sdot = state_.sdot;
+  const double s_end = path_.s_end();
+  const bool following = mode_ == Mode::kMove || mode_ == Mode::kStream;
+  // Integrate; never below zero speed, never past the known end of the path.
+  a = std::max(a, -sdot / ts);
   FilterState next = filter_.integrate(state_, a);
-  bool end_clamped = false, landed = false;
   if (next.s > s_end) {
-    landed = true;
     // Landing: stopping within this period ends within rounding of s_end (not counted), or s would
     // really have passed the end of the known path (counted: the braking profile failed).
-    end_clamped = state_.s + 0.5 * sdot * ts > s_end + 1e-12 * std::max(1.0, std::abs(s_end));
+    c.end_clamped = state_.s + 0.5 * sdot * ts > s_end + kEndRoundOff * std::max(1.0, std::abs(s_end));
     next = {s_end, 0.0};
-    a = -sdot / ts;  // what actually happens to the path velocity; reported honestly below
-  } else if (next.s < path_.s_begin()) {
-    next = {path_.s_begin(), 0.0};
-    a = -sdot / ts;
   }
-  Eval nxt;
-  evaluate(next.s, nxt);
+  // The next leg velocities T'(s_k+1) sdot_k+1 stay within their limit (the speed is lowered if not).
+  evaluate(next.s, c.next);
   for (int iter = 0; iter < 3; ++iter) {
-    const double max_tangent = nxt.dT.cwiseAbs().maxCoeff();
-    const double v_next = max_tangent > kZeroTangent ? lim.velocity / max_tangent * (1.0 - 1e-9) : kNoVelocityBound;
+    const double max_tangent = c.next.dT.cwiseAbs().maxCoeff();
+    const double v_next =
+        max_tangent > kZeroTangent ? lim.velocity / max_tangent * (1.0 - kGuardMargin) : kNoVelocityBound;
     if (next.sdot <= v_next) break;
-    guard_hit = true;
+    c.velocity_guarded = true;
     next.sdot = v_next;
-    a = (next.sdot - sdot) / ts;
-    next.s = std::min(state_.s + sdot * ts + 0.5 * a * ts * ts, s_end);
-    evaluate(next.s, nxt);
+    next.s = std::min(state_.s + 0.5 * (sdot + next.sdot) * ts, s_end);
+    evaluate(next.s, c.next);
   }
-  if (!std::isfinite(next.s) || !std::isfinite(next.sdot) || !std::isfinite(a) || !finite(nxt.T) ||
-      !finite(nxt.dT) || !finite(nxt.ddT)) {
-    return fail_numerical(out);
+  // Arrival within round-off: land exactly (the commanded-length check below still judges it).
+  if (following && s_end - next.s <= kArrivalTolerance && next.sdot <= kArrivalTolerance && next.s != s_end) {
+    next = {s_end, 0.0};
+    evaluate(next.s, c.next);
   }
+  // What goes to the drives is T(s_k+1): its finite differences with the two commanded lengths before
+  // it must be within the limits, whatever the arithmetic above assumed. Correct s_k+1 if not.
+  const double s_new = commanded_length_guard(next.s, s_end, c);
+  if (s_new != next.s) {
+    c.length_guarded = true;
+    next.s = s_new;
+    next.sdot = std::max(0.0, 2.0 * (s_new - state_.s) / ts - sdot);
+  }
+  c.sddot = (next.sdot - sdot) / ts;
+  c.state = next;
+}
 
-  // 7. The row for this cycle (state k).
+double Planner::commanded_length_guard(double s_try, double s_end, Cycle& c) noexcept {
+  const LegLimits& lim = kin_->limits();
+  const double ts = config_.ts;
+  const double s0 = state_.s;
+  const LegVector& l1 = cur_.T;  // l_k
+  const LegVector c2 = 2.0 * l1 - l_prev_;  // l_k+1 with zero second difference
+  const double dv = lim.velocity * ts * (1.0 - kGuardMargin);
+  const double da = lim.acceleration * ts * ts * (1.0 - kGuardMargin);
+  LegVector lo, hi, vlo, vhi;  // admissible l_k+1: both limits; velocity limit and stroke only
+  for (int i = 0; i < 6; ++i) {
+    vlo[i] = std::max(l1[i] - dv, lim.stroke_min);
+    vhi[i] = std::min(l1[i] + dv, lim.stroke_max);
+    lo[i] = std::max(vlo[i], c2[i] - da);
+    hi[i] = std::min(vhi[i], c2[i] + da);
+  }
+  // Newton steps on the most violated bound (T is monotonic in s over the few micrometres involved),
+  // aiming a little inside the admissible window.
+  const double aim = kGuardAim * da;
+  double s = std::clamp(s_try, s0, s_end);
+  if (s != s_try) evaluate(s, c.next);
+  for (int iter = 0; iter < kGuardIterations; ++iter) {
+    double up = 0, down = 0;
+    bool stuck = false, violated = false;
+    for (int i = 0; i < 6; ++i) {
+      const double t = c.next.T[i];
+      double want = 0;
+      if (t > hi[i]) {
+        want = std::max(hi[i] - aim, lo[i]) - t;
+      } else if (t < lo[i]) {
+        want = std::min(lo[i] + aim, hi[i]) - t;
+      } else {
+        continue;
+      }
+      violated = true;
+      const double d = c.next.dT[i];
+      if (std::abs(d) <= kZeroTangent) {
+        stuck = true;
+        continue;
+      }
+      const double step = want / d;
+      (step > 0 ? up : down) = std::max(step > 0 ? up : down, std::abs(step));
+    }
+    if (!violated) return s;
+    if (stuck || (up > 0 && down > 0)) break;
+    const double s_next = std::clamp(s + up - down, s0, s_end);
+    if (s_next == s) break;
+    s = s_next;
+    evaluate(s, c.next);
+  }
+  // No admissible length found by Newton: minimise the worst acceleration excess over the lengths the
+  // velocity limit and the stroke allow (golden section; s_k itself is always allowed). Flagged
+  // infeasible only if even the best one exceeds the acceleration limit.
+  auto excess = [&](double x) {
+    evaluate(x, c.next);
+    double acc = 0, vel = 0;
+    for (int i = 0; i < 6; ++i) {
+      const double t = c.next.T[i];
+      acc = std::max({acc, t - hi[i], lo[i] - t});
+      vel = std::max({vel, t - vhi[i], vlo[i] - t});
+    }
+    return std::max(acc, 0.0) / da + kVelocityPenalty * std::max(vel, 0.0) / dv;
+  };
+  const double max_tangent = std::max(cur_.dT.cwiseAbs().maxCoeff(), kZeroTangent);
+  double x_lo = s0, x_hi = std::min(s_end, s0 + std::max(2.0 * (s_try - s0), 2.0 * dv / max_tangent));
+  constexpr double kPhi = 0.6180339887498949;
+  double x1 = x_hi - kPhi * (x_hi - x_lo), x2 = x_lo + kPhi * (x_hi - x_lo);
+  double f1 = excess(x1), f2 = excess(x2);
+  for (int iter = 0; iter < kGoldenIterations; ++iter) {
+    if (f1 <= f2) {
+      x_hi = x2, x2 = x1, f2 = f1;
+      x1 = x_hi - kPhi * (x_hi - x_lo);
+      f1 = excess(x1);
+    } else {
+      x_lo = x1, x1 = x2, f1 = f2;
+      x2 = x_lo + kPhi * (x_hi - x_lo);
+      f2 = excess(x2);
+    }
+  }
+  double best = f1 <= f2 ? x1 : x2;
+  // Keep the velocity limit and the stroke hard: move towards s_k (always admissible) until they hold.
+  double e = excess(best);
+  for (int iter = 0; iter < kGoldenIterations && e >= kVelocityPenalty * kGuardMargin; ++iter) {
+    best = s0 + 0.5 * (best - s0);
+    e = excess(best);
+  }
+  if (e >= kVelocityPenalty * kGuardMargin) {
+    best = s0;
+    e = excess(best);
+  }
+  c.infeasible = e > 0;
+  return best;
+}
+
+void Planner::write_row(PlannerOutput& out, const Cycle& c) noexcept {
+  const LegLimits& lim = kin_->limits();
+  const double ts = config_.ts;
+  const double sdot = state_.sdot;
   out.time = time_;
-  out.o = ref.o;
-  out.odot = std::clamp(ref.odot, 0.0, std::max(v_filter, 0.0));
+  out.o = c.ref.o;
+  out.odot = std::clamp(c.ref.odot, 0.0, std::max(c.v_filter, 0.0));
   out.s = state_.s;
   out.sdot = sdot;
-  out.sddot = a;
-  out.s_end = s_end;
-  out.bounds = b;
-  out.v_scaled = v_scaled;
-  out.v_filter = v_filter;
-  out.lambda_v = lambda;
-  out.kappa = kappa;
-  out.level = level;
+  out.sddot = c.sddot;
+  out.s_end = path_.s_end();
+  out.bounds = c.bounds;
+  out.v_scaled = c.v_scaled;
+  out.v_filter = c.v_filter;
+  out.lambda_v = c.lambda;
+  out.kappa = c.kappa;
+  out.level = c.level;
   out.pose = cur_.p.pose;
   out.lengths = cur_.T;
-  out.velocities = cur_.dT * sdot;
-  out.accelerations = leg_accelerations(cur_.dT, cur_.ddT, sdot, a);
+  // What the drives get: finite differences of the commanded lengths (l_k+1 is decided in this cycle).
+  out.velocities = (cur_.T - l_prev_) / ts;
+  out.accelerations = (c.next.T - 2.0 * cur_.T + l_prev_) / (ts * ts);
+  out.path_velocities = cur_.dT * sdot;
+  out.path_accelerations = leg_accelerations(cur_.dT, cur_.ddT, sdot, c.sddot);
   out.velocity_ratio = out.velocities.cwiseAbs().maxCoeff() / lim.velocity;
   out.acceleration_ratio = out.accelerations.cwiseAbs().maxCoeff() / lim.acceleration;
-  // Infeasible: no path acceleration satisfies every leg now (a+ < a-), or the one that keeps the leg
-  // velocities within their limit at the next sample, or that stops at the end of the path, lies
-  // outside [a-, a+] (the velocity guard and the end of the path win).
-  out.infeasible = (!b.feasible() || ((guard_hit || landed) && (a < b.a_minus || a > b.a_plus))) &&
-                   (mode_ == Mode::kMove || mode_ == Mode::kStream || mode_ == Mode::kStopping);
-  out.converted = converted;
-  out.velocity_guarded = guard_hit;
+  out.infeasible = c.infeasible;
+  out.converted = c.converted;
+  out.velocity_guarded = c.velocity_guarded;
+  out.length_guarded = c.length_guarded;
   out.acceleration_violation = out.acceleration_ratio > 1.0 + config_.violation_tolerance;
   out.path_id = path_id_;
-  out.target_id = mode_ == Mode::kMove ? move_.id : 0;
+  out.target_id = mode_ == Mode::kMove && !follow_.active ? move_.id : 0;
+  out.stream_mode = stream_mode_;
+  out.lag_time = lag_time_;
+  out.lag_distance = lag_distance_;
   ++counters_.cycles;
-  if (out.infeasible) ++counters_.infeasible_cycles;
-  if (converted) ++counters_.converted_cycles;
-  if (guard_hit) ++counters_.velocity_guard_cycles;
-  if (end_clamped) ++counters_.end_clamp_cycles;
+  if (c.infeasible) ++counters_.infeasible_cycles;
+  if (!c.bounds.feasible()) ++counters_.empty_bounds_cycles;
+  if (c.converted) ++counters_.converted_cycles;
+  if (c.velocity_guarded) ++counters_.velocity_guard_cycles;
+  if (c.length_guarded) ++counters_.length_guard_cycles;
+  if (c.end_clamped) ++counters_.end_clamp_cycles;
   if (out.acceleration_violation) ++counters_.acceleration_violation_cycles;
   if (out.velocity_ratio > 1.0 + config_.violation_tolerance) ++counters_.velocity_violation_cycles;
+}
 
+Status Planner::advance(const Cycle& c) noexcept {
+  const double s_end = path_.s_end();
   Status status = Status::kIdle;
   switch (mode_) {
-    case Mode::kMove: status = Status::kMoving; break;
+    case Mode::kMove: status = follow_.active ? Status::kStreaming : Status::kMoving; break;
     case Mode::kStream:
-      status = (sdot == 0.0 && state_.s >= s_end && !path_.stream_closed()) ? Status::kStreamWaiting
-                                                                           : Status::kStreaming;
+      status = (state_.sdot == 0.0 && state_.s >= s_end && !path_.stream_closed()) ? Status::kStreamWaiting
+                                                                                  : Status::kStreaming;
       break;
     case Mode::kStopping: status = Status::kStopping; break;
-    case Mode::kFinished: status = Status::kFinished; break;
+    case Mode::kFinished:
+      status = follow_.active && !follow_.ending ? Status::kStreamWaiting : Status::kFinished;
+      break;
     default: status = Status::kIdle; break;
   }
   if (rejected_this_cycle_) status = Status::kTargetRejected;
-  out.status = status;
 
-  // 8. Advance.
-  state_ = next;
-  cur_ = nxt;
-  time_ += ts;
-  const bool arrived = std::abs(s_end - state_.s) <= 1e-9 && std::abs(state_.sdot) <= 1e-9;
-  if (mode_ == Mode::kMove && arrived && ref.o >= s_end) {
-    state_ = {s_end, 0.0};
-    evaluate(s_end, cur_);
+  l_prev_ = cur_.T;
+  state_ = c.state;
+  cur_ = c.next;
+  time_ += config_.ts;
+  // At rest: zero speed and a last step small enough that holding still is within the limits.
+  const double last_step = (cur_.T - l_prev_).cwiseAbs().maxCoeff();
+  const LegLimits& lim = kin_->limits();
+  const bool still = state_.sdot == 0.0 && last_step <= lim.acceleration * config_.ts * config_.ts * (1.0 - kGuardMargin);
+  const bool arrived = state_.s == s_end && still;
+  if (mode_ == Mode::kMove && arrived && c.ref.o >= s_end) {
     mode_ = Mode::kFinished;
   } else if (mode_ == Mode::kStream) {
     if (arrived && path_.stream_closed()) {
-      state_ = {s_end, 0.0};
-      evaluate(s_end, cur_);
       mode_ = Mode::kFinished;
     } else {
       path_.discard_before(state_.s - 1.0);
     }
-  } else if (mode_ == Mode::kStopping && state_.sdot <= 0.0) {
-    state_.sdot = 0.0;
+  } else if (mode_ == Mode::kStopping && still) {
     mode_ = Mode::kIdle;
   }
+  if (follow_.ending && (mode_ == Mode::kFinished || mode_ == Mode::kIdle) && !follow_.pending.valid()) {
+    follow_ = {};  // the follow stream has ended at rest on its last target
+    if (status == Status::kStreamWaiting) status = Status::kFinished;
+  }
+  return status;
+}
+
+Status Planner::step(PlannerOutput& out) noexcept {
+  if (mode_ == Mode::kUninitialised) {
+    out = PlannerOutput{};
+    out.status = Status::kNotReset;
+    return out.status;
+  }
+  if (mode_ == Mode::kFault) return fail_numerical(out);
+  rejected_this_cycle_ = false;
+  const LegLimits& lim = kin_->limits();
+  Cycle c;
+  adopt_handed_over();                                                                       // 1
+  c.bounds = compute_bounds(cur_.dT, cur_.ddT, state_.sdot, lim.velocity, lim.acceleration);  // 2
+  c.lambda = velocity_scaling(c.kappa, c.level);                                              // 3
+  c.ref = reference();                                                                        // 4
+  c.v_scaled = c.lambda * c.bounds.V_plus;
+  const double a = path_acceleration(c.bounds, c.ref, c.v_scaled, c);                         // 5
+  commit_next(a, c);                                                                          // 6
+  if (!std::isfinite(c.state.s) || !std::isfinite(c.state.sdot) || !std::isfinite(c.sddot) || !finite(c.next.T) ||
+      !finite(c.next.dT) || !finite(c.next.ddT)) {
+    return fail_numerical(out);
+  }
+  update_lag(cur_.p.pose);
+  write_row(out, c);                                                                          // 7
+  out.status = advance(c);                                                                    // 8
   out.counters = counters_;
   last_good_ = out;
-  return status;
+  return out.status;
 }
 
 }  // namespace stewart::planner

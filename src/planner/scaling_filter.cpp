@@ -90,8 +90,11 @@ FilterOutput ScalingFilter::step(const FilterState& state, const FilterInput& in
     // Never end the period above the velocity bound (brake when it dropped below the current speed) or
     // below zero speed; the physical acceleration bounds still win when they are feasible (eq 54).
     const double filtered = a;
-    a = std::clamp(a, -state.sdot / ts_, (v_max - state.sdot) / ts_);
+    a = std::min(a, (v_max - state.sdot) / ts_);
     if (!out.infeasible) a = std::clamp(a, am, ap);
+    // Last, and above the bounds: the speed never goes negative (near a reversal both bounds can be
+    // negative, a+ < -sdot / Ts; a reversal is a new path, not a negative speed).
+    a = std::max(a, -state.sdot / ts_);
     out.velocity_limited = a != filtered;
   }
   out.sddot = a;

@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <cstdio>
-#include <sstream>
 
 namespace stewart::test {
 
@@ -49,45 +48,6 @@ planner::PreparedMove prepared_move(const planner::Planner& p, const Pose& from,
   const auto checked = p.validate_move({target, duration, 1}, from);
   EXPECT_TRUE(checked.ok()) << checked.reason;
   return checked.value;
-}
-
-std::string check_row(const planner::Planner& p, const planner::PlannerOutput& row,
-                      const planner::PlannerOutput* previous) {
-  std::ostringstream why;
-  const LegLimits& lim = p.kinematics().limits();
-  const double ts = p.config().ts;
-  if (!row.pose.allFinite() || !row.lengths.allFinite() || !row.velocities.allFinite() ||
-      !row.accelerations.allFinite() || !std::isfinite(row.s) || !std::isfinite(row.sdot) ||
-      !std::isfinite(row.sddot)) {
-    why << "non-finite output; ";
-  }
-  const double vmax = row.velocities.cwiseAbs().maxCoeff();
-  if (vmax > lim.velocity * (1 + 1e-9)) why << "leg velocity " << vmax << " > " << lim.velocity << "; ";
-  const double amax = row.accelerations.cwiseAbs().maxCoeff();
-  if (amax > lim.acceleration * (1 + 1e-6) && !row.infeasible) {
-    why << "leg acceleration " << amax << " > " << lim.acceleration << " on a cycle not flagged infeasible; ";
-  }
-  if (row.acceleration_violation != (amax > lim.acceleration * (1 + p.config().violation_tolerance))) {
-    why << "acceleration_violation flag wrong; ";
-  }
-  if (row.lengths.minCoeff() < lim.stroke_min || row.lengths.maxCoeff() > lim.stroke_max) {
-    why << "stroke exceeded: " << row.lengths.transpose() << "; ";
-  }
-  planner::PathPoint on;
-  p.path().eval(row.s, on);
-  if ((on.pose - row.pose).cwiseAbs().maxCoeff() > 1e-12) why << "pose is not P(s) of the current path; ";
-  if (row.s < p.path().s_begin() - 1e-12 || row.s > row.s_end + 1e-12) why << "s outside the known path; ";
-  if (previous != nullptr) {
-    // One cycle of the acceleration limit, plus the second-order (jerk) term: within a cycle sddot is
-    // constant but T' and T'' move, so the leg acceleration drifts from the sampled one by O(Ts); 25 % allowance (a velocity discontinuity would be orders of magnitude larger).
-    const double dv = (row.velocities - previous->velocities).cwiseAbs().maxCoeff();
-    if (dv > lim.acceleration * ts * 1.25 + 1e-7 && !previous->infeasible) {
-      why << "leg velocity step " << dv << " > one cycle of the acceleration limit; ";
-    }
-    const double dl = (row.lengths - previous->lengths).cwiseAbs().maxCoeff();
-    if (dl > lim.velocity * ts * 1.001 + 1e-9) why << "leg length step " << dl << "; ";
-  }
-  return why.str();
 }
 
 }  // namespace stewart::test

@@ -103,7 +103,16 @@ TEST(LocalPath, StreamRingRefusesWhenFull) {
   path.set_stream(Pose::Zero(), Pose::Zero(), 0.0);
   std::size_t accepted = 2;
   while (path.append(Pose::Zero(), 1.0)) ++accepted;
-  EXPECT_EQ(accepted, LocalPath::kStreamCapacity);
+  EXPECT_EQ(accepted, LocalPath::kStreamCapacity - 1);  // one slot stays free for close_stream()
+  EXPECT_EQ(path.stream_free(), 0u);
+  Pose last = Pose::Zero();
+  last[0] = 0.01;
+  path.drop_last();
+  ASSERT_TRUE(path.append(last, 2.0));
+  path.close_stream();  // still room for the closing point: the path ends exactly on the last sample
+  PathPoint end;
+  path.eval(path.s_end(), end);
+  EXPECT_LT((end.pose - last).cwiseAbs().maxCoeff(), 1e-15);
 }
 
 }  // namespace

@@ -5,13 +5,13 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "planner/motion_checker.hpp"
 #include "planner/planner_fixture.hpp"
 #include "support/allocation_counter.hpp"
 
 namespace stewart::planner {
 namespace {
 
-using test::check_row;
 using test::planner_rig;
 using test::prepared_move;
 
@@ -23,21 +23,20 @@ struct RunResult {
   PlannerOutput last;
 };
 
-// Steps until the planner reports `until` (or max_rows), checking every row.
-RunResult run(Planner& p, int max_rows, Status until = Status::kFinished, const std::function<void(int, const PlannerOutput&)>& each = {}) {
+// Steps until the planner reports `until` (or max_rows), judging every row with `check` (one checker per
+// planner, kept across runs so that the rows before a retarget count too).
+RunResult run(Planner& p, test::MotionChecker& check, int max_rows, Status until = Status::kFinished,
+              const std::function<void(int, const PlannerOutput&)>& each = {}) {
   RunResult r;
-  PlannerOutput prev, out;
-  bool have_prev = false;
+  PlannerOutput out;
   for (int k = 0; k < max_rows; ++k) {
     const Status st = p.step(out);
     EXPECT_FALSE(is_error(st)) << to_string(st);
-    const std::string why = check_row(p, out, have_prev ? &prev : nullptr);
+    const std::string why = check.add(out);
     if (!why.empty() && r.first_violation.empty()) r.first_violation = "row " + std::to_string(k) + ": " + why;
     r.max_s_over_end = std::max(r.max_s_over_end, out.s - out.s_end);
     if (each) each(k, out);
     ++r.rows;
-    prev = out;
-    have_prev = true;
     if (st == until) {
       r.finished_at = k;
       break;
@@ -58,6 +57,7 @@ Planner make_planner(VelocityScaling scaling = VelocityScaling::kPaper) {
 
 TEST(Planner, StepBeforeResetIsAnError) {
   Planner p = make_planner();
+  test::MotionChecker check(p);
   PlannerOutput out;
   EXPECT_EQ(p.step(out), Status::kNotReset);
   EXPECT_FALSE(p.reset(Pose::Constant(std::nan(""))));
@@ -65,6 +65,7 @@ TEST(Planner, StepBeforeResetIsAnError) {
 
 TEST(Planner, StartsFromTheMeasuredLegLengths) {
   Planner p = make_planner();
+  test::MotionChecker check(p);
   Pose measured = neutral();
   measured << 0.07, -0.05, 1.62, 0.03, -0.02, 0.04;
   LegVector l;
@@ -79,40 +80,48 @@ TEST(Planner, StartsFromTheMeasuredLegLengths) {
 
 TEST(Planner, MoveAsFastAsAllowedArrivesExactlyWithinLimits) {
   Planner p = make_planner();
+  test::MotionChecker check(p);
   ASSERT_TRUE(p.reset(neutral()));
   Pose target = neutral();
   target << 0.15, -0.1, 1.65, 0.05, -0.03, 0.08;
   p.submit(prepared_move(p, neutral(), target));
-  const RunResult r = run(p, 20000);
+  const RunResult r = run(p, check, 20000);
   EXPECT_EQ(r.first_violation, "");
   ASSERT_GT(r.finished_at, 0) << "never finished";
   EXPECT_LT((r.last.pose - target).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_EQ(p.counters().end_clamp_cycles, 0u);
-  EXPECT_EQ(p.counters().acceleration_violation_cycles, p.counters().infeasible_cycles == 0 ? 0u
-                                                                                          : p.counters().acceleration_violation_cycles);
+  // A move from rest never needs an infeasible cycle: none flagged, none above the limits.
+  EXPECT_EQ(check.stats().flagged, 0u);
+  EXPECT_EQ(p.counters().infeasible_cycles, 0u);
+  EXPECT_EQ(p.counters().acceleration_violation_cycles, 0u);
+  EXPECT_GT(check.stats().worst_acceleration_ratio, 0.95) << "a minimum-time move uses the acceleration limit";
   // It is a minimum-time law: some leg runs at its velocity limit on the way.
   double vr = 0;
   Planner q = make_planner();
+  test::MotionChecker check_q(q);
   q.reset(neutral());
   q.submit(prepared_move(q, neutral(), target));
-  run(q, 20000, Status::kFinished, [&](int, const PlannerOutput& o) { vr = std::max(vr, o.velocity_ratio); });
+  run(q, check_q, 20000, Status::kFinished, [&](int, const PlannerOutput& o) { vr = std::max(vr, o.velocity_ratio); });
   EXPECT_GT(vr, 0.95);
 }
 
 // DESIGN.md's measured failure: a long heave with a reference that runs ahead overshot the end on
 // state-dependent bounds. Here: heaves over most of the stroke, up and down, must arrive exactly.
 TEST(Planner, LongHeavesArriveExactlyOnStateDependentBounds) {
+  int cases = 0;
   for (double z0 : {1.25, 1.3, 1.9}) {
-    for (double z1 : {1.95, 1.3, 1.22}) {
+    for (double z1 : {1.94, 1.3, 1.22}) {
       if (std::abs(z1 - z0) < 0.3) continue;
       Pose a = neutral(), b = neutral();
       a[2] = z0;
       b[2] = z1;
       Planner p = make_planner();
-      if (!p.check_pose(a).empty() || !p.check_pose(b).empty()) continue;
+    test::MotionChecker check(p);
+      ASSERT_EQ(p.check_pose(a), "");
+      ASSERT_EQ(p.check_pose(b), "");
       ASSERT_TRUE(p.reset(a));
       p.submit(prepared_move(p, a, b));
-      const RunResult r = run(p, 40000, Status::kFinished, [&](int k, const PlannerOutput& o) {
+      const RunResult r = run(p, check, 40000, Status::kFinished, [&](int k, const PlannerOutput& o) {
         if (std::getenv("PLANNER_TRACE") && k % 20 == 0)
           std::printf("%g->%g t %.3f s %.6f sdot %.5f sddot %.4f vf %.4f V+ %.4f a- %.4f a+ %.4f\n", z0, z1, o.time, o.s,
                       o.sdot, o.sddot, o.v_filter, o.bounds.V_plus, o.bounds.a_minus, o.bounds.a_plus);
@@ -123,19 +132,22 @@ TEST(Planner, LongHeavesArriveExactlyOnStateDependentBounds) {
       EXPECT_LT(std::abs(r.last.pose[2] - z1), 1e-9);
       EXPECT_EQ(p.counters().end_clamp_cycles, 0u) << z0 << " -> " << z1;
       EXPECT_EQ(p.counters().acceleration_violation_cycles, 0u) << z0 << " -> " << z1;
+      ++cases;
     }
   }
+  EXPECT_EQ(cases, 4);
 }
 
 TEST(Planner, MoveWithDurationFollowsTheCosineLaw) {
   Planner p = make_planner();
+  test::MotionChecker check(p);
   ASSERT_TRUE(p.reset(neutral()));
   Pose target = neutral();
   target[0] += 0.05;
   target[5] += 0.02;
   p.submit(prepared_move(p, neutral(), target, 4.0));
   double worst = 0;
-  const RunResult r = run(p, 5000, Status::kFinished, [&](int, const PlannerOutput& o) {
+  const RunResult r = run(p, check, 5000, Status::kFinished, [&](int, const PlannerOutput& o) {
     worst = std::max(worst, std::abs(o.s - o.o));
   });
   EXPECT_EQ(r.first_violation, "");
@@ -146,13 +158,14 @@ TEST(Planner, MoveWithDurationFollowsTheCosineLaw) {
 
 TEST(Planner, RetargetKeepsPoseAndLegVelocityContinuous) {
   Planner p = make_planner();
+  test::MotionChecker check(p);
   ASSERT_TRUE(p.reset(neutral()));
   Pose t1 = neutral(), t2 = neutral();
   t1[0] += 0.25;
   t2[1] += 0.2;
   t2[3] += 0.05;
   p.submit(prepared_move(p, neutral(), t1));
-  RunResult r = run(p, 400, Status::kFinished);
+  RunResult r = run(p, check, 400, Status::kFinished);
   ASSERT_LT(r.finished_at, 0) << "should still be moving";
   ASSERT_GT(r.last.sdot, 0);
   const PlannerOutput before = r.last;
@@ -160,9 +173,9 @@ TEST(Planner, RetargetKeepsPoseAndLegVelocityContinuous) {
   PlannerOutput after;
   p.step(after);
   EXPECT_EQ(p.counters().retargets, 1u);
-  EXPECT_EQ(check_row(p, after, &before), "");
+  EXPECT_EQ(check.add(after), "");
   EXPECT_NE(after.path_id, before.path_id);
-  r = run(p, 20000);
+  r = run(p, check, 20000);
   EXPECT_EQ(r.first_violation, "");
   ASSERT_GT(r.finished_at, 0);
   EXPECT_LT((r.last.pose - t2).cwiseAbs().maxCoeff(), 1e-9);
@@ -170,22 +183,24 @@ TEST(Planner, RetargetKeepsPoseAndLegVelocityContinuous) {
 
 TEST(Planner, RetargetWithADurationContinuesTheCosineLawAtTheCurrentSpeed) {
   Planner p = make_planner();
+  test::MotionChecker check(p);
   ASSERT_TRUE(p.reset(neutral()));
   Pose t1 = neutral(), t2 = neutral();
   t1[0] += 0.1;
   t2[0] += 0.2;
   t2[1] += 0.05;
   p.submit(prepared_move(p, neutral(), t1, 3.0));
-  RunResult r = run(p, 500, Status::kFinished);  // 1 s into the 3 s law
+  RunResult r = run(p, check, 500, Status::kFinished);  // 1 s into the 3 s law
   ASSERT_GT(r.last.sdot, 0);
   p.submit(prepared_move(p, r.last.pose, t2, 4.0));
   PlannerOutput first;
   p.step(first);
+  EXPECT_EQ(check.add(first), "");
   // The new reference starts at s = 0 with the current path speed, so the filter does not brake first.
   EXPECT_NEAR(first.odot, first.sdot, 1e-6 * first.sdot);
   EXPECT_EQ(first.o, 0.0);
   double worst = 0;
-  r = run(p, 5000, Status::kFinished, [&](int, const PlannerOutput& o) { worst = std::max(worst, std::abs(o.s - o.o)); });
+  r = run(p, check, 5000, Status::kFinished, [&](int, const PlannerOutput& o) { worst = std::max(worst, std::abs(o.s - o.o)); });
   EXPECT_EQ(r.first_violation, "");
   ASSERT_GT(r.finished_at, 0);
   EXPECT_NEAR((r.finished_at + 1) * 0.002, 4.0, 0.05);
@@ -195,6 +210,7 @@ TEST(Planner, RetargetWithADurationContinuesTheCosineLawAtTheCurrentSpeed) {
 
 TEST(Planner, TargetsOutsideTheStrokeOrWorkspaceAreRejectedWithAReason) {
   Planner p = make_planner();
+  test::MotionChecker check(p);
   ASSERT_TRUE(p.reset(neutral()));
   Pose high = neutral();
   high[2] = 2.3;
@@ -214,14 +230,15 @@ TEST(Planner, TargetsOutsideTheStrokeOrWorkspaceAreRejectedWithAReason) {
 
 TEST(Planner, StopRequestBrakesOnThePathWithinLimits) {
   Planner p = make_planner();
+  test::MotionChecker check(p);
   ASSERT_TRUE(p.reset(neutral()));
   Pose t = neutral();
   t[1] -= 0.3;
   p.submit(prepared_move(p, neutral(), t));
-  RunResult r = run(p, 200, Status::kFinished);
+  RunResult r = run(p, check, 200, Status::kFinished);
   ASSERT_GT(r.last.sdot, 0);
   p.request_stop();
-  r = run(p, 5000, Status::kIdle);
+  r = run(p, check, 5000, Status::kIdle);
   EXPECT_EQ(r.first_violation, "");
   ASSERT_GT(r.finished_at, 0);
   EXPECT_EQ(r.last.sdot, 0.0);
@@ -234,6 +251,7 @@ TEST(Planner, StopRequestBrakesOnThePathWithinLimits) {
 // comes to rest there within the limits; end_stream() then takes it to the last sample exactly.
 TEST(Planner, StreamNeverRunsPastTheKnownPathAndStopsThere) {
   Planner p = make_planner();
+  test::MotionChecker check(p);
   ASSERT_TRUE(p.reset(neutral()));
   const double dt = 0.01;  // 100 Hz samples
   int sent = 0;
@@ -246,8 +264,7 @@ TEST(Planner, StreamNeverRunsPastTheKnownPathAndStopsThere) {
     x[4] += 0.03 * std::sin(t);
     return StreamSample{t, x};
   };
-  PlannerOutput prev, out;
-  bool have_prev = false;
+  PlannerOutput out;
   double max_over = -1;
   for (int k = 0; k < 3000; ++k) {
     const double now = k * 0.002;
@@ -260,11 +277,8 @@ TEST(Planner, StreamNeverRunsPastTheKnownPathAndStopsThere) {
     }
     const Status st = p.step(out);
     ASSERT_FALSE(is_error(st));
-    const std::string why = test::check_row(p, out, have_prev ? &prev : nullptr);
-    ASSERT_EQ(why, "") << "row " << k;
+    ASSERT_EQ(check.add(out), "") << "row " << k;
     max_over = std::max(max_over, out.s - out.s_end);
-    prev = out;
-    have_prev = true;
   }
   EXPECT_LE(max_over, 0.0);
   EXPECT_EQ(out.status, Status::kStreamWaiting);
@@ -273,7 +287,7 @@ TEST(Planner, StreamNeverRunsPastTheKnownPathAndStopsThere) {
   EXPECT_EQ(p.counters().end_clamp_cycles, 0u);
   EXPECT_EQ(p.counters().rejected_samples, 0u);
   p.end_stream();
-  const RunResult r = run(p, 5000, Status::kFinished, [&](int k, const PlannerOutput& o) {
+  const RunResult r = run(p, check, 5000, Status::kFinished, [&](int k, const PlannerOutput& o) {
     if (std::getenv("PLANNER_TRACE") && k < 60) {
       std::printf("t %.3f %s s %.6f/%.6f sdot %.5f sddot %.4f a- %.4f a+ %.4f acc %.4f guard %d o %.4f vf %.4f\n",
                   o.time, to_string(o.status), o.s, o.s_end, o.sdot, o.sddot, o.bounds.a_minus, o.bounds.a_plus,
@@ -287,16 +301,17 @@ TEST(Planner, StreamNeverRunsPastTheKnownPathAndStopsThere) {
 
 TEST(Planner, StreamCannotStartWhileAMoveRuns) {
   Planner p = make_planner();
+  test::MotionChecker check(p);
   ASSERT_TRUE(p.reset(neutral()));
   Pose t = neutral();
   t[0] += 0.2;
   p.submit(prepared_move(p, neutral(), t));
-  run(p, 100, Status::kFinished);
+  run(p, check, 100, Status::kFinished);
   const auto c = p.validate_sample({0.0, t});
   ASSERT_TRUE(c.ok());
   EXPECT_EQ(p.push_sample(c.value), SampleResult::kBusy);
   EXPECT_EQ(p.counters().rejected_samples, 1u);
-  const RunResult r = run(p, 20000);  // the move goes on undisturbed
+  const RunResult r = run(p, check, 20000);  // the move goes on undisturbed
   EXPECT_EQ(r.first_violation, "");
   EXPECT_GT(r.finished_at, 0);
 }
@@ -304,20 +319,21 @@ TEST(Planner, StreamCannotStartWhileAMoveRuns) {
 TEST(Planner, RetargetBehindTheMotionTurnsAroundWithinLimits) {
   for (const double back : {0.0, 0.02, 0.25}) {
     Planner p = make_planner();
+    test::MotionChecker check(p);
     ASSERT_TRUE(p.reset(neutral()));
     Pose t1 = neutral();
     t1[1] += 0.3;
     t1[5] += 0.1;
     p.submit(prepared_move(p, neutral(), t1));
-    RunResult r = run(p, 500, Status::kFinished);
+    RunResult r = run(p, check, 500, Status::kFinished);
     ASSERT_GT(r.last.sdot, 0);
     Pose t2 = r.last.pose;
     t2[1] -= back;  // behind the current motion (0: the current pose itself)
     p.submit(prepared_move(p, r.last.pose, t2));
     PlannerOutput after;
     p.step(after);
-    EXPECT_EQ(check_row(p, after, &r.last), "") << "back " << back;
-    r = run(p, 20000);
+    EXPECT_EQ(check.add(after), "") << "back " << back;
+    r = run(p, check, 20000);
     EXPECT_EQ(r.first_violation, "") << "back " << back;
     ASSERT_GT(r.finished_at, 0) << "back " << back;
     EXPECT_LT((r.last.pose - t2).cwiseAbs().maxCoeff(), 1e-9) << "back " << back;
@@ -327,6 +343,7 @@ TEST(Planner, RetargetBehindTheMotionTurnsAroundWithinLimits) {
 
 TEST(Planner, StreamSamplesMustHaveIncreasingTime) {
   Planner p = make_planner();
+  test::MotionChecker check(p);
   ASSERT_TRUE(p.reset(neutral()));
   auto c = p.validate_sample({1.0, neutral()});
   ASSERT_TRUE(c.ok());
@@ -337,6 +354,7 @@ TEST(Planner, StreamSamplesMustHaveIncreasingTime) {
 
 TEST(Planner, StepDoesNotAllocate) {
   Planner p = make_planner();
+  test::MotionChecker check(p);
   ASSERT_TRUE(p.reset(neutral()));
   Pose t1 = neutral(), t2 = neutral();
   t1[0] += 0.2;
@@ -373,6 +391,7 @@ TEST(Planner, StepDoesNotAllocate) {
 // platform stands: no step in the commanded pose, whatever the first new sample is.
 TEST(Planner, NextStreamStartsWhereThePlatformStands) {
   Planner p = make_planner();
+  test::MotionChecker check(p);
   ASSERT_TRUE(p.reset(neutral()));
   auto push = [&](double t, const Pose& x) {
     const auto c = p.validate_sample({t, x});
@@ -382,9 +401,9 @@ TEST(Planner, NextStreamStartsWhereThePlatformStands) {
   Pose a = neutral();
   a[2] -= 0.012;
   for (int i = 0; i <= 20; ++i) push(0.01 * i, neutral() + (a - neutral()) * (i / 20.0));
-  run(p, 400, Status::kStreamWaiting);
+  run(p, check, 400, Status::kStreamWaiting);
   p.end_stream();
-  RunResult r = run(p, 5000, Status::kFinished);
+  RunResult r = run(p, check, 5000, Status::kFinished);
   ASSERT_GT(r.finished_at, 0);
   const Pose rest = r.last.pose;
   Pose b = neutral();
@@ -394,11 +413,14 @@ TEST(Planner, NextStreamStartsWhereThePlatformStands) {
   PlannerOutput prev = r.last, out;
   for (int k = 0; k < 400; ++k) {
     p.step(out);
+    if (k == 0) {  // the new stream's first command is the pose where the platform stands
+      EXPECT_LT((out.pose - rest).cwiseAbs().maxCoeff(), 1e-12);
+    }
     ASSERT_LT((out.pose - prev.pose).cwiseAbs().maxCoeff(), 1e-3) << "row " << k << " status " << to_string(out.status);
-    ASSERT_EQ(check_row(p, out, &prev), "") << "row " << k;
+    ASSERT_EQ(check.add(out), "") << "row " << k;
     prev = out;
   }
-  EXPECT_LT((rest - r.last.pose).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_GT((out.pose - rest).cwiseAbs().maxCoeff(), 1e-3) << "the second stream should have moved the platform";
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <random>
 
+#include "planner/motion_checker.hpp"
 #include "planner/planner_fixture.hpp"
 #include "support/property_args.hpp"
 
@@ -28,8 +29,10 @@ TEST(PlannerProperty, RandomTargetsAndRetargetsStayWithinLimits) {
     cfg.velocity_scaling = scaling == 0 ? VelocityScaling::kPaper : VelocityScaling::kNone;
     Planner p(rig.kin, &rig.map, rig.regulation, cfg);
     ASSERT_TRUE(p.reset(rig.kin.geometry().neutral_pose));
+    test::MotionChecker check(p);
     PlannerOutput prev, out;
     p.step(prev);
+    check.add(prev);
     std::array<PlannerOutput, 400> history;
     std::size_t hist_n = 0;
     const std::uint64_t n = args.count / 2 + (scaling == 0 ? args.count % 2 : 0);
@@ -60,7 +63,7 @@ TEST(PlannerProperty, RandomTargetsAndRetargetsStayWithinLimits) {
         const Status st = p.step(out);
         ASSERT_FALSE(is_error(st) && st != Status::kTargetRejected)
             << to_string(st) << " seed " << args.seed << " case " << c;
-        const std::string why = test::check_row(p, out, &prev);
+        const std::string why = check.add(out);
         history[hist_n++ % history.size()] = out;
         if (!why.empty()) {  // the cycles before the failure, to see how it came about
           for (std::size_t h = hist_n > history.size() ? hist_n - history.size() : 0; h < hist_n; ++h) {

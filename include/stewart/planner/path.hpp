@@ -44,8 +44,8 @@ class LocalPath {
   /// P''(0) = 0. A regular tangent keeps the bounds near s = 0 meaningful (three copies of `start`
   /// would give P' ~ s^2 there). Both points get `start_time` [s].
   void set_stream(const Pose& start, const Pose& first, double start_time) noexcept;
-  /// Appends a control point with its stream time [s]. False when the ring is full (the caller keeps
-  /// the sample for later or drops it). Extends s_end() by one once four points exist.
+  /// Appends a control point with its stream time [s]. False when the ring is full (one slot is always
+  /// kept for close_stream()). Extends s_end() by one once four points exist.
   bool append(const Pose& pose, double time) noexcept;
   /// Removes the newest control point (a sample whose new segment failed a check). False if none.
   bool drop_last() noexcept;
@@ -56,7 +56,7 @@ class LocalPath {
   void discard_before(double s) noexcept;
   bool stream_closed() const noexcept { return closed_; }
   std::size_t stream_points() const noexcept { return count_; }
-  std::size_t stream_free() const noexcept { return kStreamCapacity - count_; }
+  std::size_t stream_free() const noexcept { return kStreamCapacity - 1 - count_; }  ///< room for append()
   /// Stream time of control point g (global index) [s].
   double point_time(std::int64_t g) const noexcept { return times_[slot(g)]; }
   std::int64_t first_point() const noexcept { return first_; }
@@ -71,6 +71,7 @@ class LocalPath {
   void eval(double s, PathPoint& out) const noexcept;
 
  private:
+  void push_point(const Pose& pose, double time) noexcept;
   std::size_t slot(std::int64_t g) const noexcept {
     return static_cast<std::size_t>(g % static_cast<std::int64_t>(kStreamCapacity));
   }

@@ -11,22 +11,39 @@
 // copyable values: pass them through a lock-free queue and hand them to submit() / push_sample() on the
 // RT thread. Only validated values can be submitted (their constructors are private).
 //
-// One cycle (step):
-//   1. adopt what was handed over: a stop request, a new move (a line from rest, or a Hermite blend
-//      from the current pose and pose velocity when moving: pose and leg velocities stay continuous),
-//      stream samples;
-//   2. T, T', T'' at the current s (Kinematics::path_derivatives), bounds v+, va+, V+, a-, a+;
-//   3. workspace level and kappa of the current pose -> lambda_v (paper mode) or 1;
+// Streams come in two modes (StreamMode, per stream; the first sample's mode starts it): `path` keeps
+// the B-spline through the samples and plays their timestamps back; `follow` heads for the newest
+// sample as fast as the limits allow (each newest sample becomes the target of a blend from the current
+// state, older unreached ones are dropped). For the UDP or socket input: validate_sample(sample, mode)
+// on the receiving thread, hand the PreparedSample over through the lock-free queue, push_sample() it
+// on the RT thread; the SampleResult says why a sample was refused.
+//
+// One cycle (step), each phase a member function of that name:
+//   1. adopt_handed_over: a stop request, a new move (a line from rest, or a Hermite blend from the
+//      current pose and pose velocity when moving: pose and leg velocities stay continuous), the newest
+//      follow sample (the same blend), the end of a stream (end_stream() or follow_end_after of silence);
+//   2. bounds v+, va+, V+, a-, a+ from T', T'' at the current s (Kinematics::path_derivatives);
+//   3. velocity_scaling: workspace level and kappa of the current pose -> lambda_v (paper mode) or 1;
 //   4. reference o(t): cosine law of eq 67 stretched to the move's duration ("as fast as allowed" when
-//      the duration is 0), or the stream's timestamps played back with a fixed delay;
-//   5. the improved scaling filter (scaling_filter.hpp) under min(lambda_v V+, braking profile: the speed
-//      from which the end of the known path is reachable at rest, braking_profile.hpp) and [a-, a+]
-//      (least violation when a+ < a-);
-//   6. integrate s; the next leg velocities T'(s_k+1) sdot_k+1 are checked against the leg velocity
-//      limit and sdot_k+1 is lowered if needed (such cycles are counted as velocity-guarded).
-// The output row k is consistent: pose P(s_k), lengths T(s_k), velocities T'(s_k) sdot_k, accelerations
-// T'(s_k) sddot_k + T''(s_k) sdot_k^2 with the sddot_k chosen in this cycle. Send `lengths` to the drives.
+//      the duration is 0), or a path-mode stream's timestamps played back with a fixed delay;
+//   5. path_acceleration: the improved scaling filter (scaling_filter.hpp) under min(lambda_v V+,
+//      braking profile: the speed from which the end of the known path is reachable at rest,
+//      braking_profile.hpp) and [a-, a+] (least violation when a+ < a-), and the exact two-period landing;
+//   6. commit_next: integrate s (never backwards, never past the known end); lower sdot_k+1 if the leg
+//      velocities T'(s_k+1) sdot_k+1 would exceed the limit; then the commanded-length guard: the next
+//      command T(s_k+1) is checked against the two commanded before it, and s_k+1 is corrected until
+//      its finite differences (l_k+1 - l_k) / Ts and (l_k+1 - 2 l_k + l_k-1) / Ts^2 are within the limits.
+//      Only when no s_k+1 >= s_k on the path allows that is the cycle flagged infeasible (the least
+//      acceleration excess is then commanded, the velocity limit and the stroke still hold);
+//   7. write_row: the output row k;
+//   8. advance: the state moves to k+1, mode transitions (arrival, stop, end of a stream).
+// Row k: pose P(s_k), lengths l_k = T(s_k), velocities (l_k - l_k-1) / Ts and accelerations
+// (l_k+1 - 2 l_k + l_k-1) / Ts^2 of the commanded lengths (l_k+1 is decided in cycle k), and the
+// planner's own model of them, path_velocities T' sdot and path_accelerations T' sddot + T'' sdot^2.
+// Send `lengths` to the drives.
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <string>
 
@@ -130,13 +147,14 @@ struct Checked {
 /// Counters since reset() (monotonic).
 struct PlannerCounters {
   std::uint64_t cycles = 0;
-  /// a+ < a- (least-violation acceleration used), or the velocity guard needed an acceleration
-  /// outside [a-, a+] to keep the next leg velocities within their limit
+  /// No next commanded length within both limits existed (see planner.hpp, phase 6; docs/planner.md)
   std::uint64_t infeasible_cycles = 0;
+  std::uint64_t empty_bounds_cycles = 0;  ///< a+ < a- at (s, sdot) (the filter used least violation)
+  std::uint64_t length_guard_cycles = 0;  ///< s_k+1 corrected by the commanded-length guard
   std::uint64_t converted_cycles = 0;    ///< same-signed bounds handled by the converter
   std::uint64_t velocity_guard_cycles = 0;  ///< sdot lowered so that the next leg velocities stay in limit
-  std::uint64_t acceleration_violation_cycles = 0;  ///< some |lddot_i| above the limit (must all be infeasible ones)
-  std::uint64_t velocity_violation_cycles = 0;      ///< some |ldot_i| above the limit (should stay 0)
+  std::uint64_t acceleration_violation_cycles = 0;  ///< commanded |a_i| above the limit (all on infeasible cycles)
+  std::uint64_t velocity_violation_cycles = 0;      ///< commanded |v_i| above the limit (stays 0)
   std::uint64_t end_clamp_cycles = 0;    ///< s would have passed the end of the known path and was clamped
   std::uint64_t moves = 0;               ///< moves adopted
   std::uint64_t retargets = 0;           ///< moves adopted while moving (blend paths)
@@ -166,16 +184,29 @@ struct PlannerOutput {
   WorkspaceLevel level = WorkspaceLevel::kOutside;
   Pose pose = Pose::Zero();  ///< commanded pose P(s)
   LegVector lengths = LegVector::Zero();        ///< commanded leg lengths T(s) [m]
-  LegVector velocities = LegVector::Zero();     ///< T'(s) sdot [m/s]
-  LegVector accelerations = LegVector::Zero();  ///< T'(s) sddot + T''(s) sdot^2 [m/s^2]
-  double velocity_ratio = 0;      ///< max_i |ldot_i| / limit
-  double acceleration_ratio = 0;  ///< max_i |lddot_i| / limit
-  bool infeasible = false;        ///< this cycle's acceleration could not satisfy every limit (see counters)
+  /// Commanded: (l_k - l_k-1) / Ts, the backward difference of the commanded lengths [m/s]
+  LegVector velocities = LegVector::Zero();
+  /// Commanded: (l_k+1 - 2 l_k + l_k-1) / Ts^2, the second difference of the commanded lengths [m/s^2]
+  LegVector accelerations = LegVector::Zero();
+  LegVector path_velocities = LegVector::Zero();     ///< the planner's model: T'(s) sdot [m/s]
+  LegVector path_accelerations = LegVector::Zero();  ///< the planner's model: T' sddot + T'' sdot^2 [m/s^2]
+  double velocity_ratio = 0;      ///< max_i |velocities_i| / limit (commanded)
+  double acceleration_ratio = 0;  ///< max_i |accelerations_i| / limit (commanded)
+  bool infeasible = false;        ///< no next commanded length within both limits existed (phase 6)
   bool converted = false;         ///< converter active this cycle
-  bool velocity_guarded = false;  ///< sdot_k+1 lowered this cycle
+  bool velocity_guarded = false;  ///< sdot_k+1 lowered this cycle (leg velocity model)
+  bool length_guarded = false;    ///< s_k+1 corrected by the commanded-length guard this cycle
   bool acceleration_violation = false;  ///< acceleration_ratio above 1 (+ tolerance) this cycle
   std::uint32_t path_id = 0;      ///< increments whenever a new local path is adopted
   std::uint64_t target_id = 0;    ///< MoveRequest::id of the current move (0 for streams / none)
+  StreamMode stream_mode = StreamMode::kPath;  ///< mode of the current (or last) stream
+  /// Streaming lag [s]. Path mode: newest sample time minus the sample time at s (includes
+  /// stream_delay). Follow mode: arrival of the newest sample minus arrival of the recent sample
+  /// nearest to the commanded pose. 0 when not streaming.
+  double lag_time = 0;
+  /// Distance from the commanded pose to the newest sample [m] (angles weighted by the platform's
+  /// joint radius); 0 when not streaming.
+  double lag_distance = 0;
   PlannerCounters counters;
 };
 
@@ -238,12 +269,70 @@ class Planner {
     PathPoint p;
     LegVector T, dT, ddT;
   };
+  struct Cycle {  // what one step() works out, phase by phase
+    PathBounds bounds;
+    double lambda = 1, kappa = 0, v_scaled = 0, v_filter = 0;
+    WorkspaceLevel level = WorkspaceLevel::kOutside;
+    Reference ref;
+    double sddot = 0;  // what happens to sdot over the period
+    FilterState state;  // (s, sdot) at k+1
+    Eval next;          // the path and legs at s_k+1
+    bool converted = false, velocity_guarded = false, length_guarded = false, infeasible = false;
+    bool end_clamped = false;
+  };
+  struct FollowState {
+    bool active = false;       // a follow stream runs
+    bool ending = false;       // end_stream() or silence: finish at the last target
+    PreparedSample pending;    // newest sample, not adopted yet
+    double last_arrival = 0;   // planner time of the newest sample [s]
+  };
+  struct RecentSample {
+    Pose pose = Pose::Zero();
+    double arrival = 0;  // planner time [s]
+  };
+  static constexpr std::size_t kRecentSamples = 64;  // follow lag: the samples searched for the pose
+  static constexpr int kMoveProfileNodes = 33;       // braking profile of a move or blend
+  static constexpr int kStreamProfileNodes = 65;     // braking profile of a path-mode stream
+  static constexpr int kSegmentStrokeChecks = 4;     // points checked on each new stream segment
+  static constexpr int kFollowStrokeChecks = 16;     // points checked on a follow blend (the guard keeps the stroke too)
+  static constexpr int kGuardIterations = 8;         // Newton steps of the commanded-length guard
+  static constexpr int kGoldenIterations = 40;       // least-excess search when none is admissible
+  /// The guard aims this far inside the limits (relative), so that round-off never crosses them.
+  static constexpr double kGuardMargin = 1e-7;
+  /// Newton aims this fraction of one cycle's acceleration window inside the violated bound.
+  static constexpr double kGuardAim = 1e-4;
+  static constexpr double kVelocityPenalty = 1e3;    // velocity excess weight in the least-excess search
+  static constexpr double kArrivalTolerance = 1e-9;  // |s_end - s| and sdot below this: arrived [-], [1/s]
+  static constexpr double kEndRoundOff = 1e-12;      // relative slack of the end-of-path landing test
+  static constexpr double kMovingSpeed = 1e-12;      // pose speed below this counts as at rest [m/s]
+  static constexpr double kMinBlendTangent = 1e-6;   // shortest blend start tangent [m]
+  static constexpr double kRegularStartSlack = 1e-9; // a blend start at V+ (1 + this) still counts as regular
+
   void evaluate(double s, Eval& e) const noexcept;
-  bool path_within_stroke(const LocalPath& path) const noexcept;
+  /// Samples `path` at n + 1 evenly spaced points of [a, b]: the index of the first point outside the
+  /// stroke or the joint limits (its leg lengths in `l`), or -1. The one stroke-sampling loop.
+  int first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l) const noexcept;
+  /// A line (at rest) or a blend (moving) to `target`; false when none stays in the stroke and starts
+  /// regular. Builds the braking profile.
+  bool adopt_target(const Pose& target, double duration, std::uint64_t id, int stroke_checks) noexcept;
   void adopt_move(const PreparedMove& move) noexcept;
-  void adopt_stream_start(const StreamSample& first) noexcept;
+  void adopt_follow_target() noexcept;
+  void remember_sample(const Pose& pose, double time) noexcept;
+  SampleResult refuse(SampleResult why) noexcept;
   Reference stream_reference() noexcept;
+  double stream_time_at(double s) const noexcept;
+  void update_lag(const Pose& pose) noexcept;
   Status fail_numerical(PlannerOutput& out) noexcept;
+  // the phases of step()
+  void adopt_handed_over() noexcept;
+  double velocity_scaling(double& kappa, WorkspaceLevel& level) const noexcept;
+  Reference reference() noexcept;
+  double path_acceleration(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept;
+  void commit_next(double a, Cycle& c) noexcept;
+  /// s_k+1 near s_try whose T(s_k+1) has admissible finite differences (c.next evaluated there).
+  double commanded_length_guard(double s_try, double s_end, Cycle& c) noexcept;
+  void write_row(PlannerOutput& out, const Cycle& c) noexcept;
+  Status advance(const Cycle& c) noexcept;
 
   const Kinematics* kin_;
   const WorkspaceMap* map_;
@@ -272,6 +361,14 @@ class Planner {
   double stream_clock_offset_ = 0;  // stream time = planner time + offset
   std::int64_t stream_cursor_ = 0;  // control point whose time interval holds the reference
   std::uint32_t path_id_ = 0;
+  LegVector l_prev_ = LegVector::Zero();  // commanded lengths of the previous row, l_k-1 [m]
+  StreamMode stream_mode_ = StreamMode::kPath;
+  FollowState follow_;
+  std::array<RecentSample, kRecentSamples> recent_{};
+  std::size_t recent_count_ = 0;
+  Pose newest_pose_ = Pose::Zero();  // newest accepted stream sample
+  double newest_time_ = 0;           // its sample time [s]
+  double lag_time_ = 0, lag_distance_ = 0;
   PlannerCounters counters_;
   PlannerOutput last_good_;
 };

@@ -7,8 +7,9 @@
 //  - converter (eqs 25-30) for same-signed bounds with the reference shift derived so that the one-step
 //    identity (eq 39) holds:  o~ = o + da Ts^2/2,  odot~ = odot - da Ts   (the paper's eq 26 has the signs
 //    the other way round); z2 bounds use the reference *velocity* odot~ (eqs 44-45 write o~);
-//  - a velocity guard: whatever the switching surface says, sdot_{k+1} = sdot + sddot Ts never exceeds
-//    v_max (it brakes when the bound drops below the current speed) and never goes below 0;
+//  - a velocity guard: whatever the switching surface says, sdot_{k+1} = sdot + sddot Ts does not
+//    exceed v_max where the acceleration bounds allow (it brakes when the bound drops below the current
+//    speed), and it never goes below 0, whatever the bounds say (sdot >= 0 is applied last);
 //  - a braking margin: the switching surface is computed with margin * (a~-, a~+) while the control may
 //    use the full bounds, so bounds that tighten along the motion (they depend on s and sdot) still leave
 //    room to arrive without overshoot;
