@@ -32,17 +32,17 @@ void BrakingProfile::build(const LocalPath& path, const Kinematics& kin, double 
       const double d = std::min(d_slow, std::max(0.0, -fast.a_minus));
       return v * v <= v2_[i + 1] + 2.0 * margin * d * h_;
     };
-    double lo = v_next, hi = std::max(v_next, slow.V_plus);
+    const double cap = planned_speed_bound(slow);
+    double lo = v_next, hi = std::max(v_next, cap);
     if (reachable(hi)) {
       lo = hi;
     } else {
-      for (int it = 0; it < 10; ++it) {  // 0.1 % of the range: enough next to the margin
+      for (int it = 0; it < kBisections; ++it) {
         const double mid = 0.5 * (lo + hi);
         (reachable(mid) ? lo : hi) = mid;
       }
     }
-    const double cap = slow.V_plus * slow.V_plus;
-    v2_[i] = std::min(lo * lo, cap);
+    v2_[i] = std::min(lo * lo, cap * cap);
   }
 }
 

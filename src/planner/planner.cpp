@@ -32,11 +32,11 @@ const char* to_string(Status status) noexcept {
     case Status::kMoving: return "moving";
     case Status::kFinished: return "finished";
     case Status::kStreaming: return "streaming";
-    case Status::kStreamWaiting: return "stream-waiting";
+    case Status::kStreamWaiting: return "stream_waiting";
     case Status::kStopping: return "stopping";
-    case Status::kNotReset: return "not-reset";
-    case Status::kTargetRejected: return "target-rejected";
-    case Status::kNumericalError: return "numerical-error";
+    case Status::kNotReset: return "not_reset";
+    case Status::kTargetRejected: return "target_rejected";
+    case Status::kNumericalError: return "numerical_error";
   }
   return "?";
 }
@@ -192,6 +192,7 @@ bool Planner::reset(const Pose& pose) noexcept {
   if (!finite(l) || !kin_->within_stroke(l)) return false;
   path_.set_hold(pose);
   state_ = {};
+  s_prev_ = 0;
   mode_ = Mode::kIdle;
   time_ = 0;
   move_start_ = 0;
@@ -280,6 +281,7 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
     stream_clock_offset_ = t0 - time_;  // the reference at the next row is at stream time t0
     stream_cursor_ = 1;
     state_ = {};
+    s_prev_ = 0;
     mode_ = Mode::kStream;
     stream_mode_ = StreamMode::kPath;
     stream_end_requested_ = false;
@@ -355,6 +357,7 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
     path_.set_line(x0, target);
   }
   state_ = {0.0, u0dot};
+  s_prev_ = -u0dot * config_.ts;  // the last step, in the new path's parameter
   mode_ = Mode::kMove;
   move_ = {target, duration, id};
   move_start_ = time_;
@@ -605,6 +608,7 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
   // Integrate; never below zero speed, never past the known end of the path.
   a = std::max(a, -sdot / ts);
   FilterState next = filter_.integrate(state_, a);
+  next.sdot = std::max(next.sdot, 0.0);  // sdot + (-sdot / Ts) Ts can round below zero
   if (next.s > s_end) {
     // Landing: stopping within this period ends within rounding of s_end (not counted), or s would
     // really have passed the end of the known path (counted: the braking profile failed).
@@ -634,7 +638,11 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
   if (s_new != next.s) {
     c.length_guarded = true;
     next.s = s_new;
-    next.sdot = std::max(0.0, 2.0 * (s_new - state_.s) / ts - sdot);
+    // The speed at k+1 extrapolated from the last two steps, (3 ds_k - ds_k-1) / (2 Ts): exact for
+    // constant acceleration, and unlike 2 ds_k / Ts - sdot_k it does not carry a corrected step's
+    // error into an oscillating sdot.
+    const double ds = s_new - state_.s, ds_before = state_.s - s_prev_;
+    next.sdot = std::max(0.0, (3.0 * ds - ds_before) / (2.0 * ts));
   }
   c.sddot = (next.sdot - sdot) / ts;
   c.state = next;
@@ -797,6 +805,8 @@ Status Planner::advance(const Cycle& c) noexcept {
   }
   if (rejected_this_cycle_) status = Status::kTargetRejected;
 
+  const double s_row = state_.s;  // row k stays evaluable on path_ until the next step
+  s_prev_ = s_row;
   l_prev_ = cur_.T;
   state_ = c.state;
   cur_ = c.next;
@@ -812,7 +822,7 @@ Status Planner::advance(const Cycle& c) noexcept {
     if (arrived && path_.stream_closed()) {
       mode_ = Mode::kFinished;
     } else {
-      path_.discard_before(state_.s - 1.0);
+      path_.discard_before(s_row - 1.0);
     }
   } else if (mode_ == Mode::kStopping && still) {
     mode_ = Mode::kIdle;
@@ -838,7 +848,7 @@ Status Planner::step(PlannerOutput& out) noexcept {
   c.bounds = compute_bounds(cur_.dT, cur_.ddT, state_.sdot, lim.velocity, lim.acceleration);  // 2
   c.lambda = velocity_scaling(c.kappa, c.level);                                              // 3
   c.ref = reference();                                                                        // 4
-  c.v_scaled = c.lambda * c.bounds.V_plus;
+  c.v_scaled = c.lambda * planned_speed_bound(c.bounds);
   const double a = path_acceleration(c.bounds, c.ref, c.v_scaled, c);                         // 5
   commit_next(a, c);                                                                          // 6
   if (!std::isfinite(c.state.s) || !std::isfinite(c.state.sdot) || !std::isfinite(c.sddot) || !finite(c.next.T) ||

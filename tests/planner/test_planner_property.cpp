@@ -1,15 +1,23 @@
-// Property test on the paper's rig (count and seed from argv, see tests/support/property_args.hpp).
-// One case = one random feasible target handed to the planner at a random moment (often while it is
-// still moving: a retarget), followed by a random number of cycles; every fifth case runs to the end.
-// Every row must satisfy test::check_row (no NaN, leg velocity never above the limit, leg acceleration
-// above the limit only on cycles flagged infeasible, stroke never exceeded, pose on the current local
-// path, leg velocity changing by at most one cycle of acceleration). Every move that is left to run
-// must arrive exactly at its target. Infeasible cycles are counted, never hidden.
+// Property tests on the paper's rig (count and seed from argv, see tests/support/property_args.hpp):
+// --count random streams and --count random move / retarget chains, every cycle judged by
+// test::MotionChecker from the commanded leg lengths alone (finite differences; flags of infeasible
+// cycles checked for legitimacy), every plan run until it is at rest.
+//
+// Streams: both modes; 10-1000 Hz; 0.1-10x the leg velocity limit; sums of sines in random pose
+// directions (so direction reversals); timestamp and arrival jitter; gaps; bursts (several samples
+// arriving in one cycle); samples far outside the workspace; started from rest or (follow) while a move
+// runs; ended by end_stream() (the plan must end exactly on the last accepted sample), cut off (samples
+// just stop) or by request_stop(). Chains: 1-8 targets anywhere in the workspace, retargets every few
+// cycles or every few hundred, durations 0 or 0.3-3 s; the last one runs to the end and must arrive
+// exactly. Each case draws from its own generator (seed, case), so a failure names both:
+//   test_planner_property --count=N+1 --seed=S --gtest_filter=... with PLANNER_CASE=N replays case N.
 #include <gtest/gtest.h>
 
-#include <array>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
+#include <vector>
 
 #include "planner/motion_checker.hpp"
 #include "planner/planner_fixture.hpp"
@@ -18,96 +26,253 @@
 namespace stewart::planner {
 namespace {
 
-TEST(PlannerProperty, RandomTargetsAndRetargetsStayWithinLimits) {
+struct Totals {
+  std::uint64_t cases = 0, cycles = 0, flagged = 0, flagged_over = 0, refused = 0, dropped = 0, clipped = 0;
+  std::uint64_t retargets = 0, arrivals = 0, length_guarded = 0;
+  double worst_v = 0, worst_a = 0, worst_flagged_a = 0;
+  void add(const test::MotionStats& m, const PlannerCounters& k) {
+    cycles += m.rows;
+    flagged += m.flagged;
+    flagged_over += m.flagged_over;
+    worst_v = std::max(worst_v, m.worst_velocity_ratio);
+    worst_a = std::max(worst_a, m.worst_unflagged_acceleration_ratio);
+    if (m.flagged_over > 0) worst_flagged_a = std::max(worst_flagged_a, m.worst_acceleration_ratio);
+    refused += k.rejected_samples;
+    dropped += k.dropped_samples;
+    clipped += k.clipped_samples;
+    retargets += k.retargets;
+    length_guarded += k.length_guard_cycles;
+  }
+  void print(const char* what) const {
+    std::printf("%s: %llu cases, %llu cycles, worst |v|/limit %.6f, worst unflagged |a|/limit %.6f, %llu flagged "
+                "infeasible (%llu above the limit, worst %.3f), %llu length-guarded cycles, %llu retargets, "
+                "%llu arrivals, samples: %llu refused, %llu dropped, %llu clipped\n",
+                what, static_cast<unsigned long long>(cases), static_cast<unsigned long long>(cycles), worst_v, worst_a,
+                static_cast<unsigned long long>(flagged), static_cast<unsigned long long>(flagged_over), worst_flagged_a,
+                static_cast<unsigned long long>(length_guarded), static_cast<unsigned long long>(retargets),
+                static_cast<unsigned long long>(arrivals), static_cast<unsigned long long>(refused),
+                static_cast<unsigned long long>(dropped), static_cast<unsigned long long>(clipped));
+  }
+};
+
+// Cases to run: all, or only PLANNER_CASE.
+bool selected(std::uint64_t c) {
+  const char* only = std::getenv("PLANNER_CASE");
+  return only == nullptr || std::strtoull(only, nullptr, 10) == c;
+}
+
+std::mt19937_64 case_rng(std::uint64_t seed, std::uint64_t c, std::uint64_t kind) {
+  std::seed_seq seq{seed, c, kind};
+  return std::mt19937_64(seq);
+}
+
+double log_uniform(std::mt19937_64& rng, double lo, double hi) {
+  return lo * std::pow(hi / lo, std::uniform_real_distribution<double>(0.0, 1.0)(rng));
+}
+
+// Steps and judges until the planner is at rest in a resting status (or max_rows); two more rows must
+// hold still. Returns "" or the first violation.
+std::string run_to_rest(Planner& p, test::MotionChecker& check, int max_rows, PlannerOutput& out) {
+  for (int k = 0; k < max_rows; ++k) {
+    p.step(out);
+    if (std::string why = check.add(out); !why.empty()) return "row " + std::to_string(k) + ": " + why;
+    if (out.status == Status::kFinished || out.status == Status::kIdle || out.status == Status::kStreamWaiting) {
+      for (int j = 0; j < 2; ++j) {
+        p.step(out);
+        if (std::string why = check.add(out); !why.empty()) return "holding: " + why;
+      }
+      return check.ended_at_rest();
+    }
+  }
+  return "not at rest after " + std::to_string(max_rows) + " rows (status " + to_string(out.status) + ")";
+}
+
+TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
   const auto& args = test::property_args();
   const auto& rig = test::planner_rig();
-  std::mt19937_64 rng(args.seed);
+  const Pose home = rig.kin.geometry().neutral_pose;
+  const double v_leg = rig.kin.limits().velocity;
+  Planner p(rig.kin, &rig.map, rig.regulation, rig.config);
+  Totals tot;
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  std::uint64_t infeasible = 0, violations = 0, retargets = 0, arrivals = 0, rejected = 0, cycles = 0;
-  for (int scaling = 0; scaling < 2; ++scaling) {
-    PlannerConfig cfg = rig.config;
-    cfg.velocity_scaling = scaling == 0 ? VelocityScaling::kPaper : VelocityScaling::kNone;
-    Planner p(rig.kin, &rig.map, rig.regulation, cfg);
-    ASSERT_TRUE(p.reset(rig.kin.geometry().neutral_pose));
+  for (std::uint64_t c = 0; c < args.count; ++c) {
+    if (!selected(c)) continue;
+    std::mt19937_64 rng = case_rng(args.seed, c, 1);
+    const StreamMode mode = u01(rng) < 0.5 ? StreamMode::kPath : StreamMode::kFollow;
+    const double rate = log_uniform(rng, 10.0, 1000.0);
+    const double factor = log_uniform(rng, 0.1, 10.0);
+    const double seconds = 0.1 + 1.4 * u01(rng);
+    const double jitter = u01(rng) < 0.3 ? 0.3 * u01(rng) / rate : 0.0;  // of the sample period
+    const int ending = static_cast<int>(3 * u01(rng));                    // 0 closed, 1 cut off, 2 stopped
+    const bool start_moving = mode == StreamMode::kFollow && u01(rng) < 0.3;
+    Pose start = home;
+    if (u01(rng) < 0.5) start = test::random_pose(rng, home);
+    if (!p.check_pose(start).empty()) start = home;
+    ASSERT_TRUE(p.reset(start));
     test::MotionChecker check(p);
-    PlannerOutput prev, out;
-    p.step(prev);
-    check.add(prev);
-    std::array<PlannerOutput, 400> history;
-    std::size_t hist_n = 0;
-    const std::uint64_t n = args.count / 2 + (scaling == 0 ? args.count % 2 : 0);
-    for (std::uint64_t c = 0; c < n; ++c) {
-      // A random feasible target near the current pose (0.02 .. 0.3 m, up to 6 deg) or anywhere.
-      Pose target;
-      std::string reason;
-      for (int attempt = 0; attempt < 50; ++attempt) {
-        target = u01(rng) < 0.3 ? test::random_pose(rng, rig.kin.geometry().neutral_pose) : prev.pose;
-        if (target == prev.pose) {
-          const double scale = 0.02 + 0.28 * u01(rng);
-          for (int k = 0; k < 3; ++k) target[k] += scale * test::unit(rng);
-          for (int k = 3; k < 6; ++k) target[k] += 0.1 * scale / 0.3 * test::unit(rng);
-        }
-        const auto checked = p.validate_move({target, u01(rng) < 0.3 ? 0.5 + 3.0 * u01(rng) : 0.0, c}, prev.pose);
-        if (checked.ok()) {
-          if (prev.sdot > 0) ++retargets;
-          p.submit(checked.value);
-          reason.clear();
-          break;
-        }
-        reason = checked.reason;
-      }
-      if (!reason.empty()) continue;  // nothing feasible found from here this time
-      const bool to_the_end = c % 5 == 4;
-      const int rows = to_the_end ? 60000 : 20 + static_cast<int>(600 * u01(rng));
-      for (int k = 0; k < rows; ++k) {
-        const Status st = p.step(out);
-        ASSERT_FALSE(is_error(st) && st != Status::kTargetRejected)
-            << to_string(st) << " seed " << args.seed << " case " << c;
-        const std::string why = check.add(out);
-        history[hist_n++ % history.size()] = out;
-        if (!why.empty()) {  // the cycles before the failure, to see how it came about
-          for (std::size_t h = hist_n > history.size() ? hist_n - history.size() : 0; h < hist_n; ++h) {
-            const PlannerOutput& o = history[h % history.size()];
-            std::printf("t %.3f st %s s %.6f/%.1f sdot %.5f sddot %.4f o %.5f odot %.4f V+ %.4f vf %.4f a- %.4f a+ %.4f "
-                        "acc %.3f path %u\n", o.time, to_string(o.status), o.s, o.s_end, o.sdot, o.sddot, o.o, o.odot,
-                        o.bounds.V_plus, o.v_filter, o.bounds.a_minus, o.bounds.a_plus, o.acceleration_ratio, o.path_id);
-          }
-        }
-        ASSERT_EQ(why, "") << "seed " << args.seed << " case " << c << " row " << k << " status "
-                           << to_string(st) << " s " << out.s << " / " << out.s_end << " sdot " << out.sdot
-                           << " sddot " << out.sddot << " a- " << out.bounds.a_minus << " a+ "
-                           << out.bounds.a_plus << " v_filter " << out.v_filter << " prev sdot " << prev.sdot
-                           << " end clamps " << p.counters().end_clamp_cycles << " guard "
-                           << out.velocity_guarded;
-        prev = out;
-        if (st == Status::kTargetRejected) ++rejected;
-        if (to_the_end && (st == Status::kFinished || st == Status::kIdle)) break;
-      }
-      if (to_the_end) {
-        if (out.status == Status::kFinished) {
-          EXPECT_LT((out.pose - target).cwiseAbs().maxCoeff(), 1e-9)
-              << "seed " << args.seed << " case " << c << " did not arrive at its target";
-          ++arrivals;
-        } else {
-          ADD_FAILURE() << "seed " << args.seed << " case " << c << " did not finish: " << to_string(out.status);
-        }
+    // Sum of 1-3 sines in random pose directions, peak pose speed about factor * v_leg.
+    const int terms = 1 + static_cast<int>(3 * u01(rng));
+    std::vector<Vec6> dir(terms);
+    std::vector<double> w(terms), phase(terms), amp(terms);
+    for (int j = 0; j < terms; ++j) {
+      for (int k = 0; k < 6; ++k) dir[j][k] = test::unit(rng) * (k < 3 ? 1.0 : 0.3);
+      dir[j] /= dir[j].norm();
+      w[j] = log_uniform(rng, 0.5, 15.0);
+      phase[j] = 6.283 * u01(rng);
+      amp[j] = std::min(0.25, factor * v_leg / terms / w[j]);  // [m]: large amplitudes go outside (clipped / refused)
+    }
+    auto pose_at = [&](double t) {
+      Pose x = start;
+      for (int j = 0; j < terms; ++j) x += amp[j] * (std::sin(w[j] * t + phase[j]) - std::sin(phase[j])) * dir[j];
+      return x;
+    };
+    // Samples with their arrival times: jitter, gaps, bursts, outside poses.
+    struct Arrival {
+      double at;
+      StreamSample sample;
+    };
+    std::vector<Arrival> arrivals;
+    double t = 0, hold_until = -1;
+    const double period = 1.0 / rate;
+    for (int i = 0; t < seconds; ++i, t += period) {
+      if (u01(rng) < 0.002 * 1000 / rate) t += 0.05 + 0.5 * u01(rng);  // a gap
+      if (u01(rng) < 0.003 * 1000 / rate) hold_until = t + 0.02 + 0.1 * u01(rng);  // a burst: held back, then all at once
+      StreamSample s{t + jitter * test::unit(rng), pose_at(t)};
+      if (!arrivals.empty() && s.time <= arrivals.back().sample.time) s.time = arrivals.back().sample.time + 1e-6;
+      if (u01(rng) < 0.01) s.pose[static_cast<int>(6 * u01(rng))] += (u01(rng) < 0.5 ? -1.0 : 1.0) * 2.0;  // far outside
+      const double at = std::max(t + jitter * u01(rng), hold_until);
+      arrivals.push_back({at, s});
+    }
+    PlannerOutput out;
+    std::string why;
+    int rows = 0;
+    if (start_moving) {  // a move runs when the stream starts
+      const auto m = p.validate_move({test::random_pose(rng, home), 0.0, 1}, start);
+      if (m.ok()) p.submit(m.value);
+      const int lead = 5 + static_cast<int>(200 * u01(rng));
+      for (; rows < lead && why.empty(); ++rows) {
+        p.step(out);
+        why = check.add(out);
       }
     }
-    const PlannerCounters& k = p.counters();
-    EXPECT_EQ(k.end_clamp_cycles, 0u) << "the end of a path was reached with speed";
-    EXPECT_EQ(k.velocity_violation_cycles, 0u);
-    EXPECT_LE(k.acceleration_violation_cycles, k.infeasible_cycles);
-    infeasible += k.infeasible_cycles;
-    violations += k.acceleration_violation_cycles;
-    cycles += k.cycles;
+    const double t0 = rows * rig.config.ts;
+    const double stop_at = ending == 2 ? t0 + seconds * u01(rng) : 1e9;
+    std::size_t next = 0;
+    Pose last_accepted = Pose::Zero();
+    bool any_accepted = false, stopped = false;
+    const double run_for = arrivals.empty() ? 0.0 : arrivals.back().at;
+    for (; why.empty() && rows * rig.config.ts < t0 + run_for + 1e-9; ++rows) {
+      const double now = rows * rig.config.ts - t0;
+      while (!stopped && next < arrivals.size() && arrivals[next].at <= now + 1e-9) {
+        const auto checked = p.validate_sample(arrivals[next++].sample, mode);
+        if (checked.ok() && p.push_sample(checked.value) == SampleResult::kAccepted) {
+          last_accepted = checked.value.sample().pose;
+          any_accepted = true;
+        }
+      }
+      if (!stopped && rows * rig.config.ts >= stop_at) {
+        p.request_stop();
+        stopped = true;
+      }
+      p.step(out);
+      why = check.add(out);
+      if (std::getenv("PLANNER_TRACE") != nullptr && (out.infeasible || std::getenv("PLANNER_TRACE")[0] == 'a')) {
+        std::printf("  row %d %s s %.6f / %.6f sdot %.5f sddot %.3f o %.4f a- %.3f a+ %.3f vf %.4f V+ %.4f acc %.4f pacc %.4f end clamps %llu guard %d\n", rows,
+                    to_string(out.status), out.s, out.s_end, out.sdot, out.sddot, out.o, out.bounds.a_minus,
+                    out.bounds.a_plus, out.v_filter, out.bounds.V_plus, out.acceleration_ratio,
+                    out.path_accelerations.cwiseAbs().maxCoeff() / rig.kin.limits().acceleration,
+                    static_cast<unsigned long long>(p.counters().end_clamp_cycles),
+                    out.length_guarded ? 1 : 0);
+      }
+    }
+    if (why.empty() && ending == 0) p.end_stream();
+    if (why.empty() && ending == 2 && !stopped) p.request_stop();
+    if (why.empty()) why = run_to_rest(p, check, 200000, out);
+    if (why.empty() && ending == 1 && mode == StreamMode::kFollow && any_accepted) {
+      // cut off: follow mode heads for the last sample and ends there after the silence
+      for (int k = 0; k < 2000 && why.empty() && out.status != Status::kFinished; ++k) {
+        p.step(out);
+        why = check.add(out);
+      }
+      if (why.empty() && out.status != Status::kFinished) why = "follow stream did not end after the silence";
+    }
+    const bool must_end_on_sample = any_accepted && !stopped && ending != 2 && (ending == 0 || mode == StreamMode::kFollow);
+    if (why.empty() && must_end_on_sample && (out.pose - last_accepted).cwiseAbs().maxCoeff() > 1e-9) {
+      why = "ended " + std::to_string((out.pose - last_accepted).cwiseAbs().maxCoeff()) +
+            " away from the last accepted sample (status " + to_string(out.status) + ")";
+    }
+    ASSERT_EQ(why, "") << "seed " << args.seed << " case " << c << ": " << to_string(mode) << " stream, " << rate
+                       << " Hz, " << factor << "x, " << seconds << " s, jitter " << jitter << " s, ending " << ending
+                       << (start_moving ? ", started while moving" : "");
+    ++tot.cases;
+    tot.add(check.stats(), p.counters());
+    if (std::getenv("PLANNER_TRACE") != nullptr && check.stats().flagged > 0) {
+      std::printf("case %llu: %s %.0f Hz %.2fx ending %d%s: %llu flagged, worst %.3f\n",
+                  static_cast<unsigned long long>(c), to_string(mode), rate, factor, ending,
+                  start_moving ? " started moving" : "", static_cast<unsigned long long>(check.stats().flagged),
+                  check.stats().worst_acceleration_ratio);
+    }
   }
-  std::printf("cases %llu, cycles %llu, retargets %llu, arrivals %llu, rejected at adoption %llu, infeasible "
-              "cycles %llu, acceleration violations %llu\n",
-              static_cast<unsigned long long>(args.count), static_cast<unsigned long long>(cycles),
-              static_cast<unsigned long long>(retargets), static_cast<unsigned long long>(arrivals),
-              static_cast<unsigned long long>(rejected), static_cast<unsigned long long>(infeasible),
-              static_cast<unsigned long long>(violations));
-  EXPECT_GT(retargets, args.count / 10);
+  tot.print("streams");
+}
+
+TEST(PlannerProperty, RandomMoveChainsStayWithinTheLimits) {
+  const auto& args = test::property_args();
+  const auto& rig = test::planner_rig();
+  const Pose home = rig.kin.geometry().neutral_pose;
+  Planner p(rig.kin, &rig.map, rig.regulation, rig.config);
+  Totals tot;
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  for (std::uint64_t c = 0; c < args.count; ++c) {
+    if (!selected(c)) continue;
+    std::mt19937_64 rng = case_rng(args.seed, c, 2);
+    ASSERT_TRUE(p.reset(home));
+    test::MotionChecker check(p);
+    const int targets = 1 + static_cast<int>(8 * u01(rng));
+    const bool rapid = u01(rng) < 0.3;  // retargets every 1-5 cycles
+    PlannerOutput out;
+    std::string why;
+    Pose last = home;
+    p.step(out);
+    why = check.add(out);
+    for (int t = 0; t < targets && why.empty(); ++t) {
+      Pose target = test::random_pose(rng, home);
+      if (u01(rng) < 0.5) {  // near the current pose
+        target = out.pose;
+        const double scale = 0.005 + 0.3 * u01(rng);
+        for (int k = 0; k < 3; ++k) target[k] += scale * test::unit(rng);
+        for (int k = 3; k < 6; ++k) target[k] += 0.3 * scale * test::unit(rng);
+      }
+      const double duration = u01(rng) < 0.3 ? 0.3 + 2.7 * u01(rng) : 0.0;
+      const auto m = p.validate_move({target, duration, static_cast<std::uint64_t>(t + 1)}, out.pose);
+      if (m.ok()) {
+        p.submit(m.value);
+        last = target;
+      }
+      if (t + 1 == targets) break;
+      const int gap = rapid ? 1 + static_cast<int>(5 * u01(rng)) : 1 + static_cast<int>(600 * u01(rng));
+      for (int k = 0; k < gap && why.empty(); ++k) {
+        p.step(out);
+        why = check.add(out);
+      }
+    }
+    if (why.empty()) why = run_to_rest(p, check, 200000, out);
+    // (a target validated from the last commanded pose can still be refused at adoption a cycle later)
+    if (why.empty() && out.status == Status::kFinished && p.counters().rejected_moves == 0 &&
+        (out.pose - last).cwiseAbs().maxCoeff() > 1e-9) {
+      why = "did not arrive at its last target";
+    }
+    if (why.empty() && out.status != Status::kFinished && out.status != Status::kIdle) why = "ended " + std::string(to_string(out.status));
+    ASSERT_EQ(why, "") << "seed " << args.seed << " case " << c << ": chain of " << targets
+                       << (rapid ? " rapid" : "") << " targets";
+    ++tot.cases;
+    if (out.status == Status::kFinished) ++tot.arrivals;
+    tot.add(check.stats(), p.counters());
+  }
+  tot.print("move chains");
+  if (args.count >= 100) {
+    EXPECT_GT(tot.retargets, args.count / 4);
+  }
 }
 
 }  // namespace

@@ -22,6 +22,16 @@ struct PathBounds {
   bool feasible() const noexcept { return a_minus <= a_plus; }
 };
 
+/// Fraction of va+ the planner moves at: at va+ a turning leg (T'_i ~ 0) uses its whole acceleration
+/// limit for T''_i sdot^2, and where va+ falls along the path a- turns positive (the path must speed up
+/// while it has to slow down: a dead end). At 0.95 va+ a tenth of the limit stays for braking.
+inline constexpr double kCurvatureSpeedFraction = 0.95;
+
+/// The speed bound the planner follows: min(v+, kCurvatureSpeedFraction va+) [1/s].
+inline double planned_speed_bound(const PathBounds& b) noexcept {
+  return b.v_plus < kCurvatureSpeedFraction * b.va_plus ? b.v_plus : kCurvatureSpeedFraction * b.va_plus;
+}
+
 /// Bounds from T'(s) = dT, T''(s) = ddT at path speed sdot, for symmetric leg limits |ldot| <= v_limit
 /// [m/s], |lddot| <= a_limit [m/s^2]. RT-safe.
 PathBounds compute_bounds(const LegVector& dT, const LegVector& ddT, double sdot, double v_limit,

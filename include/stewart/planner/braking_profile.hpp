@@ -1,6 +1,6 @@
 #pragma once
 // Braking profile: the largest path speed at each s from which the platform can still come to rest at
-// the end of the known path, braking at margin * |a-(s, sdot)| and never above V+(s) (a backward pass
+// the end of the known path, braking at margin * |a-(s, sdot)| and never above planned_speed_bound (bounds.hpp) (a backward pass
 // over the path, as in time-optimal path parameterisation). The filter's switching surface assumes
 // that the bounds it sees now hold for the rest of the motion; a-(s, sdot) does not (it changes with s
 // and sdot, by factors of several on curved paths), so this profile, built from the bounds along the
@@ -20,6 +20,7 @@ namespace stewart::planner {
 class BrakingProfile {
  public:
   static constexpr int kMaxNodes = 129;
+  static constexpr int kBisections = 10;  ///< per node: 0.1 % of the speed range, enough next to the margin
 
   /// Backward pass over [s_a, s_b] of `path` with `nodes` evenly spaced nodes (2..kMaxNodes), at rest at
   /// s_b. margin in (0, 1] scales the deceleration used.

@@ -177,7 +177,7 @@ struct PlannerOutput {
   double s = 0, sdot = 0, sddot = 0;
   double s_end = 0;         ///< end of the known local path
   PathBounds bounds;        ///< v+, va+, V+, a-, a+ at (s, sdot)
-  double v_scaled = 0;      ///< lambda_v V+ [1/s]
+  double v_scaled = 0;      ///< lambda_v min(v+, 0.95 va+) (planned_speed_bound, bounds.hpp) [1/s]
   double v_filter = 0;      ///< velocity bound given to the filter: min(v_scaled, stopping bound) [1/s]
   double lambda_v = 1;      ///< velocity scaling coefficient (eq 66)
   double kappa = 0;         ///< dimensionless condition number at the pose (eq 58)
@@ -362,6 +362,7 @@ class Planner {
   std::int64_t stream_cursor_ = 0;  // control point whose time interval holds the reference
   std::uint32_t path_id_ = 0;
   LegVector l_prev_ = LegVector::Zero();  // commanded lengths of the previous row, l_k-1 [m]
+  double s_prev_ = 0;                     // s_k-1 in the current path's parameter
   StreamMode stream_mode_ = StreamMode::kPath;
   FollowState follow_;
   std::array<RecentSample, kRecentSamples> recent_{};
