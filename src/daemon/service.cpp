@@ -141,6 +141,7 @@ json Service::udp_status() const {
           {"engage_park", config.engage_park},
           {"received", u.received.load()},
           {"accepted", u.accepted.load()},
+          {"clipped", u.clipped.load()},
           {"superseded", u.superseded.load()},
           {"dropped_source", u.dropped_source.load()},
           {"rate_limited", u.rate_limited.load()},
@@ -203,7 +204,10 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
     case Command::kStream: {
       const Telemetry t = ctx_.telemetry->load();
       const auto now = std::chrono::steady_clock::now();
-      if (auto refused = refused_response(stream_gate_.check(t, request.t, now), id)) return refused;
+      if (auto refused = refused_response(
+              stream_gate_.check(t, request.t, now, ctx_.planner->config().stream_mode), id)) {
+        return refused;
+      }
       planner::StreamSample sample{request.t, request.pose};
       auto checked = ctx_.planner->validate_sample(sample);
       if (!checked.ok()) return protocol::error_response(id, ErrorCode::kOutsideWorkspace, checked.reason);

@@ -17,15 +17,15 @@ std::optional<protocol::Error> motion_refused(const Telemetry& t) {
   return std::nullopt;
 }
 
-std::optional<protocol::Error> StreamGate::check(const Telemetry& t, double sample_t,
-                                                 Clock::time_point now) const {
+std::optional<protocol::Error> StreamGate::check(const Telemetry& t, double sample_t, Clock::time_point now,
+                                                 planner::StreamMode mode) const {
   using protocol::ErrorCode;
   if (auto refused = motion_refused(t)) return refused;
   const bool same = same_stream(now);
   const bool at_rest = t.sdot == 0.0 && (t.planner_status == planner::Status::kIdle ||
                                          t.planner_status == planner::Status::kFinished ||
                                          t.planner_status == planner::Status::kStreamWaiting);
-  if (!same && !at_rest) {
+  if (!same && !at_rest && mode == planner::StreamMode::kPath) {
     return protocol::Error{
         ErrorCode::kBadState,
         fmt::format("stream: a new stream starts at rest, but the platform is {} (a move is running, or the "

@@ -1,8 +1,9 @@
 #pragma once
 // Admission of stream samples before they go to the loop, shared by every stream source (the socket's
 // `stream` command, the UDP input): samples closer together than the stream time-out belong to one
-// stream and need increasing times; a new stream may start its clock anew, but only with the platform
-// at rest. Motion needs enabled drives and no latched fault. Each source owns its gate. Non-RT (the
+// stream and need increasing times; a new stream may start its clock anew, in path mode only with the
+// platform at rest (a follow stream blends from wherever it is). Motion needs enabled drives and no
+// latched fault. Each source owns its gate. Non-RT (the
 // reasons are formatted strings).
 
 #include <chrono>
@@ -24,8 +25,10 @@ class StreamGate {
 
   /// True when a sample at `now` continues the current stream (the last one came within the time-out).
   bool same_stream(Clock::time_point now) const noexcept { return seen_ && now - last_wall_ < timeout_; }
-  /// Empty when a sample with time `t` may be handed to the loop now; otherwise why not.
-  std::optional<protocol::Error> check(const Telemetry& t, double sample_t, Clock::time_point now) const;
+  /// Empty when a sample with time `sample_t` of a stream in `mode` may be handed to the loop now;
+  /// otherwise why not.
+  std::optional<protocol::Error> check(const Telemetry& t, double sample_t, Clock::time_point now,
+                                       planner::StreamMode mode) const;
   /// Records a sample that was handed to the loop.
   void accepted(double sample_t, Clock::time_point now) noexcept {
     last_t_ = sample_t;

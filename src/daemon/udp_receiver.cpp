@@ -284,7 +284,7 @@ void UdpReceiver::hand_over(const InputSample& sample, const sockaddr* source, C
   // Targets without a sender time are timed by their arrival [s since the receiver started].
   const double t = sample.has_time ? sample.time : std::chrono::duration<double>(now - started_).count();
   const Telemetry telemetry = ctx_.telemetry->load();
-  if (const auto refused = gate_.check(telemetry, t, now)) {
+  if (const auto refused = gate_.check(telemetry, t, now, ctx_.mode)) {
     switch (refused->code) {
       case ErrorCode::kStreamOrder:
         counters_.out_of_order++;
@@ -299,7 +299,7 @@ void UdpReceiver::hand_over(const InputSample& sample, const sockaddr* source, C
     return;
   }
   const auto checked =
-      ctx_.planner->validate_sample(planner::StreamSample{t, target_pose(sample, ctx_.neutral)});
+      ctx_.planner->validate_sample(planner::StreamSample{t, target_pose(sample, ctx_.neutral)}, ctx_.mode);
   if (!checked.ok()) {
     if (counters_.outside_workspace++ == 0) spdlog::warn("UDP input: target refused: {}", checked.reason);
     return;
@@ -313,6 +313,7 @@ void UdpReceiver::hand_over(const InputSample& sample, const sockaddr* source, C
   }
   gate_.accepted(t, now);
   counters_.accepted++;
+  if (checked.value.clipped()) counters_.clipped++;
   counters_.last_target_ns.store(
       std::chrono::duration_cast<std::chrono::nanoseconds>(now.time_since_epoch()).count());
   counters_.last_source_v4.store(

@@ -8,7 +8,8 @@
 // budget (token bucket max_rate_hz / burst) -> dropped; decode failure -> counted by reason; DOF
 // sequence not after the last one of this stream -> dropped (out of order); older than a later valid
 // target of the same batch -> superseded; then the stream admission of the socket (enabled, no fault,
-// increasing time, a new stream starts at rest) and the planner's sample validation. Only targets come
+// increasing time) and the planner's sample validation for the stream mode (follow: a target outside
+// the stroke or workspace is clipped to a feasible pose, counted). Only targets come
 // in, plus engage / park from the start / stop strings when the config allows them. Silence for
 // longer than daemon.stream_timeout_ms ends the stream in the loop; the next packet starts a new one
 // (sequence numbers start afresh).
@@ -39,9 +40,10 @@ struct UdpCounters {
   std::atomic<std::uint64_t> not_enabled{0};        ///< drives not enabled or a fault latched: ignored
   std::atomic<std::uint64_t> not_at_rest{0};        ///< a new stream while the platform still moves
   std::atomic<std::uint64_t> outside_workspace{0};  ///< the planner refused the target
-  std::atomic<std::uint64_t> queue_full{0};         ///< the loop had not taken the earlier ones yet
-  std::atomic<std::uint64_t> engage{0}, park{0};    ///< start / stop strings handed to the loop
-  std::atomic<std::uint64_t> actions_refused{0};    ///< start / stop strings while engage_park is false
+  std::atomic<std::uint64_t> clipped{0};     ///< follow mode: clipped to a feasible pose, then handed over
+  std::atomic<std::uint64_t> queue_full{0};  ///< the loop had not taken the earlier ones yet
+  std::atomic<std::uint64_t> engage{0}, park{0};  ///< start / stop strings handed to the loop
+  std::atomic<std::uint64_t> actions_refused{0};  ///< start / stop strings while engage_park is false
   std::array<std::atomic<std::uint64_t>, inputs::kDecodeErrorCount> malformed{};  ///< by DecodeError
   std::atomic<double> rate_hz{0};                ///< accepted targets per second (smoothed over ~1 s)
   std::atomic<std::int64_t> last_target_ns{0};   ///< CLOCK_MONOTONIC of the last accepted target
@@ -61,6 +63,9 @@ class UdpReceiver {
     CommandQueue* queue = nullptr;  ///< this thread is the single producer
     Pose neutral = Pose::Zero();
     double stream_timeout = 0.1;  ///< [s]
+    /// How the loop's planner follows the targets: follow (the newest target as fast as the limits
+    /// allow, never a backlog) is what live motion-software input needs.
+    planner::StreamMode mode = planner::StreamMode::kFollow;
   };
 
   explicit UdpReceiver(const Context& context);

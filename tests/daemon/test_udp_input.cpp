@@ -37,6 +37,7 @@ constexpr double kAccelerationLimit = 0.6;  // [m/s^2]
 // The recorder writes lengths with 9 significant digits (1e-8 m): a second difference over 2 ms then
 // carries up to 2 * 1e-8 / 4e-6 = 0.005 m/s^2 of rounding.
 constexpr double kAccelerationRounding = 0.005;
+constexpr double kVelocityRounding = 5e-6;  // 1e-8 m / 2 ms
 
 /// A UDP port that is free right now on 127.0.0.1.
 int free_port() {
@@ -165,14 +166,14 @@ TEST(UdpInput, FollowsAt60_200And1000HzWithJitterLossAndReorderingWithinTheLimit
     SCOPED_TRACE(k.what);
     const double seconds = 5.0;
     const std::string csv = write_motion_csv(k.amplitude, k.frequency_scale, seconds);
-    const std::string recording = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-udp.csv";
+    const std::string recording =
+        fmt::format("/tmp/stewartd-test-{}-udp-{}hz-x{}.csv", getpid(), k.rate, k.amplitude);
     ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "start"}, {"path", recording}}).value("ok", false));
     const json before = status(c)["inputs"]["udp"];
     // The recorder's t is CLOCK_MONOTONIC minus the loop's start: uptime_s tells the offset.
     const json st0 = status(c);
     const double loop_start =
         static_cast<double>(monotonic_ns()) * 1e-9 - st0["loop"]["uptime_s"].get<double>();
-    const double send_start = static_cast<double>(monotonic_ns()) * 1e-9;
     std::string summary;
     const std::string command = fmt::format(
         "{} -c {} --csv {} --axes --deg --rate {} --jitter-ms {} --loss 0.01 "
@@ -215,11 +216,11 @@ TEST(UdpInput, FollowsAt60_200And1000HzWithJitterLossAndReorderingWithinTheLimit
     const Recording r = read_recording(recording);
     ASSERT_GT(r.rows.size(), 1000u);
     const LegUse use = leg_use_by_finite_differences(r, kTs);
-    EXPECT_LE(use.velocity, kVelocityLimit * (1 + 1e-6)) << k.what;
+    EXPECT_LE(use.velocity, kVelocityLimit * (1 + 1e-6) + kVelocityRounding) << k.what;
     EXPECT_LE(use.acceleration, kAccelerationLimit * (1 + 1e-6) + kAccelerationRounding) << k.what;
     EXPECT_EQ(st["counters"]["velocity_violation_cycles"], 0);
 
-    // Lag figure: sender slot times start one period after the sender started.
+    // Lag figure: the shift that best aligns the recorded heave with the sent one.
     std::vector<double> sent_t, sent_heave;
     for (int i = 0; i * 0.005 <= seconds; ++i) {
       const double t = i * 0.005;
@@ -228,10 +229,13 @@ TEST(UdpInput, FollowsAt60_200And1000HzWithJitterLossAndReorderingWithinTheLimit
       sent_t.push_back(t);
       sent_heave.push_back(0.03 * k.amplitude * ramp * std::sin(2 * kPi * 0.5 * k.frequency_scale * t));
     }
-    const Lag lag = fit_lag(r, sent_t, sent_heave, send_start - loop_start);
+    const auto slot = summary.find("first slot at ");
+    ASSERT_NE(slot, std::string::npos) << summary;
+    const double first_slot = std::stod(summary.substr(slot + 14));
+    const Lag lag = fit_lag(r, sent_t, sent_heave, first_slot - loop_start);
     std::printf(
         "[ udp ] %-28s sent %5llu accepted %5llu superseded %4llu out_of_order %3llu | max |ldot| %.4f m/s "
-        "max |lddot| %.4f m/s^2 | lag %.0f ms (rms %.2f mm, includes the sender's start-up)\n",
+        "max |lddot| %.4f m/s^2 | lag %.0f ms (rms %.2f mm)\n",
         k.what, static_cast<unsigned long long>(sent), static_cast<unsigned long long>(delta("accepted")),
         static_cast<unsigned long long>(delta("superseded")),
         static_cast<unsigned long long>(delta("out_of_order")), use.velocity, use.acceleration,
@@ -239,8 +243,12 @@ TEST(UdpInput, FollowsAt60_200And1000HzWithJitterLossAndReorderingWithinTheLimit
     if (k.amplitude == 1) {
       EXPECT_LT(lag.rms, 0.03 * 0.2) << "the platform did not follow the sent heave";
     }
-    ::unlink(recording.c_str());
-    ::unlink(csv.c_str());
+    if (!::testing::Test::HasFailure()) {
+      ::unlink(recording.c_str());
+      ::unlink(csv.c_str());
+    } else {
+      std::printf("[ udp ] kept %s and %s\n", recording.c_str(), csv.c_str());
+    }
   }
   EXPECT_EQ(d.stop(), 0) << d.log();
   ::unlink(config.c_str());

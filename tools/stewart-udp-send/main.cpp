@@ -303,6 +303,8 @@ int main(int argc, char** argv) {
   if (!held.empty()) send_bytes(held.data(), held.size());
   if (stop) send_literal(config.udp.axis.stop);
   ::close(fd);
+  // The first slot's CLOCK_MONOTONIC time lets a test align the sent samples with a recording.
+  std::printf("stewart-udp-send: first slot at %.6f s CLOCK_MONOTONIC\n", static_cast<double>(t0) * 1e-9);
   std::printf(
       "stewart-udp-send: %llu packets sent (%s), %llu dropped on purpose, %llu reordered, %llu send errors\n",
       static_cast<unsigned long long>(sent), inputs::to_string(config.udp.format),

@@ -32,7 +32,7 @@ struct UdpInputConfig {
   std::uint16_t port = 0;        ///< required when enabled
   std::vector<IpNetwork> allow;  ///< default: the bind address's loopback (127.0.0.1/32, ::1/128)
   double max_rate_hz = 1000.0;   ///< sustained packet budget [1/s]
-  double burst = 20.0;           ///< token bucket depth [packets]
+  double burst = 100.0;          ///< token bucket depth [packets]: a 0.1 s receiver stall at 1 kHz
   bool engage_park = false;
   PacketFormat format = PacketFormat::kAxis;
   AxisFormat axis;
