@@ -308,7 +308,8 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
   return SampleResult::kAccepted;
 }
 
-bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id, int stroke_checks) noexcept {
+bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id, int stroke_checks,
+                           int profile_nodes) noexcept {
   const Pose x0 = cur_.p.pose;
   const Vec6 xd0 = cur_.p.d1 * state_.sdot;  // current pose velocity
   const double speed = weighted_norm(xd0, angle_radius_);
@@ -389,14 +390,14 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
   ++counters_.moves;
   if (moving) ++counters_.retargets;
   evaluate(0.0, cur_);
-  profile_.build(path_, *kin_, 0.0, 1.0, config_.braking_margin, kMoveProfileNodes);
+  profile_.build(path_, *kin_, 0.0, 1.0, config_.braking_margin, profile_nodes);
   return true;
 }
 
 void Planner::adopt_move(const PreparedMove& move) noexcept {
   const MoveRequest& req = move.request();
   const bool moving = state_.sdot > 0;
-  if (adopt_target(req.pose, req.duration, req.id, config_.path_check_samples)) return;
+  if (adopt_target(req.pose, req.duration, req.id, config_.path_check_samples, kMoveProfileNodes)) return;
   if (moving) {
     // No blend is both inside the stroke and regular: stop on the current path, then go from rest.
     ++counters_.deferred_moves;
@@ -412,7 +413,7 @@ void Planner::adopt_move(const PreparedMove& move) noexcept {
 void Planner::adopt_follow_target() noexcept {
   const Pose target = follow_.pending.sample().pose;
   const bool moving = state_.sdot > 0;
-  if (adopt_target(target, 0.0, 0, kFollowStrokeChecks)) {
+  if (adopt_target(target, 0.0, 0, kFollowStrokeChecks, kFollowProfileNodes)) {
     follow_.pending = {};
     return;
   }
@@ -462,17 +463,23 @@ void Planner::update_lag(const Pose& pose) noexcept {
     lag_time_ = std::max(0.0, newest_time_ - stream_time_at(state_.s));
     lag_distance_ = weighted_norm(newest_pose_ - pose, angle_radius_);
   } else if (follow_.active) {
-    // Age of the recent sample nearest to the commanded pose, relative to the newest one.
+    // Age of the recent sample nearest to the commanded pose, relative to the newest one (squared
+    // weighted distances: the comparison needs no square root).
     lag_distance_ = weighted_norm(newest_pose_ - pose, angle_radius_);
     const std::size_t n = std::min<std::size_t>(recent_count_, kRecentSamples);
-    double best = lag_distance_;
-    double arrival = recent_[(recent_count_ - 1) % kRecentSamples].arrival;
-    for (std::size_t k = 0; k < n; ++k) {
+    const double w2 = angle_radius_ * angle_radius_;
+    auto dist2 = [&](const Pose& x) {
+      const Vec6 d = x - pose;
+      return d.head<3>().squaredNorm() + w2 * d.tail<3>().squaredNorm();
+    };
+    const double newest_arrival = recent_[(recent_count_ - 1) % kRecentSamples].arrival;
+    double best = lag_distance_ * lag_distance_, arrival = newest_arrival;
+    for (std::size_t k = 1; k < n; ++k) {
       const RecentSample& r = recent_[(recent_count_ - 1 - k) % kRecentSamples];
-      const double d = weighted_norm(r.pose - pose, angle_radius_);
+      const double d = dist2(r.pose);
       if (d < best) best = d, arrival = r.arrival;
     }
-    lag_time_ = recent_[(recent_count_ - 1) % kRecentSamples].arrival - arrival;
+    lag_time_ = newest_arrival - arrival;
   }
 }
 

@@ -1,12 +1,14 @@
 // One planner step on the paper's rig (path eval, IK + T' + T'', bounds, kappa + lambda_v, filter,
-// braking-profile lookup, next-state evaluation), moving between random feasible targets with
-// retargets. BM_PlannerStep: Google Benchmark's mean; BM_PlannerStepDistribution: 10^5 individually
-// timed steps -> p50 / p99 / p99.9 / max counters [us] (the max includes the cycles that adopt a new
-// target and build its braking profile).
+// braking-profile lookup, commanded-length guard), moving between random feasible targets with
+// retargets, or following a cueing-like follow-mode stream at 100 Hz or 500 Hz (every sample adopted
+// as a new blend target). BM_PlannerStep: Google Benchmark's mean; BM_*Distribution: 10^5
+// individually timed steps -> p50 / p99 / p99.9 / max counters [us], wall and thread CPU (the max
+// includes the cycles that adopt a new target and build its braking profile).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <ctime>
 #include <random>
 #include <vector>
@@ -43,6 +45,39 @@ struct Scenario {
   }
 };
 
+// A follow-mode stream: a sum of sines in every axis (about 1.5x the leg velocity limit at its fastest),
+// one sample every `every` cycles, validated up front (the command thread's work).
+struct FollowScenario {
+  Planner planner;
+  std::vector<PreparedSample> samples;
+  int every;
+  std::size_t next = 0;
+  PlannerOutput out;
+
+  explicit FollowScenario(int every_cycles)
+      : planner(test::planner_rig().kin, &test::planner_rig().map, test::planner_rig().regulation,
+                test::planner_rig().config),
+        every(every_cycles) {
+    const Pose home = test::planner_rig().kin.geometry().neutral_pose;
+    planner.reset(home);
+    const double dt = every * planner.config().ts;
+    for (int i = 0; i < 20000; ++i) {
+      const double t = i * dt;
+      Pose x = home;
+      x[0] += 0.06 * std::sin(2.1 * t) + 0.02 * std::sin(5.3 * t);
+      x[1] += 0.05 * std::sin(1.7 * t + 1);
+      x[2] += 0.06 * std::sin(2.9 * t + 2) + 0.02 * std::sin(7.3 * t);
+      x[3] += 0.05 * std::sin(2.3 * t);
+      x[5] += 0.06 * std::sin(1.3 * t);
+      samples.push_back(planner.validate_sample({t, x}, StreamMode::kFollow).value);
+    }
+  }
+  void cycle(std::uint64_t k) {
+    if (k % static_cast<std::uint64_t>(every) == 0) planner.push_sample(samples[next++ % samples.size()]);
+    planner.step(out);
+  }
+};
+
 void BM_PlannerStep(benchmark::State& state) {
   Scenario sc;
   std::uint64_t k = 0;
@@ -53,10 +88,14 @@ void BM_PlannerStep(benchmark::State& state) {
 }
 BENCHMARK(BM_PlannerStep);
 
-void BM_PlannerStepDistribution(benchmark::State& state) {
-  Scenario sc;
+template <class S>
+void step_distribution(benchmark::State& state, S& sc) {
   constexpr int kSteps = 100000;
   std::vector<double> us(kSteps), cpu(kSteps);
+  double worst_cpu = 0;
+  int worst_k = 0;
+  Status worst_status = Status::kIdle;
+  bool worst_flags = false;
   auto thread_cpu_us = [] {
     timespec ts{};
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
@@ -69,6 +108,7 @@ void BM_PlannerStepDistribution(benchmark::State& state) {
       sc.cycle(static_cast<std::uint64_t>(k));
       const auto t1 = std::chrono::steady_clock::now();
       cpu[k] = thread_cpu_us() - c0;
+      if (cpu[k] > worst_cpu) worst_cpu = cpu[k], worst_k = k, worst_status = sc.out.status, worst_flags = sc.out.infeasible;
       us[k] = std::chrono::duration<double, std::micro>(t1 - t0).count();
     }
     benchmark::DoNotOptimize(sc.out.lengths);
@@ -81,10 +121,32 @@ void BM_PlannerStepDistribution(benchmark::State& state) {
   state.counters["p999_us"] = us[kSteps * 999 / 1000];
   state.counters["max_us"] = us.back();
   state.counters["cpu_p50_us"] = cpu[kSteps / 2];
+  state.counters["cpu_p999_us"] = cpu[kSteps * 999 / 1000];
   state.counters["cpu_max_us"] = cpu.back();
   state.counters["infeasible"] = static_cast<double>(sc.planner.counters().infeasible_cycles);
+  state.counters["worst_k"] = worst_k;
+  state.counters["worst_status"] = static_cast<double>(worst_status);
+  state.counters["worst_infeasible"] = worst_flags ? 1 : 0;
+  state.counters["adopted"] = static_cast<double>(sc.planner.counters().moves);
+}
+
+void BM_PlannerStepDistribution(benchmark::State& state) {
+  Scenario sc;
+  step_distribution(state, sc);
 }
 BENCHMARK(BM_PlannerStepDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+void BM_FollowStream100HzDistribution(benchmark::State& state) {
+  FollowScenario sc(5);
+  step_distribution(state, sc);
+}
+BENCHMARK(BM_FollowStream100HzDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+void BM_FollowStream500HzDistribution(benchmark::State& state) {
+  FollowScenario sc(1);
+  step_distribution(state, sc);
+}
+BENCHMARK(BM_FollowStream500HzDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace stewart::planner

@@ -290,11 +290,14 @@ class Planner {
     Pose pose = Pose::Zero();
     double arrival = 0;  // planner time [s]
   };
-  static constexpr std::size_t kRecentSamples = 64;  // follow lag: the samples searched for the pose
+  static constexpr std::size_t kRecentSamples = 32;  // follow lag: the samples searched for the pose
   static constexpr int kMoveProfileNodes = 33;       // braking profile of a move or blend
   static constexpr int kStreamProfileNodes = 65;     // braking profile of a path-mode stream
   static constexpr int kSegmentStrokeChecks = 4;     // points checked on each new stream segment
-  static constexpr int kFollowStrokeChecks = 16;     // points checked on a follow blend (the guard keeps the stroke too)
+  // A follow target is adopted every few cycles, so its blend is checked more coarsely (the
+  // commanded-length guard keeps the stroke hard on every cycle anyway).
+  static constexpr int kFollowStrokeChecks = 8;      // points checked on a follow blend
+  static constexpr int kFollowProfileNodes = 9;      // braking profile of a follow blend
   static constexpr int kGuardIterations = 8;         // Newton steps of the commanded-length guard
   static constexpr int kGoldenIterations = 40;       // least-excess search when none is admissible
   /// The guard aims this far inside the limits (relative), so that round-off never crosses them.
@@ -314,7 +317,7 @@ class Planner {
   int first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l) const noexcept;
   /// A line (at rest) or a blend (moving) to `target`; false when none stays in the stroke and starts
   /// regular. Builds the braking profile.
-  bool adopt_target(const Pose& target, double duration, std::uint64_t id, int stroke_checks) noexcept;
+  bool adopt_target(const Pose& target, double duration, std::uint64_t id, int stroke_checks, int profile_nodes) noexcept;
   void adopt_move(const PreparedMove& move) noexcept;
   void adopt_follow_target() noexcept;
   void remember_sample(const Pose& pose, double time) noexcept;
