@@ -329,7 +329,7 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
     // along the chord; sdot is chosen so that P'(0) sdot is the current pose velocity (pose and leg
     // velocities continuous). The start tangent's length is at least the chord and twice the legs'
     // stopping distance; it is lengthened (which lowers sdot and the curvature term T'' sdot^2) until
-    // the bounds at the start are regular (sdot <= V+, a- <= 0 <= a+), so the filter starts from a state
+    // the bounds at the start are regular (sdot <= planned_speed_bound, a- <= 0 <= a+), so the filter starts from a state
     // it can handle. The cheap bounds test comes first, the stroke check only for a regular candidate.
     // If no candidate is regular and inside the stroke, the target waits for a stop.
     const LegVector ldot = cur_.dT * state_.sdot;
@@ -343,7 +343,7 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
       LegVector T, dT, ddT;
       kin_->path_derivatives(p0.pose, p0.d1, p0.d2, T, dT, ddT);
       const PathBounds b = compute_bounds(dT, ddT, u, lim.velocity, lim.acceleration);
-      if (!(b.a_minus <= 0 && b.a_plus >= 0 && u <= b.V_plus * (1 + kRegularStartSlack))) continue;
+      if (!(b.a_minus <= 0 && b.a_plus >= 0 && u <= planned_speed_bound(b) * (1 + kRegularStartSlack))) continue;
       if (first_outside_stroke(probe_, 0.0, 1.0, stroke_checks, l) >= 0) continue;
       u0dot = u;
       m0 = xd0 / u;
@@ -553,18 +553,17 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
   // platform can always come to rest at the end of the known path within the bounds ahead.
   if (mode_ == Mode::kStream && (s_end != profile_.s_b() || path_.s_begin() > profile_.s_a())) {
     const double from = std::max(path_.s_begin(), state_.s);
-    const int segments = static_cast<int>(std::ceil(s_end - from));
-    profile_.build(path_, *kin_, from, s_end, config_.braking_margin,
-                   std::clamp(4 * segments + 1, 2, kStreamProfileNodes));
+    profile_.build_adaptive(path_, *kin_, from, s_end, config_.braking_margin, kStreamProfileLegStep);
   }
-  // The profile is a continuous-time braking curve (v^2 = 2 D r); braking in whole periods needs
-  // v^2 / (2 D) + v Ts / 2 <= r, so it is lowered by that half-period term (D: the deceleration now).
-  // It bounds sdot_k+1 at s_k+1 = s_k + (sdot_k + sdot_k+1) Ts / 2, which depends on the bound itself:
-  // two fixed-point iterations from the guess sdot_k+1 = sdot_k.
-  const double half = 0.5 * config_.braking_margin * std::max(0.0, -b.a_minus) * ts;
+  // The profile is a continuous-time braking curve; braking in whole periods travels up to half a
+  // period further at speed v, so the bound for sdot_k+1 is read that much beyond s_k+1 = s_k +
+  // (sdot_k + sdot_k+1) Ts / 2, which depends on the bound itself: fixed-point iterations from the
+  // guess sdot_k+1 = sdot_k.
+  // Near the end of the profile the extra look-ahead is at most half the distance left, so that the
+  // bound stays positive until the two-period landing takes over.
   auto profile_bound = [&](double v_next) {
-    const double v = profile_.limit(state_.s + 0.5 * (sdot + v_next) * ts);
-    return v >= kNoVelocityBound ? v : std::sqrt(half * half + v * v) - half;
+    const double s_next = state_.s + 0.5 * (sdot + v_next) * ts;
+    return profile_.limit(s_next + std::min(0.5 * v_next * ts, 0.5 * std::max(0.0, profile_.s_b() - s_next)));
   };
   double v_filter = std::min(v_scaled, profile_bound(sdot));
   v_filter = std::min(v_scaled, profile_bound(std::max(v_filter, 0.0)));

@@ -271,7 +271,7 @@ TEST(Planner, StreamNeverRunsPastTheKnownPathAndStopsThere) {
     while (sent < 250 && sent * dt <= now + 0.04) {  // samples arrive a little ahead, then stop at 2.5 s
       const auto c = p.validate_sample(sample_at(sent));
       ASSERT_TRUE(c.ok()) << c.reason;
-      ASSERT_EQ(p.push_sample(c.value), SampleResult::kAccepted);
+      ASSERT_EQ(p.push_sample(c.value), SampleResult::kAccepted) << "row " << k << " lag " << out.lag_time;
       last = c.value.sample().pose;
       ++sent;
     }

@@ -2,7 +2,7 @@
 // timestamped pose stream, YAML or CSV; see docs/planner.md) -> one CSV row per 2 ms cycle and a
 // summary on stdout.
 //
-//   stewart-plan -c config/rigs/paper-rig.yaml -t moves.yaml -o plan.csv [--scaling none]
+//   stewart-plan -c config/rigs/paper-rig.yaml -t moves.yaml -o plan.csv [--scaling none] [--stream-mode follow]
 #include <CLI/CLI.hpp>
 
 #include <fstream>
@@ -12,12 +12,15 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"stewart-plan: run the online planner offline on a target file"};
-  std::string rig_file, target_file, out_file, map_file, scaling;
+  std::string rig_file, target_file, out_file, map_file, scaling, stream_mode;
   app.add_option("-c,--config", rig_file, "rig file (config/rigs/*.yaml)")->required()->check(CLI::ExistingFile);
   app.add_option("-t,--targets", target_file, "target file: .yaml/.yml or CSV")->required()->check(CLI::ExistingFile);
   app.add_option("-o,--out", out_file, "CSV output, one row per cycle (default: none)");
   app.add_option("--map", map_file, "workspace map file (default: workspace.map_file, else built)");
   app.add_option("--scaling", scaling, "override planner.velocity_scaling")->check(CLI::IsMember({"paper", "none"}));
+  app.add_option("--stream-mode", stream_mode, "override planner.stream_mode: path (keep the path through the "
+                 "samples) or follow (head for the newest sample)")
+      ->check(CLI::IsMember({"path", "follow"}));
   CLI11_PARSE(app, argc, argv);
   try {
     const stewart::tools::PlanRig rig = stewart::tools::load_plan_rig(rig_file, map_file);
@@ -25,6 +28,10 @@ int main(int argc, char** argv) {
     if (!scaling.empty()) {
       config.velocity_scaling =
           scaling == "none" ? stewart::planner::VelocityScaling::kNone : stewart::planner::VelocityScaling::kPaper;
+    }
+    if (!stream_mode.empty()) {
+      config.stream_mode =
+          stream_mode == "follow" ? stewart::planner::StreamMode::kFollow : stewart::planner::StreamMode::kPath;
     }
     const stewart::tools::TargetScript script = stewart::tools::load_target_script(target_file);
     std::ofstream csv;

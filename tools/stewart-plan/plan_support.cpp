@@ -165,7 +165,7 @@ PlanSummary run_script(const PlanRig& rig, const planner::PlannerConfig& config,
       }
     }
     while (next_sample < script.stream.size() && script.stream[next_sample].time <= t + 1e-9) {
-      const auto checked = p.validate_sample(script.stream[next_sample]);
+      const auto checked = p.validate_sample(script.stream[next_sample], config.stream_mode);
       const planner::SampleResult result = checked.ok() ? p.push_sample(checked.value) : planner::SampleResult::kInvalid;
       if (result != planner::SampleResult::kAccepted) {
         sum.rejected.push_back(fmt::format("line {}: {}", script.stream_lines[next_sample],
@@ -190,6 +190,10 @@ PlanSummary run_script(const PlanRig& rig, const planner::PlannerConfig& config,
       break;
     }
     if (row) row(out);
+    if (st == Status::kStreaming || st == Status::kStreamWaiting) {
+      sum.lag_time.push_back(out.lag_time);
+      sum.lag_distance.push_back(out.lag_distance);
+    }
     sum.worst_velocity_ratio = std::max(sum.worst_velocity_ratio, out.velocity_ratio);
     sum.worst_acceleration_ratio = std::max(sum.worst_acceleration_ratio, out.acceleration_ratio);
     sum.min_stroke_margin = std::min({sum.min_stroke_margin, out.lengths.minCoeff() - lim.stroke_min,
@@ -204,16 +208,17 @@ PlanSummary run_script(const PlanRig& rig, const planner::PlannerConfig& config,
   }
   sum.duration = out.time;
   sum.counters = p.counters();
+  sum.stream_mode = config.stream_mode;
   return sum;
 }
 
 void write_csv_header(std::ostream& out) {
   out << "time,o,s,sdot,sddot,v_plus,va_plus,V_plus,v_scaled,v_filter,lambda_v,a_minus,a_plus,kappa,level,"
          "x,y,z,roll_deg,pitch_deg,yaw_deg";
-  for (const char* q : {"l", "ld", "ldd"}) {
+  for (const char* q : {"l", "ld", "ldd", "model_ld", "model_ldd"}) {
     for (int i = 1; i <= 6; ++i) out << ',' << q << i;
   }
-  out << ",infeasible,converted,velocity_guarded,acceleration_violation,status\n";
+  out << ",infeasible,converted,velocity_guarded,length_guarded,acceleration_violation,lag_time,lag_distance,status\n";
 }
 
 void write_csv_row(std::ostream& out, const planner::PlannerOutput& r) {
@@ -222,11 +227,12 @@ void write_csv_row(std::ostream& out, const planner::PlannerOutput& r) {
                      r.v_scaled, r.v_filter, r.lambda_v, r.bounds.a_minus, r.bounds.a_plus, r.kappa,
                      static_cast<int>(r.level));
   for (int i = 0; i < 6; ++i) out << fmt::format(",{:.9g}", i < 3 ? r.pose[i] : r.pose[i] / kDeg);
-  for (const LegVector* v : {&r.lengths, &r.velocities, &r.accelerations}) {
+  for (const LegVector* v : {&r.lengths, &r.velocities, &r.accelerations, &r.path_velocities, &r.path_accelerations}) {
     for (int i = 0; i < 6; ++i) out << fmt::format(",{:.9g}", (*v)[i]);
   }
-  out << fmt::format(",{},{},{},{},{}\n", r.infeasible ? 1 : 0, r.converted ? 1 : 0, r.velocity_guarded ? 1 : 0,
-                     r.acceleration_violation ? 1 : 0, planner::to_string(r.status));
+  out << fmt::format(",{},{},{},{},{},{:.6g},{:.6g},{}\n", r.infeasible ? 1 : 0, r.converted ? 1 : 0,
+                     r.velocity_guarded ? 1 : 0, r.length_guarded ? 1 : 0, r.acceleration_violation ? 1 : 0,
+                     r.lag_time, r.lag_distance, planner::to_string(r.status));
 }
 
 void print_summary(std::ostream& out, const PlanRig& rig, const PlanSummary& s) {
@@ -237,16 +243,30 @@ void print_summary(std::ostream& out, const PlanRig& rig, const PlanSummary& s) 
   if (s.finished_at >= 0) out << fmt::format("finished at         {:.3f} s\n", s.finished_at);
   out << fmt::format("moves               {} adopted, {} retargets, {} deferred (stopped first), {} rejected at adoption\n",
                      k.moves, k.retargets, k.deferred_moves, k.rejected_moves);
-  out << fmt::format("stream samples      {} used, {} refused\n", k.stream_samples, k.rejected_samples);
-  out << fmt::format("velocity            worst |ldot| / limit = {:.4f} (limit {} m/s), {} cycles above\n",
+  out << fmt::format("stream samples      {} used, {} refused ({} too far behind, {} buffer full), {} dropped, "
+                     "{} clipped ({} mode)\n",
+                     k.stream_samples, k.rejected_samples, k.refused_lag, k.refused_buffer_full, k.dropped_samples,
+                     k.clipped_samples, planner::to_string(s.stream_mode));
+  if (!s.lag_time.empty()) {
+    auto pct = [](std::vector<double> v, double q) {
+      std::sort(v.begin(), v.end());
+      return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+    };
+    out << fmt::format("lag                 time p50 {:.3f} p99 {:.3f} max {:.3f} s; distance to the newest sample p50 "
+                       "{:.4f} p99 {:.4f} max {:.4f} m ({} streaming cycles)\n",
+                       pct(s.lag_time, 0.5), pct(s.lag_time, 0.99), pct(s.lag_time, 1.0), pct(s.lag_distance, 0.5),
+                       pct(s.lag_distance, 0.99), pct(s.lag_distance, 1.0), s.lag_time.size());
+  }
+  out << fmt::format("velocity            worst |v| / limit = {:.4f} (limit {} m/s; finite differences of the commanded "
+                     "lengths), {} cycles above\n",
                      s.worst_velocity_ratio, lim.velocity, k.velocity_violation_cycles);
-  out << fmt::format("acceleration        worst |lddot| / limit = {:.4f} (limit {} m/s^2), {} cycles above, "
-                     "{} infeasible cycles\n",
+  out << fmt::format("acceleration        worst |a| / limit = {:.4f} (limit {} m/s^2; finite differences of the "
+                     "commanded lengths), {} cycles above, {} infeasible cycles\n",
                      s.worst_acceleration_ratio, lim.acceleration, k.acceleration_violation_cycles,
                      k.infeasible_cycles);
   out << fmt::format("converter           {} cycles with same-signed bounds, {} velocity-guarded cycles, "
-                     "{} end clamps\n",
-                     k.converted_cycles, k.velocity_guard_cycles, k.end_clamp_cycles);
+                     "{} length-guarded cycles, {} end clamps\n",
+                     k.converted_cycles, k.velocity_guard_cycles, k.length_guard_cycles, k.end_clamp_cycles);
   out << fmt::format("stroke margin       {:.4f} m (closest approach to a stroke end)\n", s.min_stroke_margin);
   for (const auto& r : s.rejected) out << "rejected            " << r << "\n";
   if (s.numerical_error) out << "NUMERICAL ERROR: the planner stopped on a non-finite value\n";

@@ -58,11 +58,14 @@ struct PlanSummary {
   double finished_at = -1;      ///< time of the first kFinished after the last move / stream end [s]
   std::uint64_t cycles = 0;
   planner::PlannerCounters counters;
-  double worst_velocity_ratio = 0;      ///< max |ldot| / limit over the run
-  double worst_acceleration_ratio = 0;  ///< max |lddot| / limit over the run
+  double worst_velocity_ratio = 0;      ///< max |v| / limit of the commanded lengths (finite differences)
+  double worst_acceleration_ratio = 0;  ///< max |a| / limit of the commanded lengths (finite differences)
   double min_stroke_margin = 1e9;       ///< smallest distance of any leg to a stroke end [m]
   std::vector<std::string> rejected;    ///< validation failures (target file line: reason)
+  std::vector<double> lag_time;         ///< per streaming cycle: PlannerOutput::lag_time [s]
+  std::vector<double> lag_distance;     ///< per streaming cycle: distance to the newest sample [m]
   bool numerical_error = false;
+  planner::StreamMode stream_mode = planner::StreamMode::kPath;
 };
 
 /// Runs `script` on a fresh planner; calls `row` for every cycle (may be empty). Targets that fail

@@ -6,11 +6,15 @@
 // and sdot, by factors of several on curved paths), so this profile, built from the bounds along the
 // path ahead, is what makes arrival exact and keeps the speed down before V+ drops.
 //
-// build() evaluates the path and kinematics at up to kMaxNodes points (a few tens of microseconds);
-// the planner calls it when it adopts a path and, for streams, when the known end moves. noexcept,
-// no allocation (RT-safe).
+// build() evaluates the path and kinematics at evenly spaced nodes (moves, blends); build_adaptive()
+// spaces them so that no leg moves more than a given length between two (streams, whose spline
+// segments can differ in length by orders of magnitude after gaps or refused samples, so that the
+// bounds change within a fraction of a segment). A few tens of microseconds; the planner calls it when
+// it adopts a path and, for streams, when the known end moves. noexcept, no allocation (RT-safe).
 
 #include <array>
+
+#include "stewart/types.hpp"
 
 #include "stewart/kinematics/kinematics.hpp"
 #include "stewart/planner/path.hpp"
@@ -21,24 +25,33 @@ class BrakingProfile {
  public:
   static constexpr int kMaxNodes = 129;
   static constexpr int kBisections = 10;  ///< per node: 0.1 % of the speed range, enough next to the margin
+  static constexpr double kMaxAdaptiveStep = 0.25;  ///< largest node spacing of build_adaptive [-]
 
   /// Backward pass over [s_a, s_b] of `path` with `nodes` evenly spaced nodes (2..kMaxNodes), at rest at
   /// s_b. margin in (0, 1] scales the deceleration used.
   void build(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
              int nodes) noexcept;
+  /// Nodes from s_a on, each at most leg_step [m] of leg travel (and kMaxAdaptiveStep of s) after the
+  /// previous, up to s_b or kMaxNodes (then the last node counts as the end of the path).
+  void build_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
+                      double leg_step) noexcept;
   /// No constraint (before the first build).
   void clear() noexcept { n_ = 0; }
 
   /// Speed limit at s [1/s]: kNoVelocityBound before s_a (or when not built), 0 at and beyond s_b,
-  /// v^2 interpolated linearly in between (exact for constant deceleration).
+  /// v^2 interpolated linearly between nodes (exact for constant deceleration).
   double limit(double s) const noexcept;
 
   double s_a() const noexcept { return s_a_; }
   double s_b() const noexcept { return s_b_; }
 
  private:
+  void backward_pass(const Kinematics& kin, double margin) noexcept;
+
+  std::array<double, kMaxNodes> s_{};   // node positions (increasing)
   std::array<double, kMaxNodes> v2_{};  // limit^2 at the nodes
-  double s_a_ = 0, s_b_ = 0, h_ = 0;
+  std::array<LegVector, kMaxNodes> dT_{}, ddT_{};  // T', T'' at the nodes
+  double s_a_ = 0, s_b_ = 0;
   int n_ = 0;
 };
 

@@ -290,9 +290,11 @@ class Planner {
     Pose pose = Pose::Zero();
     double arrival = 0;  // planner time [s]
   };
-  static constexpr std::size_t kRecentSamples = 32;  // follow lag: the samples searched for the pose
+  static constexpr std::size_t kRecentSamples = 256;  // follow lag: the samples searched for the pose
   static constexpr int kMoveProfileNodes = 33;       // braking profile of a move or blend
-  static constexpr int kStreamProfileNodes = 65;     // braking profile of a path-mode stream
+  /// Braking profile of a path-mode stream: a node every 3 mm of leg travel (up to 129 nodes: 0.38 m
+  /// ahead, several stopping distances).
+  static constexpr double kStreamProfileLegStep = 0.003;
   static constexpr int kSegmentStrokeChecks = 4;     // points checked on each new stream segment
   // A follow target is adopted every few cycles, so its blend is checked more coarsely (the
   // commanded-length guard keeps the stroke hard on every cycle anyway).
