@@ -308,7 +308,8 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
   return SampleResult::kAccepted;
 }
 
-bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id, int stroke_checks) noexcept {
+bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id, int stroke_checks,
+                           int profile_nodes) noexcept {
   const Pose x0 = cur_.p.pose;
   const Vec6 xd0 = cur_.p.d1 * state_.sdot;  // current pose velocity
   const double speed = weighted_norm(xd0, angle_radius_);
@@ -328,7 +329,7 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
     // along the chord; sdot is chosen so that P'(0) sdot is the current pose velocity (pose and leg
     // velocities continuous). The start tangent's length is at least the chord and twice the legs'
     // stopping distance; it is lengthened (which lowers sdot and the curvature term T'' sdot^2) until
-    // the bounds at the start are regular (sdot <= V+, a- <= 0 <= a+), so the filter starts from a state
+    // the bounds at the start are regular (sdot <= planned_speed_bound, a- <= 0 <= a+), so the filter starts from a state
     // it can handle. The cheap bounds test comes first, the stroke check only for a regular candidate.
     // If no candidate is regular and inside the stroke, the target waits for a stop.
     const LegVector ldot = cur_.dT * state_.sdot;
@@ -342,7 +343,7 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
       LegVector T, dT, ddT;
       kin_->path_derivatives(p0.pose, p0.d1, p0.d2, T, dT, ddT);
       const PathBounds b = compute_bounds(dT, ddT, u, lim.velocity, lim.acceleration);
-      if (!(b.a_minus <= 0 && b.a_plus >= 0 && u <= b.V_plus * (1 + kRegularStartSlack))) continue;
+      if (!(b.a_minus <= 0 && b.a_plus >= 0 && u <= planned_speed_bound(b) * (1 + kRegularStartSlack))) continue;
       if (first_outside_stroke(probe_, 0.0, 1.0, stroke_checks, l) >= 0) continue;
       u0dot = u;
       m0 = xd0 / u;
@@ -389,14 +390,14 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
   ++counters_.moves;
   if (moving) ++counters_.retargets;
   evaluate(0.0, cur_);
-  profile_.build(path_, *kin_, 0.0, 1.0, config_.braking_margin, kMoveProfileNodes);
+  profile_.build(path_, *kin_, 0.0, 1.0, config_.braking_margin, profile_nodes);
   return true;
 }
 
 void Planner::adopt_move(const PreparedMove& move) noexcept {
   const MoveRequest& req = move.request();
   const bool moving = state_.sdot > 0;
-  if (adopt_target(req.pose, req.duration, req.id, config_.path_check_samples)) return;
+  if (adopt_target(req.pose, req.duration, req.id, config_.path_check_samples, kMoveProfileNodes)) return;
   if (moving) {
     // No blend is both inside the stroke and regular: stop on the current path, then go from rest.
     ++counters_.deferred_moves;
@@ -412,7 +413,7 @@ void Planner::adopt_move(const PreparedMove& move) noexcept {
 void Planner::adopt_follow_target() noexcept {
   const Pose target = follow_.pending.sample().pose;
   const bool moving = state_.sdot > 0;
-  if (adopt_target(target, 0.0, 0, kFollowStrokeChecks)) {
+  if (adopt_target(target, 0.0, 0, kFollowStrokeChecks, kFollowProfileNodes)) {
     follow_.pending = {};
     return;
   }
@@ -462,17 +463,23 @@ void Planner::update_lag(const Pose& pose) noexcept {
     lag_time_ = std::max(0.0, newest_time_ - stream_time_at(state_.s));
     lag_distance_ = weighted_norm(newest_pose_ - pose, angle_radius_);
   } else if (follow_.active) {
-    // Age of the recent sample nearest to the commanded pose, relative to the newest one.
+    // Age of the recent sample nearest to the commanded pose, relative to the newest one (squared
+    // weighted distances: the comparison needs no square root).
     lag_distance_ = weighted_norm(newest_pose_ - pose, angle_radius_);
     const std::size_t n = std::min<std::size_t>(recent_count_, kRecentSamples);
-    double best = lag_distance_;
-    double arrival = recent_[(recent_count_ - 1) % kRecentSamples].arrival;
-    for (std::size_t k = 0; k < n; ++k) {
+    const double w2 = angle_radius_ * angle_radius_;
+    auto dist2 = [&](const Pose& x) {
+      const Vec6 d = x - pose;
+      return d.head<3>().squaredNorm() + w2 * d.tail<3>().squaredNorm();
+    };
+    const double newest_arrival = recent_[(recent_count_ - 1) % kRecentSamples].arrival;
+    double best = lag_distance_ * lag_distance_, arrival = newest_arrival;
+    for (std::size_t k = 1; k < n; ++k) {
       const RecentSample& r = recent_[(recent_count_ - 1 - k) % kRecentSamples];
-      const double d = weighted_norm(r.pose - pose, angle_radius_);
+      const double d = dist2(r.pose);
       if (d < best) best = d, arrival = r.arrival;
     }
-    lag_time_ = recent_[(recent_count_ - 1) % kRecentSamples].arrival - arrival;
+    lag_time_ = newest_arrival - arrival;
   }
 }
 
@@ -546,18 +553,17 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
   // platform can always come to rest at the end of the known path within the bounds ahead.
   if (mode_ == Mode::kStream && (s_end != profile_.s_b() || path_.s_begin() > profile_.s_a())) {
     const double from = std::max(path_.s_begin(), state_.s);
-    const int segments = static_cast<int>(std::ceil(s_end - from));
-    profile_.build(path_, *kin_, from, s_end, config_.braking_margin,
-                   std::clamp(4 * segments + 1, 2, kStreamProfileNodes));
+    profile_.build_adaptive(path_, *kin_, from, s_end, config_.braking_margin, kStreamProfileLegStep);
   }
-  // The profile is a continuous-time braking curve (v^2 = 2 D r); braking in whole periods needs
-  // v^2 / (2 D) + v Ts / 2 <= r, so it is lowered by that half-period term (D: the deceleration now).
-  // It bounds sdot_k+1 at s_k+1 = s_k + (sdot_k + sdot_k+1) Ts / 2, which depends on the bound itself:
-  // two fixed-point iterations from the guess sdot_k+1 = sdot_k.
-  const double half = 0.5 * config_.braking_margin * std::max(0.0, -b.a_minus) * ts;
+  // The profile is a continuous-time braking curve; braking in whole periods travels up to half a
+  // period further at speed v, so the bound for sdot_k+1 is read that much beyond s_k+1 = s_k +
+  // (sdot_k + sdot_k+1) Ts / 2, which depends on the bound itself: fixed-point iterations from the
+  // guess sdot_k+1 = sdot_k.
+  // Near the end of the profile the extra look-ahead is at most half the distance left, so that the
+  // bound stays positive until the two-period landing takes over.
   auto profile_bound = [&](double v_next) {
-    const double v = profile_.limit(state_.s + 0.5 * (sdot + v_next) * ts);
-    return v >= kNoVelocityBound ? v : std::sqrt(half * half + v * v) - half;
+    const double s_next = state_.s + 0.5 * (sdot + v_next) * ts;
+    return profile_.limit(s_next + std::min(0.5 * v_next * ts, 0.5 * std::max(0.0, profile_.s_b() - s_next)));
   };
   double v_filter = std::min(v_scaled, profile_bound(sdot));
   v_filter = std::min(v_scaled, profile_bound(std::max(v_filter, 0.0)));
