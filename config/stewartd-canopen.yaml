@@ -21,6 +21,24 @@ canopen:
   counts_per_revolution: 131072   # set from the drives' data sheet
   lead: 0.01                      # [m/rev]
   offset: 1.425                   # leg length at 0 counts [m]; calibrate per drive below if needed
+  # Written to every drive at start-up and read back (docs/canopen.md, "Drive objects"); a value the
+  # drive does not take refuses the start with the drive, the object and both values.
+  drive_objects:
+    abort_connection: fault         # 0x6007: master heartbeat lost -> fault reaction on the quick-stop ramp
+    error_behaviour: no_change      # 0x1029:1: stay operational, so the master still sees the drive
+    quick_stop_option: 6            # 0x605A: quick-stop ramp, then hold in quick stop active
+    fault_reaction_option: 2        # 0x605E: quick-stop ramp, then fault (brake at rest)
+    # quick_stop_deceleration: 0.6  # [m/s^2] 0x6085; default: limits.acceleration of the rig file
+    # profile_deceleration: 0.3     # [m/s^2] 0x6084; default: half of it
+    following_error_window: 0.02    # [m] 0x6065
+    following_error_timeout_ms: 20  # 0x6066
+    position_limit_margin: 0.0005   # [m] 0x607D: the stroke minus this at both ends (below planner.stroke_margin)
+    # max_velocity: 0.24            # [m/s] 0x607F / 0x6080; default: 1.2 x limits.velocity
+  # 0x1018 of the drives, checked before anything is written (`stewartd --check-config --probe-bus` prints
+  # what the bus reports). Set it from the drives' EDS; per leg, `serial:` catches swapped node ids.
+  # identity: {vendor_id: 0x00000000, product_code: 0x00000000}
+  # sdo:                            # drive-specific writes, typed, read back (verify: false to skip that)
+  #   - {index: 0x2010, sub: 0, type: u16, value: 300}
   drives:
     - {node_id: 1}
     - {node_id: 2}

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "hal/canopen/drive_objects.hpp"
+
 namespace stewart::canopen {
 
 CanopenConfig::CanopenConfig() {
@@ -16,6 +18,26 @@ BusLoadInput CanopenConfig::bus_load_input() const noexcept {
   in.master_heartbeat_ms = master_heartbeat_ms;
   in.drive_heartbeat_ms = drive_heartbeat_ms;
   return in;
+}
+
+const char* to_string(SdoType type) noexcept {
+  switch (type) {
+    case SdoType::kI8:
+      return "i8";
+    case SdoType::kU8:
+      return "u8";
+    case SdoType::kI16:
+      return "i16";
+    case SdoType::kU16:
+      return "u16";
+    case SdoType::kI32:
+      return "i32";
+    case SdoType::kU32:
+      return "u32";
+    case SdoType::kString:
+      return "string";
+  }
+  return "?";
 }
 
 bool interpolation_period(std::uint32_t cycle_us, InterpolationPeriod& out) noexcept {
@@ -33,8 +55,156 @@ bool interpolation_period(std::uint32_t cycle_us, InterpolationPeriod& out) noex
 namespace {
 int int_in(const ConfigNode& node, const std::string& key, int lo, int hi, int fallback) {
   const int v = node.get_int(key, fallback);
-  if (v < lo || v > hi) throw node.error_at(key, fmt::format("value {} outside the allowed range [{}, {}]", v, lo, hi));
+  if (v < lo || v > hi)
+    throw node.error_at(key, fmt::format("value {} outside the allowed range [{}, {}]", v, lo, hi));
   return v;
+}
+
+/// An integer scalar in [lo, hi], decimal or 0x hex (as CANopen indices and codes are written).
+std::int64_t integer_of(const ConfigNode& node, std::int64_t lo, std::int64_t hi) {
+  const std::string text = node.as_string();
+  std::size_t used = 0;
+  long long v = 0;
+  try {
+    v = std::stoll(text, &used, 0);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (text.empty() || used != text.size())
+    throw node.error(fmt::format("expected an integer (or 0x hex), got '{}'", text));
+  if (v < lo || v > hi)
+    throw node.error(fmt::format("value {} outside the allowed range [{}, {}]", text, lo, hi));
+  return v;
+}
+
+std::uint32_t u32_of(const ConfigNode& node) {
+  return static_cast<std::uint32_t>(integer_of(node, 0, 0xFFFFFFFFll));
+}
+
+template <typename Enum>
+Enum named_option(const ConfigNode& node, std::initializer_list<std::pair<const char*, Enum>> names) {
+  const std::string text = node.as_string();
+  std::string allowed;
+  for (const auto& [name, value] : names) {
+    if (text == name) return value;
+    allowed += allowed.empty() ? name : std::string(" | ") + name;
+  }
+  throw node.error(fmt::format("'{}': expected {}", text, allowed));
+}
+
+std::vector<SdoWrite> parse_sdo_list(const ConfigNode& list) {
+  if (!list.is_sequence()) throw list.error("expected a sequence of {index, sub, type, value} entries");
+  std::vector<SdoWrite> out;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const ConfigNode e = list.at(i);
+    if (!e.is_map()) throw e.error("expected a map {index, sub, type, value[, verify]}");
+    e.expect_only({"index", "sub", "type", "value", "verify"});
+    SdoWrite w;
+    w.index = static_cast<std::uint16_t>(integer_of(e.at("index"), 0x1000, 0xFFFF));
+    w.sub = static_cast<std::uint8_t>(e.has("sub") ? integer_of(e.at("sub"), 0, 255) : 0);
+    w.type = named_option<SdoType>(e.at("type"), {{"i8", SdoType::kI8},
+                                                  {"u8", SdoType::kU8},
+                                                  {"i16", SdoType::kI16},
+                                                  {"u16", SdoType::kU16},
+                                                  {"i32", SdoType::kI32},
+                                                  {"u32", SdoType::kU32},
+                                                  {"string", SdoType::kString}});
+    w.verify = e.get_bool("verify", true);
+    const ConfigNode value = e.at("value");
+    w.text = value.as_string();
+    w.source = fmt::format("{}:{}", e.file(), e.line());
+    if (w.type == SdoType::kString) {
+      if (w.text.size() > 1024) throw value.error("string longer than 1024 bytes");
+      w.bytes.assign(w.text.begin(), w.text.end());
+    } else {
+      std::int64_t lo = 0, hi = 0;
+      std::size_t size = 0;
+      switch (w.type) {
+        case SdoType::kI8:
+          lo = -128;
+          hi = 127;
+          size = 1;
+          break;
+        case SdoType::kU8:
+          hi = 0xFF;
+          size = 1;
+          break;
+        case SdoType::kI16:
+          lo = -32768;
+          hi = 32767;
+          size = 2;
+          break;
+        case SdoType::kU16:
+          hi = 0xFFFF;
+          size = 2;
+          break;
+        case SdoType::kI32:
+          lo = -2147483648ll;
+          hi = 2147483647ll;
+          size = 4;
+          break;
+        default:
+          hi = 0xFFFFFFFFll;
+          size = 4;
+          break;
+      }
+      const auto v = static_cast<std::uint64_t>(integer_of(value, lo, hi));
+      for (std::size_t b = 0; b < size; ++b) w.bytes.push_back(static_cast<std::uint8_t>(v >> (8 * b)));
+    }
+    for (const auto& earlier : out) {
+      if (earlier.index == w.index && earlier.sub == w.sub) {
+        throw e.error_at("index", fmt::format("0x{:04X}:{:02X} already written by the entry at {}", w.index,
+                                              w.sub, earlier.source));
+      }
+    }
+    out.push_back(std::move(w));
+  }
+  return out;
+}
+
+void parse_drive_objects(const ConfigNode& node, DriveObjectSettings& o) {
+  if (!node.is_map()) throw node.error("expected a map");
+  node.expect_only({"abort_connection", "error_behaviour", "quick_stop_option", "fault_reaction_option",
+                    "quick_stop_deceleration", "profile_deceleration", "following_error_window",
+                    "following_error_timeout_ms", "position_limit_margin", "max_velocity"});
+  if (auto v = node.find("abort_connection")) {
+    o.abort_connection =
+        named_option<AbortConnection>(*v, {{"no_action", AbortConnection::kNoAction},
+                                           {"fault", AbortConnection::kFault},
+                                           {"disable_voltage", AbortConnection::kDisableVoltage},
+                                           {"quick_stop", AbortConnection::kQuickStop}});
+  }
+  if (auto v = node.find("error_behaviour")) {
+    o.error_behaviour =
+        named_option<ErrorBehaviour>(*v, {{"pre_operational", ErrorBehaviour::kPreOperational},
+                                          {"no_change", ErrorBehaviour::kNoChange},
+                                          {"stopped", ErrorBehaviour::kStopped}});
+  }
+  if (auto v = node.find("quick_stop_option")) {
+    const auto q = integer_of(*v, -32768, 32767);
+    if (q != 0 && q != 1 && q != 2 && q != 5 && q != 6) {
+      throw v->error(
+          fmt::format("{}: expected 0 (disable), 1 / 2 (slow / quick-stop ramp, then disable) or 5 / 6 "
+                      "(slow / quick-stop ramp, stay in quick stop active)",
+                      q));
+    }
+    o.quick_stop_option = static_cast<std::int16_t>(q);
+  }
+  if (auto v = node.find("fault_reaction_option")) {
+    const auto q = integer_of(*v, -32768, 32767);
+    if (q < 0 || q > 2)
+      throw v->error(fmt::format("{}: expected 0 (disable), 1 (slow-down ramp) or 2 (quick-stop ramp)", q));
+    o.fault_reaction_option = static_cast<std::int16_t>(q);
+  }
+  o.quick_stop_deceleration =
+      node.get_double_in("quick_stop_deceleration", 1e-3, 1e3, o.quick_stop_deceleration);
+  o.profile_deceleration = node.get_double_in("profile_deceleration", 1e-3, 1e3, o.profile_deceleration);
+  o.following_error_window =
+      node.get_double_in("following_error_window", 1e-6, 1.0, o.following_error_window);
+  o.following_error_timeout_ms = static_cast<std::uint16_t>(
+      int_in(node, "following_error_timeout_ms", 0, 65535, o.following_error_timeout_ms));
+  o.position_limit_margin = node.get_double_in("position_limit_margin", 0.0, 1.0, o.position_limit_margin);
+  o.max_velocity = node.get_double_in("max_velocity", 1e-4, 100.0, o.max_velocity);
 }
 
 DriveUnits parse_units(const ConfigNode& node, const DriveUnits& fallback) {
@@ -48,44 +218,85 @@ DriveUnits parse_units(const ConfigNode& node, const DriveUnits& fallback) {
 
 CanopenConfig parse_canopen_config(const ConfigNode& section) {
   if (!section.is_map()) throw section.error("expected a map (the canopen section)");
-  section.expect_only({"interface", "bitrate", "cycle_us", "master_node_id", "master_heartbeat_ms",
-                       "drive_heartbeat_ms", "heartbeat_timeout_ms", "drive_consumer_timeout_ms", "sdo_timeout_ms",
-                       "sdo_retries", "boot_timeout_ms", "enable_timeout_ms", "tpdo_missing_cycles",
-                       "counts_per_revolution", "lead", "offset", "drives", "simulation"});
+  section.expect_only({"interface",
+                       "bitrate",
+                       "cycle_us",
+                       "master_node_id",
+                       "master_heartbeat_ms",
+                       "drive_heartbeat_ms",
+                       "heartbeat_timeout_ms",
+                       "drive_consumer_timeout_ms",
+                       "sdo_timeout_ms",
+                       "sdo_retries",
+                       "boot_timeout_ms",
+                       "enable_timeout_ms",
+                       "tpdo_missing_cycles",
+                       "counts_per_revolution",
+                       "lead",
+                       "offset",
+                       "drive_objects",
+                       "identity",
+                       "sdo",
+                       "drives",
+                       "simulation"});
   CanopenConfig c;
   c.interface = section.get_string("interface", c.interface);
   if (c.interface.empty()) throw section.error_at("interface", "must not be empty");
-  c.bitrate = static_cast<std::uint32_t>(int_in(section, "bitrate", 10'000, 1'000'000, static_cast<int>(c.bitrate)));
-  c.cycle_us = static_cast<std::uint32_t>(int_in(section, "cycle_us", 250, 1'000'000, static_cast<int>(c.cycle_us)));
+  c.bitrate =
+      static_cast<std::uint32_t>(int_in(section, "bitrate", 10'000, 1'000'000, static_cast<int>(c.bitrate)));
+  c.cycle_us =
+      static_cast<std::uint32_t>(int_in(section, "cycle_us", 250, 1'000'000, static_cast<int>(c.cycle_us)));
   if (InterpolationPeriod ip; !interpolation_period(c.cycle_us, ip)) {
-    throw section.error_at("cycle_us", fmt::format("{} us cannot be written to 0x60C2 (value 1..255 times 10^-3..10^-6 s)",
-                                                   c.cycle_us));
+    throw section.error_at(
+        "cycle_us",
+        fmt::format("{} us cannot be written to 0x60C2 (value 1..255 times 10^-3..10^-6 s)", c.cycle_us));
   }
   c.master_node_id = static_cast<NodeId>(int_in(section, "master_node_id", 1, 127, c.master_node_id));
-  c.master_heartbeat_ms = static_cast<std::uint16_t>(int_in(section, "master_heartbeat_ms", 1, 10'000, c.master_heartbeat_ms));
-  c.drive_heartbeat_ms = static_cast<std::uint16_t>(int_in(section, "drive_heartbeat_ms", 1, 10'000, c.drive_heartbeat_ms));
-  c.heartbeat_timeout_ms = static_cast<std::uint16_t>(int_in(section, "heartbeat_timeout_ms", 1, 60'000, c.heartbeat_timeout_ms));
-  c.drive_consumer_timeout_ms =
-      static_cast<std::uint16_t>(int_in(section, "drive_consumer_timeout_ms", 1, 60'000, c.drive_consumer_timeout_ms));
-  c.sdo_timeout_ms = static_cast<std::uint32_t>(int_in(section, "sdo_timeout_ms", 1, 60'000, static_cast<int>(c.sdo_timeout_ms)));
-  c.sdo_retries = static_cast<std::uint32_t>(int_in(section, "sdo_retries", 0, 10, static_cast<int>(c.sdo_retries)));
-  c.boot_timeout_ms = static_cast<std::uint32_t>(int_in(section, "boot_timeout_ms", 1, 600'000, static_cast<int>(c.boot_timeout_ms)));
-  c.enable_timeout_ms = static_cast<std::uint32_t>(int_in(section, "enable_timeout_ms", 1, 60'000, static_cast<int>(c.enable_timeout_ms)));
-  c.tpdo_missing_cycles = static_cast<std::uint32_t>(int_in(section, "tpdo_missing_cycles", 1, 1000, static_cast<int>(c.tpdo_missing_cycles)));
+  c.master_heartbeat_ms =
+      static_cast<std::uint16_t>(int_in(section, "master_heartbeat_ms", 1, 10'000, c.master_heartbeat_ms));
+  c.drive_heartbeat_ms =
+      static_cast<std::uint16_t>(int_in(section, "drive_heartbeat_ms", 1, 10'000, c.drive_heartbeat_ms));
+  c.heartbeat_timeout_ms =
+      static_cast<std::uint16_t>(int_in(section, "heartbeat_timeout_ms", 1, 60'000, c.heartbeat_timeout_ms));
+  c.drive_consumer_timeout_ms = static_cast<std::uint16_t>(
+      int_in(section, "drive_consumer_timeout_ms", 1, 60'000, c.drive_consumer_timeout_ms));
+  c.sdo_timeout_ms = static_cast<std::uint32_t>(
+      int_in(section, "sdo_timeout_ms", 1, 60'000, static_cast<int>(c.sdo_timeout_ms)));
+  c.sdo_retries =
+      static_cast<std::uint32_t>(int_in(section, "sdo_retries", 0, 10, static_cast<int>(c.sdo_retries)));
+  c.boot_timeout_ms = static_cast<std::uint32_t>(
+      int_in(section, "boot_timeout_ms", 1, 600'000, static_cast<int>(c.boot_timeout_ms)));
+  c.enable_timeout_ms = static_cast<std::uint32_t>(
+      int_in(section, "enable_timeout_ms", 1, 60'000, static_cast<int>(c.enable_timeout_ms)));
+  c.tpdo_missing_cycles = static_cast<std::uint32_t>(
+      int_in(section, "tpdo_missing_cycles", 1, 1000, static_cast<int>(c.tpdo_missing_cycles)));
 
   if (c.heartbeat_timeout_ms <= c.drive_heartbeat_ms) {
-    throw section.error_at("heartbeat_timeout_ms",
-                           fmt::format("{} ms must be longer than drive_heartbeat_ms ({} ms), or every drive is lost",
-                                       c.heartbeat_timeout_ms, c.drive_heartbeat_ms));
+    throw section.error_at(
+        "heartbeat_timeout_ms",
+        fmt::format("{} ms must be longer than drive_heartbeat_ms ({} ms), or every drive is lost",
+                    c.heartbeat_timeout_ms, c.drive_heartbeat_ms));
   }
   if (c.drive_consumer_timeout_ms <= c.master_heartbeat_ms) {
-    throw section.error_at("drive_consumer_timeout_ms",
-                           fmt::format("{} ms must be longer than master_heartbeat_ms ({} ms), or the drives quick-stop "
-                                       "while the master is alive", c.drive_consumer_timeout_ms, c.master_heartbeat_ms));
+    throw section.error_at(
+        "drive_consumer_timeout_ms",
+        fmt::format("{} ms must be longer than master_heartbeat_ms ({} ms), or the drives quick-stop "
+                    "while the master is alive",
+                    c.drive_consumer_timeout_ms, c.master_heartbeat_ms));
   }
   if (static_cast<std::uint64_t>(c.heartbeat_timeout_ms) * 1000 < 2ull * c.cycle_us) {
     throw section.error_at("heartbeat_timeout_ms", "must cover at least two cycles");
   }
+
+  if (auto objects = section.find("drive_objects")) parse_drive_objects(*objects, c.objects);
+  if (auto identity = section.find("identity")) {
+    if (!identity->is_map()) throw identity->error("expected a map {vendor_id, product_code[, revision]}");
+    identity->expect_only({"vendor_id", "product_code", "revision"});
+    if (auto v = identity->find("vendor_id")) c.identity.vendor_id = u32_of(*v);
+    if (auto v = identity->find("product_code")) c.identity.product_code = u32_of(*v);
+    if (auto v = identity->find("revision")) c.identity.revision = u32_of(*v);
+  }
+  if (auto sdo = section.find("sdo")) c.sdo = parse_sdo_list(*sdo);
 
   const DriveUnits defaults = parse_units(section, DriveUnits{});
   const ConfigNode drives = section.at("drives");
@@ -95,7 +306,7 @@ CanopenConfig parse_canopen_config(const ConfigNode& section) {
   for (std::size_t i = 0; i < kLegs; ++i) {
     const ConfigNode d = drives.at(i);
     if (!d.is_map()) throw d.error("expected a map with node_id");
-    d.expect_only({"node_id", "counts_per_revolution", "lead", "offset"});
+    d.expect_only({"node_id", "counts_per_revolution", "lead", "offset", "serial", "sdo"});
     const int id = d.get_int("node_id");
     if (!valid_node_id(id)) throw d.error_at("node_id", fmt::format("node id {} outside 1..127", id));
     if (id == c.master_node_id) {
@@ -108,12 +319,25 @@ CanopenConfig parse_canopen_config(const ConfigNode& section) {
     }
     c.drives[i].node_id = static_cast<NodeId>(id);
     c.drives[i].units = parse_units(d, defaults);
+    if (auto serial = d.find("serial")) c.drives[i].serial = u32_of(*serial);
+    if (auto sdo = d.find("sdo")) {
+      c.drives[i].sdo = parse_sdo_list(*sdo);
+      for (const auto& w : c.drives[i].sdo) {
+        for (const auto& common : c.sdo) {
+          if (common.index == w.index && common.sub == w.sub) {
+            throw sdo->error(
+                fmt::format("0x{:04X}:{:02X} is also in the common sdo list ({}): write it in one place",
+                            w.index, w.sub, common.source));
+          }
+        }
+      }
+    }
   }
 
   if (auto sim = section.find("simulation")) {
     if (!sim->is_map()) throw sim->error("expected a map");
-    sim->expect_only({"natural_frequency", "damping", "max_velocity", "max_acceleration", "following_error_limit",
-                      "initial_length"});
+    sim->expect_only({"natural_frequency", "damping", "max_velocity", "max_acceleration",
+                      "following_error_limit", "initial_length", "vendor_id", "product_code", "revision"});
     auto& s = c.simulation;
     s.servo.natural_frequency = sim->get_positive("natural_frequency", s.servo.natural_frequency);
     s.servo.damping = sim->get_positive("damping", s.servo.damping);
@@ -121,16 +345,61 @@ CanopenConfig parse_canopen_config(const ConfigNode& section) {
     s.servo.max_acceleration = sim->get_positive("max_acceleration", s.servo.max_acceleration);
     s.following_error_limit = sim->get_positive("following_error_limit", s.following_error_limit);
     if (sim->has("initial_length")) s.initial_length = sim->get_double("initial_length");
+    if (auto v = sim->find("vendor_id")) s.vendor_id = u32_of(*v);
+    if (auto v = sim->find("product_code")) s.product_code = u32_of(*v);
+    if (auto v = sim->find("revision")) s.revision = u32_of(*v);
   }
 
   const BusLoad load = compute_bus_load(c.bus_load_input());
   if (load.total > kMaxBusLoad) {
-    throw section.error_at("cycle_us", fmt::format("bus load {:.1f} % (cyclic {:.1f} % + heartbeats {:.1f} %) at {} us "
-                                                   "and {} bit/s exceeds {:.0f} %",
-                                                   100 * load.total, 100 * load.cyclic, 100 * load.heartbeat, c.cycle_us,
-                                                   c.bitrate, 100 * kMaxBusLoad));
+    throw section.error_at("cycle_us",
+                           fmt::format("bus load {:.1f} % (cyclic {:.1f} % + heartbeats {:.1f} %) at {} us "
+                                       "and {} bit/s exceeds {:.0f} %",
+                                       100 * load.total, 100 * load.cyclic, 100 * load.heartbeat, c.cycle_us,
+                                       c.bitrate, 100 * kMaxBusLoad));
   }
   return c;
+}
+
+void check_drive_objects(const CanopenConfig& config, const ConfigNode& section) {
+  const ResolvedDriveObjects r = resolve_drive_objects(config);
+  const auto& s = r.settings;
+  const auto& l = config.limits;
+  const auto objects = section.find("drive_objects");
+  const auto error = [&](const char* key, const std::string& message) {
+    if (objects && objects->has(key)) return objects->error_at(key, message);
+    return objects ? objects->error(fmt::format("{}: {}", key, message))
+                   : section.error(fmt::format("drive_objects.{} (default): {}", key, message));
+  };
+  if (s.position_limit_margin >= config.command_margin) {
+    throw error(
+        "position_limit_margin",
+        fmt::format(
+            "{} m must be below planner.stroke_margin ({} m), or the drives clamp targets the planner "
+            "may command",
+            s.position_limit_margin, config.command_margin));
+  }
+  if (r.position_min >= r.position_max) {
+    throw error("position_limit_margin",
+                fmt::format("leaves no stroke ({:.4f} .. {:.4f} m)", r.position_min, r.position_max));
+  }
+  if (s.max_velocity < l.velocity) {
+    throw error("max_velocity",
+                fmt::format("{} m/s is below the leg velocity limit {} m/s: the drives would cap "
+                            "commanded motion",
+                            s.max_velocity, l.velocity));
+  }
+  if (!(s.quick_stop_deceleration > 0) || !(s.profile_deceleration > 0)) {
+    throw error("quick_stop_deceleration",
+                "the decelerations must be positive (the leg acceleration limit is 0?)");
+  }
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    try {
+      (void)drive_object_writes(config, i);
+    } catch (const std::invalid_argument& e) {
+      throw error("position_limit_margin", e.what());
+    }
+  }
 }
 
 }  // namespace stewart::canopen

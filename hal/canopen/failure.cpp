@@ -28,6 +28,8 @@ const char* to_string(FailureKind kind) noexcept {
     case FailureKind::kBusOff: return "bus-off";
     case FailureKind::kSendFailed: return "send failed";
     case FailureKind::kBadTarget: return "bad target";
+    case FailureKind::kVerifyMismatch: return "read-back mismatch";
+    case FailureKind::kIdentityMismatch: return "identity mismatch";
   }
   return "unknown";
 }
@@ -73,6 +75,14 @@ std::string describe(const Failure& f) {
     case FailureKind::kSendFailed:
       return fmt::format("{}: frame could not be sent ({})", who, std::strerror(static_cast<int>(f.code)));
     case FailureKind::kBadTarget: return fmt::format("{}: target position not finite or outside the count range", who);
+    case FailureKind::kVerifyMismatch:
+      return fmt::format("{}: 0x{:04X}:{:02X} read back {} (0x{:08X}) after writing {} (0x{:08X})", who, f.index, f.sub,
+                         f.detail, f.detail, f.code, f.code);
+    case FailureKind::kIdentityMismatch: {
+      static constexpr const char* kField[] = {"?", "vendor id", "product code", "revision number", "serial number"};
+      return fmt::format("{}: identity 0x1018:{:02X} ({}) is 0x{:08X}, the config expects 0x{:08X}", who, f.sub,
+                         kField[f.sub <= 4 ? f.sub : 0], f.detail, f.code);
+    }
   }
   return "unknown failure";
 }

@@ -28,6 +28,8 @@ enum class FailureKind : std::uint8_t {
   kBusOff,            ///< the CAN controller is bus-off
   kSendFailed,        ///< a frame could not be queued (code = errno value)
   kBadTarget,         ///< a target was not finite or outside the drive's count range
+  kVerifyMismatch,    ///< an object read back differs from what was written (code = written, detail = read)
+  kIdentityMismatch,  ///< 0x1018:sub differs from the config (code = expected, detail = read)
 };
 
 const char* to_string(FailureKind kind) noexcept;

@@ -4,7 +4,9 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <string_view>
 
+#include "hal/canopen/drive_objects.hpp"
 #include "hal/canopen/pdo.hpp"
 #include "hal/canopen/sdo.hpp"
 
@@ -136,11 +138,13 @@ void Master::produce_heartbeat(TimePoint t) noexcept {
 
 // ---------------------------------------------------------------- set-up
 
-void Master::fail_setup(const Failure& failure) {
+void Master::fail_setup(const Failure& failure) { fail_setup(failure, describe(failure)); }
+
+void Master::fail_setup(const Failure& failure, const std::string& message) {
   if (!last_failure_) last_failure_ = failure;
   const int leg = leg_of(failure.node);
   if (leg >= 0) mark_failed(static_cast<std::size_t>(leg), failure);
-  throw CanopenError(failure);
+  throw CanopenError(failure, leg >= 0 ? fmt::format("leg {}: {}", leg, message) : message);
 }
 
 void Master::mark_failed(std::size_t leg, const Failure& failure) noexcept {
@@ -234,13 +238,95 @@ void Master::configure() {
     } catch (const CanopenError& e) {
       if (!last_failure_) last_failure_ = e.failure();
       if (e.failure().node != 0) mark_failed(i, e.failure());
-      throw;
+      const std::string prefix = fmt::format("leg {}: ", i);
+      if (std::string_view(e.what()).substr(0, prefix.size()) == prefix) throw;
+      throw CanopenError(e.failure(), prefix + e.what());  // every set-up message names the leg
     }
   }
   configured_ = true;
+  const ResolvedDriveObjects objects = resolve_drive_objects(config_);
+  std::size_t per_drive_writes = 0;
+  for (const auto& d : config_.drives) per_drive_writes += d.sdo.size();
+  spdlog::info("canopen: drive objects read back on all {} drives: 0x6007 {}, 0x605A {}, 0x605E {}, quick stop "
+               "{:.3f} m/s^2, slow-down {:.3f} m/s^2, following error {:.1f} mm / {} ms, software limits "
+               "{:.4f} .. {:.4f} m, max velocity {:.3f} m/s, {} extra SDO writes to every drive + {} to single drives",
+               kLegs, to_string(objects.settings.abort_connection), objects.settings.quick_stop_option,
+               objects.settings.fault_reaction_option, objects.settings.quick_stop_deceleration,
+               objects.settings.profile_deceleration, objects.settings.following_error_window * 1e3,
+               objects.settings.following_error_timeout_ms, objects.position_min, objects.position_max,
+               objects.settings.max_velocity, config_.sdo.size(), per_drive_writes);
+  if (!config_.identity.vendor_id && !config_.identity.product_code) {
+    spdlog::warn("canopen: canopen.identity is not set: the drives' vendor (node {}: 0x{:08X}) and product code are "
+                 "not checked", drives_[0].node, drives_[0].identity[0]);
+  }
   spdlog::info("canopen: {} drives configured (CSP, 6-byte RPDO/TPDO on every SYNC, heartbeat {} ms, consumer "
                "time-out on the master {} ms)",
                kLegs, config_.drive_heartbeat_ms, config_.drive_consumer_timeout_ms);
+}
+
+void Master::write_verified(std::size_t leg, std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                            std::uint8_t size, std::uint32_t compare_mask, bool is_signed) {
+  const NodeId n = drives_[leg].node;
+  sdo_.download(n, index, sub, value, size);
+  const std::uint32_t back = sdo_.upload(n, index, sub);
+  const std::uint32_t size_mask = size >= 4 ? 0xFFFFFFFFu : (1u << (8 * size)) - 1u;
+  if (((back ^ value) & compare_mask & size_mask) == 0) return;
+  Failure f{FailureKind::kVerifyMismatch, n};
+  f.index = index;
+  f.sub = sub;
+  f.code = value;
+  f.detail = back;
+  fail_setup(f, fmt::format("node {}: 0x{:04X}:{:02X} read back {} after writing {}: the drive did not take the value, "
+                            "refusing to enable",
+                            n, index, sub, format_object_value(back, size, is_signed),
+                            format_object_value(value, size, is_signed)));
+}
+
+void Master::write_user_sdo(std::size_t leg, const SdoWrite& w) {
+  const NodeId n = drives_[leg].node;
+  sdo_.download_bytes(n, w.index, w.sub, w.bytes);
+  if (!w.verify) return;
+  const std::vector<std::uint8_t> back = sdo_.upload_bytes(n, w.index, w.sub);
+  if (back == w.bytes) return;
+  std::string shown;
+  if (w.type == SdoType::kString) {
+    shown = fmt::format("\"{}\"", std::string(back.begin(), back.end()));
+  } else {
+    std::uint32_t raw = 0;
+    for (std::size_t i = 0; i < back.size() && i < 4; ++i) raw |= static_cast<std::uint32_t>(back[i]) << (8 * i);
+    const bool is_signed = w.type == SdoType::kI8 || w.type == SdoType::kI16 || w.type == SdoType::kI32;
+    shown = back.size() == w.bytes.size() ? format_object_value(raw, static_cast<std::uint8_t>(back.size()), is_signed)
+                                          : fmt::format("{} bytes", back.size());
+  }
+  Failure f{FailureKind::kVerifyMismatch, n};
+  f.index = w.index;
+  f.sub = w.sub;
+  fail_setup(f, fmt::format("node {}: 0x{:04X}:{:02X} ({} from the sdo entry at {}) read back {} after writing {}, "
+                            "refusing to enable",
+                            n, w.index, w.sub, to_string(w.type), w.source, shown,
+                            w.type == SdoType::kString ? fmt::format("\"{}\"", w.text) : w.text));
+}
+
+void Master::check_identity(std::size_t leg) {
+  const NodeId n = drives_[leg].node;
+  const std::optional<std::uint32_t> expected[4] = {config_.identity.vendor_id, config_.identity.product_code,
+                                                    config_.identity.revision, config_.drives[leg].serial};
+  for (std::uint8_t sub = 1; sub <= 4; ++sub) {
+    // 0x1018:1 is mandatory (CiA 301); the others are read only when the config checks them.
+    if (sub > 1 && !expected[sub - 1]) continue;
+    const std::uint32_t value = sdo_.upload(n, object::kIdentity, sub);
+    drives_[leg].identity[sub - 1u] = value;
+    if (expected[sub - 1] && *expected[sub - 1] != value) {
+      Failure f{FailureKind::kIdentityMismatch, n};
+      f.index = object::kIdentity;
+      f.sub = sub;
+      f.code = *expected[sub - 1];
+      f.detail = value;
+      fail_setup(f, describe(f) + (sub == 4 ? ": another leg's drive answers on this node id (swapped node ids?), "
+                                              "refusing to start"
+                                            : ": not the drive this rig is configured for, refusing to start"));
+    }
+  }
 }
 
 void Master::configure_drive(std::size_t leg) {
@@ -251,36 +337,47 @@ void Master::configure_drive(std::size_t leg) {
     f.code = device_type;
     fail_setup(f);
   }
-  sdo_.download(n, obj::kProducerHeartbeat, 0, config_.drive_heartbeat_ms, 2);
-  sdo_.download(n, obj::kConsumerHeartbeat, 1,
-                (static_cast<std::uint32_t>(config_.master_node_id) << 16) | config_.drive_consumer_timeout_ms, 4);
+  check_identity(leg);
+  write_verified(leg, obj::kProducerHeartbeat, 0, config_.drive_heartbeat_ms, 2);
+  write_verified(leg, obj::kConsumerHeartbeat, 1,
+                 (static_cast<std::uint32_t>(config_.master_node_id) << 16) | config_.drive_consumer_timeout_ms, 4);
   InterpolationPeriod ip;
   interpolation_period(config_.cycle_us, ip);  // validated by the config parser
-  sdo_.download(n, obj::kInterpolationPeriod, 1, ip.value, 1);
-  sdo_.download(n, obj::kInterpolationPeriod, 2, static_cast<std::uint8_t>(ip.exponent), 1);
-  sdo_.download(n, obj::kCyclePeriod, 0, config_.cycle_us, 4);
+  write_verified(leg, obj::kInterpolationPeriod, 1, ip.value, 1);
+  write_verified(leg, obj::kInterpolationPeriod, 2, static_cast<std::uint8_t>(ip.exponent), 1, 0xFFFFFFFFu, true);
+  write_verified(leg, obj::kCyclePeriod, 0, config_.cycle_us, 4);
 
-  // One 6-byte RPDO and one 6-byte TPDO (CiA 301 remap procedure); PDO 2..4 switched off.
+  // One 6-byte RPDO and one 6-byte TPDO (CiA 301 remap procedure); PDO 2..4 switched off. A PDO COB-ID
+  // is compared without bits 29/30 (frame type, RTR allowed): drives fix those and report them set.
+  constexpr std::uint32_t kCobIdMask = 0x9FFFFFFFu;
   const auto remap = [&](std::uint16_t comm, std::uint16_t mapping, std::uint32_t cob_id, std::uint32_t first,
                          std::uint32_t second) {
-    sdo_.download(n, comm, 1, kPdoInvalid | cob_id, 4);
-    sdo_.download(n, comm, 2, kSyncEveryCycle, 1);
-    sdo_.download(n, mapping, 0, 0, 1);
-    sdo_.download(n, mapping, 1, first, 4);
-    sdo_.download(n, mapping, 2, second, 4);
-    sdo_.download(n, mapping, 0, 2, 1);
-    sdo_.download(n, comm, 1, cob_id, 4);
+    write_verified(leg, comm, 1, kPdoInvalid | cob_id, 4, kCobIdMask);
+    write_verified(leg, comm, 2, kSyncEveryCycle, 1);
+    write_verified(leg, mapping, 0, 0, 1);
+    write_verified(leg, mapping, 1, first, 4);
+    write_verified(leg, mapping, 2, second, 4);
+    write_verified(leg, mapping, 0, 2, 1);
+    write_verified(leg, comm, 1, cob_id, 4, kCobIdMask);
   };
   remap(obj::kRpdoCommunication, obj::kRpdoMapping, cob::kRpdo1 + n, kMapControlword, kMapTargetPosition);
   remap(obj::kTpdoCommunication, obj::kTpdoMapping, cob::kTpdo1 + n, kMapStatusword, kMapActualPosition);
   for (std::uint16_t k = 1; k < 4; ++k) {
-    sdo_.download(n, static_cast<std::uint16_t>(obj::kRpdoCommunication + k), 1,
-                  kPdoInvalid | (cob::kRpdo1 + 0x100u * k + n), 4);
-    sdo_.download(n, static_cast<std::uint16_t>(obj::kTpdoCommunication + k), 1,
-                  kPdoInvalid | (cob::kTpdo1 + 0x100u * k + n), 4);
+    write_verified(leg, static_cast<std::uint16_t>(obj::kRpdoCommunication + k), 1,
+                   kPdoInvalid | (cob::kRpdo1 + 0x100u * k + n), 4, kCobIdMask);
+    write_verified(leg, static_cast<std::uint16_t>(obj::kTpdoCommunication + k), 1,
+                   kPdoInvalid | (cob::kTpdo1 + 0x100u * k + n), 4, kCobIdMask);
   }
 
-  sdo_.download(n, obj::kModeOfOperation, 0, static_cast<std::uint8_t>(cia402::kModeCsp), 1);
+  // The safety objects (what the drive does on its own when the master is gone or it faults), then
+  // the rig's own list: all read back.
+  for (const ObjectWrite& w : drive_object_writes(config_, leg)) {
+    write_verified(leg, w.index, w.sub, w.value, w.size, 0xFFFFFFFFu, w.is_signed);
+  }
+  for (const SdoWrite& w : config_.sdo) write_user_sdo(leg, w);
+  for (const SdoWrite& w : config_.drives[leg].sdo) write_user_sdo(leg, w);
+
+  write_verified(leg, obj::kModeOfOperation, 0, static_cast<std::uint8_t>(cia402::kModeCsp), 1, 0xFFFFFFFFu, true);
   // Drives may take a moment to show the new mode: poll 0x6061 for up to the enable time-out.
   const TimePoint mode_deadline = now() + milliseconds{config_.enable_timeout_ms};
   for (;;) {

@@ -4,8 +4,10 @@
 // Lifecycle (set-up code: may block, allocate, log and throw CanopenError with the reason):
 //   Master master(bus, config);        // checks the bus load (refuses > 90 %)
 //   master.configure();                // NMT reset communication, boot-up of every node, SDO
-//                                      // configuration (0x1000, 0x1017, 0x1016, 0x60C2, 0x1006, PDO remap,
-//                                      // CSP), drives left pre-operational and disabled
+//                                      // configuration (0x1000, 0x1018 identity, 0x1017, 0x1016, 0x60C2,
+//                                      // 0x1006, PDO remap, CSP, the drive objects of drive_objects.hpp,
+//                                      // the config's sdo lists), every write read back and compared;
+//                                      // drives left pre-operational and disabled
 //   master.activate();                 // NMT start; waits for every heartbeat to say operational
 //   loop every cycle (RT thread, noexcept, no allocation, never blocks):
 //     master.cycle_read(now);          // TPDOs, EMCY, heartbeats since the last cycle; time-outs
@@ -68,6 +70,8 @@ struct DriveStatus {
   std::uint64_t emcy_count = 0;
   hal::DriveState hal_state = hal::DriveState::kOffline;
   Failure failure{};                 ///< latched reason, kind kNone when fine
+  /// 0x1018 sub 1..4 as read at configuration (vendor, product, revision, serial); 0 where not read.
+  std::array<std::uint32_t, 4> identity{};
 };
 
 /// Hooks for deterministic tests and for the simulated backend; the defaults use the steady clock
@@ -150,6 +154,13 @@ class Master final : private SdoLink {
   bool wait_until(TimePoint deadline, const std::function<bool()>& pred);
   void send_setup(const can::CanFrame& frame);
   void configure_drive(std::size_t leg);
+  void check_identity(std::size_t leg);
+  /// SDO download, then upload of the same object; the bits of `compare_mask` must match, else
+  /// kVerifyMismatch naming the leg, the object and both values.
+  void write_verified(std::size_t leg, std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size,
+                      std::uint32_t compare_mask = 0xFFFFFFFFu, bool is_signed = false);
+  void write_user_sdo(std::size_t leg, const SdoWrite& write);
+  [[noreturn]] void fail_setup(const Failure& failure, const std::string& message);
   void produce_heartbeat(TimePoint now) noexcept;
   [[noreturn]] void fail_setup(const Failure& failure);
   void mark_failed(std::size_t leg, const Failure& failure) noexcept;

@@ -2,6 +2,10 @@
 
 #include <cmath>
 
+#include <algorithm>
+#include <cstring>
+
+#include "hal/canopen/drive_objects.hpp"
 #include "hal/canopen/emcy.hpp"
 #include "hal/canopen/pdo.hpp"
 #include "hal/canopen/sdo.hpp"
@@ -16,9 +20,16 @@ namespace obj = canopen::cia402::object;
 namespace cob = canopen::cob;
 
 namespace {
-constexpr std::uint32_t abort(SdoAbort a) noexcept { return static_cast<std::uint32_t>(a); }
+constexpr std::uint32_t abort(SdoAbort a) noexcept {
+  return static_cast<std::uint32_t>(a);
+}
 constexpr double kStoppedVelocity = 1e-4;  ///< [m/s] below this a stopping ramp is complete
 constexpr std::uint8_t kRegGeneric = 0x01, kRegCommunication = 0x10, kRegProfile = 0x20;
+constexpr std::uint16_t kInternalLimit = 1u << 11;  ///< statusword bit 11
+constexpr std::uint16_t kLabel = 0x2000, kVendorParameters = 0x2001;
+constexpr const char* kDeviceName = "stewartd simulated CiA 402 drive";
+constexpr const char* kHardwareVersion = "sim";
+constexpr const char* kSoftwareVersion = "stewart-drivesim 1";
 
 bool power_on_state(State s) noexcept {
   return s == State::kSwitchedOn || s == State::kOperationEnabled || s == State::kQuickStopActive ||
@@ -26,12 +37,35 @@ bool power_on_state(State s) noexcept {
 }
 }  // namespace
 
-SimulatedDrive::SimulatedDrive(const SimulatedDriveParams& params) noexcept : p_(params), servo_(params.servo) {
+SimulatedDrive::SimulatedDrive(const SimulatedDriveParams& params) noexcept
+    : p_(params), servo_(params.servo) {
   servo_.reset(p_.initial_length);
   command_ = p_.initial_length;
+  objects_ = factory_objects();
 }
 
-double SimulatedDrive::period_s() const noexcept { return ip_value_ * std::pow(10.0, ip_exponent_); }
+DriveObjectValues SimulatedDrive::factory_objects() const noexcept {
+  DriveObjectValues o;
+  const double cpm = p_.units.counts_per_metre();
+  o.profile_deceleration = static_cast<std::uint32_t>(std::lround(p_.servo.max_acceleration * cpm));
+  o.quick_stop_deceleration = o.profile_deceleration;
+  o.following_error_window = static_cast<std::uint32_t>(std::lround(p_.following_error_limit * cpm));
+  o.max_profile_velocity = static_cast<std::uint32_t>(std::lround(p_.servo.max_velocity * cpm));
+  o.max_motor_speed = static_cast<std::uint32_t>(std::lround(p_.servo.max_velocity / p_.units.lead * 60.0));
+  return o;
+}
+
+void SimulatedDrive::apply_velocity_cap() noexcept {
+  const double cpm = p_.units.counts_per_metre();
+  double cap = p_.servo.max_velocity;
+  cap = std::min(cap, objects_.max_profile_velocity / cpm);
+  cap = std::min(cap, objects_.max_motor_speed * p_.units.lead / 60.0);
+  servo_.set_max_velocity(cap);
+}
+
+double SimulatedDrive::period_s() const noexcept {
+  return ip_value_ * std::pow(10.0, ip_exponent_);
+}
 
 std::int32_t SimulatedDrive::actual_counts() const noexcept {
   std::int32_t c = 0;
@@ -45,7 +79,9 @@ std::uint16_t SimulatedDrive::statusword() const noexcept {
   if (state_ == State::kReadyToSwitchOn || power_on_state(state_)) w |= sw::kVoltageEnabled;
   w |= sw::kRemote;
   if (following_error_) w |= sw::kFollowingError;
-  if (state_ == State::kOperationEnabled && std::abs(command_ - servo_.state().position) < 1.0 / p_.units.counts_per_metre()) {
+  if (internal_limit_) w |= kInternalLimit;
+  if (state_ == State::kOperationEnabled &&
+      std::abs(command_ - servo_.state().position) < 1.0 / p_.units.counts_per_metre()) {
     w |= sw::kTargetReached;
   }
   return w;
@@ -69,6 +105,8 @@ void SimulatedDrive::reset_communication() noexcept {
   tpdo_map_ = PdoMap{1, {canopen::kMapStatusword, 0, 0, 0}};
   sync_count_ = 0;
   rpdo_pending_ = false;
+  objects_.error_behaviour = DriveObjectValues{}.error_behaviour;  // 0x1029 is a communication object
+  transfer_.mode = SdoTransfer::Mode::kIdle;
 }
 
 void SimulatedDrive::reset_application() noexcept {
@@ -79,7 +117,12 @@ void SimulatedDrive::reset_application() noexcept {
   ip_exponent_ = -3;
   error_register_ = 0;
   following_error_ = false;
+  following_error_time_ = 0.0;
+  internal_limit_ = false;
+  ramp_deceleration_ = 0.0;
   pending_fault_ = 0;
+  objects_ = factory_objects();
+  apply_velocity_cap();
   command_ = servo_.state().position;
   target_counts_ = actual_counts();
   servo_.reset(servo_.state().position);
@@ -94,9 +137,40 @@ void SimulatedDrive::boot(can::CanBus& bus, TimePoint now) noexcept {
 }
 
 void SimulatedDrive::power_on(can::CanBus& bus, TimePoint now) noexcept {
+  powered_ = true;
   reset_communication();
   reset_application();
   boot(bus, now);
+}
+
+void SimulatedDrive::power_off() noexcept {
+  power_stage_off();  // the brake engages: the cylinder stands where it is
+  powered_ = false;
+  state_ = State::kNotReadyToSwitchOn;
+  nmt_ = NmtState::kBootUp;
+  consumer_armed_ = false;
+}
+
+void SimulatedDrive::power_stage_off() noexcept {
+  servo_.reset(servo_.state().position);
+  ramp_deceleration_ = 0.0;
+  command_ = servo_.state().position;
+}
+
+void SimulatedDrive::start_ramp(std::uint32_t deceleration) noexcept {
+  const double d = deceleration / p_.units.counts_per_metre();
+  ramp_deceleration_ = d > 0 ? d : 1e-6;  // 0 would never stop: creep at the smallest ramp
+}
+
+void SimulatedDrive::start_quick_stop() noexcept {
+  const std::int16_t option = objects_.quick_stop_option;
+  if (option == 0) {
+    power_stage_off();
+    state_ = State::kSwitchOnDisabled;
+    return;
+  }
+  state_ = State::kQuickStopActive;
+  start_ramp(option == 1 || option == 5 ? objects_.profile_deceleration : objects_.quick_stop_deceleration);
 }
 
 void SimulatedDrive::send(can::CanBus& bus, const can::CanFrame& frame) noexcept {
@@ -118,17 +192,55 @@ void SimulatedDrive::send_emcy(can::CanBus& bus, std::uint16_t code, std::uint8_
 void SimulatedDrive::start_fault(can::CanBus& bus, std::uint16_t code, std::uint8_t reg) noexcept {
   if (state_ == State::kFault || state_ == State::kFaultReactionActive) return;
   send_emcy(bus, code, reg);
-  // Fault reaction: stop on the drive's own ramp when the power stage is on, then fault.
-  state_ = power_on_state(state_) ? State::kFaultReactionActive : State::kFault;
-  command_ = servo_.state().position;
+  // Fault reaction (0x605E) when the power stage is on, then fault.
+  if (!power_on_state(state_) || objects_.fault_reaction_option == 0) {
+    power_stage_off();
+    state_ = State::kFault;
+    return;
+  }
+  state_ = State::kFaultReactionActive;
+  start_ramp(objects_.fault_reaction_option == 1 ? objects_.profile_deceleration
+                                                 : objects_.quick_stop_deceleration);
+}
+
+void SimulatedDrive::on_heartbeat_lost(can::CanBus& bus) noexcept {
+  constexpr auto reg = static_cast<std::uint8_t>(kRegGeneric | kRegCommunication);
+  switch (objects_.abort_connection) {
+    case 1:
+      start_fault(bus, canopen::emcy_code::kHeartbeat, reg);
+      break;
+    case 2:
+      send_emcy(bus, canopen::emcy_code::kHeartbeat, reg);
+      if (power_on_state(state_) && state_ != State::kFaultReactionActive) {
+        power_stage_off();
+        state_ = State::kSwitchOnDisabled;
+      }
+      break;
+    case 3:
+      send_emcy(bus, canopen::emcy_code::kHeartbeat, reg);
+      if (state_ == State::kOperationEnabled) {
+        start_quick_stop();
+      } else if (state_ == State::kSwitchedOn || state_ == State::kReadyToSwitchOn) {
+        state_ = State::kSwitchOnDisabled;
+      }
+      break;
+    default:
+      send_emcy(bus, canopen::emcy_code::kHeartbeat, reg);
+      break;  // 0: keeps its last command
+  }
+  // 0x1029:1, communication error: the NMT state the drive goes to.
+  if (objects_.error_behaviour == 0 && nmt_ == NmtState::kOperational) nmt_ = NmtState::kPreOperational;
+  if (objects_.error_behaviour == 2) nmt_ = NmtState::kStopped;
 }
 
 // ---------------------------------------------------------------- frames
 
 void SimulatedDrive::on_frame(const can::CanFrame& frame, can::CanBus& bus, TimePoint now) noexcept {
+  if (!powered_) return;
   if (frame.error || frame.extended || frame.rtr) return;
   if (frame.id == cob::kNmt) {
-    if (const auto m = canopen::decode_nmt(frame); m && (m->node == 0 || m->node == p_.node)) on_nmt(m->command, bus, now);
+    if (const auto m = canopen::decode_nmt(frame); m && (m->node == 0 || m->node == p_.node))
+      on_nmt(m->command, bus, now);
     return;
   }
   if (nmt_ == NmtState::kStopped) return;  // stopped: NMT (and our heartbeat) only
@@ -156,9 +268,15 @@ void SimulatedDrive::on_frame(const can::CanFrame& frame, can::CanBus& bus, Time
 
 void SimulatedDrive::on_nmt(NmtCommand command, can::CanBus& bus, TimePoint now) noexcept {
   switch (command) {
-    case NmtCommand::kStart: nmt_ = NmtState::kOperational; break;
-    case NmtCommand::kStop: nmt_ = NmtState::kStopped; break;
-    case NmtCommand::kEnterPreOperational: nmt_ = NmtState::kPreOperational; break;
+    case NmtCommand::kStart:
+      nmt_ = NmtState::kOperational;
+      break;
+    case NmtCommand::kStop:
+      nmt_ = NmtState::kStopped;
+      break;
+    case NmtCommand::kEnterPreOperational:
+      nmt_ = NmtState::kPreOperational;
+      break;
     case NmtCommand::kResetNode:
       reset_communication();
       reset_application();
@@ -172,6 +290,7 @@ void SimulatedDrive::on_nmt(NmtCommand command, can::CanBus& bus, TimePoint now)
 }
 
 void SimulatedDrive::tick(can::CanBus& bus, TimePoint now) noexcept {
+  if (!powered_) return;
   if (pending_fault_ != 0) {
     const std::uint16_t code = pending_fault_;
     pending_fault_ = 0;
@@ -184,7 +303,8 @@ void SimulatedDrive::tick(can::CanBus& bus, TimePoint now) noexcept {
   }
   // Without SYNC (master dead, bus lost) the drive's own control loop keeps running: holding, or
   // braking in quick stop / fault reaction.
-  const auto period = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(period_s()));
+  const auto period =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(period_s()));
   if (now - last_motion_ > 2 * period) {
     if (now - last_motion_ > std::chrono::seconds{1}) last_motion_ = now - period;  // after a long pause
     while (now - last_motion_ >= period) {
@@ -196,11 +316,7 @@ void SimulatedDrive::tick(can::CanBus& bus, TimePoint now) noexcept {
   if (consumer_armed_ && timeout.count() > 0 && now - consumer_seen_ > timeout) {
     consumer_armed_ = false;  // one event per loss; re-armed by the next heartbeat
     consumer_lost_ = true;
-    if (power_on_state(state_)) {
-      start_fault(bus, canopen::emcy_code::kHeartbeat, static_cast<std::uint8_t>(kRegGeneric | kRegCommunication));
-    } else {
-      send_emcy(bus, canopen::emcy_code::kHeartbeat, static_cast<std::uint8_t>(kRegGeneric | kRegCommunication));
-    }
+    on_heartbeat_lost(bus);
   }
 }
 
@@ -228,7 +344,8 @@ void SimulatedDrive::on_sync(can::CanBus& bus, TimePoint now) noexcept {
   ++sync_count_;
   // 1. Sample and send the TPDO (synchronous types 1..240: every `type`-th SYNC).
   const PdoComm& tc = tpdo_comm_[0];
-  if ((tc.cob_id & canopen::kPdoInvalid) == 0 && tc.type >= 1 && tc.type <= 240 && sync_count_ % tc.type == 0) {
+  if ((tc.cob_id & canopen::kPdoInvalid) == 0 && tc.type >= 1 && tc.type <= 240 &&
+      sync_count_ % tc.type == 0) {
     can::CanFrame f;
     f.id = tc.cob_id & 0x7FF;
     std::size_t byte = 0;
@@ -237,7 +354,8 @@ void SimulatedDrive::on_sync(can::CanBus& bus, TimePoint now) noexcept {
       std::uint32_t v = 0;
       std::uint8_t size = 0;
       sdo_read(static_cast<std::uint16_t>(e >> 16), static_cast<std::uint8_t>((e >> 8) & 0xFF), v, size);
-      for (std::size_t b = 0; b < (e & 0xFF) / 8; ++b) f.data[byte++] = static_cast<std::uint8_t>(v >> (8 * b));
+      for (std::size_t b = 0; b < (e & 0xFF) / 8; ++b)
+        f.data[byte++] = static_cast<std::uint8_t>(v >> (8 * b));
     }
     f.dlc = static_cast<std::uint8_t>(byte);
     send(bus, f);
@@ -256,25 +374,64 @@ void SimulatedDrive::on_sync(can::CanBus& bus, TimePoint now) noexcept {
 }
 
 void SimulatedDrive::move_one_period(can::CanBus& bus) noexcept {
+  const double dt = period_s();
   const double position = servo_.state().position;
-  if (state_ == State::kOperationEnabled && mode_ == canopen::cia402::kModeCsp) {
-    command_ = p_.units.to_metres(target_counts_);
+  const bool following = state_ == State::kOperationEnabled && mode_ == canopen::cia402::kModeCsp;
+  if (ramp_deceleration_ > 0) {
+    // The drive's own stopping ramp: constant deceleration to rest.
+    const double v = servo_.state().velocity;
+    const double dv = ramp_deceleration_ * dt;
+    const double v_next = std::abs(v) <= dv ? 0.0 : v - std::copysign(dv, v);
+    servo_.set_state(position + 0.5 * (v + v_next) * dt, v_next);
+    command_ = servo_.state().position;
+    if (v_next == 0.0) {
+      ramp_deceleration_ = 0.0;
+      hold_ = servo_.state().position;
+      if (state_ == State::kFaultReactionActive) {
+        power_stage_off();
+        state_ = State::kFault;
+      } else if (state_ == State::kQuickStopActive &&
+                 (objects_.quick_stop_option == 1 || objects_.quick_stop_option == 2)) {
+        power_stage_off();
+        state_ = State::kSwitchOnDisabled;
+      }
+    }
+    return;
+  }
+  if (following) {
+    // Software position limits (0x607D): the demand is clamped into them.
+    const double lo = p_.units.to_metres(objects_.position_min);
+    const double hi = p_.units.to_metres(objects_.position_max);
+    const double demand = p_.units.to_metres(target_counts_);
+    command_ = std::clamp(demand, lo, hi);
+    internal_limit_ = command_ != demand;
+  } else if (state_ == State::kQuickStopActive) {
+    command_ = hold_;  // 0x605A 5 / 6: stopped, holding under control
   } else {
-    command_ = position;  // quick stop / fault reaction: brake on the drive's own limits; otherwise hold
+    command_ = position;
   }
   if (power_on_state(state_)) {
-    servo_.update(command_, period_s());
+    servo_.update(command_, dt);
   } else {
     servo_.reset(position);  // power stage off: brake engaged, the cylinder stands
   }
-  if (state_ == State::kFaultReactionActive && std::abs(servo_.state().velocity) < kStoppedVelocity) {
+  if (state_ == State::kFaultReactionActive) {  // a reaction without a ramp running: at rest
+    power_stage_off();
     state_ = State::kFault;
-    servo_.reset(servo_.state().position);
   }
-  if (state_ == State::kOperationEnabled && mode_ == canopen::cia402::kModeCsp &&
-      std::abs(command_ - servo_.state().position) > p_.following_error_limit) {
-    following_error_ = true;
-    start_fault(bus, canopen::emcy_code::kFollowingError, static_cast<std::uint8_t>(kRegGeneric | kRegProfile));
+  // Following error (0x6065 window, 0x6066 time-out).
+  if (following && objects_.following_error_window != 0xFFFFFFFFu) {
+    const double window = objects_.following_error_window / p_.units.counts_per_metre();
+    if (std::abs(command_ - servo_.state().position) > window) {
+      following_error_time_ += dt;
+      if (following_error_time_ * 1e3 >= objects_.following_error_timeout - 1e-9) {
+        following_error_ = true;
+        start_fault(bus, canopen::emcy_code::kFollowingError,
+                    static_cast<std::uint8_t>(kRegGeneric | kRegProfile));
+      }
+    } else {
+      following_error_time_ = 0.0;
+    }
   }
 }
 
@@ -286,6 +443,7 @@ void SimulatedDrive::apply_controlword(std::uint16_t cw, can::CanBus& bus) noexc
     if (reset_edge && !consumer_lost_) {
       state_ = State::kSwitchOnDisabled;
       following_error_ = false;
+      following_error_time_ = 0.0;
       error_register_ = 0;
       send_emcy(bus, canopen::emcy_code::kNoError, 0);
     }
@@ -311,16 +469,19 @@ void SimulatedDrive::apply_controlword(std::uint16_t cw, can::CanBus& bus) noexc
       if (c == Command::kSwitchOn) state_ = State::kSwitchedOn;
       if (c == Command::kShutdown) state_ = State::kReadyToSwitchOn;
       if (c == Command::kDisableVoltage) state_ = State::kSwitchOnDisabled;
-      if (c == Command::kQuickStop) state_ = State::kQuickStopActive;
+      if (c == Command::kQuickStop) start_quick_stop();
       break;
     case State::kQuickStopActive:
       if (c == Command::kDisableVoltage) state_ = State::kSwitchOnDisabled;
-      if (c == Command::kEnableOperation && std::abs(servo_.state().velocity) < kStoppedVelocity) {
+      if (c == Command::kEnableOperation && ramp_deceleration_ == 0.0 &&
+          std::abs(servo_.state().velocity) < kStoppedVelocity) {
         state_ = State::kOperationEnabled;  // transition 16, once stopped
       }
       break;
-    default: break;
+    default:
+      break;
   }
+  if (!power_on_state(state_) && power_on_state(before)) power_stage_off();
   if (state_ == State::kOperationEnabled && before != State::kOperationEnabled) {
     // Entering operation: hold where the cylinder is until a new target arrives.
     target_counts_ = actual_counts();
@@ -334,28 +495,164 @@ void SimulatedDrive::on_sdo(const can::CanFrame& frame, can::CanBus& bus) noexce
   if (nmt_ != NmtState::kPreOperational && nmt_ != NmtState::kOperational) return;
   const auto m = canopen::decode_sdo(frame, false);
   if (!m) return;
-  if (m->kind == canopen::SdoKind::kAbort) return;  // the client gave up: nothing is in progress
+  using Kind = canopen::SdoKind;
+  if (m->kind == Kind::kAbort) {  // the client gave up: nothing is in progress
+    transfer_.mode = SdoTransfer::Mode::kIdle;
+    return;
+  }
+  if (m->kind == Kind::kDownloadSegment || m->kind == Kind::kUploadSegmentRequest) {
+    on_sdo_segment(*m, bus);
+    return;
+  }
+  transfer_.mode = SdoTransfer::Mode::kIdle;  // a new initiate ends whatever was in progress
   std::uint32_t code = 0;
   if (faults_.abort_index != 0 && m->index == faults_.abort_index) {
     code = faults_.abort_code;
-  } else if (m->kind == canopen::SdoKind::kUploadRequest) {
-    std::uint32_t value = 0;
-    std::uint8_t size = 0;
-    code = sdo_read(m->index, m->sub, value, size);
-    if (code == 0) {
-      send(bus, canopen::encode_sdo_upload_response(p_.node, m->index, m->sub, value, size));
+  } else if (m->kind == Kind::kUploadRequest) {
+    std::size_t size = transfer_.data.size();
+    code = read_bytes(m->index, m->sub, transfer_.data.data(), size);
+    if (code == 0 && size >= 1 && size <= 4) {
+      std::uint32_t value = 0;
+      for (std::size_t i = 0; i < size; ++i)
+        value |= static_cast<std::uint32_t>(transfer_.data[i]) << (8 * i);
+      send(bus, canopen::encode_sdo_upload_response(p_.node, m->index, m->sub, value,
+                                                    static_cast<std::uint8_t>(size)));
       return;
     }
-  } else if (m->kind == canopen::SdoKind::kDownloadRequest) {
-    code = sdo_write(m->index, m->sub, m->value, m->size, (m->command & 0x01) != 0);
+    if (code == 0) {  // longer (or empty): segmented, the object's bytes taken now
+      transfer_ = SdoTransfer{SdoTransfer::Mode::kUpload,       m->index, m->sub,        false, true,
+                              static_cast<std::uint32_t>(size), 0,        transfer_.data};
+      send(bus, canopen::encode_sdo_upload_initiate_response(p_.node, m->index, m->sub,
+                                                             static_cast<std::uint32_t>(size)));
+      return;
+    }
+  } else if (m->kind == Kind::kDownloadRequest) {
+    std::uint8_t bytes[4];
+    for (std::size_t i = 0; i < 4; ++i) bytes[i] = static_cast<std::uint8_t>(m->value >> (8 * i));
+    code = write_bytes(m->index, m->sub, bytes, m->size, m->size_indicated);
     if (code == 0) {
       send(bus, canopen::encode_sdo_download_response(p_.node, m->index, m->sub));
       return;
     }
+  } else if (m->kind == Kind::kDownloadInitiate) {
+    std::size_t size = transfer_.data.size();
+    code = read_bytes(m->index, m->sub, transfer_.data.data(), size);  // the object exists?
+    if (code == 0 && m->size_indicated && m->value > transfer_.data.size())
+      code = abort(SdoAbort::kLengthTooHigh);
+    if (code == 0) {
+      transfer_ = SdoTransfer{
+          SdoTransfer::Mode::kDownload, m->index, m->sub, false, m->size_indicated, m->value, 0, {}};
+      send(bus, canopen::encode_sdo_download_response(p_.node, m->index, m->sub));
+      return;
+    }
   } else {
-    code = abort(SdoAbort::kBadCommand);  // segmented / block transfers are not offered
+    code = abort(SdoAbort::kBadCommand);  // block transfers are not offered
   }
   send(bus, canopen::encode_sdo_abort(p_.node, m->index, m->sub, code, false));
+}
+
+void SimulatedDrive::on_sdo_segment(const canopen::SdoMessage& m, can::CanBus& bus) noexcept {
+  SdoTransfer& t = transfer_;
+  const bool download = m.kind == canopen::SdoKind::kDownloadSegment;
+  const auto fail = [&](SdoAbort a) {
+    send(bus, canopen::encode_sdo_abort(p_.node, t.index, t.sub, abort(a), false));
+    t.mode = SdoTransfer::Mode::kIdle;
+  };
+  if (t.mode != (download ? SdoTransfer::Mode::kDownload : SdoTransfer::Mode::kUpload)) {
+    fail(SdoAbort::kBadCommand);  // a segment with no transfer of that kind in progress
+    return;
+  }
+  if (m.toggle != t.toggle) {
+    fail(SdoAbort::kToggleBit);
+    return;
+  }
+  if (download) {
+    if (t.at + m.size > t.data.size()) {
+      fail(SdoAbort::kLengthTooHigh);
+      return;
+    }
+    std::copy(m.segment.begin(), m.segment.begin() + m.size,
+              t.data.begin() + static_cast<std::ptrdiff_t>(t.at));
+    t.at += m.size;
+    if (m.last) {
+      if (t.size_indicated && t.at != t.size) {
+        fail(t.at < t.size ? SdoAbort::kLengthTooLow : SdoAbort::kLengthTooHigh);
+        return;
+      }
+      const std::uint32_t code = write_bytes(t.index, t.sub, t.data.data(), t.at, true);
+      if (code != 0) {
+        send(bus, canopen::encode_sdo_abort(p_.node, t.index, t.sub, code, false));
+        t.mode = SdoTransfer::Mode::kIdle;
+        return;
+      }
+      t.mode = SdoTransfer::Mode::kIdle;
+    }
+    send(bus, canopen::encode_sdo_download_segment_response(p_.node, m.toggle));
+  } else {
+    const std::size_t n = std::min(canopen::kSdoSegmentBytes, t.size - t.at);
+    const bool last = t.at + n == t.size;
+    send(bus, canopen::encode_sdo_upload_segment(p_.node, t.toggle, t.data.data() + t.at, n, last));
+    t.at += n;
+    if (last) t.mode = SdoTransfer::Mode::kIdle;
+  }
+  t.toggle = !t.toggle;
+}
+
+std::uint32_t SimulatedDrive::read_bytes(std::uint16_t index, std::uint8_t sub, std::uint8_t* out,
+                                         std::size_t& size) const noexcept {
+  const auto text = [&](const char* chars, std::size_t n) {
+    if (sub != 0) return abort(SdoAbort::kNoSubIndex);
+    n = std::min(n, size);
+    std::memcpy(out, chars, n);
+    size = n;
+    return 0u;
+  };
+  switch (index) {
+    case canopen::object::kDeviceName:
+      return text(kDeviceName, std::strlen(kDeviceName));
+    case canopen::object::kHardwareVersion:
+      return text(kHardwareVersion, std::strlen(kHardwareVersion));
+    case canopen::object::kSoftwareVersion:
+      return text(kSoftwareVersion, std::strlen(kSoftwareVersion));
+    case kLabel:
+      return text(objects_.label.data(), objects_.label_size);
+    default:
+      break;
+  }
+  std::uint32_t value = 0;
+  std::uint8_t n = 0;
+  if (const std::uint32_t code = sdo_read(index, sub, value, n); code != 0) return code;
+  for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<std::uint8_t>(value >> (8 * i));
+  size = n;
+  return 0;
+}
+
+std::uint32_t SimulatedDrive::write_bytes(std::uint16_t index, std::uint8_t sub, const std::uint8_t* data,
+                                          std::size_t size, bool size_known) noexcept {
+  switch (index) {
+    case canopen::object::kDeviceName:
+    case canopen::object::kHardwareVersion:
+    case canopen::object::kSoftwareVersion:
+      return sub == 0 ? abort(SdoAbort::kReadOnly) : abort(SdoAbort::kNoSubIndex);
+    case kLabel:
+      if (sub != 0) return abort(SdoAbort::kNoSubIndex);
+      if (size > objects_.label.size()) return abort(SdoAbort::kLengthTooHigh);
+      if (faults_.ignore_write_index == kLabel) return 0;
+      std::memcpy(objects_.label.data(), data, size);
+      objects_.label_size = static_cast<std::uint8_t>(size);
+      return 0;
+    default:
+      break;
+  }
+  if (size < 1 || size > 4) {
+    std::uint32_t v = 0;
+    std::uint8_t n = 0;
+    const std::uint32_t code = sdo_read(index, sub, v, n);
+    return code != 0 ? code : abort(size == 0 ? SdoAbort::kLengthTooLow : SdoAbort::kLengthTooHigh);
+  }
+  std::uint32_t value = 0;
+  for (std::size_t i = 0; i < size; ++i) value |= static_cast<std::uint32_t>(data[i]) << (8 * i);
+  return sdo_write(index, sub, value, static_cast<std::uint8_t>(size), size_known);
 }
 
 std::uint32_t SimulatedDrive::sdo_read(std::uint16_t index, std::uint8_t sub, std::uint32_t& value,
@@ -367,45 +664,173 @@ std::uint32_t SimulatedDrive::sdo_read(std::uint16_t index, std::uint8_t sub, st
     return 0u;
   };
   switch (index) {
-    case obj::kDeviceType: return one(faults_.device_type != 0 ? faults_.device_type : p_.device_type, 4);
-    case obj::kErrorRegister: return one(error_register_, 1);
-    case obj::kSyncCobId: return one(sync_cob_, 4);
-    case obj::kCyclePeriod: return one(cycle_period_us_, 4);
-    case obj::kProducerHeartbeat: return one(heartbeat_ms_, 2);
+    case obj::kDeviceType:
+      return one(faults_.device_type != 0 ? faults_.device_type : p_.device_type, 4);
+    case obj::kErrorRegister:
+      return one(error_register_, 1);
+    case obj::kSyncCobId:
+      return one(sync_cob_, 4);
+    case obj::kCyclePeriod:
+      return one(cycle_period_us_, 4);
+    case obj::kProducerHeartbeat:
+      return one(heartbeat_ms_, 2);
     case obj::kConsumerHeartbeat:
-      if (sub == 0) { value = 1; size = 1; return 0; }
-      if (sub == 1) { value = consumer_; size = 4; return 0; }
+      if (sub == 0) {
+        value = 1;
+        size = 1;
+        return 0;
+      }
+      if (sub == 1) {
+        value = consumer_;
+        size = 4;
+        return 0;
+      }
       return abort(SdoAbort::kNoSubIndex);
-    case obj::kControlword: return one(controlword_, 2);
-    case obj::kStatusword: return one(statusword(), 2);
-    case obj::kErrorCode: return one(last_error_, 2);
-    case obj::kModeOfOperation: return one(static_cast<std::uint8_t>(mode_), 1);
-    case obj::kModeDisplay: return one(static_cast<std::uint8_t>(mode_), 1);
-    case obj::kActualPosition: return one(static_cast<std::uint32_t>(actual_counts()), 4);
+    case obj::kControlword:
+      return one(controlword_, 2);
+    case obj::kStatusword:
+      return one(statusword(), 2);
+    case obj::kErrorCode:
+      return one(last_error_, 2);
+    case obj::kModeOfOperation:
+      return one(static_cast<std::uint8_t>(mode_), 1);
+    case obj::kModeDisplay:
+      return one(static_cast<std::uint8_t>(mode_), 1);
+    case obj::kActualPosition:
+      return one(static_cast<std::uint32_t>(actual_counts()), 4);
     case obj::kActualVelocity:
       return one(static_cast<std::uint32_t>(static_cast<std::int32_t>(
-                     std::lround(servo_.state().velocity * p_.units.counts_per_metre()))), 4);
-    case obj::kTargetPosition: return one(static_cast<std::uint32_t>(target_counts_), 4);
+                     std::lround(servo_.state().velocity * p_.units.counts_per_metre()))),
+                 4);
+    case obj::kTargetPosition:
+      return one(static_cast<std::uint32_t>(target_counts_), 4);
     case obj::kInterpolationPeriod:
-      if (sub == 0) { value = 2; size = 1; return 0; }
-      if (sub == 1) { value = ip_value_; size = 1; return 0; }
-      if (sub == 2) { value = static_cast<std::uint8_t>(ip_exponent_); size = 1; return 0; }
+      if (sub == 0) {
+        value = 2;
+        size = 1;
+        return 0;
+      }
+      if (sub == 1) {
+        value = ip_value_;
+        size = 1;
+        return 0;
+      }
+      if (sub == 2) {
+        value = static_cast<std::uint8_t>(ip_exponent_);
+        size = 1;
+        return 0;
+      }
       return abort(SdoAbort::kNoSubIndex);
-    default: break;
+    case canopen::object::kIdentity:
+      if (sub == 0) {
+        value = 4;
+        size = 1;
+        return 0;
+      }
+      if (sub <= 4) {
+        value = p_.identity[sub - 1u];
+        size = 4;
+        return 0;
+      }
+      return abort(SdoAbort::kNoSubIndex);
+    case canopen::object::kErrorBehaviour:
+      if (sub == 0) {
+        value = 1;
+        size = 1;
+        return 0;
+      }
+      if (sub == 1) {
+        value = objects_.error_behaviour;
+        size = 1;
+        return 0;
+      }
+      return abort(SdoAbort::kNoSubIndex);
+    case canopen::object::kAbortConnection:
+      return one(static_cast<std::uint16_t>(objects_.abort_connection), 2);
+    case canopen::object::kQuickStopOption:
+      return one(static_cast<std::uint16_t>(objects_.quick_stop_option), 2);
+    case canopen::object::kFaultReactionOption:
+      return one(static_cast<std::uint16_t>(objects_.fault_reaction_option), 2);
+    case canopen::object::kProfileDeceleration:
+      return one(objects_.profile_deceleration, 4);
+    case canopen::object::kQuickStopDeceleration:
+      return one(objects_.quick_stop_deceleration, 4);
+    case canopen::object::kFollowingErrorWindow:
+      return one(objects_.following_error_window, 4);
+    case canopen::object::kFollowingErrorTimeout:
+      return one(objects_.following_error_timeout, 2);
+    case canopen::object::kSoftwarePositionLimit:
+      if (sub == 0) {
+        value = 2;
+        size = 1;
+        return 0;
+      }
+      if (sub == 1) {
+        value = static_cast<std::uint32_t>(objects_.position_min);
+        size = 4;
+        return 0;
+      }
+      if (sub == 2) {
+        value = static_cast<std::uint32_t>(objects_.position_max);
+        size = 4;
+        return 0;
+      }
+      return abort(SdoAbort::kNoSubIndex);
+    case canopen::object::kMaxProfileVelocity:
+      return one(objects_.max_profile_velocity, 4);
+    case canopen::object::kMaxMotorSpeed:
+      return one(objects_.max_motor_speed, 4);
+    case kVendorParameters: {
+      static constexpr std::uint8_t kSizes[] = {1, 2, 4, 4};  // i8, u16, i32, u32
+      if (sub == 0) {
+        value = 4;
+        size = 1;
+        return 0;
+      }
+      if (sub > 4) return abort(SdoAbort::kNoSubIndex);
+      size = kSizes[sub - 1];
+      value = static_cast<std::uint32_t>(objects_.vendor[sub - 1u]);
+      if (size < 4) value &= (1u << (8 * size)) - 1u;
+      return 0;
+    }
+    default:
+      break;
   }
   const auto comm = [&](const PdoComm& c) {
-    if (sub == 0) { value = 2; size = 1; return 0u; }
-    if (sub == 1) { value = c.cob_id; size = 4; return 0u; }
-    if (sub == 2) { value = c.type; size = 1; return 0u; }
+    if (sub == 0) {
+      value = 2;
+      size = 1;
+      return 0u;
+    }
+    if (sub == 1) {
+      value = c.cob_id;
+      size = 4;
+      return 0u;
+    }
+    if (sub == 2) {
+      value = c.type;
+      size = 1;
+      return 0u;
+    }
     return abort(SdoAbort::kNoSubIndex);
   };
   const auto map = [&](const PdoMap& m) {
-    if (sub == 0) { value = m.count; size = 1; return 0u; }
-    if (sub <= 4) { value = m.entries[sub - 1u]; size = 4; return 0u; }
+    if (sub == 0) {
+      value = m.count;
+      size = 1;
+      return 0u;
+    }
+    if (sub <= 4) {
+      value = m.entries[sub - 1u];
+      size = 4;
+      return 0u;
+    }
     return abort(SdoAbort::kNoSubIndex);
   };
-  if (index >= obj::kRpdoCommunication && index < obj::kRpdoCommunication + 4) return comm(rpdo_comm_[index - obj::kRpdoCommunication]);
-  if (index >= obj::kTpdoCommunication && index < obj::kTpdoCommunication + 4) return comm(tpdo_comm_[index - obj::kTpdoCommunication]);
+  if (index >= obj::kRpdoCommunication && index < obj::kRpdoCommunication + 4)
+    return comm(rpdo_comm_[index - obj::kRpdoCommunication]);
+  if (index >= obj::kTpdoCommunication && index < obj::kTpdoCommunication + 4)
+    return comm(tpdo_comm_[index - obj::kTpdoCommunication]);
   if (index == obj::kRpdoMapping) return map(rpdo_map_);
   if (index == obj::kTpdoMapping) return map(tpdo_map_);
   return abort(SdoAbort::kNoObject);
@@ -450,18 +875,21 @@ std::uint32_t SimulatedDrive::write_pdo_map(PdoMap& map, const PdoComm& comm, bo
   const auto bits = static_cast<std::uint8_t>(value & 0xFF);
   bool mappable = false;
   if (receive) {
-    mappable = (idx == obj::kControlword && s == 0 && bits == 16) || (idx == obj::kTargetPosition && s == 0 && bits == 32);
+    mappable = (idx == obj::kControlword && s == 0 && bits == 16) ||
+               (idx == obj::kTargetPosition && s == 0 && bits == 32);
   } else {
-    mappable = (idx == obj::kStatusword && s == 0 && bits == 16) || (idx == obj::kActualPosition && s == 0 && bits == 32) ||
-               (idx == obj::kActualVelocity && s == 0 && bits == 32) || (idx == obj::kModeDisplay && s == 0 && bits == 8);
+    mappable = (idx == obj::kStatusword && s == 0 && bits == 16) ||
+               (idx == obj::kActualPosition && s == 0 && bits == 32) ||
+               (idx == obj::kActualVelocity && s == 0 && bits == 32) ||
+               (idx == obj::kModeDisplay && s == 0 && bits == 8);
   }
   if (!mappable) return abort(SdoAbort::kNotMappable);
   map.entries[sub - 1u] = value;
   return 0;
 }
 
-std::uint32_t SimulatedDrive::sdo_write(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size,
-                                        bool size_known) noexcept {
+std::uint32_t SimulatedDrive::sdo_write(std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                                        std::uint8_t size, bool size_known) noexcept {
   // Size of the object addressed (0: no such object / sub-index); read-only objects answer first.
   std::uint32_t current = 0;
   std::uint8_t object_size = 0;
@@ -478,12 +906,15 @@ std::uint32_t SimulatedDrive::sdo_write(std::uint16_t index, std::uint8_t sub, s
     case obj::kErrorCode:
     case obj::kModeDisplay:
     case obj::kActualPosition:
-    case obj::kActualVelocity: return abort(SdoAbort::kReadOnly);
+    case obj::kActualVelocity:
+      return abort(SdoAbort::kReadOnly);
     case obj::kSyncCobId:
       if ((value & 0x7FF) != cob::kSync) return abort(SdoAbort::kBadValue);
       sync_cob_ = value;
       return 0;
-    case obj::kCyclePeriod: cycle_period_us_ = value; return 0;
+    case obj::kCyclePeriod:
+      cycle_period_us_ = value;
+      return 0;
     case obj::kProducerHeartbeat:
       heartbeat_ms_ = static_cast<std::uint16_t>(value);
       return 0;
@@ -508,7 +939,81 @@ std::uint32_t SimulatedDrive::sdo_write(std::uint16_t index, std::uint8_t sub, s
       mode_ = mode;
       return 0;
     }
-    case obj::kTargetPosition: target_counts_ = static_cast<std::int32_t>(value); return 0;
+    case obj::kTargetPosition:
+      target_counts_ = static_cast<std::int32_t>(value);
+      return 0;
+    case canopen::object::kIdentity:
+      return abort(SdoAbort::kReadOnly);
+    case canopen::object::kErrorBehaviour:
+      if (sub == 0) return abort(SdoAbort::kReadOnly);
+      if (value > 2) return abort(SdoAbort::kBadValue);
+      if (faults_.ignore_write_index != index) objects_.error_behaviour = static_cast<std::uint8_t>(value);
+      return 0;
+    default:
+      break;
+  }
+  if (faults_.ignore_write_index == index) return 0;  // confirmed, not stored (a locked parameter)
+  const auto i16 = static_cast<std::int16_t>(value & 0xFFFF);
+  switch (index) {
+    case canopen::object::kAbortConnection:
+      if (i16 < 0 || i16 > 3) return abort(SdoAbort::kBadValue);
+      objects_.abort_connection = i16;
+      return 0;
+    case canopen::object::kQuickStopOption:
+      if (i16 != 0 && i16 != 1 && i16 != 2 && i16 != 5 && i16 != 6) return abort(SdoAbort::kBadValue);
+      objects_.quick_stop_option = i16;
+      return 0;
+    case canopen::object::kFaultReactionOption:
+      if (i16 < 0 || i16 > 2) return abort(SdoAbort::kBadValue);
+      objects_.fault_reaction_option = i16;
+      return 0;
+    case canopen::object::kProfileDeceleration:
+    case canopen::object::kQuickStopDeceleration:
+      if (value == 0) return abort(SdoAbort::kValueTooLow);
+      (index == canopen::object::kProfileDeceleration ? objects_.profile_deceleration
+                                                      : objects_.quick_stop_deceleration) = value;
+      return 0;
+    case canopen::object::kFollowingErrorWindow:
+      objects_.following_error_window = value;
+      return 0;
+    case canopen::object::kFollowingErrorTimeout:
+      objects_.following_error_timeout = static_cast<std::uint16_t>(value);
+      return 0;
+    case canopen::object::kSoftwarePositionLimit: {
+      if (sub == 0) return abort(SdoAbort::kReadOnly);
+      const auto v = static_cast<std::int32_t>(value);
+      if (sub == 1) {
+        if (v > objects_.position_max) return abort(SdoAbort::kMaxBelowMin);
+        objects_.position_min = v;
+      } else {
+        if (v < objects_.position_min) return abort(SdoAbort::kMaxBelowMin);
+        objects_.position_max = v;
+      }
+      return 0;
+    }
+    case canopen::object::kMaxProfileVelocity:
+    case canopen::object::kMaxMotorSpeed:
+      (index == canopen::object::kMaxProfileVelocity ? objects_.max_profile_velocity
+                                                     : objects_.max_motor_speed) = value;
+      apply_velocity_cap();
+      return 0;
+    case kVendorParameters:
+      if (sub == 0) return abort(SdoAbort::kReadOnly);
+      switch (sub) {
+        case 1:
+          objects_.vendor[0] = static_cast<std::int8_t>(value & 0xFF);
+          break;
+        case 2:
+          objects_.vendor[1] = static_cast<std::uint16_t>(value & 0xFFFF);
+          break;
+        case 3:
+          objects_.vendor[2] = static_cast<std::int32_t>(value);
+          break;
+        default:
+          objects_.vendor[3] = value;
+          break;
+      }
+      return 0;
     case obj::kInterpolationPeriod: {
       if (sub == 0) return abort(SdoAbort::kReadOnly);
       if (sub == 1) {
@@ -521,7 +1026,8 @@ std::uint32_t SimulatedDrive::sdo_write(std::uint16_t index, std::uint8_t sub, s
       ip_exponent_ = e;
       return 0;
     }
-    default: break;
+    default:
+      break;
   }
   if (index >= obj::kRpdoCommunication && index < obj::kRpdoCommunication + 4) {
     const std::uint32_t k = index - obj::kRpdoCommunication;
@@ -551,6 +1057,9 @@ DriveSnapshot SimulatedDrive::snapshot() const noexcept {
   s.syncs = syncs_;
   s.emcys = emcys_;
   s.heartbeat_consumer_armed = consumer_armed_;
+  s.powered = powered_;
+  s.internal_limit = internal_limit_;
+  s.objects = objects_;
   return s;
 }
 

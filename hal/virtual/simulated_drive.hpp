@@ -1,10 +1,22 @@
 #pragma once
 // One simulated CiA 402 servo drive (a CANopen slave) for the virtual rig, the tests and
-// stewart-drivesim: boot-up, NMT, an SDO server for the objects the master configures (with the
-// standard aborts for everything else), PDO mapping as configured, a TPDO on each SYNC, heartbeat
-// producer and consumer (the fault reaction runs when the master's heartbeat stops), the power state
-// machine, CSP following through stewart::ServoModel with the drive's own limits, a following-error
-// fault with EMCY, and fault injection. Product code, not a test fake.
+// stewart-drivesim: boot-up, NMT, an SDO server (expedited and segmented) for the objects the master
+// configures (with the standard aborts for everything else), identity 0x1018, PDO mapping as
+// configured, a TPDO on each SYNC, heartbeat producer and consumer, the power state machine, CSP
+// following through stewart::ServoModel with the drive's own limits, and the drive-side safety
+// objects as a real drive acts on them:
+//   0x6007 on the master's heartbeat loss: 0 keeps the last command, 1 fault (reaction per 0x605E),
+//          2 disable voltage (power stage off: the brake stops the cylinder at once), 3 quick stop;
+//          always EMCY 0x8130; 0x1029:1 then sets the NMT state (pre-operational / unchanged / stopped)
+//   0x605A quick stop: 0 power off at once, 1/2 slow-down (0x6084) / quick-stop (0x6085) ramp then
+//          switch on disabled, 5/6 the same ramps then stay in quick stop active holding position
+//   0x605E fault reaction: 0 power off at once, 1 slow-down ramp, 2 quick-stop ramp; then fault
+//   0x6065/0x6066 following error: |demand - actual| above the window for longer than the time-out
+//          -> statusword bit 13, EMCY 0x8611, fault
+//   0x607D software position limits: the target is clamped into them, statusword bit 11 while it is
+//   0x607F/0x6080 velocity caps (the lower of them and the drive's hardware limit)
+// Every object returns to its factory value on power-on or NMT reset (a rebooted drive needs the whole
+// configuration again). Fault injection for the failure paths. Product code, not a test fake.
 //
 // Not thread-safe: one thread calls everything (SimulatedDriveSet serialises access). All methods are
 // noexcept and do not allocate; frames go out through the CanBus passed in.
@@ -12,12 +24,14 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <limits>
 
 #include "hal/can/can_bus.hpp"
 #include "hal/canopen/canopen_config.hpp"
 #include "hal/canopen/cia402.hpp"
 #include "hal/canopen/nmt.hpp"
 #include "hal/canopen/pdo.hpp"
+#include "hal/canopen/sdo.hpp"
 #include "stewart/servo/servo_model.hpp"
 
 namespace stewart::sim {
@@ -27,20 +41,42 @@ using canopen::NodeId;
 struct SimulatedDriveParams {
   NodeId node = 1;
   canopen::DriveUnits units;
-  ServoParams servo{60.0, 1.0, 0.25, 1.0, 4};
-  double following_error_limit = 0.02;  ///< [m]
-  double initial_length = 1.425;        ///< [m] at power-on
-  std::uint32_t device_type = 0x00020192;  ///< 0x1000: profile 402, servo drive
+  ServoParams servo{60.0, 1.0, 0.25, 1.0, 4};  ///< the hardware: lag and saturation
+  double following_error_limit = 0.02;         ///< [m] factory value of 0x6065
+  double initial_length = 1.425;               ///< [m] at power-on
+  std::uint32_t device_type = 0x00020192;      ///< 0x1000: profile 402, servo drive
+  std::array<std::uint32_t, 4> identity{0x00535457, 0x00000402, 0x00010000, 0x00001000};  ///< 0x1018:1..4
+};
+
+/// The objects a real drive keeps in its application area, at their factory values (what a power-on
+/// or an NMT reset brings back).
+struct DriveObjectValues {
+  std::int16_t abort_connection = 1;          ///< 0x6007 (CiA 402 default: fault)
+  std::uint8_t error_behaviour = 0;           ///< 0x1029:1 (CiA 301 default: pre-operational)
+  std::int16_t quick_stop_option = 2;         ///< 0x605A
+  std::int16_t fault_reaction_option = 2;     ///< 0x605E
+  std::uint32_t profile_deceleration = 0;     ///< 0x6084 [counts/s^2]; factory: the hardware's acceleration
+  std::uint32_t quick_stop_deceleration = 0;  ///< 0x6085 [counts/s^2]; factory: the hardware's acceleration
+  std::uint32_t following_error_window = 0;   ///< 0x6065 [counts]; 0xFFFFFFFF = off
+  std::uint16_t following_error_timeout = 0;  ///< 0x6066 [ms]
+  std::int32_t position_min = std::numeric_limits<std::int32_t>::min();  ///< 0x607D:1 [counts]
+  std::int32_t position_max = std::numeric_limits<std::int32_t>::max();  ///< 0x607D:2 [counts]
+  std::uint32_t max_profile_velocity = 0;  ///< 0x607F [counts/s]; factory: the hardware's limit
+  std::uint32_t max_motor_speed = 0;       ///< 0x6080 [rpm]; factory: the hardware's limit
+  std::array<std::int64_t, 4> vendor{};    ///< 0x2001:1..4 (i8, u16, i32, u32): tuning values
+  std::array<char, 32> label{};            ///< 0x2000 VISIBLE_STRING, up to 32 bytes
+  std::uint8_t label_size = 0;
 };
 
 /// Faults to inject. A value type: set_faults() replaces the whole set.
 struct DriveFaults {
-  bool fail_to_enable = false;     ///< ignores "enable operation": stays switched on
-  bool silent = false;             ///< sends nothing at all (as if unplugged); still hears the bus
-  bool no_heartbeat = false;       ///< stops its heartbeat only
-  std::uint32_t device_type = 0;   ///< nonzero: reported in 0x1000 instead of the real one
-  std::uint16_t abort_index = 0;   ///< nonzero: every SDO access to this index aborts with abort_code
+  bool fail_to_enable = false;    ///< ignores "enable operation": stays switched on
+  bool silent = false;            ///< sends nothing at all (as if unplugged); still hears the bus
+  bool no_heartbeat = false;      ///< stops its heartbeat only
+  std::uint32_t device_type = 0;  ///< nonzero: reported in 0x1000 instead of the real one
+  std::uint16_t abort_index = 0;  ///< nonzero: every SDO access to this index aborts with abort_code
   std::uint32_t abort_code = 0x08000022;
+  std::uint16_t ignore_write_index = 0;  ///< nonzero: writes to this index are confirmed but not stored
 };
 
 /// What a test or the tool can observe.
@@ -51,13 +87,16 @@ struct DriveSnapshot {
   std::uint16_t statusword = 0;
   std::uint16_t controlword = 0;
   std::int8_t mode = 0;
-  double position = 0.0;       ///< [m]
-  double velocity = 0.0;       ///< [m/s]
-  double target = 0.0;         ///< commanded [m]
+  double position = 0.0;         ///< [m]
+  double velocity = 0.0;         ///< [m/s]
+  double target = 0.0;           ///< commanded [m]
   std::uint16_t last_error = 0;  ///< last EMCY code sent
   std::uint64_t syncs = 0;
   std::uint64_t emcys = 0;
   bool heartbeat_consumer_armed = false;
+  bool powered = true;
+  bool internal_limit = false;  ///< statusword bit 11: the target is clamped by 0x607D
+  DriveObjectValues objects;
 };
 
 class SimulatedDrive {
@@ -66,8 +105,11 @@ class SimulatedDrive {
 
   explicit SimulatedDrive(const SimulatedDriveParams& params) noexcept;
 
-  /// Power on: application and communication reset, then the boot-up message.
+  /// Power on: every object at its factory value, then the boot-up message.
   void power_on(can::CanBus& bus, TimePoint now) noexcept;
+  /// Power loss (an E-stop contactor): silent, the brake holds the cylinder where it is; what was
+  /// configured is lost.
+  void power_off() noexcept;
   /// Handles one frame seen on the bus (NMT, SYNC, RPDO, SDO request, heartbeats of others).
   void on_frame(const can::CanFrame& frame, can::CanBus& bus, TimePoint now) noexcept;
   /// Time-driven work: heartbeat producer, heartbeat consumer, injected faults.
@@ -91,15 +133,40 @@ class SimulatedDrive {
     std::array<std::uint32_t, 4> entries{};
   };
 
+  /// A segmented SDO transfer in progress (one at a time, as on a real server).
+  struct SdoTransfer {
+    enum class Mode : std::uint8_t { kIdle, kDownload, kUpload } mode = Mode::kIdle;
+    std::uint16_t index = 0;
+    std::uint8_t sub = 0;
+    bool toggle = false;
+    bool size_indicated = false;
+    std::uint32_t size = 0;  ///< announced (download) / total (upload)
+    std::size_t at = 0;      ///< bytes moved so far
+    std::array<std::uint8_t, 64> data{};
+  };
+
   void reset_communication() noexcept;
   void reset_application() noexcept;
+  /// Byte view of an object for SDO (strings and numbers); 0 or an abort code.
+  std::uint32_t read_bytes(std::uint16_t index, std::uint8_t sub, std::uint8_t* out,
+                           std::size_t& size) const noexcept;
+  std::uint32_t write_bytes(std::uint16_t index, std::uint8_t sub, const std::uint8_t* data, std::size_t size,
+                            bool size_known) noexcept;
+  void on_sdo_segment(const canopen::SdoMessage& m, can::CanBus& bus) noexcept;
+  void on_heartbeat_lost(can::CanBus& bus) noexcept;
+  void start_quick_stop() noexcept;
+  /// Starts a stopping ramp at `deceleration` [counts/s^2].
+  void start_ramp(std::uint32_t deceleration) noexcept;
+  void power_stage_off() noexcept;
+  void apply_velocity_cap() noexcept;
   void boot(can::CanBus& bus, TimePoint now) noexcept;
   void send(can::CanBus& bus, const can::CanFrame& frame) noexcept;
   void send_emcy(can::CanBus& bus, std::uint16_t code, std::uint8_t reg) noexcept;
   void on_nmt(canopen::NmtCommand command, can::CanBus& bus, TimePoint now) noexcept;
   void on_sdo(const can::CanFrame& frame, can::CanBus& bus) noexcept;
   /// SDO access; returns 0 or an abort code.
-  std::uint32_t sdo_read(std::uint16_t index, std::uint8_t sub, std::uint32_t& value, std::uint8_t& size) const noexcept;
+  std::uint32_t sdo_read(std::uint16_t index, std::uint8_t sub, std::uint32_t& value,
+                         std::uint8_t& size) const noexcept;
   std::uint32_t sdo_write(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size,
                           bool size_known) noexcept;
   std::uint32_t write_pdo_comm(PdoComm& comm, std::uint32_t default_cob, bool implemented, std::uint8_t sub,
@@ -111,6 +178,7 @@ class SimulatedDrive {
   void move_one_period(can::CanBus& bus) noexcept;
   void apply_controlword(std::uint16_t cw, can::CanBus& bus) noexcept;
   void start_fault(can::CanBus& bus, std::uint16_t code, std::uint8_t reg) noexcept;
+  DriveObjectValues factory_objects() const noexcept;
   std::uint16_t statusword() const noexcept;
   std::int32_t actual_counts() const noexcept;
   double period_s() const noexcept;
@@ -122,19 +190,19 @@ class SimulatedDrive {
 
   // NMT and communication objects
   canopen::NmtState nmt_ = canopen::NmtState::kBootUp;
-  std::uint16_t heartbeat_ms_ = 0;        ///< 0x1017
-  std::uint32_t consumer_ = 0;            ///< 0x1016:1
-  std::uint32_t sync_cob_ = 0x80;         ///< 0x1005
-  std::uint32_t cycle_period_us_ = 0;     ///< 0x1006
+  std::uint16_t heartbeat_ms_ = 0;     ///< 0x1017
+  std::uint32_t consumer_ = 0;         ///< 0x1016:1
+  std::uint32_t sync_cob_ = 0x80;      ///< 0x1005
+  std::uint32_t cycle_period_us_ = 0;  ///< 0x1006
   std::array<PdoComm, 4> rpdo_comm_{};
   std::array<PdoComm, 4> tpdo_comm_{};
   PdoMap rpdo_map_{};
   PdoMap tpdo_map_{};
   TimePoint next_heartbeat_{};
   TimePoint consumer_seen_{};
-  TimePoint last_motion_{};               ///< last servo update (SYNC or free-running)
+  TimePoint last_motion_{};  ///< last servo update (SYNC or free-running)
   bool consumer_armed_ = false;
-  bool consumer_lost_ = false;            ///< heartbeat loss not yet cleared by a heartbeat
+  bool consumer_lost_ = false;  ///< heartbeat loss not yet cleared by a heartbeat
   std::uint32_t sync_count_ = 0;
 
   // CiA 402 application
@@ -143,13 +211,20 @@ class SimulatedDrive {
   bool rpdo_pending_ = false;
   std::uint16_t rpdo_controlword_ = 0;
   std::int32_t rpdo_target_ = 0;
-  std::int8_t mode_ = 0;                  ///< 0x6060
-  std::int32_t target_counts_ = 0;        ///< 0x607A
-  double command_ = 0.0;                  ///< [m] what the servo follows
-  std::uint8_t ip_value_ = 1;             ///< 0x60C2:1
-  std::int8_t ip_exponent_ = -3;          ///< 0x60C2:2
-  std::uint8_t error_register_ = 0;       ///< 0x1001
+  std::int8_t mode_ = 0;             ///< 0x6060
+  std::int32_t target_counts_ = 0;   ///< 0x607A
+  double command_ = 0.0;             ///< [m] what the servo follows
+  std::uint8_t ip_value_ = 1;        ///< 0x60C2:1
+  std::int8_t ip_exponent_ = -3;     ///< 0x60C2:2
+  std::uint8_t error_register_ = 0;  ///< 0x1001
   bool following_error_ = false;
+  double following_error_time_ = 0.0;  ///< [s] the error has been above the window
+  bool internal_limit_ = false;
+  bool powered_ = true;
+  double ramp_deceleration_ = 0.0;  ///< [m/s^2] > 0: a stopping ramp is running
+  double hold_ = 0.0;               ///< [m] where quick stop active holds after its ramp
+  DriveObjectValues objects_;
+  SdoTransfer transfer_;
   std::uint16_t last_error_ = 0;
   std::uint64_t syncs_ = 0;
   std::uint64_t emcys_ = 0;

@@ -12,6 +12,9 @@ SimulatedDriveParams drive_params(const canopen::CanopenConfig& config, std::siz
   p.servo = config.simulation.servo;
   p.following_error_limit = config.simulation.following_error_limit;
   p.initial_length = std::isnan(config.simulation.initial_length) ? p.units.offset : config.simulation.initial_length;
+  // The serial number belongs to the drive of this leg (it moves with the drive if node ids are swapped).
+  p.identity = {config.simulation.vendor_id, config.simulation.product_code, config.simulation.revision,
+                config.drives[leg].serial.value_or(0x1000u + static_cast<std::uint32_t>(leg))};
   return p;
 }
 
@@ -88,6 +91,16 @@ void SimulatedDriveSet::set_faults(std::size_t leg, const DriveFaults& faults) {
 DriveFaults SimulatedDriveSet::faults(std::size_t leg) const {
   std::lock_guard lock(mutex_);
   return drives_.at(leg).faults();
+}
+
+void SimulatedDriveSet::power_off(std::size_t leg) {
+  std::lock_guard lock(mutex_);
+  drives_.at(leg).power_off();
+}
+
+void SimulatedDriveSet::power_on(std::size_t leg, TimePoint now) {
+  std::lock_guard lock(mutex_);
+  drives_.at(leg).power_on(bus_, now);
 }
 
 void SimulatedDriveSet::fault_now(std::size_t leg, std::uint16_t emcy_code) {

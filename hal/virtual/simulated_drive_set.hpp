@@ -48,6 +48,9 @@ class SimulatedDriveSet {
   void set_faults(std::size_t leg, const DriveFaults& faults);
   DriveFaults faults(std::size_t leg) const;
   void fault_now(std::size_t leg, std::uint16_t emcy_code = 0x1000);
+  /// Power loss of one drive (silent, brake holds, configuration lost) and its return (boot-up).
+  void power_off(std::size_t leg);
+  void power_on(std::size_t leg, TimePoint now);
   DriveSnapshot snapshot(std::size_t leg) const;
   /// Leg index of a node id, or -1.
   int leg_of(NodeId node) const noexcept;

@@ -115,6 +115,9 @@ DeploymentConfig load_deployment_config(const ConfigNode& root, const std::strin
   }
   config.canopen = canopen::parse_canopen_config(canopen);
   config.canopen.cycle_us = static_cast<std::uint32_t>(std::lround(config.daemon.period * 1e6));
+  config.canopen.limits = config.rig.geometry.limits;
+  config.canopen.command_margin = config.planner.stroke_margin;
+  canopen::check_drive_objects(config.canopen, canopen);
   const canopen::BusLoad load = canopen::compute_bus_load(config.canopen.bus_load_input());
   if (load.total > canopen::kMaxBusLoad) {
     throw canopen.error(fmt::format("bus load at a {} us cycle would be {:.1f} % (limit {:.0f} %)",

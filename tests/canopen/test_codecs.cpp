@@ -65,9 +65,11 @@ TEST(Sync, IsAnEmptyFrameOn0x80) {
 
 TEST(Sdo, ExpeditedDownloadCommandBytesBySize) {
   // 0x1017:00 = 20 ms (UNSIGNED16) on node 2
-  EXPECT_EQ(encode_sdo_download(2, 0x1017, 0x00, 20, 2), frame(0x602, {0x2B, 0x17, 0x10, 0x00, 0x14, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(encode_sdo_download(2, 0x1017, 0x00, 20, 2),
+            frame(0x602, {0x2B, 0x17, 0x10, 0x00, 0x14, 0x00, 0x00, 0x00}));
   // 0x6060:00 = 8 (INTEGER8)
-  EXPECT_EQ(encode_sdo_download(1, 0x6060, 0x00, 8, 1), frame(0x601, {0x2F, 0x60, 0x60, 0x00, 0x08, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(encode_sdo_download(1, 0x6060, 0x00, 8, 1),
+            frame(0x601, {0x2F, 0x60, 0x60, 0x00, 0x08, 0x00, 0x00, 0x00}));
   // 0x1016:01 = node 127, 100 ms (UNSIGNED32)
   EXPECT_EQ(encode_sdo_download(6, 0x1016, 0x01, 0x007F0064, 4),
             frame(0x606, {0x23, 0x16, 0x10, 0x01, 0x64, 0x00, 0x7F, 0x00}));
@@ -92,6 +94,11 @@ TEST(Sdo, DecodesRequestsOnTheServerSide) {
   EXPECT_EQ(m->kind, SdoKind::kUploadRequest);
   EXPECT_EQ(m->index, 0x1000);
   m = decode_sdo(frame(0x601, {0x21, 0x00, 0x10, 0x00, 8, 0, 0, 0}), false);  // segmented download initiate
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->kind, SdoKind::kDownloadInitiate);
+  EXPECT_TRUE(m->size_indicated);
+  EXPECT_EQ(m->value, 8u);
+  m = decode_sdo(frame(0x601, {0xC6, 0x00, 0x10, 0x00, 8, 0, 0, 0}), false);  // block download: not offered
   ASSERT_TRUE(m);
   EXPECT_EQ(m->kind, SdoKind::kUnsupported);
   EXPECT_FALSE(decode_sdo(frame(0x601, {0x40, 0x00, 0x10}), false));  // short frame
@@ -127,7 +134,71 @@ TEST(Sdo, UploadRequestAndResponses) {
   EXPECT_EQ(m->value, 0x04030201u);
   m = decode_sdo(frame(0x581, {0x41, 0x00, 0x20, 0x01, 0x10, 0x00, 0x00, 0x00}), true);  // segmented
   ASSERT_TRUE(m);
-  EXPECT_EQ(m->kind, SdoKind::kUnsupported);
+  EXPECT_EQ(m->kind, SdoKind::kUploadInitiateResponse);
+  EXPECT_TRUE(m->size_indicated);
+  EXPECT_EQ(m->value, 16u);
+  EXPECT_EQ(m->index, 0x2000);
+  EXPECT_EQ(m->sub, 1);
+}
+
+// CiA 301 7.2.4.3.3-7: segmented transfer frames, written out by hand. Reading 0x1008 (device name)
+// "stewart drive" (13 bytes) from node 5: 0x41 + size, then segments 0x00 (toggle 0, 7 bytes) and
+// 0x13 (toggle 1, n = 1: 6 bytes, c = 1), each requested by 0x60 / 0x70.
+TEST(Sdo, SegmentedUploadFramesByHand) {
+  EXPECT_EQ(encode_sdo_upload_initiate_response(5, 0x1008, 0, 13),
+            frame(0x585, {0x41, 0x08, 0x10, 0x00, 0x0D, 0x00, 0x00, 0x00}));
+  EXPECT_EQ(encode_sdo_upload_segment_request(5, false), frame(0x605, {0x60, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(encode_sdo_upload_segment_request(5, true), frame(0x605, {0x70, 0, 0, 0, 0, 0, 0, 0}));
+  const std::uint8_t text[] = {'s', 't', 'e', 'w', 'a', 'r', 't', ' ', 'd', 'r', 'i', 'v', 'e'};
+  EXPECT_EQ(encode_sdo_upload_segment(5, false, text, 7, false),
+            frame(0x585, {0x00, 's', 't', 'e', 'w', 'a', 'r', 't'}));
+  const CanFrame last = frame(0x585, {0x13, ' ', 'd', 'r', 'i', 'v', 'e', 0x00});
+  EXPECT_EQ(encode_sdo_upload_segment(5, true, text + 7, 6, true), last);
+  auto m = decode_sdo(last, true);
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->kind, SdoKind::kUploadSegment);
+  EXPECT_TRUE(m->toggle);
+  EXPECT_TRUE(m->last);
+  EXPECT_EQ(m->size, 6);
+  EXPECT_EQ(m->segment[0], ' ');
+  EXPECT_EQ(m->segment[5], 'e');
+  m = decode_sdo(frame(0x605, {0x70, 0, 0, 0, 0, 0, 0, 0}), false);
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->kind, SdoKind::kUploadSegmentRequest);
+  EXPECT_TRUE(m->toggle);
+  // n = 7: a segment without data bytes (the last of an empty object)
+  m = decode_sdo(frame(0x585, {0x0F, 0, 0, 0, 0, 0, 0, 0}), true);
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->kind, SdoKind::kUploadSegment);
+  EXPECT_EQ(m->size, 0);
+  EXPECT_TRUE(m->last);
+}
+
+// Writing "0123456789" (10 bytes) to 0x2000:00 of node 2: 0x21 + size, then 0x00 (7 bytes) and
+// 0x19 (toggle 1, n = 4: 3 bytes, c = 1); the server confirms with 0x60, then 0x20 / 0x30.
+TEST(Sdo, SegmentedDownloadFramesByHand) {
+  EXPECT_EQ(encode_sdo_download_initiate(2, 0x2000, 0, 10),
+            frame(0x602, {0x21, 0x00, 0x20, 0x00, 0x0A, 0, 0, 0}));
+  const std::uint8_t digits[] = {'0', '1', '2', '3', '4', '5', '6', '7', '8', '9'};
+  EXPECT_EQ(encode_sdo_download_segment(2, false, digits, 7, false),
+            frame(0x602, {0x00, '0', '1', '2', '3', '4', '5', '6'}));
+  const CanFrame last = frame(0x602, {0x19, '7', '8', '9', 0, 0, 0, 0});
+  EXPECT_EQ(encode_sdo_download_segment(2, true, digits + 7, 3, true), last);
+  auto m = decode_sdo(last, false);
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->kind, SdoKind::kDownloadSegment);
+  EXPECT_TRUE(m->toggle);
+  EXPECT_TRUE(m->last);
+  EXPECT_EQ(m->size, 3);
+  EXPECT_EQ(m->segment[2], '9');
+  EXPECT_EQ(encode_sdo_download_segment_response(2, false), frame(0x582, {0x20, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(encode_sdo_download_segment_response(2, true), frame(0x582, {0x30, 0, 0, 0, 0, 0, 0, 0}));
+  m = decode_sdo(frame(0x582, {0x30, 0, 0, 0, 0, 0, 0, 0}), true);
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->kind, SdoKind::kDownloadSegmentResponse);
+  EXPECT_TRUE(m->toggle);
+  // a segment claiming more than 7 bytes is clamped to 7
+  EXPECT_EQ(encode_sdo_download_segment(2, false, digits, 9, true).data[0], 0x01);
 }
 
 TEST(Sdo, DownloadResponseAndAbort) {
@@ -145,14 +216,16 @@ TEST(Sdo, DownloadResponseAndAbort) {
   EXPECT_EQ(m->kind, SdoKind::kAbort);
   EXPECT_EQ(m->value, 0x06020000u);
   // client -> server time-out abort
-  EXPECT_EQ(encode_sdo_abort(3, 0x1000, 0, 0x05040000, true), frame(0x603, {0x80, 0x00, 0x10, 0x00, 0x00, 0x00, 0x04, 0x05}));
+  EXPECT_EQ(encode_sdo_abort(3, 0x1000, 0, 0x05040000, true),
+            frame(0x603, {0x80, 0x00, 0x10, 0x00, 0x00, 0x00, 0x04, 0x05}));
 }
 
 TEST(Sdo, EveryStandardAbortCodeHasAName) {
-  for (std::uint32_t code : {0x05030000u, 0x05040000u, 0x05040001u, 0x05040005u, 0x06010000u, 0x06010001u, 0x06010002u,
-                             0x06020000u, 0x06040041u, 0x06040042u, 0x06040043u, 0x06040047u, 0x06060000u, 0x06070010u,
-                             0x06070012u, 0x06070013u, 0x06090011u, 0x06090030u, 0x06090031u, 0x06090032u, 0x06090036u,
-                             0x060A0023u, 0x08000000u, 0x08000020u, 0x08000021u, 0x08000022u, 0x08000023u, 0x08000024u}) {
+  for (std::uint32_t code :
+       {0x05030000u, 0x05040000u, 0x05040001u, 0x05040005u, 0x06010000u, 0x06010001u, 0x06010002u,
+        0x06020000u, 0x06040041u, 0x06040042u, 0x06040043u, 0x06040047u, 0x06060000u, 0x06070010u,
+        0x06070012u, 0x06070013u, 0x06090011u, 0x06090030u, 0x06090031u, 0x06090032u, 0x06090036u,
+        0x060A0023u, 0x08000000u, 0x08000020u, 0x08000021u, 0x08000022u, 0x08000023u, 0x08000024u}) {
     EXPECT_STRNE(sdo_abort_name(code), "unknown abort code") << std::hex << code;
   }
   EXPECT_STREQ(sdo_abort_name(0x06020000), "object does not exist in the object dictionary");
@@ -175,7 +248,7 @@ TEST(Emcy, LayoutAndNames) {
   EXPECT_EQ(d->register_, 0x21);
   EXPECT_EQ(d->vendor[4], 5);
   EXPECT_FALSE(decode_emcy(frame(0x080, {0, 0, 0, 0, 0, 0, 0, 0})));  // that is SYNC's id
-  EXPECT_FALSE(decode_emcy(frame(0x084, {0x11, 0x86})));               // short
+  EXPECT_FALSE(decode_emcy(frame(0x084, {0x11, 0x86})));              // short
   EXPECT_STREQ(emcy_code_name(0x8611), "following error");
   EXPECT_STREQ(emcy_code_name(0x8130), "heartbeat / life guard error");
   EXPECT_STREQ(emcy_code_name(0x2310), "current");
@@ -204,7 +277,7 @@ TEST(Pdo, SixByteRpdoAndTpdo) {
   ASSERT_TRUE(td);
   EXPECT_EQ(td->actual_position, INT32_MIN);
   EXPECT_FALSE(decode_tpdo(frame(0x186, {0x37, 0x02, 0xE8, 0x03})));  // 4 bytes: not our mapping
-  EXPECT_FALSE(decode_tpdo(r));                                        // an RPDO
+  EXPECT_FALSE(decode_tpdo(r));                                       // an RPDO
 }
 
 TEST(CobId, Classification) {
@@ -234,8 +307,9 @@ TEST(Cia402, StatuswordTableAndControlwordCommands) {
   EXPECT_EQ(cia402::decode_statusword(0x021F), State::kFaultReactionActive);
   EXPECT_EQ(cia402::decode_statusword(0x0218), State::kFault);
   EXPECT_EQ(cia402::decode_statusword(0x2238), State::kFault);
-  for (State s : {State::kNotReadyToSwitchOn, State::kSwitchOnDisabled, State::kReadyToSwitchOn, State::kSwitchedOn,
-                  State::kOperationEnabled, State::kQuickStopActive, State::kFaultReactionActive, State::kFault}) {
+  for (State s :
+       {State::kNotReadyToSwitchOn, State::kSwitchOnDisabled, State::kReadyToSwitchOn, State::kSwitchedOn,
+        State::kOperationEnabled, State::kQuickStopActive, State::kFaultReactionActive, State::kFault}) {
     EXPECT_EQ(cia402::decode_statusword(cia402::statusword_bits(s)), s) << cia402::to_string(s);
     EXPECT_EQ(cia402::decode_statusword(static_cast<std::uint16_t>(cia402::statusword_bits(s) | 0x0210)), s);
   }

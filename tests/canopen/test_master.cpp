@@ -116,17 +116,54 @@ TEST(CanopenMaster, BootsConfiguresEnablesAndFollowsALegSequence) {
     std::uint8_t sub;
     std::uint32_t value;
   };
-  const std::vector<Req> expected = {
-      {0x40, 0x1000, 0, 0},          {0x2B, 0x1017, 0, 20},         {0x23, 0x1016, 1, 0x007F0064},
-      {0x2F, 0x60C2, 1, 2},          {0x2F, 0x60C2, 2, 0xFD},       {0x23, 0x1006, 0, 2000},
-      {0x23, 0x1400, 1, 0x80000201}, {0x2F, 0x1400, 2, 1},          {0x2F, 0x1600, 0, 0},
-      {0x23, 0x1600, 1, 0x60400010}, {0x23, 0x1600, 2, 0x607A0020}, {0x2F, 0x1600, 0, 2},
-      {0x23, 0x1400, 1, 0x201},      {0x23, 0x1800, 1, 0x80000181}, {0x2F, 0x1800, 2, 1},
-      {0x2F, 0x1A00, 0, 0},          {0x23, 0x1A00, 1, 0x60410010}, {0x23, 0x1A00, 2, 0x60640020},
-      {0x2F, 0x1A00, 0, 2},          {0x23, 0x1800, 1, 0x181},      {0x23, 0x1401, 1, 0x80000301},
-      {0x23, 0x1801, 1, 0x80000281}, {0x23, 0x1402, 1, 0x80000401}, {0x23, 0x1802, 1, 0x80000381},
-      {0x23, 0x1403, 1, 0x80000501}, {0x23, 0x1803, 1, 0x80000481}, {0x2F, 0x6060, 0, 8},
-      {0x40, 0x6061, 0, 0},          {0x40, 0x6064, 0, 0},          {0x40, 0x6041, 0, 0}};
+  // Every write is followed by a read of the same object (the read-back check).
+  std::vector<Req> expected = {{0x40, 0x1000, 0, 0}, {0x40, 0x1018, 1, 0}};
+  const auto write = [&](int command, std::uint16_t index, std::uint8_t sub, std::uint32_t value) {
+    expected.push_back({command, index, sub, value});
+    expected.push_back({0x40, index, sub, 0});
+  };
+  write(0x2B, 0x1017, 0, 20);
+  write(0x23, 0x1016, 1, 0x007F0064);
+  write(0x2F, 0x60C2, 1, 2);
+  write(0x2F, 0x60C2, 2, 0xFD);
+  write(0x23, 0x1006, 0, 2000);
+  write(0x23, 0x1400, 1, 0x80000201);
+  write(0x2F, 0x1400, 2, 1);
+  write(0x2F, 0x1600, 0, 0);
+  write(0x23, 0x1600, 1, 0x60400010);
+  write(0x23, 0x1600, 2, 0x607A0020);
+  write(0x2F, 0x1600, 0, 2);
+  write(0x23, 0x1400, 1, 0x201);
+  write(0x23, 0x1800, 1, 0x80000181);
+  write(0x2F, 0x1800, 2, 1);
+  write(0x2F, 0x1A00, 0, 0);
+  write(0x23, 0x1A00, 1, 0x60410010);
+  write(0x23, 0x1A00, 2, 0x60640020);
+  write(0x2F, 0x1A00, 0, 2);
+  write(0x23, 0x1800, 1, 0x181);
+  write(0x23, 0x1401, 1, 0x80000301);
+  write(0x23, 0x1801, 1, 0x80000281);
+  write(0x23, 0x1402, 1, 0x80000401);
+  write(0x23, 0x1802, 1, 0x80000381);
+  write(0x23, 0x1403, 1, 0x80000501);
+  write(0x23, 0x1803, 1, 0x80000481);
+  // the drive objects, from the paper rig's limits (131072 counts/rev, 10 mm/rev: 13107200 counts/m)
+  write(0x2B, 0x6007, 0, 1);          // heartbeat loss -> fault
+  write(0x2F, 0x1029, 1, 1);          // NMT state unchanged on a communication error
+  write(0x2B, 0x605A, 0, 6);          // quick-stop ramp, stay in quick stop active
+  write(0x2B, 0x605E, 0, 2);          // fault reaction on the quick-stop ramp
+  write(0x23, 0x6084, 0, 3932160);    // 0.3 m/s^2
+  write(0x23, 0x6085, 0, 7864320);    // 0.6 m/s^2
+  write(0x23, 0x6065, 0, 262144);     // 20 mm
+  write(0x2B, 0x6066, 0, 20);         // 20 ms
+  write(0x23, 0x607D, 1, 6554);       // 1.4255 m
+  write(0x23, 0x607D, 2, 8840806);    // 2.0995 m
+  write(0x23, 0x607F, 0, 3145728);    // 0.24 m/s
+  write(0x23, 0x6080, 0, 1440);       // 0.24 m/s at 10 mm/rev: 1440 rpm
+  write(0x2F, 0x6060, 0, 8);
+  for (std::uint16_t index : {std::uint16_t{0x6061}, std::uint16_t{0x6064}, std::uint16_t{0x6041}}) {
+    expected.push_back({0x40, index, 0, 0});
+  }
   std::size_t req = 0;
   int answers = 0;
   for (; at < records.size() && records[at].frame.id != 0x602; ++at) {
@@ -229,7 +266,7 @@ TEST(CanopenMasterFailure, SdoTimeoutAfterBoundedRetries) {
     EXPECT_EQ(e.failure().node, 3);
     EXPECT_EQ(e.failure().index, 0x1000);
     EXPECT_EQ(e.failure().code, 3u);  // 1 + sdo_retries attempts
-    EXPECT_STREQ(e.what(), "node 3: SDO time-out on 0x1000:00 after 3 attempts");
+    EXPECT_STREQ(e.what(), "leg 2: node 3: SDO time-out on 0x1000:00 after 3 attempts");
   }
   EXPECT_EQ(rig.master().last_failure().kind, FailureKind::kSdoTimeout);
   EXPECT_EQ(rig.master().drive(2).hal_state, DriveState::kFault);
@@ -251,7 +288,7 @@ TEST(CanopenMasterFailure, SdoAbortIsReportedByName) {
     EXPECT_EQ(e.failure().kind, FailureKind::kSdoAbort);
     EXPECT_EQ(e.failure().node, 2);
     EXPECT_EQ(e.failure().code, 0x06090030u);
-    EXPECT_STREQ(e.what(), "node 2: SDO abort 0x06090030 (invalid value for parameter) on 0x60C2:01");
+    EXPECT_STREQ(e.what(), "leg 1: node 2: SDO abort 0x06090030 (invalid value for parameter) on 0x60C2:01");
   }
   EXPECT_EQ(rig.master().drive(1).failure.kind, FailureKind::kSdoAbort);
 }
@@ -268,7 +305,7 @@ TEST(CanopenMasterFailure, WrongDeviceTypeIsRefused) {
   } catch (const CanopenError& e) {
     EXPECT_EQ(e.failure().kind, FailureKind::kWrongDeviceType);
     EXPECT_EQ(e.failure().node, 5);
-    EXPECT_STREQ(e.what(), "node 5: wrong device type 0x00000191 (profile 401, expected 402)");
+    EXPECT_STREQ(e.what(), "leg 4: node 5: wrong device type 0x00000191 (profile 401, expected 402)");
   }
 }
 
@@ -284,7 +321,7 @@ TEST(CanopenMasterFailure, NodeThatNeverBootsTimesOut) {
   } catch (const CanopenError& e) {
     EXPECT_EQ(e.failure().kind, FailureKind::kBootTimeout);
     EXPECT_EQ(e.failure().node, 6);
-    EXPECT_STREQ(e.what(), "node 6: boot time-out: no boot-up message");
+    EXPECT_STREQ(e.what(), "leg 5: node 6: boot time-out: no boot-up message");
   }
 }
 
@@ -478,9 +515,9 @@ TEST(CanopenMaster, OtherNodeIdsMasterIdAndUnits) {
   for (std::size_t i = 0; i < kLegs; ++i) {
     c.drives[i].node_id = static_cast<NodeId>(21 + 2 * i);
     const double k = static_cast<double>(i);
-    c.drives[i].units = DriveUnits{4096.0 + 1000.0 * k, 0.005, 1.4 + 0.01 * k};
+    c.drives[i].units = DriveUnits{4096.0 + 1000.0 * k, 0.005, 1.43 + 0.01 * k};
   }
-  c.simulation.initial_length = std::nan("");  // each drive starts at its own offset (0 counts)
+  c.simulation.initial_length = std::nan("");  // each drive starts at its own offset (0 counts), inside the stroke
   CanopenRig rig(c);
   rig.boot();
   ASSERT_TRUE(rig.enable_all());

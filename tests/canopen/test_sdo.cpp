@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <deque>
+#include <functional>
+#include <string>
 
 #include "hal/canopen/sdo.hpp"
 #include "hal/canopen/sdo_client.hpp"
@@ -10,6 +12,7 @@
 
 using namespace stewart;
 using namespace stewart::canopen;
+using can::CanFrame;
 using std::chrono::milliseconds;
 
 namespace {
@@ -52,7 +55,8 @@ TEST(SdoClient, IgnoresLateAnswersToEarlierRequestsAndRetriesAfterATimeOut) {
   EXPECT_EQ(link.sent.size(), 2u);
   EXPECT_EQ(client.timeouts(), 1u);
   // an answer from another node with the same index is not ours either
-  link.answers.push_back({encode_sdo_download_response(4, 0x6060, 0), encode_sdo_download_response(3, 0x6060, 0)});
+  link.answers.push_back(
+      {encode_sdo_download_response(4, 0x6060, 0), encode_sdo_download_response(3, 0x6060, 0)});
   client.download(3, 0x6060, 0, 8, 1);
 }
 
@@ -70,7 +74,7 @@ TEST(SdoClient, TimeOutAfterAllRetriesAbortsTheTransfer) {
   EXPECT_EQ(link.sent.back(), encode_sdo_abort(2, 0x1017, 0, 0x05040000, true));
 }
 
-TEST(SdoClient, AbortIsFinalAndSegmentedOffersAreRefused) {
+TEST(SdoClient, AbortIsFinal) {
   ScriptedLink link;
   SdoClient client(link, milliseconds{50}, 2);
   link.answers.push_back({encode_sdo_abort(1, 0x2000, 0, 0x06020000, false)});
@@ -80,14 +84,121 @@ TEST(SdoClient, AbortIsFinalAndSegmentedOffersAreRefused) {
   } catch (const CanopenError& e) {
     EXPECT_EQ(e.failure().kind, FailureKind::kSdoAbort);
     EXPECT_EQ(e.failure().code, 0x06020000u);
-    EXPECT_STREQ(e.what(), "node 1: SDO abort 0x06020000 (object does not exist in the object dictionary) on 0x2000:00");
+    EXPECT_STREQ(
+        e.what(),
+        "node 1: SDO abort 0x06020000 (object does not exist in the object dictionary) on 0x2000:00");
   }
   EXPECT_EQ(link.sent.size(), 1u);  // not retried
-  can::CanFrame segmented = encode_sdo_upload_response(1, 0x1008, 0, 20, 4);
-  segmented.data[0] = 0x41;
-  link.answers.push_back({segmented});
-  EXPECT_THROW(client.upload(1, 0x1008, 0), CanopenError);
-  EXPECT_EQ(link.sent.back(), encode_sdo_abort(1, 0x1008, 0, 0x05040001, true));
+}
+
+namespace {
+CanFrame raw(std::uint32_t id, std::initializer_list<int> bytes) {
+  CanFrame f;
+  f.id = id;
+  f.dlc = 8;
+  std::size_t i = 0;
+  for (int b : bytes) f.data[i++] = static_cast<std::uint8_t>(b);
+  return f;
+}
+
+std::uint32_t abort_code_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const CanopenError& e) {
+    return e.failure().kind == FailureKind::kSdoAbort ? e.failure().code : 1;
+  }
+  return 0;
+}
+}  // namespace
+
+// The server side written out by hand (CiA 301 byte layout): 0x1008 = "stewart drive" in two segments.
+TEST(SdoClient, SegmentedUploadOfAString) {
+  ScriptedLink link;
+  SdoClient client(link, milliseconds{50}, 0);
+  link.answers.push_back({raw(0x585, {0x41, 0x08, 0x10, 0x00, 13, 0, 0, 0})});
+  link.answers.push_back({raw(0x585, {0x00, 's', 't', 'e', 'w', 'a', 'r', 't'})});
+  link.answers.push_back({raw(0x585, {0x13, ' ', 'd', 'r', 'i', 'v', 'e', 0})});
+  const auto bytes = client.upload_bytes(5, 0x1008, 0);
+  EXPECT_EQ(std::string(bytes.begin(), bytes.end()), "stewart drive");
+  ASSERT_EQ(link.sent.size(), 3u);
+  EXPECT_EQ(link.sent[0], raw(0x605, {0x40, 0x08, 0x10, 0x00, 0, 0, 0, 0}));
+  EXPECT_EQ(link.sent[1], raw(0x605, {0x60, 0, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(link.sent[2], raw(0x605, {0x70, 0, 0, 0, 0, 0, 0, 0}));
+  // a 4-byte number offered segmented is read as well
+  link.answers.push_back({raw(0x585, {0x41, 0x18, 0x10, 0x04, 4, 0, 0, 0})});
+  link.answers.push_back({raw(0x585, {0x07, 0x78, 0x56, 0x34, 0x12, 0, 0, 0})});
+  EXPECT_EQ(client.upload(5, 0x1018, 4), 0x12345678u);
+}
+
+TEST(SdoClient, SegmentedUploadErrorsAreAbortedWithTheStandardCode) {
+  ScriptedLink link;
+  SdoClient client(link, milliseconds{50}, 0);
+  // the second segment repeats toggle 0
+  link.answers.push_back({raw(0x585, {0x41, 0x08, 0x10, 0x00, 13, 0, 0, 0})});
+  link.answers.push_back({raw(0x585, {0x00, 's', 't', 'e', 'w', 'a', 'r', 't'})});
+  link.answers.push_back({raw(0x585, {0x03, ' ', 'd', 'r', 'i', 'v', 'e', 0})});
+  EXPECT_EQ(abort_code_of([&] { client.upload_bytes(5, 0x1008, 0); }), 0x05030000u);
+  EXPECT_EQ(link.sent.back(), encode_sdo_abort(5, 0x1008, 0, 0x05030000, true));
+  // 13 bytes announced, 10 sent
+  link.answers.push_back({raw(0x585, {0x41, 0x08, 0x10, 0x00, 13, 0, 0, 0})});
+  link.answers.push_back({raw(0x585, {0x00, 's', 't', 'e', 'w', 'a', 'r', 't'})});
+  link.answers.push_back({raw(0x585, {0x19, ' ', 'd', 'r', 0, 0, 0, 0})});
+  EXPECT_EQ(abort_code_of([&] { client.upload_bytes(5, 0x1008, 0); }), 0x06070013u);
+  EXPECT_EQ(link.sent.back(), encode_sdo_abort(5, 0x1008, 0, 0x06070013, true));
+  // more than kMaxBytes announced
+  link.answers.push_back({raw(0x585, {0x41, 0x08, 0x10, 0x00, 0x00, 0x00, 0x01, 0x00})});
+  EXPECT_EQ(abort_code_of([&] { client.upload_bytes(5, 0x1008, 0); }), 0x05040005u);
+  // the server aborts in the middle
+  link.answers.push_back({raw(0x585, {0x41, 0x08, 0x10, 0x00, 13, 0, 0, 0})});
+  link.answers.push_back({encode_sdo_abort(5, 0x1008, 0, 0x08000020, false)});
+  EXPECT_EQ(abort_code_of([&] { client.upload_bytes(5, 0x1008, 0); }), 0x08000020u);
+  // a string where a number of 1..4 bytes is expected
+  link.answers.push_back({raw(0x585, {0x41, 0x08, 0x10, 0x00, 5, 0, 0, 0})});
+  link.answers.push_back({raw(0x585, {0x05, 'a', 'b', 'c', 'd', 'e', 0, 0})});
+  EXPECT_EQ(abort_code_of([&] { client.upload(5, 0x1008, 0); }), 0x06070012u);
+}
+
+TEST(SdoClient, SegmentedDownloadOfTenBytes) {
+  ScriptedLink link;
+  SdoClient client(link, milliseconds{50}, 0);
+  link.answers.push_back({raw(0x582, {0x60, 0x00, 0x20, 0x00, 0, 0, 0, 0})});
+  link.answers.push_back({raw(0x582, {0x20, 0, 0, 0, 0, 0, 0, 0})});
+  link.answers.push_back({raw(0x582, {0x30, 0, 0, 0, 0, 0, 0, 0})});
+  const std::string text = "0123456789";
+  client.download_bytes(2, 0x2000, 0, std::vector<std::uint8_t>(text.begin(), text.end()));
+  ASSERT_EQ(link.sent.size(), 3u);
+  EXPECT_EQ(link.sent[0], raw(0x602, {0x21, 0x00, 0x20, 0x00, 10, 0, 0, 0}));
+  EXPECT_EQ(link.sent[1], raw(0x602, {0x00, '0', '1', '2', '3', '4', '5', '6'}));
+  EXPECT_EQ(link.sent[2], raw(0x602, {0x19, '7', '8', '9', 0, 0, 0, 0}));
+  // the confirmation of the second segment comes with the wrong toggle bit
+  link.answers.push_back({raw(0x582, {0x60, 0x00, 0x20, 0x00, 0, 0, 0, 0})});
+  link.answers.push_back({raw(0x582, {0x20, 0, 0, 0, 0, 0, 0, 0})});
+  link.answers.push_back({raw(0x582, {0x20, 0, 0, 0, 0, 0, 0, 0})});
+  EXPECT_EQ(abort_code_of([&] {
+              client.download_bytes(2, 0x2000, 0, std::vector<std::uint8_t>(text.begin(), text.end()));
+            }),
+            0x05030000u);
+  EXPECT_EQ(link.sent.back(), encode_sdo_abort(2, 0x2000, 0, 0x05030000, true));
+  // 1..4 bytes go expedited
+  link.answers.push_back({encode_sdo_download_response(2, 0x2001, 2)});
+  client.download_bytes(2, 0x2001, 2, {0x34, 0x12});
+  EXPECT_EQ(link.sent.back(), encode_sdo_download(2, 0x2001, 2, 0x1234, 2));
+}
+
+TEST(SdoClient, SegmentedTransferThatStallsIsAbortedThenRetriedFromTheStart) {
+  ScriptedLink link;
+  SdoClient client(link, milliseconds{50}, 1);
+  link.answers.push_back({raw(0x582, {0x60, 0x00, 0x20, 0x00, 0, 0, 0, 0})});
+  link.answers.push_back({});  // the first segment is never confirmed
+  link.answers.push_back({raw(0x582, {0x60, 0x00, 0x20, 0x00, 0, 0, 0, 0})});
+  link.answers.push_back({raw(0x582, {0x20, 0, 0, 0, 0, 0, 0, 0})});
+  link.answers.push_back({raw(0x582, {0x30, 0, 0, 0, 0, 0, 0, 0})});
+  const std::string text = "0123456789";
+  client.download_bytes(2, 0x2000, 0, std::vector<std::uint8_t>(text.begin(), text.end()));
+  ASSERT_EQ(link.sent.size(), 6u);
+  EXPECT_EQ(link.sent[2], encode_sdo_abort(2, 0x2000, 0, 0x05040000, true));
+  EXPECT_EQ(link.sent[3], raw(0x602, {0x21, 0x00, 0x20, 0x00, 10, 0, 0, 0}));
+  EXPECT_EQ(client.timeouts(), 1u);
 }
 
 namespace {
@@ -134,18 +245,20 @@ TEST(SimulatedDriveSdo, AnswersTheConfiguredObjectsAndAbortsTheRest) {
   EXPECT_EQ(c.upload(1, 0x60C2, 0), 2u);
   c.download(1, 0x1017, 0, 50, 2);
   EXPECT_EQ(c.upload(1, 0x1017, 0), 50u);
-  EXPECT_EQ(abort_of([&] { c.upload(1, 0x2000, 0); }), 0x06020000u);        // no object
-  EXPECT_EQ(abort_of([&] { c.upload(1, 0x1017, 5); }), 0x06090011u);        // no sub-index
+  EXPECT_EQ(abort_of([&] { c.upload(1, 0x2FFF, 0); }), 0x06020000u);          // no object
+  EXPECT_EQ(abort_of([&] { c.upload(1, 0x1017, 5); }), 0x06090011u);          // no sub-index
   EXPECT_EQ(abort_of([&] { c.download(1, 0x6060, 0, 3, 1); }), 0x06090030u);  // profile velocity: not offered
-  EXPECT_EQ(abort_of([&] { c.download(1, 0x60C2, 2, 0x05, 1); }), 0x06090030u);  // exponent +5
-  EXPECT_EQ(abort_of([&] { c.download(1, 0x1000, 0, 0x192, 4); }), 0x06010002u);  // read-only
-  EXPECT_EQ(abort_of([&] { c.download(1, 0x1017, 0, 50, 4); }), 0x06070010u);   // wrong length
+  EXPECT_EQ(abort_of([&] { c.download(1, 0x60C2, 2, 0x05, 1); }), 0x06090030u);        // exponent +5
+  EXPECT_EQ(abort_of([&] { c.download(1, 0x1000, 0, 0x192, 4); }), 0x06010002u);       // read-only
+  EXPECT_EQ(abort_of([&] { c.download(1, 0x1017, 0, 50, 4); }), 0x06070010u);          // wrong length
   EXPECT_EQ(abort_of([&] { c.download(1, 0x1600, 1, 0x60400010, 4); }), 0x08000022u);  // PDO still valid
   c.download(1, 0x1400, 1, 0x80000201, 4);
   EXPECT_EQ(abort_of([&] { c.download(1, 0x1600, 1, 0x60400010, 4); }), 0x08000022u);  // sub 0 not yet 0
   c.download(1, 0x1600, 0, 0, 1);
-  EXPECT_EQ(abort_of([&] { c.download(1, 0x1600, 1, 0x60640020, 4); }), 0x06040041u);  // not mappable in an RPDO
-  EXPECT_EQ(abort_of([&] { c.download(1, 0x1401, 1, 0x00000301, 4); }), 0x06090030u);  // only PDO 1 carries data
+  EXPECT_EQ(abort_of([&] { c.download(1, 0x1600, 1, 0x60640020, 4); }),
+            0x06040041u);  // not mappable in an RPDO
+  EXPECT_EQ(abort_of([&] { c.download(1, 0x1401, 1, 0x00000301, 4); }),
+            0x06090030u);  // only PDO 1 carries data
 
   // In Operational: the PDO configuration is locked, and the mode cannot change while enabled.
   rig.boot();

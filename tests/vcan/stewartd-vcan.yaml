@@ -26,6 +26,15 @@ canopen:
   counts_per_revolution: 131072
   lead: 0.01                      # [m/rev]
   offset: 1.425                   # leg length at 0 counts [m]
+  drive_objects:
+    abort_connection: fault         # 0x6007: master heartbeat lost -> fault reaction on the quick-stop ramp
+    error_behaviour: no_change      # 0x1029:1
+    quick_stop_option: 6            # 0x605A
+    fault_reaction_option: 2        # 0x605E
+    following_error_window: 0.05    # [m] 0x6065; generous: the drives' thread may stall under emulation
+    following_error_timeout_ms: 20  # 0x6066
+    position_limit_margin: 0.0005   # [m] 0x607D
+  identity: {vendor_id: 0x00535457, product_code: 0x00000402}   # what stewart-drivesim reports
   drives:
     - {node_id: 1}
     - {node_id: 2}

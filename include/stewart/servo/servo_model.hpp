@@ -26,6 +26,10 @@ class ServoModel {
   explicit ServoModel(const ServoParams& params = {}) noexcept : params_(params) {}
 
   void reset(double position) noexcept { state_ = ServoState{position, 0.0, 0.0}; }
+  /// Sets position [m] and velocity [m/s] directly (a drive's own stopping ramp moves the axis).
+  void set_state(double position, double velocity) noexcept { state_ = ServoState{position, velocity, 0.0}; }
+  /// Changes the velocity saturation [m/s] (a drive's configured velocity cap).
+  void set_max_velocity(double max_velocity) noexcept { params_.max_velocity = max_velocity; }
 
   /// Advances the axis by dt [s] towards the commanded position [m]. The command is held over dt
   /// (zero-order hold, as a CSP drive between two SYNCs without interpolation).
