@@ -899,6 +899,7 @@ std::uint32_t SimulatedDrive::sdo_write(std::uint16_t index, std::uint8_t sub, s
                            (index >= obj::kTpdoCommunication && index < obj::kTpdoCommunication + 4) ||
                            index == obj::kRpdoMapping || index == obj::kTpdoMapping;
   if (comm_object && nmt_ == NmtState::kOperational) return abort(SdoAbort::kWrongState);
+  if (faults_.ignore_write_index == index && index != obj::kControlword) return 0;  // confirmed, not stored
   switch (index) {
     case obj::kDeviceType:
     case obj::kErrorRegister:
@@ -947,12 +948,11 @@ std::uint32_t SimulatedDrive::sdo_write(std::uint16_t index, std::uint8_t sub, s
     case canopen::object::kErrorBehaviour:
       if (sub == 0) return abort(SdoAbort::kReadOnly);
       if (value > 2) return abort(SdoAbort::kBadValue);
-      if (faults_.ignore_write_index != index) objects_.error_behaviour = static_cast<std::uint8_t>(value);
+      objects_.error_behaviour = static_cast<std::uint8_t>(value);
       return 0;
     default:
       break;
   }
-  if (faults_.ignore_write_index == index) return 0;  // confirmed, not stored (a locked parameter)
   const auto i16 = static_cast<std::int16_t>(value & 0xFFFF);
   switch (index) {
     case canopen::object::kAbortConnection:

@@ -25,7 +25,13 @@ class CanopenRig {
   }
 
   /// `log_path` non-empty: the master's side of the bus is recorded in candump format.
-  explicit CanopenRig(const canopen::CanopenConfig& config = default_config(), const std::string& log_path = {})
+  explicit CanopenRig(const canopen::CanopenConfig& config = default_config(),
+                      const std::string& log_path = {})
+      : CanopenRig(config, config, log_path) {}
+
+  /// The drives built from `drive_config` (e.g. with node ids swapped against what the master expects).
+  CanopenRig(const canopen::CanopenConfig& config, const canopen::CanopenConfig& drive_config,
+             const std::string& log_path = {})
       : config_(config) {
     if (!log_path.empty()) {
       can::CandumpLoggerOptions options;
@@ -33,11 +39,12 @@ class CanopenRig {
       options.ring_capacity = 1u << 18;  // the test runs faster than real time: keep every frame
       log_ = std::make_unique<can::CandumpLoggingBus>(master_ep_, log_path, options);
     }
-    drives_ = std::make_unique<sim::SimulatedDriveSet>(drive_ep_, config_);
+    drives_ = std::make_unique<sim::SimulatedDriveSet>(drive_ep_, drive_config);
     canopen::MasterHooks hooks;
     hooks.now = [this] { return clock_; };
     hooks.wait = [this](TimePoint) { advance(kWaitStep); };
-    master_ = std::make_unique<canopen::Master>(log_ ? static_cast<can::CanBus&>(*log_) : master_ep_, config_, hooks);
+    master_ = std::make_unique<canopen::Master>(log_ ? static_cast<can::CanBus&>(*log_) : master_ep_, config_,
+                                                hooks);
   }
 
   canopen::Master& master() { return *master_; }
@@ -74,7 +81,8 @@ class CanopenRig {
   /// Actual positions as the master last saw them (a hold target).
   LegVector actual() const {
     LegVector v;
-    for (std::size_t i = 0; i < kLegs; ++i) v[static_cast<Eigen::Index>(i)] = master_->drive(i).actual_position;
+    for (std::size_t i = 0; i < kLegs; ++i)
+      v[static_cast<Eigen::Index>(i)] = master_->drive(i).actual_position;
     return v;
   }
 
