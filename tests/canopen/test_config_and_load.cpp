@@ -1,8 +1,9 @@
 // Bus-load formula, the canopen config section (file:line:key errors), unit conversion round trips
 // (random cases: --count / --seed) and the master-side CiA 402 state machine.
-#include "support/error_of.hpp"
 #include <gtest/gtest.h>
+#include "support/error_of.hpp"
 
+#include <cmath>
 #include <functional>
 #include <random>
 
@@ -34,7 +35,9 @@ const char* kSection = R"(canopen:
     max_velocity: 0.3
 )";
 
-std::string error_of(const std::function<void()>& f) { return stewart::test::error_of<ConfigError>(f); }
+std::string error_of(const std::function<void()>& f) {
+  return stewart::test::error_of<ConfigError>(f);
+}
 
 std::string with(const std::string& from, const std::string& to) {
   std::string s = kSection;
@@ -95,20 +98,143 @@ TEST(CanopenConfig, ErrorsNameFileLineAndKey) {
             "rig.yaml:13: canopen.drives[4].node_id: node id 100 is the master's own id (master_node_id)");
   EXPECT_EQ(error_of([&] { parse(with("    - {node_id: 15}", "    - {node_id: 128}")); }),
             "rig.yaml:13: canopen.drives[4].node_id: node id 128 outside 1..127");
-  EXPECT_EQ(error_of([&] { parse(with("  lead: 0.005", "  laed: 0.005")); }).rfind("rig.yaml:6: canopen.laed: unknown key", 0),
+  EXPECT_EQ(error_of([&] {
+              parse(with("  lead: 0.005", "  laed: 0.005"));
+            }).rfind("rig.yaml:6: canopen.laed: unknown key", 0),
             0u);
   EXPECT_EQ(error_of([&] { parse(with("    - {node_id: 16, counts_per_revolution: 4096}\n", "")); }),
             "rig.yaml:9: canopen.drives: expected a sequence of exactly 6 drives (leg 0..5)");
   EXPECT_EQ(error_of([&] { parse(with("  cycle_us: 2000", "  cycle_us: 2001")); }),
-            "rig.yaml:3: canopen.cycle_us: 2001 us cannot be written to 0x60C2 (value 1..255 times 10^-3..10^-6 s)");
-  EXPECT_EQ(error_of([&] { parse(with("  cycle_us: 2000", "  cycle_us: 1000")); }).rfind(
-                "rig.yaml:3: canopen.cycle_us: bus load 1", 0),
+            "rig.yaml:3: canopen.cycle_us: 2001 us cannot be written to 0x60C2 (value 1..255 times "
+            "10^-3..10^-6 s)");
+  EXPECT_EQ(error_of([&] {
+              parse(with("  cycle_us: 2000", "  cycle_us: 1000"));
+            }).rfind("rig.yaml:3: canopen.cycle_us: bus load 1", 0),
             0u);
-  EXPECT_NE(error_of([&] { parse(with("  master_node_id: 100", "  master_node_id: 100\n  drive_consumer_timeout_ms: 20")); })
-                .find("canopen.drive_consumer_timeout_ms: 20 ms must be longer than master_heartbeat_ms"),
+  EXPECT_NE(error_of([&] {
+              parse(with("  master_node_id: 100", "  master_node_id: 100\n  drive_consumer_timeout_ms: 20"));
+            }).find("canopen.drive_consumer_timeout_ms: 20 ms must be longer than master_heartbeat_ms"),
             std::string::npos);
-  EXPECT_NE(error_of([&] { parse(with("    max_velocity: 0.3", "    max_velocity: -1")); }).find("simulation.max_velocity"),
+  EXPECT_NE(error_of([&] {
+              parse(with("    max_velocity: 0.3", "    max_velocity: -1"));
+            }).find("simulation.max_velocity"),
             std::string::npos);
+}
+
+namespace {
+const char* kObjects = R"(canopen:
+  drive_objects:
+    abort_connection: quick_stop
+    error_behaviour: pre_operational
+    quick_stop_option: 5
+    fault_reaction_option: 1
+    quick_stop_deceleration: 0.8
+    following_error_window: 0.01
+    following_error_timeout_ms: 50
+    position_limit_margin: 0.0002
+    max_velocity: 0.22
+  identity: {vendor_id: 0x000000AB, product_code: 1234}
+  sdo:
+    - {index: 0x2000, sub: 0, type: string, value: "leg drive"}
+    - {index: 0x2001, sub: 1, type: i8, value: -5}
+    - {index: 0x1010, sub: 1, type: u32, value: 0x65766173, verify: false}
+  drives:
+    - {node_id: 1, serial: 0x1001}
+    - {node_id: 2, sdo: [{index: 0x2001, sub: 4, type: u32, value: 0xFFFFFFFF}]}
+    - {node_id: 3}
+    - {node_id: 4}
+    - {node_id: 5}
+    - {node_id: 6}
+)";
+
+std::string objects_with(const std::string& from, const std::string& to) {
+  std::string s = kObjects;
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return s.replace(at, from.size(), to);
+}
+
+void parse_and_check(const std::string& text, double stroke_margin = 0.001) {
+  const ConfigNode section = ConfigNode::parse(text, "rig.yaml").at("canopen");
+  CanopenConfig c = parse_canopen_config(section);
+  c.command_margin = stroke_margin;
+  check_drive_objects(c, section);
+}
+}  // namespace
+
+TEST(CanopenConfig, DriveObjectsIdentityAndTypedSdoLists) {
+  const CanopenConfig c = parse(kObjects);
+  EXPECT_EQ(c.objects.abort_connection, AbortConnection::kQuickStop);
+  EXPECT_EQ(c.objects.error_behaviour, ErrorBehaviour::kPreOperational);
+  EXPECT_EQ(c.objects.quick_stop_option, 5);
+  EXPECT_EQ(c.objects.fault_reaction_option, 1);
+  EXPECT_DOUBLE_EQ(c.objects.quick_stop_deceleration, 0.8);
+  EXPECT_TRUE(std::isnan(c.objects.profile_deceleration));  // derived from the leg limits later
+  EXPECT_DOUBLE_EQ(c.objects.following_error_window, 0.01);
+  EXPECT_EQ(c.objects.following_error_timeout_ms, 50);
+  EXPECT_EQ(c.identity.vendor_id, 0xABu);
+  EXPECT_EQ(c.identity.product_code, 1234u);
+  EXPECT_FALSE(c.identity.revision);
+  EXPECT_EQ(c.drives[0].serial, 0x1001u);
+  EXPECT_FALSE(c.drives[1].serial);
+  ASSERT_EQ(c.sdo.size(), 3u);
+  EXPECT_EQ(c.sdo[0].bytes, (std::vector<std::uint8_t>{'l', 'e', 'g', ' ', 'd', 'r', 'i', 'v', 'e'}));
+  EXPECT_EQ(c.sdo[1].bytes, (std::vector<std::uint8_t>{0xFB}));
+  EXPECT_EQ(c.sdo[1].source, "rig.yaml:15");
+  EXPECT_FALSE(c.sdo[2].verify);
+  EXPECT_EQ(c.sdo[2].bytes, (std::vector<std::uint8_t>{0x73, 0x61, 0x76, 0x65}));  // "save"
+  ASSERT_EQ(c.drives[1].sdo.size(), 1u);
+  EXPECT_EQ(c.drives[1].sdo[0].bytes, (std::vector<std::uint8_t>{0xFF, 0xFF, 0xFF, 0xFF}));
+  EXPECT_NO_THROW(parse_and_check(kObjects));
+}
+
+TEST(CanopenConfig, DriveObjectErrorsNameFileLineAndKey) {
+  EXPECT_EQ(error_of([&] { parse(objects_with("abort_connection: quick_stop", "abort_connection: stop")); }),
+            "rig.yaml:3: canopen.drive_objects.abort_connection: 'stop': expected no_action | fault | "
+            "disable_voltage | "
+            "quick_stop");
+  EXPECT_EQ(error_of([&] {
+              parse(objects_with("quick_stop_option: 5", "quick_stop_option: 3"));
+            }).rfind("rig.yaml:5: canopen.drive_objects.quick_stop_option: 3: expected 0 (disable)", 0),
+            0u);
+  EXPECT_EQ(error_of([&] {
+              parse(objects_with("fault_reaction_option: 1", "fault_reaction_option: 4"));
+            }).rfind("rig.yaml:6: canopen.drive_objects.fault_reaction_option: 4: expected", 0),
+            0u);
+  EXPECT_EQ(
+      error_of([&] { parse(objects_with("vendor_id: 0x000000AB", "vendor_id: 0x1FFFFFFFF")); }),
+      "rig.yaml:12: canopen.identity.vendor_id: value 0x1FFFFFFFF outside the allowed range [0, 4294967295]");
+  EXPECT_EQ(error_of([&] { parse(objects_with("type: i8, value: -5", "type: i8, value: -129")); }),
+            "rig.yaml:15: canopen.sdo[1].value: value -129 outside the allowed range [-128, 127]");
+  EXPECT_EQ(error_of([&] { parse(objects_with("type: i8, value: -5", "type: int8, value: -5")); }),
+            "rig.yaml:15: canopen.sdo[1].type: 'int8': expected i8 | u8 | i16 | u16 | i32 | u32 | string");
+  EXPECT_EQ(error_of([&] { parse(objects_with("type: i8, value: -5", "type: i8, value: five")); }),
+            "rig.yaml:15: canopen.sdo[1].value: expected an integer (or 0x hex), got 'five'");
+  EXPECT_EQ(error_of([&] { parse(objects_with("{index: 0x2001, sub: 1,", "{index: 0x2000, sub: 0,")); }),
+            "rig.yaml:15: canopen.sdo[1].index: 0x2000:00 already written by the entry at rig.yaml:14");
+  EXPECT_EQ(
+      error_of([&] { parse(objects_with("sub: 4, type: u32", "sub: 1, type: u32")); })
+          .rfind("rig.yaml:19: canopen.drives[1].sdo: 0x2001:01 is also in the common sdo list (rig.yaml:15)",
+                 0),
+      0u);
+  EXPECT_EQ(
+      error_of([&] { parse(objects_with("{node_id: 1, serial: 0x1001}", "{node_id: 1, serial: -1}")); }),
+      "rig.yaml:18: canopen.drives[0].serial: value -1 outside the allowed range [0, 4294967295]");
+  // against the rig: software limits outside what the planner commands, no velocity cap below the limit
+  EXPECT_EQ(error_of([&] { parse_and_check(kObjects, 0.0002); }),
+            "rig.yaml:10: canopen.drive_objects.position_limit_margin: 0.0002 m must be below "
+            "planner.stroke_margin "
+            "(0.0002 m), or the drives clamp targets the planner may command");
+  EXPECT_EQ(error_of([&] { parse_and_check(objects_with("max_velocity: 0.22", "max_velocity: 0.15")); }),
+            "rig.yaml:11: canopen.drive_objects.max_velocity: 0.15 m/s is below the leg velocity limit 0.2 "
+            "m/s: the "
+            "drives would cap commanded motion");
+  // a default that does not fit the rig is reported on the section with the key it comes from
+  EXPECT_EQ(
+      error_of([&] { parse_and_check(objects_with("    position_limit_margin: 0.0002\n", ""), 0.0004); }),
+      "rig.yaml:3: canopen.drive_objects: position_limit_margin: 0.0005 m must be below "
+      "planner.stroke_margin "
+      "(0.0004 m), or the drives clamp targets the planner may command");
 }
 
 TEST(InterpolationPeriod, ExactEncodings) {
@@ -129,7 +255,8 @@ TEST(InterpolationPeriod, ExactEncodings) {
 TEST(DriveUnits, RoundTripWithinHalfACountOnRandomLengths) {
   const auto& args = stewart::test::property_args();
   std::mt19937_64 rng(args.seed);
-  std::uniform_real_distribution<double> cpr(1000, 1 << 20), lead(0.001, 0.05), offset(0.5, 2.0), stroke(0.0, 1.0);
+  std::uniform_real_distribution<double> cpr(1000, 1 << 20), lead(0.001, 0.05), offset(0.5, 2.0),
+      stroke(0.0, 1.0);
   for (std::uint64_t i = 0; i < args.count; ++i) {
     const DriveUnits u{cpr(rng), lead(rng), offset(rng)};
     const double length = u.offset + stroke(rng);
@@ -152,7 +279,9 @@ TEST(DriveUnits, RoundTripWithinHalfACountOnRandomLengths) {
 namespace {
 using Clock = std::chrono::steady_clock;
 namespace cw = cia402::controlword;
-std::uint16_t sw(cia402::State s) { return static_cast<std::uint16_t>(cia402::statusword_bits(s) | 0x0210); }
+std::uint16_t sw(cia402::State s) {
+  return static_cast<std::uint16_t>(cia402::statusword_bits(s) | 0x0210);
+}
 }  // namespace
 
 TEST(DriveControl, WalksTheEnableSequenceOneTransitionPerStatusword) {
@@ -219,7 +348,7 @@ TEST(DriveControl, FaultResetIsARisingEdgeOfBit7AfterTheFaultReaction) {
   // still stopping: an edge now would be ignored by the drive, so bit 7 stays low
   for (int i = 0; i < 3; ++i) EXPECT_EQ(d.next_controlword(t += milliseconds{2}) & 0x80, 0);
   d.on_statusword(sw(State::kFault), t);
-  EXPECT_EQ(d.next_controlword(t += milliseconds{2}) & 0x80, 0);     // low for one more cycle ...
+  EXPECT_EQ(d.next_controlword(t += milliseconds{2}) & 0x80, 0);         // low for one more cycle ...
   EXPECT_EQ(d.next_controlword(t += milliseconds{2}), cw::kFaultReset);  // ... then the rising edge
   EXPECT_TRUE(d.failure());  // latched until the drive has left fault
   EXPECT_EQ(d.hal_state(), stewart::hal::DriveState::kFault);
