@@ -18,6 +18,7 @@ set(STEWART_PROPERTY_SCALE 1.0 CACHE STRING "Multiplier on the random-case count
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(StewartOptions)   # stewart::warnings, sanitizers
+include(StewartInstallDirs)   # install locations, run-time paths of installed programs
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -43,3 +44,5 @@ add_subdirectory(tools)
 if(STEWART_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+
+include(StewartInstall)   # install rules, the CMake package stewart::core, the Debian package (CPack)

@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   python3-matplotlib python3-numpy
   can-utils rt-tests iproute2 xz-utils
+  dpkg-dev lintian help2man systemd
   qemu-system-x86 busybox-static
 )
 

@@ -4,8 +4,10 @@
 #   2. release build with warnings as errors, all GoogleTest suites and property tests (ctest)
 #   3. ASan+UBSan build, the same suites (property tests at reduced counts)
 #   4. clang libFuzzer targets, each for a bounded number of executions
-#   5. SocketCAN / vcan tests on a real kernel CAN stack (directly, or in a throwaway qemu VM)
-# Each stage can be skipped with STEWART_SKIP_<STAGE>=1 (RELEASE, ASAN, FUZZ, VCAN) for local work.
+#   5. packaging: the Debian package (hardened build, lintian, installed into a throwaway root) and the
+#      CMake package of the core library (examples/ built against it and run)
+#   6. SocketCAN / vcan tests on a real kernel CAN stack (directly, or in a throwaway qemu VM)
+# Each stage can be skipped with STEWART_SKIP_<STAGE>=1 (RELEASE, ASAN, FUZZ, PACKAGING, VCAN) for local work.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -37,6 +39,13 @@ if [ "${STEWART_SKIP_FUZZ:-0}" != 1 ] && [ -d tests/fuzz ]; then
     -DSTEWART_BUILD_TESTS=ON -DSTEWART_BUILD_BENCHMARKS=OFF >/dev/null
   cmake --build build-fuzz -j "$jobs" --target fuzz_targets
   ctest --test-dir build-fuzz --output-on-failure -L fuzz
+fi
+
+if [ "${STEWART_SKIP_PACKAGING:-0}" != 1 ]; then
+  stage "packaging: .deb (lintian, throwaway root) + CMake package (examples/)"
+  deb=$(STEWART_JOBS=$jobs tools/build-deb.sh --build-dir build-deb | tail -1)
+  tools/check-deb.sh "$deb"
+  tools/check-cmake-package.sh --build-dir build-deb
 fi
 
 if [ "${STEWART_SKIP_VCAN:-0}" != 1 ] && [ -x tools/vcan-vm/run-vcan-tests.sh ]; then

@@ -6,7 +6,7 @@ target_link_libraries(stewart-kin PRIVATE stewart::core CLI11::CLI11 nlohmann_js
 # source-file options come after the target's warning flags, so this one wins.
 set_source_files_properties(main.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
 target_compile_definitions(stewart-kin PRIVATE
-  STEWART_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/tools/plot/plot_workspace.py"
-  STEWART_DEFAULT_RIG="${PROJECT_SOURCE_DIR}/config/rigs/paper-rig.yaml")
+  STEWART_PLOT_SCRIPT="${STEWART_PLOT_SCRIPT_FILE}"
+  STEWART_DEFAULT_RIG="${STEWART_DEFAULT_RIG_FILE}")   # cmake/StewartInstallDirs.cmake
 
 # Its ctest (stewart_kin_paper_rig, check_stewart_kin.sh) is registered in tests/kinematics/, after enable_testing().
