@@ -19,23 +19,23 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_RUNTIME_PACKAGE_NAME stewartd)
 set(CPACK_DEBIAN_PACKAGE_SECTION misc)
 set(CPACK_DEBIAN_PACKAGE_PRIORITY optional)
-set(CPACK_DEBIAN_PACKAGE_HOMEPAGE "")
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)   # Depends from the binaries' shared libraries (dpkg-shlibdeps)
-# systemd-sysusers creates the user in postinst; the plot script of stewart-kin --map-slice needs matplotlib.
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "systemd")
+# systemd-sysusers creates the user in postinst; python3 runs the plot script of stewart-kin --map-slice
+# (which also needs matplotlib, suggested).
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "systemd, python3")
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "python3-matplotlib, can-utils")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_STRICT_PERMISSION ON)
-# Summary line, then the extended description (each line starts with a space in the control file).
-set(CPACK_DEBIAN_PACKAGE_DESCRIPTION "motion controller for electric-cylinder Stewart platforms
- stewartd runs an online trajectory planner for 6-6 Stewart platforms (hexapods) in a
- 500 Hz loop and drives the six cylinders through CiA 402 servo drives over
- CANopen on SocketCAN, or through simulated drives. Targets (moves, pose streams)
- arrive as newline-delimited JSON on a local Unix socket.
- .
- This package holds the daemon with its systemd unit and configuration, the
- client stewartctl, and the rig tools stewart-kin (kinematics and workspace),
- stewart-plan (the planner offline) and stewart-drivesim (simulated drives on a
- CAN interface). The service is not started on installation.")
+# The summary line, then the extended description (CPack indents it for the control file).
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "motion controller for electric-cylinder Stewart platforms")
+set(CPACK_DEBIAN_RUNTIME_DESCRIPTION "stewartd runs an online trajectory planner for 6-6 Stewart platforms
+(hexapods) in a 500 Hz loop and drives the six cylinders through CiA 402
+servo drives over CANopen on SocketCAN, or through simulated drives. Targets
+(moves, pose streams) arrive as newline-delimited JSON on a local Unix socket.
+
+This package holds the daemon with its systemd unit and configuration, the
+client stewartctl, and the rig tools stewart-kin (kinematics and workspace),
+stewart-plan (the planner offline) and stewart-drivesim (simulated drives on a
+CAN interface). The service is neither enabled nor started on installation.")
 
 # Maintainer scripts and the conffile list (every file under /etc/stewartd).
 set(conffiles "")

@@ -21,11 +21,11 @@ fail() { echo "check-cmake-package: FAIL: $*" >&2; exit 1; }
 
 cmake --build "$build_dir" --target stewart_core >/dev/null
 cmake --install "$build_dir" --component dev --prefix "$work/prefix" >"$work/install.txt"
-for f in include/stewart/planner/planner.hpp lib/cmake/stewart/stewartConfig.cmake \
-  lib/cmake/stewart/stewartConfigVersion.cmake lib/cmake/stewart/stewartTargets.cmake; do
-  [ -f "$work/prefix/$f" ] || fail "the installed package lacks $f"
+[ -f "$work/prefix/include/stewart/planner/planner.hpp" ] || fail "the headers are not installed"
+# lib/ or lib/<multiarch>/ (GNUInstallDirs with the prefix /usr)
+for f in libstewart_core.a stewartConfig.cmake stewartConfigVersion.cmake stewartTargets.cmake; do
+  [ -n "$(find "$work/prefix" -name "$f")" ] || fail "the installed package lacks $f"
 done
-[ -n "$(find "$work/prefix" -name 'libstewart_core.a')" ] || fail "no libstewart_core.a installed"
 # Only the dev component: nothing of the daemon package lands in the prefix.
 [ ! -e "$work/prefix/etc" ] && [ ! -e "$work/prefix/sbin" ] || fail "the dev component installs runtime files"
 
@@ -42,9 +42,10 @@ read -r t cycles v a e < <(sed -nE \
   's/^reached in ([0-9.]+) s \(([0-9]+) cycles\), max leg velocity ([0-9.]+) %, acceleration ([0-9.]+) % of the limits, position error ([-+0-9.e]+) m$/\1 \2 \3 \4 \5/p' <<<"$out")
 [ -n "${e:-}" ] || fail "unexpected output: $out"
 awk -v t="$t" -v v="$v" -v a="$a" -v e="$e" 'BEGIN {
-  ok = t > 0.1 && t < 10 && v > 50 && v <= 100.5 && a > 50 && a <= 100.5 && e < 1e-6
-  exit ok ? 0 : 1 }' || fail "implausible plan: $out (expected 0.1-10 s, limits used 50-100 %, arrival within 1 um)"
-# A target 1 m beside the platform is outside the workspace: refused with the reason, exit 1.
+  ok = t > 0.1 && t < 10 && v > 50 && v <= 100.5 && a > 95 && a <= 100.5 && e < 1e-6
+  exit ok ? 0 : 1 }' || fail "implausible plan: $out (expected 0.1-10 s, velocity 50-100 % and acceleration" \
+  "95-100 % of the limits (as fast as allowed), arrival within 1 um)"
+# A target 1 m beside the platform is out of reach (a leg beyond its stroke): refused with the reason, exit 1.
 if bad=$("$work/examples/plan_move/plan_move" config/rigs/paper-rig.yaml 1 0 1.6 0 0 0 2>&1); then
   fail "a target outside the workspace was planned: $bad"
 fi

@@ -42,7 +42,7 @@ done
 if grep -qE '^/usr/(include|lib/cmake)|\.a$' "$work/files"; then fail "the runtime package holds development files"; fi
 dpkg-deb -e "$deb" "$work/control"
 # Every file under /etc is a conffile, and every conffile is a file of the package.
-grep '^/etc/.*\.yaml$' "$work/files" >"$work/etc-files"
+dpkg-deb -c "$deb" | awk '$1 ~ /^-/ {print $6}' | sed 's|^\./|/|' | grep '^/etc/' | sort >"$work/etc-files" || true
 sort "$work/control/conffiles" >"$work/conffiles"
 if diff -u "$work/etc-files" "$work/conffiles" >"$work/conffiles.diff"; then
   pass "conffiles: $(wc -l <"$work/conffiles") files under /etc/stewartd"
@@ -51,7 +51,7 @@ else
 fi
 for s in postinst prerm postrm; do [ -x "$work/control/$s" ] || fail "maintainer script $s missing"; done
 grep -q 'systemd-sysusers' "$work/control/postinst" || fail "postinst does not run systemd-sysusers"
-if grep -Eq 'systemctl .*(start|enable)|deb-systemd-invoke .*start|deb-systemd-helper .*enable' \
+if grep -Eq '^\s*(systemctl|deb-systemd-invoke|deb-systemd-helper)\b[^#]*\b(start|restart|enable|unmask)\b' \
   "$work/control/postinst"; then
   fail "postinst enables or starts the service (it must not on a motion rig)"
 fi
@@ -79,9 +79,10 @@ fi
 grep -q '^stewartd:x:' "$root/etc/group" 2>/dev/null && pass "group stewartd" || fail "no stewartd group"
 # The entry is also accepted on its own (a fresh root, the file as installed).
 mkdir -p "$work/sysusers-root/etc"
-if systemd-sysusers --root="$work/sysusers-root" "$root/usr/lib/sysusers.d/stewartd.conf" 2>"$work/sysusers.txt" &&
-  ! [ -s "$work/sysusers.txt" ]; then
-  pass "systemd-sysusers parses stewartd.conf without a complaint"
+# (A line it cannot parse is reported as file:line: and makes the exit status non-zero.)
+if systemd-sysusers --root="$work/sysusers-root" "$root/usr/lib/sysusers.d/stewartd.conf" >"$work/sysusers.txt" 2>&1 &&
+  ! grep -q 'stewartd.conf:[0-9]*:' "$work/sysusers.txt" && grep -q "Creating user 'stewartd'" "$work/sysusers.txt"; then
+  pass "systemd-sysusers applies stewartd.conf to a fresh root without a complaint"
 else
   fail "systemd-sysusers: $(cat "$work/sysusers.txt")"
 fi
