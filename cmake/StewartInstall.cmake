@@ -29,19 +29,21 @@ install(FILES ${PROJECT_BINARY_DIR}/packaging/stewartd.service DESTINATION ${STE
 install(FILES ${PROJECT_SOURCE_DIR}/packaging/sysusers.d/stewartd.conf DESTINATION ${STEWART_SYSUSERS_DIR})
 
 # Man pages, compressed as Debian wants them: stewartd(8) and stewartctl(1) are written by hand
-# (packaging/man); the rig tools' pages are generated from their --help by help2man.
-set(man_pages)
-foreach(page stewartd.8 stewartctl.1)
-  configure_file(${PROJECT_SOURCE_DIR}/packaging/man/${page} ${PROJECT_BINARY_DIR}/man/${page} @ONLY)   # version
-  add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/man/${page}.gz
-    COMMAND gzip -9nc ${PROJECT_BINARY_DIR}/man/${page} > ${PROJECT_BINARY_DIR}/man/${page}.gz
-    DEPENDS ${PROJECT_BINARY_DIR}/man/${page} VERBATIM)
-  list(APPEND man_pages ${PROJECT_BINARY_DIR}/man/${page}.gz)
-endforeach()
-find_program(STEWART_HELP2MAN help2man)
-if(STEWART_HELP2MAN)
+# (packaging/man); the rig tools' pages are generated from their --help by help2man. Off by default:
+# help2man runs the built tools, which a sanitizer or fuzzer build should not do for every build.
+option(STEWART_BUILD_MAN_PAGES "Build and install the man pages (the Debian package does)" OFF)
+if(STEWART_BUILD_MAN_PAGES)
+  set(man_pages)
+  foreach(page stewartd.8 stewartctl.1)
+    configure_file(${PROJECT_SOURCE_DIR}/packaging/man/${page} ${PROJECT_BINARY_DIR}/man/${page} @ONLY)   # version
+    add_custom_command(OUTPUT ${PROJECT_BINARY_DIR}/man/${page}.gz
+      COMMAND gzip -9nc ${PROJECT_BINARY_DIR}/man/${page} > ${PROJECT_BINARY_DIR}/man/${page}.gz
+      DEPENDS ${PROJECT_BINARY_DIR}/man/${page} VERBATIM)
+    list(APPEND man_pages ${PROJECT_BINARY_DIR}/man/${page}.gz)
+  endforeach()
+  find_program(STEWART_HELP2MAN help2man REQUIRED)   # tools/install-deps.sh installs it
   foreach(tool_and_name
-          "stewart-kin|leg lengths, stroke, kappa and workspace level of poses; workspace map files and slices"
+          "stewart-kin|leg lengths, stroke, kappa and workspace level of poses, workspace map files"
           "stewart-plan|run the stewartd planner offline over a target file"
           "stewart-drivesim|six simulated CiA 402 drives on a SocketCAN interface")
     string(REPLACE "|" ";" parts "${tool_and_name}")
@@ -55,15 +57,13 @@ if(STEWART_HELP2MAN)
       DEPENDS ${tool} VERBATIM)
     list(APPEND man_pages ${PROJECT_BINARY_DIR}/man/${tool}.1.gz)
   endforeach()
-else()
-  message(STATUS "help2man not found: no man pages for stewart-kin, stewart-plan, stewart-drivesim")
+  add_custom_target(stewart_man_pages ALL DEPENDS ${man_pages})
+  foreach(page IN LISTS man_pages)
+    string(REGEX MATCH "[0-9]\\.gz$" section "${page}")
+    string(SUBSTRING "${section}" 0 1 section)
+    install(FILES ${page} DESTINATION ${CMAKE_INSTALL_MANDIR}/man${section})
+  endforeach()
 endif()
-add_custom_target(stewart_man_pages ALL DEPENDS ${man_pages})
-foreach(page IN LISTS man_pages)
-  string(REGEX MATCH "[0-9]\\.gz$" section "${page}")
-  string(SUBSTRING "${section}" 0 1 section)
-  install(FILES ${page} DESTINATION ${CMAKE_INSTALL_MANDIR}/man${section})
-endforeach()
 
 install(FILES ${PROJECT_SOURCE_DIR}/README.md ${PROJECT_SOURCE_DIR}/packaging/copyright DESTINATION ${STEWART_DOC_DIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${STEWART_DOC_DIR} FILES_MATCHING PATTERN "*.md")

@@ -21,7 +21,8 @@ command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 # Tests and benchmarks are not part of the package; warnings are errors in the CI release build, not here
 # (the hardening flags add their own).
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_INSTALL_PREFIX=/usr \
-  -DSTEWART_INSTALLED_TOOL_DEFAULTS=ON -DSTEWART_BUILD_TESTS=OFF -DSTEWART_BUILD_BENCHMARKS=OFF \
+  -DSTEWART_INSTALLED_TOOL_DEFAULTS=ON -DSTEWART_BUILD_MAN_PAGES=ON -DCMAKE_STRIP="$PWD/packaging/deb/strip" \
+  -DSTEWART_BUILD_TESTS=OFF -DSTEWART_BUILD_BENCHMARKS=OFF \
   -DCMAKE_CXX_FLAGS="$CPPFLAGS $CXXFLAGS" -DCMAKE_EXE_LINKER_FLAGS="$LDFLAGS" "${launcher[@]}" >/dev/null
 cmake --build "$build_dir" -j "${STEWART_JOBS:-$(nproc)}" >&2
 (cd "$build_dir" && cpack -G DEB >&2)
