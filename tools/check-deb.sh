@@ -6,8 +6,9 @@
 #   3. installed into a throwaway root with dpkg --root (maintainer scripts run outside it with
 #      DPKG_ROOT set): the user and group created by systemd-sysusers --root, every installed unit
 #      passes systemd-analyze verify --root with the installed binaries, the installed daemon validates
-#      the installed configs, the tools default to the installed rig; then an upgrade keeps a locally
-#      edited conffile, a removal keeps the conffiles, a purge removes them and the state directory.
+#      the installed configs, the tools default to the installed rig, the man pages cover the options;
+#      then an upgrade keeps a locally edited conffile, a removal keeps the conffiles, a purge removes
+#      them and the state directory.
 #   tools/check-deb.sh path/to/stewartd_VERSION_ARCH.deb
 set -euo pipefail
 deb=$(realpath "$1")
@@ -43,6 +44,7 @@ if grep -qE '^/usr/(include|lib/cmake)|\.a$' "$work/files"; then fail "the runti
 dpkg-deb -e "$deb" "$work/control"
 # Every file under /etc is a conffile, and every conffile is a file of the package.
 dpkg-deb -c "$deb" | awk '$1 ~ /^-/ {print $6}' | sed 's|^\./|/|' | grep '^/etc/' | sort >"$work/etc-files" || true
+touch "$work/control/conffiles"   # a package without conffiles has no such file
 sort "$work/control/conffiles" >"$work/conffiles"
 if diff -u "$work/etc-files" "$work/conffiles" >"$work/conffiles.diff"; then
   pass "conffiles: $(wc -l <"$work/conffiles") files under /etc/stewartd"
@@ -133,12 +135,33 @@ else
   fail "man pages:"; cat "$work/man.txt" >&2
 fi
 
-# Upgrade (the same version again: postinst configure <old version>) keeps a locally edited conffile.
+# Upgrade to a newer version (this package repacked as VERSION+check1, both configs changed in it) after
+# a local edit of one config: with --force-confold (a non-interactive upgrade) the edited file stays and
+# the package's new one lands beside it as .dpkg-dist; the unedited one is replaced; postinst says that a
+# running daemon keeps the old version.
 echo "# edited on the rig" >>"$root/etc/stewartd/stewartd-canopen.yaml"
-dpkg_root -i "$deb" >"$work/dpkg-upgrade.txt" 2>&1 || { cat "$work/dpkg-upgrade.txt" >&2; fail "reinstall"; }
-grep -q '^# edited on the rig$' "$root/etc/stewartd/stewartd-canopen.yaml" && pass "upgrade keeps an edited conffile" ||
-  fail "upgrade replaced the edited conffile"
-grep -q 'keeps the old version' "$work/dpkg-upgrade.txt" || fail "postinst did not say that a running daemon keeps the old version"
+version=$(dpkg-deb -f "$deb" Version)
+dpkg-deb -R "$deb" "$work/next"
+sed -i "s/^Version: .*/Version: $version+check1/" "$work/next/DEBIAN/control"
+for config in stewartd-canopen.yaml stewartd-virtual.yaml; do
+  echo "# changed in $version+check1" >>"$work/next/etc/stewartd/$config"
+done
+(cd "$work/next" && find . -type f ! -path './DEBIAN/*' -printf '%P\0' | xargs -0 md5sum >DEBIAN/md5sums)
+dpkg-deb --root-owner-group -b "$work/next" "$work/next.deb" >/dev/null
+dpkg_root --force-confold -i "$work/next.deb" >"$work/dpkg-upgrade.txt" 2>&1 ||
+  { cat "$work/dpkg-upgrade.txt" >&2; fail "upgrade to $version+check1"; }
+if grep -q '^# edited on the rig$' "$root/etc/stewartd/stewartd-canopen.yaml" &&
+  grep -q "^# changed in $version+check1\$" "$root/etc/stewartd/stewartd-canopen.yaml.dpkg-dist" &&
+  grep -q "^# changed in $version+check1\$" "$root/etc/stewartd/stewartd-virtual.yaml"; then
+  pass "upgrade: the edited conffile kept (new one as .dpkg-dist), the unedited one updated"
+else
+  fail "upgrade conffile handling: $(ls "$root/etc/stewartd")"
+fi
+grep -q "upgraded from $version; a running stewartd keeps the old version" "$work/dpkg-upgrade.txt" ||
+  fail "postinst did not say that a running daemon keeps the old version"
+grep -q '^stewartd:' "$root/etc/passwd" && [ "$(grep -c '^stewartd:' "$root/etc/passwd")" = 1 ] ||
+  fail "the upgrade lost or duplicated the user"
+
 # Removal keeps the conffiles and the user; purge removes conffiles and the state directory.
 mkdir -p "$root/var/lib/stewartd" && touch "$root/var/lib/stewartd/run.csv"
 dpkg_root -r stewartd >"$work/dpkg-remove.txt" 2>&1 || { cat "$work/dpkg-remove.txt" >&2; fail "dpkg -r"; }
