@@ -70,6 +70,11 @@ dpkg_root -i "$deb" >"$work/dpkg-install.txt" 2>&1 || { cat "$work/dpkg-install.
 status=$(dpkg-query --admindir="$root/var/lib/dpkg" -W -f='${Status}' stewartd 2>/dev/null || true)
 [ "$status" = "install ok installed" ] && pass "installed into $root" || fail "package status '$status'"
 
+# The changelog's latest entry is this version (packaging/changelog follows the project version).
+top=$(zcat "$root/usr/share/doc/stewartd/changelog.gz" | head -1)
+[[ $top == "stewartd ($(dpkg-deb -f "$deb" Version)) "* ]] && pass "changelog: $top" ||
+  fail "the latest changelog entry '$top' is not version $(dpkg-deb -f "$deb" Version)"
+
 # The user and group from the sysusers entry (applied by postinst).
 if grep -q '^stewartd:x:[0-9]*:[0-9]*:stewartd motion controller:/var/lib/stewartd:/usr/sbin/nologin$' \
   "$root/etc/passwd" 2>/dev/null; then
