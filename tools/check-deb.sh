@@ -106,8 +106,15 @@ for unit in $units; do
   else
     fail "systemd-analyze verify $unit:"; cat "$work/verify.txt" >&2
   fi
-  grep -Eq '^Documentation=.*man:stewartd\(8\)' "$root$unit" && [ -f "$root/usr/share/man/man8/stewartd.8.gz" ] ||
-    fail "$unit: Documentation names man:stewartd(8), which is not installed"
+  # Documentation=: man pages and file:// paths the package installs (verify --man=no: the host has none).
+  for doc in $(sed -n 's/^Documentation=//p' "$root$unit"); do
+    case "$doc" in
+      man:*) path=$(sed -E 's|^man:([^()]+)\(([0-9a-z]+)\)$|/usr/share/man/man\2/\1.\2.gz|' <<<"$doc") ;;
+      file://*) path=${doc#file://} ;;
+      *) continue ;;
+    esac
+    [ -f "$root$path" ] || fail "$unit: Documentation=$doc is not installed ($path)"
+  done
 done
 [ -n "$units" ] || fail "no systemd unit installed"
 
