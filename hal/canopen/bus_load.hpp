@@ -1,6 +1,6 @@
 #pragma once
 // CAN bus load of the configured cycle, from the worst-case stuffed length of classic frames with
-// 11-bit ids (DESIGN.md): 8n + 47 + floor((34 + 8n - 1) / 4) bits for n data bytes. Set-up code;
+// 11-bit ids (docs/design.md, bus budget): 8n + 47 + floor((34 + 8n - 1) / 4) bits for n data bytes. Set-up code;
 // the functions themselves are pure and RT-safe.
 
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// The two process data objects stewartd uses per drive (DESIGN.md bus budget): one 6-byte RPDO
+// The two process data objects stewartd uses per drive (docs/design.md, bus budget): one 6-byte RPDO
 // (controlword 0x6040 + target position 0x607A) and one 6-byte TPDO (statusword 0x6041 + actual
 // position 0x6064), both synchronous (transmission type 1). RT-safe: noexcept, no allocation.
 

@@ -1,5 +1,5 @@
 #pragma once
-// The body of one 2 ms cycle (DESIGN.md "Data flow of one 2 ms cycle"): read the HAL, take commands
+// The body of one 2 ms cycle (docs/design.md, "One control cycle"): read the HAL, take commands
 // from the lock-free queue, run the safety checks and the planner step, write the HAL, publish the
 // telemetry snapshot, feed the recorder. Everything in cycle() runs on the loop thread: noexcept, no
 // allocation, no lock, no logging (events go to the RtLog ring).

@@ -252,7 +252,7 @@ TEST(ForwardKinematics, ConvergesFromNeutralAndReportsFailureAsStatus) {
 TEST(ConditionNumber, MatchesTheDesignNoteAndAnSvd) {
   Mat6 J;
   kin().twist_jacobian(kin().geometry().neutral_pose, J);
-  EXPECT_NEAR(condition_number(J), 2.87, 0.01);  // DESIGN.md: 2.87 at the neutral pose
+  EXPECT_NEAR(condition_number(J), 2.87, 0.01);  // docs/design.md: 2.87 at the neutral pose
   std::mt19937_64 rng(11);
   for (int n = 0; n < 500; ++n) {
     kin().twist_jacobian(test::random_feasible_pose(rng, kin()), J);

@@ -99,7 +99,7 @@ TEST(Planner, MoveAsFastAsAllowedArrivesExactlyWithinLimits) {
   EXPECT_GT(vr, 0.95);
 }
 
-// DESIGN.md's measured failure: a long heave with a reference that runs ahead overshot the end on
+// The failure docs/design.md describes (exact arrival): a long heave with a reference that runs ahead overshot the end on
 // state-dependent bounds. Here: heaves over most of the stroke, up and down, must arrive exactly.
 TEST(Planner, LongHeavesArriveExactlyOnStateDependentBounds) {
   for (double z0 : {1.25, 1.3, 1.9}) {

@@ -1,4 +1,4 @@
-# Issue 6: the daemon against simulated drives on a real kernel CAN bus, candump capture and replay,
+# The daemon against simulated drives on a real kernel CAN bus, candump capture and replay,
 # and the golden CANopen log.
 
 # Golden replay (in-process bus, runs everywhere): the master must reproduce tests/data/golden-boot-move.log.

@@ -1,4 +1,4 @@
-// The daemon on a real kernel CAN bus, exactly as on a rig (issue 6): `stewart-drivesim` (six simulated
+// The daemon on a real kernel CAN bus, exactly as on a rig: `stewart-drivesim` (six simulated
 // CiA 402 drives) and `stewartd` with the canopen backend run as separate processes on vcan0, while
 // `candump -l` captures the bus. Through the command socket only (and stewartctl --json): boot,
 // configure, enable, move, stream, stop, then a fault injected in one drive (drivesim's stdin) ->

@@ -1,4 +1,4 @@
-// Golden replay of the CANopen protocol (issue 6): tests/data/golden-boot-move.log is the master's
+// Golden replay of the CANopen protocol: tests/data/golden-boot-move.log is the master's
 // view of a known session (boot, SDO configuration, enable, a move, deactivate) with the simulated
 // drives. Replaying its DRIVE side against a fresh master must make the master send exactly the
 // logged frames (ids, order within each cycle, SDO configuration bytes, at the logged times), so any

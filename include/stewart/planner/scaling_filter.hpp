@@ -1,6 +1,6 @@
 #pragma once
-// The improved nonlinear trajectory scaling filter (paper eqs 25-54, with the corrections of
-// DESIGN.md): a discrete-time minimum-time tracker of a reference o(t) by the path state (s, sdot) of a
+// The improved nonlinear trajectory scaling filter (paper eqs 25-54, with the departures
+// listed in docs/design.md): a discrete-time minimum-time tracker of a reference o(t) by the path state (s, sdot) of a
 // double integrator, under 0 <= sdot <= v_max and a_minus <= sddot <= a_plus.
 //
 // What it adds to the published filter:

@@ -1,7 +1,7 @@
 # Scripted VM session (tools/vcan-vm/rig-shell.sh --build-dir build --script tools/vcan-vm/examples/daemon-capture.sh):
 # runs stewartd with the canopen backend on vcan0 while `candump -l` captures the bus, then prints the
 # head of the capture. Without simulated drives on the bus the daemon stops at "no boot-up message";
-# start the drive simulator first (in the background) once it exists to see a full boot.
+# start `stewart-drivesim -i vcan0` first (in the background) to see a full boot.
 set -e
 sed 's/interface: can0/interface: vcan0/' config/stewartd-canopen.yaml > config/vm-vcan.yaml
 (cd /tmp && exec candump -l vcan0) &
