@@ -4,32 +4,47 @@
 // budget (token bucket), a line-length limit and a bounded output buffer; a client that floods gets
 // `rate_limited` errors, one that does not read its responses is disconnected. Nothing here can make
 // the loop thread wait: commands reach it through the handler's lock-free queue.
+//
+// Pipelining: a client may write any number of request lines without waiting; they are answered in
+// order. Backpressure is by not reading: lines are taken from a client only while fewer than
+// `output_high_water` bytes of its answers are unsent, and its socket is read only while less than
+// input_capacity() bytes wait, so a client that writes faster than it reads blocks in its own write().
+// A client whose unsent answers make no progress for `stall_timeout` is disconnected.
 
+#include <sys/types.h>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
-#include <sys/types.h>
 #include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "daemon/protocol.hpp"
+#include "stewart/config/config_error.hpp"
 
 namespace stewart::daemon {
 
 struct ServerOptions {
   std::string socket_path = "/run/stewartd/stewartd.sock";
-  mode_t socket_mode = 0660;              ///< permission bits of the socket file
+  mode_t socket_mode = 0660;  ///< permission bits of the socket file
   std::size_t max_clients = 16;
   std::size_t max_line_bytes = protocol::kDefaultMaxLineBytes;
-  double requests_per_second = 2000.0;    ///< sustained request budget per client (streams run at <= 500 Hz)
-  double request_burst = 200.0;           ///< bucket depth [requests]
-  std::size_t max_output_bytes = 1 << 20; ///< unread responses before the client is dropped
-  protocol::Limits limits;                ///< parser range limits
+  double requests_per_second = 2000.0;  ///< sustained request budget per client (streams run at <= 500 Hz)
+  double request_burst = 200.0;         ///< bucket depth [requests]
+  std::size_t output_high_water = 64 * 1024;       ///< unsent answer bytes above which no line is taken
+  std::chrono::milliseconds stall_timeout{10000};  ///< unsent answers without progress: disconnect
+  protocol::Limits limits;                         ///< parser range limits
+  /// Where socket_path was configured (daemon.socket): errors binding it are ConfigErrors there.
+  /// Empty file: the path came from elsewhere (--socket) and errors are std::runtime_error.
+  ConfigLocation socket_source;
+
+  /// Bytes of unprocessed input read from one client at most (at least two maximal lines).
+  std::size_t input_capacity() const noexcept { return std::max<std::size_t>(2 * max_line_bytes, 64 * 1024); }
 };
 
 /// What the server asks of the daemon. All calls come from the server thread.
@@ -48,10 +63,10 @@ class RequestHandler {
 /// Counters for `status` (read from any thread).
 struct ServerCounters {
   std::atomic<std::uint64_t> clients_accepted{0};
-  std::atomic<std::uint64_t> clients_rejected{0};   ///< over max_clients
-  std::atomic<std::uint64_t> clients_dropped{0};    ///< output buffer overflow
+  std::atomic<std::uint64_t> clients_rejected{0};  ///< over max_clients
+  std::atomic<std::uint64_t> clients_dropped{0};   ///< disconnected: answers unread for stall_timeout
   std::atomic<std::uint64_t> requests{0};
-  std::atomic<std::uint64_t> errors{0};             ///< requests answered with an error
+  std::atomic<std::uint64_t> errors{0};  ///< requests answered with an error
   std::atomic<std::uint64_t> rate_limited{0};
   std::atomic<std::uint32_t> clients_connected{0};
 };
@@ -79,9 +94,10 @@ class CommandServer {
  private:
   struct Client;
   void accept_clients();
-  bool read_client(Client& client);    // false: connection closed
+  void read_client(Client& client);
   void process_lines(Client& client);
-  bool flush_client(Client& client);   // false: connection broken
+  bool can_take_line(const Client& client) const;
+  void flush_client(Client& client);
   void respond(Client& client, const nlohmann::json& response);
   void deliver_ready();
 

@@ -12,6 +12,9 @@ void parse_daemon(const ConfigNode& node, DaemonSettings& d) {
   node.expect_only({"socket", "socket_mode", "period_ms", "log_level", "stream_timeout_ms", "enable_timeout_ms",
                     "shutdown_timeout_ms", "home_duration_s", "watchdog", "realtime", "clients"});
   d.server.socket_path = node.get_string("socket", d.server.socket_path);
+  d.server.socket_source = node.has("socket")
+                               ? node.at("socket").location()
+                               : ConfigLocation{node.file(), node.line(), node.key_path() + ".socket"};
   if (d.server.socket_path.empty() || d.server.socket_path.size() > 100) {
     throw node.error_at("socket", "must be a path of 1..100 bytes (the Unix socket address limit is 107)");
   }
@@ -50,7 +53,7 @@ void parse_daemon(const ConfigNode& node, DaemonSettings& d) {
     if (d.realtime.cpu < -1 || d.realtime.cpu > 1023) throw rt->error_at("cpu", "must be -1 (any) or a CPU index");
   }
   if (const auto clients = node.find("clients")) {
-    clients->expect_only({"max", "max_line_bytes", "requests_per_second", "burst"});
+    clients->expect_only({"max", "max_line_bytes", "requests_per_second", "burst", "stall_timeout_ms"});
     const int max = clients->get_int("max", 16);
     if (max < 1 || max > 1000) throw clients->error_at("max", "must be 1..1000");
     d.server.max_clients = static_cast<std::size_t>(max);
@@ -59,6 +62,10 @@ void parse_daemon(const ConfigNode& node, DaemonSettings& d) {
     d.server.max_line_bytes = static_cast<std::size_t>(line);
     d.server.requests_per_second = clients->get_double_in("requests_per_second", 1.0, 1e6, 2000.0);
     d.server.request_burst = clients->get_double_in("burst", 1.0, 1e6, 200.0);
+    d.server.stall_timeout = std::chrono::milliseconds(clients->get_int("stall_timeout_ms", 10000));
+    if (d.server.stall_timeout.count() < 100 || d.server.stall_timeout.count() > 3600000) {
+      throw clients->error_at("stall_timeout_ms", "must be 100..3600000");
+    }
   }
 }
 
@@ -80,10 +87,7 @@ DeploymentConfig load_deployment_config(const ConfigNode& root, const std::strin
   std::filesystem::path rig = rig_node.as_string();
   if (rig.is_relative()) rig = std::filesystem::path(path).parent_path() / rig;
   config.rig_file = rig.lexically_normal().string();
-  if (!std::filesystem::exists(config.rig_file)) {
-    throw rig_node.error(fmt::format("rig file '{}' does not exist", config.rig_file));
-  }
-  const ConfigNode rig_root = ConfigNode::load_file(config.rig_file);
+  const ConfigNode rig_root = rig_node.load_named_file(config.rig_file);
   config.rig = load_rig_config(rig_root);
   config.planner = planner::load_planner_config(rig_root);
 
@@ -99,7 +103,12 @@ DeploymentConfig load_deployment_config(const ConfigNode& root, const std::strin
   }
 
   if (const auto daemon = root.find("daemon")) parse_daemon(*daemon, config.daemon);
-  if (!socket_override.empty()) config.daemon.server.socket_path = socket_override;
+  if (config.daemon.server.socket_source.file.empty())
+    config.daemon.server.socket_source = {path, 0, "daemon.socket"};
+  if (!socket_override.empty()) {
+    config.daemon.server.socket_path = socket_override;
+    config.daemon.server.socket_source = {};  // from the command line: errors name the path only
+  }
 
   // One period for everything: the planner's ts, the loop and the CANopen SYNC.
   if (std::abs(config.planner.ts - config.daemon.period) > 1e-9) {

@@ -1,9 +1,12 @@
 #include "daemon/protocol.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <initializer_list>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -245,11 +248,53 @@ const char* to_string(InjectedFault kind) noexcept {
   return "unknown";
 }
 
+/// Parser callback that refuses a key repeated within one object (the library would keep the last).
+class DuplicateKeyCheck {
+ public:
+  bool operator()(int /*depth*/, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+        open_.emplace_back();
+        break;
+      case json::parse_event_t::object_end:
+        open_.pop_back();
+        break;
+      case json::parse_event_t::key: {
+        auto& keys = open_.back();
+        const std::string& key = parsed.get_ref<const std::string&>();
+        if (std::find(keys.begin(), keys.end(), key) != keys.end()) {
+          reject(ErrorCode::kMalformedJson,
+                 fmt::format("malformed JSON: key '{}' appears twice in one object", key));
+        }
+        keys.push_back(key);
+        break;
+      }
+      default:
+        break;
+    }
+    return true;
+  }
+
+ private:
+  std::vector<std::vector<std::string>> open_;  // keys of each object being parsed, innermost last
+};
+
 ParseResult parse_request(std::string_view line, const Limits& limits) {
   ParseResult result;
+  // The JSON library ends its input at a NUL byte; the whole line must be the one JSON value.
+  if (const auto nul = line.find('\0'); nul != std::string_view::npos) {
+    result.error = {ErrorCode::kMalformedJson, fmt::format("malformed JSON at byte {}: NUL byte", nul + 1)};
+    return result;
+  }
   json object;
   try {
-    object = json::parse(line.begin(), line.end());
+    DuplicateKeyCheck check;
+    object = json::parse(
+        line.begin(), line.end(),
+        [&check](int depth, json::parse_event_t event, json& parsed) { return check(depth, event, parsed); });
+  } catch (const Reject& r) {
+    result.error = {r.code, r.message};
+    return result;
   } catch (const json::parse_error& e) {
     // JSON has no NaN or infinity; a client that sends them gets the non-finite error, not a syntax one.
     for (const char* word : {"NaN", "nan", "Infinity", "inf"}) {

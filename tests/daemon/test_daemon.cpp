@@ -2,17 +2,22 @@
 // behind the CANopen master, in-process bus), driven only through its command socket.
 #include <gtest/gtest.h>
 
+#include <poll.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <functional>
 #include <fstream>
 #include <sstream>
 #include <thread>
+#include <vector>
+
+#include <fmt/format.h>
 
 #include "daemon_process.hpp"
 
@@ -223,6 +228,199 @@ TEST(Daemon, EveryBadInputGetsItsErrorAndTheLoopKeepsRunning) {
   EXPECT_EQ(d.stop(), 0) << d.log();
 }
 
+/// A connected, non-blocking raw socket to the daemon (for what daemon::Client hides: partial writes,
+/// EAGAIN, not reading).
+int raw_connect(const std::string& path, int* connect_errno = nullptr) {
+  sockaddr_un address{};
+  address.sun_family = AF_UNIX;
+  std::memcpy(address.sun_path, path.c_str(), path.size() + 1);
+  const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address)) != 0) {
+    if (connect_errno) *connect_errno = errno;
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
+/// Writes as much of `data` from `offset` as the socket takes now; returns the new offset.
+std::size_t write_some(int fd, const std::string& data, std::size_t offset) {
+  while (offset < data.size()) {
+    const ssize_t n = ::send(fd, data.data() + offset, data.size() - offset, MSG_NOSIGNAL);
+    if (n <= 0) break;
+    offset += static_cast<std::size_t>(n);
+  }
+  return offset;
+}
+
+/// Reads what is there (waiting up to `wait` for the first byte) and appends complete lines to `lines`.
+/// Returns false at end of stream.
+bool read_lines(int fd, std::string& partial, std::vector<std::string>& lines,
+                std::chrono::milliseconds wait) {
+  pollfd p{fd, POLLIN, 0};
+  if (::poll(&p, 1, static_cast<int>(wait.count())) <= 0) return true;
+  char buffer[65536];
+  for (;;) {
+    const ssize_t n = ::recv(fd, buffer, sizeof buffer, 0);
+    if (n == 0) return false;
+    if (n < 0) return errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR;
+    partial.append(buffer, static_cast<std::size_t>(n));
+    for (auto nl = partial.find('\n'); nl != std::string::npos; nl = partial.find('\n')) {
+      lines.push_back(partial.substr(0, nl));
+      partial.erase(0, nl + 1);
+    }
+  }
+}
+
+/// Checks that `lines` answer `count` pipelined status requests with ids 0..count-1: each is JSON, ok
+/// answers carry the status and their ids in order, the others are rate_limited.
+void expect_status_answers(const std::vector<std::string>& lines, int count) {
+  ASSERT_EQ(lines.size(), static_cast<std::size_t>(count));
+  std::int64_t last_id = -1;
+  int ok = 0;
+  for (const auto& line : lines) {
+    const json a = json::parse(line, nullptr, false);
+    ASSERT_FALSE(a.is_discarded()) << "not JSON: " << line.substr(0, 200);
+    if (a.value("ok", false)) {
+      ASSERT_TRUE(a.contains("status")) << line.substr(0, 200);
+      const auto id = a["id"].get<std::int64_t>();
+      ASSERT_GT(id, last_id);
+      last_id = id;
+      ++ok;
+    } else {
+      ASSERT_EQ(error_code(a), "rate_limited") << line;
+    }
+  }
+  EXPECT_GT(ok, 0);
+}
+
+TEST(Daemon, PipelinedRequestsAreAllAnsweredInOrder) {
+  DaemonProcess d(virtual_config());
+  constexpr int kRequests = 10000;
+  std::string burst;
+  for (int i = 0; i < kRequests; ++i) burst += fmt::format("{{\"cmd\":\"status\",\"id\":{}}}\n", i);
+
+  // Written and read at the same time, as a pipelining client does: every line gets its answer.
+  {
+    const int fd = raw_connect(d.socket());
+    ASSERT_GE(fd, 0);
+    std::string partial;
+    std::vector<std::string> lines;
+    std::size_t sent = 0;
+    const auto deadline = std::chrono::steady_clock::now() + 120s;
+    while (lines.size() < kRequests && std::chrono::steady_clock::now() < deadline) {
+      sent = write_some(fd, burst, sent);
+      if (!read_lines(fd, partial, lines, 10ms)) break;
+    }
+    EXPECT_EQ(sent, burst.size());
+    expect_status_answers(lines, kRequests);
+    ::close(fd);
+  }
+
+  // Backpressure: a client that writes everything before reading anything is not read any further once
+  // its answers back up (its writes stop being taken), and nothing is lost when it reads at last.
+  {
+    const int fd = raw_connect(d.socket());
+    ASSERT_GE(fd, 0);
+    std::string big;
+    for (int i = 0; i < 10 * kRequests; ++i) big += fmt::format("{{\"cmd\":\"status\",\"id\":{}}}\n", i);
+    std::size_t sent = 0;
+    for (int i = 0; i < 100; ++i) {  // 1 s: the daemon takes what it can, then stops reading
+      sent = write_some(fd, big, sent);
+      std::this_thread::sleep_for(10ms);
+    }
+    EXPECT_LT(sent, big.size());  // 3 MB of requests without reading: the writer is held back
+    const std::size_t complete = big.rfind('\n', sent == 0 ? 0 : sent - 1) + 1;
+    const int lines_sent = static_cast<int>(std::count(big.begin(), big.begin() + complete, '\n'));
+    ::shutdown(fd, SHUT_WR);  // a partial last line is dropped at end of input
+    std::string partial;
+    std::vector<std::string> lines;
+    const auto deadline = std::chrono::steady_clock::now() + 120s;
+    while (std::chrono::steady_clock::now() < deadline && read_lines(fd, partial, lines, 100ms)) {
+    }
+    expect_status_answers(lines, lines_sent);
+    EXPECT_TRUE(partial.empty());
+    ::close(fd);
+  }
+  auto c = d.connect();
+  const json st = status(c);
+  EXPECT_EQ(st["clients"]["dropped"], 0);
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+TEST(Daemon, ClientThatStopsReadingIsDisconnectedAfterTheStallTimeout) {
+  DaemonProcess d(modified_config("burst: 200}", "burst: 200, stall_timeout_ms: 500}"));
+  const int fd = raw_connect(d.socket());
+  ASSERT_GE(fd, 0);
+  std::string big;
+  for (int i = 0; i < 100000; ++i)
+    big += R"({"cmd":"status"})"
+           "\n";
+  std::size_t sent = 0;
+  for (int i = 0; i < 50; ++i) {
+    sent = write_some(fd, big, sent);
+    std::this_thread::sleep_for(10ms);
+  }
+  auto c = d.connect();
+  const json st = wait_for(
+      c, [](const json& s) { return s["clients"]["dropped"] == 1; }, 20s);
+  // (the stalled client was the only one dropped, and is gone)
+  EXPECT_EQ(st["clients"]["dropped"], 1);
+  EXPECT_EQ(st["clients"]["connected"], 1);  // only c
+  ::close(fd);
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+TEST(Daemon, BurstOfConnectsIsServedOrToldTooManyClients) {
+  DaemonProcess d(virtual_config());
+  constexpr int kConnects = 50;
+  constexpr int kMaxClients = 16;  // clients.max of the virtual config
+  auto c = d.connect();
+  ASSERT_EQ(wait_for(c, [](const json& s) { return s["clients"]["connected"] == 1; })["clients"]["connected"],
+            1);
+  // Stopped, the daemon accepts nothing: all 50 connects wait in the listen backlog at once.
+  ASSERT_EQ(::kill(d.pid(), SIGSTOP), 0);
+  std::vector<int> fds;
+  int failed = 0, last_errno = 0;
+  for (int i = 0; i < kConnects; ++i) {
+    const int fd = raw_connect(d.socket(), &last_errno);
+    if (fd < 0) {
+      ++failed;
+    } else {
+      fds.push_back(fd);
+    }
+  }
+  ASSERT_EQ(::kill(d.pid(), SIGCONT), 0);
+  EXPECT_EQ(failed, 0) << "connect failed: " << std::strerror(last_errno);
+  int served = 0, refused = 0;
+  for (const int fd : fds) {
+    std::string hello = R"({"cmd":"hello","id":5})"
+                        "\n";
+    write_some(fd, hello, 0);
+    std::string partial;
+    std::vector<std::string> lines;
+    const auto deadline = std::chrono::steady_clock::now() + 20s;
+    while (lines.empty() && std::chrono::steady_clock::now() < deadline &&
+           read_lines(fd, partial, lines, 100ms)) {
+    }
+    ASSERT_FALSE(lines.empty());
+    const json a = json::parse(lines.front());
+    if (a.value("ok", false)) {
+      EXPECT_EQ(a["id"], 5);
+      ++served;
+    } else {
+      EXPECT_NE(a["error"]["message"].get<std::string>().find("too many clients"), std::string::npos)
+          << a.dump();
+      ++refused;
+    }
+  }
+  EXPECT_EQ(served, kMaxClients - 1);  // c holds one place
+  EXPECT_EQ(served + refused, kConnects);
+  for (const int fd : fds) ::close(fd);
+  EXPECT_EQ(status(c)["clients"]["rejected"], kConnects - (kMaxClients - 1));
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
 TEST(Daemon, InjectedDriveFaultLatchesAndStopsAllLegs) {
   DaemonProcess d(virtual_config());
   auto c = d.connect();
@@ -361,6 +559,20 @@ TEST(Daemon, CheckConfigPrintsFiguresAndBadConfigNamesFileLineKey) {
   EXPECT_EQ(run_stewartd({"--config", bad, "--check-config"}, out), 2) << out;
   EXPECT_NE(out.find(bad + ":"), std::string::npos) << out;
   EXPECT_NE(out.find("stream_timeuot_ms"), std::string::npos) << out;
+
+  // A rig path the file system refuses (a name of 400 characters) or that is a directory: the error
+  // names the config file, the line and the key, like any other config error.
+  for (const std::string& rig : {"/tmp/" + std::string(400, 'r') + ".yaml", std::string("/tmp")}) {
+    {
+      std::ifstream in(virtual_config());
+      std::stringstream s;
+      s << in.rdbuf();
+      const std::string text = s.str();
+      std::ofstream(bad) << "# a comment line\nrig: " << rig << "\n" << text.substr(text.find("\nhal:") + 1);
+    }
+    EXPECT_EQ(run_stewartd({"--config", bad, "--check-config"}, out), 2) << out;
+    EXPECT_NE(out.find(bad + ":2: rig: "), std::string::npos) << out;
+  }
   ::unlink(bad.c_str());
 }
 

@@ -85,6 +85,25 @@ TEST(Protocol, EachBadInputHasItsCode) {
   EXPECT_EQ(code_of(R"({"cmd":"record","action":"stop","path":"/tmp/x"})"), ErrorCode::kUnknownField);
 }
 
+TEST(Protocol, TheWholeLineIsOneJsonValueWithUniqueKeys) {
+  // The JSON library stops at a NUL byte: what follows must not be ignored.
+  EXPECT_EQ(code_of(std::string("{\"cmd\":\"hello\"}\0garbage", 23)), ErrorCode::kMalformedJson);
+  EXPECT_EQ(code_of(std::string("{\"cmd\":\"hello\"}\0", 16)), ErrorCode::kMalformedJson);
+  EXPECT_EQ(code_of(std::string("{\"cmd\":\"hel\0lo\"}", 16)), ErrorCode::kMalformedJson);
+  EXPECT_EQ(code_of(R"({"cmd":"hello"} {"cmd":"status"})"), ErrorCode::kMalformedJson);
+  // A repeated key is ambiguous (the library would keep the last): refused at any depth.
+  EXPECT_EQ(code_of(R"({"cmd":"hello","cmd":"status"})"), ErrorCode::kMalformedJson);
+  EXPECT_EQ(code_of(R"({"cmd":"status","id":1,"id":2})"), ErrorCode::kMalformedJson);
+  EXPECT_EQ(code_of(R"({"cmd":"move","pose":[0,0,1.6,0,0,0],"duration":1,"duration":2})"),
+            ErrorCode::kMalformedJson);
+  EXPECT_EQ(code_of(R"({"cmd":"hello","x":[{"a":1,"a":2}]})"), ErrorCode::kMalformedJson);
+  const auto twice = parse_request(R"({"cmd":"hello","cmd":"status"})");
+  EXPECT_NE(twice.error.message.find("'cmd' appears twice"), std::string::npos) << twice.error.message;
+  // The same key in different objects is fine; so is an object inside an array next to the key.
+  EXPECT_EQ(code_of(R"({"cmd":"hello","x":[{"cmd":1},{"cmd":2}]})"), ErrorCode::kUnknownField);
+  EXPECT_EQ(code_of(R"({"cmd":"hello","id":3})"), ErrorCode::kOk);
+}
+
 TEST(Protocol, MessagesNameTheField) {
   const auto r = parse_request(R"({"cmd":"move","pose":[0,0,1.6,0,0.5,9]})");
   ASSERT_FALSE(r.request);
