@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -31,6 +32,23 @@ ConfigNode ConfigNode::load_file(const std::string& path) {
   if (!in) throw ConfigError(path, 0, "", "cannot open config file");
   std::stringstream buffer;
   buffer << in.rdbuf();
+  return parse(buffer.str(), path);
+}
+
+ConfigNode ConfigNode::load_named_file(const std::string& path) const {
+  // The error_code overloads: the throwing ones raise filesystem_error for names the OS refuses.
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory) {
+    throw error(fmt::format("cannot access '{}': {}", path, ec.message()));
+  }
+  if (!std::filesystem::exists(status)) throw error(fmt::format("file '{}' does not exist", path));
+  if (!std::filesystem::is_regular_file(status)) throw error(fmt::format("'{}' is not a regular file", path));
+  std::ifstream in(path);
+  if (!in) throw error(fmt::format("cannot open '{}' for reading", path));
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  if (in.bad()) throw error(fmt::format("error reading '{}'", path));
   return parse(buffer.str(), path);
 }
 

@@ -14,10 +14,6 @@ namespace {
 
 constexpr double kDeg = 0.017453292519943295;
 
-ConfigLocation location_of(const ConfigNode& node) {
-  return {node.file(), node.line(), node.key_path()};
-}
-
 std::array<Vec3, 6> parse_joints(const ConfigNode& node) {
   if (!node.is_sequence() || node.size() != 6)
     throw node.error("expected a list of 6 joints [x, y, z] in metres");
@@ -106,7 +102,7 @@ RigGeometry parse_geometry(const ConfigNode& node, const LegLimits& limits) {
 WorkspaceConfig parse_workspace(const ConfigNode& node, const std::string& rig_dir) {
   node.expect_only({"orientation_range_deg", "grid", "rated", "map_file"});
   WorkspaceConfig w;
-  w.source = location_of(node);
+  w.source = node.location();
 
   const ConfigNode o = node.at("orientation_range_deg");
   o.expect_only({"roll", "pitch", "yaw", "samples"});
@@ -129,7 +125,7 @@ WorkspaceConfig parse_workspace(const ConfigNode& node, const std::string& rig_d
   w.grid.resolution = grid.get_double_in("resolution", 0.001, 0.5);
 
   const ConfigNode rated = node.at("rated");
-  w.rated.source = location_of(rated);
+  w.rated.source = rated.location();
   const std::string shape = rated.get_string("shape");
   if (shape == "box") {
     rated.expect_only({"shape", "x", "y", "z"});
@@ -156,6 +152,7 @@ WorkspaceConfig parse_workspace(const ConfigNode& node, const std::string& rig_d
     std::filesystem::path p = node.get_string("map_file");
     if (p.is_relative() && !rig_dir.empty()) p = std::filesystem::path(rig_dir) / p;
     w.map_file = p.string();
+    w.map_file_source = node.at("map_file").location();
   }
   return w;
 }
@@ -164,7 +161,7 @@ RegulationConfig parse_regulation(const ConfigNode& node) {
   node.expect_only(
       {"enabled", "lambda_min", "lambda_out", "kappa0", "kappac", "kappa0_percentile", "kappac_percentile"});
   RegulationConfig r;
-  r.source = location_of(node);
+  r.source = node.location();
   r.enabled = node.get_bool("enabled", true);
   r.lambda_min = node.get_double_in("lambda_min", 0, 1);
   r.lambda_out = node.get_double_in("lambda_out", 0, 1);

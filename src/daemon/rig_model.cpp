@@ -3,18 +3,10 @@
 #include <fmt/format.h>
 
 namespace stewart::daemon {
-namespace {
-
-WorkspaceMap make_map(const Kinematics& kinematics, const WorkspaceConfig& config) {
-  if (!config.map_file.empty()) return WorkspaceMap::load(config.map_file, kinematics, config);
-  return WorkspaceMap::build(kinematics, config);
-}
-
-}  // namespace
 
 RigModel::RigModel(const DeploymentConfig& config)
     : kinematics(config.rig.geometry),
-      map(make_map(kinematics, config.rig.workspace)),
+      map(WorkspaceMap::create(kinematics, config.rig.workspace)),
       regulation(config.rig.regulation, &map.stats()),
       planner(std::make_unique<planner::Planner>(kinematics, &map, regulation, config.planner)) {}
 

@@ -35,10 +35,6 @@ namespace {
 constexpr std::uint8_t kReachableBit = 1, kTotalBit = 2;
 constexpr double kRad2Deg = 57.29577951308232;
 
-ConfigError error_at(const ConfigLocation& where, const std::string& message) {
-  return ConfigError(where.file, where.line, where.key, message);
-}
-
 /// The orientation samples of the range, as offsets added to the neutral pose's angles; the neutral
 /// orientation comes first (most cells that fail, fail there already).
 std::vector<Vec3> orientation_samples(const OrientationRange& range) {
@@ -187,28 +183,38 @@ std::uint64_t WorkspaceMap::fingerprint_of(const RigGeometry& g, const Workspace
   return h.h;
 }
 
-WorkspaceMap WorkspaceMap::create(const Kinematics& kin, const WorkspaceConfig& config) {
-  return config.map_file.empty() ? build(kin, config) : load(config.map_file, kin, config);
+WorkspaceMap WorkspaceMap::create(const Kinematics& kin, const WorkspaceConfig& config,
+                                  const std::string& map_file) {
+  if (!map_file.empty()) return load(map_file, kin, config);
+  if (config.map_file.empty()) return build(kin, config);
+  try {
+    return load(config.map_file, kin, config);
+  } catch (const ConfigError&) {
+    throw;  // the rated-region check names its own key
+  } catch (const std::exception& e) {
+    throw ConfigError(config.map_file_source, e.what());
+  }
 }
 
 WorkspaceMap WorkspaceMap::build(const Kinematics& kin, const WorkspaceConfig& config) {
   const auto t0 = std::chrono::steady_clock::now();
   const GridSpec& g = config.grid;
-  if (!(g.resolution > 0)) throw error_at(config.source, "grid.resolution must be > 0");
+  if (!(g.resolution > 0)) throw ConfigError(config.source, "grid.resolution must be > 0");
   WorkspaceMap map;
   map.grid_ = g;
   std::size_t total = 1;
   for (int k = 0; k < 3; ++k) {
     const double span = g.max[k] - g.min[k];
     if (!(span > 0))
-      throw error_at(config.source, fmt::format("grid: max must exceed min on axis {}", "xyz"[k]));
+      throw ConfigError(config.source, fmt::format("grid: max must exceed min on axis {}", "xyz"[k]));
     map.n_[k] = static_cast<int>(std::ceil(span / g.resolution - 1e-9));
     map.grid_.max[k] = g.min[k] + map.n_[k] * g.resolution;
     total *= static_cast<std::size_t>(map.n_[k]);
   }
   if (total > 50'000'000) {
-    throw error_at(config.source, fmt::format("grid of {} x {} x {} cells is too large (at most 5e7 cells)",
-                                              map.n_[0], map.n_[1], map.n_[2]));
+    throw ConfigError(config.source,
+                      fmt::format("grid of {} x {} x {} cells is too large (at most 5e7 cells)", map.n_[0],
+                                  map.n_[1], map.n_[2]));
   }
   map.flags_.assign(total, 0);
   map.levels_.assign(total, 0);
@@ -269,7 +275,7 @@ void WorkspaceMap::check_rated_region(const WorkspaceConfig& config) const {
     hi = Vec3(rated.centre.x() + rated.radius, rated.centre.y() + rated.radius, rated.z_max);
   }
   if ((lo.array() < grid_.min.array()).any() || (hi.array() > grid_.max.array()).any()) {
-    throw error_at(
+    throw ConfigError(
         rated.source,
         fmt::format("rated region [{:.3f}, {:.3f}] x [{:.3f}, {:.3f}] x [{:.3f}, {:.3f}] m is not inside the "
                     "workspace grid [{:.3f}, {:.3f}] x [{:.3f}, {:.3f}] x [{:.3f}, {:.3f}] m",
@@ -281,7 +287,7 @@ void WorkspaceMap::check_rated_region(const WorkspaceConfig& config) const {
     for (int iy = 0; iy < n_[1] && !any; ++iy)
       for (int ix = 0; ix < n_[0] && !any; ++ix) any = rated.contains(cell_centre(ix, iy, iz));
   if (!any) {
-    throw error_at(
+    throw ConfigError(
         rated.source,
         fmt::format("rated region contains no grid cell centre (grid resolution {} m)", grid_.resolution));
   }
@@ -317,7 +323,7 @@ void WorkspaceMap::apply_rated(const Kinematics& kin, const WorkspaceConfig& con
             a.x(), a.y(), a.z(), why);
       }
     }
-    throw error_at(
+    throw ConfigError(
         rated.source,
         fmt::format("rated region is not inside the total-orientation workspace: {} of its {} grid cells "
                     "are not total-orientation, e.g. at ({:.3f}, {:.3f}, {:.3f}) m, {}",

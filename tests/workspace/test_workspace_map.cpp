@@ -14,6 +14,7 @@
 #include "kinematics/paper_rig.hpp"
 #include "stewart/workspace/workspace_map.hpp"
 #include "support/allocation_counter.hpp"
+#include "support/error_of.hpp"
 
 namespace stewart {
 namespace {
@@ -28,22 +29,15 @@ const WorkspaceMap& paper_map() {
   return map;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test::error_of;
 
-TEST(WorkspaceMap, BuildsFastEnoughForStartUp) {
+// The build time is a benchmark figure (bench_kinematics BM_WorkspaceMapBuild, docs/kinematics.md), not a
+// test assertion: this checks the grid's shape and that it holds the whole reachable workspace.
+TEST(WorkspaceMap, GridCoversTheReachableWorkspace) {
   const WorkspaceMap& map = paper_map();
   EXPECT_EQ(map.nx(), 101);
   EXPECT_EQ(map.ny(), 101);
   EXPECT_EQ(map.nz(), 46);
-  std::printf("paper rig map: %d x %d x %d cells at %.3f m, built in %.3f s\n", map.nx(), map.ny(), map.nz(),
-              map.grid().resolution, map.stats().build_seconds);
   EXPECT_FALSE(map.stats().reachable_touches_boundary) << "the grid cuts the reachable workspace off";
 }
 
@@ -205,17 +199,29 @@ TEST(WorkspaceMap, SaveLoadRoundTripAndStaleMapRejected) {
               WorkspaceMap::load(path, kin(), test::paper_rig().workspace);
             }).find("is not a stewartd workspace map"),
             std::string::npos);
+  // Through create() (start-up), a bad configured map file is a ConfigError at workspace.map_file.
+  with_file.map_file_source = {"rig.yaml", 12, "workspace.map_file"};
+  EXPECT_EQ(test::error_of<ConfigError>([&] { WorkspaceMap::create(kin(), with_file); }),
+            "rig.yaml:12: workspace.map_file: '" + path + "' is not a stewartd workspace map (version 1)");
   std::filesystem::remove(path);
   EXPECT_NE(
       error_of([&] { WorkspaceMap::load(path, kin(), test::paper_rig().workspace); }).find("cannot read"),
       std::string::npos);
+  EXPECT_EQ(test::error_of<ConfigError>([&] { WorkspaceMap::create(kin(), with_file); }),
+            "rig.yaml:12: workspace.map_file: cannot read workspace map '" + path + "'");
+  // A name the file system refuses (too long) is the same kind of error, not a filesystem_error.
+  with_file.map_file = "/tmp/" + std::string(400, 'm') + ".map";
+  EXPECT_NE(test::error_of<ConfigError>([&] {
+              WorkspaceMap::create(kin(), with_file);
+            }).find("rig.yaml:12: workspace.map_file: cannot read workspace map"),
+            std::string::npos);
 }
 
 TEST(WorkspaceMap, KappaDistributionMatchesTheDesignNote) {
   const WorkspaceStats& s = paper_map().stats();
   EXPECT_GT(s.kappa_samples, 10000u);
   for (int k = 1; k < 10; ++k) EXPECT_LE(s.kappa_percentile[k - 1], s.kappa_percentile[k]);
-  // DESIGN.md: kappa about 2.5 .. 3.7 over stroke-feasible poses, so kappa0 = 10 never engages.
+  // docs/design.md: kappa about 2.4 .. 3.4 on this rig, so kappa0 = 10 never engages.
   EXPECT_GT(s.kappa_percentile[0], 2.3);
   EXPECT_LT(s.kappa_percentile[9], 3.8);
   EXPECT_GT(s.kappa_min, 2.3);

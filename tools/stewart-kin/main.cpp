@@ -311,8 +311,7 @@ int run(int argc, char** argv) {
   if (pose_args.empty() && !map_action) poses = read_stdin_poses(radians);
   const Kinematics kin(rig.geometry);
   const bool loaded = !map_file.empty() || !rig.workspace.map_file.empty();
-  const WorkspaceMap map = !map_file.empty() ? WorkspaceMap::load(map_file, kin, rig.workspace)
-                                             : WorkspaceMap::create(kin, rig.workspace);
+  const WorkspaceMap map = WorkspaceMap::create(kin, rig.workspace, map_file);
   const VelocityRegulation reg(rig.regulation, &map.stats());
 
   int rc = 0;

@@ -118,9 +118,7 @@ PlanRig load_plan_rig(const std::string& rig_file, const std::string& map_file) 
   PlanRig r;
   r.rig = load_rig_config_file(rig_file);
   r.kin = std::make_unique<Kinematics>(r.rig.geometry);
-  const std::string source = !map_file.empty() ? map_file : r.rig.workspace.map_file;
-  r.map = std::make_unique<WorkspaceMap>(source.empty() ? WorkspaceMap::build(*r.kin, r.rig.workspace)
-                                                        : WorkspaceMap::load(source, *r.kin, r.rig.workspace));
+  r.map = std::make_unique<WorkspaceMap>(WorkspaceMap::create(*r.kin, r.rig.workspace, map_file));
   r.regulation = std::make_unique<VelocityRegulation>(r.rig.regulation, &r.map->stats());
   r.planner = planner::load_planner_config(ConfigNode::load_file(rig_file));
   return r;

@@ -20,6 +20,11 @@ class ConfigNode {
   static ConfigNode load_file(const std::string& path);
   /// Parses YAML text; `name` stands in for the file name in errors.
   static ConfigNode parse(const std::string& text, const std::string& name = "<string>");
+  /// Loads the YAML file at `path`, which this node's value names (e.g. `rig:`): a file that does not
+  /// exist, is not a regular file or cannot be read (including a name the file system refuses, such
+  /// as one that is too long) is a ConfigError at this node, naming the key; errors inside the file
+  /// name the file's own lines.
+  ConfigNode load_named_file(const std::string& path) const;
 
   ConfigNode(YAML::Node node, std::string file, std::string key_path);
 
@@ -27,6 +32,8 @@ class ConfigNode {
   /// Dotted key path from the document root, e.g. "limits.velocity" or "hal.nodes[2]".
   const std::string& key_path() const noexcept { return key_path_; }
   int line() const noexcept;  ///< 1-based line of this node, 0 when unknown
+  /// file, line and key path of this node, for errors found after loading.
+  ConfigLocation location() const { return {file_, line(), key_path_}; }
 
   bool has(const std::string& key) const;
   bool is_map() const;

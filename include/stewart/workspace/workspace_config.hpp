@@ -4,17 +4,10 @@
 
 #include <string>
 
+#include "stewart/config/config_error.hpp"
 #include "stewart/types.hpp"
 
 namespace stewart {
-
-/// Where a config value came from, so that checks made after loading (the rated region lies inside the
-/// total-orientation workspace) can still name file:line:key.
-struct ConfigLocation {
-  std::string file;
-  int line = 0;
-  std::string key;
-};
 
 /// Symmetric orientation range: every orientation with |roll| <= roll_max, |pitch| <= pitch_max,
 /// |yaw| <= yaw_max about the neutral orientation.
@@ -57,7 +50,8 @@ struct WorkspaceConfig {
   /// Optional map file written by `stewart-kin --write-map` (empty: build at start-up). A file whose
   /// fingerprint does not match the geometry and this config is rejected.
   std::string map_file;
-  ConfigLocation source;  ///< the `workspace` section (grid errors found at build name it)
+  ConfigLocation map_file_source;  ///< where map_file was configured (errors loading it name it)
+  ConfigLocation source;           ///< the `workspace` section (grid errors found at build name it)
 };
 
 }  // namespace stewart

@@ -1,5 +1,5 @@
 #pragma once
-// Precomputed 3-D grid of workspace levels (paper section 2.4, DESIGN.md "Workspace levels"):
+// Precomputed 3-D grid of workspace levels (paper section 2.4, docs/design.md "Workspace levels"):
 //   reachable         : some orientation of the prescribed range is feasible at the position,
 //   total-orientation : every orientation of the range is feasible,
 //   rated             : inside the configured rated region (checked at build to be total-orientation).
@@ -49,8 +49,12 @@ class WorkspaceMap {
   /// inside the grid, and ConfigError for an invalid grid.
   static WorkspaceMap build(const Kinematics& kinematics, const WorkspaceConfig& config);
 
-  /// What start-up does: load(config.map_file) when it is set, else build().
-  static WorkspaceMap create(const Kinematics& kinematics, const WorkspaceConfig& config);
+  /// The one way every program gets its map: load(map_file) when given (a command-line override),
+  /// else load(config.map_file) when set, else build(). A configured map file that cannot be read, is
+  /// corrupt or stale is a ConfigError at config.map_file_source (workspace.map_file); an override
+  /// that fails throws std::runtime_error naming the file.
+  static WorkspaceMap create(const Kinematics& kinematics, const WorkspaceConfig& config,
+                             const std::string& map_file = {});
 
   /// Loads a map written by save(). Throws std::runtime_error when the file is unreadable or corrupt,
   /// and when its fingerprint does not match `kinematics` + `config` (stale map).
