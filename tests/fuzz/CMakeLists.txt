@@ -1,4 +1,5 @@
-# libFuzzer targets for the request parser and the config loaders. Built only with
+# libFuzzer targets where bytes come from outside: the request parser, the config loaders, CAN frames
+# into the CANopen master, the candump log reader. Built only with
 # -DSTEWART_BUILD_FUZZERS=ON and clang (tools/run-tests.sh: CXX=clang++, target fuzz_targets); ctest
 # label "fuzz" runs each for a bounded number of executions on a copy of the corpus in corpus/.
 if(NOT STEWART_BUILD_FUZZERS)
@@ -12,27 +13,42 @@ set(STEWART_FUZZ_RUNS 20000 CACHE STRING "Executions per fuzz target in ctest")
 set(fuzz_flags -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
 add_custom_target(fuzz_targets)
 
-# The code under test is compiled into each fuzzer with coverage instrumentation (the libraries are
-# built without it, so that the other targets of this build still link normally).
+# The code under test is compiled into each fuzzer with coverage instrumentation, and only that code
+# (no project library is linked, so the other targets of this build still link normally and a fuzz
+# build compiles only what the fuzzers exercise).
 set(fuzz_request_parser_sources ${PROJECT_SOURCE_DIR}/src/daemon/protocol.cpp)
-file(GLOB fuzz_config_loader_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/config/*.cpp)
+file(GLOB fuzz_config_loader_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/config/*.cpp
+  ${PROJECT_SOURCE_DIR}/src/kinematics/*.cpp)
 list(APPEND fuzz_config_loader_sources ${PROJECT_SOURCE_DIR}/src/daemon/daemon_config.cpp
-  ${PROJECT_SOURCE_DIR}/src/planner/planner_config.cpp)
-set(fuzz_request_parser_libs stewart::protocol)
-set(fuzz_config_loader_libs stewart::daemon)
+  ${PROJECT_SOURCE_DIR}/src/planner/planner_config.cpp ${PROJECT_SOURCE_DIR}/src/servo/servo_model.cpp
+  ${PROJECT_SOURCE_DIR}/hal/canopen/canopen_config.cpp ${PROJECT_SOURCE_DIR}/hal/canopen/bus_load.cpp)
+file(GLOB fuzz_canopen_master_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/hal/canopen/*.cpp
+  ${PROJECT_SOURCE_DIR}/hal/virtual/*.cpp)
+list(APPEND fuzz_canopen_master_sources ${PROJECT_SOURCE_DIR}/hal/actuator_hal.cpp
+  ${PROJECT_SOURCE_DIR}/hal/can/virtual_bus.cpp ${PROJECT_SOURCE_DIR}/hal/can/fault_injector.cpp
+  ${PROJECT_SOURCE_DIR}/hal/can/can_bus.cpp ${PROJECT_SOURCE_DIR}/hal/can/can_error.cpp
+  ${PROJECT_SOURCE_DIR}/src/servo/servo_model.cpp ${PROJECT_SOURCE_DIR}/src/config/config_node.cpp)
+set(fuzz_candump_log_sources ${PROJECT_SOURCE_DIR}/hal/can/candump_log.cpp)
+set(fuzz_libs nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog Eigen3::Eigen yaml-cpp Threads::Threads)
 
-foreach(name fuzz_request_parser fuzz_config_loader)
+foreach(name fuzz_request_parser fuzz_config_loader fuzz_canopen_master fuzz_candump_log)
   add_executable(${name} ${name}.cpp ${${name}_sources})
   target_compile_options(${name} PRIVATE ${fuzz_flags})
   target_link_options(${name} PRIVATE ${fuzz_flags})
-  target_link_libraries(${name} PRIVATE ${${name}_libs})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/include
+    ${PROJECT_SOURCE_DIR}/src)
+  target_link_libraries(${name} PRIVATE ${fuzz_libs})
   target_compile_definitions(${name} PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(fuzz_targets ${name})
   string(REPLACE "fuzz_" "" corpus ${name})
   # libFuzzer adds new inputs to the first directory: give it a scratch one, read the stored corpus second.
   set(scratch ${CMAKE_CURRENT_BINARY_DIR}/${corpus}-scratch)
+  set(dict "")
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${corpus}.dict)
+    set(dict "-dict='${CMAKE_CURRENT_SOURCE_DIR}/${corpus}.dict'")
+  endif()
   add_test(NAME ${name}
     COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=1
-      sh -c "mkdir -p '${scratch}' && exec '$<TARGET_FILE:${name}>' -runs=${STEWART_FUZZ_RUNS} -max_len=8192 -timeout=10 -dict='${CMAKE_CURRENT_SOURCE_DIR}/${corpus}.dict' '${scratch}' '${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus}'")
+      sh -c "mkdir -p '${scratch}' && exec '$<TARGET_FILE:${name}>' -runs=${STEWART_FUZZ_RUNS} -max_len=8192 -timeout=10 ${dict} '${scratch}' '${CMAKE_CURRENT_SOURCE_DIR}/corpus/${corpus}'")
   set_tests_properties(${name} PROPERTIES LABELS "fuzz" TIMEOUT 900)
 endforeach()
