@@ -92,7 +92,6 @@ TEST(LoopAllocation, CycleNeverAllocates) {
     return checked.value;
   };
 
-  const std::size_t before_all = test::thread_allocation_count();
   std::size_t during = 0;
   auto guarded = [&](auto&& body) {
     const test::AllocationGuard guard;
@@ -179,7 +178,6 @@ TEST(LoopAllocation, CycleNeverAllocates) {
     seen = guard.allocations();
   }
   EXPECT_EQ(seen, 1u);
-  (void)before_all;
   LoopAck ack;
   std::size_t acks = 0;
   while (rig.acks.try_pop(ack)) ++acks;
