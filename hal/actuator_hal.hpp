@@ -8,6 +8,7 @@
 #include <string>
 
 #include "stewart/types.hpp"
+#include "hal/simulated_fault.hpp"
 
 namespace stewart::hal {
 
@@ -33,13 +34,6 @@ struct ActuatorFeedback {
   bool all_enabled = false;  ///< every drive in kEnabled
   bool any_fault = false;    ///< any drive in kFault / lost heartbeat / missing feedback
   std::uint64_t stale_cycles = 0;  ///< cycles since complete feedback was last received
-};
-
-/// Faults the virtual backend can inject into one simulated drive (tests; never on real drives).
-enum class SimulatedFault : std::uint8_t {
-  kFault,        ///< the drive faults now (statusword FAULT, EMCY)
-  kNoHeartbeat,  ///< the drive stops producing its heartbeat
-  kSilent,       ///< the drive stops answering altogether
 };
 
 struct ActuatorCommand {

@@ -1,10 +1,12 @@
 # stewartd: the daemon (loop thread, command server, telemetry, systemd glue, main).
 # stewart::protocol is the request/response definition and the socket client shared with stewartctl
-# (no HAL, no planner);
+# (no HAL code, no planner);
 # stewart_daemon holds everything else but main() so that the tests link the same code.
 add_library(stewart_protocol STATIC protocol.cpp client.cpp)
 add_library(stewart::protocol ALIAS stewart_protocol)
-target_include_directories(stewart_protocol PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
+# (hal/simulated_fault.hpp, header-only, is the one definition of the inject_fault kinds)
+target_include_directories(stewart_protocol PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include
+  ${PROJECT_SOURCE_DIR})
 target_link_libraries(stewart_protocol PUBLIC nlohmann_json::nlohmann_json fmt::fmt Eigen3::Eigen
   PRIVATE stewart::warnings)
 

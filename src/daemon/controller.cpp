@@ -8,11 +8,6 @@ namespace {
 using protocol::ErrorCode;
 using planner::Status;
 
-template <typename A, typename B>
-void copy6(const A& from, B& to) noexcept {
-  for (int i = 0; i < 6; ++i) to[static_cast<std::size_t>(i)] = from[i];
-}
-
 bool is_moving_status(Status s) noexcept {
   return s == Status::kMoving || s == Status::kStreaming || s == Status::kStopping;
 }
@@ -195,7 +190,7 @@ void Controller::apply(const LoopCommand& c) noexcept {
       planner_.submit(c.move);
       stream_open_ = false;
       out_.target_id = c.move.request().id;
-      copy6(c.move.request().pose, out_.target);
+      out_.target = to_array(c.move.request().pose);
       // Answered after the step, when the planner has adopted or refused it.
       ack(c.ticket, ErrorCode::kOk, "");
       return;
@@ -220,10 +215,7 @@ void Controller::apply(const LoopCommand& c) noexcept {
       out_.target_id = 0;
       return ack(c.ticket, ErrorCode::kOk, "");
     case Kind::kInjectFault: {
-      const auto kind = c.fault == protocol::InjectedFault::kFault         ? hal::SimulatedFault::kFault
-                        : c.fault == protocol::InjectedFault::kNoHeartbeat ? hal::SimulatedFault::kNoHeartbeat
-                                                                           : hal::SimulatedFault::kSilent;
-      if (!hal_.inject_fault(static_cast<std::size_t>(c.drive), kind)) {
+      if (!hal_.inject_fault(static_cast<std::size_t>(c.drive), c.fault)) {
         return ack(c.ticket, ErrorCode::kUnsupported, "this backend has no simulated drives");
       }
       log_.push(LogLevel::kWarn, "injected fault kind {0} into simulated drive {1}", static_cast<int>(c.fault), c.drive);
@@ -384,10 +376,10 @@ void Controller::cycle(std::int64_t now_ns, const LoopTiming& timing) noexcept {
 void Controller::publish(std::int64_t now_ns, const LoopTiming& timing) noexcept {
   out_.timing = timing;
   out_.planner_status = planner_active_ ? plan_.status : Status::kNotReset;
-  copy6(plan_.pose, out_.pose);
-  copy6(command_.position, out_.legs);
-  copy6(plan_.velocities, out_.leg_velocities);
-  copy6(feedback_.position, out_.actual);
+  out_.pose = to_array(plan_.pose);
+  out_.legs = to_array(command_.position);
+  out_.leg_velocities = to_array(plan_.velocities);
+  out_.actual = to_array(feedback_.position);
   out_.drives = feedback_.state;
   out_.error_codes = feedback_.error_code;
   out_.stale_cycles = feedback_.stale_cycles;
@@ -426,8 +418,8 @@ void Controller::publish(std::int64_t now_ns, const LoopTiming& timing) noexcept
     r.a_plus = plan_.bounds.a_plus;
     r.pose = out_.pose;
     r.legs = out_.legs;
-    copy6(plan_.velocities, r.velocities);
-    copy6(plan_.accelerations, r.accelerations);
+    r.velocities = out_.leg_velocities;
+    r.accelerations = to_array(plan_.accelerations);
     r.actual = out_.actual;
     recorder_.push(r);
   }

@@ -14,6 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "hal/simulated_fault.hpp"
 #include "stewart/types.hpp"
 
 namespace stewart::daemon::protocol {
@@ -61,12 +62,8 @@ const char* to_string(Command command) noexcept;
 
 enum class RecordAction : std::uint8_t { kStart, kStop };
 
-/// Fault kinds the virtual backend can inject into its simulated drives (virtual backend only).
-enum class InjectedFault : std::uint8_t {
-  kFault,         ///< the drive goes to FAULT now and sends an EMCY
-  kNoHeartbeat,   ///< the drive stops producing its heartbeat
-  kSilent,        ///< the drive stops answering altogether (no TPDO, no heartbeat)
-};
+/// Fault kinds of inject_fault (virtual backend only): the HAL's own enum, named on the wire.
+using InjectedFault = hal::SimulatedFault;
 const char* to_string(InjectedFault kind) noexcept;
 
 /// One validated request. Only the fields of `command` are meaningful.

@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "stewart/types.hpp"
+
 namespace stewart::daemon {
 
 Recorder::Recorder() : ring_(std::make_unique<SpscQueue<RecordSample, 8192>>()) {}
@@ -30,7 +32,7 @@ void Recorder::start(const std::string& path) {
              "x,y,z,roll,pitch,yaw",
              file);
   for (const char* group : {"l", "ldot", "lddot", "actual"}) {
-    for (int i = 0; i < 6; ++i) std::fprintf(file, ",%s%d", group, i);
+    for (std::size_t i = 0; i < kLegs; ++i) std::fprintf(file, ",%s%zu", group, i);
   }
   std::fputc('\n', file);
   // Rows left from an earlier recording (pushed just after it stopped) do not belong to this file.

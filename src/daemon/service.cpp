@@ -11,7 +11,6 @@ using protocol::ErrorCode;
 
 json ms(std::int64_t ns) { return static_cast<double>(ns) * 1e-6; }
 
-json array6(const std::array<double, 6>& a) { return json(std::vector<double>(a.begin(), a.end())); }
 
 /// Motion commands need enabled drives and no latched fault (the loop checks again when it adopts them).
 std::optional<json> motion_refused(const Telemetry& t, const std::optional<std::int64_t>& id) {
@@ -49,12 +48,12 @@ json telemetry_json(const Telemetry& t) {
         {"drive_state", t.fault_drive < 0 ? "" : hal::to_string(t.fault_drive_state)},
         {"error_code", t.fault_error_code},
         {"count", t.faults}}},
-      {"pose", array6(t.pose)},
-      {"target", {{"id", t.target_id}, {"pose", array6(t.target)}, {"reached", t.target_reached}}},
+      {"pose", t.pose},
+      {"target", {{"id", t.target_id}, {"pose", t.target}, {"reached", t.target_reached}}},
       {"path", {{"s", t.s}, {"sdot", t.sdot}, {"lambda_v", t.lambda_v}, {"kappa", t.kappa},
                 {"level", to_string(t.level)}, {"velocity_ratio", t.velocity_ratio},
                 {"acceleration_ratio", t.acceleration_ratio}}},
-      {"legs", {{"commanded", array6(t.legs)}, {"velocity", array6(t.leg_velocities)}, {"actual", array6(t.actual)}}},
+      {"legs", {{"commanded", t.legs}, {"velocity", t.leg_velocities}, {"actual", t.actual}}},
       {"drives", drives},
       {"stale_cycles", t.stale_cycles},
       {"loop",

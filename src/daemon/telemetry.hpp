@@ -11,6 +11,18 @@
 
 namespace stewart::daemon {
 
+/// Six values (a pose, or one per leg) in the form the snapshot and the recorder rows use: they are
+/// copied byte-wise, which needs a trivially copyable type (an Eigen vector is not one). The JSON
+/// library serialises it as an array directly.
+using Array6 = std::array<double, 6>;
+static_assert(kLegs == 6);
+
+inline Array6 to_array(const Vec6& v) noexcept {
+  Array6 a{};
+  for (std::size_t i = 0; i < a.size(); ++i) a[i] = v[static_cast<Eigen::Index>(i)];
+  return a;
+}
+
 /// Power state of the six drives as the controller drives them.
 enum class PowerState : std::uint8_t {
   kDisabled,   ///< drives disabled; commands hold the actual position
@@ -60,18 +72,18 @@ struct Telemetry {
   hal::DriveState fault_drive_state = hal::DriveState::kOffline;
   std::uint64_t faults = 0;             ///< faults latched since start
 
-  std::array<double, 6> pose{};         ///< commanded pose [m, rad]
-  std::array<double, 6> legs{};         ///< commanded leg lengths [m]
-  std::array<double, 6> leg_velocities{};  ///< commanded [m/s]
-  std::array<double, 6> actual{};       ///< actual leg lengths [m]
-  std::array<hal::DriveState, 6> drives{};
-  std::array<std::uint16_t, 6> error_codes{};
+  Array6 pose{};            ///< commanded pose [m, rad]
+  Array6 legs{};            ///< commanded leg lengths [m]
+  Array6 leg_velocities{};  ///< commanded [m/s]
+  Array6 actual{};          ///< actual leg lengths [m]
+  std::array<hal::DriveState, kLegs> drives{};
+  std::array<std::uint16_t, kLegs> error_codes{};
   std::uint64_t stale_cycles = 0;
 
   double s = 0, sdot = 0, lambda_v = 1, kappa = 0, velocity_ratio = 0, acceleration_ratio = 0;
   WorkspaceLevel level = WorkspaceLevel::kOutside;
   std::uint64_t target_id = 0;          ///< id of the current move (0: none)
-  std::array<double, 6> target{};       ///< its target pose
+  Array6 target{};                      ///< its target pose
   bool target_reached = false;          ///< at rest at the target of the last move
   planner::PlannerCounters planner_counters{};
 

@@ -1,0 +1,17 @@
+#pragma once
+// Faults the virtual backend can inject into one simulated drive (tests and demos; never on real
+// drives). One definition for the HAL and the command protocol (inject_fault), which names them
+// "fault", "no_heartbeat" and "silent". Header-only, no dependencies: the protocol library uses it
+// without the HAL.
+
+#include <cstdint>
+
+namespace stewart::hal {
+
+enum class SimulatedFault : std::uint8_t {
+  kFault,        ///< the drive faults now (statusword FAULT, EMCY)
+  kNoHeartbeat,  ///< the drive stops producing its heartbeat
+  kSilent,       ///< the drive stops answering altogether (no TPDO, no heartbeat)
+};
+
+}  // namespace stewart::hal
