@@ -14,11 +14,11 @@ namespace {
 
 constexpr double kDeg = 0.017453292519943295;
 
-std::array<Vec3, 6> parse_joints(const ConfigNode& node) {
-  if (!node.is_sequence() || node.size() != 6)
+std::array<Vec3, kLegs> parse_joints(const ConfigNode& node) {
+  if (!node.is_sequence() || node.size() != kLegs)
     throw node.error("expected a list of 6 joints [x, y, z] in metres");
-  std::array<Vec3, 6> joints;
-  for (std::size_t i = 0; i < 6; ++i) {
+  std::array<Vec3, kLegs> joints;
+  for (std::size_t i = 0; i < kLegs; ++i) {
     const auto v = node.at(i).as_doubles(3);
     joints[i] = Vec3(v[0], v[1], v[2]);
   }

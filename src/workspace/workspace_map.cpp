@@ -58,8 +58,8 @@ std::vector<Vec3> orientation_samples(const OrientationRange& range) {
 /// Per orientation sample: c_i = R B_i - A_i (so q_i = p + c_i) and the rotated platform joint axes.
 struct SampleSet {
   std::vector<Vec3> angles;
-  std::vector<std::array<Vec3, 6>> c;
-  std::vector<std::array<Vec3, 6>> platform_axis;
+  std::vector<std::array<Vec3, kLegs>> c;
+  std::vector<std::array<Vec3, kLegs>> platform_axis;
 };
 
 SampleSet make_samples(const Kinematics& kin, const OrientationRange& range) {
@@ -70,7 +70,7 @@ SampleSet make_samples(const Kinematics& kin, const OrientationRange& range) {
     Pose x = g.neutral_pose;
     x.tail<3>() += a;
     const Mat3 R = rotation_matrix(x);
-    std::array<Vec3, 6> c, pa;
+    std::array<Vec3, kLegs> c, pa;
     for (std::size_t i = 0; i < kLegs; ++i) {
       c[i] = R * g.platform_joints[i] - g.base_joints[i];
       pa[i] = R * kin.platform_joint_axis(i);
@@ -103,7 +103,7 @@ std::string infeasibility(const Kinematics& kin, const SampleSet& s, std::size_t
 }
 
 /// Reachable / total flags of one position: tests orientation samples until both answers are known.
-static_assert(sizeof(std::array<Vec3, 6>) == 18 * sizeof(double), "Vec3 arrays are read as plain doubles");
+static_assert(sizeof(std::array<Vec3, kLegs>) == 3 * kLegs * sizeof(double), "Vec3 arrays are read as plain doubles");
 
 std::uint8_t classify_position(const Kinematics& kin, const SampleSet& s, const Vec3& pos) noexcept {
   // Plain scalars in the innermost loop (about 10^8 leg checks per map): as fast as the Eigen form when
