@@ -145,6 +145,18 @@ void BM_WorkspaceClassify(benchmark::State& state) {
 }
 BENCHMARK(BM_WorkspaceClassify);
 
+// Building the paper rig's workspace map, as the daemon does at start-up (wall time: the build uses
+// every core).
+void BM_WorkspaceMapBuild(benchmark::State& state) {
+  const WorkspaceConfig config =
+      load_rig_config_file(std::string(STEWART_SOURCE_DIR) + "/config/rigs/paper-rig.yaml").workspace;
+  for (auto _ : state) {
+    WorkspaceMap map = WorkspaceMap::build(kin(), config);
+    benchmark::DoNotOptimize(map);
+  }
+}
+BENCHMARK(BM_WorkspaceMapBuild)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+
 }  // namespace
 
 BENCHMARK_MAIN();
