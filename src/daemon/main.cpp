@@ -29,6 +29,10 @@
 #include "daemon/service.hpp"
 #include "hal/backends/canopen_hal.hpp"
 #include "hal/backends/virtual_hal.hpp"
+#include "hal/can/socketcan_bus.hpp"
+#include "hal/can/virtual_bus.hpp"
+#include "hal/canopen/bus_probe.hpp"
+#include "hal/virtual/simulated_drive_set.hpp"
 
 namespace {
 
@@ -200,6 +204,41 @@ int run(const DeploymentConfig& config, RigModel& model) {
   return 0;
 }
 
+/// --probe-bus: reads what answers on the configured bus (read-only SDO) and prints it; exit 0 when every
+/// drive answers and matches the config. The virtual backend probes its simulated drives (on the
+/// configured interface when it exists, else on the in-process bus).
+int probe_configured_bus(const DeploymentConfig& config) {
+  const auto& c = config.canopen;
+  const std::chrono::milliseconds listen{3 * c.drive_heartbeat_ms + 20};
+  canopen::ProbeResult result;
+  const bool interface_exists = can::SocketCanBus::probe(c.interface).empty();
+  if (config.backend == Backend::kCanopen || interface_exists) {
+    std::unique_ptr<can::SocketCanBus> drive_socket;
+    std::unique_ptr<sim::SimulatedDriveSet> drives;
+    if (config.backend == Backend::kVirtual) {
+      drive_socket = std::make_unique<can::SocketCanBus>(c.interface);
+      drives = std::make_unique<sim::SimulatedDriveSet>(*drive_socket, c);
+      drives->start();
+    }
+    can::SocketCanBus bus(c.interface);
+    result = canopen::probe_bus(bus, c, listen);
+  } else {
+    can::VirtualBus bus("virtual");
+    auto& master_end = bus.add_endpoint("probe");
+    sim::SimulatedDriveSet drives(bus.add_endpoint("drives"), c);
+    drives.power_on(std::chrono::steady_clock::now());
+    canopen::ProbeHooks hooks;
+    hooks.wait = [&](std::chrono::steady_clock::time_point deadline) {
+      drives.step(std::chrono::steady_clock::now());
+      std::this_thread::sleep_until(std::min(deadline, std::chrono::steady_clock::now() + std::chrono::microseconds(200)));
+    };
+    result = canopen::probe_bus(master_end, c, listen, hooks);
+  }
+  std::printf("bus probe of %s (%s backend):\n%s", c.interface.c_str(), to_string(config.backend),
+              canopen::format_probe(result).c_str());
+  return result.ok() ? 0 : 3;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -213,6 +252,10 @@ int main(int argc, char** argv) {
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error (overrides daemon.log_level)")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
   app.add_flag("--check-config", check_config, "validate the config, print the derived figures and exit");
+  bool probe_bus = false;
+  app.add_flag("--probe-bus", probe_bus,
+               "with --check-config: read what answers on the CAN bus (identity, state; no writes) and compare it "
+               "with the config; exit 3 on a mismatch");
   app.set_version_flag("--version", std::string("stewartd ") + STEWARTD_VERSION);
   CLI11_PARSE(app, argc, argv);
 
@@ -230,7 +273,7 @@ int main(int argc, char** argv) {
     if (check_config) {
       std::fputs(check_config_report(config, model).c_str(), stdout);
       std::puts("configuration OK");
-      return 0;
+      return probe_bus ? probe_configured_bus(config) : 0;
     }
     return run(config, model);
   } catch (const std::exception& e) {

@@ -29,3 +29,8 @@ set_tests_properties(test_canopen_vcan PROPERTIES LABELS "vcan" TIMEOUT 120)
 add_executable(test_canopen_master_property test_master_property.cpp)
 target_link_libraries(test_canopen_master_property PRIVATE stewart::hal stewart::test_support stewart::warnings)
 stewart_add_property_test(test_canopen_master_property 100)
+
+# stewartd --check-config --probe-bus on the virtual rig: the simulated drives answer and match.
+add_test(NAME stewartd_probe_bus_virtual
+         COMMAND stewartd --config ${PROJECT_SOURCE_DIR}/config/stewartd-virtual.yaml --check-config --probe-bus)
+set_tests_properties(stewartd_probe_bus_virtual PROPERTIES PASS_REGULAR_EXPRESSION "bus probe OK: every configured drive answered")

@@ -6,6 +6,7 @@
 
 #include <string>
 
+#include "hal/canopen/bus_probe.hpp"
 #include "hal/canopen/drive_objects.hpp"
 #include "rig.hpp"
 
@@ -275,4 +276,44 @@ TEST(Identity, SwappedNodeIdsAreCaughtByTheSerialNumbers) {
                  "0x00005001: another leg's drive answers on this node id (swapped node ids?), refusing to "
                  "start");
   }
+}
+
+TEST(BusProbe, ReadsIdentityAndStateWithoutWritingAndNamesEveryMismatch) {
+  CanopenConfig c = CanopenRig::default_config();
+  c.identity.vendor_id = 0x00535457;
+  c.identity.product_code = 0x00000402;
+  for (std::size_t i = 0; i < kLegs; ++i) c.drives[i].serial = 0x1000u + static_cast<std::uint32_t>(i);
+  CanopenConfig swapped = c;  // legs 1 and 4 swapped on the bus
+  std::swap(swapped.drives[1].node_id, swapped.drives[4].node_id);
+  CanopenRig rig(c, swapped);
+  sim::DriveFaults silent;
+  silent.silent = true;
+  rig.drives().set_faults(5, silent);
+  rig.power_on();
+  auto& probe_end = rig.bus().add_endpoint("probe");
+  ProbeHooks hooks;
+  hooks.now = [&] { return rig.now(); };
+  hooks.wait = [&](std::chrono::steady_clock::time_point) { rig.advance(std::chrono::microseconds{200}); };
+  const ProbeResult r = probe_bus(probe_end, c, std::chrono::milliseconds{50}, hooks);
+  ASSERT_EQ(r.drives.size(), kLegs);
+  EXPECT_FALSE(r.ok());
+  EXPECT_TRUE(r.drives[0].problems.empty());
+  EXPECT_EQ(r.drives[0].identity[3], 0x1000u);
+  EXPECT_EQ(r.drives[0].name, "stewartd simulated CiA 402 drive");  // 32 bytes: a segmented upload
+  EXPECT_FALSE(r.drives[0].nmt);  // factory 0x1017 = 0: no heartbeat, and the probe writes none
+  EXPECT_NEAR(*r.drives[0].position, 1.6, 1e-6);
+  ASSERT_EQ(r.drives[1].problems.size(), 1u);
+  EXPECT_EQ(r.drives[1].problems[0],
+            "0x1018:04 (serial number) is 0x00001004, the config expects 0x00001001");
+  EXPECT_FALSE(r.drives[5].answered);
+  const std::string text = format_probe(r);
+  EXPECT_NE(
+      text.find("    leg 4 (node 5): 0x1018:04 (serial number) is 0x00001001, the config expects 0x00001004"),
+      std::string::npos)
+      << text;
+  EXPECT_NE(text.find("5   6     no answer"), std::string::npos) << text;
+  EXPECT_NE(text.find("bus probe FAILED"), std::string::npos);
+  // read-only: the drives are as they powered on
+  for (std::size_t i = 0; i < 5; ++i) EXPECT_EQ(rig.drives().snapshot(i).objects.abort_connection, 1);
+  EXPECT_EQ(rig.drives().snapshot(0).nmt, NmtState::kPreOperational);
 }
