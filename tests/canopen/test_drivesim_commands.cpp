@@ -58,3 +58,18 @@ TEST(DrivesimCommands, BadInputIsNamedAndNothingIsApplied) {
   EXPECT_TRUE(run_drivesim_command(rig.drives(), "").ok);
   EXPECT_NE(run_drivesim_command(rig.drives(), "help").text.find("enable-fail"), std::string::npos);
 }
+
+TEST(DrivesimCommands, PowerLossAndLockedParameter) {
+  test::CanopenRig rig;
+  rig.boot();
+  ASSERT_TRUE(run_drivesim_command(rig.drives(), "ignore-write 1 6085").ok);
+  EXPECT_EQ(rig.drives().faults(1).ignore_write_index, 0x6085);
+  ASSERT_TRUE(run_drivesim_command(rig.drives(), "power 2 off").ok);
+  EXPECT_FALSE(rig.drives().snapshot(2).powered);
+  const auto reply = run_drivesim_command(rig.drives(), "power 2 on");
+  ASSERT_TRUE(reply.ok);
+  EXPECT_EQ(reply.text, "powered on (boot-up sent; the drive needs a full configuration)");
+  EXPECT_TRUE(rig.drives().snapshot(2).powered);
+  EXPECT_EQ(rig.drives().snapshot(2).mode, 0);  // configuration lost
+  EXPECT_FALSE(run_drivesim_command(rig.drives(), "power 2 up").ok);
+}

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <sstream>
 #include <vector>
 
@@ -19,6 +20,8 @@ const char* kHelp =
     "  enable-fail LEG|all on|off   refuse 'enable operation'\n"
     "  device-type LEG|all HEX      report this 0x1000 value (0 = the real one)\n"
     "  abort LEG|all INDEX CODE     abort every SDO to INDEX with CODE (hex; INDEX 0 = off)\n"
+    "  ignore-write LEG|all INDEX   confirm writes to INDEX but keep the old value (hex; 0 = off)\n"
+    "  power LEG|all off|on         power loss (brake holds, configuration lost) / power back (boot-up)\n"
     "  clear LEG|all                remove every injected fault\n"
     "  quit";
 
@@ -119,6 +122,26 @@ CommandReply run_drivesim_command(SimulatedDriveSet& drives, const std::string& 
         drives.set_faults(leg, f);
       }
       reply.text = "ok";
+    } else if (cmd == "ignore-write") {
+      need(3, 3);
+      const auto index = hex_of(w[2], "index", 0xFFFF);
+      for (auto leg : legs_of(w[1])) {
+        DriveFaults f = drives.faults(leg);
+        f.ignore_write_index = static_cast<std::uint16_t>(index);
+        drives.set_faults(leg, f);
+      }
+      reply.text = "ok";
+    } else if (cmd == "power") {
+      need(3, 3);
+      const bool on = on_off(w[2]);
+      for (auto leg : legs_of(w[1])) {
+        if (on) {
+          drives.power_on(leg, std::chrono::steady_clock::now());
+        } else {
+          drives.power_off(leg);
+        }
+      }
+      reply.text = on ? "powered on (boot-up sent; the drive needs a full configuration)" : "powered off";
     } else if (cmd == "clear") {
       need(2, 2);
       for (auto leg : legs_of(w[1])) drives.set_faults(leg, DriveFaults{});

@@ -10,6 +10,8 @@
 //   enable-fail LEG|all on|off   refuse "enable operation"
 //   device-type LEG|all HEX      report this 0x1000 value (0 = the real one)
 //   abort LEG|all INDEX CODE     abort every SDO to INDEX with CODE (hex; INDEX 0 = off)
+//   ignore-write LEG|all INDEX   confirm writes to INDEX but keep the old value (hex; 0 = off)
+//   power LEG|all off|on         power loss (brake holds, configuration lost) / power back (boot-up)
 //   clear LEG|all                remove every injected fault
 //   help                         this list
 
