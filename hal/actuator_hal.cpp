@@ -14,4 +14,60 @@ const char* to_string(DriveState state) noexcept {
   return "unknown";
 }
 
+const char* to_string(LegFault fault) noexcept {
+  switch (fault) {
+    case LegFault::kNone:
+      return "none";
+    case LegFault::kDriveFault:
+      return "drive_fault";
+    case LegFault::kDriveLost:
+      return "drive_lost";
+    case LegFault::kFeedbackLate:
+      return "feedback_late";
+    case LegFault::kDriveRebooted:
+      return "drive_rebooted";
+    case LegFault::kFollowingError:
+      return "following_error";
+    case LegFault::kCommandOutsideStroke:
+      return "command_outside_stroke";
+    case LegFault::kCommandStep:
+      return "command_step";
+    case LegFault::kSendFailed:
+      return "send_failed";
+    case LegFault::kBusOff:
+      return "bus_off";
+    case LegFault::kEmcyWarning:
+      return "emcy_warning";
+    case LegFault::kEnableTimeout:
+      return "enable_timeout";
+  }
+  return "unknown";
+}
+
+StopClass stop_class(LegFault fault) noexcept {
+  switch (fault) {
+    // The drive still takes RPDOs and follows: a stop on the path is possible and kinder to the rig.
+    case LegFault::kNone:
+    case LegFault::kFeedbackLate:
+    case LegFault::kEmcyWarning:
+      return StopClass::kPathStop;
+    // A leg that does not follow, or commands that cannot be trusted or do not arrive.
+    case LegFault::kDriveFault:
+    case LegFault::kDriveLost:
+    case LegFault::kDriveRebooted:
+    case LegFault::kFollowingError:
+    case LegFault::kCommandOutsideStroke:
+    case LegFault::kCommandStep:
+    case LegFault::kSendFailed:
+    case LegFault::kBusOff:
+    case LegFault::kEnableTimeout:
+      return StopClass::kQuickStop;
+  }
+  return StopClass::kQuickStop;
+}
+
+const char* to_string(StopClass stop) noexcept {
+  return stop == StopClass::kPathStop ? "path_stop" : "quick_stop";
+}
+
 }  // namespace stewart::hal

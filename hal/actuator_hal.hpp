@@ -25,6 +25,43 @@ enum class DriveState : std::uint8_t {
 
 const char* to_string(DriveState state) noexcept;
 
+/// Why one leg stopped being fit to follow, as found by the drive, the CANopen master or the HAL's
+/// last line. Latched per leg until request_fault_reset().
+enum class LegFault : std::uint8_t {
+  kNone,
+  kDriveFault,      ///< the drive reports FAULT or sent an error EMCY (code = its error code)
+  kDriveLost,       ///< heartbeat lost or the drive left NMT operational
+  kFeedbackLate,    ///< no TPDO for N cycles while its heartbeat is fine (value = cycles, limit = N)
+  kDriveRebooted,   ///< boot-up message while the master runs: the drive lost its configuration
+  kFollowingError,  ///< |commanded - actual| over the limit for too long, statusword bit 13 or EMCY 0x8611
+  kCommandOutsideStroke,  ///< a command outside the stroke minus the margin (value = command, limit = bound)
+                          ///< [m]
+  kCommandStep,           ///< a command step faster than the velocity limit (value, limit) [m/s]
+  kSendFailed,            ///< N consecutive cycles whose frames the bus refused (value = cycles, limit = N)
+  kBusOff,                ///< the CAN controller went bus-off
+  kEmcyWarning,           ///< an EMCY of the warning class (code), e.g. 0x8120 CAN error passive
+  kEnableTimeout,         ///< a CiA 402 transition did not happen in time
+};
+const char* to_string(LegFault fault) noexcept;
+
+/// How the platform stops for a fault.
+enum class StopClass : std::uint8_t {
+  kPathStop,   ///< all six drives can still follow: brake on the path within the limits, then disable
+  kQuickStop,  ///< a drive cannot follow: all six quick-stop at once on the same configured ramp
+};
+/// The one place that decides which faults keep the path. RT-safe.
+StopClass stop_class(LegFault fault) noexcept;
+const char* to_string(StopClass stop) noexcept;
+
+/// A latched LegFault with its figures.
+struct LegAlarm {
+  LegFault fault = LegFault::kNone;
+  double value = 0.0;      ///< the figure that tripped (see LegFault)
+  double limit = 0.0;      ///< the limit it was judged against
+  std::uint16_t code = 0;  ///< EMCY / error code where one applies
+  explicit operator bool() const noexcept { return fault != LegFault::kNone; }
+};
+
 struct ActuatorFeedback {
   LegVector position = LegVector::Zero();  ///< actual leg lengths [m]
   LegVector velocity = LegVector::Zero();  ///< derived on the host from successive positions [m/s]
@@ -33,6 +70,13 @@ struct ActuatorFeedback {
   bool all_enabled = false;  ///< every drive in kEnabled
   bool any_fault = false;    ///< any drive in kFault / lost heartbeat / missing feedback
   std::uint64_t stale_cycles = 0;  ///< cycles since complete feedback was last received
+  std::array<LegAlarm, kLegs> alarm{};            ///< latched supervision finding per leg (kNone: fine)
+  std::array<std::uint64_t, kLegs> tx_errors{};   ///< frames to this drive the bus refused, since start
+  std::array<std::uint64_t, kLegs> tpdo_missed{};  ///< cycles without a TPDO from this drive, since start
+  std::array<double, kLegs> following_error{};     ///< |commanded - actual| at the last TPDO [m]
+  std::uint64_t sync_errors = 0;                   ///< SYNC frames the bus refused, since start
+  std::uint64_t emcy_warnings = 0;                 ///< warning-class EMCYs received, since start
+  bool reconfiguring = false;  ///< a rebooted drive is being configured again (no cyclic exchange)
 };
 
 /// Faults the virtual backend can inject into one simulated drive (tests; never on real drives).
@@ -63,6 +107,8 @@ class ActuatorHal {
   virtual void request_enable(const LegVector& hold) noexcept = 0;
   virtual void request_disable() noexcept = 0;
   virtual void request_quick_stop() noexcept = 0;
+  /// Clears latched faults; a drive that rebooted is configured again (off the loop thread: read()
+  /// reports `reconfiguring` meanwhile).
   virtual void request_fault_reset() noexcept = 0;
 
   // ---- cycle: RT thread, noexcept, no allocation ----

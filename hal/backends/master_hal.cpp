@@ -1,9 +1,18 @@
 #include "hal/backends/master_hal.hpp"
 
+#include <spdlog/spdlog.h>
+
 namespace stewart::hal {
+
+MasterHal::~MasterHal() { stop_worker(); }
 
 void MasterHal::init_master(can::CanBus& bus, const canopen::CanopenConfig& config, canopen::MasterHooks hooks) {
   master_ = std::make_unique<canopen::Master>(bus, config, std::move(hooks));
+}
+
+void MasterHal::set_supervision(const SupervisionConfig& supervision, double period) {
+  master_->set_supervision(supervision);
+  guard_ = CommandGuard(supervision, period);
 }
 
 Result MasterHal::configure() {
@@ -20,18 +29,46 @@ Result MasterHal::activate() {
   try {
     master_->activate();
     active_ = true;
-    return Result::kOk;
   } catch (const std::exception& e) {
     setup_error_ = std::string("activate: ") + e.what();
     return Result::kError;
   }
+  if (!worker_.joinable()) {
+    worker_stop_.store(false);
+    worker_ = std::thread([this] { worker_main(); });
+  }
+  return Result::kOk;
 }
 
 Result MasterHal::deactivate() {
+  stop_worker();
   if (!active_) return Result::kOk;
   master_->deactivate();
   active_ = false;
   return Result::kOk;
+}
+
+void MasterHal::stop_worker() noexcept {
+  worker_stop_.store(true);
+  if (worker_.joinable()) worker_.join();
+  owner_.store(kLoop);
+}
+
+void MasterHal::worker_main() noexcept {
+  while (!worker_stop_.load(std::memory_order_relaxed)) {
+    if (owner_.load(std::memory_order_acquire) != kWorker) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      continue;
+    }
+    try {
+      master_->reconfigure_rebooted();
+      worker_error_.clear();
+    } catch (const std::exception& e) {
+      worker_error_ = std::string("reconfigure: ") + e.what();
+      spdlog::error("HAL {}: {}", name_, worker_error_);
+    }
+    owner_.store(kLoop, std::memory_order_release);
+  }
 }
 
 void MasterHal::request_enable(const LegVector& hold) noexcept {
@@ -40,21 +77,62 @@ void MasterHal::request_enable(const LegVector& hold) noexcept {
   master_->request_enable();
 }
 
+void MasterHal::request_fault_reset() noexcept {
+  guard_alarm_ = {};
+  master_->request_fault_reset();
+  // A drive that rebooted lost its configuration: the worker sets it up again before the reset runs.
+  if (owner_.load(std::memory_order_acquire) == kLoop && master_->needs_reconfigure() && worker_.joinable()) {
+    reconfigure_requested_ = true;
+  }
+}
+
 Result MasterHal::read(ActuatorFeedback& feedback) noexcept {
+  if (reconfigure_requested_) {
+    reconfigure_requested_ = false;
+    owner_.store(kWorker, std::memory_order_release);
+  }
+  if (owner_.load(std::memory_order_acquire) != kLoop) {
+    feedback = last_feedback_;
+    feedback.reconfiguring = true;
+    return Result::kOk;
+  }
   const auto result = master_->cycle_read(std::chrono::steady_clock::now());
   master_->fill_feedback(feedback);
+  feedback.reconfiguring = false;
+  if (guard_alarm_) {
+    if (!feedback.alarm[guard_leg_]) feedback.alarm[guard_leg_] = guard_alarm_;
+    feedback.any_fault = true;
+  }
+  last_feedback_ = feedback;
   return result == canopen::CycleResult::kNotOperational ? Result::kError : Result::kOk;
 }
 
 Result MasterHal::write(const ActuatorCommand& command) noexcept {
+  if (owner_.load(std::memory_order_acquire) != kLoop) return Result::kOk;  // the worker sets up a drive
   const auto now = std::chrono::steady_clock::now();
-  const auto result = master_->cycle_write(command.position, now);
+  std::array<bool, kLegs> following{};
+  for (std::size_t i = 0; i < kLegs; ++i) following[i] = last_feedback_.state[i] == DriveState::kEnabled;
+  std::size_t leg = 0;
+  const LegAlarm violation = guard_.check(command.position, following, leg);
+  canopen::CycleResult result;
+  if (violation) {
+    // Never on the bus: hold the last good command and stop all six where they are.
+    if (!guard_alarm_) {
+      guard_alarm_ = violation;
+      guard_leg_ = leg;
+    }
+    master_->request_quick_stop();
+    result = master_->cycle_write(guard_.last_good(), now);
+  } else {
+    result = master_->cycle_write(command.position, now);
+  }
   after_write(now);
   return result == canopen::CycleResult::kNotOperational ? Result::kError : Result::kOk;
 }
 
 std::string MasterHal::last_error() const {
   if (!setup_error_.empty()) return setup_error_;
+  if (!worker_error_.empty() && owner_.load(std::memory_order_acquire) == kLoop) return worker_error_;
   return master_ ? master_->last_error() : std::string("master not constructed");
 }
 

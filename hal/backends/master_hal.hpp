@@ -3,19 +3,32 @@
 // bus. The backends differ only in what is behind the bus: real drives on SocketCAN (CanopenHal) or the
 // simulated drives (VirtualHal). The cycle calls forward to Master::cycle_read / cycle_write with the
 // steady clock; lifecycle calls catch CanopenError and keep its reason for last_error().
+// In front of the master sits the HAL's last line (CommandGuard): a command outside the stroke or a
+// step above the velocity limit never reaches the bus, latches an alarm on its leg and quick-stops.
+// A drive that rebooted is configured again on the HAL's own worker thread after request_fault_reset():
+// the loop thread hands the master over (an atomic flag, never a lock), reports `reconfiguring` and
+// skips the cyclic exchange until the worker hands it back.
 
+#include <atomic>
 #include <chrono>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "hal/actuator_hal.hpp"
 #include "hal/canopen/master.hpp"
+#include "hal/command_guard.hpp"
+#include "hal/supervision_config.hpp"
 
 namespace stewart::hal {
 
 class MasterHal : public ActuatorHal {
  public:
-  ~MasterHal() override = default;
+  ~MasterHal() override;
+
+  /// Set-up, before configure(): the supervision limits (rig stroke and velocity included) and the
+  /// loop period [s] the step check uses.
+  void set_supervision(const SupervisionConfig& supervision, double period);
 
   Result configure() override;
   Result activate() override;
@@ -24,7 +37,7 @@ class MasterHal : public ActuatorHal {
   void request_enable(const LegVector& hold) noexcept override;
   void request_disable() noexcept override { master_->request_disable(); }
   void request_quick_stop() noexcept override { master_->request_quick_stop(); }
-  void request_fault_reset() noexcept override { master_->request_fault_reset(); }
+  void request_fault_reset() noexcept override;
 
   Result read(ActuatorFeedback& feedback) noexcept override;
   Result write(const ActuatorCommand& command) noexcept override;
@@ -46,6 +59,22 @@ class MasterHal : public ActuatorHal {
   std::string name_;
   std::string setup_error_;  // lifecycle failures (set-up thread)
   bool active_ = false;
+
+ private:
+  /// Who may touch the master: the loop thread, or the worker while it configures a rebooted drive.
+  enum Owner : int { kLoop, kWorker };
+  void worker_main() noexcept;
+  void stop_worker() noexcept;
+
+  CommandGuard guard_;
+  LegAlarm guard_alarm_{};  // loop thread
+  std::size_t guard_leg_ = 0;
+  ActuatorFeedback last_feedback_{};    // loop thread: what read() reports while the worker owns the master
+  bool reconfigure_requested_ = false;  // loop thread
+  std::atomic<int> owner_{kLoop};
+  std::atomic<bool> worker_stop_{false};
+  std::string worker_error_;  // written by the worker while it owns the master, read after hand-back
+  std::thread worker_;
 };
 
 }  // namespace stewart::hal

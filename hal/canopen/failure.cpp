@@ -28,6 +28,7 @@ const char* to_string(FailureKind kind) noexcept {
     case FailureKind::kBusOff: return "bus-off";
     case FailureKind::kSendFailed: return "send failed";
     case FailureKind::kBadTarget: return "bad target";
+    case FailureKind::kFoundEnabled: return "found enabled";
   }
   return "unknown";
 }
@@ -73,6 +74,11 @@ std::string describe(const Failure& f) {
     case FailureKind::kSendFailed:
       return fmt::format("{}: frame could not be sent ({})", who, std::strerror(static_cast<int>(f.code)));
     case FailureKind::kBadTarget: return fmt::format("{}: target position not finite or outside the count range", who);
+    case FailureKind::kFoundEnabled:
+      return fmt::format("{}: found in operation enabled at start-up (statusword 0x{:04X}) and "
+                         "supervision.enabled_at_start is refuse: bring the platform to rest and disable the drive "
+                         "(or set hold to take it over)",
+                         who, f.code);
   }
   return "unknown failure";
 }

@@ -28,6 +28,7 @@ enum class FailureKind : std::uint8_t {
   kBusOff,            ///< the CAN controller is bus-off
   kSendFailed,        ///< a frame could not be queued (code = errno value)
   kBadTarget,         ///< a target was not finite or outside the drive's count range
+  kFoundEnabled,      ///< start-up found the drive in operation enabled and is told to refuse (code = statusword)
 };
 
 const char* to_string(FailureKind kind) noexcept;

@@ -49,8 +49,17 @@ bool Master::any_fault() const noexcept {
   for (const auto& c : control_) {
     if (c.failure()) return true;
   }
-  for (const auto& d : drives_) {
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    const DriveStatus& d = drives_[i];
     if (d.hal_state == hal::DriveState::kFault || d.hal_state == hal::DriveState::kOffline) return true;
+    if (d.alarm && hal::stop_class(d.alarm.fault) == hal::StopClass::kQuickStop) return true;
+  }
+  return false;
+}
+
+bool Master::needs_reconfigure() const noexcept {
+  for (const auto& d : drives_) {
+    if (d.rebooted) return true;
   }
   return false;
 }
@@ -65,6 +74,85 @@ bool Master::all_enabled() const noexcept {
 void Master::latch(std::size_t leg, const Failure& failure) noexcept {
   control_[leg].fail(failure);
   if (!last_failure_) last_failure_ = control_[leg].failure();
+}
+
+void Master::alarm(std::size_t leg, const hal::LegAlarm& a) noexcept {
+  if (!drives_[leg].alarm) drives_[leg].alarm = a;
+}
+
+hal::LegAlarm Master::alarm_of(std::size_t leg) const noexcept {
+  const DriveStatus& d = drives_[leg];
+  const Failure& f = control_[leg].failure();
+  // A failure the drive or the bus reports is the cause; a host-side alarm latched before it stays.
+  if (d.alarm || !f) return d.alarm;
+  hal::LegAlarm a;
+  a.code = d.last_emcy.code;
+  switch (f.kind) {
+    case FailureKind::kHeartbeatLost:
+    case FailureKind::kNmtState:
+      a.fault = hal::LegFault::kDriveLost;
+      break;
+    case FailureKind::kDriveRebooted:
+      a.fault = hal::LegFault::kDriveRebooted;
+      break;
+    case FailureKind::kBusOff:
+      a.fault = hal::LegFault::kBusOff;
+      break;
+    case FailureKind::kSendFailed:
+      a.fault = hal::LegFault::kSendFailed;
+      break;
+    case FailureKind::kEnableTimeout:
+      a.fault = hal::LegFault::kEnableTimeout;
+      break;
+    case FailureKind::kBadTarget:
+      a.fault = hal::LegFault::kCommandOutsideStroke;
+      break;
+    case FailureKind::kTpdoMissing:
+      a.fault = hal::LegFault::kFeedbackLate;
+      break;
+    case FailureKind::kEmcy:
+      a.code = static_cast<std::uint16_t>(f.code);
+      a.fault =
+          a.code == emcy_code::kFollowingError ? hal::LegFault::kFollowingError : hal::LegFault::kDriveFault;
+      break;
+    case FailureKind::kDriveFault:
+      if (f.detail != 0) a.code = static_cast<std::uint16_t>(f.detail);
+      a.fault =
+          a.code == emcy_code::kFollowingError ? hal::LegFault::kFollowingError : hal::LegFault::kDriveFault;
+      break;
+    default:
+      a.fault = hal::LegFault::kDriveFault;
+      break;
+  }
+  return a;
+}
+
+void Master::supervise(std::size_t leg, TimePoint t) noexcept {
+  DriveStatus& d = drives_[leg];
+  const DriveControl& c = control_[leg];
+  if (c.drive_state() != cia402::State::kOperationEnabled || c.goal() != DriveControl::Goal::kEnabled ||
+      c.failure()) {
+    d.following_error = 0.0;
+    d.following_error_since = {};
+    return;
+  }
+  const auto& units = config_.drives[leg].units;
+  d.following_error = std::abs(units.to_metres(d.applied_counts) - d.actual_position);
+  if (d.following_error > supervision_.following_error_limit) {
+    if (d.following_error_since == TimePoint{}) d.following_error_since = t;
+    const double lasted = std::chrono::duration<double>(t - d.following_error_since).count();
+    if (lasted >= supervision_.following_error_time) {
+      alarm(leg, hal::LegAlarm{hal::LegFault::kFollowingError, d.following_error,
+                               supervision_.following_error_limit, 0});
+    }
+  } else {
+    d.following_error_since = {};
+  }
+  // CiA 402 CSP: statusword bit 13 = following error (the drive's own window 0x6065/0x6066).
+  if (d.statusword & (1u << 13)) {
+    alarm(leg, hal::LegAlarm{hal::LegFault::kFollowingError, d.following_error,
+                             supervision_.following_error_limit, emcy_code::kFollowingError});
+  }
 }
 
 // ---------------------------------------------------------------- frames (set-up and cycle)
@@ -84,7 +172,11 @@ void Master::dispatch(const can::CanFrame& frame, TimePoint t) noexcept {
       d.nmt = hb->state;
       if (hb->state == NmtState::kBootUp) {
         booted_[static_cast<std::size_t>(leg)] = true;
-        if (operational_) latch(static_cast<std::size_t>(leg), Failure{FailureKind::kDriveRebooted, d.node});
+        if (operational_) {
+          ++d.reboots;
+          d.rebooted = true;
+          latch(static_cast<std::size_t>(leg), Failure{FailureKind::kDriveRebooted, d.node});
+        }
       } else if (operational_ && hb->state != NmtState::kOperational) {
         Failure f{FailureKind::kNmtState, d.node};
         f.code = static_cast<std::uint32_t>(hb->state);
@@ -115,7 +207,13 @@ void Master::dispatch(const can::CanFrame& frame, TimePoint t) noexcept {
       if (!e) return;
       d.last_emcy = *e;
       ++d.emcy_count;
-      if (e->code != emcy_code::kNoError && operational_) {
+      if (e->code == emcy_code::kNoError || !operational_) return;
+      if (supervision_.is_warning(e->code)) {
+        // The drive reports a condition it keeps working through (e.g. CAN error passive): the
+        // platform stops on its path, this drive keeps following.
+        ++d.emcy_warnings;
+        alarm(static_cast<std::size_t>(leg), hal::LegAlarm{hal::LegFault::kEmcyWarning, 0.0, 0.0, e->code});
+      } else {
         Failure f{FailureKind::kEmcy, d.node};
         f.code = e->code;
         f.detail = e->register_;
@@ -302,6 +400,7 @@ void Master::configure_drive(std::size_t leg) {
   // killed) needs a fault reset before it enables: say so now, with its error code (0x603F).
   const auto sw = static_cast<std::uint16_t>(sdo_.upload(n, obj::kStatusword, 0));
   const cia402::State state = cia402::decode_statusword(sw);
+  if (state == cia402::State::kOperationEnabled) take_over(leg, sw);
   if (state == cia402::State::kFault || state == cia402::State::kFaultReactionActive) {
     std::uint16_t code = 0;
     try {
@@ -317,39 +416,112 @@ void Master::configure_drive(std::size_t leg) {
   }
 }
 
+void Master::take_over(std::size_t leg, std::uint16_t statusword) {
+  DriveStatus& d = drives_[leg];
+  if (supervision_.enabled_at_start == hal::EnabledAtStart::kRefuse) {
+    Failure f{FailureKind::kFoundEnabled, d.node};
+    f.code = statusword;
+    fail_setup(f);
+  }
+  // Keep the power stage on (disabling under load could drop the platform onto its brakes): the drive
+  // is held at the position it stands at until the daemon enables the platform normally.
+  d.held = true;
+  d.hold_counts = d.actual_counts;
+  control_[leg].on_statusword(statusword, now());
+  control_[leg].request_enable();
+  spdlog::warn(
+      "canopen: node {} was found in operation enabled (statusword 0x{:04X}); taken over and held at "
+      "{:.4f} m until the platform is enabled",
+      d.node, statusword, d.actual_position);
+}
+
 void Master::activate() {
   if (!configured_) {
     throw CanopenError(Failure{}, "canopen: activate() before a successful configure()");
   }
-  for (const auto& d : drives_) send_setup(encode_nmt(NmtCommand::kStart, d.node));
   own_state_ = NmtState::kOperational;
-  const TimePoint deadline = now() + milliseconds{config_.boot_timeout_ms};
-  const bool all_operational = wait_until(deadline, [this] {
-    for (const auto& d : drives_) {
-      if (d.nmt != NmtState::kOperational) return false;
-    }
-    return true;
-  });
-  if (!all_operational) {
-    for (const auto& d : drives_) {
-      if (d.nmt != NmtState::kOperational) {
-        Failure f{FailureKind::kBootTimeout, d.node};
-        f.code = static_cast<std::uint32_t>(NmtState::kOperational);
-        fail_setup(f);
-      }
-    }
-  }
+  std::array<bool, kLegs> all{};
+  all.fill(true);
+  start_and_wait(all);
   const TimePoint t = now();
   for (auto& d : drives_) {
     d.tpdo_missing = 0;
     d.tpdo_this_cycle = false;
     d.last_heartbeat = t;  // the consumer time-out runs from here
+    d.applied_counts = d.target_counts;
   }
-  sync_sent_ = false;
+  watching_ = false;
+  sync_failing_ = 0;
   stale_cycles_ = 0;
   requests_.store(0, std::memory_order_relaxed);
   operational_ = true;
   spdlog::info("canopen: {} drives operational", kLegs);
+}
+
+void Master::start_and_wait(const std::array<bool, kLegs>& which) {
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    if (which[i]) send_setup(encode_nmt(NmtCommand::kStart, drives_[i].node));
+  }
+  const TimePoint deadline = now() + milliseconds{config_.boot_timeout_ms};
+  const auto started = [&] {
+    for (std::size_t i = 0; i < kLegs; ++i) {
+      if (which[i] && drives_[i].nmt != NmtState::kOperational) return false;
+    }
+    return true;
+  };
+  if (wait_until(deadline, started)) return;
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    if (which[i] && drives_[i].nmt != NmtState::kOperational) {
+      Failure f{FailureKind::kBootTimeout, drives_[i].node};
+      f.code = static_cast<std::uint32_t>(NmtState::kOperational);
+      fail_setup(f);
+    }
+  }
+}
+
+void Master::reconfigure_rebooted() {
+  std::array<bool, kLegs> which{};
+  for (std::size_t i = 0; i < kLegs; ++i) which[i] = drives_[i].rebooted;
+  // The set-up code below must not take the boot-up of a drive as a reboot while operational.
+  const bool was_operational = operational_;
+  operational_ = false;
+  try {
+    for (std::size_t i = 0; i < kLegs; ++i) {
+      if (!which[i]) continue;
+      spdlog::info("canopen: node {} rebooted: configuring it again", drives_[i].node);
+      control_[i].reset();
+      drives_[i].alarm = {};
+      try {
+        configure_drive(i);
+      } catch (const CanopenError& e) {
+        if (e.failure().node != 0) mark_failed(i, e.failure());
+        throw;
+      }
+    }
+    start_and_wait(which);
+  } catch (...) {
+    operational_ = was_operational;
+    throw;
+  }
+  operational_ = was_operational;
+  const TimePoint t = now();
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    if (!which[i]) continue;
+    DriveStatus& d = drives_[i];
+    d.rebooted = false;
+    d.tpdo_missing = 0;
+    d.tpdo_this_cycle = false;
+    d.last_heartbeat = t;
+    d.applied_counts = d.target_counts;
+    d.failure = {};
+    d.hal_state = control_[i].hal_state();
+  }
+  watching_ = false;
+  last_failure_ = {};
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    if (control_[i].failure() && !last_failure_) last_failure_ = control_[i].failure();
+  }
+  spdlog::info("canopen: rebooted drives configured and operational again");
 }
 
 void Master::deactivate() noexcept {
@@ -358,9 +530,12 @@ void Master::deactivate() noexcept {
   requests_.store(0, std::memory_order_relaxed);
   const TimePoint t = now();
   cycle_read(t);
-  LegVector hold;
-  for (std::size_t i = 0; i < kLegs; ++i) hold[static_cast<Eigen::Index>(i)] = drives_[i].actual_position;
+  LegVector hold;  // not used with the goal disabled: a drive still enabled keeps its last target
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    hold[static_cast<Eigen::Index>(i)] = config_.drives[i].units.to_metres(drives_[i].target_counts);
+  }
   cycle_write(hold, t);
+  if (bus_.send(encode_sync())) ++send_errors_;  // synchronous RPDOs act at the next SYNC
   for (const auto& d : drives_) {
     if (bus_.send(encode_nmt(NmtCommand::kEnterPreOperational, d.node))) ++send_errors_;
   }
@@ -379,7 +554,13 @@ void Master::apply_requests(TimePoint t) noexcept {
     }
     last_failure_ = {};
     bus_off_latched_ = false;
-    for (auto& d : drives_) d.tpdo_missing = 0;
+    sync_failing_ = 0;
+    for (auto& d : drives_) {
+      d.tpdo_missing = 0;
+      d.tx_failing = 0;
+      d.alarm = {};
+      d.following_error_since = {};
+    }
   }
   for (auto& c : control_) {
     if (r & kRequestQuickStop) {
@@ -390,9 +571,27 @@ void Master::apply_requests(TimePoint t) noexcept {
       c.request_enable();
     }
   }
+  if (r & (kRequestEnable | kRequestDisable | kRequestQuickStop)) {
+    for (auto& d : drives_) d.held = false;  // the daemon decides from here on
+  }
 }
 
 CycleResult Master::cycle_read(TimePoint t) noexcept {
+  if (operational_) {
+    // SYNC first, right after the wake-up: its timing does not depend on what this cycle computes.
+    const std::error_code ec = bus_.send(encode_sync());
+    if (ec) {
+      ++send_errors_;
+      ++sync_errors_;
+      ++sync_failing_;
+      if (ec == std::errc::network_down && !bus_off_latched_) {
+        bus_off_latched_ = true;
+        for (std::size_t i = 0; i < kLegs; ++i) latch(i, Failure{FailureKind::kBusOff, 0});
+      }
+    } else {
+      sync_failing_ = 0;
+    }
+  }
   can::CanFrame frame;
   std::error_code ec;
   for (int i = 0; i < kMaxFramesPerCycle; ++i) {
@@ -409,7 +608,7 @@ CycleResult Master::cycle_read(TimePoint t) noexcept {
     }
   }
   const auto hb_timeout = milliseconds{config_.heartbeat_timeout_ms};
-  bool complete = true;
+  std::uint32_t most_missing = 0;
   for (std::size_t i = 0; i < kLegs; ++i) {
     DriveStatus& d = drives_[i];
     if (t - d.last_heartbeat > hb_timeout && !control_[i].failure()) {
@@ -417,20 +616,32 @@ CycleResult Master::cycle_read(TimePoint t) noexcept {
       f.code = static_cast<std::uint32_t>(std::chrono::duration_cast<milliseconds>(t - d.last_heartbeat).count());
       latch(i, f);
     }
-    if (sync_sent_) {
+    // The TPDO watchdog counts cycles, whether or not the SYNC went out: a bus that refuses every SYNC
+    // starves the drives of it, and that shows here as missing TPDOs.
+    if (watching_) {
       if (d.tpdo_this_cycle) {
         d.tpdo_missing = 0;
-      } else if (++d.tpdo_missing >= config_.tpdo_missing_cycles && !control_[i].failure()) {
-        Failure f{FailureKind::kTpdoMissing, d.node};
-        f.code = d.tpdo_missing;
-        latch(i, f);
+        supervise(i, t);
+      } else {
+        ++d.tpdo_missed;
+        if (++d.tpdo_missing >= config_.tpdo_missing_cycles) {
+          alarm(i, hal::LegAlarm{hal::LegFault::kFeedbackLate, static_cast<double>(d.tpdo_missing),
+                                 static_cast<double>(config_.tpdo_missing_cycles), 0});
+        }
       }
-      complete = complete && d.tpdo_this_cycle;
     }
+    most_missing = std::max(most_missing, d.tpdo_missing);
     d.tpdo_this_cycle = false;
+    // The RPDO of the previous cycle_write is applied by the drive at the SYNC just sent: it is the
+    // target in effect when the next TPDO is sampled.
+    d.applied_counts = d.target_counts;
+    if (sync_failing_ >= supervision_.send_failure_cycles) {
+      alarm(i, hal::LegAlarm{hal::LegFault::kSendFailed, static_cast<double>(sync_failing_),
+                             static_cast<double>(supervision_.send_failure_cycles), 0});
+    }
   }
-  if (sync_sent_) stale_cycles_ = complete ? 0 : stale_cycles_ + 1;
-  sync_sent_ = false;
+  watching_ = true;
+  stale_cycles_ = most_missing;
 
   bool fault = false;
   bool failed = false;
@@ -457,33 +668,37 @@ CycleResult Master::cycle_write(const LegVector& targets, TimePoint t) noexcept 
     DriveStatus& d = drives_[i];
     DriveControl& c = control_[i];
     const std::uint16_t controlword = c.next_controlword(t);
-    std::int32_t target = d.actual_counts;  // hold where the drive is unless it is enabled and following
-    if (c.goal() == DriveControl::Goal::kEnabled && !c.failure() &&
-        c.drive_state() == cia402::State::kOperationEnabled) {
+    // A drive with its power stage on keeps its last target unless it follows: the RPDO that disables
+    // (or quick-stops) it never steps the target. A drive not enabled tracks its actual position, so
+    // that enabling never jumps.
+    const bool powered = c.drive_state() == cia402::State::kOperationEnabled;
+    std::int32_t target = powered ? d.target_counts : d.actual_counts;
+    if (powered && d.held) {
+      target = d.hold_counts;
+    } else if (powered && c.goal() == DriveControl::Goal::kEnabled && !c.failure()) {
       std::int32_t counts = 0;
       if (config_.drives[i].units.to_counts(targets[static_cast<Eigen::Index>(i)], counts)) {
         target = counts;
       } else {
         latch(i, Failure{FailureKind::kBadTarget, d.node});
-        target = d.target_counts;
       }
     }
     d.target_counts = target;
     const std::error_code ec = bus_.send(encode_rpdo(d.node, RxPdo{controlword, target}));
     if (ec) {
       ++send_errors_;
+      ++d.tx_errors;
       bus_off = bus_off || ec == std::errc::network_down;
+      if (++d.tx_failing >= supervision_.send_failure_cycles) {
+        alarm(i, hal::LegAlarm{hal::LegFault::kSendFailed, static_cast<double>(d.tx_failing),
+                               static_cast<double>(supervision_.send_failure_cycles), 0});
+      }
+    } else {
+      d.tx_failing = 0;
     }
     d.hal_state = c.hal_state();
     d.failure = c.failure();
     fault = fault || d.hal_state == hal::DriveState::kFault;
-  }
-  const std::error_code ec = bus_.send(encode_sync());
-  if (!ec) {
-    sync_sent_ = true;
-  } else {
-    ++send_errors_;
-    bus_off = bus_off || ec == std::errc::network_down;
   }
   if (bus_off && !bus_off_latched_) {
     bus_off_latched_ = true;
@@ -496,7 +711,6 @@ CycleResult Master::cycle_write(const LegVector& targets, TimePoint t) noexcept 
 }
 
 void Master::fill_feedback(hal::ActuatorFeedback& fb) const noexcept {
-  bool any_fault = false;
   bool all_enabled = true;
   for (std::size_t i = 0; i < kLegs; ++i) {
     const DriveStatus& d = drives_[i];
@@ -505,12 +719,19 @@ void Master::fill_feedback(hal::ActuatorFeedback& fb) const noexcept {
     fb.velocity[k] = d.actual_velocity;
     fb.state[i] = d.hal_state;
     fb.error_code[i] = d.last_emcy.code;
-    any_fault = any_fault || d.hal_state == hal::DriveState::kFault || d.hal_state == hal::DriveState::kOffline;
+    fb.alarm[i] = alarm_of(i);
+    fb.tx_errors[i] = d.tx_errors;
+    fb.tpdo_missed[i] = d.tpdo_missed;
+    fb.following_error[i] = d.following_error;
     all_enabled = all_enabled && d.hal_state == hal::DriveState::kEnabled;
   }
+  std::uint64_t warnings = 0;
+  for (const auto& d : drives_) warnings += d.emcy_warnings;
   fb.all_enabled = all_enabled;
-  fb.any_fault = any_fault || stale_cycles_ >= config_.tpdo_missing_cycles;
+  fb.any_fault = any_fault();
   fb.stale_cycles = stale_cycles_;
+  fb.sync_errors = sync_errors_;
+  fb.emcy_warnings = warnings;
 }
 
 }  // namespace stewart::canopen

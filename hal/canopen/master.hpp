@@ -8,16 +8,24 @@
 //                                      // CSP), drives left pre-operational and disabled
 //   master.activate();                 // NMT start; waits for every heartbeat to say operational
 //   loop every cycle (RT thread, noexcept, no allocation, never blocks):
-//     master.cycle_read(now);          // TPDOs, EMCY, heartbeats since the last cycle; time-outs
+//     master.cycle_read(now);          // SYNC first (right after the wake-up), then the TPDOs, EMCY and
+//                                      // heartbeats since the last cycle; time-outs; supervision
 //     ... master.request_enable() / request_disable() / request_quick_stop() / request_fault_reset()
-//     master.cycle_write(targets, now);  // 6 RPDOs (controlword + target), SYNC, master heartbeat
-//   master.deactivate();               // disable voltage, NMT pre-operational
+//     master.cycle_write(targets, now);  // 6 RPDOs (controlword + target), master heartbeat
+//   master.deactivate();               // disable voltage at the last target, NMT pre-operational
 //
-// Faults: missing TPDO for N cycles, heartbeat loss, EMCY, a drive's fault statusword, an enable
-// transition time-out, bus-off: each latches kFault on the drive concerned with a Failure (reason)
-// until request_fault_reset(); bus-off latches every drive. A latched drive gets quick stop (if its power
-// stage is on) or disable voltage. The master never stops the other drives by itself: the daemon sees
-// any_fault in the feedback and stops all six together.
+// Timing: the SYNC of cycle k leaves at its start, so its jitter is the wake-up jitter only. The
+// drives apply the RPDOs computed in cycle k at SYNC k+1: a constant latency of one cycle from the
+// computation to the drive, and the TPDO read in cycle k was sampled at SYNC k-1.
+//
+// Faults: heartbeat loss, an error EMCY, a drive's fault statusword, an enable transition time-out,
+// bus-off latch kFault on the drive concerned with a Failure (reason) until request_fault_reset();
+// bus-off latches every drive. A latched drive gets quick stop (if its power stage is on) or disable
+// voltage. Supervision findings that leave the drive able to follow (a warning EMCY, TPDOs missing for
+// N cycles while the heartbeat is fine) and host-side ones (following error, N consecutive cycles of
+// refused frames) latch a hal::LegAlarm instead and leave the drive following. The master never stops
+// the other drives by itself: the daemon sees the alarms and states in the feedback and stops all six
+// together, on the path or by quick stop (hal::stop_class).
 //
 // Threads: one thread owns the master (set-up, then the loop thread). The request_* calls may come from
 // any thread (atomic flags, taken at the next cycle_write).
@@ -38,6 +46,7 @@
 #include "hal/canopen/failure.hpp"
 #include "hal/canopen/nmt.hpp"
 #include "hal/canopen/sdo_client.hpp"
+#include "hal/supervision_config.hpp"
 #include "stewart/types.hpp"
 
 namespace stewart::canopen {
@@ -48,6 +57,8 @@ enum class CycleResult : std::int8_t {
   kNotOperational = -1,  ///< called before activate() or after deactivate(): nothing sent
   kFault = -2,           ///< at least one drive has a latched failure (see drive(i).failure)
 };
+
+using TimePointSteady = std::chrono::steady_clock::time_point;
 
 /// What the master knows about one drive. Read on the master's thread.
 struct DriveStatus {
@@ -63,7 +74,19 @@ struct DriveStatus {
   std::int32_t target_counts = 0;    ///< last target sent
   bool tpdo_seen = false;            ///< at least one TPDO since configure()
   bool tpdo_this_cycle = false;      ///< a TPDO arrived since the last SYNC
-  std::uint32_t tpdo_missing = 0;    ///< consecutive SYNCs without a TPDO
+  std::uint32_t tpdo_missing = 0;    ///< consecutive cycles without a TPDO
+  std::uint64_t tpdo_missed = 0;     ///< cycles without a TPDO since configure()
+  std::uint64_t tx_errors = 0;       ///< RPDOs to this drive the bus refused since configure()
+  std::uint32_t tx_failing = 0;      ///< consecutive cycles whose RPDO the bus refused
+  std::int32_t applied_counts = 0;   ///< the target in effect when the last TPDO was sampled
+  double following_error = 0.0;      ///< |applied target - actual| at the last TPDO [m]
+  TimePointSteady following_error_since{};  ///< start of the current excess (epoch: none)
+  std::uint64_t emcy_warnings = 0;   ///< warning-class EMCYs (supervision.emcy_warnings)
+  std::uint64_t reboots = 0;         ///< boot-up messages while operational
+  bool rebooted = false;             ///< rebooted since the last configuration: needs reconfigure()
+  bool held = false;                 ///< found enabled at start-up and held at hold_counts
+  std::int32_t hold_counts = 0;
+  hal::LegAlarm alarm{};             ///< latched supervision finding (kNone when fine)
   Emcy last_emcy{};                  ///< last emergency received (code 0: none)
   std::uint64_t emcy_count = 0;
   hal::DriveState hal_state = hal::DriveState::kOffline;
@@ -99,6 +122,15 @@ class Master final : private SdoLink {
   void activate();
   /// Sends disable voltage in one last cycle, then NMT enter pre-operational. Never throws.
   void deactivate() noexcept;
+  /// Set-up: the limits and options of the host-side supervision (default: SupervisionConfig{}, whose
+  /// emcy warning list applies; the stroke is not the master's concern).
+  void set_supervision(const hal::SupervisionConfig& supervision) { supervision_ = supervision; }
+  /// True when a drive rebooted while operational and needs reconfigure_rebooted(). Master's thread.
+  bool needs_reconfigure() const noexcept;
+  /// Not RT, blocks: configures again (the full SDO list) every drive that rebooted, starts it (NMT)
+  /// and clears its failure; the other drives keep their state. The caller must not run the cycle
+  /// calls meanwhile. Throws CanopenError with the reason.
+  void reconfigure_rebooted();
 
   // ---- requests: any thread, noexcept, taken at the next cycle_write ----
   void request_enable() noexcept { requests_.fetch_or(kRequestEnable, std::memory_order_relaxed); }
@@ -134,6 +166,8 @@ class Master final : private SdoLink {
   std::uint64_t cycles() const noexcept { return cycles_; }
   /// Frames the bus refused (the TPDO and heartbeat checks catch the consequences).
   std::uint64_t send_errors() const noexcept { return send_errors_; }
+  /// SYNC frames the bus refused.
+  std::uint64_t sync_errors() const noexcept { return sync_errors_; }
 
  private:
   static constexpr unsigned kRequestEnable = 1, kRequestDisable = 2, kRequestQuickStop = 4, kRequestFaultReset = 8;
@@ -159,6 +193,15 @@ class Master final : private SdoLink {
   int leg_of(NodeId node) const noexcept;
   void latch(std::size_t leg, const Failure& failure) noexcept;
   void apply_requests(TimePoint now) noexcept;
+  /// Latches a supervision alarm on a leg (the first one is kept). RT-safe.
+  void alarm(std::size_t leg, const hal::LegAlarm& alarm) noexcept;
+  /// Host-side supervision of one drive after its TPDO: following error, statusword bit 13. RT-safe.
+  void supervise(std::size_t leg, TimePoint now) noexcept;
+  /// The alarm the feedback shows for a leg: its own, or one derived from its latched failure. RT-safe.
+  hal::LegAlarm alarm_of(std::size_t leg) const noexcept;
+  /// Set-up: what configure_drive does with a drive found in operation enabled.
+  void take_over(std::size_t leg, std::uint16_t statusword);
+  void start_and_wait(const std::array<bool, kLegs>& which);
 
   can::CanBus& bus_;
   CanopenConfig config_;
@@ -170,7 +213,9 @@ class Master final : private SdoLink {
   std::atomic<unsigned> requests_{0};
   bool configured_ = false;
   bool operational_ = false;
-  bool sync_sent_ = false;        ///< a SYNC went out since the last cycle_read
+  bool watching_ = false;         ///< a cycle_read ran since activate(): the TPDO watchdog counts
+  std::uint32_t sync_failing_ = 0; ///< consecutive cycles whose SYNC the bus refused
+  hal::SupervisionConfig supervision_;
   bool bus_off_latched_ = false;
   TimePoint next_heartbeat_{};
   NmtState own_state_ = NmtState::kPreOperational;
@@ -178,6 +223,7 @@ class Master final : private SdoLink {
   std::uint64_t cycles_ = 0;
   std::uint64_t stale_cycles_ = 0;
   std::uint64_t send_errors_ = 0;
+  std::uint64_t sync_errors_ = 0;
   std::array<bool, kLegs> booted_{};  ///< boot-up message seen since the NMT reset
 };
 

@@ -172,6 +172,10 @@ void SimulatedDrive::on_nmt(NmtCommand command, can::CanBus& bus, TimePoint now)
 }
 
 void SimulatedDrive::tick(can::CanBus& bus, TimePoint now) noexcept {
+  if (pending_warning_ != 0) {
+    send_emcy(bus, pending_warning_, static_cast<std::uint8_t>(error_register_ | kRegCommunication));
+    pending_warning_ = 0;
+  }
   if (pending_fault_ != 0) {
     const std::uint16_t code = pending_fault_;
     pending_fault_ = 0;

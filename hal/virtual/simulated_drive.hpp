@@ -81,6 +81,13 @@ class SimulatedDrive {
   DriveSnapshot snapshot() const noexcept;
   NodeId node() const noexcept { return p_.node; }
 
+  /// An EMCY of `code` at the next tick without any fault (a condition the drive works through, e.g.
+  /// 0x8120 CAN error passive).
+  void warn_now(std::uint16_t code) noexcept { pending_warning_ = code; }
+  /// Power loss and return now: the drive stops where it stands (power stage off), reboots (boot-up
+  /// message) and waits pre-operational with its configuration lost.
+  void power_cycle(can::CanBus& bus, TimePoint now) noexcept { power_on(bus, now); }
+
  private:
   struct PdoComm {
     std::uint32_t cob_id = canopen::kPdoInvalid;
@@ -119,6 +126,7 @@ class SimulatedDrive {
   DriveFaults faults_;
   ServoModel servo_;
   std::uint16_t pending_fault_ = 0;
+  std::uint16_t pending_warning_ = 0;
 
   // NMT and communication objects
   canopen::NmtState nmt_ = canopen::NmtState::kBootUp;

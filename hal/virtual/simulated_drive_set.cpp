@@ -95,6 +95,16 @@ void SimulatedDriveSet::fault_now(std::size_t leg, std::uint16_t emcy_code) {
   drives_.at(leg).fault_now(emcy_code);
 }
 
+void SimulatedDriveSet::warn_now(std::size_t leg, std::uint16_t emcy_code) {
+  std::lock_guard lock(mutex_);
+  drives_.at(leg).warn_now(emcy_code);
+}
+
+void SimulatedDriveSet::power_cycle(std::size_t leg, TimePoint now) {
+  std::lock_guard lock(mutex_);
+  drives_.at(leg).power_cycle(bus_, now);
+}
+
 DriveSnapshot SimulatedDriveSet::snapshot(std::size_t leg) const {
   std::lock_guard lock(mutex_);
   return drives_.at(leg).snapshot();

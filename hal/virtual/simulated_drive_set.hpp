@@ -49,6 +49,10 @@ class SimulatedDriveSet {
   DriveFaults faults(std::size_t leg) const;
   void fault_now(std::size_t leg, std::uint16_t emcy_code = 0x1000);
   DriveSnapshot snapshot(std::size_t leg) const;
+  /// An EMCY without a fault (SimulatedDrive::warn_now).
+  void warn_now(std::size_t leg, std::uint16_t emcy_code);
+  /// Power loss and return of one drive (SimulatedDrive::power_cycle).
+  void power_cycle(std::size_t leg, TimePoint now);
   /// Leg index of a node id, or -1.
   int leg_of(NodeId node) const noexcept;
 

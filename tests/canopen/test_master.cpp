@@ -68,7 +68,9 @@ TEST(CanopenMaster, BootsConfiguresEnablesAndFollowsALegSequence) {
   for (std::size_t i = 0; i < kLegs; ++i) {
     const auto s = rig.drives().snapshot(i);
     EXPECT_EQ(s.state, cia402::State::kOperationEnabled);
-    EXPECT_NEAR(s.target, sent.back()[static_cast<Eigen::Index>(i)], 1.0 / rig.config().drives[i].units.counts_per_metre());
+    // The last RPDO waits for the next SYNC: the drive holds the one before (one cycle of latency).
+    EXPECT_NEAR(s.target, sent[sent.size() - 2][static_cast<Eigen::Index>(i)],
+                1.0 / rig.config().drives[i].units.counts_per_metre());
   }
   hal::ActuatorFeedback fb;
   rig.master().fill_feedback(fb);
@@ -155,7 +157,8 @@ TEST(CanopenMaster, BootsConfiguresEnablesAndFollowsALegSequence) {
     ASSERT_LT(at, records.size());
     EXPECT_TRUE(is(records[at].frame, 0x000, {0x01, n})) << can::format_candump_line(records[at]);
   }
-  // Every cycle: RPDO 0x201..0x206 then SYNC; the six TPDOs of that SYNC come back before the next RPDOs.
+  // Every cycle: SYNC first, then RPDO 0x201..0x206 (applied at the next SYNC) and the six TPDOs of the
+  // SYNC before. deactivate() sends one more SYNC so that the drives take its disabling RPDO.
   int syncs = 0;
   std::vector<std::uint32_t> since_sync;
   bool first = true;
@@ -169,13 +172,18 @@ TEST(CanopenMaster, BootsConfiguresEnablesAndFollowsALegSequence) {
         if (id >= 0x181 && id <= 0x186) continue;
         ids.push_back(id);
       }
-      EXPECT_EQ(ids, (std::vector<std::uint32_t>{0x201, 0x202, 0x203, 0x204, 0x205, 0x206})) << "sync " << syncs;
       std::vector<std::uint32_t> tpdos;
       for (auto id : since_sync) {
         if (id >= 0x181 && id <= 0x186) tpdos.push_back(id);
       }
       if (!first) {
-        EXPECT_EQ(tpdos.size(), 6u) << "sync " << syncs;
+        EXPECT_EQ(ids, (std::vector<std::uint32_t>{0x201, 0x202, 0x203, 0x204, 0x205, 0x206})) << "sync " << syncs;
+        // The master logs what it drains after its SYNC: the TPDOs of the SYNC before (none before SYNC 1).
+        if (syncs >= 2) {
+          EXPECT_EQ(tpdos.size(), 6u) << "sync " << syncs;
+        }
+      } else {
+        EXPECT_TRUE(ids.empty()) << "sync " << syncs << ": nothing between NMT start and the first SYNC";
       }
       first = false;
       since_sync.clear();
@@ -184,7 +192,7 @@ TEST(CanopenMaster, BootsConfiguresEnablesAndFollowsALegSequence) {
     }
     since_sync.push_back(f.id);
   }
-  EXPECT_EQ(static_cast<std::uint64_t>(syncs), rig.master().cycles());
+  EXPECT_EQ(static_cast<std::uint64_t>(syncs), rig.master().cycles() + 1);
   EXPECT_GE(syncs, cycles);
   EXPECT_EQ(rig.log()->dropped(), 0u);
 }
@@ -197,7 +205,8 @@ TEST(CanopenMaster, CycleCallsDoNotAllocateEvenWhenFaultsLatch) {
   hal::ActuatorFeedback fb;
   std::size_t allocations = 0;
   for (int k = 0; k < 400; ++k) {
-    if (k == 200) rig.bus().faults().drop_matching(0x183, 0x7FF);  // leg 2's TPDOs vanish: a fault latches
+    if (k == 200) rig.bus().faults().drop_matching(0x183, 0x7FF);  // leg 2's TPDOs vanish: an alarm latches
+    if (k == 300) rig.drives().fault_now(4);                       // and leg 4 faults
     const auto t = rig.now();
     const LegVector target = base + sine_offsets(k);
     {
@@ -211,7 +220,8 @@ TEST(CanopenMaster, CycleCallsDoNotAllocateEvenWhenFaultsLatch) {
     rig.advance(std::chrono::microseconds{2000});
   }
   EXPECT_EQ(allocations, 0u);
-  EXPECT_EQ(rig.master().drive(2).failure.kind, FailureKind::kTpdoMissing);
+  EXPECT_EQ(fb.alarm[2].fault, hal::LegFault::kFeedbackLate);
+  EXPECT_EQ(fb.alarm[4].fault, hal::LegFault::kDriveFault);
   EXPECT_TRUE(fb.any_fault);
 }
 
@@ -392,26 +402,32 @@ TEST(CanopenMasterFailure, HeartbeatLossOfADrive) {
   EXPECT_EQ(rig.drives().snapshot(4).state, cia402::State::kQuickStopActive);
 }
 
-TEST(CanopenMasterFailure, MissingTpdoForNCycles) {
+TEST(CanopenMasterFailure, MissingTpdoForNCyclesIsALateFeedbackAlarmNotADriveFault) {
   CanopenRig rig;
   rig.boot();
   ASSERT_TRUE(rig.enable_all());
   const LegVector hold = rig.actual();
   rig.bus().faults().drop_matching(0x185, 0x7FF);  // node 5's TPDOs
   const std::uint32_t n = rig.config().tpdo_missing_cycles;
+  hal::ActuatorFeedback fb;
   for (std::uint32_t k = 0; k < n; ++k) {
-    EXPECT_FALSE(rig.master().drive(4).failure) << "after " << k << " missing TPDOs";
+    rig.master().fill_feedback(fb);
+    EXPECT_FALSE(fb.alarm[4]) << "after " << k << " missing TPDOs";
     rig.cycle(hold);
   }
   rig.master().cycle_read(rig.now());
   const DriveStatus& d = rig.master().drive(4);
-  EXPECT_EQ(d.failure.kind, FailureKind::kTpdoMissing);
-  EXPECT_EQ(d.failure.code, n);
-  EXPECT_EQ(describe(d.failure), "node 5: no TPDO for 5 consecutive cycles");
-  hal::ActuatorFeedback fb;
+  // The drive still takes its RPDOs (heartbeat fine): it keeps following, the daemon stops on the path.
+  EXPECT_FALSE(d.failure);
+  EXPECT_EQ(d.hal_state, DriveState::kEnabled);
   rig.master().fill_feedback(fb);
-  EXPECT_TRUE(fb.any_fault);
+  EXPECT_EQ(fb.alarm[4].fault, hal::LegFault::kFeedbackLate);
+  EXPECT_EQ(fb.alarm[4].value, n);
+  EXPECT_EQ(hal::stop_class(fb.alarm[4].fault), hal::StopClass::kPathStop);
+  EXPECT_FALSE(fb.any_fault);
   EXPECT_EQ(fb.stale_cycles, n);
+  EXPECT_EQ(fb.tpdo_missed[4], n);
+  EXPECT_EQ(fb.tpdo_missed[3], 0u);
 }
 
 TEST(CanopenMasterFailure, BusOffLatchesEveryDriveAndRecovers) {
