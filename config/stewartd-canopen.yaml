@@ -29,6 +29,16 @@ canopen:
     - {node_id: 5}
     - {node_id: 6}
 
+supervision:                      # hal/supervision_config.hpp; stroke and velocity from the rig file
+  following_error_limit_mm: 5     # host side |commanded - actual| per leg ...
+  following_error_time_ms: 20     # ... for this long: quick stop
+  stroke_margin_mm: 0.5           # commands outside the stroke minus this never reach the bus
+  velocity_tolerance: 1.2         # a command step above 1.2 x limits.velocity never reaches the bus
+  send_failure_cycles: 5          # consecutive cycles of refused frames: quick stop
+  overrun_cycles: 5               # consecutive loop overruns: path stop
+  enabled_at_start: hold          # a drive found enabled is held where it stands (refuse: start-up fails)
+  emcy_warnings: [0x8110, 0x8120, 0x8140]  # CAN overrun, error passive, recovered from bus-off: path stop
+
 daemon:
   socket: /run/stewartd/stewartd.sock
   socket_mode: "0660"
@@ -43,4 +53,5 @@ daemon:
     fifo_priority: 80
     lock_memory: true
     cpu: 1
+    required: true                # a loop without SCHED_FIFO / mlockall / its CPU does not start here
   clients: {max: 16, max_line_bytes: 4096, requests_per_second: 2000, burst: 200}

@@ -40,6 +40,16 @@ canopen:
     following_error_limit: 0.02   # [m]
     initial_length: 1.7625        # [m] mid-stroke: the platform starts near its neutral pose
 
+supervision:                      # hal/supervision_config.hpp; stroke and velocity from the rig file
+  following_error_limit_mm: 10    # the simulated servo lags 2*zeta*v/omega = 6.7 mm at 0.2 m/s
+  following_error_time_ms: 20
+  stroke_margin_mm: 0.5
+  velocity_tolerance: 1.2
+  send_failure_cycles: 5
+  overrun_cycles: 5
+  enabled_at_start: hold
+  emcy_warnings: [0x8110, 0x8120, 0x8140]
+
 daemon:
   socket: /tmp/stewartd.sock      # a user's daemon; systemd uses /run/stewartd/stewartd.sock
   socket_mode: "0660"

@@ -96,7 +96,7 @@ Result MasterHal::read(ActuatorFeedback& feedback) noexcept {
     feedback.reconfiguring = true;
     return Result::kOk;
   }
-  const auto result = master_->cycle_read(std::chrono::steady_clock::now());
+  const auto result = master_->cycle_read(clock_());
   master_->fill_feedback(feedback);
   feedback.reconfiguring = false;
   if (guard_alarm_) {
@@ -109,7 +109,7 @@ Result MasterHal::read(ActuatorFeedback& feedback) noexcept {
 
 Result MasterHal::write(const ActuatorCommand& command) noexcept {
   if (owner_.load(std::memory_order_acquire) != kLoop) return Result::kOk;  // the worker sets up a drive
-  const auto now = std::chrono::steady_clock::now();
+  const auto now = clock_();
   std::array<bool, kLegs> following{};
   for (std::size_t i = 0; i < kLegs; ++i) following[i] = last_feedback_.state[i] == DriveState::kEnabled;
   std::size_t leg = 0;

@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -29,6 +30,11 @@ class MasterHal : public ActuatorHal {
   /// Set-up, before configure(): the supervision limits (rig stroke and velocity included) and the
   /// loop period [s] the step check uses.
   void set_supervision(const SupervisionConfig& supervision, double period);
+  /// Set-up: the time source of the cycle calls (default: the steady clock). Tests run the loop on a
+  /// manual clock with it; it must be RT-safe.
+  void set_cycle_clock(std::function<std::chrono::steady_clock::time_point()> clock) {
+    clock_ = std::move(clock);
+  }
 
   Result configure() override;
   Result activate() override;
@@ -66,6 +72,9 @@ class MasterHal : public ActuatorHal {
   void worker_main() noexcept;
   void stop_worker() noexcept;
 
+  std::function<std::chrono::steady_clock::time_point()> clock_ = [] {
+    return std::chrono::steady_clock::now();
+  };
   CommandGuard guard_;
   LegAlarm guard_alarm_{};  // loop thread
   std::size_t guard_leg_ = 0;

@@ -27,6 +27,10 @@ class VirtualHal final : public MasterHal {
 
   /// True when master and drives use a SocketCAN interface (vcan) rather than the in-process bus.
   bool on_socketcan() const noexcept { return threaded_; }
+  /// The simulated drives (tests: fault injection beyond inject_fault, observation).
+  sim::SimulatedDriveSet& drives() noexcept { return *drives_; }
+  /// The in-process bus (tests: frame-level fault injection); null on SocketCAN.
+  can::VirtualBus* virtual_bus() noexcept { return virtual_bus_.get(); }
 
  private:
   void after_write(std::chrono::steady_clock::time_point now) noexcept override;

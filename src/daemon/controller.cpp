@@ -13,6 +13,32 @@ void copy6(const A& from, B& to) noexcept {
   for (int i = 0; i < 6; ++i) to[static_cast<std::size_t>(i)] = from[i];
 }
 
+/// The controller's reason for a leg alarm of the HAL.
+FaultReason reason_of(hal::LegFault fault) noexcept {
+  switch (fault) {
+    case hal::LegFault::kNone:
+    case hal::LegFault::kDriveFault: return FaultReason::kDriveFault;
+    case hal::LegFault::kDriveLost:
+    case hal::LegFault::kFeedbackLate: return FaultReason::kDriveLost;
+    case hal::LegFault::kDriveRebooted: return FaultReason::kDriveRebooted;
+    case hal::LegFault::kFollowingError: return FaultReason::kFollowingError;
+    case hal::LegFault::kCommandOutsideStroke: return FaultReason::kCommandOutsideStroke;
+    case hal::LegFault::kCommandStep: return FaultReason::kCommandStep;
+    case hal::LegFault::kSendFailed: return FaultReason::kSendFailed;
+    case hal::LegFault::kBusOff: return FaultReason::kBusOff;
+    case hal::LegFault::kEmcyWarning: return FaultReason::kEmcyWarning;
+    case hal::LegFault::kEnableTimeout: return FaultReason::kEnableFailed;
+  }
+  return FaultReason::kDriveFault;
+}
+
+bool has_alarm(const hal::ActuatorFeedback& fb) noexcept {
+  for (const auto& a : fb.alarm) {
+    if (a) return true;
+  }
+  return false;
+}
+
 bool is_moving_status(Status s) noexcept {
   return s == Status::kMoving || s == Status::kStreaming || s == Status::kStopping;
 }
@@ -42,6 +68,14 @@ const char* to_string(FaultReason reason) noexcept {
     case FaultReason::kPlannerNumerical: return "planner_numerical";
     case FaultReason::kPlannerReset: return "planner_reset";
     case FaultReason::kInjected: return "injected";
+    case FaultReason::kDriveRebooted: return "drive_rebooted";
+    case FaultReason::kFollowingError: return "following_error";
+    case FaultReason::kCommandOutsideStroke: return "command_outside_stroke";
+    case FaultReason::kCommandStep: return "command_step";
+    case FaultReason::kSendFailed: return "send_failed";
+    case FaultReason::kBusOff: return "bus_off";
+    case FaultReason::kEmcyWarning: return "emcy_warning";
+    case FaultReason::kOverruns: return "overruns";
   }
   return "unknown";
 }
@@ -74,25 +108,43 @@ void Controller::ack(std::uint64_t ticket, ErrorCode code, const char* message) 
   }
 }
 
-void Controller::latch(FaultReason reason, int drive, bool quick_stop) noexcept {
-  if (out_.fault == FaultReason::kNone) {
+void Controller::fault(FaultReason reason, int drive, hal::StopClass stop, double value, double limit) noexcept {
+  const bool first = out_.fault == FaultReason::kNone;
+  if (first) {
     out_.fault = reason;
     out_.fault_drive = drive;
+    out_.fault_stop = stop;
+    out_.fault_value = value;
+    out_.fault_limit = limit;
     if (drive >= 0) {
-      out_.fault_error_code = feedback_.error_code[static_cast<std::size_t>(drive)];
+      out_.fault_error_code = feedback_.alarm[static_cast<std::size_t>(drive)].code != 0
+                                  ? feedback_.alarm[static_cast<std::size_t>(drive)].code
+                                  : feedback_.error_code[static_cast<std::size_t>(drive)];
       out_.fault_drive_state = feedback_.state[static_cast<std::size_t>(drive)];
     } else {
       out_.fault_error_code = 0;
       out_.fault_drive_state = hal::DriveState::kOffline;
     }
     ++out_.faults;
-    log_.push(LogLevel::kError, "fault latched: reason code {0}, drive {1}, EMCY {2}", static_cast<int>(reason), drive,
-              out_.fault_error_code);
+    log_.push(LogLevel::kError, "fault latched: reason code {0}, drive {1}, value {2:.6g}, limit {3:.6g} (see status)",
+              static_cast<int>(reason), drive, value, limit);
+  } else if (stop == hal::StopClass::kQuickStop && out_.fault_stop == hal::StopClass::kPathStop) {
+    out_.fault_stop = stop;  // escalated: a drive can no longer follow the path stop under way
+    log_.push(LogLevel::kError, "path stop escalated to quick stop: reason code {0}, drive {1}", static_cast<int>(reason),
+              drive);
   }
-  if (quick_stop) {
-    hal_.request_quick_stop();
-    out_.power = PowerState::kQuickStop;
+  if (stop == hal::StopClass::kQuickStop) {
+    if (out_.power != PowerState::kQuickStop && out_.power != PowerState::kDisabled) {
+      hal_.request_quick_stop();
+      out_.power = PowerState::kQuickStop;
+    }
     planner_active_ = false;
+  } else if (planner_active_ && out_.power == PowerState::kEnabled) {
+    planner_.request_stop();  // brake on the path within the limits; disabled once at rest and settled
+    stream_open_ = false;
+    out_.power = PowerState::kDisabling;
+  } else if (out_.power == PowerState::kEnabling) {
+    disable_now();  // nothing moves yet
   }
   // Whoever waits for enable learns it now.
   cancel_enable(ErrorCode::kFaultLatched, "fault during enable (see status)");
@@ -121,6 +173,22 @@ void Controller::flush_acks() noexcept {
 }
 
 void Controller::check_drives() noexcept {
+  // Alarms name their leg and figures; a quick-stop class one goes first. They count in every power
+  // state (a drive that reboots while disabled is reported too); only a moving platform needs a stop.
+  int path_leg = -1;
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    const hal::LegAlarm& a = feedback_.alarm[i];
+    if (!a) continue;
+    if (hal::stop_class(a.fault) == hal::StopClass::kQuickStop) {
+      fault(reason_of(a.fault), static_cast<int>(i), hal::StopClass::kQuickStop, a.value, a.limit);
+      return;
+    }
+    if (path_leg < 0) path_leg = static_cast<int>(i);
+  }
+  if (path_leg >= 0) {
+    const hal::LegAlarm& a = feedback_.alarm[static_cast<std::size_t>(path_leg)];
+    fault(reason_of(a.fault), path_leg, hal::StopClass::kPathStop, a.value, a.limit);
+  }
   // While the drives should follow, any drive that does not is a fault of the whole platform.
   if (out_.power != PowerState::kEnabled && out_.power != PowerState::kDisabling) return;
   if (hal_failed_) {
@@ -137,7 +205,31 @@ void Controller::check_drives() noexcept {
     latch(reason, static_cast<int>(i), true);
     return;
   }
-  latch(FaultReason::kDriveFault, -1, true);  // any_fault without a drive state saying so
+  latch(FaultReason::kHalError, -1, true);  // any_fault that neither a state nor an alarm explains
+}
+
+void Controller::check_overruns(const LoopTiming& timing) noexcept {
+  // Cycles that ended late, one each however many deadlines they missed: one long stall of the
+  // machine is one overrun, a loop whose compute exceeds the period overruns every cycle.
+  if (timing.overruns > last_overruns_) {
+    ++out_.overrun_run;
+  } else {
+    out_.overrun_run = 0;
+  }
+  last_overruns_ = timing.overruns;
+  if (out_.overrun_run >= settings_.overrun_cycles) {
+    fault(FaultReason::kOverruns, -1, hal::StopClass::kPathStop, static_cast<double>(out_.overrun_run),
+          static_cast<double>(settings_.overrun_cycles));
+  }
+}
+
+bool Controller::settled() const noexcept {
+  for (int i = 0; i < 6; ++i) {
+    // A leg whose TPDOs stopped has no actual position to judge: it follows its command unseen.
+    if (feedback_.alarm[static_cast<std::size_t>(i)].fault == hal::LegFault::kFeedbackLate) continue;
+    if (std::abs(command_.position[i] - feedback_.position[i]) > settings_.settle_tolerance) return false;
+  }
+  return true;
 }
 
 void Controller::apply(const LoopCommand& c) noexcept {
@@ -181,7 +273,10 @@ void Controller::apply(const LoopCommand& c) noexcept {
     case Kind::kReset:
       if (!faulted && !feedback_.any_fault) return ack(c.ticket, ErrorCode::kOk, "no fault latched");
       if (resetting_.active) return ack(c.ticket, ErrorCode::kBadState, "reset already in progress");
-      if (out_.power == PowerState::kQuickStop || feedback_.any_fault) {
+      if (out_.power == PowerState::kDisabling) {
+        return ack(c.ticket, ErrorCode::kBadState, "the platform is stopping on its path: reset once at rest");
+      }
+      if (out_.power == PowerState::kQuickStop || feedback_.any_fault || faulted) {
         hal_.request_fault_reset();
         disable_now();
       }
@@ -272,11 +367,22 @@ void Controller::progress_enable() noexcept {
 }
 
 void Controller::finish_pending() noexcept {
-  if (out_.power == PowerState::kDisabling && planner_.at_rest() &&
-      (plan_.status == Status::kIdle || plan_.status == Status::kFinished ||
-       plan_.status == Status::kStreamWaiting || planner::is_error(plan_.status))) {
-    disable_now();
+  const bool at_rest = planner_.at_rest() && (plan_.status == Status::kIdle || plan_.status == Status::kFinished ||
+                                              plan_.status == Status::kStreamWaiting || planner::is_error(plan_.status));
+  if (out_.power == PowerState::kDisabling && at_rest) {
+    // Disable only with every leg on its command: the drives lag a little behind the stopped command,
+    // and a disable then would leave them short of the pose the path ended at.
+    if (rest_since_ == 0) rest_since_ = cycle_;
+    if (settled()) {
+      disable_now();
+    } else if (cycle_ - rest_since_ >= cycles_for(settings_.settle_timeout)) {
+      ++out_.settle_timeouts;
+      log_.push(LogLevel::kWarn, "legs not settled on the command {0} cycles after coming to rest: disabling anyway",
+                static_cast<std::int64_t>(cycle_ - rest_since_));
+      disable_now();
+    }
   }
+  if (out_.power != PowerState::kDisabling) rest_since_ = 0;
   bool none_enabled = true;
   for (auto s : feedback_.state) none_enabled = none_enabled && s != hal::DriveState::kEnabled;
   if (disabling_.active) {
@@ -289,10 +395,14 @@ void Controller::finish_pending() noexcept {
     }
   }
   if (resetting_.active) {
-    if (!feedback_.any_fault) {
+    if (feedback_.reconfiguring) {
+      resetting_.deadline = cycle_ + cycles_for(settings_.reset_timeout);  // a rebooted drive is set up again
+    } else if (!feedback_.any_fault && !has_alarm(feedback_)) {
       out_.fault = FaultReason::kNone;
       out_.fault_drive = -1;
       out_.fault_error_code = 0;
+      out_.fault_value = 0;
+      out_.fault_limit = 0;
       ack(resetting_.ticket, ErrorCode::kOk, "");
       resetting_.active = false;
       log_.push(LogLevel::kInfo, "fault reset");
@@ -337,6 +447,7 @@ void Controller::cycle(std::int64_t now_ns, const LoopTiming& timing) noexcept {
   }
 
   check_drives();
+  check_overruns(timing);
 
   // Stream time-out: no sample for too long -> end the stream, the planner comes to rest at the last one.
   if (stream_open_ && planner_active_ &&
@@ -391,6 +502,12 @@ void Controller::publish(std::int64_t now_ns, const LoopTiming& timing) noexcept
   out_.drives = feedback_.state;
   out_.error_codes = feedback_.error_code;
   out_.stale_cycles = feedback_.stale_cycles;
+  out_.tx_errors = feedback_.tx_errors;
+  out_.tpdo_missed = feedback_.tpdo_missed;
+  out_.following_error = feedback_.following_error;
+  out_.sync_errors = feedback_.sync_errors;
+  out_.emcy_warnings = feedback_.emcy_warnings;
+  out_.reconfiguring = feedback_.reconfiguring;
   out_.s = plan_.s;
   out_.sdot = plan_.sdot;
   out_.lambda_v = plan_.lambda_v;

@@ -4,16 +4,20 @@
 // telemetry snapshot, feed the recorder. Everything in cycle() runs on the loop thread: noexcept, no
 // allocation, no lock, no logging (events go to the RtLog ring).
 //
-// Safety behaviour:
-//  - a drive that faults, goes offline or leaves operation enabled while the platform is enabled:
-//    all six drives get quick stop at once (the platform cannot follow a path with a leg missing) and
-//    a fault is latched with the drive, its state and its EMCY code;
-//  - the planner refusing a target while moving: it brakes on the current path within the limits
-//    (drives still follow), and a fault is latched; a numerical error: quick stop, fault latched;
+// Safety behaviour (docs/canopen.md "Fault classes"): every fault is latched with the drive, its
+// figures and its stop class (hal::stop_class), and the platform stops in one of two ways:
+//  - path stop, where all six drives can still follow (a planner refusal, TPDOs of one drive late, a
+//    warning EMCY, N consecutive loop overruns, SIGTERM): the planner brakes on the path within the
+//    limits, the legs settle on the command, then the drives are disabled;
+//  - quick stop, where a drive cannot follow (drive fault, heartbeat lost, reboot, following error,
+//    a command the HAL's last line refused, N cycles of refused frames, bus-off, a numerical error):
+//    all six get quick stop at once, on the ramp every drive was configured with;
+//  - a path stop under way becomes a quick stop when such a fault follows;
 //  - a latched fault refuses enable / move / stream / home until `reset`;
 //  - a stream whose samples stop arriving for longer than the time-out: the stream is ended and the
 //    platform comes to rest at the last sample, on its path;
-//  - shutdown (SIGTERM): brake to rest on the path, disable the drives, then report finished.
+//  - shutdown (SIGTERM): brake to rest on the path, settle, disable the drives, then report finished;
+//  - disabling happens only at rest and with every leg on its command (or after settle_timeout).
 
 #include <atomic>
 #include <cstdint>
@@ -41,6 +45,9 @@ struct ControllerSettings {
   double shutdown_timeout = 10.0;      ///< braking + disable on SIGTERM, then give up [s]
   Pose neutral_pose = Pose::Zero();    ///< FK seed at enable
   double target_tolerance = 1e-6;      ///< |pose - target| [m, rad] for target_reached
+  double settle_tolerance = 5e-5;      ///< |commanded - actual| per leg before a disable [m]
+  double settle_timeout = 0.5;         ///< disable anyway this long after coming to rest [s]
+  std::uint32_t overrun_cycles = 5;    ///< consecutive loop overruns -> path stop
 };
 
 class Controller {
@@ -63,8 +70,15 @@ class Controller {
  private:
   void apply(const LoopCommand& command) noexcept;
   void ack(std::uint64_t ticket, protocol::ErrorCode code, const char* message) noexcept;
-  void latch(FaultReason reason, int drive, bool quick_stop) noexcept;
+  /// Latches `reason` (the first one is kept) and stops the platform as `stop` says; a quick stop
+  /// overrides a path stop under way.
+  void fault(FaultReason reason, int drive, hal::StopClass stop, double value = 0, double limit = 0) noexcept;
+  void latch(FaultReason reason, int drive, bool quick_stop) noexcept {
+    fault(reason, drive, quick_stop ? hal::StopClass::kQuickStop : hal::StopClass::kPathStop);
+  }
   void check_drives() noexcept;
+  void check_overruns(const LoopTiming& timing) noexcept;
+  bool settled() const noexcept;
   void disable_now() noexcept;
   void cancel_enable(protocol::ErrorCode code, const char* message) noexcept;
   void progress_enable() noexcept;
@@ -98,6 +112,8 @@ class Controller {
   };
   Pending enabling_, disabling_, resetting_;
   std::uint64_t shutdown_deadline_ = 0;
+  std::uint64_t rest_since_ = 0;        // cycle the planner came to rest while disabling (0: not yet)
+  std::uint64_t last_overruns_ = 0;
   // Answers of this cycle, pushed after its snapshot is published: a client that reads `status` after
   // an answer always sees the state that answer produced.
   LoopAck cycle_acks_[32];

@@ -40,7 +40,8 @@ void parse_daemon(const ConfigNode& node, DaemonSettings& d) {
   d.home_duration = node.get_double_in("home_duration_s", 0.0, 600.0, 0.0);
   d.watchdog = node.get_bool("watchdog", true);
   if (const auto rt = node.find("realtime")) {
-    rt->expect_only({"fifo_priority", "lock_memory", "cpu"});
+    rt->expect_only({"fifo_priority", "lock_memory", "cpu", "required"});
+    d.realtime.required = rt->get_bool("required", false);
     d.realtime.fifo_priority = rt->get_int("fifo_priority", 0);
     if (d.realtime.fifo_priority < 0 || d.realtime.fifo_priority > 99) {
       throw rt->error_at("fifo_priority", "must be 0 (off) or a SCHED_FIFO priority 1..99");
@@ -72,7 +73,7 @@ DeploymentConfig load_deployment_config(const std::string& path, const std::stri
 
 DeploymentConfig load_deployment_config(const ConfigNode& root, const std::string& socket_override) {
   const std::string& path = root.file();
-  root.expect_only({"rig", "hal", "canopen", "daemon"});
+  root.expect_only({"rig", "hal", "canopen", "supervision", "daemon"});
   DeploymentConfig config;
   config.file = path;
 
@@ -114,6 +115,9 @@ DeploymentConfig load_deployment_config(const ConfigNode& root, const std::strin
     throw canopen.error_at("cycle_us", "is set by stewartd from daemon.period_ms; remove it here");
   }
   config.canopen = canopen::parse_canopen_config(canopen);
+  const auto supervision = root.find("supervision");
+  config.supervision = hal::parse_supervision_config(
+      supervision ? *supervision : ConfigNode::parse("{}", path + " (supervision defaults)"), config.rig.geometry.limits);
   config.canopen.cycle_us = static_cast<std::uint32_t>(std::lround(config.daemon.period * 1e6));
   const canopen::BusLoad load = canopen::compute_bus_load(config.canopen.bus_load_input());
   if (load.total > canopen::kMaxBusLoad) {

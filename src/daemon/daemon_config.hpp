@@ -7,6 +7,7 @@
 //   hal:
 //     backend: virtual              # virtual (simulated drives) | canopen (real drives)
 //   canopen: {...}                  # hal/canopen/canopen_config.hpp; cycle_us follows daemon.period_ms
+//   supervision: {...}              # hal/supervision_config.hpp (optional; stroke and velocity from the rig)
 //   daemon:
 //     socket: /run/stewartd/stewartd.sock
 //     socket_mode: "0660"
@@ -17,7 +18,7 @@
 //     shutdown_timeout_ms: 10000
 //     home_duration_s: 0            # 0 = as fast as the limits allow
 //     watchdog: true                # sd_notify WATCHDOG=1 from the loop's health
-//     realtime: {fifo_priority: 80, lock_memory: true, cpu: 1}
+//     realtime: {fifo_priority: 80, lock_memory: true, cpu: 1, required: true}
 //     clients: {max: 16, max_line_bytes: 4096, requests_per_second: 2000, burst: 200}
 
 #include <string>
@@ -25,6 +26,7 @@
 #include "daemon/command_server.hpp"
 #include "daemon/realtime.hpp"
 #include "hal/canopen/canopen_config.hpp"
+#include "hal/supervision_config.hpp"
 #include "stewart/config/rig_config.hpp"
 #include "stewart/planner/planner_config.hpp"
 
@@ -52,6 +54,7 @@ struct DeploymentConfig {
   planner::PlannerConfig planner;
   Backend backend = Backend::kVirtual;
   canopen::CanopenConfig canopen;
+  hal::SupervisionConfig supervision;
   DaemonSettings daemon;
 };
 

@@ -63,9 +63,15 @@ void setup_logging(const std::string& level) {
   spdlog::flush_on(spdlog::level::warn);
 }
 
-std::unique_ptr<hal::ActuatorHal> make_hal(const DeploymentConfig& config) {
-  if (config.backend == Backend::kCanopen) return std::make_unique<hal::CanopenHal>(config.canopen);
-  return std::make_unique<hal::VirtualHal>(config.canopen);
+std::unique_ptr<hal::MasterHal> make_hal(const DeploymentConfig& config) {
+  std::unique_ptr<hal::MasterHal> hal;
+  if (config.backend == Backend::kCanopen) {
+    hal = std::make_unique<hal::CanopenHal>(config.canopen);
+  } else {
+    hal = std::make_unique<hal::VirtualHal>(config.canopen);
+  }
+  hal->set_supervision(config.supervision, config.daemon.period);
+  return hal;
 }
 
 int run(const DeploymentConfig& config, RigModel& model) {
@@ -90,6 +96,7 @@ int run(const DeploymentConfig& config, RigModel& model) {
   settings.enable_timeout = config.daemon.enable_timeout;
   settings.shutdown_timeout = config.daemon.shutdown_timeout;
   settings.neutral_pose = config.rig.geometry.neutral_pose;
+  settings.overrun_cycles = config.supervision.overrun_cycles;
   auto controller = std::make_unique<Controller>(settings, *hal, *model.planner, *commands, *acks, *telemetry, *log,
                                                  recorder);
   const auto period_ns = static_cast<std::int64_t>(std::llround(config.daemon.period * 1e9));
@@ -126,7 +133,22 @@ int run(const DeploymentConfig& config, RigModel& model) {
                load.total * 100, config.canopen.cycle_us);
 
   realtime = loop.start();
-  for (const auto& warning : realtime.warnings) spdlog::warn("realtime: {}", warning);
+  for (const auto& warning : realtime.warnings) {
+    if (config.daemon.realtime.required) {
+      spdlog::error("realtime: {} (daemon.realtime.required is true)", warning);
+    } else {
+      spdlog::warn("realtime: {}", warning);
+    }
+  }
+  if (config.daemon.realtime.required && !realtime.warnings.empty()) {
+    // The drives are still disabled: stop the loop and leave them so.
+    spdlog::error("realtime set-up failed and is required here: not running the loop");
+    loop.request_stop();
+    loop.join();
+    server.close();
+    hal->deactivate();
+    return 1;
+  }
   spdlog::info("loop running at {:.0f} Hz (SCHED_FIFO {}, mlockall {}, pinned {})", 1.0 / config.daemon.period,
                realtime.fifo ? "yes" : "no", realtime.memory_locked ? "yes" : "no", realtime.pinned ? "yes" : "no");
 

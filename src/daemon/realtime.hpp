@@ -12,6 +12,7 @@ struct RealtimeSettings {
   int fifo_priority = 0;     ///< SCHED_FIFO priority 1..99 for the loop thread; 0 = keep SCHED_OTHER
   bool lock_memory = false;  ///< mlockall(MCL_CURRENT | MCL_FUTURE) at start-up
   int cpu = -1;              ///< pin the loop thread to this CPU; -1 = no affinity
+  bool required = false;     ///< any setting the system refuses is fatal at start-up (the rig's config)
 };
 
 /// What was actually obtained, for `status` and the start-up log.

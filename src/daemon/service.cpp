@@ -34,7 +34,10 @@ json telemetry_json(const Telemetry& t) {
     drives.push_back({{"state", hal::to_string(t.drives[i])},
                       {"error_code", t.error_codes[i]},
                       {"commanded", t.legs[i]},
-                      {"actual", t.actual[i]}});
+                      {"actual", t.actual[i]},
+                      {"following_error", t.following_error[i]},
+                      {"tx_errors", t.tx_errors[i]},
+                      {"tpdo_missed", t.tpdo_missed[i]}});
   }
   const double uptime = t.timing.cycles == 0 ? 0.0 : static_cast<double>(t.time_ns - t.timing.started_ns) * 1e-9;
   const auto& c = t.planner_counters;
@@ -48,6 +51,9 @@ json telemetry_json(const Telemetry& t) {
         {"drive", t.fault_drive},
         {"drive_state", t.fault_drive < 0 ? "" : hal::to_string(t.fault_drive_state)},
         {"error_code", t.fault_error_code},
+        {"stop", t.fault == FaultReason::kNone ? "" : hal::to_string(t.fault_stop)},
+        {"value", t.fault_value},
+        {"limit", t.fault_limit},
         {"count", t.faults}}},
       {"pose", array6(t.pose)},
       {"target", {{"id", t.target_id}, {"pose", array6(t.target)}, {"reached", t.target_reached}}},
@@ -57,6 +63,7 @@ json telemetry_json(const Telemetry& t) {
       {"legs", {{"commanded", array6(t.legs)}, {"velocity", array6(t.leg_velocities)}, {"actual", array6(t.actual)}}},
       {"drives", drives},
       {"stale_cycles", t.stale_cycles},
+      {"bus", {{"sync_errors", t.sync_errors}, {"emcy_warnings", t.emcy_warnings}, {"reconfiguring", t.reconfiguring}}},
       {"loop",
        {{"cycles", t.timing.cycles},
         {"overruns", t.timing.overruns},

@@ -25,7 +25,7 @@ const char* to_string(PowerState state) noexcept;
 enum class FaultReason : std::uint8_t {
   kNone,
   kDriveFault,        ///< a drive reported FAULT / EMCY
-  kDriveLost,         ///< a drive went offline (heartbeat or TPDO time-out)
+  kDriveLost,         ///< a drive went offline (heartbeat) or its TPDOs stopped (path stop)
   kDriveLeftEnabled,  ///< a drive left operation enabled by itself (quick stop, disabled)
   kHalError,          ///< read/write of the HAL failed
   kEnableFailed,      ///< the enable sequence did not complete in time
@@ -33,6 +33,14 @@ enum class FaultReason : std::uint8_t {
   kPlannerNumerical,  ///< a non-finite value in the planner
   kPlannerReset,      ///< the planner could not start from the drives' positions (FK / stroke)
   kInjected,          ///< fault injected by a test command (virtual backend)
+  kDriveRebooted,     ///< a drive sent a boot-up message while running: `reset` configures it again
+  kFollowingError,    ///< |commanded - actual| over the limit (host side, statusword bit 13, EMCY 0x8611)
+  kCommandOutsideStroke,  ///< the HAL's last line refused a command outside the stroke minus the margin
+  kCommandStep,       ///< the HAL's last line refused a command step above the velocity limit
+  kSendFailed,        ///< the bus refused frames for N consecutive cycles
+  kBusOff,            ///< the CAN controller went bus-off
+  kEmcyWarning,       ///< a drive sent a warning-class EMCY (e.g. 0x8120 CAN error passive): path stop
+  kOverruns,          ///< N consecutive loop overruns: path stop
 };
 const char* to_string(FaultReason reason) noexcept;
 
@@ -58,7 +66,11 @@ struct Telemetry {
   int fault_drive = -1;                 ///< drive concerned, -1 = none / all
   std::uint16_t fault_error_code = 0;   ///< EMCY error code of that drive
   hal::DriveState fault_drive_state = hal::DriveState::kOffline;
+  hal::StopClass fault_stop = hal::StopClass::kPathStop;  ///< how the platform stops for it
+  double fault_value = 0;               ///< the figure that tripped (following error [m], step [m/s], ...)
+  double fault_limit = 0;               ///< the limit it was judged against
   std::uint64_t faults = 0;             ///< faults latched since start
+  std::uint64_t settle_timeouts = 0;    ///< disables that came before the legs had settled on the command
 
   std::array<double, 6> pose{};         ///< commanded pose [m, rad]
   std::array<double, 6> legs{};         ///< commanded leg lengths [m]
@@ -67,6 +79,13 @@ struct Telemetry {
   std::array<hal::DriveState, 6> drives{};
   std::array<std::uint16_t, 6> error_codes{};
   std::uint64_t stale_cycles = 0;
+  std::array<std::uint64_t, 6> tx_errors{};    ///< frames to each drive the bus refused
+  std::array<std::uint64_t, 6> tpdo_missed{};  ///< cycles without a TPDO from each drive
+  std::array<double, 6> following_error{};     ///< |commanded - actual| per leg [m]
+  std::uint64_t sync_errors = 0;
+  std::uint64_t emcy_warnings = 0;
+  std::uint32_t overrun_run = 0;               ///< consecutive overrun cycles now
+  bool reconfiguring = false;                  ///< a rebooted drive is being configured again
 
   double s = 0, sdot = 0, lambda_v = 1, kappa = 0, velocity_ratio = 0, acceleration_ratio = 0;
   WorkspaceLevel level = WorkspaceLevel::kOutside;
