@@ -84,6 +84,8 @@ enum class SimulatedFault : std::uint8_t {
   kFault,        ///< the drive faults now (statusword FAULT, EMCY)
   kNoHeartbeat,  ///< the drive stops producing its heartbeat
   kSilent,       ///< the drive stops answering altogether
+  kReboot,       ///< power loss and return: it reboots with its configuration lost
+  kCanWarning,   ///< it sends EMCY 0x8120 (CAN error passive) and keeps working
 };
 
 struct ActuatorCommand {

@@ -14,6 +14,7 @@ class CanopenHal final : public MasterHal {
   /// Set-up: opens the interface (throws SocketCanError saying what is missing) and builds the master
   /// (throws CanopenError when the bus load is too high).
   explicit CanopenHal(const canopen::CanopenConfig& config);
+  ~CanopenHal() override { stop_worker(); }  // before the bus goes
 
  private:
   std::unique_ptr<can::SocketCanBus> bus_;

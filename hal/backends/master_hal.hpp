@@ -58,6 +58,8 @@ class MasterHal : public ActuatorHal {
   explicit MasterHal(std::string name) : name_(std::move(name)) {}
   /// Set-up, called by the backend's constructor once its bus exists. Throws CanopenError (bus load).
   void init_master(can::CanBus& bus, const canopen::CanopenConfig& config, canopen::MasterHooks hooks = {});
+  /// Joins the reconfiguration worker (a derived destructor calls it before its bus goes away).
+  void stop_worker() noexcept;
   /// Runs after every cycle_write on the loop thread (the in-process simulation steps its drives here).
   virtual void after_write(std::chrono::steady_clock::time_point now) noexcept { (void)now; }
 
@@ -70,7 +72,6 @@ class MasterHal : public ActuatorHal {
   /// Who may touch the master: the loop thread, or the worker while it configures a rebooted drive.
   enum Owner : int { kLoop, kWorker };
   void worker_main() noexcept;
-  void stop_worker() noexcept;
 
   std::function<std::chrono::steady_clock::time_point()> clock_ = [] {
     return std::chrono::steady_clock::now();

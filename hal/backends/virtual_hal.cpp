@@ -37,6 +37,7 @@ VirtualHal::VirtualHal(const canopen::CanopenConfig& config) : MasterHal("virtua
 }
 
 VirtualHal::~VirtualHal() {
+  stop_worker();  // it may be configuring a drive over the bus destroyed below
   if (threaded_ && drives_) drives_->stop();
 }
 
@@ -69,6 +70,12 @@ bool VirtualHal::inject_fault(std::size_t drive, SimulatedFault fault) noexcept 
   switch (fault) {
     case SimulatedFault::kFault:
       drives_->fault_now(drive);
+      return true;
+    case SimulatedFault::kReboot:
+      drives_->power_cycle(drive, std::chrono::steady_clock::now());
+      return true;
+    case SimulatedFault::kCanWarning:
+      drives_->warn_now(drive, 0x8120);
       return true;
     case SimulatedFault::kNoHeartbeat:
     case SimulatedFault::kSilent: {

@@ -317,6 +317,8 @@ void Controller::apply(const LoopCommand& c) noexcept {
     case Kind::kInjectFault: {
       const auto kind = c.fault == protocol::InjectedFault::kFault         ? hal::SimulatedFault::kFault
                         : c.fault == protocol::InjectedFault::kNoHeartbeat ? hal::SimulatedFault::kNoHeartbeat
+                        : c.fault == protocol::InjectedFault::kReboot      ? hal::SimulatedFault::kReboot
+                        : c.fault == protocol::InjectedFault::kCanWarning  ? hal::SimulatedFault::kCanWarning
                                                                            : hal::SimulatedFault::kSilent;
       if (!hal_.inject_fault(static_cast<std::size_t>(c.drive), kind)) {
         return ack(c.ticket, ErrorCode::kUnsupported, "this backend has no simulated drives");

@@ -188,9 +188,14 @@ Request parse_object(const json& object, const Limits& limits, std::optional<std
         request.fault = InjectedFault::kNoHeartbeat;
       } else if (kind == "silent") {
         request.fault = InjectedFault::kSilent;
+      } else if (kind == "reboot") {
+        request.fault = InjectedFault::kReboot;
+      } else if (kind == "can_warning") {
+        request.fault = InjectedFault::kCanWarning;
       } else {
         reject(ErrorCode::kOutOfRange,
-               fmt::format("{}: kind: expected 'fault', 'no_heartbeat' or 'silent', got '{}'", c, kind));
+               fmt::format("{}: kind: expected 'fault', 'no_heartbeat', 'silent', 'reboot' or 'can_warning', got '{}'",
+                           c, kind));
       }
       break;
     }
@@ -241,6 +246,8 @@ const char* to_string(InjectedFault kind) noexcept {
     case InjectedFault::kFault: return "fault";
     case InjectedFault::kNoHeartbeat: return "no_heartbeat";
     case InjectedFault::kSilent: return "silent";
+    case InjectedFault::kReboot: return "reboot";
+    case InjectedFault::kCanWarning: return "can_warning";
   }
   return "unknown";
 }

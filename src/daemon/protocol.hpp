@@ -66,6 +66,8 @@ enum class InjectedFault : std::uint8_t {
   kFault,         ///< the drive goes to FAULT now and sends an EMCY
   kNoHeartbeat,   ///< the drive stops producing its heartbeat
   kSilent,        ///< the drive stops answering altogether (no TPDO, no heartbeat)
+  kReboot,        ///< power loss and return: the drive reboots and has lost its configuration
+  kCanWarning,    ///< the drive sends EMCY 0x8120 (CAN error passive) and keeps working
 };
 const char* to_string(InjectedFault kind) noexcept;
 

@@ -28,6 +28,7 @@ TEST(CanopenMasterProperty, RandomFaultSessionsEndInDefinedStatesAndRecover) {
     const LegVector base = rig.actual();
     LegVector target = base;
     std::array<int, kLegs> latched_for{};
+    std::array<int, kLegs> reachable_for{};  // RPDOs act at the next SYNC: a stop needs 2 cycles on the bus
     bool bus_off = false;
     std::size_t allocations = 0;
     for (int k = 0; k < 300; ++k) {
@@ -68,7 +69,8 @@ TEST(CanopenMasterProperty, RandomFaultSessionsEndInDefinedStatesAndRecover) {
         latched_for[i] = d.failure ? latched_for[i] + 1 : 0;
         const auto s = rig.drives().snapshot(i);
         const bool reachable = !bus_off && !rig.drives().faults(i).silent;
-        if (latched_for[i] >= 3 && reachable && rig.master().drive(i).tpdo_missing == 0) {
+        reachable_for[i] = reachable ? reachable_for[i] + 1 : 0;
+        if (latched_for[i] >= 3 && reachable_for[i] >= 3 && rig.master().drive(i).tpdo_missing == 0) {
           ASSERT_NE(s.state, cia402::State::kOperationEnabled)
               << "cycle " << k << " leg " << i << " latched '" << describe(d.failure) << "' but still enabled";
         }

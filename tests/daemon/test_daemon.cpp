@@ -258,6 +258,67 @@ TEST(Daemon, InjectedDriveFaultLatchesAndStopsAllLegs) {
   EXPECT_EQ(d.stop(), 0) << d.log();
 }
 
+TEST(Daemon, AWarningEmcyStopsOnThePathAndDisables) {
+  DaemonProcess d(virtual_config());
+  auto c = d.connect();
+  enable(c);
+  ASSERT_TRUE(c.request({{"cmd", "move"}, {"pose", pose(0.1, 0.05, 1.65, 0, 0, 0.05)}, {"duration", 4.0}})
+                  .value("ok", false));
+  std::this_thread::sleep_for(800ms);
+  ASSERT_TRUE(c.request({{"cmd", "inject_fault"}, {"drive", 4}, {"kind", "can_warning"}}).value("ok", false));
+  json st = wait_for(c, [](const json& s) { return s["fault"]["latched"].get<bool>(); }, 5s);
+  EXPECT_EQ(st["fault"]["reason"], "emcy_warning");
+  EXPECT_EQ(st["fault"]["drive"], 4);
+  EXPECT_EQ(st["fault"]["error_code"], 0x8120);
+  EXPECT_EQ(st["fault"]["stop"], "path_stop");
+  // Braking on the path (the drives keep following), then disabled at rest on the command.
+  st = wait_for(
+      c,
+      [](const json& s) {
+        bool all_disabled = s["power"] == "disabled";
+        for (const auto& dr : s["drives"]) all_disabled = all_disabled && dr["state"] == "disabled";
+        return all_disabled;
+      },
+      10s);
+  EXPECT_EQ(st["power"], "disabled");
+  for (const auto& dr : st["drives"]) {
+    EXPECT_EQ(dr["state"], "disabled") << st["drives"].dump();
+    EXPECT_NEAR(dr["actual"].get<double>(), dr["commanded"].get<double>(), 2e-4) << st["drives"].dump();
+  }
+  EXPECT_EQ(st["bus"]["emcy_warnings"], 1);
+  EXPECT_TRUE(c.request({{"cmd", "reset"}}).value("ok", false));
+  enable(c);
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+TEST(Daemon, ADriveThatRebootsIsReportedAndResetConfiguresItAgain) {
+  DaemonProcess d(virtual_config());
+  auto c = d.connect();
+  enable(c);
+  ASSERT_TRUE(c.request({{"cmd", "move"}, {"pose", pose(0, 0.05, 1.62, 0, 0, 0)}, {"duration", 3.0}})
+                  .value("ok", false));
+  std::this_thread::sleep_for(500ms);
+  ASSERT_TRUE(c.request({{"cmd", "inject_fault"}, {"drive", 2}, {"kind", "reboot"}}).value("ok", false));
+  json st = wait_for(c, [](const json& s) { return s["fault"]["latched"].get<bool>(); }, 5s);
+  EXPECT_EQ(st["fault"]["reason"], "drive_rebooted");
+  EXPECT_EQ(st["fault"]["drive"], 2);
+  EXPECT_EQ(st["fault"]["stop"], "quick_stop");
+  EXPECT_EQ(st["power"], "quick_stop");
+  // `reset` configures the drive again (no daemon restart), then the platform enables and moves.
+  const json reset = c.request({{"cmd", "reset"}});
+  ASSERT_TRUE(reset.value("ok", false)) << reset.dump() << d.log();
+  st = status(c);
+  EXPECT_FALSE(st["fault"]["latched"].get<bool>());
+  EXPECT_FALSE(st["bus"]["reconfiguring"].get<bool>());
+  enable(c);
+  ASSERT_TRUE(c.request({{"cmd", "move"}, {"pose", pose(0, 0, 1.60, 0, 0, 0)}, {"duration", 1.0}}).value("ok", false));
+  st = wait_for(c, [](const json& s) { return s["target"]["reached"].get<bool>(); }, 10s);
+  EXPECT_TRUE(st["target"]["reached"].get<bool>());
+  EXPECT_FALSE(st["fault"]["latched"].get<bool>()) << st["fault"].dump();
+  EXPECT_NE(d.log().find("rebooted drives configured and operational again"), std::string::npos) << d.log();
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
 TEST(Daemon, SigtermStopsOnThePathDisablesAndExitsZero) {
   DaemonProcess d(virtual_config());
   const std::string csv = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-sigterm.csv";

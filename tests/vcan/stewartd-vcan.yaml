@@ -41,6 +41,11 @@ canopen:
     following_error_limit: 0.05   # [m]; generous: the drives' thread may stall under emulation
     initial_length: 1.7625        # [m] mid-stroke
 
+supervision:                      # hal/supervision_config.hpp; the VM emulates its CPUs: overruns come in runs
+  overrun_cycles: 100
+  following_error_limit_mm: 50    # as generous as the simulated drives' own limit above
+  following_error_time_ms: 100
+
 daemon:
   socket: /tmp/stewartd-vcan.sock
   socket_mode: "0660"

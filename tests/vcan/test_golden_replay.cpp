@@ -57,8 +57,9 @@ TEST(GoldenReplay, MasterReproducesEveryFrameOfTheGoldenLog) {
 TEST(GoldenReplay, LogHasTheExpectedSessionStructure) {
   const auto log = golden();
   const auto config = golden_config();
-  // Every cycle: RPDOs of nodes 1..6 in order, then SYNC; node i is commanded up to i mm above where it
-  // stood while enabling (the last cycle, in deactivate(), holds the actual position, a little behind).
+  // Every cycle: SYNC first, then the RPDOs of nodes 1..6 in order, which act at the next SYNC (so every
+  // SYNC but the first follows six RPDOs; deactivate() ends with one more SYNC for its disabling RPDOs);
+  // node i is commanded up to i mm above where it stood while enabling.
   std::vector<std::vector<std::uint32_t>> cycles;
   std::vector<std::uint32_t> current;
   std::map<int, std::vector<std::int32_t>> targets;
@@ -77,7 +78,8 @@ TEST(GoldenReplay, LogHasTheExpectedSessionStructure) {
   }
   ASSERT_GT(cycles.size(), 100u);
   const std::vector<std::uint32_t> expected{0x201, 0x202, 0x203, 0x204, 0x205, 0x206};
-  for (std::size_t k = 0; k < cycles.size(); ++k) EXPECT_EQ(cycles[k], expected) << "cycle " << k;
+  EXPECT_TRUE(cycles[0].empty()) << "nothing but the SYNC starts the first cycle";
+  for (std::size_t k = 1; k < cycles.size(); ++k) EXPECT_EQ(cycles[k], expected) << "cycle " << k;
   const double counts_per_mm = config.drives[0].units.counts_per_metre() * 1e-3;
   for (int node = 1; node <= 6; ++node) {
     const auto& t = targets[node];

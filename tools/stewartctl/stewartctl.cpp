@@ -255,7 +255,7 @@ int main(int argc, char** argv) {
   int drive = 0;
   std::string kind;
   inject->add_option("drive", drive, "0..5")->required();
-  inject->add_option("kind", kind, "fault | no_heartbeat | silent")->required();
+  inject->add_option("kind", kind, "fault | no_heartbeat | silent | reboot | can_warning")->required();
   auto* raw = app.add_subcommand("raw", "send one request line as given (for debugging)");
   std::string raw_line;
   raw->add_option("line", raw_line, "a JSON request")->required();
