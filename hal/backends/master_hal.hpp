@@ -3,19 +3,38 @@
 // bus. The backends differ only in what is behind the bus: real drives on SocketCAN (CanopenHal) or the
 // simulated drives (VirtualHal). The cycle calls forward to Master::cycle_read / cycle_write with the
 // steady clock; lifecycle calls catch CanopenError and keep its reason for last_error().
+// In front of the master sits the HAL's last line (CommandGuard): a command outside the stroke or a
+// step above the velocity limit never reaches the bus, latches an alarm on its leg and quick-stops.
+// A drive that rebooted is configured again on the HAL's own worker thread after request_fault_reset():
+// the loop thread hands the master over (an atomic flag, never a lock), reports `reconfiguring` and
+// skips the cyclic exchange until the worker hands it back.
 
+#include <atomic>
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "hal/actuator_hal.hpp"
 #include "hal/canopen/master.hpp"
+#include "hal/command_guard.hpp"
+#include "hal/supervision_config.hpp"
 
 namespace stewart::hal {
 
 class MasterHal : public ActuatorHal {
  public:
-  ~MasterHal() override = default;
+  ~MasterHal() override;
+
+  /// Set-up, before configure(): the supervision limits (rig stroke and velocity included) and the
+  /// loop period [s] the step check uses.
+  void set_supervision(const SupervisionConfig& supervision, double period);
+  /// Set-up: the time source of the cycle calls (default: the steady clock). Tests run the loop on a
+  /// manual clock with it; it must be RT-safe.
+  void set_cycle_clock(std::function<std::chrono::steady_clock::time_point()> clock) {
+    clock_ = std::move(clock);
+  }
 
   Result configure() override;
   Result activate() override;
@@ -24,7 +43,7 @@ class MasterHal : public ActuatorHal {
   void request_enable(const LegVector& hold) noexcept override;
   void request_disable() noexcept override { master_->request_disable(); }
   void request_quick_stop() noexcept override { master_->request_quick_stop(); }
-  void request_fault_reset() noexcept override { master_->request_fault_reset(); }
+  void request_fault_reset() noexcept override;
 
   Result read(ActuatorFeedback& feedback) noexcept override;
   Result write(const ActuatorCommand& command) noexcept override;
@@ -39,6 +58,8 @@ class MasterHal : public ActuatorHal {
   explicit MasterHal(std::string name) : name_(std::move(name)) {}
   /// Set-up, called by the backend's constructor once its bus exists. Throws CanopenError (bus load).
   void init_master(can::CanBus& bus, const canopen::CanopenConfig& config, canopen::MasterHooks hooks = {});
+  /// Joins the reconfiguration worker (a derived destructor calls it before its bus goes away).
+  void stop_worker() noexcept;
   /// Runs after every cycle_write on the loop thread (the in-process simulation steps its drives here).
   virtual void after_write(std::chrono::steady_clock::time_point now) noexcept { (void)now; }
 
@@ -46,6 +67,24 @@ class MasterHal : public ActuatorHal {
   std::string name_;
   std::string setup_error_;  // lifecycle failures (set-up thread)
   bool active_ = false;
+
+ private:
+  /// Who may touch the master: the loop thread, or the worker while it configures a rebooted drive.
+  enum Owner : int { kLoop, kWorker };
+  void worker_main() noexcept;
+
+  std::function<std::chrono::steady_clock::time_point()> clock_ = [] {
+    return std::chrono::steady_clock::now();
+  };
+  CommandGuard guard_;
+  LegAlarm guard_alarm_{};  // loop thread
+  std::size_t guard_leg_ = 0;
+  ActuatorFeedback last_feedback_{};    // loop thread: what read() reports while the worker owns the master
+  bool reconfigure_requested_ = false;  // loop thread
+  std::atomic<int> owner_{kLoop};
+  std::atomic<bool> worker_stop_{false};
+  std::string worker_error_;  // written by the worker while it owns the master, read after hand-back
+  std::thread worker_;
 };
 
 }  // namespace stewart::hal

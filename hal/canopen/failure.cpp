@@ -30,6 +30,7 @@ const char* to_string(FailureKind kind) noexcept {
     case FailureKind::kBadTarget: return "bad target";
     case FailureKind::kVerifyMismatch: return "read-back mismatch";
     case FailureKind::kIdentityMismatch: return "identity mismatch";
+    case FailureKind::kFoundEnabled: return "found enabled";
   }
   return "unknown";
 }
@@ -83,6 +84,11 @@ std::string describe(const Failure& f) {
       return fmt::format("{}: identity 0x1018:{:02X} ({}) is 0x{:08X}, the config expects 0x{:08X}", who, f.sub,
                          kField[f.sub <= 4 ? f.sub : 0], f.detail, f.code);
     }
+    case FailureKind::kFoundEnabled:
+      return fmt::format("{}: found in operation enabled at start-up (statusword 0x{:04X}) and "
+                         "supervision.enabled_at_start is refuse: bring the platform to rest and disable the drive "
+                         "(or set hold to take it over)",
+                         who, f.code);
   }
   return "unknown failure";
 }

@@ -30,6 +30,7 @@ enum class FailureKind : std::uint8_t {
   kBadTarget,         ///< a target was not finite or outside the drive's count range
   kVerifyMismatch,    ///< an object read back differs from what was written (code = written, detail = read)
   kIdentityMismatch,  ///< 0x1018:sub differs from the config (code = expected, detail = read)
+  kFoundEnabled,      ///< start-up found the drive in operation enabled and is told to refuse (code = statusword)
 };
 
 const char* to_string(FailureKind kind) noexcept;
