@@ -399,6 +399,9 @@ void Controller::publish(std::int64_t now_ns, const LoopTiming& timing) noexcept
   out_.velocity_ratio = plan_.velocity_ratio;
   out_.acceleration_ratio = plan_.acceleration_ratio;
   out_.planner_counters = plan_.counters;
+  out_.stream_mode = plan_.stream_mode;
+  out_.lag_time = plan_.lag_time;
+  out_.lag_distance = plan_.lag_distance;
   // The planner reports kFinished once at rest at the end of its last move; target_id is ours (the move
   // last submitted), so a stopped or replaced move never counts as reached.
   bool reached = planner_active_ && plan_.status == Status::kFinished && out_.target_id != 0;

@@ -145,9 +145,16 @@ Request parse_object(const json& object, const Limits& limits, std::optional<std
       }
       break;
     case Command::kStream:
-      expect_fields(object, c, {"t", "pose"});
+      expect_fields(object, c, {"t", "pose", "mode"});
       request.t = number(require(object, c, "t"), fmt::format("{}: t", c), -limits.max_abs_time, limits.max_abs_time);
       request.pose = pose_field(object, c, limits);
+      if (object.contains("mode")) {
+        request.mode = string_field(object, c, "mode");
+        if (request.mode != "path" && request.mode != "follow") {
+          reject(ErrorCode::kOutOfRange,
+                 fmt::format("{}: mode: expected \"path\" or \"follow\", got '{}'", c, request.mode));
+        }
+      }
       break;
     case Command::kRecord: {
       expect_fields(object, c, {"action", "path"});

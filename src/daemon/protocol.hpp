@@ -76,6 +76,7 @@ struct Request {
   Pose pose = Pose::Zero();        ///< move / stream target [m, rad]
   double duration = 0.0;           ///< move duration [s]; 0 = as fast as the limits allow
   double t = 0.0;                  ///< stream sample time [s] on the client's clock
+  std::string mode;                ///< stream: "path", "follow" or empty (the rig's planner.stream_mode)
   RecordAction record = RecordAction::kStart;
   std::string path;                ///< record file path
   int drive = 0;                   ///< inject_fault: drive index 0..5

@@ -74,7 +74,12 @@ std::string Recorder::path() const {
 void Recorder::write_locked(const RecordSample& r) {
   std::fprintf(file_, "%.4f,%u,%d,%d,%u,%.9g,%.9g,%.9g,%.6g,%.6g,%.9g,%.9g,%.9g", r.t, r.power, r.planner_status,
                r.fault ? 1 : 0, r.level, r.s, r.sdot, r.sddot, r.lambda_v, r.kappa, r.v_bound, r.a_minus, r.a_plus);
-  for (const auto* group : {&r.pose, &r.legs, &r.velocities, &r.accelerations, &r.actual}) {
+  // The commanded lengths exactly (17 digits): their finite differences over 2 ms are the ones the drives
+  // get; 9 digits would round a ~2 m length to 1e-9 m, 1e-3 m/s^2 in a second difference.
+  for (const auto* group : {&r.pose, &r.velocities, &r.accelerations, &r.actual}) {
+    if (group == &r.velocities) {
+      for (double v : r.legs) std::fprintf(file_, ",%.17g", v);
+    }
     for (double v : *group) std::fprintf(file_, ",%.9g", v);
   }
   std::fputc('\n', file_);

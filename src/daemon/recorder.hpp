@@ -25,8 +25,8 @@ struct RecordSample {
   double v_bound = 0, a_minus = 0, a_plus = 0;  ///< V+ scaled, a-, a+ of the path [1/s, 1/s^2]
   std::array<double, 6> pose{};        ///< commanded [m, rad]
   std::array<double, 6> legs{};        ///< commanded [m]
-  std::array<double, 6> velocities{};  ///< commanded [m/s]
-  std::array<double, 6> accelerations{};  ///< commanded [m/s^2]
+  std::array<double, 6> velocities{};     ///< (l_k - l_k-1) / Ts of the commanded lengths [m/s]
+  std::array<double, 6> accelerations{};  ///< (l_k+1 - 2 l_k + l_k-1) / Ts^2 of the commanded lengths [m/s^2]
   std::array<double, 6> actual{};      ///< drive feedback [m]
 };
 

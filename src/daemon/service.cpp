@@ -68,7 +68,9 @@ json telemetry_json(const Telemetry& t) {
         {"compute_ms", {{"p50", ms(t.timing.compute_p50)}, {"p99", ms(t.timing.compute_p99)},
                         {"max", ms(t.timing.compute_max)}}}}},
       {"stream", {{"samples", t.stream_samples}, {"rejected", t.stream_rejected}, {"timeouts", t.stream_timeouts},
-                  {"last_t", t.stream_last_t}}},
+                  {"last_t", t.stream_last_t}, {"mode", planner::to_string(t.stream_mode)},
+                  {"lag_s", t.lag_time}, {"lag_m", t.lag_distance}, {"dropped", c.dropped_samples},
+                  {"clipped", c.clipped_samples}, {"refused_lag", c.refused_lag}}},
       {"counters", {{"commands", t.commands}, {"moves", c.moves}, {"retargets", c.retargets},
                     {"rejected_moves", c.rejected_moves}, {"stops", c.stops}, {"infeasible_cycles", c.infeasible_cycles},
                     {"velocity_guard_cycles", c.velocity_guard_cycles},
@@ -173,7 +175,11 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
       const bool at_rest = t.sdot == 0.0 && (t.planner_status == planner::Status::kIdle ||
                                              t.planner_status == planner::Status::kFinished ||
                                              t.planner_status == planner::Status::kStreamWaiting);
-      if (!same_stream && !at_rest) {
+      const planner::StreamMode mode = request.mode.empty() ? ctx_.planner->config().stream_mode
+                                       : request.mode == "follow"   ? planner::StreamMode::kFollow
+                                                                    : planner::StreamMode::kPath;
+      // A follow-mode stream may start while the platform moves (it blends from the current motion).
+      if (!same_stream && !at_rest && mode == planner::StreamMode::kPath) {
         return protocol::error_response(
             id, ErrorCode::kBadState,
             fmt::format("stream: a new stream starts at rest, but the platform is {} (a move is running, or the "
@@ -186,7 +192,7 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
             fmt::format("stream: t = {} s is not after the previous sample's t = {} s", request.t, last_stream_t_));
       }
       planner::StreamSample sample{request.t, request.pose};
-      auto checked = ctx_.planner->validate_sample(sample);
+      auto checked = ctx_.planner->validate_sample(sample, mode);
       if (!checked.ok()) return protocol::error_response(id, ErrorCode::kOutsideWorkspace, checked.reason);
       command.kind = LoopCommand::Kind::kStreamSample;
       command.sample = checked.value;

@@ -62,7 +62,7 @@ struct Telemetry {
 
   std::array<double, 6> pose{};         ///< commanded pose [m, rad]
   std::array<double, 6> legs{};         ///< commanded leg lengths [m]
-  std::array<double, 6> leg_velocities{};  ///< commanded [m/s]
+  std::array<double, 6> leg_velocities{};  ///< commanded: finite differences of the commanded lengths [m/s]
   std::array<double, 6> actual{};       ///< actual leg lengths [m]
   std::array<hal::DriveState, 6> drives{};
   std::array<std::uint16_t, 6> error_codes{};
@@ -78,6 +78,8 @@ struct Telemetry {
   std::uint64_t commands = 0;           ///< commands taken from the queue
   std::uint64_t stream_samples = 0, stream_rejected = 0, stream_timeouts = 0;
   double stream_last_t = 0;             ///< time of the last accepted stream sample [s]
+  planner::StreamMode stream_mode = planner::StreamMode::kPath;  ///< of the current (or last) stream
+  double lag_time = 0, lag_distance = 0;  ///< current stream lag [s], distance to the newest sample [m]
   std::uint64_t recorder_dropped = 0;
 };
 

@@ -211,7 +211,7 @@ bool Planner::reset(const Pose& pose) noexcept {
   evaluate(0.0, cur_);
   l_prev_ = cur_.T;
   lag_time_ = 0;
-  profile_.clear();
+  profile().clear();
   last_good_ = {};
   return true;
 }
@@ -289,7 +289,7 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
     lag_time_ = 0;
     ++path_id_;
     evaluate(0.0, cur_);
-    profile_.clear();
+    profile().clear();
   } else if (lag_time_ > config_.stream_max_lag) {
     return refuse(SampleResult::kTooFarBehind);
   }
@@ -324,6 +324,7 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
   if (!moving) {
     probe_.set_line(x0, target);
     found = first_outside_stroke(probe_, 0.0, 1.0, stroke_checks, l) < 0;
+    if (found) spare_profile()->build(probe_, *kin_, 0.0, 1.0, config_.braking_margin, profile_nodes);
   } else {
     // Blend: cubic Hermite from the current pose along the current pose velocity, ending on the target
     // along the chord; sdot is chosen so that P'(0) sdot is the current pose velocity (pose and leg
@@ -345,6 +346,9 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
       const PathBounds b = compute_bounds(dT, ddT, u, lim.velocity, lim.acceleration);
       if (!(b.a_minus <= 0 && b.a_plus >= 0 && u <= planned_speed_bound(b) * (1 + kRegularStartSlack))) continue;
       if (first_outside_stroke(probe_, 0.0, 1.0, stroke_checks, l) >= 0) continue;
+      // The target must be reachable at rest from this speed (a longer start tangent gives more room).
+      spare_profile()->build(probe_, *kin_, 0.0, 1.0, config_.braking_margin, profile_nodes);
+      if (u > spare_profile()->limit(0.0)) continue;
       u0dot = u;
       m0 = xd0 / u;
       found = true;
@@ -390,7 +394,7 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
   ++counters_.moves;
   if (moving) ++counters_.retargets;
   evaluate(0.0, cur_);
-  profile_.build(path_, *kin_, 0.0, 1.0, config_.braking_margin, profile_nodes);
+  active_profile_ ^= 1;  // the spare one, built for this path above
   return true;
 }
 
@@ -551,9 +555,9 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
   const double s_end = path_.s_end();
   // The braking profile bounds the speed at the end of this period (where s will be), so that the
   // platform can always come to rest at the end of the known path within the bounds ahead.
-  if (mode_ == Mode::kStream && (s_end != profile_.s_b() || path_.s_begin() > profile_.s_a())) {
+  if (mode_ == Mode::kStream && (s_end != profile().s_b() || path_.s_begin() > profile().s_a())) {
     const double from = std::max(path_.s_begin(), state_.s);
-    profile_.build_adaptive(path_, *kin_, from, s_end, config_.braking_margin, kStreamProfileLegStep);
+    profile().build_adaptive(path_, *kin_, from, s_end, config_.braking_margin, kStreamProfileLegStep);
   }
   // The profile is a continuous-time braking curve; braking in whole periods travels up to half a
   // period further at speed v, so the bound for sdot_k+1 is read that much beyond s_k+1 = s_k +
@@ -563,7 +567,7 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
   // bound stays positive until the two-period landing takes over.
   auto profile_bound = [&](double v_next) {
     const double s_next = state_.s + 0.5 * (sdot + v_next) * ts;
-    return profile_.limit(s_next + std::min(0.5 * v_next * ts, 0.5 * std::max(0.0, profile_.s_b() - s_next)));
+    return profile().limit(s_next + std::min(0.5 * v_next * ts, 0.5 * std::max(0.0, profile().s_b() - s_next)));
   };
   double v_filter = std::min(v_scaled, profile_bound(sdot));
   v_filter = std::min(v_scaled, profile_bound(std::max(v_filter, 0.0)));

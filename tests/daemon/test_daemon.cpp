@@ -305,6 +305,85 @@ TEST(Daemon, SigtermStopsOnThePathDisablesAndExitsZero) {
   ::unlink(csv.c_str());
 }
 
+// A follow-mode stream over the socket at 200 Hz asking 3x the leg velocity limit, a pause longer than
+// the stream time-out, then a second follow stream started while the platform still moves: the
+// recorded commanded lengths keep both limits on every cycle, judged by their own finite differences.
+TEST(Daemon, FollowStreamsAboveTheLimitsKeepTheCommandedLegsWithinThem) {
+  DaemonProcess d(virtual_config());
+  const std::string csv = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-follow.csv";
+  auto c = d.connect();
+  enable(c);
+  ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "start"}, {"path", csv}}).value("ok", false));
+  // Heave and sway at about 3x the leg velocity limit (a heave moves each leg at ~0.9 of the speed).
+  auto send_stream = [&](double t0, double seconds, double phase, bool* moving_at_start) {
+    const double w = 3.0 * 0.2 / (0.9 * 0.06);
+    for (int k = 0; k <= static_cast<int>(seconds * 200); ++k) {
+      const double t = k / 200.0;
+      const json p = pose(0.02 * std::sin(0.5 * w * t + phase), 0.0, 1.58 + 0.06 * std::sin(w * t + phase), 0, 0, 0);
+      const json s = c.request({{"cmd", "stream"}, {"t", t0 + t}, {"pose", p}, {"mode", "follow"}});
+      ASSERT_TRUE(s.value("ok", false)) << s.dump();
+      if (k == 0 && moving_at_start != nullptr) *moving_at_start = status(c)["path"]["sdot"].get<double>() > 0;
+      std::this_thread::sleep_for(5ms);
+    }
+  };
+  send_stream(0.0, 2.0, 0.0, nullptr);
+  json st = status(c);
+  EXPECT_EQ(st["stream"]["mode"], "follow");
+  EXPECT_GT(st["stream"]["lag_m"].get<double>(), 0.0);
+  std::this_thread::sleep_for(150ms);  // longer than the 100 ms stream time-out: heads for the last sample
+  bool moving = false;
+  send_stream(10.0, 1.0, 1.5, &moving);
+  EXPECT_TRUE(moving) << "the second stream should start while the platform still moves";
+  st = wait_for(c, [](const json& s) { return s["planner"] == "finished"; });
+  ASSERT_EQ(st["planner"], "finished") << st.dump();
+  EXPECT_EQ(st["counters"]["infeasible_cycles"], 0);
+  ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "stop"}}).value("ok", false));
+  EXPECT_EQ(st["fault"]["latched"], false);
+
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  std::stringstream hs(line);
+  for (std::string f; std::getline(hs, f, ',');) header.push_back(f);
+  const auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  std::vector<std::array<double, 6>> legs;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::stringstream ls(line);
+    for (std::string f; std::getline(ls, f, ',');) row.push_back(std::stod(f));
+    ASSERT_EQ(row.size(), header.size());
+    std::array<double, 6> l{};
+    for (int i = 0; i < 6; ++i) l[static_cast<std::size_t>(i)] = row[col("l" + std::to_string(i))];
+    legs.push_back(l);
+  }
+  ASSERT_GT(legs.size(), 1000u);
+  EXPECT_EQ(status(c)["recorder"]["dropped_rows"], 0);
+  const double ts = 0.002, length_resolution = 1e-13;  // round-off of a ~2 m length (recorded exactly)
+  double worst_v = 0, worst_a = 0;
+  int violations = 0;
+  for (std::size_t k = 1; k < legs.size(); ++k) {
+    for (std::size_t i = 0; i < 6; ++i) {
+      const double v = std::abs(legs[k][i] - legs[k - 1][i]) / ts;
+      worst_v = std::max(worst_v, v);
+      if (v > 0.2 + 2 * length_resolution / ts) ++violations;
+      if (k + 1 < legs.size()) {
+        const double a = std::abs(legs[k + 1][i] - 2 * legs[k][i] + legs[k - 1][i]) / (ts * ts);
+        worst_a = std::max(worst_a, a);
+        if (a > 0.6 + 4 * length_resolution / (ts * ts)) ++violations;
+      }
+    }
+  }
+  EXPECT_EQ(violations, 0) << "worst |v| " << worst_v << " m/s, worst |a| " << worst_a << " m/s^2";
+  EXPECT_GT(worst_v, 0.19) << "the stream asks more than the limit, so the legs should reach it";
+  std::printf("follow streams: %zu recorded cycles, worst |v| %.6f m/s, worst |a| %.6f m/s^2\n", legs.size(), worst_v,
+              worst_a);
+  ::unlink(csv.c_str());
+  EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
 // sd_notify: READY=1 once the loop runs, then WATCHDOG=1 while it advances, STOPPING=1 on SIGTERM
 // (a datagram socket stands in for systemd's NOTIFY_SOCKET).
 TEST(Daemon, NotifiesReadyAndWatchdog) {

@@ -150,7 +150,7 @@ TEST(PlannerLimits, OverLimitCueingStreamIsCommandedWithinTheLimits) {
       EXPECT_EQ(r.refused, k.refused_lag + k.rejected_samples - k.refused_lag);
     } else {
       EXPECT_EQ(r.refused, 0u) << "follow mode refuses nothing";
-      EXPECT_GT(k.dropped_samples, 0u);
+      EXPECT_GT(k.retargets, 1000u) << "each new sample becomes the target while moving";
     }
   }
 }

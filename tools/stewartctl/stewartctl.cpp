@@ -72,8 +72,11 @@ void print_status(const json& st) {
       l["lateness_ms"]["max"].get<double>(), l["compute_ms"]["p50"].get<double>(),
       l["compute_ms"]["p99"].get<double>(), l["compute_ms"]["max"].get<double>());
   const auto& s = st["stream"];
-  std::cout << fmt::format("stream   {} samples, {} rejected, {} time-outs\n", s["samples"].get<std::uint64_t>(),
-                           s["rejected"].get<std::uint64_t>(), s["timeouts"].get<std::uint64_t>());
+  std::cout << fmt::format("stream   {} samples, {} rejected, {} time-outs; mode {}, lag {:.3f} s / {:.4f} m, "
+                           "{} dropped, {} clipped\n",
+                           s["samples"].get<std::uint64_t>(), s["rejected"].get<std::uint64_t>(),
+                           s["timeouts"].get<std::uint64_t>(), s.value("mode", "?"), s.value("lag_s", 0.0),
+                           s.value("lag_m", 0.0), s.value("dropped", 0), s.value("clipped", 0));
   if (st.contains("recorder") && st["recorder"]["recording"].get<bool>()) {
     std::cout << "record   -> " << st["recorder"]["path"].get<std::string>() << "\n";
   }
@@ -168,7 +171,7 @@ std::vector<Sample> read_stream_file(const std::string& path, bool degrees) {
 }
 
 /// Sends the samples at the pace of their timestamps; collects the answers as they come.
-int stream(Client& c, const std::vector<Sample>& samples, bool as_json) {
+int stream(Client& c, const std::vector<Sample>& samples, const std::string& mode, bool as_json) {
   const auto start = Clock::now();
   std::uint64_t errors = 0, answered = 0;
   std::string first_error;
@@ -184,9 +187,10 @@ int stream(Client& c, const std::vector<Sample>& samples, bool as_json) {
   for (std::size_t i = 0; i < samples.size(); ++i) {
     std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
                                               std::chrono::duration<double>(samples[i].t - samples[0].t)));
-    c.send_line(json{{"cmd", "stream"}, {"id", static_cast<std::int64_t>(i)}, {"t", samples[i].t},
-                     {"pose", pose_json(samples[i].pose, false)}}
-                    .dump());
+    json request{{"cmd", "stream"}, {"id", static_cast<std::int64_t>(i)}, {"t", samples[i].t},
+                 {"pose", pose_json(samples[i].pose, false)}};
+    if (!mode.empty()) request["mode"] = mode;
+    c.send_line(request.dump());
     collect(std::chrono::milliseconds(0));
   }
   const auto deadline = Clock::now() + std::chrono::seconds(2);
@@ -247,6 +251,10 @@ int main(int argc, char** argv) {
   std::string stream_file;
   stream_cmd->add_option("file", stream_file, "CSV or whitespace-separated, '#' comments")->required();
   stream_cmd->add_flag("--deg", degrees, "angles in degrees");
+  bool follow = false, path_mode = false;
+  stream_cmd->add_flag("--follow", follow, "follow mode: head for the newest sample, never build a backlog");
+  stream_cmd->add_flag("--path", path_mode, "path mode: keep the path through the samples (default: the rig's "
+                       "planner.stream_mode)")->excludes("--follow");
   auto* record = app.add_subcommand("record", "record the run to CSV on the daemon's side");
   std::string action, record_path;
   record->add_option("action", action, "start | stop")->required()->check(CLI::IsMember({"start", "stop"}));
@@ -288,7 +296,9 @@ int main(int argc, char** argv) {
       if (rc != 0 || !wait) return rc;
       return wait_reached(c, r.value("target_id", std::uint64_t{0}), std::max(timeout_s, duration + 30.0), as_json);
     }
-    if (stream_cmd->parsed()) return stream(c, read_stream_file(stream_file, degrees), as_json);
+    if (stream_cmd->parsed()) {
+      return stream(c, read_stream_file(stream_file, degrees), follow ? "follow" : (path_mode ? "path" : ""), as_json);
+    }
     if (record->parsed()) {
       json request{{"cmd", "record"}, {"id", 1}, {"action", action}};
       if (action == "start") {

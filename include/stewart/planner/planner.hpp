@@ -321,6 +321,8 @@ class Planner {
   /// regular. Builds the braking profile.
   bool adopt_target(const Pose& target, double duration, std::uint64_t id, int stroke_checks, int profile_nodes) noexcept;
   void adopt_move(const PreparedMove& move) noexcept;
+  BrakingProfile& profile() noexcept { return profiles_[static_cast<std::size_t>(active_profile_)]; }
+  BrakingProfile* spare_profile() noexcept { return &profiles_[static_cast<std::size_t>(active_profile_ ^ 1)]; }
   void adopt_follow_target() noexcept;
   void remember_sample(const Pose& pose, double time) noexcept;
   SampleResult refuse(SampleResult why) noexcept;
@@ -349,7 +351,10 @@ class Planner {
   Mode mode_ = Mode::kUninitialised;
   LocalPath path_;
   LocalPath probe_;          // scratch for checking candidate paths (no stream data used)
-  BrakingProfile profile_;   // speed limit from which the end of path_ is reachable at rest
+  // Speed limit from which the end of path_ is reachable at rest (profiles_[active_profile_]; a blend
+  // candidate's profile is built in the other one, which becomes the active one when it is adopted).
+  std::array<BrakingProfile, 2> profiles_{};
+  int active_profile_ = 0;
   FilterState state_;
   Eval cur_;                 // evaluation at state_.s on path_
   double time_ = 0;          // planner time of the next row [s]
