@@ -290,7 +290,8 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
     ++path_id_;
     evaluate(0.0, cur_);
     profile().clear();
-  } else if (lag_time_ > config_.stream_max_lag) {
+  } else if (lag_time_ > config_.stream_max_lag && state_.s < path_.s_end()) {
+    // (at rest at the end of the known path playback cannot catch up without the sample: accept it)
     return refuse(SampleResult::kTooFarBehind);
   }
   if (!(sample.time > path_.point_time(path_.end_point() - 1))) return refuse(SampleResult::kTimeNotIncreasing);
