@@ -7,8 +7,8 @@
 
 namespace stewart::planner {
 
-void BrakingProfile::build(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
-                           int nodes) noexcept {
+void BrakingProfile::build(const LocalPath& path, const Kinematics& kin, double s_a, double s_b,
+                           double margin, int nodes) noexcept {
   n_ = std::clamp(nodes, 2, kMaxNodes);
   s_a_ = s_a;
   s_b_ = std::max(s_b, s_a);

@@ -14,29 +14,46 @@ namespace stewart::planner {
 
 const char* to_string(SampleResult result) noexcept {
   switch (result) {
-    case SampleResult::kAccepted: return "accepted";
-    case SampleResult::kInvalid: return "invalid";
-    case SampleResult::kBusy: return "busy";
-    case SampleResult::kTimeNotIncreasing: return "time_not_increasing";
-    case SampleResult::kBufferFull: return "buffer_full";
-    case SampleResult::kLeavesStroke: return "leaves_stroke";
-    case SampleResult::kTooFarBehind: return "too_far_behind";
-    case SampleResult::kModeMismatch: return "mode_mismatch";
+    case SampleResult::kAccepted:
+      return "accepted";
+    case SampleResult::kInvalid:
+      return "invalid";
+    case SampleResult::kBusy:
+      return "busy";
+    case SampleResult::kTimeNotIncreasing:
+      return "time_not_increasing";
+    case SampleResult::kBufferFull:
+      return "buffer_full";
+    case SampleResult::kLeavesStroke:
+      return "leaves_stroke";
+    case SampleResult::kTooFarBehind:
+      return "too_far_behind";
+    case SampleResult::kModeMismatch:
+      return "mode_mismatch";
   }
   return "?";
 }
 
 const char* to_string(Status status) noexcept {
   switch (status) {
-    case Status::kIdle: return "idle";
-    case Status::kMoving: return "moving";
-    case Status::kFinished: return "finished";
-    case Status::kStreaming: return "streaming";
-    case Status::kStreamWaiting: return "stream_waiting";
-    case Status::kStopping: return "stopping";
-    case Status::kNotReset: return "not_reset";
-    case Status::kTargetRejected: return "target_rejected";
-    case Status::kNumericalError: return "numerical_error";
+    case Status::kIdle:
+      return "idle";
+    case Status::kMoving:
+      return "moving";
+    case Status::kFinished:
+      return "finished";
+    case Status::kStreaming:
+      return "streaming";
+    case Status::kStreamWaiting:
+      return "stream_waiting";
+    case Status::kStopping:
+      return "stopping";
+    case Status::kNotReset:
+      return "not_reset";
+    case Status::kTargetRejected:
+      return "target_rejected";
+    case Status::kNumericalError:
+      return "numerical_error";
   }
   return "?";
 }
@@ -49,7 +66,9 @@ constexpr double kClipResolution = 1e-5;
 // Converter offset as a fraction of (a+ - a-) (eq 25).
 constexpr double kConverterEpsilon = 0.01;
 
-bool finite(const Vec6& v) noexcept { return v.allFinite(); }
+bool finite(const Vec6& v) noexcept {
+  return v.allFinite();
+}
 
 // Distance over which a pose-space tangent is compared with the chord: angles are weighted by the
 // platform's joint radius, so that 1 rad counts like the arc its joints travel.
@@ -66,9 +85,9 @@ Planner::Planner(const Kinematics& kinematics, const WorkspaceMap* map, const Ve
       regulation_(&regulation),
       config_(config),
       filter_(config.ts, FilterOptions{.braking_margin = config.braking_margin,
-                                        .epsilon = kConverterEpsilon,
-                                        .convert = true,
-                                        .velocity_guard = true}),
+                                       .epsilon = kConverterEpsilon,
+                                       .convert = true,
+                                       .velocity_guard = true}),
       fk_(kinematics) {
   if (!(config.ts > 0) || !(config.braking_margin > 0 && config.braking_margin <= 1) ||
       !(config.stream_delay >= 0) || config.path_check_samples < 2 || !(config.stroke_margin >= 0)) {
@@ -76,7 +95,8 @@ Planner::Planner(const Kinematics& kinematics, const WorkspaceMap* map, const Ve
   }
   const LegLimits& lim = kinematics.limits();
   if (!(lim.velocity > 0 && lim.acceleration > 0 && lim.stroke_min < lim.stroke_max)) {
-    throw std::invalid_argument("leg limits must have velocity > 0, acceleration > 0, stroke_min < stroke_max");
+    throw std::invalid_argument(
+        "leg limits must have velocity > 0, acceleration > 0, stroke_min < stroke_max");
   }
   double r = 0;
   for (const Vec3& b : kinematics.geometry().platform_joints) r += b.norm() / 6.0;
@@ -94,9 +114,10 @@ std::string Planner::check_pose(const Pose& pose) const {
   const double lo = lim.stroke_min + config_.stroke_margin, hi = lim.stroke_max - config_.stroke_margin;
   for (int i = 0; i < 6; ++i) {
     if (!(l[i] >= lo && l[i] <= hi)) {
-      return fmt::format("leg {} would be {:.4f} m, outside the stroke [{:.4f}, {:.4f}] m (limits {} .. {} m "
-                         "with a {} m margin)",
-                         i + 1, l[i], lo, hi, lim.stroke_min, lim.stroke_max, config_.stroke_margin);
+      return fmt::format(
+          "leg {} would be {:.4f} m, outside the stroke [{:.4f}, {:.4f}] m (limits {} .. {} m "
+          "with a {} m margin)",
+          i + 1, l[i], lo, hi, lim.stroke_min, lim.stroke_max, config_.stroke_margin);
     }
   }
   if (!kin_->within_joint_limits(pose)) {
@@ -105,8 +126,8 @@ std::string Planner::check_pose(const Pose& pose) const {
                        lim.joint_angle_max * 180 / std::numbers::pi);
   }
   if (map_ != nullptr && map_->classify(pose.head<3>()) == WorkspaceLevel::kOutside) {
-    return fmt::format("position ({:.4f}, {:.4f}, {:.4f}) m is outside the reachable workspace", pose[0], pose[1],
-                       pose[2]);
+    return fmt::format("position ({:.4f}, {:.4f}, {:.4f}) m is outside the reachable workspace", pose[0],
+                       pose[1], pose[2]);
   }
   return {};
 }
@@ -130,9 +151,10 @@ Checked<PreparedMove> Planner::validate_move(const MoveRequest& request, const P
   const int n = config_.path_check_samples;
   LegVector l;
   if (const int i = first_outside_stroke(line, 0.0, 1.0, n, l); i >= 0) {
-    r.reason = fmt::format("target rejected: the straight path from the current pose leaves the stroke or "
-                           "joint limits at {:.0f} % of the way (legs {:.4f} {:.4f} {:.4f} {:.4f} {:.4f} {:.4f} m)",
-                           100.0 * i / n, l[0], l[1], l[2], l[3], l[4], l[5]);
+    r.reason = fmt::format(
+        "target rejected: the straight path from the current pose leaves the stroke or "
+        "joint limits at {:.0f} % of the way (legs {:.4f} {:.4f} {:.4f} {:.4f} {:.4f} {:.4f} m)",
+        100.0 * i / n, l[0], l[1], l[2], l[3], l[4], l[5]);
     return r;
   }
   r.value.request_ = request;
@@ -175,7 +197,8 @@ void Planner::evaluate(double s, Eval& e) const noexcept {
   kin_->path_derivatives(e.p.pose, e.p.d1, e.p.d2, e.T, e.dT, e.ddT);
 }
 
-int Planner::first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l) const noexcept {
+int Planner::first_outside_stroke(const LocalPath& path, double a, double b, int n,
+                                  LegVector& l) const noexcept {
   PathPoint p;
   for (int i = 0; i <= n; ++i) {
     path.eval(a + (b - a) * i / n, p);
@@ -226,9 +249,13 @@ void Planner::submit(const PreparedMove& move) noexcept {
   if (move.valid()) pending_ = move;
 }
 
-void Planner::end_stream() noexcept { stream_end_requested_ = true; }
+void Planner::end_stream() noexcept {
+  stream_end_requested_ = true;
+}
 
-void Planner::request_stop() noexcept { stop_requested_ = true; }
+void Planner::request_stop() noexcept {
+  stop_requested_ = true;
+}
 
 void Planner::remember_sample(const Pose& pose, double time) noexcept {
   newest_pose_ = pose;
@@ -294,7 +321,8 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
     // (at rest at the end of the known path playback cannot catch up without the sample: accept it)
     return refuse(SampleResult::kTooFarBehind);
   }
-  if (!(sample.time > path_.point_time(path_.end_point() - 1))) return refuse(SampleResult::kTimeNotIncreasing);
+  if (!(sample.time > path_.point_time(path_.end_point() - 1)))
+    return refuse(SampleResult::kTimeNotIncreasing);
   const double old_end = path_.s_end();
   if (!path_.append(sample.pose, sample.time)) return refuse(SampleResult::kBufferFull);
   // Check the segment this sample completed (the spline lies near, not on, the samples).
@@ -331,9 +359,9 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
     // along the chord; sdot is chosen so that P'(0) sdot is the current pose velocity (pose and leg
     // velocities continuous). The start tangent's length is at least the chord and twice the legs'
     // stopping distance; it is lengthened (which lowers sdot and the curvature term T'' sdot^2) until
-    // the bounds at the start are regular (sdot <= planned_speed_bound, a- <= 0 <= a+), so the filter starts from a state
-    // it can handle. The cheap bounds test comes first, the stroke check only for a regular candidate.
-    // If no candidate is regular and inside the stroke, the target waits for a stop.
+    // the bounds at the start are regular (sdot <= planned_speed_bound, a- <= 0 <= a+), so the filter starts
+    // from a state it can handle. The cheap bounds test comes first, the stroke check only for a regular
+    // candidate. If no candidate is regular and inside the stroke, the target waits for a stop.
     const LegVector ldot = cur_.dT * state_.sdot;
     const double leg_stop = ldot.cwiseAbs2().maxCoeff() / (2.0 * lim.acceleration);
     const double base = std::max({weighted_norm(chord, angle_radius_), 2.0 * leg_stop, kMinBlendTangent});
@@ -345,7 +373,8 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
       LegVector T, dT, ddT;
       kin_->path_derivatives(p0.pose, p0.d1, p0.d2, T, dT, ddT);
       const PathBounds b = compute_bounds(dT, ddT, u, lim.velocity, lim.acceleration);
-      if (!(b.a_minus <= 0 && b.a_plus >= 0 && u <= planned_speed_bound(b) * (1 + kRegularStartSlack))) continue;
+      if (!(b.a_minus <= 0 && b.a_plus >= 0 && u <= planned_speed_bound(b) * (1 + kRegularStartSlack)))
+        continue;
       if (first_outside_stroke(probe_, 0.0, 1.0, stroke_checks, l) >= 0) continue;
       // The target must be reachable at rest from this speed (a longer start tangent gives more room).
       spare_profile()->build(probe_, *kin_, 0.0, 1.0, config_.braking_margin, profile_nodes);
@@ -550,7 +579,8 @@ Reference Planner::reference() noexcept {
   return {state_.s, 0.0};
 }
 
-double Planner::path_acceleration(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept {
+double Planner::path_acceleration(const PathBounds& b, const Reference& ref, double v_scaled,
+                                  Cycle& c) noexcept {
   const double ts = config_.ts;
   const double sdot = state_.sdot;
   const double s_end = path_.s_end();
@@ -568,7 +598,8 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
   // bound stays positive until the two-period landing takes over.
   auto profile_bound = [&](double v_next) {
     const double s_next = state_.s + 0.5 * (sdot + v_next) * ts;
-    return profile().limit(s_next + std::min(0.5 * v_next * ts, 0.5 * std::max(0.0, profile().s_b() - s_next)));
+    return profile().limit(s_next +
+                           std::min(0.5 * v_next * ts, 0.5 * std::max(0.0, profile().s_b() - s_next)));
   };
   double v_filter = std::min(v_scaled, profile_bound(sdot));
   v_filter = std::min(v_scaled, profile_bound(std::max(v_filter, 0.0)));
@@ -663,7 +694,7 @@ double Planner::commanded_length_guard(double s_try, double s_end, Cycle& c) noe
   const LegLimits& lim = kin_->limits();
   const double ts = config_.ts;
   const double s0 = state_.s;
-  const LegVector& l1 = cur_.T;  // l_k
+  const LegVector& l1 = cur_.T;             // l_k
   const LegVector c2 = 2.0 * l1 - l_prev_;  // l_k+1 with zero second difference
   const double dv = lim.velocity * ts * (1.0 - kGuardMargin);
   const double da = lim.acceleration * ts * ts * (1.0 - kGuardMargin);
@@ -803,16 +834,22 @@ Status Planner::advance(const Cycle& c) noexcept {
   const double s_end = path_.s_end();
   Status status = Status::kIdle;
   switch (mode_) {
-    case Mode::kMove: status = follow_.active ? Status::kStreaming : Status::kMoving; break;
+    case Mode::kMove:
+      status = follow_.active ? Status::kStreaming : Status::kMoving;
+      break;
     case Mode::kStream:
       status = (state_.sdot == 0.0 && state_.s >= s_end && !path_.stream_closed()) ? Status::kStreamWaiting
-                                                                                  : Status::kStreaming;
+                                                                                   : Status::kStreaming;
       break;
-    case Mode::kStopping: status = Status::kStopping; break;
+    case Mode::kStopping:
+      status = Status::kStopping;
+      break;
     case Mode::kFinished:
       status = follow_.active && !follow_.ending ? Status::kStreamWaiting : Status::kFinished;
       break;
-    default: status = Status::kIdle; break;
+    default:
+      status = Status::kIdle;
+      break;
   }
   if (rejected_this_cycle_) status = Status::kTargetRejected;
 
@@ -825,7 +862,8 @@ Status Planner::advance(const Cycle& c) noexcept {
   // At rest: zero speed and a last step small enough that holding still is within the limits.
   const double last_step = (cur_.T - l_prev_).cwiseAbs().maxCoeff();
   const LegLimits& lim = kin_->limits();
-  const bool still = state_.sdot == 0.0 && last_step <= lim.acceleration * config_.ts * config_.ts * (1.0 - kGuardMargin);
+  const bool still =
+      state_.sdot == 0.0 && last_step <= lim.acceleration * config_.ts * config_.ts * (1.0 - kGuardMargin);
   const bool arrived = state_.s == s_end && still;
   if (mode_ == Mode::kMove && arrived && c.ref.o >= s_end) {
     mode_ = Mode::kFinished;
@@ -855,20 +893,20 @@ Status Planner::step(PlannerOutput& out) noexcept {
   rejected_this_cycle_ = false;
   const LegLimits& lim = kin_->limits();
   Cycle c;
-  adopt_handed_over();                                                                       // 1
+  adopt_handed_over();                                                                        // 1
   c.bounds = compute_bounds(cur_.dT, cur_.ddT, state_.sdot, lim.velocity, lim.acceleration);  // 2
   c.lambda = velocity_scaling(c.kappa, c.level);                                              // 3
   c.ref = reference();                                                                        // 4
   c.v_scaled = c.lambda * planned_speed_bound(c.bounds);
-  const double a = path_acceleration(c.bounds, c.ref, c.v_scaled, c);                         // 5
-  commit_next(a, c);                                                                          // 6
-  if (!std::isfinite(c.state.s) || !std::isfinite(c.state.sdot) || !std::isfinite(c.sddot) || !finite(c.next.T) ||
-      !finite(c.next.dT) || !finite(c.next.ddT)) {
+  const double a = path_acceleration(c.bounds, c.ref, c.v_scaled, c);  // 5
+  commit_next(a, c);                                                   // 6
+  if (!std::isfinite(c.state.s) || !std::isfinite(c.state.sdot) || !std::isfinite(c.sddot) ||
+      !finite(c.next.T) || !finite(c.next.dT) || !finite(c.next.ddT)) {
     return fail_numerical(out);
   }
   update_lag(cur_.p.pose);
-  write_row(out, c);                                                                          // 7
-  out.status = advance(c);                                                                    // 8
+  write_row(out, c);        // 7
+  out.status = advance(c);  // 8
   out.counters = counters_;
   last_good_ = out;
   return out.status;

@@ -24,8 +24,9 @@ struct Scenario {
   std::size_t next = 0;
   PlannerOutput out;
 
-  Scenario() : planner(test::planner_rig().kin, &test::planner_rig().map, test::planner_rig().regulation,
-                       test::planner_rig().config) {
+  Scenario()
+      : planner(test::planner_rig().kin, &test::planner_rig().map, test::planner_rig().regulation,
+                test::planner_rig().config) {
     const auto& kin = test::planner_rig().kin;
     planner.reset(kin.geometry().neutral_pose);
     std::mt19937_64 rng(42);
@@ -108,7 +109,8 @@ void step_distribution(benchmark::State& state, S& sc) {
       sc.cycle(static_cast<std::uint64_t>(k));
       const auto t1 = std::chrono::steady_clock::now();
       cpu[k] = thread_cpu_us() - c0;
-      if (cpu[k] > worst_cpu) worst_cpu = cpu[k], worst_k = k, worst_status = sc.out.status, worst_flags = sc.out.infeasible;
+      if (cpu[k] > worst_cpu)
+        worst_cpu = cpu[k], worst_k = k, worst_status = sc.out.status, worst_flags = sc.out.infeasible;
       us[k] = std::chrono::duration<double, std::micro>(t1 - t0).count();
     }
     benchmark::DoNotOptimize(sc.out.lengths);

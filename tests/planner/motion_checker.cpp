@@ -9,7 +9,8 @@ namespace stewart::test {
 namespace {
 
 // Worst excess over the limits of the step l0 -> l1 -> l2, in units of the limits (0 = within both).
-double excess(const LegVector& l2, const LegVector& l1, const LegVector& l0, double v_lim, double a_lim, double ts) {
+double excess(const LegVector& l2, const LegVector& l1, const LegVector& l0, double v_lim, double a_lim,
+              double ts) {
   const double v = (l2 - l1).cwiseAbs().maxCoeff() / ts;
   const double a = (l2 - 2.0 * l1 + l0).cwiseAbs().maxCoeff() / (ts * ts);
   const double v_tol = 2.0 * kLengthRoundOff / ts, a_tol = 4.0 * kLengthRoundOff / (ts * ts);
@@ -18,7 +19,8 @@ double excess(const LegVector& l2, const LegVector& l1, const LegVector& l0, dou
 
 }  // namespace
 
-bool MotionChecker::next_length_exists(double s, double s_end, const LegVector& l1, const LegVector& l0) const {
+bool MotionChecker::next_length_exists(double s, double s_end, const LegVector& l1,
+                                       const LegVector& l0) const {
   const Kinematics& kin = p_->kinematics();
   const LegLimits& lim = kin.limits();
   const double ts = p_->config().ts;
@@ -63,7 +65,8 @@ std::string MotionChecker::add(const planner::PlannerOutput& row) {
   if (!l.allFinite() || !row.pose.allFinite() || !std::isfinite(row.s) || !std::isfinite(row.sdot)) {
     why << "non-finite command; ";
   }
-  if (l.minCoeff() < lim.stroke_min || l.maxCoeff() > lim.stroke_max) why << "stroke exceeded: " << l.transpose() << "; ";
+  if (l.minCoeff() < lim.stroke_min || l.maxCoeff() > lim.stroke_max)
+    why << "stroke exceeded: " << l.transpose() << "; ";
   planner::PathPoint on;
   p_->path().eval(row.s, on);
   if ((on.pose - row.pose).cwiseAbs().maxCoeff() > 1e-12) why << "pose is not P(s) of the current path; ";
@@ -75,7 +78,8 @@ std::string MotionChecker::add(const planner::PlannerOutput& row) {
     const double v = (l - l_cur_).cwiseAbs().maxCoeff() / ts;
     stats_.worst_velocity_ratio = std::max(stats_.worst_velocity_ratio, v / lim.velocity);
     if (v > lim.velocity + 2.0 * kLengthRoundOff / ts) {
-      why << "leg velocity " << v << " m/s > limit " << lim.velocity << " (ratio " << v / lim.velocity << "); ";
+      why << "leg velocity " << v << " m/s > limit " << lim.velocity << " (ratio " << v / lim.velocity
+          << "); ";
     }
   }
   if (n_ >= 2) {  // the acceleration of the previous row, now that its next length is known
@@ -87,7 +91,9 @@ std::string MotionChecker::add(const planner::PlannerOutput& row) {
       if (over) ++stats_.flagged_over;
     } else {
       stats_.worst_unflagged_acceleration_ratio = std::max(stats_.worst_unflagged_acceleration_ratio, ratio);
-      if (over) why << "leg acceleration " << a << " m/s^2 > limit " << lim.acceleration << " (ratio " << ratio << ") on the previous row, not flagged infeasible; ";
+      if (over)
+        why << "leg acceleration " << a << " m/s^2 > limit " << lim.acceleration << " (ratio " << ratio
+            << ") on the previous row, not flagged infeasible; ";
     }
   }
   if (row.infeasible) {

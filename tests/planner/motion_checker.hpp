@@ -23,10 +23,10 @@ inline constexpr double kLengthRoundOff = 1e-13;
 
 struct MotionStats {
   std::uint64_t rows = 0;
-  std::uint64_t flagged = 0;                  ///< rows flagged infeasible (all checked legitimate)
-  std::uint64_t flagged_over = 0;             ///< of those, with an acceleration above the limit
-  double worst_velocity_ratio = 0;            ///< max |v| / limit
-  double worst_acceleration_ratio = 0;        ///< max |a| / limit over all rows
+  std::uint64_t flagged = 0;                      ///< rows flagged infeasible (all checked legitimate)
+  std::uint64_t flagged_over = 0;                 ///< of those, with an acceleration above the limit
+  double worst_velocity_ratio = 0;                ///< max |v| / limit
+  double worst_acceleration_ratio = 0;            ///< max |a| / limit over all rows
   double worst_unflagged_acceleration_ratio = 0;  ///< max |a| / limit over rows not flagged
 };
 

@@ -16,7 +16,9 @@ namespace {
 
 using test::planner_rig;
 
-Pose neutral() { return planner_rig().kin.geometry().neutral_pose; }
+Pose neutral() {
+  return planner_rig().kin.geometry().neutral_pose;
+}
 
 Planner make_planner(StreamMode mode = StreamMode::kPath) {
   const auto& rig = planner_rig();
@@ -59,7 +61,8 @@ StreamRun run_stream(Planner& p, const std::vector<StreamSample>& samples, int m
     const Status st = p.step(r.last);
     EXPECT_FALSE(is_error(st)) << to_string(st);
     const std::string why = check.add(r.last);
-    if (!why.empty() && r.first_violation.empty()) r.first_violation = "row " + std::to_string(k) + ": " + why;
+    if (!why.empty() && r.first_violation.empty())
+      r.first_violation = "row " + std::to_string(k) + ": " + why;
     if (closed && st == Status::kFinished) {
       // two more rows: the plan must hold still
       for (int j = 0; j < 2; ++j) {
@@ -83,7 +86,7 @@ StreamRun run_stream(Planner& p, const std::vector<StreamSample>& samples, int m
 std::vector<StreamSample> reversing_stream(double rate, double seconds, double factor) {
   std::vector<StreamSample> s;
   const double v_leg = planner_rig().kin.limits().velocity;
-  const double amp = 0.08;                      // [m]
+  const double amp = 0.08;                        // [m]
   const double w = factor * v_leg / (0.9 * amp);  // peak vertical speed amp * w
   for (int i = 0; i <= static_cast<int>(seconds * rate); ++i) {
     const double t = i / rate;
@@ -203,7 +206,8 @@ TEST(PlannerLimits, RetargetChainsStayWithinTheLimits) {
       for (int k = 0; k < every; ++k) {
         p.step(out);
         const std::string why = check.add(out);
-        if (!why.empty() && first.empty()) first = "target " + std::to_string(t) + " row " + std::to_string(k) + ": " + why;
+        if (!why.empty() && first.empty())
+          first = "target " + std::to_string(t) + " row " + std::to_string(k) + ": " + why;
       }
     }
     for (int k = 0; k < 20000 && out.status != Status::kFinished; ++k) {

@@ -44,14 +44,16 @@ struct Totals {
     length_guarded += k.length_guard_cycles;
   }
   void print(const char* what) const {
-    std::printf("%s: %llu cases, %llu cycles, worst |v|/limit %.6f, worst unflagged |a|/limit %.6f, %llu flagged "
-                "infeasible (%llu above the limit, worst %.3f), %llu length-guarded cycles, %llu retargets, "
-                "%llu arrivals, samples: %llu refused, %llu dropped, %llu clipped\n",
-                what, static_cast<unsigned long long>(cases), static_cast<unsigned long long>(cycles), worst_v, worst_a,
-                static_cast<unsigned long long>(flagged), static_cast<unsigned long long>(flagged_over), worst_flagged_a,
-                static_cast<unsigned long long>(length_guarded), static_cast<unsigned long long>(retargets),
-                static_cast<unsigned long long>(arrivals), static_cast<unsigned long long>(refused),
-                static_cast<unsigned long long>(dropped), static_cast<unsigned long long>(clipped));
+    std::printf(
+        "%s: %llu cases, %llu cycles, worst |v|/limit %.6f, worst unflagged |a|/limit %.6f, %llu flagged "
+        "infeasible (%llu above the limit, worst %.3f), %llu length-guarded cycles, %llu retargets, "
+        "%llu arrivals, samples: %llu refused, %llu dropped, %llu clipped\n",
+        what, static_cast<unsigned long long>(cases), static_cast<unsigned long long>(cycles), worst_v,
+        worst_a, static_cast<unsigned long long>(flagged), static_cast<unsigned long long>(flagged_over),
+        worst_flagged_a, static_cast<unsigned long long>(length_guarded),
+        static_cast<unsigned long long>(retargets), static_cast<unsigned long long>(arrivals),
+        static_cast<unsigned long long>(refused), static_cast<unsigned long long>(dropped),
+        static_cast<unsigned long long>(clipped));
   }
 };
 
@@ -76,7 +78,8 @@ std::string run_to_rest(Planner& p, test::MotionChecker& check, int max_rows, Pl
   for (int k = 0; k < max_rows; ++k) {
     p.step(out);
     if (std::string why = check.add(out); !why.empty()) return "row " + std::to_string(k) + ": " + why;
-    if (out.status == Status::kFinished || out.status == Status::kIdle || out.status == Status::kStreamWaiting) {
+    if (out.status == Status::kFinished || out.status == Status::kIdle ||
+        out.status == Status::kStreamWaiting) {
       for (int j = 0; j < 2; ++j) {
         p.step(out);
         if (std::string why = check.add(out); !why.empty()) return "holding: " + why;
@@ -103,7 +106,7 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
     const double factor = log_uniform(rng, 0.1, 10.0);
     const double seconds = 0.1 + 1.4 * u01(rng);
     const double jitter = u01(rng) < 0.3 ? 0.3 * u01(rng) / rate : 0.0;  // of the sample period
-    const int ending = static_cast<int>(3 * u01(rng));                    // 0 closed, 1 cut off, 2 stopped
+    const int ending = static_cast<int>(3 * u01(rng));                   // 0 closed, 1 cut off, 2 stopped
     const bool start_moving = mode == StreamMode::kFollow && u01(rng) < 0.3;
     Pose start = home;
     if (u01(rng) < 0.5) start = test::random_pose(rng, home);
@@ -119,11 +122,13 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
       dir[j] /= dir[j].norm();
       w[j] = log_uniform(rng, 0.5, 15.0);
       phase[j] = 6.283 * u01(rng);
-      amp[j] = std::min(0.25, factor * v_leg / terms / w[j]);  // [m]: large amplitudes go outside (clipped / refused)
+      amp[j] = std::min(
+          0.25, factor * v_leg / terms / w[j]);  // [m]: large amplitudes go outside (clipped / refused)
     }
     auto pose_at = [&](double t) {
       Pose x = start;
-      for (int j = 0; j < terms; ++j) x += amp[j] * (std::sin(w[j] * t + phase[j]) - std::sin(phase[j])) * dir[j];
+      for (int j = 0; j < terms; ++j)
+        x += amp[j] * (std::sin(w[j] * t + phase[j]) - std::sin(phase[j])) * dir[j];
       return x;
     };
     // Samples with their arrival times: jitter, gaps, bursts, outside poses.
@@ -136,10 +141,13 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
     const double period = 1.0 / rate;
     for (int i = 0; t < seconds; ++i, t += period) {
       if (u01(rng) < 0.002 * 1000 / rate) t += 0.05 + 0.5 * u01(rng);  // a gap
-      if (u01(rng) < 0.003 * 1000 / rate) hold_until = t + 0.02 + 0.1 * u01(rng);  // a burst: held back, then all at once
+      if (u01(rng) < 0.003 * 1000 / rate)
+        hold_until = t + 0.02 + 0.1 * u01(rng);  // a burst: held back, then all at once
       StreamSample s{t + jitter * test::unit(rng), pose_at(t)};
-      if (!arrivals.empty() && s.time <= arrivals.back().sample.time) s.time = arrivals.back().sample.time + 1e-6;
-      if (u01(rng) < 0.01) s.pose[static_cast<int>(6 * u01(rng))] += (u01(rng) < 0.5 ? -1.0 : 1.0) * 2.0;  // far outside
+      if (!arrivals.empty() && s.time <= arrivals.back().sample.time)
+        s.time = arrivals.back().sample.time + 1e-6;
+      if (u01(rng) < 0.01)
+        s.pose[static_cast<int>(6 * u01(rng))] += (u01(rng) < 0.5 ? -1.0 : 1.0) * 2.0;  // far outside
       const double at = std::max(t + jitter * u01(rng), hold_until);
       arrivals.push_back({at, s});
     }
@@ -176,13 +184,15 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
       }
       p.step(out);
       why = check.add(out);
-      if (std::getenv("PLANNER_TRACE") != nullptr && (out.infeasible || std::getenv("PLANNER_TRACE")[0] == 'a')) {
-        std::printf("  row %d %s s %.6f / %.6f sdot %.5f sddot %.3f o %.4f a- %.3f a+ %.3f vf %.4f V+ %.4f acc %.4f pacc %.4f end clamps %llu guard %d\n", rows,
-                    to_string(out.status), out.s, out.s_end, out.sdot, out.sddot, out.o, out.bounds.a_minus,
-                    out.bounds.a_plus, out.v_filter, out.bounds.V_plus, out.acceleration_ratio,
-                    out.path_accelerations.cwiseAbs().maxCoeff() / rig.kin.limits().acceleration,
-                    static_cast<unsigned long long>(p.counters().end_clamp_cycles),
-                    out.length_guarded ? 1 : 0);
+      if (std::getenv("PLANNER_TRACE") != nullptr &&
+          (out.infeasible || std::getenv("PLANNER_TRACE")[0] == 'a')) {
+        std::printf(
+            "  row %d %s s %.6f / %.6f sdot %.5f sddot %.3f o %.4f a- %.3f a+ %.3f vf %.4f V+ %.4f acc %.4f "
+            "pacc %.4f end clamps %llu guard %d\n",
+            rows, to_string(out.status), out.s, out.s_end, out.sdot, out.sddot, out.o, out.bounds.a_minus,
+            out.bounds.a_plus, out.v_filter, out.bounds.V_plus, out.acceleration_ratio,
+            out.path_accelerations.cwiseAbs().maxCoeff() / rig.kin.limits().acceleration,
+            static_cast<unsigned long long>(p.counters().end_clamp_cycles), out.length_guarded ? 1 : 0);
       }
     }
     if (why.empty() && ending == 0) p.end_stream();
@@ -196,20 +206,22 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
       }
       if (why.empty() && out.status != Status::kFinished) why = "follow stream did not end after the silence";
     }
-    const bool must_end_on_sample = any_accepted && !stopped && ending != 2 && (ending == 0 || mode == StreamMode::kFollow);
+    const bool must_end_on_sample =
+        any_accepted && !stopped && ending != 2 && (ending == 0 || mode == StreamMode::kFollow);
     if (why.empty() && must_end_on_sample && (out.pose - last_accepted).cwiseAbs().maxCoeff() > 1e-9) {
       why = "ended " + std::to_string((out.pose - last_accepted).cwiseAbs().maxCoeff()) +
             " away from the last accepted sample (status " + to_string(out.status) + ")";
     }
-    ASSERT_EQ(why, "") << "seed " << args.seed << " case " << c << ": " << to_string(mode) << " stream, " << rate
-                       << " Hz, " << factor << "x, " << seconds << " s, jitter " << jitter << " s, ending " << ending
-                       << (start_moving ? ", started while moving" : "");
+    ASSERT_EQ(why, "") << "seed " << args.seed << " case " << c << ": " << to_string(mode) << " stream, "
+                       << rate << " Hz, " << factor << "x, " << seconds << " s, jitter " << jitter
+                       << " s, ending " << ending << (start_moving ? ", started while moving" : "");
     ++tot.cases;
     tot.add(check.stats(), p.counters());
     if (std::getenv("PLANNER_TRACE") != nullptr && check.stats().flagged > 0) {
       std::printf("case %llu: %s %.0f Hz %.2fx ending %d%s: %llu flagged, worst %.3f\n",
                   static_cast<unsigned long long>(c), to_string(mode), rate, factor, ending,
-                  start_moving ? " started moving" : "", static_cast<unsigned long long>(check.stats().flagged),
+                  start_moving ? " started moving" : "",
+                  static_cast<unsigned long long>(check.stats().flagged),
                   check.stats().worst_acceleration_ratio);
     }
   }
@@ -262,7 +274,8 @@ TEST(PlannerProperty, RandomMoveChainsStayWithinTheLimits) {
         (out.pose - last).cwiseAbs().maxCoeff() > 1e-9) {
       why = "did not arrive at its last target";
     }
-    if (why.empty() && out.status != Status::kFinished && out.status != Status::kIdle) why = "ended " + std::string(to_string(out.status));
+    if (why.empty() && out.status != Status::kFinished && out.status != Status::kIdle)
+      why = "ended " + std::string(to_string(out.status));
     ASSERT_EQ(why, "") << "seed " << args.seed << " case " << c << ": chain of " << targets
                        << (rapid ? " rapid" : "") << " targets";
     ++tot.cases;

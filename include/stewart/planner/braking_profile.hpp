@@ -1,10 +1,10 @@
 #pragma once
 // Braking profile: the largest path speed at each s from which the platform can still come to rest at
-// the end of the known path, braking at margin * |a-(s, sdot)| and never above planned_speed_bound (bounds.hpp) (a backward pass
-// over the path, as in time-optimal path parameterisation). The filter's switching surface assumes
-// that the bounds it sees now hold for the rest of the motion; a-(s, sdot) does not (it changes with s
-// and sdot, by factors of several on curved paths), so this profile, built from the bounds along the
-// path ahead, is what makes arrival exact and keeps the speed down before V+ drops.
+// the end of the known path, braking at margin * |a-(s, sdot)| and never above planned_speed_bound
+// (bounds.hpp) (a backward pass over the path, as in time-optimal path parameterisation). The filter's
+// switching surface assumes that the bounds it sees now hold for the rest of the motion; a-(s, sdot) does not
+// (it changes with s and sdot, by factors of several on curved paths), so this profile, built from the bounds
+// along the path ahead, is what makes arrival exact and keeps the speed down before V+ drops.
 //
 // build() evaluates the path and kinematics at evenly spaced nodes (moves, blends); build_adaptive()
 // spaces them so that no leg moves more than a given length between two (streams, whose spline
@@ -48,8 +48,8 @@ class BrakingProfile {
  private:
   void backward_pass(const Kinematics& kin, double margin) noexcept;
 
-  std::array<double, kMaxNodes> s_{};   // node positions (increasing)
-  std::array<double, kMaxNodes> v2_{};  // limit^2 at the nodes
+  std::array<double, kMaxNodes> s_{};              // node positions (increasing)
+  std::array<double, kMaxNodes> v2_{};             // limit^2 at the nodes
   std::array<LegVector, kMaxNodes> dT_{}, ddT_{};  // T', T'' at the nodes
   double s_a_ = 0, s_b_ = 0;
   int n_ = 0;

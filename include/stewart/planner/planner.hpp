@@ -63,19 +63,21 @@ namespace stewart::planner {
 
 /// Result of step(). Positive: working or done (output valid). Negative: error.
 enum class Status : std::int8_t {
-  kIdle = 1,           ///< at rest, no target yet (after reset) or after a completed stop
-  kMoving = 2,         ///< following a move
-  kFinished = 3,       ///< at rest at the end of the last move, holding it
-  kStreaming = 4,      ///< following a pose stream
-  kStreamWaiting = 5,  ///< stream: at rest at the end of the known path, waiting for samples
-  kStopping = 6,       ///< braking on the current path after request_stop()
-  kNotReset = -1,      ///< step() before a successful reset(): nothing to command, output not valid
+  kIdle = 1,             ///< at rest, no target yet (after reset) or after a completed stop
+  kMoving = 2,           ///< following a move
+  kFinished = 3,         ///< at rest at the end of the last move, holding it
+  kStreaming = 4,        ///< following a pose stream
+  kStreamWaiting = 5,    ///< stream: at rest at the end of the known path, waiting for samples
+  kStopping = 6,         ///< braking on the current path after request_stop()
+  kNotReset = -1,        ///< step() before a successful reset(): nothing to command, output not valid
   kTargetRejected = -2,  ///< this cycle: a submitted move could not be followed from the current state
                          ///< (its path leaves the stroke); the planner stops on the current path instead
   kNumericalError = -3,  ///< a non-finite value appeared; the last good command is held (reset needed)
 };
 const char* to_string(Status status) noexcept;
-inline bool is_error(Status status) noexcept { return static_cast<int>(status) < 0; }
+inline bool is_error(Status status) noexcept {
+  return static_cast<int>(status) < 0;
+}
 
 /// A move request: go to `pose` in `duration` seconds (cosine law of eq 67, stretched), or as fast as
 /// the limits allow when duration <= 0. `id` is echoed in the output (0 = none).
@@ -126,13 +128,13 @@ class PreparedSample {
 /// What push_sample() did with a sample.
 enum class SampleResult : std::uint8_t {
   kAccepted = 0,
-  kInvalid,           ///< not made by validate_sample, or the planner is not reset / in fault
-  kBusy,              ///< path mode: a new stream needs the platform at rest (a move or stop runs)
-  kTimeNotIncreasing, ///< path mode: the time is not after the previous sample's
-  kBufferFull,        ///< path mode: no room for the sample in the stream ring
-  kLeavesStroke,      ///< path mode: the path segment through the sample leaves the stroke
-  kTooFarBehind,      ///< path mode: playback is more than stream_max_lag behind the sample
-  kModeMismatch,      ///< the sample's mode differs from the running stream's
+  kInvalid,            ///< not made by validate_sample, or the planner is not reset / in fault
+  kBusy,               ///< path mode: a new stream needs the platform at rest (a move or stop runs)
+  kTimeNotIncreasing,  ///< path mode: the time is not after the previous sample's
+  kBufferFull,         ///< path mode: no room for the sample in the stream ring
+  kLeavesStroke,       ///< path mode: the path segment through the sample leaves the stroke
+  kTooFarBehind,       ///< path mode: playback is more than stream_max_lag behind the sample
+  kModeMismatch,       ///< the sample's mode differs from the running stream's
 };
 const char* to_string(SampleResult result) noexcept;
 
@@ -149,56 +151,57 @@ struct PlannerCounters {
   std::uint64_t cycles = 0;
   /// No next commanded length within both limits existed (see planner.hpp, phase 6; docs/planner.md)
   std::uint64_t infeasible_cycles = 0;
-  std::uint64_t empty_bounds_cycles = 0;  ///< a+ < a- at (s, sdot) (the filter used least violation)
-  std::uint64_t length_guard_cycles = 0;  ///< s_k+1 corrected by the commanded-length guard
-  std::uint64_t converted_cycles = 0;    ///< same-signed bounds handled by the converter
+  std::uint64_t empty_bounds_cycles = 0;    ///< a+ < a- at (s, sdot) (the filter used least violation)
+  std::uint64_t length_guard_cycles = 0;    ///< s_k+1 corrected by the commanded-length guard
+  std::uint64_t converted_cycles = 0;       ///< same-signed bounds handled by the converter
   std::uint64_t velocity_guard_cycles = 0;  ///< sdot lowered so that the next leg velocities stay in limit
-  std::uint64_t acceleration_violation_cycles = 0;  ///< commanded |a_i| above the limit (all on infeasible cycles)
-  std::uint64_t velocity_violation_cycles = 0;      ///< commanded |v_i| above the limit (stays 0)
-  std::uint64_t end_clamp_cycles = 0;    ///< s would have passed the end of the known path and was clamped
-  std::uint64_t moves = 0;               ///< moves adopted
-  std::uint64_t retargets = 0;           ///< moves adopted while moving (blend paths)
-  std::uint64_t rejected_moves = 0;      ///< submitted moves rejected at adoption
-  std::uint64_t deferred_moves = 0;      ///< retargets that stopped first (no feasible blend), then moved
-  std::uint64_t stream_samples = 0;      ///< samples appended to the stream path
-  std::uint64_t rejected_samples = 0;    ///< samples refused, every reason (SampleResult other than kAccepted)
-  std::uint64_t refused_lag = 0;         ///< of those: kTooFarBehind (path mode fell behind)
-  std::uint64_t refused_buffer_full = 0; ///< of those: kBufferFull
-  std::uint64_t dropped_samples = 0;     ///< follow mode: samples superseded by a newer one before being reached
-  std::uint64_t clipped_samples = 0;     ///< follow mode: samples clipped to a feasible pose by the validator
-  std::uint64_t stops = 0;               ///< request_stop() calls honoured
+  std::uint64_t acceleration_violation_cycles =
+      0;  ///< commanded |a_i| above the limit (all on infeasible cycles)
+  std::uint64_t velocity_violation_cycles = 0;  ///< commanded |v_i| above the limit (stays 0)
+  std::uint64_t end_clamp_cycles = 0;  ///< s would have passed the end of the known path and was clamped
+  std::uint64_t moves = 0;             ///< moves adopted
+  std::uint64_t retargets = 0;         ///< moves adopted while moving (blend paths)
+  std::uint64_t rejected_moves = 0;    ///< submitted moves rejected at adoption
+  std::uint64_t deferred_moves = 0;    ///< retargets that stopped first (no feasible blend), then moved
+  std::uint64_t stream_samples = 0;    ///< samples appended to the stream path
+  std::uint64_t rejected_samples = 0;  ///< samples refused, every reason (SampleResult other than kAccepted)
+  std::uint64_t refused_lag = 0;       ///< of those: kTooFarBehind (path mode fell behind)
+  std::uint64_t refused_buffer_full = 0;  ///< of those: kBufferFull
+  std::uint64_t dropped_samples = 0;  ///< follow mode: samples superseded by a newer one before being reached
+  std::uint64_t clipped_samples = 0;  ///< follow mode: samples clipped to a feasible pose by the validator
+  std::uint64_t stops = 0;            ///< request_stop() calls honoured
 };
 
 /// Everything about one cycle (also the telemetry snapshot). Units: s [-], sdot [1/s], sddot [1/s^2].
 struct PlannerOutput {
   Status status = Status::kNotReset;
-  double time = 0;          ///< planner time of this row [s] since reset
-  double o = 0, odot = 0;   ///< reference (after the eq 31 saturation of odot)
+  double time = 0;         ///< planner time of this row [s] since reset
+  double o = 0, odot = 0;  ///< reference (after the eq 31 saturation of odot)
   double s = 0, sdot = 0, sddot = 0;
-  double s_end = 0;         ///< end of the known local path
-  PathBounds bounds;        ///< v+, va+, V+, a-, a+ at (s, sdot)
-  double v_scaled = 0;      ///< lambda_v min(v+, 0.95 va+) (planned_speed_bound, bounds.hpp) [1/s]
-  double v_filter = 0;      ///< velocity bound given to the filter: min(v_scaled, stopping bound) [1/s]
-  double lambda_v = 1;      ///< velocity scaling coefficient (eq 66)
-  double kappa = 0;         ///< dimensionless condition number at the pose (eq 58)
+  double s_end = 0;     ///< end of the known local path
+  PathBounds bounds;    ///< v+, va+, V+, a-, a+ at (s, sdot)
+  double v_scaled = 0;  ///< lambda_v min(v+, 0.95 va+) (planned_speed_bound, bounds.hpp) [1/s]
+  double v_filter = 0;  ///< velocity bound given to the filter: min(v_scaled, stopping bound) [1/s]
+  double lambda_v = 1;  ///< velocity scaling coefficient (eq 66)
+  double kappa = 0;     ///< dimensionless condition number at the pose (eq 58)
   WorkspaceLevel level = WorkspaceLevel::kOutside;
-  Pose pose = Pose::Zero();  ///< commanded pose P(s)
-  LegVector lengths = LegVector::Zero();        ///< commanded leg lengths T(s) [m]
+  Pose pose = Pose::Zero();               ///< commanded pose P(s)
+  LegVector lengths = LegVector::Zero();  ///< commanded leg lengths T(s) [m]
   /// Commanded: (l_k - l_k-1) / Ts, the backward difference of the commanded lengths [m/s]
   LegVector velocities = LegVector::Zero();
   /// Commanded: (l_k+1 - 2 l_k + l_k-1) / Ts^2, the second difference of the commanded lengths [m/s^2]
   LegVector accelerations = LegVector::Zero();
   LegVector path_velocities = LegVector::Zero();     ///< the planner's model: T'(s) sdot [m/s]
   LegVector path_accelerations = LegVector::Zero();  ///< the planner's model: T' sddot + T'' sdot^2 [m/s^2]
-  double velocity_ratio = 0;      ///< max_i |velocities_i| / limit (commanded)
-  double acceleration_ratio = 0;  ///< max_i |accelerations_i| / limit (commanded)
-  bool infeasible = false;        ///< no next commanded length within both limits existed (phase 6)
-  bool converted = false;         ///< converter active this cycle
-  bool velocity_guarded = false;  ///< sdot_k+1 lowered this cycle (leg velocity model)
-  bool length_guarded = false;    ///< s_k+1 corrected by the commanded-length guard this cycle
+  double velocity_ratio = 0;                         ///< max_i |velocities_i| / limit (commanded)
+  double acceleration_ratio = 0;                     ///< max_i |accelerations_i| / limit (commanded)
+  bool infeasible = false;              ///< no next commanded length within both limits existed (phase 6)
+  bool converted = false;               ///< converter active this cycle
+  bool velocity_guarded = false;        ///< sdot_k+1 lowered this cycle (leg velocity model)
+  bool length_guarded = false;          ///< s_k+1 corrected by the commanded-length guard this cycle
   bool acceleration_violation = false;  ///< acceleration_ratio above 1 (+ tolerance) this cycle
-  std::uint32_t path_id = 0;      ///< increments whenever a new local path is adopted
-  std::uint64_t target_id = 0;    ///< MoveRequest::id of the current move (0 for streams / none)
+  std::uint32_t path_id = 0;            ///< increments whenever a new local path is adopted
+  std::uint64_t target_id = 0;          ///< MoveRequest::id of the current move (0 for streams / none)
   StreamMode stream_mode = StreamMode::kPath;  ///< mode of the current (or last) stream
   /// Streaming lag [s]. Path mode: newest sample time minus the sample time at s (includes
   /// stream_delay). Follow mode: arrival of the newest sample minus arrival of the recent sample
@@ -274,34 +277,34 @@ class Planner {
     double lambda = 1, kappa = 0, v_scaled = 0, v_filter = 0;
     WorkspaceLevel level = WorkspaceLevel::kOutside;
     Reference ref;
-    double sddot = 0;  // what happens to sdot over the period
+    double sddot = 0;   // what happens to sdot over the period
     FilterState state;  // (s, sdot) at k+1
     Eval next;          // the path and legs at s_k+1
     bool converted = false, velocity_guarded = false, length_guarded = false, infeasible = false;
     bool end_clamped = false;
   };
   struct FollowState {
-    bool active = false;       // a follow stream runs
-    bool ending = false;       // end_stream() or silence: finish at the last target
-    PreparedSample pending;    // newest sample, not adopted yet
-    double last_arrival = 0;   // planner time of the newest sample [s]
+    bool active = false;      // a follow stream runs
+    bool ending = false;      // end_stream() or silence: finish at the last target
+    PreparedSample pending;   // newest sample, not adopted yet
+    double last_arrival = 0;  // planner time of the newest sample [s]
   };
   struct RecentSample {
     Pose pose = Pose::Zero();
     double arrival = 0;  // planner time [s]
   };
   static constexpr std::size_t kRecentSamples = 256;  // follow lag: the samples searched for the pose
-  static constexpr int kMoveProfileNodes = 33;       // braking profile of a move or blend
+  static constexpr int kMoveProfileNodes = 33;        // braking profile of a move or blend
   /// Braking profile of a path-mode stream: a node every 3 mm of leg travel (up to 129 nodes: 0.38 m
   /// ahead, several stopping distances).
   static constexpr double kStreamProfileLegStep = 0.003;
-  static constexpr int kSegmentStrokeChecks = 4;     // points checked on each new stream segment
+  static constexpr int kSegmentStrokeChecks = 4;  // points checked on each new stream segment
   // A follow target is adopted every few cycles, so its blend is checked more coarsely (the
   // commanded-length guard keeps the stroke hard on every cycle anyway).
-  static constexpr int kFollowStrokeChecks = 8;      // points checked on a follow blend
-  static constexpr int kFollowProfileNodes = 9;      // braking profile of a follow blend
-  static constexpr int kGuardIterations = 8;         // Newton steps of the commanded-length guard
-  static constexpr int kGoldenIterations = 40;       // least-excess search when none is admissible
+  static constexpr int kFollowStrokeChecks = 8;  // points checked on a follow blend
+  static constexpr int kFollowProfileNodes = 9;  // braking profile of a follow blend
+  static constexpr int kGuardIterations = 8;     // Newton steps of the commanded-length guard
+  static constexpr int kGoldenIterations = 40;   // least-excess search when none is admissible
   /// The guard aims this far inside the limits (relative), so that round-off never crosses them.
   static constexpr double kGuardMargin = 1e-7;
   /// Newton aims this fraction of one cycle's acceleration window inside the violated bound.
@@ -311,7 +314,8 @@ class Planner {
   static constexpr double kEndRoundOff = 1e-12;      // relative slack of the end-of-path landing test
   static constexpr double kMovingSpeed = 1e-12;      // pose speed below this counts as at rest [m/s]
   static constexpr double kMinBlendTangent = 1e-6;   // shortest blend start tangent [m]
-  static constexpr double kRegularStartSlack = 1e-9; // a blend start at V+ (1 + this) still counts as regular
+  static constexpr double kRegularStartSlack =
+      1e-9;  // a blend start at V+ (1 + this) still counts as regular
 
   void evaluate(double s, Eval& e) const noexcept;
   /// Samples `path` at n + 1 evenly spaced points of [a, b]: the index of the first point outside the
@@ -319,10 +323,13 @@ class Planner {
   int first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l) const noexcept;
   /// A line (at rest) or a blend (moving) to `target`; false when none stays in the stroke and starts
   /// regular. Builds the braking profile.
-  bool adopt_target(const Pose& target, double duration, std::uint64_t id, int stroke_checks, int profile_nodes) noexcept;
+  bool adopt_target(const Pose& target, double duration, std::uint64_t id, int stroke_checks,
+                    int profile_nodes) noexcept;
   void adopt_move(const PreparedMove& move) noexcept;
   BrakingProfile& profile() noexcept { return profiles_[static_cast<std::size_t>(active_profile_)]; }
-  BrakingProfile* spare_profile() noexcept { return &profiles_[static_cast<std::size_t>(active_profile_ ^ 1)]; }
+  BrakingProfile* spare_profile() noexcept {
+    return &profiles_[static_cast<std::size_t>(active_profile_ ^ 1)];
+  }
   void adopt_follow_target() noexcept;
   void remember_sample(const Pose& pose, double time) noexcept;
   SampleResult refuse(SampleResult why) noexcept;
@@ -350,7 +357,7 @@ class Planner {
 
   Mode mode_ = Mode::kUninitialised;
   LocalPath path_;
-  LocalPath probe_;          // scratch for checking candidate paths (no stream data used)
+  LocalPath probe_;  // scratch for checking candidate paths (no stream data used)
   // Speed limit from which the end of path_ is reachable at rest (profiles_[active_profile_]; a blend
   // candidate's profile is built in the other one, which becomes the active one when it is adopted).
   std::array<BrakingProfile, 2> profiles_{};
@@ -366,8 +373,8 @@ class Planner {
   bool stop_requested_ = false;
   bool stream_end_requested_ = false;
   bool rejected_this_cycle_ = false;
-  bool deferred_ = false;    // pending_ waits for the stop that its blend needed
-  double angle_radius_ = 1;  // weight of angles against positions when sizing blend tangents [m/rad]
+  bool deferred_ = false;           // pending_ waits for the stop that its blend needed
+  double angle_radius_ = 1;         // weight of angles against positions when sizing blend tangents [m/rad]
   double stream_clock_offset_ = 0;  // stream time = planner time + offset
   std::int64_t stream_cursor_ = 0;  // control point whose time interval holds the reference
   std::uint32_t path_id_ = 0;
