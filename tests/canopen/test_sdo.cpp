@@ -92,6 +92,16 @@ TEST(SdoClient, AbortIsFinal) {
 }
 
 namespace {
+/// The abort code a call ends with (0: none, 1: another failure).
+std::uint32_t abort_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const CanopenError& e) {
+    return e.failure().kind == FailureKind::kSdoAbort ? e.failure().code : 1;
+  }
+  return 0;
+}
+
 CanFrame raw(std::uint32_t id, std::initializer_list<int> bytes) {
   CanFrame f;
   f.id = id;
@@ -101,14 +111,6 @@ CanFrame raw(std::uint32_t id, std::initializer_list<int> bytes) {
   return f;
 }
 
-std::uint32_t abort_code_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const CanopenError& e) {
-    return e.failure().kind == FailureKind::kSdoAbort ? e.failure().code : 1;
-  }
-  return 0;
-}
 }  // namespace
 
 // The server side written out by hand (CiA 301 byte layout): 0x1008 = "stewart drive" in two segments.
@@ -137,25 +139,25 @@ TEST(SdoClient, SegmentedUploadErrorsAreAbortedWithTheStandardCode) {
   link.answers.push_back({raw(0x585, {0x41, 0x08, 0x10, 0x00, 13, 0, 0, 0})});
   link.answers.push_back({raw(0x585, {0x00, 's', 't', 'e', 'w', 'a', 'r', 't'})});
   link.answers.push_back({raw(0x585, {0x03, ' ', 'd', 'r', 'i', 'v', 'e', 0})});
-  EXPECT_EQ(abort_code_of([&] { client.upload_bytes(5, 0x1008, 0); }), 0x05030000u);
+  EXPECT_EQ(abort_of([&] { client.upload_bytes(5, 0x1008, 0); }), 0x05030000u);
   EXPECT_EQ(link.sent.back(), encode_sdo_abort(5, 0x1008, 0, 0x05030000, true));
   // 13 bytes announced, 10 sent
   link.answers.push_back({raw(0x585, {0x41, 0x08, 0x10, 0x00, 13, 0, 0, 0})});
   link.answers.push_back({raw(0x585, {0x00, 's', 't', 'e', 'w', 'a', 'r', 't'})});
   link.answers.push_back({raw(0x585, {0x19, ' ', 'd', 'r', 0, 0, 0, 0})});
-  EXPECT_EQ(abort_code_of([&] { client.upload_bytes(5, 0x1008, 0); }), 0x06070013u);
+  EXPECT_EQ(abort_of([&] { client.upload_bytes(5, 0x1008, 0); }), 0x06070013u);
   EXPECT_EQ(link.sent.back(), encode_sdo_abort(5, 0x1008, 0, 0x06070013, true));
   // more than kMaxBytes announced
   link.answers.push_back({raw(0x585, {0x41, 0x08, 0x10, 0x00, 0x00, 0x00, 0x01, 0x00})});
-  EXPECT_EQ(abort_code_of([&] { client.upload_bytes(5, 0x1008, 0); }), 0x05040005u);
+  EXPECT_EQ(abort_of([&] { client.upload_bytes(5, 0x1008, 0); }), 0x05040005u);
   // the server aborts in the middle
   link.answers.push_back({raw(0x585, {0x41, 0x08, 0x10, 0x00, 13, 0, 0, 0})});
   link.answers.push_back({encode_sdo_abort(5, 0x1008, 0, 0x08000020, false)});
-  EXPECT_EQ(abort_code_of([&] { client.upload_bytes(5, 0x1008, 0); }), 0x08000020u);
+  EXPECT_EQ(abort_of([&] { client.upload_bytes(5, 0x1008, 0); }), 0x08000020u);
   // a string where a number of 1..4 bytes is expected
   link.answers.push_back({raw(0x585, {0x41, 0x08, 0x10, 0x00, 5, 0, 0, 0})});
   link.answers.push_back({raw(0x585, {0x05, 'a', 'b', 'c', 'd', 'e', 0, 0})});
-  EXPECT_EQ(abort_code_of([&] { client.upload(5, 0x1008, 0); }), 0x06070012u);
+  EXPECT_EQ(abort_of([&] { client.upload(5, 0x1008, 0); }), 0x06070012u);
 }
 
 TEST(SdoClient, SegmentedDownloadOfTenBytes) {
@@ -174,7 +176,7 @@ TEST(SdoClient, SegmentedDownloadOfTenBytes) {
   link.answers.push_back({raw(0x582, {0x60, 0x00, 0x20, 0x00, 0, 0, 0, 0})});
   link.answers.push_back({raw(0x582, {0x20, 0, 0, 0, 0, 0, 0, 0})});
   link.answers.push_back({raw(0x582, {0x20, 0, 0, 0, 0, 0, 0, 0})});
-  EXPECT_EQ(abort_code_of([&] {
+  EXPECT_EQ(abort_of([&] {
               client.download_bytes(2, 0x2000, 0, std::vector<std::uint8_t>(text.begin(), text.end()));
             }),
             0x05030000u);
@@ -226,14 +228,6 @@ class RigLink : public SdoLink {
   test::CanopenRig& rig_;
 };
 
-std::uint32_t abort_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const CanopenError& e) {
-    return e.failure().kind == FailureKind::kSdoAbort ? e.failure().code : 1;
-  }
-  return 0;
-}
 }  // namespace
 
 TEST(SimulatedDriveSdo, AnswersTheConfiguredObjectsAndAbortsTheRest) {
