@@ -86,7 +86,10 @@ TEST(SimulatedDriveAbortConnection, NoActionKeepsFollowingTheLastCommand) {
   const LegVector last = boot_and_move(rig);
   const Trace t = kill_master(rig, 0, 200);
   EXPECT_EQ(t.left_operation(), -1);              // still enabled, 0.4 s after the master died
-  EXPECT_NEAR(t.position.back(), last[0], 2e-6);  // and standing on the last target it got
+  // Standing on the last target a SYNC handed it: the RPDO of the master's final cycle waits for the SYNC
+  // that would have started the next one (one cycle of latency), so leg 1 stops one step (0.12 m/s x 2 ms,
+  // moving down) short of the last target sent.
+  EXPECT_NEAR(t.position.back(), last[0] + 0.12 * kDt, 2e-6);
   EXPECT_EQ(rig.drives().snapshot(0).last_error, emcy_code::kHeartbeat);  // the loss is reported all the same
 }
 
