@@ -1,3 +1,5 @@
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 cmake_minimum_required(VERSION 3.25)
 project(stewartd VERSION 0.1.0 DESCRIPTION "Motion controller for electric-cylinder Stewart platforms" LANGUAGES CXX)
 

@@ -1,3 +1,5 @@
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # The Debian package `stewartd` (component runtime), built by `cpack -G DEB` in a build tree configured
 # with CMAKE_INSTALL_PREFIX=/usr; tools/build-deb.sh does that with Debian's hardening flags.
 # What it holds and how a rig is installed and upgraded: docs/packaging.md.

@@ -1,3 +1,5 @@
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # Install rules (locations: StewartInstallDirs.cmake).
 #   component runtime: what a rig needs (daemon, client, rig tools, configs, unit, sysusers entry, docs,
 #                      man pages); the Debian package stewartd (StewartDebian.cmake)

@@ -1,3 +1,5 @@
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # Install locations (GNUInstallDirs) and the paths the installed programs look for at run time.
 # With CMAKE_INSTALL_PREFIX=/usr (the Debian package) configs go to /etc/stewartd and the unit to
 # /lib/systemd/system; with any other prefix everything stays under the prefix.

@@ -1,3 +1,5 @@
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # Warning and sanitizer settings shared by every target through the interface target stewart::warnings.
 add_library(stewart_warnings INTERFACE)
 add_library(stewart::warnings ALIAS stewart_warnings)

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The actuator HAL: the six cylinders as the daemon sees them. Lifecycle (configure, activate,
 // deactivate) runs outside the loop thread and may block, allocate and throw; the cycle calls (read,

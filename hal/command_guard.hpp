@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The HAL's last line in front of the bus: every leg command is checked against the stroke (minus the
 // supervision margin) and against the velocity limit as a step from the previous command. A command

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Faults the virtual backend can inject into one simulated drive (tests and demos; never on real
 // drives). One definition for the HAL and the command protocol (inject_fault), which names them

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The `supervision:` config section: what the master and the HAL's last line check every cycle, and
 // how start-up treats drives it finds already enabled. Parsing is set-up code (allocates, throws

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # Builds the stewartd Debian package from this tree: a release build with Debian's hardening flags
 # (dpkg-buildflags, hardening=+all), installed under /usr, packed by CPack's DEB generator.
 #   tools/build-deb.sh [--build-dir DIR]      (default build-deb; the .deb lands in DIR/)

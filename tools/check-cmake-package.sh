@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # Checks the CMake package `stewart` as a user of the core library gets it: installs the component `dev`
 # of a configured build tree into a temporary prefix, configures examples/ against that prefix only
 # (find_package(stewart) -> stewart::core and its dependencies), builds it, runs plan_move on the

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # Checks the stewartd Debian package (tools/build-deb.sh makes it):
 #   1. lintian: no error or warning (accepted tags are overridden in packaging/lintian-overrides with
 #      the reason; docs/packaging.md lists them)

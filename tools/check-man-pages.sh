@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # The hand-written man pages must name every option and subcommand the programs accept: compares
 # `stewartd --help` and `stewartctl [SUBCOMMAND] --help` with stewartd(8) and stewartctl(1).
 #   tools/check-man-pages.sh STEWARTD STEWARTD_PAGE STEWARTCTL STEWARTCTL_PAGE   (pages: roff, or .gz)

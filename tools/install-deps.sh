@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # Installs every Debian package stewartd needs to build, test, run the demo and run the vcan VM tests.
 # Idempotent and quiet: prints nothing and touches nothing when all packages are already installed.
 set -euo pipefail

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # The README's main command: builds stewartd and stewartctl, starts the daemon on the virtual rig (the
 # paper's platform, six simulated CiA 402 drives behind the CANopen master), drives a demo through
 # stewartctl (enable, three moves, a 6 s pose stream, home), ends with 4 s of motion-software input over

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # The whole test suite, from a clean clone on a fresh Debian 12 machine:
 #   1. installs the Debian packages (tools/install-deps.sh)
 #   2. release build with warnings as errors, all GoogleTest suites and property tests (ctest)

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // plan_move: plans one move offline with the stewartd planner from the installed CMake package
 // `stewart` and prints when it arrives and how close the legs came to their limits.
 //   plan_move RIG_FILE [x y z roll pitch yaw]   (target in m and degrees; default: 5 cm in x and

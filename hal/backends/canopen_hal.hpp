@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Backend `canopen`: the CiA 402 master on the SocketCAN interface named in the config (canopen.interface,
 // can0 on the rig), in front of the six real drives.

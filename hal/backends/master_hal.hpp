@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The ActuatorHal of both backends: the CiA 402 master (hal/canopen) in front of six drives on a CAN
 // bus. The backends differ only in what is behind the bus: real drives on SocketCAN (CanopenHal) or the

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Backend `virtual`: the same CiA 402 master as on the rig, in front of six simulated drives
 // (hal/virtual). When canopen.interface names a CAN interface that can be opened here (vcan0), master

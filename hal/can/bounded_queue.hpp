@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A fixed-capacity multi-producer multi-consumer FIFO (D. Vyukov's bounded queue: one sequence number
 // per cell). The storage is allocated once in the constructor; push and pop never allocate, never take

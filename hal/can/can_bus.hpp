@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The CAN bus interface every layer above talks to: one endpoint on a bus. Implementations:
 // SocketCanBus (raw socket on can0 / vcan0) and the in-process VirtualBus endpoints (tests, and the

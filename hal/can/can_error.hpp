@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // SocketCAN error frames (linux/can/error.h layout): the frames a CAN controller reports when its
 // fault-confinement state changes. SocketCanBus decodes them into its bus state and counters; the

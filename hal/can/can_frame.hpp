@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // One classic CAN frame (11-bit or 29-bit id, 0..8 data bytes). Plain value type, RT-safe.
 

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The candump log format, as `candump -l` writes and `canplayer` / `log2asc` read it:
 //   (1702461234.123456) vcan0 181#2700E8030000

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Fault injection for the in-process virtual bus: drop the n-th frame, drop or delay frames whose
 // identifier matches an id/mask. One injector judges every frame sent through the bus (bus-wide) and

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A CanBus decorator that records every frame sent (successfully) and received through it in candump
 // log format, e.g. to compare a session with a `candump -l` capture or replay it with canplayer.

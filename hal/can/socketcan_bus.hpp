@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // SocketCAN backend: one raw CAN socket (PF_CAN, SOCK_RAW, CAN_RAW) bound to a named interface, can0
 // on the rig and vcan0 in tests. Classic CAN frames only.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The in-process virtual CAN bus: several endpoints on one bus, each an implementation of CanBus.
 // Every frame one endpoint sends is received by all the others (not by itself, like SocketCAN's

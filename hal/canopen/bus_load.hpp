@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // CAN bus load of the configured cycle, from the worst-case stuffed length of classic frames with
 // 11-bit ids (docs/design.md, bus budget): 8n + 47 + floor((34 + 8n - 1) / 4) bits for n data bytes. Set-up code;

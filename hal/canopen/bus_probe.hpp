@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // What is on a live CANopen bus, read without changing anything (for `stewartd --check-config
 // --probe-bus`): heartbeats heard, and per configured drive its device type, 0x1018 identity, name

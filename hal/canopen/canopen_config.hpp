@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The `canopen:` config section: bus, node ids, timing of heartbeats / SDO / enable, unit conversion
 // metres <-> drive counts per drive, and the parameters of the simulated drives. Parsing is set-up

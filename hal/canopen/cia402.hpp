@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // CiA 402 drive profile facts shared by the master and the simulated drives: the power state machine's
 // states as read from the statusword (0x6041), the controlword (0x6040) commands, the objects used.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // CANopen (CiA 301) predefined connection set: COB-ID = function code + node id. RT-safe constexpr helpers.
 

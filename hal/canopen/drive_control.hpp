@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The master's side of the CiA 402 power state machine for one drive: turns the request (enable,
 // disable, quick stop, fault reset) and the drive's statusword into the next controlword, watches every

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The CiA 402 objects the master writes to every drive at configuration, computed from the
 // `drive_objects:` settings and the rig's leg limits, in the drive's units (counts, counts/s,

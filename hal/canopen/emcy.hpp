@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Emergency messages (CiA 301): 0x080 + node, error code (2 bytes LE), error register (0x1001), 5 vendor
 // bytes. RT-safe: noexcept, no allocation.

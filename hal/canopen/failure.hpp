@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Why a drive (or the whole CANopen link) is in a fault state. A small value type written on the RT
 // thread; describe() turns it into text off the RT thread. CanopenError carries one out of set-up code.

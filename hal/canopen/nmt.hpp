@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Network management frames (CiA 301): NMT node control, heartbeat (and boot-up), SYNC.
 // Encoders and decoders are RT-safe: noexcept, no allocation.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The two process data objects stewartd uses per drive (docs/design.md, bus budget): one 6-byte RPDO
 // (controlword 0x6040 + target position 0x607A) and one 6-byte TPDO (statusword 0x6041 + actual

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // SDO frames (CiA 301 7.2.4.3): expedited download (write) and upload (read) of up to 4 bytes, the
 // segmented transfer for longer objects (strings, domains: an initiate frame with the size, then

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Blocking SDO client (set-up code: may block, allocate and throw; never used on the RT thread, and by
 // the master only outside Operational). One transfer at a time per client. Objects of up to 4 bytes go

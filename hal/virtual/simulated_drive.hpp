@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // One simulated CiA 402 servo drive (a CANopen slave) for the virtual rig, the tests and
 // stewart-drivesim: boot-up, NMT, an SDO server (expedited and segmented) for the objects the master

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The six simulated drives of a rig on one bus endpoint: what the daemon's virtual backend and
 // stewart-drivesim run. Either step-by-step with a manual clock (deterministic tests: step(now)), or on

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Basic fixed-size types shared by every layer. Six legs, six pose coordinates: everything is a
 // fixed-size Eigen type, so nothing on the RT path allocates.

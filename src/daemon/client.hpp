@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Client side of the command socket (stewartctl, the daemon tests, the demo): connect, send request
 // lines, read response lines with a time-out. Non-RT; throws std::runtime_error with the reason.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The local command socket: a Unix stream socket (path and mode from the config), newline-delimited
 // JSON, several clients at once, served by one non-RT thread with poll(). Each client has a request

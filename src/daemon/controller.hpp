@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The body of one 2 ms cycle (docs/design.md, "One control cycle"): read the HAL, take commands
 // from the lock-free queue, run the safety checks and the planner step, write the HAL, publish the

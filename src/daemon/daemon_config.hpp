@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The deployment config of stewartd (config/stewartd-*.yaml): which rig file, which HAL backend, the
 // CANopen bus, and the daemon's own settings. Validated once at start-up; every error names

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Fixed-size histogram of durations (loop lateness, per-step compute time). Bins are 1 us wide up to
 // 200 us, 10 us up to 2 ms and 100 us up to 20 ms, with one overflow bin, so quantiles are exact to the

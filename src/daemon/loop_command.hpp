@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // What the command server hands to the loop thread (through an SpscQueue) and what the loop answers.
 // Plain fixed-size values: targets are validated off the RT thread first (planner::PreparedMove /

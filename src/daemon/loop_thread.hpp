@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The fixed-rate loop thread: sleeps to absolute deadlines on CLOCK_MONOTONIC (clock_nanosleep
 // TIMER_ABSTIME), runs one Controller::cycle per period, measures the wake-up lateness and the compute

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // stewartd: the motion controller daemon. Start-up (config, rig model, HAL), then three threads: the
 // 500 Hz loop (RT), the command server, and housekeeping (loop log events, recorder, systemd watchdog).
 // The main thread waits for SIGTERM / SIGINT and runs the orderly shutdown: stop on the path, disable

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The command protocol shared by stewartd and stewartctl: one JSON object per line in each direction
 // over a Unix stream socket. Requests: {"cmd": "<name>", "id": <integer, optional, echoed>, ...fields}.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Real-time settings of the loop thread: SCHED_FIFO priority, memory locking and CPU affinity. Each is a
 // config setting; when the system refuses it (no CAP_SYS_NICE / RLIMIT_RTPRIO, RLIMIT_MEMLOCK too low,

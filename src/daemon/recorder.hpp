@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The run recorder: the loop thread pushes one fixed-size row per cycle into a lock-free ring while a
 // recording is active; a non-RT thread drains the ring to a CSV file (`record start PATH` / `record

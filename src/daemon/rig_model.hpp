@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Everything the planner needs, built once at start-up from the deployment config: kinematics, the
 // workspace map (built, or loaded from workspace.map_file), the velocity regulation and the planner.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Log hand-off from the loop thread: the RT side pushes fixed-size events (a format string literal and
 // up to two integer and two floating-point arguments) into a lock-free ring; a non-RT thread formats

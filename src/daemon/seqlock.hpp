@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Single-writer sequence lock for the telemetry snapshot: the loop thread publishes a whole struct every
 // cycle without ever waiting; readers (command server, watchdog) retry until they saw a consistent copy.

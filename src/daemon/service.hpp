@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The daemon side of the protocol: turns validated requests into loop commands and loop answers into
 // responses. Runs on the command server's thread (non-RT). Targets are checked here, off the RT path,

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Bounded single-producer / single-consumer queue of plain values (no owning members: copying one must
 // not allocate, which trivial destructibility enforces for the usual suspects such as std::string). It carries commands from

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Admission of stream samples before they go to the loop, shared by every stream source (the socket's
 // `stream` command, the UDP input): samples closer together than the stream time-out belong to one

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The loop's state as the rest of the daemon sees it: one trivially copyable snapshot published through
 // a seqlock every cycle (status, watchdog, server-side checks), and the loop-timing figures.

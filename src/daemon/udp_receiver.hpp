@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The UDP input (config inputs.udp, docs/inputs.md): one non-RT thread that reads motion-software
 // datagrams from a non-blocking socket with poll() and recvmmsg(), and hands each valid target to the

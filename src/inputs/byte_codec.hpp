@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Unsigned integers of 1..4 bytes and float32 in either byte order, from and to byte spans. Internal to
 // the decoders: noexcept, no allocation; callers check the lengths.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Throughput of the CAN bus backends: frames per second through the in-process virtual bus (same
 // thread, and sender -> receiver across threads), through the candump logging decorator, and through
 // SocketCAN on vcan0 where it exists (in the VM: tools/vcan-vm/vm-run.sh ... -- bench_can_bus).

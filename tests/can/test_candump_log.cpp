@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // candump log format: hand-written lines from `candump -l`, malformed lines, random round trips,
 // compatibility with can-utils' own parser (canplayer / log2asc), and the logging bus decorator.
 #include "hal/can/candump_log.hpp"

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // SocketCanBus set-up errors that can be checked on any kernel: the message must say what is missing
 // and how to get it, not just print errno. On a kernel without CAN (these build machines) that is the
 // "no CAN support" message; on one with CAN, the missing / non-CAN interface messages.

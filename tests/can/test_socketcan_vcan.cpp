@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // SocketCanBus on a real kernel CAN stack (vcan0; vcan1 present but down for the "down" test). Runs
 // where vcan0 exists (tools/vcan-vm/run-vcan-tests.sh creates it, in a VM when the host cannot) and
 // skips with the reason elsewhere. ctest label "vcan".

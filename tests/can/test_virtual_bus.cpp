@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The in-process virtual bus: broadcast, deadlines, fault injection by count, overflow, bus states.
 #include "hal/can/virtual_bus.hpp"
 

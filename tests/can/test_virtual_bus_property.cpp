@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Random schedules on the virtual bus against a reference model: random endpoints and ring sizes,
 // random senders and frames, drop-n-th windows and drop-by-id/mask rules (per sender and bus-wide),
 // random partial drains. Every receiver must get exactly the model's frames in the model's order, and

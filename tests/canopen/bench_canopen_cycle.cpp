@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Cost of one master cycle (cycle_read + cycle_write: 6 TPDOs in, 6 RPDOs + SYNC out) on the
 // in-process virtual bus, and of a whole cycle with the six simulated drives answering it. No timer
 // is paused inside the loops (pausing costs more than what is measured).

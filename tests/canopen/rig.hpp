@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Test rig: the master and six simulated drives on one in-process virtual bus, driven step by step
 // with a manual clock, so every test is deterministic (no sleeping threads).

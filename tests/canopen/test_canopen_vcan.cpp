@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The master and the six simulated drives over a real kernel CAN stack (two raw sockets on vcan0),
 // as on a rig. Label "vcan": runs where vcan0 exists (the tools/vcan-vm harness), and reports itself
 // skipped with the reason elsewhere. Generous time-outs: timing under emulation is not faithful.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Frame encoders and decoders against byte vectors written by hand from CiA 301 / CiA 402.
 #include <gtest/gtest.h>
 

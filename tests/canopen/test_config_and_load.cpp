@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Bus-load formula, the canopen config section (file:line:key errors), unit conversion round trips
 // (random cases: --count / --seed) and the master-side CiA 402 state machine.
 #include <gtest/gtest.h>

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The drive objects and the config's sdo lists as the master writes them: every value lands in the
 // simulated drive, every value the drive does not take refuses the start naming the leg, the node, the
 // object and both values; the identity check catches a foreign drive and swapped node ids.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // stewart-drivesim's stdin commands, applied to simulated drives that a master is running.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The master and six simulated drives on the virtual bus: boot, configuration, enable, following,
 // the frame sequence in the candump capture, allocation-free cycles, and every failure path ending in
 // a defined state with a reason.

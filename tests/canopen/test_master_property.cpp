@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Random sessions (count and seed from argv): requests, drive faults, lost heartbeats, silent drives,
 // dropped TPDOs, bus-off episodes and target steps in random order. On every cycle: a drive is in
 // kFault exactly when it has a latched reason; a drive the master has latched for a few cycles is never

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The SDO client (late answers, retries, aborts) against a scripted link, and the simulated drive's
 // SDO server: the right abort for everything it does not support.
 #include <gtest/gtest.h>

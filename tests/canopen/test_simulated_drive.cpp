@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The simulated drive acts on the drive objects the master writes, as a real CiA 402 drive does:
 // 0x6007 on the master's heartbeat loss, 0x1029, 0x605A / 0x605E with their ramps (measured from the
 // drive's velocity), the following error window and time-out, the software position limits, the

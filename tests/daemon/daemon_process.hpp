@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Starts the real stewartd binary for a test (virtual backend, in-process bus) on a private socket and
 // stops it again. The tests then talk to it only through its socket, as a user would.

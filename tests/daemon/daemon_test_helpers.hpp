@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Helpers of the end-to-end daemon tests: configs derived from the virtual one, status polling, and the
 // recorder's CSV with the limit check on the commanded leg lengths (finite differences).

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // End-to-end tests of stewartd: the real binary on the virtual backend (six simulated CiA 402 drives
 // behind the CANopen master, in-process bus), driven only through its command socket.
 #include <gtest/gtest.h>

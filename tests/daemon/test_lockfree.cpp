@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The lock-free hand-offs between the loop thread and the others: the SPSC queue delivers every element
 // once and in order across threads; the seqlock never returns a torn snapshot; the latency histogram's
 // quantiles match a sorted reference to within one bin.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The loop body allocates nothing: Controller::cycle with the virtual backend (CANopen master + six
 // simulated drives on the in-process bus) through enable, a move, a retarget, a stream with its
 // time-out, a stop, an injected fault and the shutdown sequence, at the real 2 ms period. Every heap

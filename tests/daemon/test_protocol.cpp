@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The request parser: every valid command is accepted with its fields, and every kind of bad input gets
 // its own error code and a message naming the field. Random garbage never crashes the parser.
 #include <gtest/gtest.h>

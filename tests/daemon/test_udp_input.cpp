@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // End-to-end tests of the UDP input: the real stewartd on the virtual backend with inputs.udp on,
 // driven by the real stewart-udp-send (60, 200 and 1000 Hz with jitter, 1 % loss and 1 % reordering,
 // motion within and above the leg limits) and by hand-made datagrams (a source outside the allow-list,

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the candump log reader (golden logs, captures replayed by the tests and tools).
 // Any text must parse or fail with a CandumpError whose message starts with "source:line:"; every
 // record read is a valid classic CAN frame, and writing it back gives a line that reads back to the

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: CAN frames from outside into the CANopen master. The master and the six simulated
 // drives share an in-process virtual bus with a third endpoint, the intruder, which sends whatever the
 // input says: heartbeats, TPDOs, EMCYs, SDO answers, NMT commands, SYNCs or any identifier, for any node

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the config loaders. The first byte picks the document: even = a deployment config
 // (rig, hal, canopen, daemon; its rig path resolves against config/ of the source tree), odd = a rig
 // file (geometry, limits, workspace, regulation, planner). Any input must load or fail with a

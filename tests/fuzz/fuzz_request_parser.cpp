@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the command socket's request parser. Any byte string must give exactly one of a
 // valid request or an error with a code and a message, never a crash, hang or exception; a valid
 // request has finite values inside the parser's limits, and every response serialises to one line.

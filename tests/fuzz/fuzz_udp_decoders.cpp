@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // libFuzzer target: the UDP input decoders (axis string in every encoding and byte order plus the text
 // form, DOF packet, JSON datagram). The first byte picks the decoder, the rest is the packet. Any
 // packet must give exactly one of a reason or a sample, never a crash or hang; a decoded sample has

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The axis-string decoder against hand-written bytes: every width and byte order, float32, the text
 // form, header / trailer mismatches, short and long packets, start / stop strings; then encode/decode
 // round trips and hostile bytes (property: --count/--seed).

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The DOF packet and the JSON datagram against hand-written bytes.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The allow-list's networks: parsing with reasons, membership of IPv4, IPv6 and IPv4-mapped sources.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The inputs.udp config section: a typical motion-software setup, the defaults, and errors that name
 // file:line:key.
 #include <gtest/gtest.h>

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Google Benchmark of the per-cycle kinematic work for six legs on the paper's rig:
 //   BM_CycleKinematics: IK + T' + T'' (path_derivatives) + twist Jacobian + kappa  (target < 2 us)
 //   BM_ForwardKinematics: Newton FK from the previous cycle's pose                 (target < 10 us)

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The paper's rig (config/rigs/paper-rig.yaml) for tests, and random-pose helpers.
 

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Deterministic tests of the kinematic core on the paper's rig: geometry and pairing, Euler convention,
 // IK, both Jacobians and J'_s, FK statuses, kappa, and that the RT calls do not allocate.
 #include <gtest/gtest.h>

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Property tests on random feasible poses and paths (count and seed from the command line; ctest runs
 // 10^5 cases): IK -> FK round trip from the previous cycle's pose and from the neutral pose, and the
 // analytic T', T'' against central finite differences.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Loading the rig file: the paper's rig, both geometry forms, and errors that name file:line:key.
 #include "support/error_of.hpp"
 #include <fmt/format.h>

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // One planner step on the paper's rig (path eval, IK + T' + T'', bounds, kappa + lambda_v, filter,
 // braking-profile lookup, commanded-length guard), moving between random feasible targets with
 // retargets, or following a cueing-like follow-mode stream at 100 Hz or 500 Hz (every sample adopted

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // An independent judge of the commanded motion. It sees what goes to the drives, the leg lengths l_k of
 // every row, and judges them by finite differences with the rig's limits:

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The paper's rig with its workspace map and regulation, built once per test binary, and a planner
 // move helper used by the planner tests. The commanded motion is judged by planner/motion_checker.hpp.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Bounds generator against its definition: on random T', T'', sdot, every path acceleration inside
 // [a-, a+] keeps every leg in limits and every one just outside breaks one; v+ and va+ are tight.
 #include <gtest/gtest.h>

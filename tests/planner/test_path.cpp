@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Local paths: derivatives against finite differences, end conditions, C2 joins of the stream spline.
 #include <gtest/gtest.h>
 

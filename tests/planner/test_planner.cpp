@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The planner on the paper's rig: moves, arrival on state-dependent bounds, durations, retargets,
 // rejection, stop requests, streams, and that step() does not allocate.
 #include <gtest/gtest.h>

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The `planner:` section: defaults, values, and errors naming file:line:key.
 #include <gtest/gtest.h>
 

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The limits hold whatever arrives: streams that ask more than the rig can give, stream starts and
 // retarget chains, judged by test::MotionChecker on the commanded leg lengths (finite differences),
 // never on the planner's own derivative columns.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Property tests on the paper's rig (count and seed from argv, see tests/support/property_args.hpp):
 // --count random streams and --count random move / retarget chains, every cycle judged by
 // test::MotionChecker from the commanded leg lengths alone (finite differences; flags of infeasible

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The scaling filter on its own (1-D): minimum-time rest-to-rest, the converter's one-step identity,
 // same-signed bounds, braking to a dropping velocity bound.
 #include <gtest/gtest.h>

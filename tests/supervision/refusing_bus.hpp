@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A CanBus in front of another that refuses sends the way a full SocketCAN TX queue does (ENOBUFS):
 // the frames matching an id/mask, for the next `count` matching sends. The refused frame never reaches

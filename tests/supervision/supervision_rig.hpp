@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Test rig of the supervision tests: the master and six simulated drives on one in-process virtual
 // bus with a manual clock (deterministic), the master sending through a RefusingBus (TX failures on

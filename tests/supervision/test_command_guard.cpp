@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The HAL's last line: commands outside the stroke minus the margin, non-finite commands and steps
 // above the velocity limit are reported with the leg and the figures and never become the last good
 // command; legs whose drive does not follow are not judged.

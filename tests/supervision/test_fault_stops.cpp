@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Property test of the daemon's fault classes: random fault injections (kind, drive, time) during
 // random moves, the controller and the virtual backend (CANopen master + six simulated drives on the
 // in-process bus) stepped on a manual 2 ms clock. From the recorded commands and feedback it checks:

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The master's cycle and supervision against six simulated drives (manual clock): SYNC first and the
 // one-cycle latency, TX failures counted and latched, the TPDO watchdog without SYNC, a TPDO time-out
 // as late feedback (path stop), the host-side following error, EMCY warnings against errors, a drive

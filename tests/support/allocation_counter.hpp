@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Counts heap allocations made by the current thread while a guard is alive. Linking
 // stewart::test_support replaces the global operator new/delete, so any allocation in a supposedly

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Property tests take the number of random cases and the seed from the command line:
 //   test_binary --count=100000 --seed=42 [gtest flags]

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The "known session" of the golden CANopen log (tests/data/golden-boot-move.log): the master boots,
 // configures and starts six drives, enables them and moves every leg a few millimetres, then

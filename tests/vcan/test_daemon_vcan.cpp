@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The daemon on a real kernel CAN bus, exactly as on a rig: `stewart-drivesim` (six simulated
 // CiA 402 drives) and `stewartd` with the canopen backend run as separate processes on vcan0, while
 // `candump -l` captures the bus. Through the command socket only (and stewartctl --json): boot,

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Golden replay of the CANopen protocol: tests/data/golden-boot-move.log is the master's
 // view of a known session (boot, SDO configuration, enable, a move, deactivate) with the simulated
 // drives. Replaying its DRIVE side against a fresh master must make the master send exactly the

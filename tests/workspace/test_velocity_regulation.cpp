@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // lambda_v (eqs 62-66): every branch, the boundaries of eq 63, validation, percentile thresholds.
 #include "support/error_of.hpp"
 #include <gtest/gtest.h>

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The workspace map of the paper's rig: nesting on every cell, agreement with direct feasibility checks,
 // known outside poses, the start-up check of the rated region, save/load and statistics.
 #include <fmt/format.h>

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # Measures stewartd on the virtual rig at 500 Hz: CPU use, RSS, loop lateness p50/p99/max and overruns,
 # while the platform moves back and forth; then runs cyclictest (rt-tests) with the same 2 ms period
 # and scheduling for comparison. Prints a Markdown table (docs/daemon.md quotes it).

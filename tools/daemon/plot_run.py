@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 """Plots a stewartd recording (record start/stop CSV) and prints a summary.
 
 usage: plot_run.py RUN.csv OUT.png [--velocity-limit 0.2] [--acceleration-limit 0.6]

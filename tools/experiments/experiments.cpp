@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // The paper's two experiments (section 3), reproduced offline. Writes CSVs and a Markdown table into an
 // output directory; plot_experiments.py turns them into PNGs (run_experiments.sh does both).
 //

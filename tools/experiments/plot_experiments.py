@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 """PNG plots of the paper's experiments in the style of its Figures 3, 6, 7, 8 (and 9), from the CSVs
 written by stewart-experiments. Usage: plot_experiments.py OUT_DIR"""
 import csv

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # Runs the paper's experiments and plots them:
 #   tools/experiments/run_experiments.sh [BUILD_DIR] [OUT_DIR]
 # BUILD_DIR (default: build) is configured if needed and stewart-experiments is built in it; OUT_DIR

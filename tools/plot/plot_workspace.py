@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 """Plots a slice of the stewartd workspace map: the three nested regions (reachable, total-orientation,
 rated) and kappa contours at the neutral orientation.
 

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The control commands of stewart-drivesim (one per stdin line), parsed and applied to a
 // SimulatedDriveSet. Kept apart from main() so the tests can drive them without a CAN interface.

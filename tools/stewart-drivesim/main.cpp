@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // stewart-drivesim: the six simulated CiA 402 drives of a rig on a SocketCAN interface (vcan0 in
 // tests, or a real bus for a bench master), so that stewartd or can-utils can talk to them as to real
 // drives. Node ids, units and the servo model come from the `canopen:` section of a config file.

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # ctest stewart_kin_paper_rig: runs stewart-kin on the paper's rig as a user would and checks its output.
 #   check_stewart_kin.sh <stewart-kin binary> <rig file>
 # The first call builds the workspace map and writes it; the others load it (fast, also under ASan).

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // stewart-kin: the kinematic core of stewartd on the command line.
 //
 //   stewart-kin [-c rig.yaml] --pose 0.1,0,1.6,2,0,0 [--pose ...] [--format csv|json] [--radians]

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // stewart-plan: the online planner run offline. A rig file and a target file (moves and/or a
 // timestamped pose stream, YAML or CSV; see docs/planner.md) -> one CSV row per 2 ms cycle and a
 // summary on stdout.

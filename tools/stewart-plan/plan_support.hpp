@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Shared by stewart-plan and the paper experiments (tools/experiments): loading a rig with its
 // workspace map, the target script (moves, stream samples, stop), running the planner offline over a

@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 """Plots stewart-plan CSVs of one stream in several modes: commanded pose against the stream's samples,
 and the leg velocities and accelerations (finite differences of the commanded lengths) against their
 limits.

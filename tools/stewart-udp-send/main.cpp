@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // stewart-udp-send: a telemetry sender for tests and demos. Reads the inputs.udp section of a stewartd
 // deployment config (format, address, port), then replays a CSV of poses or of axis values over UDP
 // at a given rate, as motion software would, optionally with jitter, loss and reordering.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // stewartctl: talks to stewartd over its Unix socket using the shared protocol definition
 // (src/daemon/protocol.hpp). Human-readable output by default, the daemon's JSON with --json.
 // Exit status: 0 ok, 1 the daemon answered with an error, 2 usage or connection problem.

@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # Builds (once) and caches the throwaway CAN VM under <build-dir>/vcan-vm/:
 #   vmlinux        Debian 12's own kernel, decompressed ELF (booted through its PVH entry: no BIOS, no
 #                  in-guest decompression)

@@ -1,4 +1,6 @@
 #!/bin/sh
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # /init of the throwaway CAN VM (busybox sh). Brings up a real kernel CAN stack (vcan0 up, vcan1
 # present but down, for "interface down" tests), runs the payload's /payload/run.sh and prints
 #   STEWART-VM-EXIT <status>

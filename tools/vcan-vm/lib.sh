@@ -1,3 +1,5 @@
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # Shared by build-vm.sh and vm-run.sh (sourced).
 
 # copy_libs ROOT FILE: copies the shared libraries `ldd FILE` lists (and the dynamic loader) into ROOT

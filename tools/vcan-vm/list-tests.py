@@ -1,4 +1,6 @@
 #!/usr/bin/python3
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 """Turns `ctest --show-only=json-v1` output (stdin) into a POSIX sh test runner (stdout).
 
 Each test becomes `run_test NAME WORKDIR COMMAND...` (under `timeout` when the test has a ctest

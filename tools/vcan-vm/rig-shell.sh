@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # A shell in the throwaway CAN VM with the project's programs on vcan0: the daemon (stewartd), every
 # tool built under <build-dir>/tools (the simulated drives among them) and the repository's config/.
 # For a newcomer: one command gives a real kernel CAN bus with candump / cansend next to the daemon.

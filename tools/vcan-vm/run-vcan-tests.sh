@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # Runs the project's SocketCAN tests (ctest label "vcan") on a real Linux CAN stack:
 #   - directly on the host when vcan0 exists or can be created here (needs CAN in the kernel and root),
 #   - otherwise inside the throwaway qemu VM of vm-run.sh (Debian's kernel + CAN modules, cached under

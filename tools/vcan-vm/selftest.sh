@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # Checks the VM harness itself: exit statuses come through, payload files arrive intact, a missing
 # payload and a hung command fail loudly instead of looking like a pass, and the CAN stack is real
 # (candump sees a frame cansend wrote). About 30 s (five boots).

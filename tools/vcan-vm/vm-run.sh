@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # Runs any command inside the throwaway CAN VM (Debian's kernel under qemu TCG, vcan0 up, vcan1 down)
 # and exits with the command's exit status. The payload is generic: executables (copied with the
 # shared libraries ldd lists), data files or directories, all at their absolute host paths, plus the

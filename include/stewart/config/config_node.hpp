@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // A YAML node that remembers where it came from, so that every error names file:line:key.
 // Set-up only: allocates and throws ConfigError. Modules parse their own section from a ConfigNode

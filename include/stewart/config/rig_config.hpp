@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The rig file (config/rigs/*.yaml): geometry, limits, workspace, regulation (and `planner`, parsed by
 // the planner). Set-up only: allocates, throws ConfigError naming file:line:key.

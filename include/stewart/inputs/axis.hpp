@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The six motion axes of a motion simulator, as motion software names them, and a set of values for
 // them relative to the neutral pose. Units: surge, sway, heave [m]; roll, pitch, yaw [rad]. Surge is

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The "axis string" format of motion software (FlyPT Mover, SimTools, SimHub and the like): every
 // packet is [header] value value ... [trailer], one value per configured axis, either binary

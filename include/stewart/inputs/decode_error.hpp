@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Why an input packet was refused. The daemon counts packets by these reasons (status
 // inputs.udp.malformed), so each reason says what a sender engineer has to fix.

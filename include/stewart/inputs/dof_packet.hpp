@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // stewartd's own binary input format, the DOF packet (docs/inputs.md "DOF packet"): 36 bytes,
 // big-endian (network order):

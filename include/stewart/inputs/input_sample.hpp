@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // What a decoder makes of one packet: a target (neutral-relative axis values, or an absolute pose),
 // or an engage / park request. Trivially copyable, fixed size.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // An IPv4 or IPv6 network ("192.168.1.0/24", "127.0.0.1", "::1", "fd00::/8") and the test whether a
 // source address belongs to it: the UDP input's allow-list. IPv4-mapped IPv6 sources (::ffff:a.b.c.d,

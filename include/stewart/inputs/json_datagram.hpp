@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The JSON datagram format: one stream sample per datagram, with the fields of the socket's `stream`
 // request ({"t": <s>, "pose": [x, y, z, roll, pitch, yaw]}; "cmd": "stream" may be given), checked by

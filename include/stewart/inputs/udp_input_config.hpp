@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The `inputs.udp` section of the deployment config (docs/inputs.md): where stewartd listens for
 // motion-software packets, from whom it takes them, how fast, and in which format. Off by default.

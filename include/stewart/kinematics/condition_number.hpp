@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Dimensionless condition number of the twist Jacobian (paper eqs 55-58). RT-safe.
 

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Forward kinematics by Newton-Raphson on the pose vector: find x with F(x) = l from a seed (normally
 // the previous cycle's pose). RT-safe: noexcept, no allocation, failure is a status.

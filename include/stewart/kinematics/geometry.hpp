@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Rig geometry of a 6-6 Stewart platform: joint positions, neutral pose and leg limits.
 // Set-up only (the RT path reads a const RigGeometry through Kinematics).

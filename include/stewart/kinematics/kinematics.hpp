@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Inverse kinematics, Jacobians and the trajectory-actuator mapping T(s), T'(s), T''(s) (paper eqs 2-14).
 //

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Bounds generator (paper eqs 15-24, 59-60): the leg velocity and acceleration limits mapped into the
 // path-parameter space through T'(s) and T''(s). All functions are noexcept, allocation-free, RT-safe.

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Braking profile: the largest path speed at each s from which the platform can still come to rest at
 // the end of the known path, braking at margin * |a-(s, sdot)| and never above planned_speed_bound

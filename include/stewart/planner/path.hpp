@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The local path P(s) in pose space ([x, y, z, roll, pitch, yaw], see stewart/types.hpp) with its first
 // and second derivatives with respect to the path parameter s. One fixed-size value type for every kind

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The online planner (paper sections 2.1, 2.3, 2.4): one step() per control cycle turns the current
 // target (a move or a pose stream) into the commanded pose and the six leg lengths, within the leg

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Settings of the online planner: the `planner:` section of a rig file. Set-up only (allocates, throws
 // ConfigError naming file:line:key); the planner then trusts the values.

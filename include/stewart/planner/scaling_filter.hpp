@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The improved nonlinear trajectory scaling filter (paper eqs 25-54, with the departures
 // listed in docs/design.md): a discrete-time minimum-time tracker of a reference o(t) by the path state (s, sdot) of a

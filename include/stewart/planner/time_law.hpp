@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Reference time laws o(t) for a path s in [0, s_end] (inputs of the scaling filter). RT-safe, inline.
 

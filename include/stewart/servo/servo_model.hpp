@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Model of one position-controlled servo axis (an electric cylinder behind a CSP drive): a critically
 // damped-or-not second-order lag from the commanded position to the actual position, with the drive's own

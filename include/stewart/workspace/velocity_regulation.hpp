@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Workspace- and condition-number-aware velocity bound scaling lambda_v (paper eqs 62-66).
 // Construction validates (set-up, throws); lambda_v() is noexcept and allocation-free (RT-safe).

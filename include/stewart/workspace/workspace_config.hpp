@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // What the workspace map is built from: the orientation range, the grid and the rated region.
 // Set-up only.

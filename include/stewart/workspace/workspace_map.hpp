@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Precomputed 3-D grid of workspace levels (paper section 2.4, docs/design.md "Workspace levels"):
 //   reachable         : some orientation of the prescribed range is feasible at the position,

@@ -1,4 +1,6 @@
 #!/usr/bin/env python3
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 """Writes a cueing-like target stream for stewart-plan: a sum of incommensurate sines in every axis
 around the paper rig's neutral pose, sampled at RATE Hz for SECONDS, peaking near FACTOR times the leg
 velocity limit. The stream is closed (end_stream) after its last sample.

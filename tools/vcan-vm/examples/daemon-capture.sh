@@ -1,3 +1,5 @@
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # Scripted VM session (tools/vcan-vm/rig-shell.sh --build-dir build --script tools/vcan-vm/examples/daemon-capture.sh):
 # runs stewartd with the canopen backend on vcan0 while `candump -l` captures the bus, then prints the
 # head of the capture. Without simulated drives on the bus the daemon stops at "no boot-up message";
