@@ -21,3 +21,9 @@ if(STEWART_BUILD_BENCHMARKS)
   target_link_libraries(bench_kinematics PRIVATE stewart::core benchmark::benchmark stewart::warnings)
   target_compile_definitions(bench_kinematics PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# Neutral-relative frames about a pivot: round trips, against the kinematics, closed-form roll, limits.
+add_executable(test_pivot_frame test_pivot_frame.cpp)
+target_link_libraries(test_pivot_frame PRIVATE stewart::core stewart::test_support stewart::warnings)
+target_compile_definitions(test_pivot_frame PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+stewart_add_property_test(test_pivot_frame 20000)
