@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev libspdlog-dev libfmt-dev nlohmann-json3-dev libcli11-dev libsystemd-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   python3-matplotlib python3-numpy
-  can-utils rt-tests iproute2 xz-utils
+  can-utils rt-tests iproute2 xz-utils tmux
   qemu-system-x86 busybox-static
 )
 

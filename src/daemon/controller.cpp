@@ -30,6 +30,17 @@ const char* to_string(PowerState state) noexcept {
   return "unknown";
 }
 
+const char* to_string(MotionState state) noexcept {
+  switch (state) {
+    case MotionState::kParked: return "parked";
+    case MotionState::kEngaging: return "engaging";
+    case MotionState::kEngaged: return "engaged";
+    case MotionState::kParking: return "parking";
+    case MotionState::kFault: return "fault";
+  }
+  return "unknown";
+}
+
 const char* to_string(FaultReason reason) noexcept {
   switch (reason) {
     case FaultReason::kNone: return "none";
@@ -140,6 +151,22 @@ void Controller::check_drives() noexcept {
   latch(FaultReason::kDriveFault, -1, true);  // any_fault without a drive state saying so
 }
 
+bool Controller::begin_enable(std::uint64_t ticket) noexcept {
+  // A drive already in fault cannot enable (an offline one gets until the enable time-out: right
+  // after start-up the first TPDOs may not have arrived yet).
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    if (feedback_.state[i] == hal::DriveState::kFault) {
+      latch(FaultReason::kDriveFault, static_cast<int>(i), false);
+      ack(ticket, ErrorCode::kFaultLatched, "a drive is in fault (see status): reset first");
+      return false;
+    }
+  }
+  hal_.request_enable(feedback_.position);
+  out_.power = PowerState::kEnabling;
+  enabling_ = {ticket, cycle_ + cycles_for(settings_.enable_timeout), true};
+  return true;
+}
+
 void Controller::apply(const LoopCommand& c) noexcept {
   using Kind = LoopCommand::Kind;
   const bool faulted = out_.fault != FaultReason::kNone;
@@ -154,19 +181,13 @@ void Controller::apply(const LoopCommand& c) noexcept {
       if (out_.power != PowerState::kDisabled || enabling_.active) {
         return ack(c.ticket, ErrorCode::kBadState, "enable is only possible from disabled");
       }
-      // A drive already in fault cannot enable (an offline one gets until the enable time-out: right
-      // after start-up the first TPDOs may not have arrived yet).
-      for (std::size_t i = 0; i < kLegs; ++i) {
-        if (feedback_.state[i] == hal::DriveState::kFault) {
-          latch(FaultReason::kDriveFault, static_cast<int>(i), false);
-          return ack(c.ticket, ErrorCode::kFaultLatched, "a drive is in fault (see status): reset first");
-        }
-      }
-      hal_.request_enable(feedback_.position);
-      out_.power = PowerState::kEnabling;
-      enabling_ = {c.ticket, cycle_ + cycles_for(settings_.enable_timeout), true};
+      begin_enable(c.ticket);
       return;
+    case Kind::kEngage:
+    case Kind::kPark:
+      return apply_sequence(c);
     case Kind::kDisable:
+      cancel_sequence(ErrorCode::kBadState, "cancelled by disable");
       if (out_.power == PowerState::kDisabled) return ack(c.ticket, ErrorCode::kOk, "already disabled");
       if (disabling_.active) return ack(c.ticket, ErrorCode::kBadState, "already disabling");
       if (out_.power == PowerState::kEnabled && planner_active_) {
@@ -192,6 +213,9 @@ void Controller::apply(const LoopCommand& c) noexcept {
       if (out_.power != PowerState::kEnabled || !planner_active_) {
         return ack(c.ticket, ErrorCode::kNotEnabled, "the drives are not enabled");
       }
+      if (sequence_ != Sequence::kNone) {
+        return ack(c.ticket, ErrorCode::kBadState, "engage or park in progress: wait for it to finish");
+      }
       planner_.submit(c.move);
       stream_open_ = false;
       out_.target_id = c.move.request().id;
@@ -200,7 +224,7 @@ void Controller::apply(const LoopCommand& c) noexcept {
       ack(c.ticket, ErrorCode::kOk, "");
       return;
     case Kind::kStreamSample:
-      if (faulted || out_.power != PowerState::kEnabled || !planner_active_) {
+      if (faulted || out_.power != PowerState::kEnabled || !planner_active_ || sequence_ != Sequence::kNone) {
         ++out_.stream_rejected;  // the server answered already; count what the loop could not use
         return;
       }
@@ -215,6 +239,7 @@ void Controller::apply(const LoopCommand& c) noexcept {
       }
       return;
     case Kind::kStop:
+      cancel_sequence(ErrorCode::kBadState, "cancelled by stop");
       if (planner_active_) planner_.request_stop();
       stream_open_ = false;
       out_.target_id = 0;
@@ -230,6 +255,7 @@ void Controller::apply(const LoopCommand& c) noexcept {
       return ack(c.ticket, ErrorCode::kOk, "");
     }
     case Kind::kShutdown:
+      cancel_sequence(ErrorCode::kShuttingDown, "the daemon is shutting down");
       out_.shutting_down = true;
       shutdown_deadline_ = cycle_ + cycles_for(settings_.shutdown_timeout);
       if (planner_active_ && out_.power == PowerState::kEnabled) {
@@ -325,7 +351,8 @@ void Controller::cycle(std::int64_t now_ns, const LoopTiming& timing) noexcept {
   for (int n = 0; n < 32 && commands_.try_pop(command); ++n) {
     ++out_.commands;
     if (command.kind == LoopCommand::Kind::kMove && out_.fault == FaultReason::kNone &&
-        out_.power == PowerState::kEnabled && planner_active_ && !out_.shutting_down && moves < 8) {
+        out_.power == PowerState::kEnabled && planner_active_ && !out_.shutting_down && moves < 8 &&
+        sequence_ == Sequence::kNone) {
       // Moves are answered after this cycle's step (adopted or refused).
       const std::uint64_t ticket = command.ticket;
       command.ticket = 0;
@@ -349,6 +376,8 @@ void Controller::cycle(std::int64_t now_ns, const LoopTiming& timing) noexcept {
   }
 
   progress_enable();
+  watch_input();
+  progress_sequence();
 
   if (planner_active_) {
     const std::uint64_t rejected_before = planner_.counters().rejected_moves;
@@ -387,6 +416,7 @@ void Controller::publish(std::int64_t now_ns, const LoopTiming& timing) noexcept
   copy6(plan_.pose, out_.pose);
   copy6(command_.position, out_.legs);
   copy6(plan_.velocities, out_.leg_velocities);
+  copy6(plan_.accelerations, out_.leg_accelerations);
   copy6(feedback_.position, out_.actual);
   out_.drives = feedback_.state;
   out_.error_codes = feedback_.error_code;
@@ -406,6 +436,7 @@ void Controller::publish(std::int64_t now_ns, const LoopTiming& timing) noexcept
     reached = std::abs(plan_.pose[i] - out_.target[static_cast<std::size_t>(i)]) <= settings_.target_tolerance;
   }
   out_.target_reached = reached;
+  out_.motion = motion_state();
   out_.recorder_dropped = recorder_.dropped();
   telemetry_.store(out_);
 

@@ -14,11 +14,17 @@
 //  - a stream whose samples stop arriving for longer than the time-out: the stream is ended and the
 //    platform comes to rest at the last sample, on its path;
 //  - shutdown (SIGTERM): brake to rest on the path, disable the drives, then report finished.
+//
+// Engage / park (engage_park.cpp): `engage` enables (if needed) and moves to the neutral pose; `park`
+// enables (if needed), moves to the park pose at the reduced limits and disables at rest. Moves and
+// streams are refused while either runs. A stream that times out while engaged leaves the platform at
+// its last sample; after `input_lost_hold` without input it holds, returns to neutral or parks.
 
 #include <atomic>
 #include <cstdint>
 
 #include "daemon/loop_command.hpp"
+#include "daemon/motion_config.hpp"
 #include "daemon/recorder.hpp"
 #include "daemon/rt_log.hpp"
 #include "daemon/seqlock.hpp"
@@ -28,6 +34,11 @@
 #include "stewart/planner/planner.hpp"
 
 namespace stewart::daemon {
+
+/// Target ids of the controller's own moves (engage / input lost -> neutral, park); the server's
+/// tickets, which name every other move, stay far below.
+inline constexpr std::uint64_t kNeutralMoveId = (std::uint64_t{1} << 62) + 1;
+inline constexpr std::uint64_t kParkMoveId = (std::uint64_t{1} << 62) + 2;
 
 using CommandQueue = SpscQueue<LoopCommand, 256>;
 using AckQueue = SpscQueue<LoopAck, 256>;
@@ -41,6 +52,10 @@ struct ControllerSettings {
   double shutdown_timeout = 10.0;      ///< braking + disable on SIGTERM, then give up [s]
   Pose neutral_pose = Pose::Zero();    ///< FK seed at enable
   double target_tolerance = 1e-6;      ///< |pose - target| [m, rad] for target_reached
+  planner::PreparedMove neutral_move;  ///< engage / input lost: to the neutral pose (validated at set-up)
+  planner::PreparedMove park_move;     ///< park: to the park pose with the reduced limit scale
+  double input_lost_hold = 2.0;        ///< [s] at the last target before input_lost acts
+  InputLostAction input_lost = InputLostAction::kHold;
 };
 
 class Controller {
@@ -62,6 +77,16 @@ class Controller {
 
  private:
   void apply(const LoopCommand& command) noexcept;
+  bool begin_enable(std::uint64_t ticket) noexcept;
+  // engage_park.cpp
+  enum class Sequence : std::uint8_t { kNone, kEngage, kPark };
+  void apply_sequence(const LoopCommand& command) noexcept;
+  void start_sequence(Sequence sequence, std::uint64_t ticket) noexcept;
+  void cancel_sequence(protocol::ErrorCode code, const char* message) noexcept;
+  void progress_sequence() noexcept;
+  void watch_input() noexcept;
+  bool settled() noexcept;
+  MotionState motion_state() const noexcept;
   void ack(std::uint64_t ticket, protocol::ErrorCode code, const char* message) noexcept;
   void latch(FaultReason reason, int drive, bool quick_stop) noexcept;
   void check_drives() noexcept;
@@ -104,6 +129,15 @@ class Controller {
   std::size_t cycle_ack_count_ = 0;
   std::int64_t last_sample_ns_ = 0;
   bool stream_open_ = false;  // samples were pushed and the stream was not ended yet
+  // Engage / park: one sequence at a time, answered when it completes.
+  Sequence sequence_ = Sequence::kNone;
+  std::uint64_t sequence_ticket_ = 0;  // 0: started by the controller itself (input lost)
+  bool sequence_submitted_ = false;    // its move was handed to the planner
+  bool sequence_disabling_ = false;    // park: at the park pose, disabling
+  std::uint64_t settle_deadline_ = 0;  // park: cycle by which the drives must have caught up (0: not waiting)
+  std::uint64_t input_lost_cycle_ = 0; // cycle at which the input was found lost
+  std::uint64_t seen_stream_timeouts_ = 0;
+  std::uint64_t moves_at_input_loss_ = 0;
   std::atomic<bool> shutdown_request_{false};
 };
 

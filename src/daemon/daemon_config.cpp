@@ -72,7 +72,7 @@ DeploymentConfig load_deployment_config(const std::string& path, const std::stri
 
 DeploymentConfig load_deployment_config(const ConfigNode& root, const std::string& socket_override) {
   const std::string& path = root.file();
-  root.expect_only({"rig", "hal", "canopen", "daemon"});
+  root.expect_only({"rig", "hal", "canopen", "daemon", "motion"});
   DeploymentConfig config;
   config.file = path;
 
@@ -86,6 +86,7 @@ DeploymentConfig load_deployment_config(const ConfigNode& root, const std::strin
   const ConfigNode rig_root = ConfigNode::load_file(config.rig_file);
   config.rig = load_rig_config(rig_root);
   config.planner = planner::load_planner_config(rig_root);
+  config.motion = load_motion_settings(root.find("motion"), config.rig);
 
   const ConfigNode hal = root.at("hal");
   hal.expect_only({"backend"});

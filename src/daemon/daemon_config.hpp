@@ -19,10 +19,12 @@
 //     watchdog: true                # sd_notify WATCHDOG=1 from the loop's health
 //     realtime: {fifo_priority: 80, lock_memory: true, cpu: 1}
 //     clients: {max: 16, max_line_bytes: 4096, requests_per_second: 2000, burst: 200}
+//   motion: {...}                   # frames, park pose, input loss (daemon/motion_config.hpp)
 
 #include <string>
 
 #include "daemon/command_server.hpp"
+#include "daemon/motion_config.hpp"
 #include "daemon/realtime.hpp"
 #include "hal/canopen/canopen_config.hpp"
 #include "stewart/config/rig_config.hpp"
@@ -53,6 +55,7 @@ struct DeploymentConfig {
   Backend backend = Backend::kVirtual;
   canopen::CanopenConfig canopen;
   DaemonSettings daemon;
+  MotionSettings motion;
 };
 
 /// Loads and validates a deployment config and the rig file it names. Throws ConfigError.

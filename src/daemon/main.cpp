@@ -14,6 +14,7 @@
 #include <thread>
 
 #include <CLI/CLI.hpp>
+#include <fmt/format.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -68,6 +69,20 @@ std::unique_ptr<hal::ActuatorHal> make_hal(const DeploymentConfig& config) {
   return std::make_unique<hal::VirtualHal>(config.canopen);
 }
 
+/// The controller's own engage / park moves, validated once (the planner checks the actual path from
+/// wherever the platform is when it adopts them).
+planner::PreparedMove prepare_sequence_move(const planner::Planner& planner, const char* key, const Pose& pose,
+                                            double duration, double limit_scale, std::uint64_t id) {
+  planner::MoveRequest request;
+  request.pose = pose;
+  request.duration = duration;
+  request.limit_scale = limit_scale;
+  request.id = id;
+  auto checked = planner.validate_move(request, pose);
+  if (!checked.ok()) throw std::runtime_error(fmt::format("{}: {}", key, checked.reason));
+  return checked.value;
+}
+
 int run(const DeploymentConfig& config, RigModel& model) {
   // Signals are taken synchronously by the main thread; every thread started below inherits the mask.
   sigset_t signals;
@@ -89,7 +104,13 @@ int run(const DeploymentConfig& config, RigModel& model) {
   settings.stream_timeout = config.daemon.stream_timeout;
   settings.enable_timeout = config.daemon.enable_timeout;
   settings.shutdown_timeout = config.daemon.shutdown_timeout;
-  settings.neutral_pose = config.rig.geometry.neutral_pose;
+  settings.neutral_pose = config.motion.frame.neutral;
+  settings.input_lost_hold = config.motion.input_lost_hold;
+  settings.input_lost = config.motion.input_lost;
+  settings.neutral_move = prepare_sequence_move(*model.planner, "motion.frame.neutral", config.motion.frame.neutral,
+                                                config.daemon.home_duration, 1.0, kNeutralMoveId);
+  settings.park_move = prepare_sequence_move(*model.planner, "motion.park", config.motion.park_pose, 0.0,
+                                             config.motion.park_limit_fraction, kParkMoveId);
   auto controller = std::make_unique<Controller>(settings, *hal, *model.planner, *commands, *acks, *telemetry, *log,
                                                  recorder);
   const auto period_ns = static_cast<std::int64_t>(std::llround(config.daemon.period * 1e9));

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 namespace stewart::daemon::protocol {
 namespace {
@@ -16,12 +17,12 @@ struct CommandName {
   const char* name;
   Command command;
 };
-// "park" is an alias of "home": both move to the neutral pose.
-constexpr std::array<CommandName, 12> kCommandNames{{
+constexpr std::array<CommandName, 13> kCommandNames{{
     {"hello", Command::kHello}, {"status", Command::kStatus}, {"enable", Command::kEnable},
     {"disable", Command::kDisable}, {"reset", Command::kReset}, {"home", Command::kHome},
-    {"park", Command::kHome}, {"move", Command::kMove}, {"stream", Command::kStream},
-    {"stop", Command::kStop}, {"record", Command::kRecord}, {"inject_fault", Command::kInjectFault},
+    {"move", Command::kMove}, {"stream", Command::kStream}, {"stop", Command::kStop},
+    {"record", Command::kRecord}, {"inject_fault", Command::kInjectFault}, {"engage", Command::kEngage},
+    {"park", Command::kPark},
 }};
 
 const char* type_name(const json& value) {
@@ -67,22 +68,38 @@ double number(const json& value, const std::string& where, double lo, double hi)
   return x;
 }
 
-Pose pose_field(const json& object, const char* command, const Limits& limits) {
+Frame frame_field(const json& object, const char* command) {
+  const auto it = object.find("frame");
+  if (it == object.end()) return Frame::kAbsolute;
+  if (!it->is_string()) {
+    reject(ErrorCode::kWrongType, fmt::format("{}: frame: expected \"absolute\" or \"neutral\", got {}", command,
+                                              type_name(*it)));
+  }
+  const auto name = it->get<std::string>();
+  if (name == "absolute") return Frame::kAbsolute;
+  if (name == "neutral") return Frame::kNeutral;
+  reject(ErrorCode::kOutOfRange,
+         fmt::format("{}: frame: expected \"absolute\" or \"neutral\", got \"{}\"", command, name));
+}
+
+Pose pose_field(const json& object, const char* command, Frame frame, const Limits& limits) {
+  static constexpr std::array<const char*, 6> kAbsolute{"x", "y", "z", "roll", "pitch", "yaw"};
+  static constexpr std::array<const char*, 6> kNeutral{"surge", "sway", "heave", "roll", "pitch", "yaw"};
+  const auto& names = frame == Frame::kNeutral ? kNeutral : kAbsolute;
+  const std::string layout = fmt::format("[{}]", fmt::join(names, ", "));
   const json& value = require(object, command, "pose");
   if (!value.is_array()) {
-    reject(ErrorCode::kWrongType,
-           fmt::format("{}: pose: expected an array of 6 numbers [x, y, z, roll, pitch, yaw], got {}", command,
-                       type_name(value)));
+    reject(ErrorCode::kWrongType, fmt::format("{}: pose: expected an array of 6 numbers {} (frame {}), got {}",
+                                              command, layout, to_string(frame), type_name(value)));
   }
   if (value.size() != 6) {
-    reject(ErrorCode::kWrongType,
-           fmt::format("{}: pose: expected 6 numbers [x, y, z, roll, pitch, yaw], got {}", command, value.size()));
+    reject(ErrorCode::kWrongType, fmt::format("{}: pose: expected 6 numbers {} (frame {}), got {}", command, layout,
+                                              to_string(frame), value.size()));
   }
-  static constexpr std::array<const char*, 6> kNames{"x", "y", "z", "roll", "pitch", "yaw"};
   Pose pose;
   for (int i = 0; i < 6; ++i) {
     const double bound = i < 3 ? limits.max_abs_position : limits.max_abs_angle;
-    pose[i] = number(value[static_cast<std::size_t>(i)], fmt::format("{}: pose[{}] ({})", command, i, kNames[i]),
+    pose[i] = number(value[static_cast<std::size_t>(i)], fmt::format("{}: pose[{}] ({})", command, i, names[i]),
                      -bound, bound);
   }
   return pose;
@@ -135,19 +152,23 @@ Request parse_object(const json& object, const Limits& limits, std::optional<std
     case Command::kReset:
     case Command::kHome:
     case Command::kStop:
+    case Command::kEngage:
+    case Command::kPark:
       expect_fields(object, c, {});
       break;
     case Command::kMove:
-      expect_fields(object, c, {"pose", "duration"});
-      request.pose = pose_field(object, c, limits);
+      expect_fields(object, c, {"pose", "duration", "frame"});
+      request.frame = frame_field(object, c);
+      request.pose = pose_field(object, c, request.frame, limits);
       if (object.contains("duration")) {
         request.duration = number(object["duration"], fmt::format("{}: duration", c), 0.0, limits.max_duration);
       }
       break;
     case Command::kStream:
-      expect_fields(object, c, {"t", "pose"});
+      expect_fields(object, c, {"t", "pose", "frame"});
       request.t = number(require(object, c, "t"), fmt::format("{}: t", c), -limits.max_abs_time, limits.max_abs_time);
-      request.pose = pose_field(object, c, limits);
+      request.frame = frame_field(object, c);
+      request.pose = pose_field(object, c, request.frame, limits);
       break;
     case Command::kRecord: {
       expect_fields(object, c, {"action", "path"});
@@ -235,6 +256,8 @@ const char* to_string(Command command) noexcept {
   }
   return "unknown";
 }
+
+const char* to_string(Frame frame) noexcept { return frame == Frame::kNeutral ? "neutral" : "absolute"; }
 
 const char* to_string(InjectedFault kind) noexcept {
   switch (kind) {

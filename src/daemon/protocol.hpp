@@ -56,8 +56,17 @@ const char* to_string(ErrorCode code) noexcept;
 
 enum class Command : std::uint8_t {
   kHello, kStatus, kEnable, kDisable, kReset, kHome, kMove, kStream, kStop, kRecord, kInjectFault,
+  kEngage, kPark,
 };
 const char* to_string(Command command) noexcept;
+
+/// The frame of a move or stream pose (field "frame", default absolute).
+enum class Frame : std::uint8_t {
+  kAbsolute,  ///< [x, y, z, roll, pitch, yaw] of the platform centre in the base frame
+  kNeutral,   ///< [surge, sway, heave, roll, pitch, yaw] of the pivot relative to the neutral pose
+              ///< (stewart/kinematics/pivot_frame.hpp), in input units before the frame's scale
+};
+const char* to_string(Frame frame) noexcept;
 
 enum class RecordAction : std::uint8_t { kStart, kStop };
 
@@ -73,7 +82,8 @@ const char* to_string(InjectedFault kind) noexcept;
 struct Request {
   Command command = Command::kHello;
   std::optional<std::int64_t> id;  ///< client's request id, echoed in the response
-  Pose pose = Pose::Zero();        ///< move / stream target [m, rad]
+  Pose pose = Pose::Zero();        ///< move / stream target [m, rad] in `frame`
+  Frame frame = Frame::kAbsolute;  ///< move / stream
   double duration = 0.0;           ///< move duration [s]; 0 = as fast as the limits allow
   double t = 0.0;                  ///< stream sample time [s] on the client's clock
   RecordAction record = RecordAction::kStart;

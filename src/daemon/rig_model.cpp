@@ -1,6 +1,8 @@
 #include "daemon/rig_model.hpp"
 
 #include <fmt/format.h>
+#include <stdexcept>
+#include <utility>
 
 namespace stewart::daemon {
 namespace {
@@ -71,6 +73,17 @@ std::string check_config_report(const DeploymentConfig& config, const RigModel& 
   model.kinematics.inverse(n, legs);
   line(fmt::format("neutral pose      z = {:.4f} m, legs {:.4f} m, level {}", n[2], legs[0],
                    to_string(model.map.classify(n.head<3>()))));
+  const auto& m = config.motion;
+  for (const auto& [key, pose] : {std::pair{"motion.frame.neutral", m.frame.neutral}, std::pair{"motion.park", m.park_pose}}) {
+    if (const std::string why = model.planner->check_pose(pose); !why.empty()) {
+      throw std::runtime_error(fmt::format("{}: {}", key, why));
+    }
+  }
+  model.kinematics.inverse(m.park_pose, legs);
+  line(fmt::format("motion            pivot [{:.3f}, {:.3f}, {:.3f}] m; park z = {:.4f} m (legs {:.4f} .. {:.4f} m) at "
+                   "{:.0f} % of the limits; input lost: {} after {} s",
+                   m.frame.pivot[0], m.frame.pivot[1], m.frame.pivot[2], m.park_pose[2], legs.minCoeff(),
+                   legs.maxCoeff(), m.park_limit_fraction * 100, to_string(m.input_lost), m.input_lost_hold));
   return out;
 }
 

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <limits>
+
 namespace stewart::daemon {
 namespace {
 
@@ -23,7 +25,19 @@ std::optional<json> motion_refused(const Telemetry& t, const std::optional<std::
     return protocol::error_response(id, ErrorCode::kNotEnabled,
                                     fmt::format("the drives are {}: enable first", to_string(t.power)));
   }
+  if (t.motion == MotionState::kEngaging || t.motion == MotionState::kParking) {
+    return protocol::error_response(id, ErrorCode::kBadState,
+                                    fmt::format("the platform is {}: wait until it is engaged", to_string(t.motion)));
+  }
   return std::nullopt;
+}
+
+json clipped_names(std::uint8_t clipped) {
+  json names = json::array();
+  for (int i = 0; i < 6; ++i) {
+    if ((clipped >> i) & 1) names.push_back(axis_name(i));
+  }
+  return names;
 }
 
 }  // namespace
@@ -40,6 +54,8 @@ json telemetry_json(const Telemetry& t) {
   const auto& c = t.planner_counters;
   return json{
       {"power", to_string(t.power)},
+      {"motion", {{"state", to_string(t.motion)}, {"input_lost", t.input_lost},
+                  {"input_lost_actions", t.input_lost_actions}}},
       {"planner", planner::to_string(t.planner_status)},
       {"shutting_down", t.shutting_down},
       {"fault",
@@ -54,7 +70,8 @@ json telemetry_json(const Telemetry& t) {
       {"path", {{"s", t.s}, {"sdot", t.sdot}, {"lambda_v", t.lambda_v}, {"kappa", t.kappa},
                 {"level", to_string(t.level)}, {"velocity_ratio", t.velocity_ratio},
                 {"acceleration_ratio", t.acceleration_ratio}}},
-      {"legs", {{"commanded", array6(t.legs)}, {"velocity", array6(t.leg_velocities)}, {"actual", array6(t.actual)}}},
+      {"legs", {{"commanded", array6(t.legs)}, {"velocity", array6(t.leg_velocities)},
+                {"acceleration", array6(t.leg_accelerations)}, {"actual", array6(t.actual)}}},
       {"drives", drives},
       {"stale_cycles", t.stale_cycles},
       {"loop",
@@ -77,7 +94,7 @@ json telemetry_json(const Telemetry& t) {
   };
 }
 
-Service::Service(const Context& context) : ctx_(context) {
+Service::Service(const Context& context) : ctx_(context), frame_(context.config->motion.frame) {
   const auto& d = ctx_.config->daemon;
   answer_timeout_ = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(std::max(d.enable_timeout, d.shutdown_timeout) + 2.0));
@@ -89,7 +106,10 @@ std::optional<json> Service::send(std::uint64_t ticket, const protocol::Request&
     return protocol::error_response(request.id, ErrorCode::kQueueFull,
                                     "the loop has not taken the previous commands yet; retry");
   }
-  pending_[ticket] = Pending{request.id, request.command, std::chrono::steady_clock::now() + answer_timeout_,
+  // Engage and park end with a move at possibly reduced limits: give them longer.
+  const bool sequence = command.kind == LoopCommand::Kind::kEngage || command.kind == LoopCommand::Kind::kPark;
+  pending_[ticket] = Pending{request.id, request.command,
+                             std::chrono::steady_clock::now() + answer_timeout_ * (sequence ? 10 : 1),
                              command.kind == LoopCommand::Kind::kMove ? command.move.request().id : 0};
   return std::nullopt;
 }
@@ -115,7 +135,30 @@ json Service::status(const protocol::Request& request) const {
                                     {"memory_locked", ctx_.realtime->memory_locked},
                                     {"pinned", ctx_.realtime->pinned}};
   response["status"]["backend"] = ctx_.backend;
+  const auto& limits = ctx_.config->rig.geometry.limits;
+  response["status"]["limits"] = {{"stroke", {limits.stroke_min, limits.stroke_max}},
+                                  {"velocity", limits.velocity},
+                                  {"acceleration", limits.acceleration}};
+  Pose pose;
+  for (int i = 0; i < 6; ++i) pose[i] = t.pose[static_cast<std::size_t>(i)];
+  const AxisVector relative = frame_.relative_from_absolute(pose);
+  response["status"]["frame"] = {{"pose_neutral", std::vector<double>(relative.data(), relative.data() + 6)},
+                                 {"neutral_targets", neutral_targets_},
+                                 {"clipped_targets", clipped_targets_},
+                                 {"clipped_axes", clipped_axes_}};
   return response;
+}
+
+Pose Service::absolute_pose(const protocol::Request& request, std::uint8_t& clipped) {
+  clipped = 0;
+  if (request.frame == protocol::Frame::kAbsolute) return request.pose;
+  FrameTarget target;
+  if (!frame_.to_absolute(request.pose, target)) return Pose::Constant(std::numeric_limits<double>::quiet_NaN());
+  ++neutral_targets_;
+  clipped = target.clipped;
+  if (clipped != 0) ++clipped_targets_;
+  for (std::size_t i = 0; i < 6; ++i) clipped_axes_[i] += (clipped >> i) & 1u;
+  return target.pose;
 }
 
 std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Request& request) {
@@ -146,12 +189,23 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
     case Command::kStop:
       command.kind = LoopCommand::Kind::kStop;
       return send(ticket, request, command);
+    case Command::kEngage:
+    case Command::kPark: {
+      const Telemetry t = ctx_.telemetry->load();
+      if (t.fault != FaultReason::kNone) {
+        return protocol::error_response(id, ErrorCode::kFaultLatched,
+                                        fmt::format("fault latched ({}): reset first", to_string(t.fault)));
+      }
+      command.kind = request.command == Command::kPark ? LoopCommand::Kind::kPark : LoopCommand::Kind::kEngage;
+      return send(ticket, request, command);
+    }
     case Command::kHome:
     case Command::kMove: {
       const Telemetry t = ctx_.telemetry->load();
       if (auto refused = motion_refused(t, id)) return refused;
       planner::MoveRequest move;
-      move.pose = request.command == Command::kHome ? ctx_.config->rig.geometry.neutral_pose : request.pose;
+      std::uint8_t clipped = 0;
+      move.pose = request.command == Command::kHome ? ctx_.config->motion.frame.neutral : absolute_pose(request, clipped);
       move.duration = request.command == Command::kHome ? ctx_.config->daemon.home_duration : request.duration;
       move.id = ticket;
       Pose from;
@@ -160,7 +214,9 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
       if (!checked.ok()) return protocol::error_response(id, ErrorCode::kOutsideWorkspace, checked.reason);
       command.kind = LoopCommand::Kind::kMove;
       command.move = checked.value;
-      return send(ticket, request, command);
+      auto refused = send(ticket, request, command);
+      if (!refused) pending_[ticket].clipped = clipped;
+      return refused;
     }
     case Command::kStream: {
       const Telemetry t = ctx_.telemetry->load();
@@ -185,7 +241,8 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
             id, ErrorCode::kStreamOrder,
             fmt::format("stream: t = {} s is not after the previous sample's t = {} s", request.t, last_stream_t_));
       }
-      planner::StreamSample sample{request.t, request.pose};
+      std::uint8_t clipped = 0;
+      planner::StreamSample sample{request.t, absolute_pose(request, clipped)};
       auto checked = ctx_.planner->validate_sample(sample);
       if (!checked.ok()) return protocol::error_response(id, ErrorCode::kOutsideWorkspace, checked.reason);
       command.kind = LoopCommand::Kind::kStreamSample;
@@ -196,7 +253,9 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
       last_stream_t_ = request.t;
       last_stream_wall_ = now;
       stream_seen_ = true;
-      return protocol::ok_response(id);
+      json response = protocol::ok_response(id);
+      if (clipped != 0) response["clipped"] = clipped_names(clipped);
+      return response;
     }
     case Command::kRecord: {
       json response = protocol::ok_response(id);
@@ -236,6 +295,7 @@ void Service::collect(std::vector<std::pair<std::uint64_t, json>>& ready) {
                                                : protocol::error_response(it->second.id, ack.code, ack.message);
     if (ack.code == ErrorCode::kOk && it->second.target_id != 0) response["target_id"] = it->second.target_id;
     if (ack.code == ErrorCode::kOk && ack.message[0] != '\0') response["note"] = ack.message;
+    if (ack.code == ErrorCode::kOk && it->second.clipped != 0) response["clipped"] = clipped_names(it->second.clipped);
     ready.emplace_back(ack.ticket, std::move(response));
     pending_.erase(it);
   }

@@ -13,6 +13,7 @@
 #include "daemon/controller.hpp"
 #include "daemon/daemon_config.hpp"
 #include "daemon/realtime.hpp"
+#include "stewart/kinematics/pivot_frame.hpp"
 
 namespace stewart::daemon {
 
@@ -44,14 +45,21 @@ class Service final : public RequestHandler {
  private:
   std::optional<nlohmann::json> send(std::uint64_t ticket, const protocol::Request& request, LoopCommand command);
   nlohmann::json status(const protocol::Request& request) const;
+  /// The absolute pose of a move / stream request (converted from the neutral frame when asked);
+  /// counts clipped axes.
+  Pose absolute_pose(const protocol::Request& request, std::uint8_t& clipped);
 
   struct Pending {
     std::optional<std::int64_t> id;
     protocol::Command command;
     std::chrono::steady_clock::time_point deadline;
     std::uint64_t target_id = 0;
+    std::uint8_t clipped = 0;  ///< neutral-frame move: axes clipped to their limits
   };
   Context ctx_;
+  PivotFrame frame_;
+  std::uint64_t neutral_targets_ = 0, clipped_targets_ = 0;  // neutral-frame requests, and those clipped
+  std::array<std::uint64_t, 6> clipped_axes_{};              // clip count per axis
   std::map<std::uint64_t, Pending> pending_;
   double last_stream_t_ = 0;
   bool stream_seen_ = false;

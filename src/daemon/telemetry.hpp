@@ -21,6 +21,16 @@ enum class PowerState : std::uint8_t {
 };
 const char* to_string(PowerState state) noexcept;
 
+/// The platform as a motion simulator's operator sees it (engage / park, daemon/engage_park.cpp).
+enum class MotionState : std::uint8_t {
+  kParked,    ///< drives disabled, no fault (at the park pose after `park`)
+  kEngaging,  ///< enabling and moving to the neutral pose (`engage`, or a plain `enable`)
+  kEngaged,   ///< drives enabled and following targets
+  kParking,   ///< moving to the park pose at the reduced limits, then disabling
+  kFault,     ///< a fault is latched
+};
+const char* to_string(MotionState state) noexcept;
+
 /// Why a fault was latched (cleared only by `reset`).
 enum class FaultReason : std::uint8_t {
   kNone,
@@ -50,6 +60,9 @@ struct Telemetry {
   std::int64_t time_ns = 0;  ///< CLOCK_MONOTONIC of this cycle
   LoopTiming timing;
   PowerState power = PowerState::kDisabled;
+  MotionState motion = MotionState::kParked;
+  bool input_lost = false;               ///< the stream went silent while engaged; holding its last target
+  std::uint64_t input_lost_actions = 0;  ///< times the input-lost action (neutral / park) was started
   planner::Status planner_status = planner::Status::kNotReset;
   bool shutting_down = false;
   bool finished = false;  ///< shutdown complete: drives disabled, the loop may end
@@ -63,6 +76,7 @@ struct Telemetry {
   std::array<double, 6> pose{};         ///< commanded pose [m, rad]
   std::array<double, 6> legs{};         ///< commanded leg lengths [m]
   std::array<double, 6> leg_velocities{};  ///< commanded [m/s]
+  std::array<double, 6> leg_accelerations{};  ///< commanded [m/s^2]
   std::array<double, 6> actual{};       ///< actual leg lengths [m]
   std::array<hal::DriveState, 6> drives{};
   std::array<std::uint16_t, 6> error_codes{};

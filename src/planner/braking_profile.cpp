@@ -8,12 +8,14 @@
 namespace stewart::planner {
 
 void BrakingProfile::build(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
-                           int nodes) noexcept {
+                           int nodes, double limit_scale) noexcept {
   n_ = std::clamp(nodes, 2, kMaxNodes);
   s_a_ = s_a;
   s_b_ = std::max(s_b, s_a);
   h_ = (s_b_ - s_a_) / (n_ - 1);
-  const LegLimits& lim = kin.limits();
+  LegLimits lim = kin.limits();
+  lim.velocity *= limit_scale;
+  lim.acceleration *= limit_scale;
   v2_[n_ - 1] = 0.0;
   PathPoint p;
   LegVector T, dT, ddT;

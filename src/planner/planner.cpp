@@ -94,6 +94,10 @@ Checked<PreparedMove> Planner::validate_move(const MoveRequest& request, const P
     r.reason = fmt::format("duration {} s is not in [0, 3600] s (0 = as fast as allowed)", request.duration);
     return r;
   }
+  if (!(request.limit_scale > 0 && request.limit_scale <= 1)) {
+    r.reason = fmt::format("limit scale {} is not in (0, 1]", request.limit_scale);
+    return r;
+  }
   if (std::string why = check_pose(request.pose); !why.empty()) {
     r.reason = "target rejected: " + why;
     return r;
@@ -174,6 +178,7 @@ bool Planner::reset(const Pose& pose) noexcept {
   pending_ = {};
   stop_requested_ = stream_end_requested_ = rejected_this_cycle_ = deferred_ = false;
   counters_ = {};
+  limit_scale_ = 1.0;
   ++path_id_;
   evaluate(0.0, cur_);
   profile_.clear();
@@ -214,6 +219,7 @@ bool Planner::push_sample(const PreparedSample& prepared) noexcept {
     stream_cursor_ = 1;
     state_ = {};
     mode_ = Mode::kStream;
+    limit_scale_ = 1.0;
     stream_end_requested_ = false;
     move_ = {};
     ++path_id_;
@@ -269,7 +275,7 @@ void Planner::adopt_move(const PreparedMove& move) noexcept {
     // the bounds at the start are regular (sdot <= V+, a- <= 0 <= a+), so the filter starts from a state
     // it can handle. If no candidate is regular and inside the stroke, the move waits for a stop.
     const LegVector ldot = cur_.dT * state_.sdot;
-    const double leg_stop = ldot.cwiseAbs2().maxCoeff() / (2.0 * kin_->limits().acceleration);
+    const double leg_stop = ldot.cwiseAbs2().maxCoeff() / (2.0 * kin_->limits().acceleration * req.limit_scale);
     const double base = std::max({weighted_norm(chord, angle_radius_), 2.0 * leg_stop, 1e-6});
     for (double factor : {1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 9.0}) {
       const double u = speed / (factor * base);
@@ -279,7 +285,8 @@ void Planner::adopt_move(const PreparedMove& move) noexcept {
       probe_.eval(0.0, p0);
       LegVector T, dT, ddT;
       kin_->path_derivatives(p0.pose, p0.d1, p0.d2, T, dT, ddT);
-      const PathBounds b = compute_bounds(dT, ddT, u, kin_->limits().velocity, kin_->limits().acceleration);
+      const PathBounds b = compute_bounds(dT, ddT, u, kin_->limits().velocity * req.limit_scale,
+                                          kin_->limits().acceleration * req.limit_scale);
       if (b.a_minus <= 0 && b.a_plus >= 0 && u <= b.V_plus * (1 + 1e-9)) {
         u0dot = u;
         found = true;
@@ -309,6 +316,7 @@ void Planner::adopt_move(const PreparedMove& move) noexcept {
   state_ = {0.0, u0dot};
   mode_ = Mode::kMove;
   move_ = req;
+  limit_scale_ = req.limit_scale;
   move_start_ = time_;
   law_shift_ = 0;
   law_duration_ = req.duration;
@@ -338,7 +346,7 @@ void Planner::adopt_move(const PreparedMove& move) noexcept {
   ++counters_.moves;
   if (moving) ++counters_.retargets;
   evaluate(0.0, cur_);
-  profile_.build(path_, *kin_, 0.0, 1.0, config_.braking_margin, BrakingProfile::kMaxNodes);
+  profile_.build(path_, *kin_, 0.0, 1.0, config_.braking_margin, BrakingProfile::kMaxNodes, limit_scale_);
 }
 
 Reference Planner::stream_reference() noexcept {
@@ -377,7 +385,10 @@ Status Planner::step(PlannerOutput& out) noexcept {
   }
   if (mode_ == Mode::kFault) return fail_numerical(out);
   rejected_this_cycle_ = false;
-  const LegLimits& lim = kin_->limits();
+  // The limits this cycle plans with (a move's limit_scale); the ratios below stay against the rig's.
+  LegLimits lim = kin_->limits();
+  lim.velocity *= limit_scale_;
+  lim.acceleration *= limit_scale_;
   const double ts = config_.ts;
 
   // 1. What was handed over since the last cycle.
@@ -530,8 +541,8 @@ Status Planner::step(PlannerOutput& out) noexcept {
   out.lengths = cur_.T;
   out.velocities = cur_.dT * sdot;
   out.accelerations = leg_accelerations(cur_.dT, cur_.ddT, sdot, a);
-  out.velocity_ratio = out.velocities.cwiseAbs().maxCoeff() / lim.velocity;
-  out.acceleration_ratio = out.accelerations.cwiseAbs().maxCoeff() / lim.acceleration;
+  out.velocity_ratio = out.velocities.cwiseAbs().maxCoeff() / kin_->limits().velocity;
+  out.acceleration_ratio = out.accelerations.cwiseAbs().maxCoeff() / kin_->limits().acceleration;
   // Infeasible: no path acceleration satisfies every leg now (a+ < a-), or the one that keeps the leg
   // velocities within their limit at the next sample, or that stops at the end of the path, lies
   // outside [a-, a+] (the velocity guard and the end of the path win).

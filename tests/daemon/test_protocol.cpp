@@ -22,12 +22,13 @@ ErrorCode code_of(const std::string& line) {
 }
 
 TEST(Protocol, AcceptsEveryCommand) {
-  for (const char* name : {"hello", "status", "enable", "disable", "reset", "home", "park", "stop"}) {
+  for (const char* name : {"hello", "status", "enable", "disable", "reset", "home", "park", "engage", "stop"}) {
     const auto r = parse_request(std::string("{\"cmd\":\"") + name + "\",\"id\":7}");
     ASSERT_TRUE(r.request) << name << ": " << r.error.message;
     EXPECT_EQ(*r.request->id, 7);
   }
-  EXPECT_EQ(parse_request(R"({"cmd":"park"})").request->command, Command::kHome);
+  EXPECT_EQ(parse_request(R"({"cmd":"park"})").request->command, Command::kPark);
+  EXPECT_EQ(parse_request(R"({"cmd":"engage"})").request->command, Command::kEngage);
 
   auto move = parse_request(R"({"cmd":"move","pose":[0.1,-0.2,1.6,0.01,0.02,-0.03],"duration":2.5})");
   ASSERT_TRUE(move.request) << move.error.message;
@@ -112,7 +113,7 @@ TEST(Protocol, ResponsesCarryCodeNumberAndId) {
 
 TEST(Protocol, ClientRequestsParseBack) {
   for (Command c : {Command::kHello, Command::kStatus, Command::kEnable, Command::kDisable, Command::kReset,
-                    Command::kHome, Command::kStop}) {
+                    Command::kHome, Command::kStop, Command::kEngage, Command::kPark}) {
     const auto r = parse_request(make_request(c, 3).dump());
     ASSERT_TRUE(r.request) << to_string(c);
     EXPECT_EQ(r.request->command, c);
@@ -156,6 +157,32 @@ TEST(Protocol, RandomMutationsNeverBreakTheParser) {
       ASSERT_FALSE(r.error.message.empty());
     }
   }
+}
+
+// Move and stream take a frame: absolute (default) or neutral; a bad frame names the field and value.
+TEST(Protocol, MoveAndStreamTakeAFrame) {
+  auto move = parse_request(R"({"cmd":"move","pose":[0.01,0,0.02,0.1,0,0],"frame":"neutral"})");
+  ASSERT_TRUE(move.request) << move.error.message;
+  EXPECT_EQ(move.request->frame, Frame::kNeutral);
+  EXPECT_DOUBLE_EQ(move.request->pose[3], 0.1);
+  auto stream = parse_request(R"({"cmd":"stream","t":1,"pose":[0,0,1.58,0,0,0],"frame":"absolute"})");
+  ASSERT_TRUE(stream.request) << stream.error.message;
+  EXPECT_EQ(stream.request->frame, Frame::kAbsolute);
+  EXPECT_EQ(parse_request(R"({"cmd":"move","pose":[0,0,1.58,0,0,0]})").request->frame, Frame::kAbsolute);
+
+  const auto bad = parse_request(R"({"cmd":"stream","t":1,"pose":[0,0,0,0,0,0],"frame":"pivot"})");
+  EXPECT_EQ(bad.error.code, ErrorCode::kOutOfRange);
+  EXPECT_NE(bad.error.message.find("frame"), std::string::npos) << bad.error.message;
+  EXPECT_NE(bad.error.message.find("pivot"), std::string::npos) << bad.error.message;
+  const auto typed = parse_request(R"({"cmd":"move","pose":[0,0,0,0,0,0],"frame":1})");
+  EXPECT_EQ(typed.error.code, ErrorCode::kWrongType);
+  EXPECT_NE(typed.error.message.find("move: frame"), std::string::npos) << typed.error.message;
+  // Neutral-frame errors name the neutral axes.
+  const auto axis = parse_request(R"({"cmd":"move","pose":[0,0,"up",0,0,0],"frame":"neutral"})");
+  EXPECT_EQ(axis.error.code, ErrorCode::kWrongType);
+  EXPECT_NE(axis.error.message.find("pose[2] (heave)"), std::string::npos) << axis.error.message;
+  EXPECT_EQ(code_of(R"({"cmd":"home","frame":"neutral"})"), ErrorCode::kUnknownField);
+  EXPECT_EQ(code_of(R"({"cmd":"engage","pose":[0,0,0,0,0,0]})"), ErrorCode::kUnknownField);
 }
 
 }  // namespace

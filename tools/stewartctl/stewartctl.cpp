@@ -22,6 +22,7 @@
 
 #include "daemon/client.hpp"
 #include "daemon/protocol.hpp"
+#include "monitor.hpp"
 
 namespace {
 
@@ -41,8 +42,9 @@ std::string fmt_pose(const json& pose) {
 
 void print_status(const json& st) {
   const auto& f = st["fault"];
-  std::cout << fmt::format("power {}   planner {}   backend {}{}\n", st["power"].get<std::string>(),
-                           st["planner"].get<std::string>(), st.value("backend", ""),
+  std::cout << fmt::format("{}   power {}   planner {}   backend {}{}\n",
+                           st.contains("motion") ? st["motion"]["state"].get<std::string>() : "",
+                           st["power"].get<std::string>(), st["planner"].get<std::string>(), st.value("backend", ""),
                            st.value("shutting_down", false) ? "   (shutting down)" : "");
   if (f["latched"].get<bool>()) {
     std::cout << fmt::format("FAULT {} (drive {}, state {}, EMCY 0x{:04X}) - `stewartctl reset` to clear\n",
@@ -168,7 +170,7 @@ std::vector<Sample> read_stream_file(const std::string& path, bool degrees) {
 }
 
 /// Sends the samples at the pace of their timestamps; collects the answers as they come.
-int stream(Client& c, const std::vector<Sample>& samples, bool as_json) {
+int stream(Client& c, const std::vector<Sample>& samples, const std::string& frame, bool as_json) {
   const auto start = Clock::now();
   std::uint64_t errors = 0, answered = 0;
   std::string first_error;
@@ -184,9 +186,10 @@ int stream(Client& c, const std::vector<Sample>& samples, bool as_json) {
   for (std::size_t i = 0; i < samples.size(); ++i) {
     std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
                                               std::chrono::duration<double>(samples[i].t - samples[0].t)));
-    c.send_line(json{{"cmd", "stream"}, {"id", static_cast<std::int64_t>(i)}, {"t", samples[i].t},
-                     {"pose", pose_json(samples[i].pose, false)}}
-                    .dump());
+    json request{{"cmd", "stream"}, {"id", static_cast<std::int64_t>(i)}, {"t", samples[i].t},
+                 {"pose", pose_json(samples[i].pose, false)}};
+    if (frame != "absolute") request["frame"] = frame;
+    c.send_line(request.dump());
     collect(std::chrono::milliseconds(0));
   }
   const auto deadline = Clock::now() + std::chrono::seconds(2);
@@ -223,7 +226,9 @@ int main(int argc, char** argv) {
            {"enable", Command::kEnable, "enable the six drives (waits until they are)"},
            {"disable", Command::kDisable, "stop on the path, then disable the drives"},
            {"reset", Command::kReset, "clear a latched fault (fault reset of the drives)"},
-           {"stop", Command::kStop, "brake to rest on the current path"}}) {
+           {"stop", Command::kStop, "brake to rest on the current path"},
+           {"engage", Command::kEngage, "enable if needed and move to the neutral pose (waits until there)"},
+           {"park", Command::kPark, "move to the park pose at reduced limits and disable (waits until parked)"}}) {
     simple.emplace_back(app.add_subcommand(name, help), command);
   }
   auto* status = app.add_subcommand("status", "platform, drives, loop timing");
@@ -234,12 +239,17 @@ int main(int argc, char** argv) {
 
   bool degrees = false, wait = false;
   double duration = 0.0;
+  std::string frame = "absolute";
   auto* home = app.add_subcommand("home", "move to the neutral pose");
-  home->alias("park");
   home->add_flag("--wait", wait, "return once the pose is reached");
   auto* move = app.add_subcommand("move", "move to a pose [m, rad] (or degrees with --deg)");
   std::vector<double> pose;
-  move->add_option("pose", pose, "x y z roll pitch yaw")->expected(6)->required();
+  move->add_option("pose", pose, "x y z roll pitch yaw (absolute) | surge sway heave roll pitch yaw (neutral)")
+      ->expected(6)
+      ->required();
+  move->add_option("-f,--frame", frame, "absolute: the platform centre | neutral: the pivot relative to neutral")
+      ->check(CLI::IsMember({"absolute", "neutral"}))
+      ->capture_default_str();
   move->add_option("-d,--duration", duration, "seconds; 0 = as fast as the limits allow")->capture_default_str();
   move->add_flag("--deg", degrees, "angles in degrees");
   move->add_flag("--wait", wait, "return once the pose is reached");
@@ -247,6 +257,9 @@ int main(int argc, char** argv) {
   std::string stream_file;
   stream_cmd->add_option("file", stream_file, "CSV or whitespace-separated, '#' comments")->required();
   stream_cmd->add_flag("--deg", degrees, "angles in degrees");
+  stream_cmd->add_option("-f,--frame", frame, "absolute | neutral (columns t surge sway heave roll pitch yaw)")
+      ->check(CLI::IsMember({"absolute", "neutral"}))
+      ->capture_default_str();
   auto* record = app.add_subcommand("record", "record the run to CSV on the daemon's side");
   std::string action, record_path;
   record->add_option("action", action, "start | stop")->required()->check(CLI::IsMember({"start", "stop"}));
@@ -256,16 +269,24 @@ int main(int argc, char** argv) {
   std::string kind;
   inject->add_option("drive", drive, "0..5")->required();
   inject->add_option("kind", kind, "fault | no_heartbeat | silent")->required();
+  auto* monitor = app.add_subcommand("monitor", "live terminal view of status (q quits)");
+  double monitor_interval = 0.1;
+  monitor->add_option("-i,--interval", monitor_interval, "seconds between refreshes")->capture_default_str();
   auto* raw = app.add_subcommand("raw", "send one request line as given (for debugging)");
   std::string raw_line;
   raw->add_option("line", raw_line, "a JSON request")->required();
 
   CLI11_PARSE(app, argc, argv);
   const auto timeout = std::chrono::milliseconds(static_cast<long>(timeout_s * 1000));
+  if (monitor->parsed()) return stewartctl::run_monitor(socket_path, monitor_interval);
   try {
     Client c(socket_path);
     for (auto& [sub, command] : simple) {
-      if (sub->parsed()) return report(c.request(stewart::daemon::protocol::make_request(command, 1), timeout), as_json);
+      if (!sub->parsed()) continue;
+      // Engage and park answer once the platform is there, which at reduced limits may take a while.
+      const bool sequence = command == Command::kEngage || command == Command::kPark;
+      return report(c.request(stewart::daemon::protocol::make_request(command, 1), sequence ? timeout * 10 : timeout),
+                    as_json);
     }
     if (status->parsed()) {
       for (;;) {
@@ -281,6 +302,7 @@ int main(int argc, char** argv) {
       json request = json{{"cmd", home->parsed() ? "home" : "move"}, {"id", 1}};
       if (move->parsed()) {
         request["pose"] = pose_json(pose, degrees);
+        if (frame != "absolute") request["frame"] = frame;
         if (duration > 0) request["duration"] = duration;
       }
       const json r = c.request(request, timeout);
@@ -288,7 +310,7 @@ int main(int argc, char** argv) {
       if (rc != 0 || !wait) return rc;
       return wait_reached(c, r.value("target_id", std::uint64_t{0}), std::max(timeout_s, duration + 30.0), as_json);
     }
-    if (stream_cmd->parsed()) return stream(c, read_stream_file(stream_file, degrees), as_json);
+    if (stream_cmd->parsed()) return stream(c, read_stream_file(stream_file, degrees), frame, as_json);
     if (record->parsed()) {
       json request{{"cmd", "record"}, {"id", 1}, {"action", action}};
       if (action == "start") {

@@ -22,9 +22,10 @@ class BrakingProfile {
   static constexpr int kMaxNodes = 129;
 
   /// Backward pass over [s_a, s_b] of `path` with `nodes` evenly spaced nodes (2..kMaxNodes), at rest at
-  /// s_b. margin in (0, 1] scales the deceleration used.
+  /// s_b. margin in (0, 1] scales the deceleration used; limit_scale in (0, 1] the leg velocity and
+  /// acceleration limits (MoveRequest::limit_scale).
   void build(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
-             int nodes) noexcept;
+             int nodes, double limit_scale = 1.0) noexcept;
   /// No constraint (before the first build).
   void clear() noexcept { n_ = 0; }
 

@@ -66,6 +66,9 @@ struct MoveRequest {
   Pose pose = Pose::Zero();
   double duration = 0;  ///< [s]
   std::uint64_t id = 0;
+  /// Fraction (0, 1] of the leg velocity and acceleration limits this move is planned with (a gentle
+  /// park); braking after a stop keeps it. Streams and reset() plan with the full limits.
+  double limit_scale = 1.0;
 };
 
 /// A validated move (made by Planner::validate_move only). Trivially copyable, fixed size.
@@ -243,6 +246,7 @@ class Planner {
   double stream_clock_offset_ = 0;  // stream time = planner time + offset
   std::int64_t stream_cursor_ = 0;  // control point whose time interval holds the reference
   std::uint32_t path_id_ = 0;
+  double limit_scale_ = 1.0;  // MoveRequest::limit_scale of the current move
   PlannerCounters counters_;
   PlannerOutput last_good_;
 };
