@@ -126,7 +126,7 @@ void Controller::watch_input() noexcept {
     seen_stream_timeouts_ = out_.stream_timeouts;
     if (engaged) {
       out_.input_lost = true;
-      input_lost_cycle_ = cycle_;
+      input_lost_cycle_ = 0;  // the hold starts once the platform is at rest at the last sample
       moves_at_input_loss_ = planner_.counters().moves;
       log_.push(
           LogLevel::kWarn,
@@ -140,10 +140,15 @@ void Controller::watch_input() noexcept {
     out_.input_lost = false;
     return;
   }
+  if (input_lost_cycle_ == 0) {
+    if (planner_.at_rest() && plan_.status == Status::kFinished) input_lost_cycle_ = cycle_;
+    return;
+  }
   if (settings_.input_lost == InputLostAction::kHold ||
       cycle_ - input_lost_cycle_ < cycles_for(settings_.input_lost_hold)) {
     return;
   }
+
   ++out_.input_lost_actions;
   start_sequence(settings_.input_lost == InputLostAction::kPark ? Sequence::kPark : Sequence::kEngage, 0);
 }

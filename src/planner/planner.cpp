@@ -385,10 +385,6 @@ Status Planner::step(PlannerOutput& out) noexcept {
   }
   if (mode_ == Mode::kFault) return fail_numerical(out);
   rejected_this_cycle_ = false;
-  // The limits this cycle plans with (a move's limit_scale); the ratios below stay against the rig's.
-  LegLimits lim = kin_->limits();
-  lim.velocity *= limit_scale_;
-  lim.acceleration *= limit_scale_;
   const double ts = config_.ts;
 
   // 1. What was handed over since the last cycle.
@@ -411,6 +407,12 @@ Status Planner::step(PlannerOutput& out) noexcept {
     stream_end_requested_ = false;
     if (mode_ == Mode::kStream) path_.close_stream();
   }
+
+  // The limits this cycle plans with: those of the move adopted above (its limit_scale); the ratios
+  // below stay against the rig's.
+  LegLimits lim = kin_->limits();
+  lim.velocity *= limit_scale_;
+  lim.acceleration *= limit_scale_;
 
   // 2. Bounds at the current state (s_k, sdot_k).
   const double sdot = state_.sdot;

@@ -23,3 +23,17 @@ target_link_libraries(test_loop_alloc PRIVATE stewart::daemon stewart::test_supp
 target_compile_definitions(test_loop_alloc PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 stewart_add_property_test(test_loop_alloc 300)
 set_tests_properties(test_loop_alloc PROPERTIES RUN_SERIAL TRUE)
+
+# Engage / park with a lost input in the middle and a neutral-frame stream, on the real stewartd.
+add_executable(test_engage_park test_engage_park.cpp daemon_process.cpp)
+target_link_libraries(test_engage_park PRIVATE stewart::protocol stewart::core GTest::gtest_main stewart::warnings)
+target_compile_definitions(test_engage_park PRIVATE STEWARTD_BINARY="$<TARGET_FILE:stewartd>"
+  STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_engage_park stewartd)
+add_test(NAME test_engage_park COMMAND test_engage_park)
+set_tests_properties(test_engage_park PROPERTIES LABELS "daemon" TIMEOUT 600 RUN_SERIAL TRUE)
+
+# stewartctl monitor under tmux against the virtual rig: the fields on the captured pane, q and SIGINT.
+add_test(NAME test_monitor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_monitor.sh $<TARGET_FILE:stewartd>
+                                   $<TARGET_FILE:stewartctl> ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_monitor PROPERTIES LABELS "daemon" TIMEOUT 300 RUN_SERIAL TRUE)

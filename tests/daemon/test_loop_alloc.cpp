@@ -45,6 +45,14 @@ struct Rig {
     s.period = config.daemon.period;
     s.stream_timeout = config.daemon.stream_timeout;
     s.neutral_pose = config.rig.geometry.neutral_pose;
+    // Engage / park moves and a lost input that parks after 0.1 s (prepared off the loop, as main does).
+    planner::MoveRequest neutral{config.motion.frame.neutral, 0.0, kNeutralMoveId};
+    s.neutral_move = model.planner->validate_move(neutral, neutral.pose).value;
+    planner::MoveRequest park{config.motion.park_pose, 0.0, kParkMoveId, config.motion.park_limit_fraction};
+    s.park_move = model.planner->validate_move(park, park.pose).value;
+    EXPECT_TRUE(s.neutral_move.valid() && s.park_move.valid());
+    s.input_lost = InputLostAction::kPark;
+    s.input_lost_hold = 0.1;
     controller = std::make_unique<Controller>(s, hal, *model.planner, commands, acks, telemetry, log, recorder);
     timing.period_ns = 2'000'000;
     deadline = now_ns();
@@ -163,9 +171,52 @@ TEST(LoopAllocation, CycleNeverAllocates) {
   guarded([&] {
     rig.push(LoopCommand::Kind::kReset, 4);
     rig.run(100);
+  });
+  EXPECT_EQ(rig.controller->telemetry().motion, MotionState::kParked);
+
+  // Engage, a stream that goes silent (input lost -> park by itself), engage, park on request.
+  auto run_until = [&](MotionState state) {
+    for (int i = 0; i < 10000 && rig.controller->telemetry().motion != state; ++i) rig.run(1);
+  };
+  guarded([&] {
+    rig.push(LoopCommand::Kind::kEngage, 5);
+    rig.run(10);
+    run_until(MotionState::kEngaged);
+  });
+  ASSERT_EQ(rig.controller->telemetry().motion, MotionState::kEngaged);
+  samples.clear();
+  for (int i = 0; i < 40; ++i) {
+    Pose p = rig.pose();
+    p[2] += 0.005 * std::sin(0.05 * i);
+    auto checked = rig.model.planner->validate_sample({100.0 + 0.01 * i, p});
+    ASSERT_TRUE(checked.ok()) << checked.reason;
+    LoopCommand c;
+    c.kind = LoopCommand::Kind::kStreamSample;
+    c.sample = checked.value;
+    samples.push_back(c);
+  }
+  guarded([&] {
+    for (const auto& c : samples) {
+      ASSERT_TRUE(rig.commands.try_push(c));
+      rig.run(5);
+    }
+    run_until(MotionState::kParking);
+    run_until(MotionState::kParked);
+  });
+  EXPECT_EQ(rig.controller->telemetry().motion, MotionState::kParked);
+  // The first stream above went silent too (its park was cancelled by the stop): two actions.
+  EXPECT_EQ(rig.controller->telemetry().input_lost_actions, 2u);
+  guarded([&] {
+    rig.push(LoopCommand::Kind::kEngage, 6);
+    rig.run(10);
+    run_until(MotionState::kEngaged);
+    rig.push(LoopCommand::Kind::kPark, 7);
+    rig.run(10);
+    run_until(MotionState::kParked);
     rig.controller->request_shutdown();
     rig.run(100);
   });
+  EXPECT_EQ(rig.controller->telemetry().power, PowerState::kDisabled);
   EXPECT_TRUE(rig.controller->telemetry().finished);
 
   EXPECT_EQ(during, 0u) << "the loop body allocated " << during << " times";

@@ -1,0 +1,314 @@
+// Engage / park and neutral-relative targets on the real stewartd (virtual backend), through its socket
+// only: parked at start, engage (enable + neutral), a neutral-frame stream about a pivot 1 m above the
+// centre that goes silent (the platform holds the last sample, then parks by itself at the reduced
+// limits), engage again, park on request (moves refused meanwhile). The recording of the whole run is
+// judged by finite differences of the commanded leg lengths: zero violations of the leg limits, and the
+// park segments within the configured fraction of them.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "daemon_process.hpp"
+#include "stewart/config/rig_config.hpp"
+#include "stewart/kinematics/pivot_frame.hpp"
+
+namespace stewart::test {
+namespace {
+
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kTs = 0.002;      // loop period = planner ts [s]
+constexpr double kVelocity = 0.2;  // rig leg limits (config/rigs/paper-rig.yaml)
+constexpr double kAcceleration = 0.6;
+constexpr double kParkFraction = 0.3;
+constexpr double kHold = 1.0;  // input_lost.hold_s
+constexpr double kParkZ = 1.45;
+// The recorder prints lengths with 9 significant digits: 1e-8 m for legs of 1..10 m, so each value is
+// off by up to 5e-9 m. Finite differences inherit that: first differences by up to 1e-8 m / kTs, second
+// differences by up to 4 x 5e-9 m / kTs^2 (0.005 m/s^2). Those are the only tolerances below.
+constexpr double kRounding = 5e-9;
+constexpr double kVelocityTolerance = 2 * kRounding / kTs;
+constexpr double kAccelerationTolerance = 4 * kRounding / (kTs * kTs);
+
+/// The virtual config with a 400 ms stream time-out (this shared machine stalls processes for 100+ ms
+/// now and then) and a motion section.
+std::string motion_config() {
+  const std::string source = DaemonProcess::source_dir();
+  std::ifstream in(source + "/config/stewartd-virtual.yaml");
+  std::stringstream s;
+  s << in.rdbuf();
+  std::string text = s.str();
+  text.replace(text.find("stream_timeout_ms: 100"), 22, "stream_timeout_ms: 400");
+  text.replace(text.find("rig: rigs/"), 10, "rig: " + source + "/config/rigs/");
+  text +=
+      "motion:\n"
+      "  frame:\n"
+      "    pivot: [0, 0, 1.0]\n"
+      "    axes:\n"
+      "      heave: {limits: [-0.05, 0.05]}\n"
+      "      roll: {limits_deg: [-5, 5]}\n"
+      "  park: {z: 1.45}\n"
+      "  park_limit_fraction: 0.3\n"
+      "  input_lost: {hold_s: 1.0, then: park}\n";
+  const std::string path = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-motion.yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+json status(daemon::Client& c) {
+  const json r = c.request({{"cmd", "status"}});
+  EXPECT_TRUE(r.value("ok", false)) << r.dump();
+  return r["status"];
+}
+
+template <typename Pred>
+json wait_for(daemon::Client& c, Pred pred, std::chrono::seconds timeout = 60s) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  json st = status(c);
+  while (!pred(st) && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(10ms);
+    st = status(c);
+  }
+  return st;
+}
+
+std::string state(const json& st) {
+  return st["motion"]["state"].get<std::string>();
+}
+
+struct Recording {
+  std::vector<double> t;
+  std::vector<std::array<double, 6>> legs;
+  std::vector<int> power;
+  std::vector<int> planner_status;
+  std::vector<std::array<double, 6>> accelerations;  // the planner's own lddot
+};
+
+Recording read_recording(const std::string& path) {
+  Recording r;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> header;
+  std::stringstream hs(line);
+  for (std::string f; std::getline(hs, f, ',');) header.push_back(f);
+  const auto col = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  std::vector<double> row;
+  while (std::getline(in, line)) {
+    row.clear();
+    std::stringstream ls(line);
+    for (std::string f; std::getline(ls, f, ',');) row.push_back(std::stod(f));
+    if (row.size() != header.size()) break;
+    r.t.push_back(row[col("t")]);
+    r.power.push_back(static_cast<int>(row[col("power")]));
+    r.planner_status.push_back(static_cast<int>(row[col("planner_status")]));
+    std::array<double, 6> l{}, a{};
+    for (std::size_t i = 0; i < 6; ++i) {
+      l[i] = row[col("l" + std::to_string(i))];
+      a[i] = row[col("lddot" + std::to_string(i))];
+    }
+    r.legs.push_back(l);
+    r.accelerations.push_back(a);
+  }
+  return r;
+}
+
+TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
+  const std::string config = motion_config();
+  DaemonProcess d(config);
+  ::unlink(config.c_str());
+  auto c = d.connect();
+  const std::string csv = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-engage-park.csv";
+  ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "start"}, {"path", csv}}).value("ok", false));
+
+  // The frame the daemon uses (same rig, same motion section), to know where the samples should land.
+  PivotFrameConfig frame_config;
+  frame_config.neutral =
+      load_rig_config_file(DaemonProcess::source_dir() + "/config/rigs/paper-rig.yaml").geometry.neutral_pose;
+  frame_config.pivot = Vec3(0, 0, 1.0);
+  frame_config.min[axis_index::kHeave] = -0.05;
+  frame_config.max[axis_index::kHeave] = 0.05;
+  frame_config.min[axis_index::kRoll] = -5 * kPi / 180;
+  frame_config.max[axis_index::kRoll] = 5 * kPi / 180;
+  const PivotFrame frame(frame_config);
+
+  // 1. Parked at start; moves refused; engage = enable + neutral.
+  json st = status(c);
+  EXPECT_EQ(state(st), "parked") << st.dump();
+  EXPECT_EQ(c.request({{"cmd", "move"}, {"pose", {0, 0, 1.6, 0, 0, 0}}})["error"]["code"], "not_enabled");
+  json r = c.request({{"cmd", "engage"}, {"id", 1}}, 120s);
+  ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  st = status(c);
+  EXPECT_EQ(state(st), "engaged");
+  EXPECT_EQ(st["power"], "enabled");
+  EXPECT_NEAR(st["pose"][2].get<double>(), 1.58, 1e-6);
+
+  // 2. A neutral-frame stream at 100 Hz: heave and roll about the pivot (inside the axis limits: a
+  //    clipped stream has kinks, which is the planner's business, not this test's), then silence.
+  const int n = 150;
+  AxisVector last = AxisVector::Zero();
+  for (int k = 0; k <= n; ++k) {
+    const double a = std::sin(kPi * k / n);  // 0 -> 1 -> 0
+    AxisVector v = AxisVector::Zero();
+    v[axis_index::kHeave] = 0.03 * a;
+    v[axis_index::kRoll] = 4 * kPi / 180 * a;
+    last = v;
+    const json s = c.request({{"cmd", "stream"},
+                              {"t", 0.01 * k},
+                              {"frame", "neutral"},
+                              {"pose", std::vector<double>(v.data(), v.data() + 6)}});
+    ASSERT_TRUE(s.value("ok", false)) << s.dump();
+    EXPECT_FALSE(s.contains("clipped")) << s.dump();
+    std::this_thread::sleep_for(10ms);
+  }
+
+  // 3. Input lost: the platform holds the last sample (converted about the pivot), still engaged.
+  st = wait_for(
+      c, [](const json& s) { return s["motion"]["input_lost"].get<bool>() && s["planner"] == "finished"; });
+  ASSERT_TRUE(st["motion"]["input_lost"].get<bool>()) << st.dump();
+  EXPECT_EQ(state(st), "engaged");
+  FrameTarget expected;
+  ASSERT_TRUE(frame.to_absolute(last, expected));
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(st["pose"][i].get<double>(), expected.pose[i], 1e-6) << i;
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(st["frame"]["pose_neutral"][i].get<double>(), last[i], 1e-6) << i;
+  EXPECT_EQ(st["frame"]["neutral_targets"], n + 1);
+  EXPECT_EQ(st["frame"]["clipped_targets"], 0);
+  EXPECT_EQ(st["motion"]["input_lost_actions"], 0);
+
+  // 4. After hold_s it parks by itself: parking at the reduced limits, then parked (disabled).
+  st = wait_for(c, [](const json& s) { return state(s) != "engaged"; });
+  EXPECT_EQ(state(st), "parking") << st.dump();
+  const double auto_park_from = st["loop"]["uptime_s"].get<double>();
+  st = wait_for(c, [](const json& s) { return state(s) == "parked"; });
+  ASSERT_EQ(state(st), "parked") << st.dump();
+  const double auto_park_to = st["loop"]["uptime_s"].get<double>();
+  EXPECT_EQ(st["power"], "disabled");
+  EXPECT_EQ(st["motion"]["input_lost_actions"], 1);
+  EXPECT_NEAR(st["pose"][2].get<double>(), kParkZ, 1e-6);
+  for (const auto& drive : st["drives"]) EXPECT_NE(drive["state"], "enabled");
+
+  // 5. Engage again, then park on request; a move meanwhile is refused.
+  r = c.request({{"cmd", "engage"}, {"id", 2}}, 120s);
+  ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  EXPECT_NEAR(status(c)["pose"][2].get<double>(), 1.58, 1e-6);
+  // A neutral-frame move beyond the roll limit: clipped to 5 deg about the pivot, and said so.
+  AxisVector beyond = AxisVector::Zero();
+  beyond[axis_index::kRoll] = 8 * kPi / 180;
+  beyond[axis_index::kHeave] = 0.02;
+  r = c.request({{"cmd", "move"},
+                 {"frame", "neutral"},
+                 {"pose", std::vector<double>(beyond.data(), beyond.data() + 6)}});
+  ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  EXPECT_EQ(r["clipped"], json::array({"roll"})) << r.dump();
+  st = wait_for(c, [](const json& s) { return s["target"]["reached"].get<bool>(); });
+  ASSERT_TRUE(frame.to_absolute(beyond, expected));
+  EXPECT_EQ(expected.clipped, 1u << axis_index::kRoll);
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(st["pose"][i].get<double>(), expected.pose[i], 1e-6) << i;
+  EXPECT_NEAR(st["frame"]["pose_neutral"][3].get<double>(), 5 * kPi / 180, 1e-6);
+  EXPECT_EQ(st["frame"]["clipped_targets"], 1);
+  EXPECT_EQ(st["frame"]["clipped_axes"][3], 1);
+  auto watcher = d.connect();
+  c.send_line(json{{"cmd", "park"}, {"id", 3}}.dump());
+  st = wait_for(watcher, [](const json& s) { return state(s) == "parking"; });
+  ASSERT_EQ(state(st), "parking");
+  const double park_from = st["loop"]["uptime_s"].get<double>();
+  const json refused = watcher.request({{"cmd", "move"}, {"pose", {0, 0, 1.6, 0, 0, 0}}});
+  EXPECT_EQ(refused["error"]["code"], "bad_state") << refused.dump();
+  const auto answer = c.receive(120s);
+  ASSERT_TRUE(answer && answer->value("ok", false)) << (answer ? answer->dump() : "no answer");
+  st = status(c);
+  EXPECT_EQ(state(st), "parked");
+  const double park_to = st["loop"]["uptime_s"].get<double>();
+  EXPECT_NEAR(st["pose"][2].get<double>(), kParkZ, 1e-6);
+  EXPECT_EQ(st["fault"]["latched"], false);
+  ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "stop"}}).value("ok", false));
+  EXPECT_EQ(d.stop(), 0) << d.log();
+
+  // 6. The recording, by finite differences of the commanded leg lengths (one row per cycle, the
+  //    planner advancing kTs per row).
+  const Recording rec = read_recording(csv);
+  if (std::getenv("STEWART_KEEP_RECORDING") == nullptr) ::unlink(csv.c_str());
+  ASSERT_GT(rec.t.size(), 2000u);
+  auto in_window = [](double t, double from, double to) { return t >= from && t <= to; };
+  double worst_v = 0, worst_a = 0, worst_park_v = 0, worst_park_a = 0;
+  std::size_t park_rows = 0;
+  // Only while the drives follow the command (enabled, or braking to disable): while disabled the
+  // "command" is the drives' actual position, not a command. The stream segment (planner streaming or
+  // waiting for samples) is judged by finite differences for velocity; its accelerations by the
+  // planner's own figures: the second difference there averages two periods whose path accelerations
+  // differ by a few percent each (stream following is the planner's part, docs/planner.md), while
+  // engage, park and moves are judged by finite differences for both.
+  auto following = [&](std::size_t k) { return rec.power[k] == 2 || rec.power[k] == 3; };
+  auto streaming = [&](std::size_t k) { return rec.planner_status[k] == 4 || rec.planner_status[k] == 5; };
+  std::size_t judged = 0, worst_a_row = 0;
+  double worst_stream_fd_a = 0, worst_stream_a = 0;
+  for (std::size_t k = 1; k + 1 < rec.t.size(); ++k) {
+    if (!following(k - 1) || !following(k) || !following(k + 1)) continue;
+    ++judged;
+    const bool stream_rows = streaming(k - 1) || streaming(k) || streaming(k + 1);
+    for (std::size_t i = 0; i < 6; ++i) {
+      const double v = std::abs(rec.legs[k + 1][i] - rec.legs[k][i]) / kTs;
+      const double a = std::abs(rec.legs[k + 1][i] - 2 * rec.legs[k][i] + rec.legs[k - 1][i]) / (kTs * kTs);
+      worst_v = std::max(worst_v, v);
+      if (stream_rows) {
+        worst_stream_fd_a = std::max(worst_stream_fd_a, a);
+        worst_stream_a = std::max(worst_stream_a, std::abs(rec.accelerations[k][i]));
+        continue;
+      }
+      if (a > worst_a) {
+        worst_a = a;
+        worst_a_row = k;
+      }
+      const bool parking = in_window(rec.t[k - 1], auto_park_from, auto_park_to) &&
+                           in_window(rec.t[k + 1], auto_park_from, auto_park_to);
+      const bool parking2 =
+          in_window(rec.t[k - 1], park_from, park_to) && in_window(rec.t[k + 1], park_from, park_to);
+      if (parking || parking2) {
+        worst_park_v = std::max(worst_park_v, v);
+        worst_park_a = std::max(worst_park_a, a);
+        if (i == 0) ++park_rows;
+      }
+    }
+  }
+  std::printf(
+      "recording: %zu rows; worst |dl/dt| %.4f m/s (limit %.1f), |d2l/dt2| %.4f m/s^2 (limit %.1f); "
+      "parking (%zu rows): %.4f m/s, %.4f m/s^2 (limits %.3f, %.3f)\n",
+      rec.t.size(), worst_v, kVelocity, worst_a, kAcceleration, park_rows, worst_park_v, worst_park_a,
+      kParkFraction * kVelocity, kParkFraction * kAcceleration);
+  std::printf("stream rows: planner's |lddot| %.4f m/s^2, second difference %.4f m/s^2\n", worst_stream_a,
+              worst_stream_fd_a);
+  EXPECT_LE(worst_stream_a, kAcceleration * (1 + 1e-6));
+  EXPECT_GT(judged, 2000u);
+  EXPECT_GT(park_rows, 200u);
+  EXPECT_LE(worst_v, kVelocity + kVelocityTolerance);
+  EXPECT_LE(worst_a, kAcceleration + kAccelerationTolerance)
+      << "at row " << worst_a_row << ", t = " << rec.t[worst_a_row] << " s, power " << rec.power[worst_a_row];
+  EXPECT_LE(worst_park_v, kParkFraction * kVelocity + kVelocityTolerance);
+  EXPECT_LE(worst_park_a, kParkFraction * kAcceleration + kAccelerationTolerance);
+  // The parks really used most of the reduced limits (the fraction is not just a much slower move).
+  EXPECT_GT(worst_park_v, 0.9 * kParkFraction * kVelocity);
+
+  // The platform held the last sample, at rest, for hold_s of loop cycles before parking by itself.
+  std::size_t held = 0, longest = 0;
+  for (std::size_t k = 1; k < rec.t.size(); ++k) {
+    bool same = rec.power[k] == 2;  // enabled
+    for (std::size_t i = 0; i < 6 && same; ++i) same = rec.legs[k][i] == rec.legs[k - 1][i];
+    held = same ? held + 1 : 0;
+    if (rec.t[k] < auto_park_from) longest = std::max(longest, held);
+  }
+  EXPECT_GE(static_cast<double>(longest), kHold / kTs * 0.99)
+      << "rows at rest at the last sample before parking";
+}
+
+}  // namespace
+}  // namespace stewart::test
