@@ -9,7 +9,6 @@
 namespace stewart::daemon {
 namespace {
 
-constexpr double kDeg = 0.017453292519943295;
 constexpr double kParkClearance = 0.010;  // default park pose: shortest leg this far above stroke_min [m]
 
 double shortest_leg(const Kinematics& kin, const Pose& pose) {
@@ -70,14 +69,7 @@ MotionSettings load_motion_settings(const std::optional<ConfigNode>& node, const
   m.park_pose = default_park_pose(kin, m.frame.neutral);
   if (!node) return m;
   if (const auto park = node->find("park")) {
-    park->expect_only({"x", "y", "z", "roll_deg", "pitch_deg", "yaw_deg"});
-    const Pose& n = m.frame.neutral;
-    m.park_pose[0] = park->get_double_in("x", -10, 10, n[0]);
-    m.park_pose[1] = park->get_double_in("y", -10, 10, n[1]);
-    m.park_pose[2] = park->get_double_in("z", -10, 10, n[2]);
-    m.park_pose[3] = park->get_double_in("roll_deg", -90, 90, n[3] / kDeg) * kDeg;
-    m.park_pose[4] = park->get_double_in("pitch_deg", -89, 89, n[4] / kDeg) * kDeg;
-    m.park_pose[5] = park->get_double_in("yaw_deg", -180, 180, n[5] / kDeg) * kDeg;
+    m.park_pose = load_pose_keys(*park, m.frame.neutral);
     if (const auto problem = stroke_problem(kin, m.park_pose); !problem.empty()) {
       throw park->error("the park pose is outside the stroke: " + problem);
     }

@@ -77,19 +77,23 @@ AxisVector PivotFrame::to_input(const Pose& absolute) const noexcept {
   return relative_from_absolute(absolute).cwiseQuotient(config_.scale);
 }
 
+Pose load_pose_keys(const ConfigNode& node, const Pose& fallback) {
+  node.expect_only({"x", "y", "z", "roll_deg", "pitch_deg", "yaw_deg"});
+  Pose pose;
+  pose[0] = node.get_double_in("x", -10, 10, fallback[0]);
+  pose[1] = node.get_double_in("y", -10, 10, fallback[1]);
+  pose[2] = node.get_double_in("z", -10, 10, fallback[2]);
+  pose[3] = node.get_double_in("roll_deg", -90, 90, fallback[3] / kDeg) * kDeg;
+  pose[4] = node.get_double_in("pitch_deg", -89, 89, fallback[4] / kDeg) * kDeg;
+  pose[5] = node.get_double_in("yaw_deg", -180, 180, fallback[5] / kDeg) * kDeg;
+  return pose;
+}
+
 PivotFrameConfig load_pivot_frame_config(const ConfigNode& node, const Pose& fallback_neutral) {
   node.expect_only({"neutral", "pivot", "axes"});
   PivotFrameConfig config;
   config.neutral = fallback_neutral;
-  if (const auto neutral = node.find("neutral")) {
-    neutral->expect_only({"x", "y", "z", "roll_deg", "pitch_deg", "yaw_deg"});
-    config.neutral[0] = neutral->get_double_in("x", -10, 10, fallback_neutral[0]);
-    config.neutral[1] = neutral->get_double_in("y", -10, 10, fallback_neutral[1]);
-    config.neutral[2] = neutral->get_double_in("z", -10, 10, fallback_neutral[2]);
-    config.neutral[3] = neutral->get_double_in("roll_deg", -90, 90, fallback_neutral[3] / kDeg) * kDeg;
-    config.neutral[4] = neutral->get_double_in("pitch_deg", -89, 89, fallback_neutral[4] / kDeg) * kDeg;
-    config.neutral[5] = neutral->get_double_in("yaw_deg", -180, 180, fallback_neutral[5] / kDeg) * kDeg;
-  }
+  if (const auto neutral = node.find("neutral")) config.neutral = load_pose_keys(*neutral, fallback_neutral);
   if (const auto pivot = node.find("pivot")) {
     const auto v = pivot->as_doubles(3);
     for (double x : v) {

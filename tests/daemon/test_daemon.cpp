@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "daemon_process.hpp"
+#include "daemon_status.hpp"
 
 namespace stewart::test {
 namespace {
@@ -39,26 +40,8 @@ std::string modified_config(const std::string& from, const std::string& to) {
   return path;
 }
 
-json status(daemon::Client& c) {
-  const json r = c.request({{"cmd", "status"}});
-  EXPECT_TRUE(r.value("ok", false)) << r.dump();
-  return r["status"];
-}
-
 json pose(double x, double y, double z, double roll, double pitch, double yaw) {
   return json::array({x, y, z, roll, pitch, yaw});
-}
-
-/// Polls status until pred(status) or the time-out; returns the last status.
-template <typename Pred>
-json wait_for(daemon::Client& c, Pred pred, std::chrono::seconds timeout = 30s) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  json st = status(c);
-  while (!pred(st) && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(20ms);
-    st = status(c);
-  }
-  return st;
 }
 
 std::string error_code(const json& response) {

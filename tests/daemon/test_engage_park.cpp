@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "daemon_process.hpp"
+#include "daemon_status.hpp"
 #include "stewart/config/rig_config.hpp"
 #include "stewart/kinematics/pivot_frame.hpp"
 
@@ -61,23 +62,6 @@ std::string motion_config() {
   const std::string path = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-motion.yaml";
   std::ofstream(path) << text;
   return path;
-}
-
-json status(daemon::Client& c) {
-  const json r = c.request({{"cmd", "status"}});
-  EXPECT_TRUE(r.value("ok", false)) << r.dump();
-  return r["status"];
-}
-
-template <typename Pred>
-json wait_for(daemon::Client& c, Pred pred, std::chrono::seconds timeout = 60s) {
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  json st = status(c);
-  while (!pred(st) && std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(10ms);
-    st = status(c);
-  }
-  return st;
 }
 
 std::string state(const json& st) {

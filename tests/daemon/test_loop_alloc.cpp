@@ -133,19 +133,23 @@ TEST(LoopAllocation, CycleNeverAllocates) {
   });
   ASSERT_EQ(rig.controller->telemetry().planner_status, planner::Status::kFinished);
 
-  // A stream of 40 samples at 100 Hz, then silence: the time-out ends it.
-  std::vector<LoopCommand> samples;
-  const Pose start = rig.pose();
-  for (int i = 0; i < 40; ++i) {
-    Pose p = start;
-    p[2] += 0.01 * std::sin(0.05 * i);
-    auto checked = rig.model.planner->validate_sample({0.01 * i, p});
-    ASSERT_TRUE(checked.ok()) << checked.reason;
-    LoopCommand c;
-    c.kind = LoopCommand::Kind::kStreamSample;
-    c.sample = checked.value;
-    samples.push_back(c);
-  }
+  // A stream of 40 samples at 100 Hz from the current pose (heave), then silence: the time-out ends it.
+  auto make_stream = [&](double t0, double heave) {
+    std::vector<LoopCommand> out;
+    const Pose start = rig.pose();
+    for (int i = 0; i < 40; ++i) {
+      Pose p = start;
+      p[2] += heave * std::sin(0.05 * i);
+      auto checked = rig.model.planner->validate_sample({t0 + 0.01 * i, p});
+      EXPECT_TRUE(checked.ok()) << checked.reason;
+      LoopCommand c;
+      c.kind = LoopCommand::Kind::kStreamSample;
+      c.sample = checked.value;
+      out.push_back(c);
+    }
+    return out;
+  };
+  std::vector<LoopCommand> samples = make_stream(0.0, 0.01);
   guarded([&] {
     for (const auto& c : samples) {
       ASSERT_TRUE(rig.commands.try_push(c));
@@ -184,17 +188,7 @@ TEST(LoopAllocation, CycleNeverAllocates) {
     run_until(MotionState::kEngaged);
   });
   ASSERT_EQ(rig.controller->telemetry().motion, MotionState::kEngaged);
-  samples.clear();
-  for (int i = 0; i < 40; ++i) {
-    Pose p = rig.pose();
-    p[2] += 0.005 * std::sin(0.05 * i);
-    auto checked = rig.model.planner->validate_sample({100.0 + 0.01 * i, p});
-    ASSERT_TRUE(checked.ok()) << checked.reason;
-    LoopCommand c;
-    c.kind = LoopCommand::Kind::kStreamSample;
-    c.sample = checked.value;
-    samples.push_back(c);
-  }
+  samples = make_stream(100.0, 0.005);
   guarded([&] {
     for (const auto& c : samples) {
       ASSERT_TRUE(rig.commands.try_push(c));

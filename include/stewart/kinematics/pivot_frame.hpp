@@ -79,6 +79,10 @@ class PivotFrame {
   Mat3 r0_;  // rotation of the neutral pose
 };
 
+/// A pose written as {x, y, z [m], roll_deg, pitch_deg, yaw_deg} (every key optional: absent ones keep
+/// `fallback`'s value). Throws ConfigError at file:line:key.
+Pose load_pose_keys(const ConfigNode& node, const Pose& fallback);
+
 /// Loads the frame section of a deployment config (all keys optional):
 ///
 ///   neutral: {x: 0, y: 0, z: 1.58, roll_deg: 0, pitch_deg: 0, yaw_deg: 0}   # default: `fallback_neutral`
