@@ -2,8 +2,8 @@
 // Admission of stream samples before they go to the loop, shared by every stream source (the socket's
 // `stream` command, the UDP input): samples closer together than the stream time-out belong to one
 // stream and need increasing times; a new stream may start its clock anew, in path mode only with the
-// platform at rest (a follow stream blends from wherever it is). Motion needs enabled drives and no
-// latched fault. Each source owns its gate. Non-RT (the
+// platform at rest (a follow stream blends from wherever it is). Motion needs enabled drives, no
+// latched fault and no engage / park under way. Each source owns its gate. Non-RT (the
 // reasons are formatted strings).
 
 #include <chrono>
@@ -14,7 +14,7 @@
 
 namespace stewart::daemon {
 
-/// Enabled drives and no latched fault, else the error to answer (the loop checks again when it
+/// Enabled drives, no latched fault and no engage / park running, else the error to answer (the loop checks again when it
 /// adopts the command).
 std::optional<protocol::Error> motion_refused(const Telemetry& t);
 

@@ -9,6 +9,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -60,12 +61,13 @@ inputs::DecodeResult decode(const inputs::UdpInputConfig& config,
 
 }  // namespace
 
-Pose target_pose(const InputSample& sample, const Pose& neutral) noexcept {
+Pose target_pose(const InputSample& sample, const PivotFrame& frame) noexcept {
   Pose pose;
   for (int i = 0; i < 6; ++i) pose[i] = sample.values[static_cast<std::size_t>(i)];
-  if (sample.kind == InputSample::Kind::kAxisValues)
-    pose += neutral;  // Axis order = pose order: surge = x ...
-  return pose;
+  if (sample.kind != InputSample::Kind::kAxisValues) return pose;
+  FrameTarget target;  // axis order = pose order: surge = x ...
+  if (!frame.to_absolute(pose, target)) return Pose::Constant(std::numeric_limits<double>::quiet_NaN());
+  return target.pose;
 }
 
 struct UdpReceiver::Datagram {
@@ -267,10 +269,10 @@ void UdpReceiver::request_action(InputSample::Kind kind) {
     counters_.actions_refused++;
     return;
   }
-  // Engage = enable the drives; park = brake to rest on the path and disable.
+  // The controller's engage (enable if needed, move to neutral) and park (move to the park pose at the
+  // reduced limits, then disable).
   LoopCommand command;
-  command.kind =
-      kind == InputSample::Kind::kEngage ? LoopCommand::Kind::kEnable : LoopCommand::Kind::kDisable;
+  command.kind = kind == InputSample::Kind::kEngage ? LoopCommand::Kind::kEngage : LoopCommand::Kind::kPark;
   command.ticket = 0;  // nobody waits for an answer; `status` shows the outcome
   if (!ctx_.queue->try_push(command)) {
     counters_.queue_full++;
@@ -299,7 +301,7 @@ void UdpReceiver::hand_over(const InputSample& sample, const sockaddr* source, C
     return;
   }
   const auto checked =
-      ctx_.planner->validate_sample(planner::StreamSample{t, target_pose(sample, ctx_.neutral)}, ctx_.mode);
+      ctx_.planner->validate_sample(planner::StreamSample{t, target_pose(sample, *ctx_.frame)}, ctx_.mode);
   if (!checked.ok()) {
     if (counters_.outside_workspace++ == 0) spdlog::warn("UDP input: target refused: {}", checked.reason);
     return;

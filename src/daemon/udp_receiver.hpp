@@ -26,6 +26,7 @@
 #include "daemon/stream_gate.hpp"
 #include "stewart/inputs/input_sample.hpp"
 #include "stewart/inputs/udp_input_config.hpp"
+#include "stewart/kinematics/pivot_frame.hpp"
 
 namespace stewart::daemon {
 
@@ -50,9 +51,10 @@ struct UdpCounters {
   std::atomic<std::uint32_t> last_source_v4{0};  ///< last accepted IPv4 source (network order), 0: none/IPv6
 };
 
-/// The pose a decoded target asks for: neutral-relative axis values on top of the neutral pose, or an
-/// absolute pose as sent.
-Pose target_pose(const inputs::InputSample& sample, const Pose& neutral) noexcept;
+/// The pose a decoded target asks for: neutral-relative axis values (surge, sway, heave, roll, pitch,
+/// yaw) converted by `frame` (about its pivot, with its scale and limits), or an absolute pose as sent.
+/// Non-finite axis values give a NaN pose (the planner refuses it).
+Pose target_pose(const inputs::InputSample& sample, const PivotFrame& frame) noexcept;
 
 class UdpReceiver {
  public:
@@ -61,7 +63,7 @@ class UdpReceiver {
     const planner::Planner* planner = nullptr;  ///< const: only validate_sample is used here
     const Seqlock<Telemetry>* telemetry = nullptr;
     CommandQueue* queue = nullptr;  ///< this thread is the single producer
-    Pose neutral = Pose::Zero();
+    const PivotFrame* frame = nullptr;  ///< the deployment's neutral frame (motion.frame)
     double stream_timeout = 0.1;  ///< [s]
     /// How the loop's planner follows the targets: follow (the newest target as fast as the limits
     /// allow, never a backlog) is what live motion-software input needs.

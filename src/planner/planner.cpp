@@ -117,6 +117,10 @@ Checked<PreparedMove> Planner::validate_move(const MoveRequest& request, const P
     r.reason = fmt::format("duration {} s is not in [0, 3600] s (0 = as fast as allowed)", request.duration);
     return r;
   }
+  if (!(request.limit_scale > 0 && request.limit_scale <= 1)) {
+    r.reason = fmt::format("limit scale {} is not in (0, 1]", request.limit_scale);
+    return r;
+  }
   if (std::string why = check_pose(request.pose); !why.empty()) {
     r.reason = "target rejected: " + why;
     return r;
@@ -207,6 +211,7 @@ bool Planner::reset(const Pose& pose) noexcept {
   stream_mode_ = config_.stream_mode;
   stop_requested_ = stream_end_requested_ = rejected_this_cycle_ = deferred_ = false;
   counters_ = {};
+  limit_scale_ = 1.0;
   ++path_id_;
   evaluate(0.0, cur_);
   l_prev_ = cur_.T;
@@ -284,6 +289,7 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
     s_prev_ = 0;
     mode_ = Mode::kStream;
     stream_mode_ = StreamMode::kPath;
+    limit_scale_ = 1.0;
     stream_end_requested_ = false;
     move_ = {};
     lag_time_ = 0;
@@ -308,12 +314,19 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
   return SampleResult::kAccepted;
 }
 
-bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id, int stroke_checks,
-                           int profile_nodes) noexcept {
+LegLimits Planner::scaled_limits(double scale) const noexcept {
+  LegLimits lim = kin_->limits();
+  lim.velocity *= scale;
+  lim.acceleration *= scale;
+  return lim;
+}
+
+bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id, double limit_scale,
+                           int stroke_checks, int profile_nodes) noexcept {
   const Pose x0 = cur_.p.pose;
   const Vec6 xd0 = cur_.p.d1 * state_.sdot;  // current pose velocity
   const double speed = weighted_norm(xd0, angle_radius_);
-  const LegLimits& lim = kin_->limits();
+  const LegLimits lim = scaled_limits(limit_scale);  // the blend starts regular within the new move's limits
   // Candidates are checked on probe_ (a member: LocalPath holds the stream ring, too big to copy).
   double u0dot = 0;
   Vec6 m0 = Vec6::Zero();
@@ -360,7 +373,8 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
   state_ = {0.0, u0dot};
   s_prev_ = -u0dot * config_.ts;  // the last step, in the new path's parameter
   mode_ = Mode::kMove;
-  move_ = {target, duration, id};
+  move_ = {target, duration, id, limit_scale};
+  limit_scale_ = limit_scale;
   move_start_ = time_;
   law_shift_ = 0;
   law_duration_ = duration;
@@ -390,14 +404,14 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
   ++counters_.moves;
   if (moving) ++counters_.retargets;
   evaluate(0.0, cur_);
-  profile_.build(path_, *kin_, 0.0, 1.0, config_.braking_margin, profile_nodes);
+  profile_.build(path_, *kin_, 0.0, 1.0, config_.braking_margin, profile_nodes, limit_scale_);
   return true;
 }
 
 void Planner::adopt_move(const PreparedMove& move) noexcept {
   const MoveRequest& req = move.request();
   const bool moving = state_.sdot > 0;
-  if (adopt_target(req.pose, req.duration, req.id, config_.path_check_samples, kMoveProfileNodes)) return;
+  if (adopt_target(req.pose, req.duration, req.id, req.limit_scale, config_.path_check_samples, kMoveProfileNodes)) return;
   if (moving) {
     // No blend is both inside the stroke and regular: stop on the current path, then go from rest.
     ++counters_.deferred_moves;
@@ -413,7 +427,7 @@ void Planner::adopt_move(const PreparedMove& move) noexcept {
 void Planner::adopt_follow_target() noexcept {
   const Pose target = follow_.pending.sample().pose;
   const bool moving = state_.sdot > 0;
-  if (adopt_target(target, 0.0, 0, kFollowStrokeChecks, kFollowProfileNodes)) {
+  if (adopt_target(target, 0.0, 0, 1.0, kFollowStrokeChecks, kFollowProfileNodes)) {
     follow_.pending = {};
     return;
   }
@@ -596,7 +610,7 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
         // current bounds can be meaningless, e.g. where a stream path starts with zero tangent).
         Eval end;
         evaluate(s_end, end);
-        const LegLimits& lim = kin_->limits();
+        const LegLimits lim = planning_limits();
         const PathBounds be = compute_bounds(end.dT, end.ddT, sdot + a0 * ts, lim.velocity, lim.acceleration);
         if (a1 >= be.a_minus && a1 <= be.a_plus) a = a0;
       }
@@ -606,7 +620,7 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
 }
 
 void Planner::commit_next(double a, Cycle& c) noexcept {
-  const LegLimits& lim = kin_->limits();
+  const LegLimits lim = planning_limits();
   const double ts = config_.ts;
   const double sdot = state_.sdot;
   const double s_end = path_.s_end();
@@ -655,7 +669,7 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
 }
 
 double Planner::commanded_length_guard(double s_try, double s_end, Cycle& c) noexcept {
-  const LegLimits& lim = kin_->limits();
+  const LegLimits lim = planning_limits();
   const double ts = config_.ts;
   const double s0 = state_.s;
   const LegVector& l1 = cur_.T;  // l_k
@@ -748,7 +762,7 @@ double Planner::commanded_length_guard(double s_try, double s_end, Cycle& c) noe
 }
 
 void Planner::write_row(PlannerOutput& out, const Cycle& c) noexcept {
-  const LegLimits& lim = kin_->limits();
+  const LegLimits& lim = kin_->limits();  // ratios against the rig's limits, whatever the move's limit_scale
   const double ts = config_.ts;
   const double sdot = state_.sdot;
   out.time = time_;
@@ -819,7 +833,7 @@ Status Planner::advance(const Cycle& c) noexcept {
   time_ += config_.ts;
   // At rest: zero speed and a last step small enough that holding still is within the limits.
   const double last_step = (cur_.T - l_prev_).cwiseAbs().maxCoeff();
-  const LegLimits& lim = kin_->limits();
+  const LegLimits lim = planning_limits();
   const bool still = state_.sdot == 0.0 && last_step <= lim.acceleration * config_.ts * config_.ts * (1.0 - kGuardMargin);
   const bool arrived = state_.s == s_end && still;
   if (mode_ == Mode::kMove && arrived && c.ref.o >= s_end) {
@@ -848,7 +862,7 @@ Status Planner::step(PlannerOutput& out) noexcept {
   }
   if (mode_ == Mode::kFault) return fail_numerical(out);
   rejected_this_cycle_ = false;
-  const LegLimits& lim = kin_->limits();
+  const LegLimits lim = planning_limits();  // the current move's limit_scale (streams: 1)
   Cycle c;
   adopt_handed_over();                                                                       // 1
   c.bounds = compute_bounds(cur_.dT, cur_.ddT, state_.sdot, lim.velocity, lim.acceleration);  // 2

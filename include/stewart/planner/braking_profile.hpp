@@ -28,11 +28,13 @@ class BrakingProfile {
   static constexpr double kMaxAdaptiveStep = 0.25;  ///< largest node spacing of build_adaptive [-]
 
   /// Backward pass over [s_a, s_b] of `path` with `nodes` evenly spaced nodes (2..kMaxNodes), at rest at
-  /// s_b. margin in (0, 1] scales the deceleration used.
+  /// s_b. margin in (0, 1] scales the deceleration used; limit_scale in (0, 1] the leg velocity and
+  /// acceleration limits (MoveRequest::limit_scale).
   void build(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
-             int nodes) noexcept;
+             int nodes, double limit_scale = 1.0) noexcept;
   /// Nodes from s_a on, each at most leg_step [m] of leg travel (and kMaxAdaptiveStep of s) after the
-  /// previous, up to s_b or kMaxNodes (then the last node counts as the end of the path).
+  /// previous, up to s_b or kMaxNodes (then the last node counts as the end of the path). Full leg
+  /// limits (streams).
   void build_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
                       double leg_step) noexcept;
   /// No constraint (before the first build).
@@ -46,7 +48,7 @@ class BrakingProfile {
   double s_b() const noexcept { return s_b_; }
 
  private:
-  void backward_pass(const Kinematics& kin, double margin) noexcept;
+  void backward_pass(const Kinematics& kin, double margin, double limit_scale) noexcept;
 
   std::array<double, kMaxNodes> s_{};   // node positions (increasing)
   std::array<double, kMaxNodes> v2_{};  // limit^2 at the nodes

@@ -83,6 +83,9 @@ struct MoveRequest {
   Pose pose = Pose::Zero();
   double duration = 0;  ///< [s]
   std::uint64_t id = 0;
+  /// Fraction (0, 1] of the leg velocity and acceleration limits this move is planned with (a gentle
+  /// park); braking after a stop keeps it. Streams and reset() plan with the full limits.
+  double limit_scale = 1.0;
 };
 
 /// A validated move (made by Planner::validate_move only). Trivially copyable, fixed size.
@@ -317,9 +320,14 @@ class Planner {
   /// Samples `path` at n + 1 evenly spaced points of [a, b]: the index of the first point outside the
   /// stroke or the joint limits (its leg lengths in `l`), or -1. The one stroke-sampling loop.
   int first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l) const noexcept;
-  /// A line (at rest) or a blend (moving) to `target`; false when none stays in the stroke and starts
-  /// regular. Builds the braking profile.
-  bool adopt_target(const Pose& target, double duration, std::uint64_t id, int stroke_checks, int profile_nodes) noexcept;
+  /// The rig's leg limits with velocity and acceleration times `scale` (MoveRequest::limit_scale).
+  LegLimits scaled_limits(double scale) const noexcept;
+  /// The limits the current path is planned and guarded with: scaled_limits(limit_scale_).
+  LegLimits planning_limits() const noexcept { return scaled_limits(limit_scale_); }
+  /// A line (at rest) or a blend (moving) to `target`, planned with the leg limits times limit_scale;
+  /// false when none stays in the stroke and starts regular. Builds the braking profile.
+  bool adopt_target(const Pose& target, double duration, std::uint64_t id, double limit_scale, int stroke_checks,
+                    int profile_nodes) noexcept;
   void adopt_move(const PreparedMove& move) noexcept;
   void adopt_follow_target() noexcept;
   void remember_sample(const Pose& pose, double time) noexcept;
@@ -375,6 +383,7 @@ class Planner {
   Pose newest_pose_ = Pose::Zero();  // newest accepted stream sample
   double newest_time_ = 0;           // its sample time [s]
   double lag_time_ = 0, lag_distance_ = 0;
+  double limit_scale_ = 1.0;  // MoveRequest::limit_scale of the current move
   PlannerCounters counters_;
   PlannerOutput last_good_;
 };
