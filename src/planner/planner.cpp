@@ -653,8 +653,16 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
     evaluate(next.s, c.next);
   }
   // What goes to the drives is T(s_k+1): its finite differences with the two commanded lengths before
-  // it must be within the limits, whatever the arithmetic above assumed. Correct s_k+1 if not.
-  const double s_new = commanded_length_guard(next.s, s_end, c);
+  // it must be within the limits, whatever the arithmetic above assumed. Correct s_k+1 if not. With a
+  // limit_scale < 1 the scaled limits are asked for first; where they cannot hold (the first row of a
+  // scaled move after a motion at the full limits, whose last step is still in the second difference),
+  // the rig's limits are the hard bound, and only a row beyond those is flagged infeasible.
+  double s_new = commanded_length_guard(next.s, s_end, planning_limits(), c);
+  if (c.infeasible && limit_scale_ < 1.0) {
+    c.infeasible = false;
+    evaluate(next.s, c.next);
+    s_new = commanded_length_guard(next.s, s_end, kin_->limits(), c);
+  }
   if (s_new != next.s) {
     c.length_guarded = true;
     next.s = s_new;
@@ -668,8 +676,7 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
   c.state = next;
 }
 
-double Planner::commanded_length_guard(double s_try, double s_end, Cycle& c) noexcept {
-  const LegLimits lim = planning_limits();
+double Planner::commanded_length_guard(double s_try, double s_end, const LegLimits& lim, Cycle& c) noexcept {
   const double ts = config_.ts;
   const double s0 = state_.s;
   const LegVector& l1 = cur_.T;  // l_k

@@ -423,5 +423,125 @@ TEST(Planner, NextStreamStartsWhereThePlatformStands) {
   EXPECT_GT((out.pose - rest).cwiseAbs().maxCoeff(), 1e-3) << "the second stream should have moved the platform";
 }
 
+
+PreparedMove scaled_move(const Planner& p, const Pose& from, const Pose& target, double limit_scale) {
+  MoveRequest request;
+  request.pose = target;
+  request.limit_scale = limit_scale;
+  request.id = 7;
+  const auto checked = p.validate_move(request, from);
+  EXPECT_TRUE(checked.ok()) << checked.reason;
+  return checked.value;
+}
+
+// MoveRequest::limit_scale (a gentle park): the commanded leg lengths, judged by finite differences,
+// stay within the scaled limits (and use them: a minimum-time move at the scaled limits); a retarget
+// blends within the new move's scaled limits; a stop keeps them; a stream afterwards plans with the
+// full limits again; a scale outside (0, 1] is refused.
+TEST(Planner, LimitScaleHoldsTheScaledLimitsOnTheCommandedLengths) {
+  constexpr double kScale = 0.3;
+  constexpr double kRoundOff = 1e-6;  // of a ratio: the checker's finite-difference allowance
+  {
+    Planner p = make_planner();
+    test::MotionChecker check(p);
+    ASSERT_TRUE(p.reset(neutral()));
+    Pose target = neutral();
+    target << 0.15, -0.1, 1.65, 0.05, -0.03, 0.08;
+    p.submit(scaled_move(p, neutral(), target, kScale));
+    const RunResult r = run(p, check, 40000);
+    EXPECT_EQ(r.first_violation, "");
+    ASSERT_GT(r.finished_at, 0) << "never finished";
+    EXPECT_LT((r.last.pose - target).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_EQ(check.stats().flagged, 0u);
+    EXPECT_LE(check.stats().worst_velocity_ratio, kScale + kRoundOff);
+    EXPECT_LE(check.stats().worst_acceleration_ratio, kScale + kRoundOff);
+    EXPECT_GT(check.stats().worst_acceleration_ratio, 0.95 * kScale) << "minimum time at the scaled limits";
+  }
+  {
+    // Retarget a scaled move to another scaled move while moving, then stop: all within the scale.
+    Planner p = make_planner();
+    test::MotionChecker check(p);
+    ASSERT_TRUE(p.reset(neutral()));
+    Pose t1 = neutral(), t2 = neutral();
+    t1[0] += 0.25;
+    t2[1] += 0.2;
+    t2[3] += 0.05;
+    p.submit(scaled_move(p, neutral(), t1, kScale));
+    RunResult r = run(p, check, 600, Status::kFinished);
+    ASSERT_LT(r.finished_at, 0) << "should still be moving";
+    ASSERT_GT(r.last.sdot, 0);
+    p.submit(scaled_move(p, r.last.pose, t2, kScale));
+    r = run(p, check, 600, Status::kFinished);
+    EXPECT_EQ(p.counters().retargets + p.counters().deferred_moves, 1u);
+    p.request_stop();
+    r = run(p, check, 40000, Status::kIdle);
+    ASSERT_GT(r.finished_at, 0) << "never came to rest";
+    EXPECT_EQ(r.first_violation, "");
+    EXPECT_LE(check.stats().worst_velocity_ratio, kScale + kRoundOff);
+    EXPECT_LE(check.stats().worst_acceleration_ratio, kScale + kRoundOff);
+    // A full-limit move afterwards uses the full limits again.
+    Pose t3 = r.last.pose;
+    t3[2] += 0.1;
+    p.submit(prepared_move(p, r.last.pose, t3));
+    r = run(p, check, 40000);
+    ASSERT_GT(r.finished_at, 0);
+    EXPECT_EQ(r.first_violation, "");
+    EXPECT_GT(check.stats().worst_acceleration_ratio, 0.95);
+  }
+  {
+    // A full-speed move retargeted to a scaled one: the blend must start within the scaled limits, so
+    // the planner stops first (deferred) when it is too fast; never above the full limits.
+    Planner p = make_planner();
+    test::MotionChecker check(p);
+    ASSERT_TRUE(p.reset(neutral()));
+    Pose t1 = neutral();
+    t1[0] += 0.25;
+    p.submit(prepared_move(p, neutral(), t1));
+    RunResult r = run(p, check, 150, Status::kFinished);
+    ASSERT_GT(r.last.velocity_ratio, kScale) << "should be faster than the scaled limit";
+    p.submit(scaled_move(p, r.last.pose, neutral(), kScale));
+    r = run(p, check, 40000, Status::kFinished);
+    ASSERT_GT(r.finished_at, 0);
+    EXPECT_EQ(r.first_violation, "");
+    EXPECT_EQ(p.counters().deferred_moves, 1u);
+    EXPECT_LT((r.last.pose - neutral()).cwiseAbs().maxCoeff(), 1e-9);
+  }
+  {
+    // A stream after a scaled move plans with the full limits.
+    Planner p = make_planner();
+    test::MotionChecker check(p);
+    ASSERT_TRUE(p.reset(neutral()));
+    Pose t1 = neutral();
+    t1[2] += 0.01;
+    p.submit(scaled_move(p, neutral(), t1, kScale));
+    ASSERT_GT(run(p, check, 40000).finished_at, 0);
+    test::MotionChecker stream_check(p);
+    for (int i = 0; i <= 40; ++i) {
+      Pose x = t1;
+      x[2] -= 0.2 * (i / 40.0);  // 0.2 m in 0.4 s: faster than the scaled limits allow
+      const auto c = p.validate_sample({0.01 * i, x});
+      ASSERT_TRUE(c.ok()) << c.reason;
+      ASSERT_EQ(p.push_sample(c.value), SampleResult::kAccepted);
+    }
+    p.end_stream();
+    const RunResult r = run(p, stream_check, 40000, Status::kFinished);
+    ASSERT_GT(r.finished_at, 0);
+    EXPECT_EQ(r.first_violation, "");
+    EXPECT_GT(stream_check.stats().worst_velocity_ratio, 1.5 * kScale) << "the stream is not scaled";
+  }
+  {
+    Planner p = make_planner();
+    ASSERT_TRUE(p.reset(neutral()));
+    for (const double bad : {0.0, -0.5, 1.5, std::nan("")}) {
+      MoveRequest request;
+      request.pose = neutral();
+      request.limit_scale = bad;
+      const auto checked = p.validate_move(request, neutral());
+      EXPECT_FALSE(checked.ok()) << bad;
+      EXPECT_NE(checked.reason.find("limit scale"), std::string::npos) << checked.reason;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace stewart::planner

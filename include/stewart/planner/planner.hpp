@@ -342,8 +342,8 @@ class Planner {
   Reference reference() noexcept;
   double path_acceleration(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept;
   void commit_next(double a, Cycle& c) noexcept;
-  /// s_k+1 near s_try whose T(s_k+1) has admissible finite differences (c.next evaluated there).
-  double commanded_length_guard(double s_try, double s_end, Cycle& c) noexcept;
+  /// s_k+1 near s_try whose T(s_k+1) has finite differences within `lim` (c.next evaluated there).
+  double commanded_length_guard(double s_try, double s_end, const LegLimits& lim, Cycle& c) noexcept;
   void write_row(PlannerOutput& out, const Cycle& c) noexcept;
   Status advance(const Cycle& c) noexcept;
 
