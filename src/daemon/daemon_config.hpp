@@ -24,10 +24,12 @@
 //     clients: {max: 16, max_line_bytes: 4096, requests_per_second: 2000, burst: 200}
 //   inputs:
 //     udp: {...}                    # stewart/inputs/udp_input_config.hpp; off by default
+//   motion: {...}                   # frames, park pose, input loss (daemon/motion_config.hpp)
 
 #include <string>
 
 #include "daemon/command_server.hpp"
+#include "daemon/motion_config.hpp"
 #include "daemon/realtime.hpp"
 #include "hal/canopen/canopen_config.hpp"
 #include "hal/supervision_config.hpp"
@@ -62,6 +64,7 @@ struct DeploymentConfig {
   hal::SupervisionConfig supervision;
   DaemonSettings daemon;
   inputs::UdpInputConfig udp;  ///< inputs.udp
+  MotionSettings motion;
 };
 
 /// Loads and validates a deployment config and the rig file it names. Throws ConfigError.

@@ -16,6 +16,10 @@ std::optional<protocol::Error> motion_refused(const Telemetry& t) {
     return protocol::Error{ErrorCode::kNotEnabled,
                            fmt::format("the drives are {}: enable first", to_string(t.power))};
   }
+  if (t.motion == MotionState::kEngaging || t.motion == MotionState::kParking) {
+    return protocol::Error{ErrorCode::kBadState,
+                           fmt::format("the platform is {}: wait until it is engaged", to_string(t.motion))};
+  }
   return std::nullopt;
 }
 

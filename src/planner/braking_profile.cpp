@@ -9,8 +9,8 @@
 
 namespace stewart::planner {
 
-void BrakingProfile::build(const LocalPath& path, const Kinematics& kin, double s_a, double s_b,
-                           double margin, int nodes) noexcept {
+void BrakingProfile::build(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
+                           int nodes, double limit_scale) noexcept {
   n_ = std::clamp(nodes, 2, kMaxNodes);
   s_a_ = s_a;
   s_b_ = std::max(s_b, s_a);
@@ -22,7 +22,7 @@ void BrakingProfile::build(const LocalPath& path, const Kinematics& kin, double 
     LegVector T;
     kin.path_derivatives(p.pose, p.d1, p.d2, T, dT_[i], ddT_[i]);
   }
-  backward_pass(kin, margin);
+  backward_pass(kin, margin, limit_scale);
 }
 
 void BrakingProfile::build_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b,
@@ -51,11 +51,13 @@ void BrakingProfile::build_adaptive(const LocalPath& path, const Kinematics& kin
     ddT_[1] = ddT_[0];
     n_ = 2;
   }
-  backward_pass(kin, margin);
+  backward_pass(kin, margin, 1.0);
 }
 
-void BrakingProfile::backward_pass(const Kinematics& kin, double margin) noexcept {
-  const LegLimits& lim = kin.limits();
+void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double limit_scale) noexcept {
+  LegLimits lim = kin.limits();
+  lim.velocity *= limit_scale;
+  lim.acceleration *= limit_scale;
   v2_[n_ - 1] = 0.0;
   for (int i = n_ - 2; i >= 0; --i) {
     const double h = s_[i + 1] - s_[i];

@@ -475,15 +475,18 @@ TEST(UdpInput, AxisStringWithStartAndStopEngagesFollowsAndParks) {
       run(fmt::format("{} -c {} --csv {} --axes --deg --rate 200 --start", sender(), config, csv), summary),
       0)
       << summary;
-  json st = wait_for(c, [](const json& s) { return s["power"] == "enabled"; });
+  // START is the controller's engage: enable, then the move to the neutral pose.
+  json st = wait_for(c, [](const json& s) { return s["motion"]["state"] == "engaged"; });
+  EXPECT_EQ(st["power"], "enabled");
   EXPECT_EQ(st["inputs"]["udp"]["engage"], 1);
-  // The packets sent while the drives were still enabling are refused; send the motion again.
+  // The packets sent while the platform was still engaging are refused; send the motion again.
   ASSERT_EQ(run(fmt::format("{} -c {} --csv {} --axes --deg --rate 200", sender(), config, csv), summary), 0)
       << summary;
   st = status(c);
   EXPECT_GT(st["inputs"]["udp"]["accepted"].get<int>(), 400) << st["inputs"].dump();
   EXPECT_EQ(st["inputs"]["udp"]["malformed"]["total"], 0);
-  // The last sample is neutral: the platform comes to rest there, then STOP parks it.
+  // The last sample is neutral: the platform comes to rest there, then STOP parks it (the park pose at
+  // the reduced limits, then disabled).
   st = wait_for(c, [](const json& s) { return s["planner"] == "finished"; });
   EXPECT_NEAR(st["pose"][2].get<double>(), 1.58, 1e-3);
   const int fd = udp_socket("127.0.0.1");
@@ -491,6 +494,8 @@ TEST(UdpInput, AxisStringWithStartAndStopEngagesFollowsAndParks) {
   st = wait_for(c, [](const json& s) { return s["power"] == "disabled"; });
   EXPECT_EQ(st["power"], "disabled");
   EXPECT_EQ(st["inputs"]["udp"]["park"], 1);
+  EXPECT_EQ(st["motion"]["state"], "parked");
+  EXPECT_LT(st["pose"][2].get<double>(), 1.58 - 1e-3);  // lowered to the park pose
   EXPECT_EQ(st["fault"]["latched"], false);
   ::close(fd);
   EXPECT_EQ(d.stop(), 0) << d.log();
