@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Engage / park and the input-lost action of the controller (see controller.hpp). RT thread: noexcept,
 // no allocation, no lock, no logging (events go to the RtLog ring).
 //

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #include "daemon/motion_config.hpp"
 
 #include <algorithm>

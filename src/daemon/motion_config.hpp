@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The `motion:` section of the deployment config: how a motion simulator is operated. The frame of
 // neutral-relative targets (stewart/kinematics/pivot_frame.hpp), the park pose for boarding and

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #include "stewart/kinematics/pivot_frame.hpp"
 
 #include <algorithm>

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // `status` through a daemon's socket for the end-to-end tests, and polling it until a condition holds.
 

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Engage / park and neutral-relative targets on the real stewartd (virtual backend), through its socket
 // only: parked at start, engage (enable + neutral), a neutral-frame stream about a pivot 1 m above the
 // centre that goes silent (the platform holds the last sample, then parks by itself at the reduced

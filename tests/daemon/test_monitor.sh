@@ -1,4 +1,6 @@
 #!/usr/bin/env bash
+# Copyright 2026 The stewartd Authors
+# SPDX-License-Identifier: Apache-2.0
 # stewartctl monitor under tmux against stewartd on the virtual rig: capture the pane and check the
 # fields it shows (state, fault, six legs with velocity and acceleration use, pose / target / neutral,
 # lambda_v, kappa, level, input rate and counts, loop timing), that it refreshes (state and input

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 // Neutral-relative frames about a pivot point (stewart/kinematics/pivot_frame.hpp): round trips on random
 // frames and targets (count and seed from the command line), the platform's leg lengths against an
 // independent construction with Eigen transforms, a pure roll about a pivot 1 m above the centre in

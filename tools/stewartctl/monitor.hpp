@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // `stewartctl monitor`: a live terminal view of stewartd's `status` (the only request it sends), for
 // the rig engineer: state and fault, the six legs as bars against the stroke with their velocity and

@@ -1,3 +1,5 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Neutral-relative targets about a pivot point, as motion-simulator software sends them, and the
 // absolute pose of the platform centre that the planner takes.
