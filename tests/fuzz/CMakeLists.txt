@@ -13,9 +13,7 @@ set(STEWART_FUZZ_RUNS 20000 CACHE STRING "Executions per fuzz target in ctest")
 set(fuzz_flags -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
 add_custom_target(fuzz_targets)
 
-# The code under test is compiled into each fuzzer with coverage instrumentation, and only that code
-# (no project library is linked, so the other targets of this build still link normally and a fuzz
-# build compiles only what the fuzzers exercise).
+# The code under test is compiled into each fuzzer with coverage instrumentation.
 set(fuzz_request_parser_sources ${PROJECT_SOURCE_DIR}/src/daemon/protocol.cpp)
 file(GLOB fuzz_config_loader_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/config/*.cpp
   ${PROJECT_SOURCE_DIR}/src/kinematics/*.cpp)
@@ -32,7 +30,13 @@ set(fuzz_candump_log_sources ${PROJECT_SOURCE_DIR}/hal/can/candump_log.cpp)
 # The UDP decoders: instrumented sources, plus the core library for the pose types they produce.
 file(GLOB fuzz_udp_decoders_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/inputs/*.cpp)
 list(APPEND fuzz_udp_decoders_sources ${PROJECT_SOURCE_DIR}/src/daemon/protocol.cpp)
-set(fuzz_udp_decoders_libs stewart::core)
+set(fuzz_udp_decoders_libs stewart::protocol stewart::core)
+# What the instrumented sources call beyond themselves comes from the project's libraries (built
+# without coverage instrumentation; the linker takes only the objects still needed).
+set(fuzz_request_parser_libs stewart::protocol stewart::core)
+set(fuzz_config_loader_libs stewart::daemon)
+set(fuzz_canopen_master_libs stewart::hal stewart::core)
+set(fuzz_candump_log_libs stewart::hal)
 set(fuzz_libs nlohmann_json::nlohmann_json fmt::fmt spdlog::spdlog Eigen3::Eigen yaml-cpp Threads::Threads)
 
 foreach(name fuzz_request_parser fuzz_config_loader fuzz_udp_decoders fuzz_canopen_master fuzz_candump_log)
