@@ -491,10 +491,12 @@ TEST(UdpInput, AxisStringWithStartAndStopEngagesFollowsAndParks) {
   EXPECT_NEAR(st["pose"][2].get<double>(), 1.58, 1e-3);
   const int fd = udp_socket("127.0.0.1");
   send_to(fd, port, std::vector<std::uint8_t>{'S', 'T', 'O', 'P'});
-  st = wait_for(c, [](const json& s) { return s["power"] == "disabled"; });
+  // "parked" is reported once the drives confirm they are disabled, a cycle or more after the
+  // controller's own power state reads "disabled": wait for the state, then check the power.
+  st = wait_for(c, [](const json& s) { return s["motion"]["state"] == "parked"; });
+  EXPECT_EQ(st["motion"]["state"], "parked");
   EXPECT_EQ(st["power"], "disabled");
   EXPECT_EQ(st["inputs"]["udp"]["park"], 1);
-  EXPECT_EQ(st["motion"]["state"], "parked");
   EXPECT_LT(st["pose"][2].get<double>(), 1.58 - 1e-3);  // lowered to the park pose
   EXPECT_EQ(st["fault"]["latched"], false);
   ::close(fd);
