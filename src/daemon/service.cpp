@@ -178,6 +178,7 @@ json Service::udp_status() const {
           {"format", inputs::to_string(config.format)},
           {"engage_park", config.engage_park},
           {"received", u.received.load()},
+          {"kernel_dropped", u.kernel_dropped.load()},
           {"accepted", u.accepted.load()},
           {"clipped", u.clipped.load()},
           {"superseded", u.superseded.load()},

@@ -77,7 +77,21 @@ struct UdpReceiver::Datagram {
   sockaddr_storage source;
   std::size_t length;
   bool truncated;
+  alignas(cmsghdr) std::uint8_t control[CMSG_SPACE(sizeof(std::uint32_t))];  // SO_RXQ_OVFL
 };
+
+namespace {
+/// The socket's running drop count carried by a datagram (SO_RXQ_OVFL), if the kernel attached one.
+bool kernel_drop_count(msghdr& header, std::uint32_t& count) noexcept {
+  for (cmsghdr* c = CMSG_FIRSTHDR(&header); c != nullptr; c = CMSG_NXTHDR(&header, c)) {
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SO_RXQ_OVFL) {
+      std::memcpy(&count, CMSG_DATA(c), sizeof(count));
+      return true;
+    }
+  }
+  return false;
+}
+}  // namespace
 
 UdpReceiver::UdpReceiver(const Context& context) : ctx_(context), gate_(context.stream_timeout) {
   tokens_ = ctx_.config->burst;
@@ -116,8 +130,15 @@ void UdpReceiver::open() {
     const int off = 0;  // "::" takes IPv4 senders too (their sources appear IPv4-mapped)
     ::setsockopt(fd_, IPPROTO_IPV6, IPV6_V6ONLY, &off, sizeof(off));
   }
-  const int buffer = 256 * 1024;  // a burst of ~1000 packets while the thread is not scheduled
-  ::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &buffer, sizeof(buffer));
+  const int buffer = c.receive_buffer_kib * 1024;
+  if (::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &buffer, sizeof(buffer)) != 0) {
+    spdlog::warn("{}: SO_RCVBUF {} KiB: {}", where, c.receive_buffer_kib, std::strerror(errno));
+  }
+  const int on = 1;  // each datagram carries the count of those the full buffer made the kernel drop
+  if (::setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof(on)) != 0) {
+    spdlog::warn("{}: SO_RXQ_OVFL: {} (kernel buffer drops will not be counted)", where,
+                 std::strerror(errno));
+  }
   if (::bind(fd_, reinterpret_cast<const sockaddr*>(&address), length) != 0) {
     const int err = errno;
     close();
@@ -166,6 +187,8 @@ void UdpReceiver::run() {
         headers[i].msg_hdr.msg_iovlen = 1;
         headers[i].msg_hdr.msg_name = &batch[i].source;
         headers[i].msg_hdr.msg_namelen = sizeof(sockaddr_storage);
+        headers[i].msg_hdr.msg_control = batch[i].control;
+        headers[i].msg_hdr.msg_controllen = sizeof(batch[i].control);
       }
       const int got = ::recvmmsg(fd_, headers.data(), kBatch, MSG_DONTWAIT, nullptr);
       if (got < 0) {
@@ -179,6 +202,8 @@ void UdpReceiver::run() {
         batch[k].length = headers[k].msg_len;
         batch[k].truncated = (headers[k].msg_hdr.msg_flags & MSG_TRUNC) != 0;
         if (headers[k].msg_hdr.msg_namelen == 0) batch[k].source.ss_family = AF_UNSPEC;
+        std::uint32_t dropped = 0;
+        if (kernel_drop_count(headers[k].msg_hdr, dropped)) counters_.kernel_dropped.store(dropped);
       }
       handle_batch(batch.data(), static_cast<unsigned>(got), Clock::now());
       if (static_cast<unsigned>(got) < kBatch) break;

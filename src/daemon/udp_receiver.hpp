@@ -34,7 +34,10 @@ namespace stewart::daemon {
 
 /// Counters for `status` (written by the receiver thread, read from any thread).
 struct UdpCounters {
-  std::atomic<std::uint64_t> received{0};           ///< datagrams read
+  std::atomic<std::uint64_t> received{0};  ///< datagrams read
+  /// Datagrams the kernel dropped because the socket's receive buffer was full (SO_RXQ_OVFL: the
+  /// socket's running total, as of the last datagram read). On localhost, sent = received + this.
+  std::atomic<std::uint64_t> kernel_dropped{0};
   std::atomic<std::uint64_t> accepted{0};           ///< targets handed to the loop
   std::atomic<std::uint64_t> dropped_source{0};     ///< source not in the allow-list
   std::atomic<std::uint64_t> rate_limited{0};       ///< above max_rate_hz (+ burst)
@@ -64,9 +67,9 @@ class UdpReceiver {
     const inputs::UdpInputConfig* config = nullptr;
     const planner::Planner* planner = nullptr;  ///< const: only validate_sample is used here
     const Seqlock<Telemetry>* telemetry = nullptr;
-    CommandQueue* queue = nullptr;  ///< this thread is the single producer
+    CommandQueue* queue = nullptr;      ///< this thread is the single producer
     const PivotFrame* frame = nullptr;  ///< the deployment's neutral frame (motion.frame)
-    double stream_timeout = 0.1;  ///< [s]
+    double stream_timeout = 0.1;        ///< [s]
     /// How the loop's planner follows the targets: follow (the newest target as fast as the limits
     /// allow, never a backlog) is what live motion-software input needs.
     planner::StreamMode mode = planner::StreamMode::kFollow;

@@ -147,8 +147,8 @@ const char* to_string(PacketFormat format) noexcept {
 }
 
 UdpInputConfig parse_udp_input_config(const ConfigNode& node) {
-  node.expect_only(
-      {"enabled", "bind", "port", "allow", "max_rate_hz", "burst", "engage_park", "format", "axis"});
+  node.expect_only({"enabled", "bind", "port", "allow", "max_rate_hz", "burst", "receive_buffer_kib",
+                    "engage_park", "format", "axis"});
   UdpInputConfig c;
   c.enabled = node.get_bool("enabled", false);
   c.bind = node.get_string("bind", c.bind);
@@ -180,6 +180,13 @@ UdpInputConfig parse_udp_input_config(const ConfigNode& node) {
   }
   c.max_rate_hz = node.get_double_in("max_rate_hz", 1.0, 100000.0, c.max_rate_hz);
   c.burst = node.get_double_in("burst", 1.0, 10000.0, c.burst);
+  if (node.has("receive_buffer_kib")) {
+    const int kib = node.get_int("receive_buffer_kib");
+    if (kib < 4 || kib > 65536) {
+      throw node.error_at("receive_buffer_kib", fmt::format("{} is outside 4..65536 KiB", kib));
+    }
+    c.receive_buffer_kib = kib;
+  }
   c.engage_park = node.get_bool("engage_park", false);
   const std::string format = node.get_string("format", "axis");
   if (format == "axis") {

@@ -14,7 +14,6 @@ namespace stewart {
 namespace {
 
 constexpr double kDeg = 0.017453292519943295;
-constexpr std::array<const char*, 6> kAxisNames{"surge", "sway", "heave", "roll", "pitch", "yaw"};
 
 Pose rotation_pose(const AxisVector& v) noexcept {
   Pose x = Pose::Zero();
@@ -23,10 +22,6 @@ Pose rotation_pose(const AxisVector& v) noexcept {
 }
 
 }  // namespace
-
-const char* axis_name(int axis) noexcept {
-  return axis >= 0 && axis < 6 ? kAxisNames[static_cast<std::size_t>(axis)] : "unknown";
-}
 
 PivotFrame::PivotFrame(const PivotFrameConfig& config) : config_(config) {
   if (!config.neutral.allFinite()) throw std::invalid_argument("pivot frame: neutral pose is not finite");

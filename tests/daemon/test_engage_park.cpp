@@ -122,10 +122,10 @@ TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
   frame_config.neutral =
       load_rig_config_file(DaemonProcess::source_dir() + "/config/rigs/paper-rig.yaml").geometry.neutral_pose;
   frame_config.pivot = Vec3(0, 0, 1.0);
-  frame_config.min[axis_index::kHeave] = -0.05;
-  frame_config.max[axis_index::kHeave] = 0.05;
-  frame_config.min[axis_index::kRoll] = -5 * kPi / 180;
-  frame_config.max[axis_index::kRoll] = 5 * kPi / 180;
+  frame_config.min[axis_index(Axis::kHeave)] = -0.05;
+  frame_config.max[axis_index(Axis::kHeave)] = 0.05;
+  frame_config.min[axis_index(Axis::kRoll)] = -5 * kPi / 180;
+  frame_config.max[axis_index(Axis::kRoll)] = 5 * kPi / 180;
   const PivotFrame frame(frame_config);
 
   // 1. Parked at start; moves refused; engage = enable + neutral.
@@ -146,8 +146,8 @@ TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
   for (int k = 0; k <= n; ++k) {
     const double a = std::sin(kPi * k / n);  // 0 -> 1 -> 0
     AxisVector v = AxisVector::Zero();
-    v[axis_index::kHeave] = 0.03 * a;
-    v[axis_index::kRoll] = 4 * kPi / 180 * a;
+    v[axis_index(Axis::kHeave)] = 0.03 * a;
+    v[axis_index(Axis::kRoll)] = 4 * kPi / 180 * a;
     last = v;
     const json s = c.request({{"cmd", "stream"},
                               {"t", 0.01 * k},
@@ -189,8 +189,8 @@ TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
   EXPECT_NEAR(status(c)["pose"][2].get<double>(), 1.58, 1e-6);
   // A neutral-frame move beyond the roll limit: clipped to 5 deg about the pivot, and said so.
   AxisVector beyond = AxisVector::Zero();
-  beyond[axis_index::kRoll] = 8 * kPi / 180;
-  beyond[axis_index::kHeave] = 0.02;
+  beyond[axis_index(Axis::kRoll)] = 8 * kPi / 180;
+  beyond[axis_index(Axis::kHeave)] = 0.02;
   r = c.request({{"cmd", "move"},
                  {"frame", "neutral"},
                  {"pose", std::vector<double>(beyond.data(), beyond.data() + 6)}});
@@ -198,7 +198,7 @@ TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
   EXPECT_EQ(r["clipped"], json::array({"roll"})) << r.dump();
   st = wait_for(c, [](const json& s) { return s["target"]["reached"].get<bool>(); });
   ASSERT_TRUE(frame.to_absolute(beyond, expected));
-  EXPECT_EQ(expected.clipped, 1u << axis_index::kRoll);
+  EXPECT_EQ(expected.clipped, 1u << axis_index(Axis::kRoll));
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(st["pose"][i].get<double>(), expected.pose[i], 1e-6) << i;
   EXPECT_NEAR(st["frame"]["pose_neutral"][3].get<double>(), 5 * kPi / 180, 1e-6);
   EXPECT_EQ(st["frame"]["clipped_targets"], 1);
@@ -229,11 +229,9 @@ TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
   double worst_v = 0, worst_a = 0, worst_park_v = 0, worst_park_a = 0;
   std::size_t park_rows = 0;
   // Only while the drives follow the command (enabled, or braking to disable): while disabled the
-  // "command" is the drives' actual position, not a command. The stream segment (planner streaming or
-  // waiting for samples) is judged by finite differences for velocity; its accelerations by the
-  // planner's own figures: the second difference there averages two periods whose path accelerations
-  // differ by a few percent each (stream following is the planner's part, docs/planner.md), while
-  // engage, park and moves are judged by finite differences for both.
+  // "command" is the drives' actual position, not a command. Every segment (engage, the stream, the
+  // parks, the move) is judged by finite differences of the commanded lengths; the stream segment's
+  // worst second difference is also printed on its own.
   auto following = [&](std::size_t k) { return rec.power[k] == 2 || rec.power[k] == 3; };
   auto streaming = [&](std::size_t k) { return rec.planner_status[k] == 4 || rec.planner_status[k] == 5; };
   std::size_t judged = 0, worst_a_row = 0;
@@ -249,7 +247,6 @@ TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
       if (stream_rows) {
         worst_stream_fd_a = std::max(worst_stream_fd_a, a);
         worst_stream_a = std::max(worst_stream_a, std::abs(rec.accelerations[k][i]));
-        continue;
       }
       if (a > worst_a) {
         worst_a = a;
@@ -273,7 +270,7 @@ TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
       kParkFraction * kVelocity, kParkFraction * kAcceleration);
   std::printf("stream rows: planner's |lddot| %.4f m/s^2, second difference %.4f m/s^2\n", worst_stream_a,
               worst_stream_fd_a);
-  EXPECT_LE(worst_stream_a, kAcceleration * (1 + 1e-6));
+  EXPECT_LE(worst_stream_fd_a, kAcceleration + kAccelerationTolerance);
   EXPECT_GT(judged, 2000u);
   EXPECT_GT(park_rows, 200u);
   EXPECT_LE(worst_v, kVelocity + kVelocityTolerance);

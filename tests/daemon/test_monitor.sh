@@ -31,7 +31,12 @@ set -e
 [ "$rc" -eq 2 ] || fail "monitor on a missing socket exited $rc, expected 2"
 grep -q "stewartctl:" "$tmp/out" || fail "no error message for a missing socket"
 
-"$stewartd" --config "$source/config/stewartd-virtual.yaml" --socket "$sock" >"$tmp/daemon.log" 2>&1 &
+# The virtual config with a 400 ms stream time-out: on a loaded machine the stream client can stall for
+# more than the default 100 ms, and a new path-mode stream cannot start while the old one comes to rest.
+sed -e 's/stream_timeout_ms: 100/stream_timeout_ms: 400/' -e "s|rig: rigs/|rig: $source/config/rigs/|" \
+  "$source/config/stewartd-virtual.yaml" >"$tmp/stewartd.yaml"
+grep -q "stream_timeout_ms: 400" "$tmp/stewartd.yaml" || fail "could not set the stream time-out in the test config"
+"$stewartd" --config "$tmp/stewartd.yaml" --socket "$sock" >"$tmp/daemon.log" 2>&1 &
 daemon_pid=$!
 for _ in $(seq 600); do "$stewartctl" -s "$sock" hello >/dev/null 2>&1 && break; sleep 0.1; done
 "$stewartctl" -s "$sock" hello >/dev/null || fail "stewartd did not come up"

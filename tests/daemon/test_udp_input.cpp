@@ -274,7 +274,7 @@ void send_to(int fd, int port, const std::vector<std::uint8_t>& bytes) {
 
 std::vector<std::uint8_t> dof(std::uint32_t sequence, double heave) {
   inputs::AxisValues v{};
-  v[static_cast<std::size_t>(inputs::Axis::kHeave)] = heave;
+  v[static_cast<std::size_t>(axis_index(Axis::kHeave))] = heave;
   std::vector<std::uint8_t> bytes(inputs::kDofPacketBytes);
   inputs::encode_dof_packet(sequence, v, bytes);
   return bytes;
@@ -455,6 +455,62 @@ TEST(UdpInput, TheLoopKeepsCyclingUnderAFloodOf1e5PacketsPerSecond) {
   EXPECT_EQ(st["power"], "enabled");
   EXPECT_EQ(st["counters"]["velocity_violation_cycles"], 0);
   EXPECT_EQ(d.stop(), 0) << d.log();
+}
+
+// A burst far larger than a deliberately small kernel receive buffer: the kernel drops datagrams, and
+// every one of them is accounted for (received + kernel_dropped = sent: localhost UDP loses nothing else).
+TEST(UdpInput, DatagramsTheKernelDropsAreCounted) {
+  const int port = free_port();
+  const std::string config = udp_config(dof_udp(port, "    receive_buffer_kib: 4\n"));
+  DaemonProcess d(config);
+  auto c = d.connect();
+  const int fd = udp_socket("127.0.0.1");
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(static_cast<std::uint16_t>(port));
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  const std::vector<std::uint8_t> garbage(20, 7);  // malformed: no state changes, only counters
+  constexpr int kBurst = 100, kBursts = 200;
+  std::vector<mmsghdr> headers(kBurst);
+  std::vector<iovec> vectors(kBurst);
+  std::uint64_t sent = 0;
+  for (int b = 0; b < kBursts; ++b) {
+    for (int i = 0; i < kBurst; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      vectors[k] = {const_cast<std::uint8_t*>(garbage.data()), garbage.size()};
+      headers[k] = {};
+      headers[k].msg_hdr.msg_name = &to;
+      headers[k].msg_hdr.msg_namelen = sizeof(to);
+      headers[k].msg_hdr.msg_iov = &vectors[k];
+      headers[k].msg_hdr.msg_iovlen = 1;
+    }
+    const int n = ::sendmmsg(fd, headers.data(), kBurst, 0);
+    ASSERT_GT(n, 0) << std::strerror(errno);
+    sent += static_cast<std::uint64_t>(n);
+  }
+  // The drop count rides on the next datagram queued: after the buffer has drained, send one more.
+  std::this_thread::sleep_for(300ms);
+  send_to(fd, port, garbage);
+  ++sent;
+  const json st = wait_for(c, [&](const json& s) {
+    const json& u = s["inputs"]["udp"];
+    return u["received"].get<std::uint64_t>() + u["kernel_dropped"].get<std::uint64_t>() >= sent;
+  });
+  const json& udp = st["inputs"]["udp"];
+  const auto received = udp["received"].get<std::uint64_t>();
+  const auto dropped = udp["kernel_dropped"].get<std::uint64_t>();
+  std::printf("[ udp ] 4 KiB buffer: sent %llu, received %llu, kernel_dropped %llu\n",
+              static_cast<unsigned long long>(sent), static_cast<unsigned long long>(received),
+              static_cast<unsigned long long>(dropped));
+  EXPECT_GT(dropped, 0u) << "a 4 KiB buffer took a burst of " << sent << " datagrams without a drop";
+  EXPECT_EQ(received + dropped, sent) << udp.dump();
+  EXPECT_EQ(udp["malformed"]["total"].get<std::uint64_t>() + udp["rate_limited"].get<std::uint64_t>(),
+            received)
+      << "every datagram read lands in exactly one counter";
+  EXPECT_EQ(st["fault"]["latched"], false);
+  ::close(fd);
+  EXPECT_EQ(d.stop(), 0) << d.log();
+  ::unlink(config.c_str());
 }
 
 TEST(UdpInput, AxisStringWithStartAndStopEngagesFollowsAndParks) {

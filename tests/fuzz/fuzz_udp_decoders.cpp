@@ -18,6 +18,7 @@
 namespace {
 
 using namespace stewart::inputs;
+using stewart::Axis;
 
 std::vector<AxisFormat> make_formats() {
   std::vector<AxisFormat> formats;

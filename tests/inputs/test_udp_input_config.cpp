@@ -26,7 +26,9 @@ TEST(UdpInputConfig, OffByDefaultLoopbackOnly) {
   EXPECT_EQ(c.allow[0].to_string(), "127.0.0.1/32");
   EXPECT_EQ(c.allow[1].to_string(), "::1/128");
   EXPECT_EQ(c.max_rate_hz, 1000.0);
+  EXPECT_EQ(c.receive_buffer_kib, 256);
   EXPECT_FALSE(c.engage_park);
+  EXPECT_EQ(parse("udp: {receive_buffer_kib: 1024}\n").receive_buffer_kib, 1024);
 }
 
 TEST(UdpInputConfig, TypicalMotionSoftwareSetup) {
@@ -92,6 +94,8 @@ TEST(UdpInputConfig, ErrorsNameFileLineAndKey) {
       error_of("udp:\n  allow:\n    - 192.168.1.5/24\n"),
       "stewartd.yaml:3: udp.allow[0]: '192.168.1.5/24': host bits are set after the /24 prefix (did you mean "
       "192.168.1.0/24?)");
+  EXPECT_EQ(error_of("udp:\n  receive_buffer_kib: 2\n"),
+            "stewartd.yaml:2: udp.receive_buffer_kib: 2 is outside 4..65536 KiB");
   EXPECT_EQ(error_of("udp:\n  format: csv\n"),
             "stewartd.yaml:2: udp.format: 'csv': expected axis, json or dof");
   EXPECT_EQ(error_of("udp:\n  format: dof\n  axis: {encoding: u8}\n"),

@@ -179,7 +179,7 @@ TEST(PivotFrame, PureRollAboutAPivotOneMetreAboveTheCentre) {
   for (double deg : {-20.0, -5.0, 1.0, 10.0, 30.0}) {
     const double phi = deg * kPi / 180;
     AxisVector v = AxisVector::Zero();
-    v[axis_index::kRoll] = phi;
+    v[axis_index(Axis::kRoll)] = phi;
     const Pose x = frame.absolute_from_relative(v);
     EXPECT_NEAR(x[0], 0.0, 1e-15) << deg;
     EXPECT_NEAR(x[1], std::sin(phi), 1e-15) << deg;
@@ -190,7 +190,7 @@ TEST(PivotFrame, PureRollAboutAPivotOneMetreAboveTheCentre) {
   }
   // A pure pitch theta: the centre goes to (-sin theta, 0, 2.58 - cos theta).
   AxisVector v = AxisVector::Zero();
-  v[axis_index::kPitch] = 0.2;
+  v[axis_index(Axis::kPitch)] = 0.2;
   const Pose x = frame.absolute_from_relative(v);
   EXPECT_NEAR(x[0], -std::sin(0.2), 1e-15);
   EXPECT_NEAR(x[2], 2.58 - std::cos(0.2), 1e-15);
@@ -201,7 +201,7 @@ TEST(PivotFrame, PureRollAboutAPivotOneMetreAboveTheCentre) {
   // Heave is along the neutral platform's z: with a neutral yawed 90 deg, surge goes along base y.
   config.neutral[5] = kPi / 2;
   AxisVector surge = AxisVector::Zero();
-  surge[axis_index::kSurge] = 0.1;
+  surge[axis_index(Axis::kSurge)] = 0.1;
   const Pose z = PivotFrame(config).absolute_from_relative(surge);
   EXPECT_NEAR(z[0], 0.0, 1e-15);
   EXPECT_NEAR(z[1], 0.1, 1e-15);

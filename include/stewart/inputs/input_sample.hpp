@@ -4,12 +4,17 @@
 // What a decoder makes of one packet: a target (neutral-relative axis values, or an absolute pose),
 // or an engage / park request. Trivially copyable, fixed size.
 
+#include <array>
 #include <cstdint>
 
-#include "stewart/inputs/axis.hpp"
 #include "stewart/inputs/decode_error.hpp"
+#include "stewart/kinematics/motion_axis.hpp"
 
 namespace stewart::inputs {
+
+/// Offsets from the neutral pose, indexed by axis_index(Axis): [surge, sway, heave] m, [roll, pitch, yaw]
+/// rad.
+using AxisValues = std::array<double, kAxes>;
 
 struct InputSample {
   enum class Kind : std::uint8_t {
@@ -19,7 +24,7 @@ struct InputSample {
     kPark,          ///< the configured stop string
   };
   Kind kind = Kind::kAxisValues;
-  std::array<double, kAxes> values{};
+  AxisValues values{};
   bool has_sequence = false;  ///< DOF packet: `sequence` is the sender's counter
   std::uint32_t sequence = 0;
   bool has_time = false;  ///< JSON datagram: `time` is the sender's sample time [s]

@@ -35,6 +35,10 @@ struct UdpInputConfig {
   std::vector<IpNetwork> allow;  ///< default: the bind address's loopback (127.0.0.1/32, ::1/128)
   double max_rate_hz = 1000.0;   ///< sustained packet budget [1/s]
   double burst = 100.0;          ///< token bucket depth [packets]: a 0.1 s receiver stall at 1 kHz
+  /// Kernel receive buffer asked for (SO_RCVBUF) [KiB]; the kernel caps it at net.core.rmem_max. 256 KiB
+  /// holds ~1000 small packets while the receiver thread is not scheduled. What overflows it is
+  /// dropped by the kernel and counted (status inputs.udp.kernel_dropped).
+  int receive_buffer_kib = 256;
   bool engage_park = false;
   PacketFormat format = PacketFormat::kAxis;
   AxisFormat axis;

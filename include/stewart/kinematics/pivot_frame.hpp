@@ -27,19 +27,14 @@
 #include <cstdint>
 
 #include "stewart/config/config_node.hpp"
+#include "stewart/kinematics/motion_axis.hpp"
 #include "stewart/types.hpp"
 
 namespace stewart {
 
-/// [surge, sway, heave [m], roll, pitch, yaw [rad]] of the pivot relative to the neutral pose.
+/// [surge, sway, heave [m], roll, pitch, yaw [rad]] of the pivot relative to the neutral pose, indexed
+/// by axis_index(Axis).
 using AxisVector = Vec6;
-
-namespace axis_index {
-inline constexpr int kSurge = 0, kSway = 1, kHeave = 2, kRoll = 3, kPitch = 4, kYaw = 5;
-}  // namespace axis_index
-
-/// "surge", "sway", "heave", "roll", "pitch", "yaw" for axis 0..5 (static strings).
-const char* axis_name(int axis) noexcept;
 
 struct PivotFrameConfig {
   Pose neutral = Pose::Zero();                  ///< absolute pose of the platform centre at neutral [m, rad]

@@ -1,25 +1,8 @@
 // Copyright 2026 The stewartd Authors
 // SPDX-License-Identifier: Apache-2.0
-#include "stewart/inputs/axis.hpp"
-
 #include "stewart/inputs/decode_error.hpp"
 
 namespace stewart::inputs {
-namespace {
-constexpr std::array<const char*, kAxes> kAxisNames{"surge", "sway", "heave", "roll", "pitch", "yaw"};
-}  // namespace
-
-const char* to_string(Axis axis) noexcept {
-  const auto i = static_cast<std::size_t>(axis);
-  return i < kAxes ? kAxisNames[i] : "unknown";
-}
-
-std::optional<Axis> axis_from_string(std::string_view name) noexcept {
-  for (std::size_t i = 0; i < kAxes; ++i) {
-    if (name == kAxisNames[i]) return static_cast<Axis>(i);
-  }
-  return std::nullopt;
-}
 
 const char* to_string(DecodeError error) noexcept {
   switch (error) {
