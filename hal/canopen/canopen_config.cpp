@@ -42,6 +42,16 @@ const char* to_string(SdoType type) noexcept {
   return "?";
 }
 
+const char* to_string(EncoderKind kind) noexcept {
+  return kind == EncoderKind::kIncremental ? "incremental" : "absolute";
+}
+
+bool supported_homing_method(std::int8_t method) noexcept {
+  namespace m = homing_method;
+  return method == m::kNegativeLimitIndex || method == m::kHomeSwitchIndex || method == m::kNegativeLimitEdge ||
+         method == m::kHomeSwitchEdge || method == m::kCurrentPositionOld || method == m::kCurrentPosition;
+}
+
 bool interpolation_period(std::uint32_t cycle_us, InterpolationPeriod& out) noexcept {
   std::uint32_t divisor = 1000;  // exponent -3: value in ms
   for (int exponent = -3; exponent >= -6; --exponent, divisor /= 10) {
@@ -209,6 +219,50 @@ void parse_drive_objects(const ConfigNode& node, DriveObjectSettings& o) {
   o.max_velocity = node.get_double_in("max_velocity", 1e-4, 100.0, o.max_velocity);
 }
 
+void parse_position_reference(const ConfigNode& node, PositionReferenceConfig& r) {
+  if (!node.is_map()) throw node.error("expected a map {encoder[, homing]}");
+  node.expect_only({"encoder", "homing"});
+  if (auto v = node.find("encoder")) {
+    r.encoder = named_option<EncoderKind>(
+        *v, {{"absolute", EncoderKind::kAbsolute}, {"incremental", EncoderKind::kIncremental}});
+  }
+  const auto homing = node.find("homing");
+  if (!homing) {
+    if (r.encoder == EncoderKind::kIncremental)
+      throw node.error("encoder: incremental needs a homing section (method, speeds, home_position)");
+    return;
+  }
+  if (r.encoder != EncoderKind::kIncremental)
+    throw node.error_at("homing", "only incremental encoders are homed (encoder is absolute)");
+  if (!homing->is_map()) throw homing->error("expected a map");
+  homing->expect_only(
+      {"method", "switch_speed", "zero_speed", "acceleration", "home_position", "timeout_s", "sequence"});
+  HomingSettings& h = r.homing;
+  if (auto v = homing->find("method")) {
+    const auto m = integer_of(*v, -128, 127);
+    if (!supported_homing_method(static_cast<std::int8_t>(m))) {
+      throw v->error(fmt::format("homing method {} not supported: expected 1 / 17 (negative limit switch with / "
+                                 "without index pulse), 3 / 19 (positive home switch with / without index "
+                                 "pulse) or 35 / 37 (current position)",
+                                 m));
+    }
+    h.method = static_cast<std::int8_t>(m);
+  }
+  h.switch_speed = homing->get_double_in("switch_speed", 1e-5, 1.0, h.switch_speed);
+  h.zero_speed = homing->get_double_in("zero_speed", 1e-5, 1.0, h.zero_speed);
+  h.acceleration = homing->get_double_in("acceleration", 1e-4, 100.0, h.acceleration);
+  h.home_position = homing->get_double("home_position", h.home_position);
+  h.timeout = homing->get_double_in("timeout_s", 0.01, 3600.0, h.timeout);
+  if (auto v = homing->find("sequence")) {
+    h.one_at_a_time = named_option<bool>(*v, {{"together", false}, {"one_at_a_time", true}});
+  }
+  if (h.zero_speed > h.switch_speed) {
+    throw homing->error_at("zero_speed", fmt::format("{} m/s is above switch_speed ({} m/s): the edge is searched "
+                                                     "slowly so that it is found precisely",
+                                                     h.zero_speed, h.switch_speed));
+  }
+}
+
 DriveUnits parse_units(const ConfigNode& node, const DriveUnits& fallback) {
   DriveUnits u;
   u.counts_per_revolution = node.get_positive("counts_per_revolution", fallback.counts_per_revolution);
@@ -237,6 +291,7 @@ CanopenConfig parse_canopen_config(const ConfigNode& section) {
                        "lead",
                        "offset",
                        "drive_objects",
+                       "position_reference",
                        "identity",
                        "sdo",
                        "drives",
@@ -291,6 +346,7 @@ CanopenConfig parse_canopen_config(const ConfigNode& section) {
   }
 
   if (auto objects = section.find("drive_objects")) parse_drive_objects(*objects, c.objects);
+  if (auto reference = section.find("position_reference")) parse_position_reference(*reference, c.reference);
   if (auto identity = section.find("identity")) {
     if (!identity->is_map()) throw identity->error("expected a map {vendor_id, product_code[, revision]}");
     identity->expect_only({"vendor_id", "product_code", "revision"});
@@ -308,7 +364,7 @@ CanopenConfig parse_canopen_config(const ConfigNode& section) {
   for (std::size_t i = 0; i < kLegs; ++i) {
     const ConfigNode d = drives.at(i);
     if (!d.is_map()) throw d.error("expected a map with node_id");
-    d.expect_only({"node_id", "counts_per_revolution", "lead", "offset", "serial", "sdo"});
+    d.expect_only({"node_id", "counts_per_revolution", "lead", "offset", "serial", "sdo", "home_position"});
     const int id = d.get_int("node_id");
     if (!valid_node_id(id)) throw d.error_at("node_id", fmt::format("node id {} outside 1..127", id));
     if (id == c.master_node_id) {
@@ -322,6 +378,11 @@ CanopenConfig parse_canopen_config(const ConfigNode& section) {
     c.drives[i].node_id = static_cast<NodeId>(id);
     c.drives[i].units = parse_units(d, defaults);
     if (auto serial = d.find("serial")) c.drives[i].serial = u32_of(*serial);
+    if (d.has("home_position")) {
+      if (c.reference.encoder != EncoderKind::kIncremental)
+        throw d.error_at("home_position", "only incremental encoders are homed (position_reference.encoder)");
+      c.drives[i].home_position = d.get_double("home_position");
+    }
     if (auto sdo = d.find("sdo")) {
       c.drives[i].sdo = parse_sdo_list(*sdo);
       for (const auto& w : c.drives[i].sdo) {
@@ -339,7 +400,8 @@ CanopenConfig parse_canopen_config(const ConfigNode& section) {
   if (auto sim = section.find("simulation")) {
     if (!sim->is_map()) throw sim->error("expected a map");
     sim->expect_only({"natural_frequency", "damping", "max_velocity", "max_acceleration",
-                      "following_error_limit", "initial_length", "vendor_id", "product_code", "revision"});
+                      "following_error_limit", "initial_length", "vendor_id", "product_code", "revision",
+                      "home_switch", "negative_limit_switch", "index_phase", "power_on_counts"});
     auto& s = c.simulation;
     s.servo.natural_frequency = sim->get_positive("natural_frequency", s.servo.natural_frequency);
     s.servo.damping = sim->get_positive("damping", s.servo.damping);
@@ -350,6 +412,11 @@ CanopenConfig parse_canopen_config(const ConfigNode& section) {
     if (auto v = sim->find("vendor_id")) s.vendor_id = u32_of(*v);
     if (auto v = sim->find("product_code")) s.product_code = u32_of(*v);
     if (auto v = sim->find("revision")) s.revision = u32_of(*v);
+    s.home_switch = sim->get_double("home_switch", s.home_switch);
+    s.negative_limit_switch = sim->get_double("negative_limit_switch", s.negative_limit_switch);
+    s.index_phase = sim->get_double("index_phase", s.index_phase);
+    if (auto v = sim->find("power_on_counts"))
+      s.power_on_counts = static_cast<std::int32_t>(integer_of(*v, -2147483648ll, 2147483647ll));
   }
 
   const BusLoad load = compute_bus_load(c.bus_load_input());
@@ -394,6 +461,31 @@ void check_drive_objects(const CanopenConfig& config, const ConfigNode& section)
   if (!(s.quick_stop_deceleration > 0) || !(s.profile_deceleration > 0)) {
     throw error("quick_stop_deceleration",
                 "the decelerations must be positive (the leg acceleration limit is 0?)");
+  }
+  if (config.reference.encoder == EncoderKind::kIncremental) {
+    const HomingSettings& h = config.reference.homing;
+    const auto reference = section.find("position_reference");
+    const auto homing_error = [&](const char* key, const std::string& message) {
+      std::optional<ConfigNode> homing;
+      if (reference) homing = reference->find("homing");
+      if (homing && homing->has(key)) return homing->error_at(key, message);
+      return section.error(fmt::format("position_reference.homing.{}: {}", key, message));
+    };
+    if (h.switch_speed > l.velocity) {
+      throw homing_error("switch_speed", fmt::format("{} m/s is above the leg velocity limit {} m/s", h.switch_speed,
+                                                     l.velocity));
+    }
+    if (h.acceleration > l.acceleration) {
+      throw homing_error("acceleration", fmt::format("{} m/s^2 is above the leg acceleration limit {} m/s^2",
+                                                     h.acceleration, l.acceleration));
+    }
+    for (std::size_t i = 0; i < kLegs; ++i) {
+      const double home = config.home_position(i);
+      if (home < l.stroke_min || home > l.stroke_max) {
+        throw homing_error("home_position", fmt::format("leg {}: {:.4f} m is outside the stroke {:.4f} .. {:.4f} m", i,
+                                                        home, l.stroke_min, l.stroke_max));
+      }
+    }
   }
   for (std::size_t i = 0; i < kLegs; ++i) {
     try {

@@ -32,12 +32,24 @@
 //       following_error_timeout_ms: 20 # 0x6066
 //       position_limit_margin: 0.0005  # [m] 0x607D = stroke shortened by this at both ends
 //       max_velocity: 0.24             # [m/s] 0x607F (counts/s), 0x6080 (rpm); default: 1.2 x the leg limit
+//     position_reference:        # what 0x6064 means at start-up (docs/canopen.md "Position reference")
+//       encoder: absolute        # absolute: plausibility check at start-up | incremental: CiA 402 homing
+//       homing:                  # incremental only; `home-drives` runs it, motion is refused until done
+//         method: 19             # 0x6098: 1 / 17 negative limit switch (+ index / edge), 3 / 19 positive
+//                                #   home switch (+ index / edge), 35 / 37 the current position
+//         switch_speed: 0.02     # [m/s] 0x6099:1, search for the switch
+//         zero_speed: 0.005      # [m/s] 0x6099:2, search for the edge / index pulse
+//         acceleration: 0.1      # [m/s^2] 0x609A
+//         home_position: 1.5     # [m] leg length at the reference found -> 0x607C; per drive override
+//         timeout_s: 60          # per drive, from the start to homing attained
+//         sequence: together     # together | one_at_a_time
 //     identity: {vendor_id: 0x...., product_code: 0x...., revision: 0x....}  # 0x1018:1..3, checked at boot
 //     sdo:                       # extra typed writes to every drive, after the standard ones, read back
 //       - {index: 0x2010, sub: 0, type: u16, value: 300}          # types i8 u8 i16 u16 i32 u32 string
 //       - {index: 0x1010, sub: 1, type: u32, value: 0x65766173, verify: false}   # write-only objects
 //     drives:                    # exactly 6, leg 0..5; each may override the three above
 //       - {node_id: 1, serial: 0x1234}    # serial: 0x1018:4 of this leg's drive, checked at boot
+//       - {node_id: 2, home_position: 1.5012}   # this leg's reference (homing.home_position)
 //       - {node_id: 2, offset: 1.4251, sdo: [...]}   # sdo: written to this drive after the common list
 //       ...
 //     simulation:                # only for the simulated drives (hal/virtual, stewart-drivesim)
@@ -50,6 +62,10 @@
 //       vendor_id: 0x00535457    # identity the simulated drives report in 0x1018 (serial: the
 //       product_code: 0x00000402 #   drive's `serial` above, else 0x1000 + leg)
 //       revision: 0x00010000
+//       home_switch: 1.55        # [m] true leg length of the home switch edge (active above it)
+//       negative_limit_switch: 1.43   # [m] the negative limit switch (active below it)
+//       index_phase: 0.0         # [m] index pulses at offset + index_phase + k * lead
+//       power_on_counts: 0       # incremental encoders: the count at power-on, wherever the leg stands
 //
 // The leg limits (stroke, velocity, acceleration) come from the rig file: the daemon copies them into
 // `limits` and checks the drive objects against them with check_drive_objects().
@@ -134,9 +150,45 @@ struct IdentityConfig {
   std::optional<std::uint32_t> revision;      ///< 0x1018:3
 };
 
+/// What the drive's position (0x6064) refers to at start-up.
+enum class EncoderKind : std::uint8_t {
+  kAbsolute,     ///< valid at power-on: checked for plausibility (stroke, FK, workspace) before enable
+  kIncremental,  ///< arbitrary at power-on: CiA 402 homing (mode 6) before any motion
+};
+const char* to_string(EncoderKind kind) noexcept;
+
+/// CiA 402 homing methods (0x6098) the master and the simulated drives support.
+namespace homing_method {
+inline constexpr std::int8_t kNegativeLimitIndex = 1;   ///< negative limit switch, then the index pulse
+inline constexpr std::int8_t kHomeSwitchIndex = 3;      ///< positive home switch edge, then the index pulse below it
+inline constexpr std::int8_t kNegativeLimitEdge = 17;   ///< the negative limit switch edge
+inline constexpr std::int8_t kHomeSwitchEdge = 19;      ///< the positive home switch edge
+inline constexpr std::int8_t kCurrentPositionOld = 35;  ///< the current position (CiA 402 before 2.0)
+inline constexpr std::int8_t kCurrentPosition = 37;     ///< the current position
+}  // namespace homing_method
+/// True for the methods above. RT-safe.
+bool supported_homing_method(std::int8_t method) noexcept;
+
+/// The `position_reference.homing` settings, SI units (written as 0x6098, 0x6099, 0x609A, 0x607C).
+struct HomingSettings {
+  std::int8_t method = homing_method::kHomeSwitchEdge;
+  double switch_speed = 0.02;   ///< [m/s] 0x6099:1
+  double zero_speed = 0.005;    ///< [m/s] 0x6099:2
+  double acceleration = 0.1;    ///< [m/s^2] 0x609A
+  double home_position = 1.5;   ///< [m] leg length at the reference found (0x607C); per drive override
+  double timeout = 60.0;        ///< [s] per drive
+  bool one_at_a_time = false;   ///< sequence: one leg after the other instead of all six together
+};
+
+struct PositionReferenceConfig {
+  EncoderKind encoder = EncoderKind::kAbsolute;
+  HomingSettings homing;
+};
+
 struct DriveConfig {
   NodeId node_id = 1;
   DriveUnits units;
+  std::optional<double> home_position;  ///< [m] overrides homing.home_position for this leg
   std::optional<std::uint32_t> serial;  ///< expected 0x1018:4 of this leg's drive
   std::vector<SdoWrite> sdo;            ///< extra writes to this drive only (after the common list)
 };
@@ -149,6 +201,10 @@ struct SimulationConfig {
   std::uint32_t vendor_id = 0x00535457;                              ///< 0x1018:1 of the simulated drives
   std::uint32_t product_code = 0x00000402;                           ///< 0x1018:2
   std::uint32_t revision = 0x00010000;                               ///< 0x1018:3
+  double home_switch = 1.55;            ///< [m] true length of the home switch edge (active above)
+  double negative_limit_switch = 1.43;  ///< [m] true length of the negative limit switch (active below)
+  double index_phase = 0.0;             ///< [m] index pulses at offset + index_phase + k * lead
+  std::int32_t power_on_counts = 0;     ///< incremental: the count at power-on, wherever the leg stands
 };
 
 struct CanopenConfig {
@@ -168,6 +224,7 @@ struct CanopenConfig {
   std::array<DriveConfig, kLegs> drives{};
   DriveObjectSettings objects;
   IdentityConfig identity;
+  PositionReferenceConfig reference;
   std::vector<SdoWrite> sdo;  ///< extra writes to every drive
   /// The rig's leg limits (the daemon copies them from the rig file); the defaults are the paper rig's.
   LegLimits limits{1.425, 2.1, 0.2, 0.6, 0.0};
@@ -179,6 +236,10 @@ struct CanopenConfig {
   CanopenConfig();
 
   BusLoadInput bus_load_input() const noexcept;
+  /// [m] the leg length drive `leg` reports at its homing reference.
+  double home_position(std::size_t leg) const noexcept {
+    return drives[leg].home_position.value_or(reference.homing.home_position);
+  }
 };
 
 /// 0x60C2 encoding of a period: seconds = value * 10^exponent, value 1..255, exponent -6..-3.

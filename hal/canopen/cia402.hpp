@@ -12,6 +12,7 @@ namespace stewart::canopen::cia402 {
 /// Device type 0x1000, low 16 bits: the device profile number.
 inline constexpr std::uint16_t kProfile = 402;
 inline constexpr std::int8_t kModeCsp = 8;  ///< 0x6060 / 0x6061: cyclic synchronous position
+inline constexpr std::int8_t kModeHoming = 6;  ///< 0x6060 / 0x6061: homing mode
 
 namespace object {
 inline constexpr std::uint16_t kDeviceType = 0x1000;
@@ -63,6 +64,8 @@ inline constexpr std::uint16_t kWarning = 1u << 7;
 inline constexpr std::uint16_t kRemote = 1u << 9;
 inline constexpr std::uint16_t kTargetReached = 1u << 10;
 inline constexpr std::uint16_t kFollowingError = 1u << 13;  ///< CSP: following error
+inline constexpr std::uint16_t kHomingAttained = 1u << 12;  ///< homing mode: the reference was found
+inline constexpr std::uint16_t kHomingError = 1u << 13;     ///< homing mode: homing failed
 }  // namespace statusword
 
 namespace controlword {
@@ -72,6 +75,7 @@ inline constexpr std::uint16_t kShutdown = 0x0006;
 inline constexpr std::uint16_t kSwitchOn = 0x0007;
 inline constexpr std::uint16_t kEnableOperation = 0x000F;
 inline constexpr std::uint16_t kFaultReset = 0x0080;  ///< acts on the rising edge of bit 7
+inline constexpr std::uint16_t kHomingStart = 0x0010;  ///< homing mode: bit 4 starts (rising edge) / keeps homing
 }  // namespace controlword
 
 /// The command a controlword carries (bit 7 handled separately as an edge). Table of CiA 402.

@@ -81,6 +81,24 @@ const char* fault_reaction_option_name(std::int16_t value) noexcept {
   }
 }
 
+const char* homing_method_name(std::int8_t method) noexcept {
+  switch (method) {
+    case homing_method::kNegativeLimitIndex:
+      return "negative limit switch, then index pulse";
+    case homing_method::kHomeSwitchIndex:
+      return "positive home switch, then index pulse";
+    case homing_method::kNegativeLimitEdge:
+      return "negative limit switch edge";
+    case homing_method::kHomeSwitchEdge:
+      return "positive home switch edge";
+    case homing_method::kCurrentPositionOld:
+    case homing_method::kCurrentPosition:
+      return "current position";
+    default:
+      return "not supported by stewartd";
+  }
+}
+
 ResolvedDriveObjects resolve_drive_objects(const CanopenConfig& config) noexcept {
   ResolvedDriveObjects r;
   r.settings = config.objects;
@@ -147,6 +165,24 @@ std::vector<ObjectWrite> drive_object_writes(const CanopenConfig& config, std::s
                "max profile velocity", fmt::format("{:.3f} m/s", s.max_velocity)});
   w.push_back({object::kMaxMotorSpeed, 0, 4, false, rounded_u32(s.max_velocity / u.lead * 60.0, "0x6080"),
                "max motor speed [rpm]", fmt::format("{:.3f} m/s", s.max_velocity)});
+  if (config.reference.encoder == EncoderKind::kIncremental) {
+    const HomingSettings& h = config.reference.homing;
+    std::int32_t home_counts = 0;
+    if (!u.to_counts(config.home_position(leg), home_counts)) {
+      throw std::invalid_argument(fmt::format("home position {:.4f} m is outside the int32 count range of drive {}",
+                                              config.home_position(leg), leg));
+    }
+    w.push_back({object::kHomingMethod, 0, 1, true, static_cast<std::uint32_t>(static_cast<std::uint8_t>(h.method)),
+                 "homing method", homing_method_name(h.method)});
+    w.push_back({object::kHomingSpeeds, 1, 4, false, rounded_u32(h.switch_speed * cpm, "0x6099:1"),
+                 "homing speed (switch)", fmt::format("{:.4f} m/s", h.switch_speed)});
+    w.push_back({object::kHomingSpeeds, 2, 4, false, rounded_u32(h.zero_speed * cpm, "0x6099:2"),
+                 "homing speed (zero)", fmt::format("{:.4f} m/s", h.zero_speed)});
+    w.push_back({object::kHomingAcceleration, 0, 4, false, rounded_u32(h.acceleration * cpm, "0x609A"),
+                 "homing acceleration", fmt::format("{:.3f} m/s^2", h.acceleration)});
+    w.push_back({object::kHomeOffset, 0, 4, true, static_cast<std::uint32_t>(home_counts), "home offset",
+                 fmt::format("{:.4f} m", config.home_position(leg))});
+  }
   return w;
 }
 

@@ -17,6 +17,11 @@
 //   0x607D:1/2  software position limits  [counts], the stroke minus the margin at both ends
 //   0x607F      max profile velocity      [counts/s]
 //   0x6080      max motor speed           [rpm] (motor revolutions: velocity / lead)
+// and for incremental encoders (position_reference.encoder) the homing objects:
+//   0x6098      homing method
+//   0x6099:1/2  homing speeds             [counts/s] search for the switch / for the edge or index
+//   0x609A      homing acceleration       [counts/s^2]
+//   0x607C      home offset               [counts] the position the drive reports at the reference
 
 #include <cstdint>
 #include <string>
@@ -40,6 +45,10 @@ inline constexpr std::uint16_t kMaxProfileVelocity = 0x607F;
 inline constexpr std::uint16_t kMaxMotorSpeed = 0x6080;
 inline constexpr std::uint16_t kProfileDeceleration = 0x6084;
 inline constexpr std::uint16_t kQuickStopDeceleration = 0x6085;
+inline constexpr std::uint16_t kHomeOffset = 0x607C;          ///< INTEGER32 [counts]
+inline constexpr std::uint16_t kHomingMethod = 0x6098;        ///< INTEGER8
+inline constexpr std::uint16_t kHomingSpeeds = 0x6099;        ///< sub 1 switch, sub 2 zero [counts/s]
+inline constexpr std::uint16_t kHomingAcceleration = 0x609A;  ///< [counts/s^2]
 inline constexpr std::uint16_t kDeviceName = 0x1008;       ///< VISIBLE_STRING
 inline constexpr std::uint16_t kHardwareVersion = 0x1009;  ///< VISIBLE_STRING
 inline constexpr std::uint16_t kSoftwareVersion = 0x100A;  ///< VISIBLE_STRING
@@ -68,6 +77,9 @@ struct ObjectWrite {
 /// not fit the object (e.g. a software limit outside int32 counts); check_drive_objects() reports the
 /// same with file:line:key first.
 std::vector<ObjectWrite> drive_object_writes(const CanopenConfig& config, std::size_t leg);
+
+/// CiA 402 meaning of a 0x6098 value, e.g. "positive home switch edge".
+const char* homing_method_name(std::int8_t method) noexcept;
 
 /// `raw` as the object's type prints it (signed or not), e.g. "-5" or "7864320".
 std::string format_object_value(std::uint32_t raw, std::uint8_t size, bool is_signed);

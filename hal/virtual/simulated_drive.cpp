@@ -44,6 +44,7 @@ SimulatedDrive::SimulatedDrive(const SimulatedDriveParams& params) noexcept
   servo_.reset(p_.initial_length);
   command_ = p_.initial_length;
   objects_ = factory_objects();
+  lose_reference();
 }
 
 DriveObjectValues SimulatedDrive::factory_objects() const noexcept {
@@ -54,7 +55,146 @@ DriveObjectValues SimulatedDrive::factory_objects() const noexcept {
   o.following_error_window = static_cast<std::uint32_t>(std::lround(p_.following_error_limit * cpm));
   o.max_profile_velocity = static_cast<std::uint32_t>(std::lround(p_.servo.max_velocity * cpm));
   o.max_motor_speed = static_cast<std::uint32_t>(std::lround(p_.servo.max_velocity / p_.units.lead * 60.0));
+  o.homing_switch_speed = static_cast<std::uint32_t>(std::lround(0.01 * p_.servo.max_velocity * cpm));
+  o.homing_zero_speed = o.homing_switch_speed;
+  o.homing_acceleration = static_cast<std::uint32_t>(std::lround(0.1 * p_.servo.max_acceleration * cpm));
   return o;
+}
+
+std::int32_t SimulatedDrive::counts_of(double length) const noexcept {
+  const double c = std::round((length - p_.units.offset) * p_.units.counts_per_metre()) +
+                   static_cast<double>(encoder_shift_);
+  if (!(c > -2147483648.0)) return std::numeric_limits<std::int32_t>::min();
+  if (!(c < 2147483647.0)) return std::numeric_limits<std::int32_t>::max();
+  return static_cast<std::int32_t>(c);
+}
+
+double SimulatedDrive::length_of(std::int32_t counts) const noexcept {
+  return p_.units.offset +
+         static_cast<double>(static_cast<std::int64_t>(counts) - encoder_shift_) / p_.units.counts_per_metre();
+}
+
+void SimulatedDrive::lose_reference() noexcept {
+  homing_phase_ = HomingPhase::kIdle;
+  homing_velocity_ = 0.0;
+  homing_error_ = false;
+  if (!p_.incremental) {
+    encoder_shift_ = 0;
+    homed_ = true;
+    return;
+  }
+  // The counter starts wherever the cylinder stands: the count says nothing about the length.
+  encoder_shift_ = 0;
+  encoder_shift_ = static_cast<std::int64_t>(p_.power_on_counts) - counts_of(servo_.state().position);
+  homed_ = false;
+}
+
+bool SimulatedDrive::switch_active(double length) const noexcept {
+  if (faults_.switch_dead) return false;
+  const std::int8_t m = objects_.homing_method;
+  if (m == canopen::homing_method::kHomeSwitchIndex || m == canopen::homing_method::kHomeSwitchEdge)
+    return length >= p_.home_switch;
+  return length <= p_.negative_limit_switch;
+}
+
+bool SimulatedDrive::homing_searching() const noexcept {
+  return homing_phase_ == HomingPhase::kSearchSwitch || homing_phase_ == HomingPhase::kSearchEdge ||
+         homing_phase_ == HomingPhase::kSearchIndex;
+}
+
+void SimulatedDrive::reference_found(double at) noexcept {
+  encoder_shift_ = 0;
+  encoder_shift_ = static_cast<std::int64_t>(objects_.home_offset) - counts_of(at);
+  homed_ = true;
+  homing_phase_ = HomingPhase::kStopping;
+}
+
+void SimulatedDrive::start_homing() noexcept {
+  namespace m = canopen::homing_method;
+  const double cpm = p_.units.counts_per_metre();
+  const double position = servo_.state().position;
+  const double fast = objects_.homing_switch_speed / cpm;
+  const double slow = objects_.homing_zero_speed / cpm;
+  homing_error_ = false;
+  homed_ = false;  // a new homing run invalidates the old reference until it finds the new one
+  homing_velocity_ = 0.0;
+  command_ = position;
+  switch (objects_.homing_method) {
+    case m::kCurrentPosition:
+    case m::kCurrentPositionOld:
+      reference_found(position);
+      return;
+    case m::kHomeSwitchIndex:
+    case m::kHomeSwitchEdge:  // the switch is active above its edge: search upwards, leave it downwards
+      homing_phase_ = switch_active(position) ? HomingPhase::kSearchEdge : HomingPhase::kSearchSwitch;
+      homing_goal_ = homing_phase_ == HomingPhase::kSearchEdge ? -slow : fast;
+      return;
+    case m::kNegativeLimitIndex:
+    case m::kNegativeLimitEdge:  // active below its edge: search downwards, leave it upwards
+      homing_phase_ = switch_active(position) ? HomingPhase::kSearchEdge : HomingPhase::kSearchSwitch;
+      homing_goal_ = homing_phase_ == HomingPhase::kSearchEdge ? slow : -fast;
+      return;
+    default:  // 0x6098 = 0 or a method this drive does not have
+      homing_error_ = true;
+      homing_phase_ = HomingPhase::kIdle;
+      return;
+  }
+}
+
+void SimulatedDrive::homing_profile(double dt) noexcept {
+  const double cpm = p_.units.counts_per_metre();
+  double a = std::max(objects_.homing_acceleration / cpm, 1e-6);
+  if (homing_error_) a = std::max(a, objects_.quick_stop_deceleration / cpm);  // stop at the end of the stroke
+  const double goal = homing_searching() ? homing_goal_ : 0.0;
+  const double dv = a * dt;
+  if (std::abs(goal - homing_velocity_) <= dv) {
+    homing_velocity_ = goal;
+  } else {
+    homing_velocity_ += std::copysign(dv, goal - homing_velocity_);
+  }
+  command_ += homing_velocity_ * dt;
+}
+
+void SimulatedDrive::homing_detect(double before) noexcept {
+  namespace m = canopen::homing_method;
+  const double after = servo_.state().position;
+  const std::int8_t method = objects_.homing_method;
+  const bool home_switch = method == m::kHomeSwitchIndex || method == m::kHomeSwitchEdge;
+  const double slow = objects_.homing_zero_speed / p_.units.counts_per_metre();
+  switch (homing_phase_) {
+    case HomingPhase::kSearchSwitch:
+      if (switch_active(after)) {
+        homing_phase_ = HomingPhase::kSearchEdge;  // back out slowly
+        homing_goal_ = home_switch ? -slow : slow;
+      }
+      break;
+    case HomingPhase::kSearchEdge:
+      if (!switch_active(after)) {
+        if (method == m::kHomeSwitchEdge || method == m::kNegativeLimitEdge) {
+          reference_found(home_switch ? p_.home_switch : p_.negative_limit_switch);
+        } else {
+          homing_phase_ = HomingPhase::kSearchIndex;  // on in the same direction to the next index pulse
+        }
+      }
+      break;
+    case HomingPhase::kSearchIndex: {
+      const double base = p_.units.offset + p_.index_phase;
+      const double k_before = std::floor((before - base) / p_.units.lead);
+      const double k_after = std::floor((after - base) / p_.units.lead);
+      if (k_before != k_after) reference_found(base + p_.units.lead * std::max(k_before, k_after));
+      break;
+    }
+    default:
+      break;
+  }
+  if (homing_searching() && (after <= p_.stroke_min || after >= p_.stroke_max)) {
+    homing_error_ = true;  // the end of the stroke without the switch: it is missing or broken
+    homing_phase_ = HomingPhase::kAborting;
+  }
+  if ((homing_phase_ == HomingPhase::kStopping || homing_phase_ == HomingPhase::kAborting) &&
+      homing_velocity_ == 0.0) {
+    homing_phase_ = HomingPhase::kIdle;
+  }
 }
 
 void SimulatedDrive::apply_velocity_cap() noexcept {
@@ -69,11 +209,7 @@ double SimulatedDrive::period_s() const noexcept {
   return ip_value_ * std::pow(10.0, ip_exponent_);
 }
 
-std::int32_t SimulatedDrive::actual_counts() const noexcept {
-  std::int32_t c = 0;
-  p_.units.to_counts(servo_.state().position, c);
-  return c;
-}
+std::int32_t SimulatedDrive::actual_counts() const noexcept { return counts_of(servo_.state().position); }
 
 std::uint16_t SimulatedDrive::statusword() const noexcept {
   namespace sw = canopen::cia402::statusword;
@@ -82,6 +218,13 @@ std::uint16_t SimulatedDrive::statusword() const noexcept {
   w |= sw::kRemote;
   if (following_error_) w |= sw::kFollowingError;
   if (internal_limit_) w |= kInternalLimit;
+  if (mode_ == canopen::cia402::kModeHoming) {
+    const bool searching = homing_searching();
+    if (state_ == State::kOperationEnabled && !searching && homing_velocity_ == 0.0) w |= sw::kTargetReached;
+    if (homed_ && !searching) w |= sw::kHomingAttained;
+    if (homing_error_) w |= sw::kHomingError;
+    return w;
+  }
   if (state_ == State::kOperationEnabled &&
       std::abs(command_ - servo_.state().position) < 1.0 / p_.units.counts_per_metre()) {
     w |= sw::kTargetReached;
@@ -125,6 +268,7 @@ void SimulatedDrive::reset_application() noexcept {
   pending_fault_ = 0;
   objects_ = factory_objects();
   apply_velocity_cap();
+  lose_reference();  // the firmware restarts its position counter
   command_ = servo_.state().position;
   target_counts_ = actual_counts();
   servo_.reset(servo_.state().position);
@@ -383,6 +527,11 @@ void SimulatedDrive::move_one_period(can::CanBus& bus) noexcept {
   const double dt = period_s();
   const double position = servo_.state().position;
   const bool following = state_ == State::kOperationEnabled && mode_ == canopen::cia402::kModeCsp;
+  const bool homing = state_ == State::kOperationEnabled && mode_ == canopen::cia402::kModeHoming;
+  if (!homing && homing_phase_ != HomingPhase::kIdle) {  // left operation enabled: homing interrupted
+    homing_phase_ = HomingPhase::kIdle;
+    homing_velocity_ = 0.0;
+  }
   if (ramp_deceleration_ > 0) {
     // The drive's own stopping ramp: constant deceleration to rest.
     const double v = servo_.state().velocity;
@@ -405,12 +554,16 @@ void SimulatedDrive::move_one_period(can::CanBus& bus) noexcept {
     return;
   }
   if (following) {
-    // Software position limits (0x607D): the demand is clamped into them.
-    const double lo = p_.units.to_metres(objects_.position_min);
-    const double hi = p_.units.to_metres(objects_.position_max);
-    const double demand = p_.units.to_metres(target_counts_);
-    command_ = std::clamp(demand, lo, hi);
+    // Software position limits (0x607D): the demand is clamped into them (once the position has a
+    // reference: counts of an incremental encoder that was never homed say nothing about the stroke).
+    const double demand = length_of(target_counts_);
+    command_ = demand;
+    if (homed_) {
+      command_ = std::clamp(demand, length_of(objects_.position_min), length_of(objects_.position_max));
+    }
     internal_limit_ = command_ != demand;
+  } else if (homing) {
+    homing_profile(dt);
   } else if (state_ == State::kQuickStopActive) {
     command_ = hold_;  // 0x605A 5 / 6: stopped, holding under control
   } else {
@@ -421,6 +574,7 @@ void SimulatedDrive::move_one_period(can::CanBus& bus) noexcept {
   } else {
     servo_.reset(position);  // power stage off: brake engaged, the cylinder stands
   }
+  if (homing) homing_detect(position);
   if (state_ == State::kFaultReactionActive) {  // a reaction without a ramp running: at rest
     power_stage_off();
     state_ = State::kFault;
@@ -444,6 +598,8 @@ void SimulatedDrive::move_one_period(can::CanBus& bus) noexcept {
 void SimulatedDrive::apply_controlword(std::uint16_t cw, can::CanBus& bus) noexcept {
   using canopen::cia402::Command;
   const bool reset_edge = (cw & 0x80) != 0 && (controlword_ & 0x80) == 0;
+  const bool homing_edge = (cw & canopen::cia402::controlword::kHomingStart) != 0 &&
+                           (controlword_ & canopen::cia402::controlword::kHomingStart) == 0;
   controlword_ = cw;
   if (state_ == State::kFault) {
     if (reset_edge && !consumer_lost_) {
@@ -492,6 +648,13 @@ void SimulatedDrive::apply_controlword(std::uint16_t cw, can::CanBus& bus) noexc
     // Entering operation: hold where the cylinder is until a new target arrives.
     target_counts_ = actual_counts();
     command_ = servo_.state().position;
+  }
+  if (state_ == State::kOperationEnabled && mode_ == canopen::cia402::kModeHoming) {
+    if (homing_edge) {
+      start_homing();
+    } else if ((cw & canopen::cia402::controlword::kHomingStart) == 0 && homing_searching()) {
+      homing_phase_ = HomingPhase::kAborting;  // bit 4 cleared: halt, homing interrupted
+    }
   }
 }
 
@@ -786,6 +949,17 @@ std::uint32_t SimulatedDrive::sdo_read(std::uint16_t index, std::uint8_t sub, st
       return one(objects_.max_profile_velocity, 4);
     case canopen::object::kMaxMotorSpeed:
       return one(objects_.max_motor_speed, 4);
+    case canopen::object::kHomingMethod:
+      return one(static_cast<std::uint8_t>(objects_.homing_method), 1);
+    case canopen::object::kHomingSpeeds:
+      if (sub == 0) return one(2, 1);
+      if (sub == 1) return one(objects_.homing_switch_speed, 4);
+      if (sub == 2) return one(objects_.homing_zero_speed, 4);
+      return abort(SdoAbort::kNoSubIndex);
+    case canopen::object::kHomingAcceleration:
+      return one(objects_.homing_acceleration, 4);
+    case canopen::object::kHomeOffset:
+      return one(static_cast<std::uint32_t>(objects_.home_offset), 4);
     case kVendorParameters: {
       static constexpr std::uint8_t kSizes[] = {1, 2, 4, 4};  // i8, u16, i32, u32
       if (sub == 0) {
@@ -941,7 +1115,8 @@ std::uint32_t SimulatedDrive::sdo_write(std::uint16_t index, std::uint8_t sub, s
     }
     case obj::kModeOfOperation: {
       const auto mode = static_cast<std::int8_t>(value & 0xFF);
-      if (mode != 0 && mode != canopen::cia402::kModeCsp) return abort(SdoAbort::kBadValue);
+      if (mode != 0 && mode != canopen::cia402::kModeCsp && mode != canopen::cia402::kModeHoming)
+        return abort(SdoAbort::kBadValue);
       if (state_ == State::kOperationEnabled && mode != mode_) return abort(SdoAbort::kWrongState);
       mode_ = mode;
       return 0;
@@ -997,6 +1172,25 @@ std::uint32_t SimulatedDrive::sdo_write(std::uint16_t index, std::uint8_t sub, s
       }
       return 0;
     }
+    case canopen::object::kHomingMethod: {
+      const auto method = static_cast<std::int8_t>(value & 0xFF);
+      if (method != 0 && !canopen::supported_homing_method(method)) return abort(SdoAbort::kBadValue);
+      if (homing_searching()) return abort(SdoAbort::kWrongState);
+      objects_.homing_method = method;
+      return 0;
+    }
+    case canopen::object::kHomingSpeeds:
+      if (sub == 0) return abort(SdoAbort::kReadOnly);
+      if (value == 0) return abort(SdoAbort::kValueTooLow);
+      (sub == 1 ? objects_.homing_switch_speed : objects_.homing_zero_speed) = value;
+      return 0;
+    case canopen::object::kHomingAcceleration:
+      if (value == 0) return abort(SdoAbort::kValueTooLow);
+      objects_.homing_acceleration = value;
+      return 0;
+    case canopen::object::kHomeOffset:
+      objects_.home_offset = static_cast<std::int32_t>(value);
+      return 0;
     case canopen::object::kMaxProfileVelocity:
     case canopen::object::kMaxMotorSpeed:
       (index == canopen::object::kMaxProfileVelocity ? objects_.max_profile_velocity
@@ -1065,6 +1259,10 @@ DriveSnapshot SimulatedDrive::snapshot() const noexcept {
   s.heartbeat_consumer_armed = consumer_armed_;
   s.powered = powered_;
   s.internal_limit = internal_limit_;
+  s.counts = actual_counts();
+  s.homed = homed_;
+  s.homing_error = homing_error_;
+  s.homing = homing_phase_;
   s.objects = objects_;
   return s;
 }

@@ -17,6 +17,15 @@
 //          -> statusword bit 13, EMCY 0x8611, fault
 //   0x607D software position limits: the target is clamped into them, statusword bit 11 while it is
 //   0x607F/0x6080 velocity caps (the lower of them and the drive's hardware limit)
+//   homing mode (0x6060 = 6, 0x6098 / 0x6099 / 0x609A / 0x607C): controlword bit 4 starts it (rising
+//          edge, in operation enabled), clearing it halts; statusword bit 10 target reached, 12 homing
+//          attained, 13 homing error. Methods 1 / 17 (negative limit switch, then the index pulse / the
+//          edge), 3 / 19 (positive home switch, then the index pulse below the edge / the edge), 35 / 37
+//          (current position). The switch search runs at 0x6099:1, the edge / index search at 0x6099:2,
+//          both ramped at 0x609A; reaching the end of the stroke without the switch is a homing error.
+//   incremental encoder: the count at power-on (or NMT reset node) is `power_on_counts` wherever the
+//          cylinder stands, so 0x6064 means nothing until homing sets it to 0x607C at the reference
+//          (the edge or index position is latched exactly, as by the encoder's capture input).
 // Every object returns to its factory value on power-on or NMT reset (a rebooted drive needs the whole
 // configuration again). Fault injection for the failure paths. Product code, not a test fake.
 //
@@ -48,6 +57,13 @@ struct SimulatedDriveParams {
   double initial_length = 1.425;               ///< [m] at power-on
   std::uint32_t device_type = 0x00020192;      ///< 0x1000: profile 402, servo drive
   std::array<std::uint32_t, 4> identity{0x00535457, 0x00000402, 0x00010000, 0x00001000};  ///< 0x1018:1..4
+  bool incremental = false;             ///< incremental encoder: position unknown until homed
+  std::int32_t power_on_counts = 0;     ///< incremental: 0x6064 at power-on
+  double home_switch = 1.55;            ///< [m] home switch edge, active at longer lengths
+  double negative_limit_switch = 1.43;  ///< [m] negative limit switch, active at shorter lengths
+  double index_phase = 0.0;             ///< [m] index pulses at units.offset + index_phase + k * lead
+  double stroke_min = 1.425;            ///< [m] mechanical end of travel (homing error when reached)
+  double stroke_max = 2.1;              ///< [m]
 };
 
 /// The objects a real drive keeps in its application area, at their factory values (what a power-on
@@ -68,6 +84,21 @@ struct DriveObjectValues {
   std::array<std::int64_t, 4> vendor{};    ///< 0x2001:1..4 (i8, u16, i32, u32): tuning values
   std::array<char, 32> label{};            ///< 0x2000 VISIBLE_STRING, up to 32 bytes
   std::uint8_t label_size = 0;
+  std::int8_t homing_method = 0;           ///< 0x6098 (0: none)
+  std::uint32_t homing_switch_speed = 0;   ///< 0x6099:1 [counts/s]; factory: 1 % of the hardware limit
+  std::uint32_t homing_zero_speed = 0;     ///< 0x6099:2 [counts/s]
+  std::uint32_t homing_acceleration = 0;   ///< 0x609A [counts/s^2]; factory: 10 % of the hardware limit
+  std::int32_t home_offset = 0;            ///< 0x607C [counts]
+};
+
+/// Where the simulated drive's homing procedure is.
+enum class HomingPhase : std::uint8_t {
+  kIdle,          ///< not running (homed or not, see DriveSnapshot::homed)
+  kSearchSwitch,  ///< moving at 0x6099:1 towards the switch
+  kSearchEdge,    ///< moving back at 0x6099:2 until the switch releases
+  kSearchIndex,   ///< moving on at 0x6099:2 to the next index pulse
+  kStopping,      ///< reference found (homing attained), decelerating on 0x609A
+  kAborting,      ///< homing error or halt, decelerating
 };
 
 /// Faults to inject. A value type: set_faults() replaces the whole set.
@@ -79,6 +110,7 @@ struct DriveFaults {
   std::uint16_t abort_index = 0;  ///< nonzero: every SDO access to this index aborts with abort_code
   std::uint32_t abort_code = 0x08000022;
   std::uint16_t ignore_write_index = 0;  ///< nonzero: writes to this index are confirmed but not stored
+  bool switch_dead = false;              ///< the home / limit switch never switches (cable cut)
 };
 
 /// What a test or the tool can observe.
@@ -98,6 +130,10 @@ struct DriveSnapshot {
   bool heartbeat_consumer_armed = false;
   bool powered = true;
   bool internal_limit = false;  ///< statusword bit 11: the target is clamped by 0x607D
+  std::int32_t counts = 0;      ///< 0x6064 as the encoder reports it
+  bool homed = false;           ///< the position reference is valid (absolute, or homing attained)
+  bool homing_error = false;
+  HomingPhase homing = HomingPhase::kIdle;
   DriveObjectValues objects;
 };
 
@@ -190,6 +226,20 @@ class SimulatedDrive {
   DriveObjectValues factory_objects() const noexcept;
   std::uint16_t statusword() const noexcept;
   std::int32_t actual_counts() const noexcept;
+  /// Encoder count of a true leg length, and back (the incremental encoder's shift applied).
+  std::int32_t counts_of(double length) const noexcept;
+  double length_of(std::int32_t counts) const noexcept;
+  /// Loses the position reference (incremental encoders): the count restarts at power_on_counts.
+  void lose_reference() noexcept;
+  void start_homing() noexcept;
+  /// The reference is at true length `at`: from now on it reads 0x607C there.
+  void reference_found(double at) noexcept;
+  /// One period of the homing profile: ramps the velocity on 0x609A, moves the command (mode 6).
+  void homing_profile(double dt) noexcept;
+  /// After the servo moved from `before`: switch edges, index pulses, the end of the stroke.
+  void homing_detect(double before) noexcept;
+  bool homing_searching() const noexcept;
+  bool switch_active(double length) const noexcept;
   double period_s() const noexcept;
 
   SimulatedDriveParams p_;
@@ -233,6 +283,12 @@ class SimulatedDrive {
   bool powered_ = true;
   double ramp_deceleration_ = 0.0;  ///< [m/s^2] > 0: a stopping ramp is running
   double hold_ = 0.0;               ///< [m] where quick stop active holds after its ramp
+  std::int64_t encoder_shift_ = 0;  ///< counts = units.to_counts(length) + shift (0: absolute)
+  bool homed_ = true;               ///< position reference valid
+  bool homing_error_ = false;
+  HomingPhase homing_phase_ = HomingPhase::kIdle;
+  double homing_velocity_ = 0.0;    ///< [m/s] the homing profile's velocity
+  double homing_goal_ = 0.0;        ///< [m/s] the velocity it ramps towards
   DriveObjectValues objects_;
   SdoTransfer transfer_;
   std::uint16_t last_error_ = 0;

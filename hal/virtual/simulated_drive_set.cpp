@@ -17,6 +17,13 @@ SimulatedDriveParams drive_params(const canopen::CanopenConfig& config, std::siz
   // The serial number belongs to the drive of this leg (it moves with the drive if node ids are swapped).
   p.identity = {config.simulation.vendor_id, config.simulation.product_code, config.simulation.revision,
                 config.drives[leg].serial.value_or(0x1000u + static_cast<std::uint32_t>(leg))};
+  p.incremental = config.reference.encoder == canopen::EncoderKind::kIncremental;
+  p.power_on_counts = config.simulation.power_on_counts;
+  p.home_switch = config.simulation.home_switch;
+  p.negative_limit_switch = config.simulation.negative_limit_switch;
+  p.index_phase = config.simulation.index_phase;
+  p.stroke_min = config.limits.stroke_min;
+  p.stroke_max = config.limits.stroke_max;
   return p;
 }
 
