@@ -4,6 +4,26 @@
 
 namespace stewart::hal {
 
+const char* to_string(ReferenceState state) noexcept {
+  switch (state) {
+    case ReferenceState::kAbsolute:
+      return "absolute";
+    case ReferenceState::kNotHomed:
+      return "not_homed";
+    case ReferenceState::kWaiting:
+      return "waiting";
+    case ReferenceState::kHoming:
+      return "homing";
+    case ReferenceState::kHomed:
+      return "homed";
+    case ReferenceState::kError:
+      return "homing_error";
+    case ReferenceState::kTimeout:
+      return "homing_timeout";
+  }
+  return "?";
+}
+
 const char* to_string(DriveState state) noexcept {
   switch (state) {
     case DriveState::kOffline: return "offline";

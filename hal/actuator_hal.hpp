@@ -28,6 +28,22 @@ enum class DriveState : std::uint8_t {
 
 const char* to_string(DriveState state) noexcept;
 
+/// What one drive's position refers to (canopen.position_reference).
+enum class ReferenceState : std::uint8_t {
+  kAbsolute,  ///< absolute encoder: valid from power-on (checked for plausibility at start-up)
+  kNotHomed,  ///< incremental encoder, not homed since power-on / start-up: motion is refused
+  kWaiting,   ///< home-drives runs, this drive waits for its turn
+  kHoming,    ///< homing under way on this drive
+  kHomed,     ///< homing attained: the position is valid
+  kError,     ///< homing failed (statusword bit 13, a fault, a refused set-up step)
+  kTimeout,   ///< homing did not finish within its time-out
+};
+const char* to_string(ReferenceState state) noexcept;
+/// True where the drive's position can be trusted. RT-safe.
+inline bool referenced(ReferenceState state) noexcept {
+  return state == ReferenceState::kAbsolute || state == ReferenceState::kHomed;
+}
+
 /// Why one leg stopped being fit to follow, as found by the drive, the CANopen master or the HAL's
 /// last line. Latched per leg until request_fault_reset().
 enum class LegFault : std::uint8_t {
@@ -80,6 +96,9 @@ struct ActuatorFeedback {
   std::uint64_t sync_errors = 0;                   ///< SYNC frames the bus refused, since start
   std::uint64_t emcy_warnings = 0;                 ///< warning-class EMCYs received, since start
   bool reconfiguring = false;  ///< a rebooted drive is being configured again (no cyclic exchange)
+  std::array<ReferenceState, kLegs> reference{};  ///< position reference per drive
+  bool referenced = true;      ///< every drive's position is valid: enable / motion allowed
+  bool homing = false;         ///< home-drives runs (no cyclic exchange with the loop meanwhile)
 };
 
 struct ActuatorCommand {
@@ -106,6 +125,10 @@ class ActuatorHal {
   /// Clears latched faults; a drive that rebooted is configured again (off the loop thread: read()
   /// reports `reconfiguring` meanwhile).
   virtual void request_fault_reset() noexcept = 0;
+  /// Starts homing every drive (incremental encoders, drives disabled), off the loop thread: read()
+  /// reports `homing` and each drive's reference state meanwhile. False when there is nothing to home
+  /// (absolute encoders) or homing already runs. RT thread, noexcept.
+  virtual bool request_homing() noexcept { return false; }
 
   // ---- cycle: RT thread, noexcept, no allocation ----
   /// Collects the feedback that arrived since the last cycle.

@@ -62,11 +62,16 @@ void MasterHal::worker_main() noexcept {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
       continue;
     }
+    const bool home = task_.load(std::memory_order_acquire) == kHome;
     try {
-      master_->reconfigure_rebooted();
+      if (home) {
+        master_->home_drives();
+      } else {
+        master_->reconfigure_rebooted();
+      }
       worker_error_.clear();
     } catch (const std::exception& e) {
-      worker_error_ = std::string("reconfigure: ") + e.what();
+      worker_error_ = std::string(home ? "home-drives: " : "reconfigure: ") + e.what();
       spdlog::error("HAL {}: {}", name_, worker_error_);
     }
     owner_.store(kLoop, std::memory_order_release);
@@ -88,14 +93,28 @@ void MasterHal::request_fault_reset() noexcept {
   }
 }
 
+bool MasterHal::request_homing() noexcept {
+  if (master_->config().reference.encoder != canopen::EncoderKind::kIncremental || !worker_.joinable() ||
+      owner_.load(std::memory_order_acquire) != kLoop || reconfigure_requested_ || homing_requested_) {
+    return false;
+  }
+  homing_requested_ = true;
+  return true;
+}
+
 Result MasterHal::read(ActuatorFeedback& feedback) noexcept {
-  if (reconfigure_requested_) {
-    reconfigure_requested_ = false;
+  if (reconfigure_requested_ || homing_requested_) {
+    task_.store(reconfigure_requested_ ? kReconfigure : kHome, std::memory_order_release);
+    reconfigure_requested_ = homing_requested_ = false;
     owner_.store(kWorker, std::memory_order_release);
   }
   if (owner_.load(std::memory_order_acquire) != kLoop) {
     feedback = last_feedback_;
-    feedback.reconfiguring = true;
+    const bool home = task_.load(std::memory_order_acquire) == kHome;
+    feedback.reconfiguring = !home;
+    feedback.homing = home;
+    for (std::size_t i = 0; i < kLegs; ++i) feedback.reference[i] = master_->reference(i);  // atomics
+    feedback.referenced = !home && last_feedback_.referenced;
     return Result::kOk;
   }
   const auto result = master_->cycle_read(clock_());

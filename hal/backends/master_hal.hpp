@@ -9,7 +9,8 @@
 // step above the velocity limit never reaches the bus, latches an alarm on its leg and quick-stops.
 // A drive that rebooted is configured again on the HAL's own worker thread after request_fault_reset():
 // the loop thread hands the master over (an atomic flag, never a lock), reports `reconfiguring` and
-// skips the cyclic exchange until the worker hands it back.
+// skips the cyclic exchange until the worker hands it back. `home-drives` (request_homing) runs the
+// CiA 402 homing on the same worker the same way (the master runs its own cycle meanwhile).
 
 #include <atomic>
 #include <chrono>
@@ -46,6 +47,9 @@ class MasterHal : public ActuatorHal {
   void request_disable() noexcept override { master_->request_disable(); }
   void request_quick_stop() noexcept override { master_->request_quick_stop(); }
   void request_fault_reset() noexcept override;
+  /// Hands the master to the worker thread, which runs Master::home_drives(); read() reports `homing`
+  /// and the drives' reference states meanwhile. False with absolute encoders or while the worker runs.
+  bool request_homing() noexcept override;
 
   Result read(ActuatorFeedback& feedback) noexcept override;
   Result write(const ActuatorCommand& command) noexcept override;
@@ -83,6 +87,10 @@ class MasterHal : public ActuatorHal {
   std::size_t guard_leg_ = 0;
   ActuatorFeedback last_feedback_{};    // loop thread: what read() reports while the worker owns the master
   bool reconfigure_requested_ = false;  // loop thread
+  bool homing_requested_ = false;       // loop thread
+  /// What the worker does once it owns the master.
+  enum Task : int { kReconfigure, kHome };
+  std::atomic<int> task_{kReconfigure};
   std::atomic<int> owner_{kLoop};
   std::atomic<bool> worker_stop_{false};
   std::string worker_error_;  // written by the worker while it owns the master, read after hand-back

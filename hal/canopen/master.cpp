@@ -134,8 +134,10 @@ hal::LegAlarm Master::alarm_of(std::size_t leg) const noexcept {
 void Master::supervise(std::size_t leg, TimePoint t) noexcept {
   DriveStatus& d = drives_[leg];
   const DriveControl& c = control_[leg];
-  if (c.drive_state() != cia402::State::kOperationEnabled || c.goal() != DriveControl::Goal::kEnabled ||
-      c.failure()) {
+  // In homing mode the drive follows its own profile and its count jumps at the reference; bit 13 is
+  // the homing error there (home_group() watches it).
+  if (homing_mode_[leg] || c.drive_state() != cia402::State::kOperationEnabled ||
+      c.goal() != DriveControl::Goal::kEnabled || c.failure()) {
     d.following_error = 0.0;
     d.following_error_since = {};
     return;
@@ -179,6 +181,9 @@ void Master::dispatch(const can::CanFrame& frame, TimePoint t) noexcept {
         if (operational_) {
           ++d.reboots;
           d.rebooted = true;
+          if (config_.reference.encoder == EncoderKind::kIncremental) {
+            reference_[static_cast<std::size_t>(leg)].store(hal::ReferenceState::kNotHomed, std::memory_order_release);
+          }
           latch(static_cast<std::size_t>(leg), Failure{FailureKind::kDriveRebooted, d.node});
         }
       } else if (operational_ && hb->state != NmtState::kOperational) {
@@ -318,6 +323,13 @@ void Master::configure() {
     drives_[i] = DriveStatus{};
     drives_[i].node = config_.drives[i].node_id;
     booted_[i] = false;
+    homing_start_[i] = false;
+    homing_mode_[i] = false;
+    // An incremental count means nothing after a restart of the master: home again (conservative: the
+    // drive may have been moved, powered down or homed to another offset meanwhile).
+    reference_[i].store(config_.reference.encoder == EncoderKind::kIncremental ? hal::ReferenceState::kNotHomed
+                                                                                : hal::ReferenceState::kAbsolute,
+                        std::memory_order_release);
   }
   for (const auto& d : drives_) send_setup(encode_nmt(NmtCommand::kResetCommunication, d.node));
   const TimePoint boot_deadline = now() + milliseconds{config_.boot_timeout_ms};
@@ -477,19 +489,7 @@ void Master::configure_drive(std::size_t leg) {
   for (const SdoWrite& w : config_.sdo) write_user_sdo(leg, w);
   for (const SdoWrite& w : config_.drives[leg].sdo) write_user_sdo(leg, w);
 
-  write_verified(leg, obj::kModeOfOperation, 0, static_cast<std::uint8_t>(cia402::kModeCsp), 1, 0xFFFFFFFFu, true);
-  // Drives may take a moment to show the new mode: poll 0x6061 for up to the enable time-out.
-  const TimePoint mode_deadline = now() + milliseconds{config_.enable_timeout_ms};
-  for (;;) {
-    const auto mode = static_cast<std::int8_t>(sdo_.upload(n, obj::kModeDisplay, 0) & 0xFF);
-    if (mode == cia402::kModeCsp) break;
-    if (now() >= mode_deadline) {
-      Failure f{FailureKind::kWrongMode, n};
-      f.code = static_cast<std::uint8_t>(mode);
-      fail_setup(f);
-    }
-    wait_until(std::min(mode_deadline, now() + milliseconds{10}), [] { return false; });
-  }
+  set_mode(leg, cia402::kModeCsp);
   const auto counts = static_cast<std::int32_t>(sdo_.upload(n, obj::kActualPosition, 0));
   drives_[leg].actual_counts = counts;
   drives_[leg].target_counts = counts;
@@ -512,6 +512,24 @@ void Master::configure_drive(std::size_t leg) {
     spdlog::warn("canopen: node {} is in fault (statusword 0x{:04X}, error code 0x{:04X}: {}); it needs a fault "
                  "reset before it can be enabled",
                  n, sw, code, emcy_code_name(code));
+  }
+}
+
+void Master::set_mode(std::size_t leg, std::int8_t mode) {
+  const NodeId n = drives_[leg].node;
+  write_verified(leg, obj::kModeOfOperation, 0, static_cast<std::uint8_t>(mode), 1, 0xFFFFFFFFu, true);
+  // Drives may take a moment to show the new mode: poll 0x6061 for up to the enable time-out.
+  const TimePoint mode_deadline = now() + milliseconds{config_.enable_timeout_ms};
+  for (;;) {
+    const auto shown = static_cast<std::int8_t>(sdo_.upload(n, obj::kModeDisplay, 0) & 0xFF);
+    if (shown == mode) return;
+    if (now() >= mode_deadline) {
+      Failure f{FailureKind::kWrongMode, n};
+      f.code = static_cast<std::uint8_t>(shown);
+      f.detail = static_cast<std::uint8_t>(mode);
+      fail_setup(f);
+    }
+    wait_until(std::min(mode_deadline, now() + milliseconds{10}), [] { return false; });
   }
 }
 
@@ -621,6 +639,216 @@ void Master::reconfigure_rebooted() {
     if (control_[i].failure() && !last_failure_) last_failure_ = control_[i].failure();
   }
   spdlog::info("canopen: rebooted drives configured and operational again");
+}
+
+// ---------------------------------------------------------------- homing (set-up, blocks)
+
+bool Master::referenced() const noexcept {
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    if (!hal::referenced(reference(i))) return false;
+  }
+  return true;
+}
+
+void Master::setup_cycle() {
+  const TimePoint t = now();
+  cycle_read(t);
+  LegVector hold;
+  for (std::size_t i = 0; i < kLegs; ++i) hold[static_cast<Eigen::Index>(i)] = drives_[i].actual_position;
+  cycle_write(hold, t);
+  wait_until(t + std::chrono::microseconds{config_.cycle_us}, [] { return false; });
+}
+
+bool Master::cycle_until(milliseconds timeout, const std::function<bool()>& pred) {
+  const TimePoint deadline = now() + timeout;
+  while (!pred()) {
+    if (now() >= deadline) return false;
+    setup_cycle();
+  }
+  return true;
+}
+
+void Master::home_drives() {
+  if (config_.reference.encoder != EncoderKind::kIncremental) {
+    throw CanopenError(Failure{}, "canopen: the encoders are absolute (canopen.position_reference.encoder): "
+                                  "nothing to home");
+  }
+  if (!operational_) throw CanopenError(Failure{}, "canopen: home_drives() before activate()");
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    if (const Failure& f = control_[i].failure()) {
+      throw CanopenError(f, fmt::format("leg {}: {}: reset the fault before homing", i, describe(f)));
+    }
+    if (control_[i].drive_state() == cia402::State::kOperationEnabled ||
+        control_[i].goal() != DriveControl::Goal::kDisabled) {
+      throw CanopenError(Failure{}, fmt::format("leg {}: node {}: the drive is enabled: homing needs the drives "
+                                                "disabled",
+                                                i, drives_[i].node));
+    }
+  }
+  for (auto& r : reference_) r.store(hal::ReferenceState::kWaiting, std::memory_order_release);
+  const auto& h = config_.reference.homing;
+  spdlog::info("canopen: homing {} drives ({}), method {} ({}), {:.4f} / {:.4f} m/s, {:.3f} m/s^2, time-out {:.1f} s",
+               kLegs, h.one_at_a_time ? "one at a time" : "together", h.method, homing_method_name(h.method),
+               h.switch_speed, h.zero_speed, h.acceleration, h.timeout);
+  try {
+    if (h.one_at_a_time) {
+      for (std::size_t i = 0; i < kLegs; ++i) {
+        std::array<bool, kLegs> one{};
+        one[i] = true;
+        home_group(one);
+      }
+    } else {
+      std::array<bool, kLegs> all{};
+      all.fill(true);
+      home_group(all);
+    }
+  } catch (...) {
+    for (auto& r : reference_) {
+      const auto state = r.load(std::memory_order_acquire);
+      if (state == hal::ReferenceState::kWaiting || state == hal::ReferenceState::kHoming)
+        r.store(hal::ReferenceState::kNotHomed, std::memory_order_release);
+    }
+    throw;
+  }
+  spdlog::info("canopen: all {} drives homed", kLegs);
+}
+
+void Master::home_group(const std::array<bool, kLegs>& which) {
+  namespace sw = cia402::statusword;
+  const auto& h = config_.reference.homing;
+  const milliseconds transition{config_.enable_timeout_ms};
+  const auto each = [&](auto&& f) {
+    for (std::size_t i = 0; i < kLegs; ++i) {
+      if (which[i]) f(i);
+    }
+  };
+  Failure failure{};
+  std::string error;
+  bool failed = false;
+  const auto fail_leg = [&](std::size_t i, hal::ReferenceState state, const Failure& f,
+                            const std::string& message = {}) {
+    reference_[i].store(state, std::memory_order_release);
+    if (!failed) {
+      failed = true;
+      failure = f;
+      error = message.empty() ? fmt::format("leg {}: {}", i, describe(f)) : message;
+    }
+  };
+
+  // 1. Homing mode (mode changes only while disabled), then enable.
+  each([&](std::size_t i) {
+    reference_[i].store(hal::ReferenceState::kHoming, std::memory_order_release);
+    homing_mode_[i] = true;
+    set_mode(i, cia402::kModeHoming);
+  });
+  each([&](std::size_t i) { control_[i].request_enable(); });
+  const auto all_enabled_or_failed = [&] {
+    bool done = true;
+    each([&](std::size_t i) {
+      done = done && (control_[i].failure() || control_[i].drive_state() == cia402::State::kOperationEnabled);
+    });
+    return done;
+  };
+  cycle_until(4 * transition, all_enabled_or_failed);
+  each([&](std::size_t i) {
+    if (control_[i].failure()) {
+      fail_leg(i, hal::ReferenceState::kError, control_[i].failure());
+    } else if (control_[i].drive_state() != cia402::State::kOperationEnabled) {
+      Failure f{FailureKind::kEnableTimeout, drives_[i].node};
+      f.code = static_cast<std::uint32_t>(control_[i].drive_state());
+      fail_leg(i, hal::ReferenceState::kError, f);
+    }
+  });
+
+  // 2. Controlword bit 4 until homing attained at rest, homing error, a fault or the time-out.
+  std::array<bool, kLegs> attained{};
+  if (!failed) {
+    std::array<bool, kLegs> running = which;
+    each([&](std::size_t i) { homing_start_[i] = true; });
+    const TimePoint started = now();
+    const auto timeout = std::chrono::duration_cast<TimePoint::duration>(std::chrono::duration<double>(h.timeout));
+    // The first TPDOs after the start were sampled before the drive saw bit 4 (one cycle to the drive,
+    // one back): they still show the state before homing.
+    constexpr int kLatencyCycles = 3;
+    for (int cycle = 0; !failed; ++cycle) {
+      bool any = false;
+      for (bool r : running) any = any || r;
+      if (!any) break;
+      setup_cycle();
+      if (cycle < kLatencyCycles) continue;
+      const TimePoint t = now();
+      each([&](std::size_t i) {
+        if (!running[i]) return;
+        const DriveStatus& d = drives_[i];
+        const std::uint16_t status = d.statusword;
+        if (control_[i].failure()) {
+          fail_leg(i, hal::ReferenceState::kError, control_[i].failure());
+        } else if (control_[i].goal() != DriveControl::Goal::kEnabled) {
+          fail_leg(i, hal::ReferenceState::kError, Failure{FailureKind::kNone, d.node},
+                   fmt::format("leg {}: node {}: homing cancelled (disable or quick stop requested)", i, d.node));
+        } else if (status & sw::kHomingError) {
+          Failure f{FailureKind::kHomingError, d.node};
+          f.code = status;
+          fail_leg(i, hal::ReferenceState::kError, f);
+        } else if ((status & sw::kHomingAttained) && (status & sw::kTargetReached)) {
+          attained[i] = true;
+          spdlog::info("canopen: leg {} (node {}) homing attained after {:.2f} s", i, d.node,
+                       std::chrono::duration<double>(t - started).count());
+        } else if (t - started > timeout) {
+          Failure f{FailureKind::kHomingTimeout, d.node};
+          f.code = static_cast<std::uint32_t>(std::chrono::duration_cast<milliseconds>(t - started).count());
+          f.detail = status;
+          fail_leg(i, hal::ReferenceState::kTimeout, f);
+        } else {
+          return;
+        }
+        running[i] = false;
+        homing_start_[i] = false;
+      });
+    }
+  }
+
+  // 3. Bit 4 off (a drive still homing halts on its homing deceleration), at rest, disable, CSP again.
+  each([&](std::size_t i) { homing_start_[i] = false; });
+  const auto at_rest = [&] {
+    bool done = true;
+    each([&](std::size_t i) {
+      done = done && (control_[i].failure() || control_[i].drive_state() != cia402::State::kOperationEnabled ||
+                      (drives_[i].statusword & sw::kTargetReached));
+    });
+    return done;
+  };
+  cycle_until(4 * transition, at_rest);
+  each([&](std::size_t i) { control_[i].request_disable(); });
+  cycle_until(transition, [&] {
+    bool done = true;
+    each([&](std::size_t i) {
+      done = done && (control_[i].failure() || control_[i].drive_state() != cia402::State::kOperationEnabled);
+    });
+    return done;
+  });
+  each([&](std::size_t i) {
+    set_mode(i, cia402::kModeCsp);
+    homing_mode_[i] = false;
+    DriveStatus& d = drives_[i];
+    const auto counts = static_cast<std::int32_t>(sdo_.upload(d.node, obj::kActualPosition, 0));
+    d.actual_counts = counts;
+    d.target_counts = counts;
+    d.applied_counts = counts;
+    d.actual_position = config_.drives[i].units.to_metres(counts);
+    d.actual_velocity = 0.0;
+    if (attained[i]) {
+      reference_[i].store(hal::ReferenceState::kHomed, std::memory_order_release);
+      spdlog::info("canopen: leg {} (node {}) homed: 0x6064 = {} counts = {:.4f} m", i, d.node, counts,
+                   d.actual_position);
+    } else if (reference(i) == hal::ReferenceState::kHoming) {
+      reference_[i].store(hal::ReferenceState::kNotHomed, std::memory_order_release);  // stopped by another leg
+    }
+  });
+  if (failed) {
+    spdlog::error("canopen: {}", error);
+    throw CanopenError(failure, error);
+  }
 }
 
 void Master::deactivate() noexcept {
@@ -766,7 +994,8 @@ CycleResult Master::cycle_write(const LegVector& targets, TimePoint t) noexcept 
   for (std::size_t i = 0; i < kLegs; ++i) {
     DriveStatus& d = drives_[i];
     DriveControl& c = control_[i];
-    const std::uint16_t controlword = c.next_controlword(t);
+    std::uint16_t controlword = c.next_controlword(t);
+    if (homing_start_[i]) controlword |= cia402::controlword::kHomingStart;
     // A drive with its power stage on keeps its last target unless it follows: the RPDO that disables
     // (or quick-stops) it never steps the target. A drive not enabled tracks its actual position, so
     // that enabling never jumps.
@@ -822,8 +1051,11 @@ void Master::fill_feedback(hal::ActuatorFeedback& fb) const noexcept {
     fb.tx_errors[i] = d.tx_errors;
     fb.tpdo_missed[i] = d.tpdo_missed;
     fb.following_error[i] = d.following_error;
+    fb.reference[i] = reference(i);
     all_enabled = all_enabled && d.hal_state == hal::DriveState::kEnabled;
   }
+  fb.referenced = referenced();
+  fb.homing = false;
   std::uint64_t warnings = 0;
   for (const auto& d : drives_) warnings += d.emcy_warnings;
   fb.all_enabled = all_enabled;

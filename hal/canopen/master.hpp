@@ -137,6 +137,20 @@ class Master final : private SdoLink {
   /// and clears its failure; the other drives keep their state. The caller must not run the cycle
   /// calls meanwhile. Throws CanopenError with the reason.
   void reconfigure_rebooted();
+  /// Not RT, blocks (like reconfigure_rebooted, the caller runs no cycle calls meanwhile): CiA 402
+  /// homing of every drive (incremental encoders), all six together or one after the other as
+  /// `position_reference.homing.sequence` says. Per drive: 0x6060 = 6 (0x6061 polled), enable,
+  /// controlword bit 4 until statusword bits 12 + 10 (attained, at rest), or bit 13 / the time-out;
+  /// then disable and 0x6060 = 8 again, 0x6064 read. The master runs SYNC, RPDOs and TPDOs itself
+  /// meanwhile at the cycle period. The drives must be disabled. Throws CanopenError naming the leg
+  /// and the figures; the drives that failed show kError / kTimeout in reference().
+  void home_drives();
+  /// Position reference of drive `leg`. Any thread (atomic).
+  hal::ReferenceState reference(std::size_t leg) const noexcept {
+    return reference_[leg].load(std::memory_order_acquire);
+  }
+  /// Every drive's position is valid (absolute encoders, or all homed). Any thread.
+  bool referenced() const noexcept;
 
   // ---- requests: any thread, noexcept, taken at the next cycle_write ----
   void request_enable() noexcept { requests_.fetch_or(kRequestEnable, std::memory_order_relaxed); }
@@ -215,6 +229,14 @@ class Master final : private SdoLink {
   /// Set-up: what configure_drive does with a drive found in operation enabled.
   void take_over(std::size_t leg, std::uint16_t statusword);
   void start_and_wait(const std::array<bool, kLegs>& which);
+  /// Set-up: 0x6060 = mode, then 0x6061 polled until it shows it (kWrongMode after the enable time-out).
+  void set_mode(std::size_t leg, std::int8_t mode);
+  /// Set-up: one cycle (SYNC, TPDOs, RPDOs holding the actual positions), then waits for the next one.
+  void setup_cycle();
+  /// Set-up: the homing procedure for the drives in `which` (see home_drives).
+  void home_group(const std::array<bool, kLegs>& which);
+  /// Set-up: runs setup_cycle() until pred() or `timeout`; false on time-out.
+  bool cycle_until(std::chrono::milliseconds timeout, const std::function<bool()>& pred);
 
   can::CanBus& bus_;
   CanopenConfig config_;
@@ -238,6 +260,9 @@ class Master final : private SdoLink {
   std::uint64_t send_errors_ = 0;
   std::uint64_t sync_errors_ = 0;
   std::array<bool, kLegs> booted_{};  ///< boot-up message seen since the NMT reset
+  std::array<std::atomic<hal::ReferenceState>, kLegs> reference_{};
+  std::array<bool, kLegs> homing_start_{};  ///< controlword bit 4 in this drive's RPDO
+  std::array<bool, kLegs> homing_mode_{};   ///< 0x6060 = 6: no CSP supervision (the count jumps at the reference)
 };
 
 }  // namespace stewart::canopen
