@@ -889,15 +889,18 @@ void Master::apply_requests(TimePoint t) noexcept {
       d.following_error_since = {};
     }
   }
+  // No drive follows a position that has no reference (an incremental encoder before homing).
+  const bool enable_allowed = referenced();
   for (auto& c : control_) {
     if (r & kRequestQuickStop) {
       c.request_quick_stop();
     } else if (r & kRequestDisable) {
       c.request_disable();
     } else if (r & kRequestEnable) {
-      c.request_enable();
+      if (enable_allowed) c.request_enable();
     }
   }
+  if ((r & kRequestEnable) && !enable_allowed) ++refused_enables_;
   if (r & (kRequestEnable | kRequestDisable | kRequestQuickStop)) {
     for (auto& d : drives_) d.held = false;  // the daemon decides from here on
   }

@@ -153,6 +153,7 @@ class Master final : private SdoLink {
   bool referenced() const noexcept;
 
   // ---- requests: any thread, noexcept, taken at the next cycle_write ----
+  /// Ignored (refused_enables() counts it) while referenced() is false: homing first.
   void request_enable() noexcept { requests_.fetch_or(kRequestEnable, std::memory_order_relaxed); }
   void request_disable() noexcept { requests_.fetch_or(kRequestDisable, std::memory_order_relaxed); }
   void request_quick_stop() noexcept { requests_.fetch_or(kRequestQuickStop, std::memory_order_relaxed); }
@@ -188,6 +189,8 @@ class Master final : private SdoLink {
   std::uint64_t send_errors() const noexcept { return send_errors_; }
   /// SYNC frames the bus refused.
   std::uint64_t sync_errors() const noexcept { return sync_errors_; }
+  /// Enable requests ignored because a drive's position had no reference (not homed).
+  std::uint64_t refused_enables() const noexcept { return refused_enables_; }
 
  private:
   static constexpr unsigned kRequestEnable = 1, kRequestDisable = 2, kRequestQuickStop = 4, kRequestFaultReset = 8;
@@ -259,6 +262,7 @@ class Master final : private SdoLink {
   std::uint64_t stale_cycles_ = 0;
   std::uint64_t send_errors_ = 0;
   std::uint64_t sync_errors_ = 0;
+  std::uint64_t refused_enables_ = 0;
   std::array<bool, kLegs> booted_{};  ///< boot-up message seen since the NMT reset
   std::array<std::atomic<hal::ReferenceState>, kLegs> reference_{};
   std::array<bool, kLegs> homing_start_{};  ///< controlword bit 4 in this drive's RPDO

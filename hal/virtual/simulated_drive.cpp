@@ -187,7 +187,9 @@ void SimulatedDrive::homing_detect(double before) noexcept {
     default:
       break;
   }
-  if (homing_searching() && (after <= p_.stroke_min || after >= p_.stroke_max)) {
+  // The end of the stroke in the direction of the search (the drive's end-of-travel switch).
+  if (homing_searching() &&
+      ((after >= p_.stroke_max && homing_goal_ > 0) || (after <= p_.stroke_min && homing_goal_ < 0))) {
     homing_error_ = true;  // the end of the stroke without the switch: it is missing or broken
     homing_phase_ = HomingPhase::kAborting;
   }
@@ -220,7 +222,11 @@ std::uint16_t SimulatedDrive::statusword() const noexcept {
   if (internal_limit_) w |= kInternalLimit;
   if (mode_ == canopen::cia402::kModeHoming) {
     const bool searching = homing_searching();
-    if (state_ == State::kOperationEnabled && !searching && homing_velocity_ == 0.0) w |= sw::kTargetReached;
+    // Target reached: the homing profile is done and the cylinder is at rest on it.
+    if (state_ == State::kOperationEnabled && !searching && homing_velocity_ == 0.0 &&
+        std::abs(servo_.state().velocity) < kStoppedVelocity) {
+      w |= sw::kTargetReached;
+    }
     if (homed_ && !searching) w |= sw::kHomingAttained;
     if (homing_error_) w |= sw::kHomingError;
     return w;
@@ -952,10 +958,10 @@ std::uint32_t SimulatedDrive::sdo_read(std::uint16_t index, std::uint8_t sub, st
     case canopen::object::kHomingMethod:
       return one(static_cast<std::uint8_t>(objects_.homing_method), 1);
     case canopen::object::kHomingSpeeds:
-      if (sub == 0) return one(2, 1);
-      if (sub == 1) return one(objects_.homing_switch_speed, 4);
-      if (sub == 2) return one(objects_.homing_zero_speed, 4);
-      return abort(SdoAbort::kNoSubIndex);
+      if (sub > 2) return abort(SdoAbort::kNoSubIndex);
+      value = sub == 0 ? 2u : sub == 1 ? objects_.homing_switch_speed : objects_.homing_zero_speed;
+      size = sub == 0 ? 1 : 4;
+      return 0;
     case canopen::object::kHomingAcceleration:
       return one(objects_.homing_acceleration, 4);
     case canopen::object::kHomeOffset:

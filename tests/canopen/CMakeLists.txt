@@ -7,7 +7,8 @@ add_executable(test_canopen_config test_config_and_load.cpp)
 target_link_libraries(test_canopen_config PRIVATE stewart::hal stewart::test_support stewart::warnings)
 stewart_add_property_test(test_canopen_config 20000)
 
-add_executable(test_canopen_master test_master.cpp test_sdo.cpp test_drive_objects.cpp test_simulated_drive.cpp)
+add_executable(test_canopen_master test_master.cpp test_sdo.cpp test_drive_objects.cpp test_simulated_drive.cpp
+  test_homing.cpp)
 target_link_libraries(test_canopen_master PRIVATE stewart::hal stewart::test_support GTest::gtest_main stewart::warnings)
 gtest_discover_tests(test_canopen_master)
 

@@ -5,6 +5,7 @@
 // with a manual clock, so every test is deterministic (no sleeping threads).
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -61,7 +62,11 @@ class CanopenRig {
   void advance(std::chrono::microseconds dt) {
     clock_ += dt;
     drives_->step(clock_);
+    if (observer_) observer_();
   }
+
+  /// Called after every step of the drives (also while the master's set-up code waits).
+  void set_observer(std::function<void()> observer) { observer_ = std::move(observer); }
 
   void power_on() { drives_->power_on(clock_); }
 
@@ -76,6 +81,7 @@ class CanopenRig {
     master_->cycle_read(clock_);
     const auto r = master_->cycle_write(targets, clock_);
     drives_->step(clock_);
+    if (observer_) observer_();
     clock_ += std::chrono::microseconds{config_.cycle_us};
     return r;
   }
@@ -108,6 +114,7 @@ class CanopenRig {
   std::unique_ptr<sim::SimulatedDriveSet> drives_;
   std::unique_ptr<canopen::Master> master_;
   TimePoint clock_{std::chrono::seconds{1000}};
+  std::function<void()> observer_;
 };
 
 }  // namespace stewart::test
