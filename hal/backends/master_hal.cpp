@@ -52,6 +52,7 @@ Result MasterHal::deactivate() {
 
 void MasterHal::stop_worker() noexcept {
   worker_stop_.store(true);
+  if (master_) master_->abort_homing();  // a homing run ends at its next cycle
   if (worker_.joinable()) worker_.join();
   owner_.store(kLoop);
 }

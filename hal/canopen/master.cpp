@@ -685,6 +685,7 @@ void Master::home_drives() {
                                                 i, drives_[i].node));
     }
   }
+  homing_abort_.store(false, std::memory_order_relaxed);
   for (auto& r : reference_) r.store(hal::ReferenceState::kWaiting, std::memory_order_release);
   const auto& h = config_.reference.homing;
   spdlog::info("canopen: homing {} drives ({}), method {} ({}), {:.4f} / {:.4f} m/s, {:.3f} m/s^2, time-out {:.1f} s",
@@ -783,6 +784,9 @@ void Master::home_group(const std::array<bool, kLegs>& which) {
         const std::uint16_t status = d.statusword;
         if (control_[i].failure()) {
           fail_leg(i, hal::ReferenceState::kError, control_[i].failure());
+        } else if (homing_abort_.load(std::memory_order_relaxed)) {
+          fail_leg(i, hal::ReferenceState::kNotHomed, Failure{FailureKind::kNone, d.node},
+                   fmt::format("leg {}: node {}: homing cancelled (the daemon is stopping)", i, d.node));
         } else if (control_[i].goal() != DriveControl::Goal::kEnabled) {
           fail_leg(i, hal::ReferenceState::kError, Failure{FailureKind::kNone, d.node},
                    fmt::format("leg {}: node {}: homing cancelled (disable or quick stop requested)", i, d.node));

@@ -145,6 +145,8 @@ class Master final : private SdoLink {
   /// meanwhile at the cycle period. The drives must be disabled. Throws CanopenError naming the leg
   /// and the figures; the drives that failed show kError / kTimeout in reference().
   void home_drives();
+  /// Any thread: ends a home_drives() under way at its next cycle (the drives halt, CSP again, throws).
+  void abort_homing() noexcept { homing_abort_.store(true, std::memory_order_relaxed); }
   /// Position reference of drive `leg`. Any thread (atomic).
   hal::ReferenceState reference(std::size_t leg) const noexcept {
     return reference_[leg].load(std::memory_order_acquire);
@@ -266,7 +268,8 @@ class Master final : private SdoLink {
   std::array<bool, kLegs> booted_{};  ///< boot-up message seen since the NMT reset
   std::array<std::atomic<hal::ReferenceState>, kLegs> reference_{};
   std::array<bool, kLegs> homing_start_{};  ///< controlword bit 4 in this drive's RPDO
-  std::array<bool, kLegs> homing_mode_{};   ///< 0x6060 = 6: no CSP supervision (the count jumps at the reference)
+  std::array<bool, kLegs> homing_mode_{};
+  std::atomic<bool> homing_abort_{false};   ///< 0x6060 = 6: no CSP supervision (the count jumps at the reference)
 };
 
 }  // namespace stewart::canopen

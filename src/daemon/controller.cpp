@@ -240,7 +240,17 @@ bool Controller::settled() const noexcept {
   return true;
 }
 
+const char* Controller::not_referenced() const noexcept {
+  if (feedback_.referenced) return nullptr;
+  return feedback_.homing ? "homing in progress: wait until home-drives has finished"
+                          : "not homed: run home-drives (incremental encoders, see status drives[].reference)";
+}
+
 bool Controller::begin_enable(std::uint64_t ticket) noexcept {
+  if (const char* why = not_referenced()) {
+    ack(ticket, ErrorCode::kNotHomed, why);
+    return false;
+  }
   // A drive already in fault cannot enable (an offline one gets until the enable time-out: right
   // after start-up the first TPDOs may not have arrived yet).
   for (std::size_t i = 0; i < kLegs; ++i) {
@@ -275,6 +285,18 @@ void Controller::apply(const LoopCommand& c) noexcept {
     case Kind::kEngage:
     case Kind::kPark:
       return apply_sequence(c);
+    case Kind::kHomeDrives:
+      if (faulted) return ack(c.ticket, ErrorCode::kFaultLatched, "a fault is latched: reset first");
+      if (feedback_.homing) return ack(c.ticket, ErrorCode::kBadState, "homing already in progress");
+      if (out_.power != PowerState::kDisabled || enabling_.active || sequence_ != Sequence::kNone) {
+        return ack(c.ticket, ErrorCode::kBadState, "home-drives is refused while enabled or moving: disable first");
+      }
+      if (!hal_.request_homing()) {
+        return ack(c.ticket, ErrorCode::kUnsupported,
+                   "nothing to home: absolute encoders (canopen.position_reference.encoder)");
+      }
+      log_.push(LogLevel::kInfo, "home-drives started");
+      return ack(c.ticket, ErrorCode::kOk, "homing started: progress in status drives[].reference");
     case Kind::kDisable:
       cancel_sequence(ErrorCode::kBadState, "cancelled by disable");
       if (out_.power == PowerState::kDisabled) return ack(c.ticket, ErrorCode::kOk, "already disabled");
@@ -536,6 +558,9 @@ void Controller::publish(std::int64_t now_ns, const LoopTiming& timing) noexcept
   out_.sync_errors = feedback_.sync_errors;
   out_.emcy_warnings = feedback_.emcy_warnings;
   out_.reconfiguring = feedback_.reconfiguring;
+  out_.reference = feedback_.reference;
+  out_.referenced = feedback_.referenced;
+  out_.homing = feedback_.homing;
   out_.s = plan_.s;
   out_.sdot = plan_.sdot;
   out_.lambda_v = plan_.lambda_v;

@@ -16,6 +16,8 @@
 //    all six get quick stop at once, on the ramp every drive was configured with;
 //  - a path stop under way becomes a quick stop when such a fault follows;
 //  - a latched fault refuses enable / move / stream / home until `reset`;
+//  - enable (and engage / park from disabled) is refused until every drive's position has a reference
+//    (incremental encoders: `home_drives`, which itself is refused unless disabled and at rest);
 //  - a stream whose samples stop arriving for longer than the time-out: the stream is ended and the
 //    platform comes to rest at the last sample, on its path;
 //  - shutdown (SIGTERM): brake to rest on the path, settle, disable the drives, then report finished;
@@ -92,6 +94,8 @@ class Controller {
  private:
   void apply(const LoopCommand& command) noexcept;
   bool begin_enable(std::uint64_t ticket) noexcept;
+  /// Why enable is refused for want of a position reference (nullptr: every position is valid).
+  const char* not_referenced() const noexcept;
   // engage_park.cpp
   enum class Sequence : std::uint8_t { kNone, kEngage, kPark };
   void apply_sequence(const LoopCommand& command) noexcept;

@@ -37,6 +37,10 @@ void Controller::apply_sequence(const LoopCommand& c) noexcept {
 }
 
 void Controller::start_sequence(Sequence sequence, std::uint64_t ticket) noexcept {
+  if (out_.power == PowerState::kDisabled && !feedback_.referenced) {
+    ack(ticket, ErrorCode::kNotHomed, not_referenced());
+    return;
+  }
   if (out_.power == PowerState::kDisabled && !begin_enable(0)) {
     ack(ticket, ErrorCode::kFaultLatched, "a drive is in fault (see status): reset first");
     return;

@@ -36,6 +36,7 @@
 #include "hal/can/socketcan_bus.hpp"
 #include "hal/can/virtual_bus.hpp"
 #include "hal/canopen/bus_probe.hpp"
+#include "hal/position_plausibility.hpp"
 #include "hal/virtual/simulated_drive_set.hpp"
 
 namespace {
@@ -94,6 +95,28 @@ planner::PreparedMove prepare_sequence_move(const planner::Planner& planner, con
   auto checked = planner.validate_move(request, pose);
   if (!checked.ok()) throw std::runtime_error(fmt::format("{}: {}", key, checked.reason));
   return checked.value;
+}
+
+/// Absolute encoders: the lengths read at configuration must give a plausible pose before anything is
+/// enabled (else the daemon refuses to start). Incremental encoders: enable waits for home-drives.
+bool check_position_reference(const DeploymentConfig& config, const RigModel& model, const hal::MasterHal& hal) {
+  if (config.canopen.reference.encoder == canopen::EncoderKind::kIncremental) {
+    spdlog::warn("position reference: incremental encoders, not homed: enable and motion are refused until "
+                 "home-drives has run");
+    return true;
+  }
+  LegVector lengths;
+  for (std::size_t i = 0; i < kLegs; ++i) lengths[static_cast<Eigen::Index>(i)] = hal.master().drive(i).actual_position;
+  const auto result =
+      hal::check_absolute_positions(lengths, model.kinematics, &model.map, model.kinematics.geometry().neutral_pose);
+  if (!result.ok) {
+    spdlog::error("position reference: {}", result.message);
+    return false;
+  }
+  spdlog::info("position reference: absolute encoders, the six lengths give the pose [{:.4f}, {:.4f}, {:.4f} m] "
+               "inside the workspace",
+               result.pose[0], result.pose[1], result.pose[2]);
+  return true;
 }
 
 int run(const DeploymentConfig& config, RigModel& model) {
@@ -175,6 +198,10 @@ int run(const DeploymentConfig& config, RigModel& model) {
   spdlog::info("HAL {}: configuring the drives", hal->backend_name());
   if (hal->configure() != hal::Result::kOk || hal->activate() != hal::Result::kOk) {
     spdlog::error("HAL {}: {}", hal->backend_name(), hal->last_error());
+    hal->deactivate();
+    return 1;
+  }
+  if (!check_position_reference(config, model, *hal)) {
     hal->deactivate();
     return 1;
   }

@@ -22,12 +22,12 @@ struct CommandName {
   const char* name;
   Command command;
 };
-constexpr std::array<CommandName, 13> kCommandNames{{
+constexpr std::array<CommandName, 14> kCommandNames{{
     {"hello", Command::kHello}, {"status", Command::kStatus}, {"enable", Command::kEnable},
     {"disable", Command::kDisable}, {"reset", Command::kReset}, {"home", Command::kHome},
     {"move", Command::kMove}, {"stream", Command::kStream}, {"stop", Command::kStop},
     {"record", Command::kRecord}, {"inject_fault", Command::kInjectFault}, {"engage", Command::kEngage},
-    {"park", Command::kPark},
+    {"park", Command::kPark}, {"home_drives", Command::kHomeDrives},
 }};
 
 const char* type_name(const json& value) {
@@ -159,6 +159,7 @@ Request parse_object(const json& object, const Limits& limits, std::optional<std
     case Command::kStop:
     case Command::kEngage:
     case Command::kPark:
+    case Command::kHomeDrives:
       expect_fields(object, c, {});
       break;
     case Command::kMove:
@@ -263,6 +264,7 @@ const char* to_string(ErrorCode code) noexcept {
     case ErrorCode::kPlannerRejected: return "planner_rejected";
     case ErrorCode::kShuttingDown: return "shutting_down";
     case ErrorCode::kInternal: return "internal";
+    case ErrorCode::kNotHomed: return "not_homed";
   }
   return "unknown";
 }

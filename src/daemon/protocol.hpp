@@ -52,6 +52,7 @@ enum class ErrorCode : std::int16_t {
   kPlannerRejected = -20,  ///< the planner refused the target (reason in the message)
   kShuttingDown = -21,     ///< the daemon is stopping
   kInternal = -22,         ///< a bug: please report
+  kNotHomed = -23,         ///< incremental encoders not homed: `home_drives` first
 };
 
 /// Stable lower-case name ("malformed_json"). Any thread, no allocation.
@@ -59,7 +60,7 @@ const char* to_string(ErrorCode code) noexcept;
 
 enum class Command : std::uint8_t {
   kHello, kStatus, kEnable, kDisable, kReset, kHome, kMove, kStream, kStop, kRecord, kInjectFault,
-  kEngage, kPark,
+  kEngage, kPark, kHomeDrives,
 };
 const char* to_string(Command command) noexcept;
 

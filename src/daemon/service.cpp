@@ -43,7 +43,8 @@ json telemetry_json(const Telemetry& t) {
                       {"actual", t.actual[i]},
                       {"following_error", t.following_error[i]},
                       {"tx_errors", t.tx_errors[i]},
-                      {"tpdo_missed", t.tpdo_missed[i]}});
+                      {"tpdo_missed", t.tpdo_missed[i]},
+                      {"reference", hal::to_string(t.reference[i])}});
   }
   const double uptime = t.timing.cycles == 0 ? 0.0 : static_cast<double>(t.time_ns - t.timing.started_ns) * 1e-9;
   const auto& c = t.planner_counters;
@@ -72,6 +73,7 @@ json telemetry_json(const Telemetry& t) {
                 {"actual", t.actual}}},
       {"drives", drives},
       {"stale_cycles", t.stale_cycles},
+      {"position_reference", {{"referenced", t.referenced}, {"homing", t.homing}}},
       {"bus", {{"sync_errors", t.sync_errors}, {"emcy_warnings", t.emcy_warnings}, {"reconfiguring", t.reconfiguring}}},
       {"loop",
        {{"cycles", t.timing.cycles},
@@ -231,6 +233,9 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
       return send(ticket, request, command);
     case Command::kReset:
       command.kind = LoopCommand::Kind::kReset;
+      return send(ticket, request, command);
+    case Command::kHomeDrives:
+      command.kind = LoopCommand::Kind::kHomeDrives;
       return send(ticket, request, command);
     case Command::kStop:
       command.kind = LoopCommand::Kind::kStop;

@@ -137,6 +137,40 @@ int wait_reached(Client& c, std::uint64_t target_id, double timeout_s, bool as_j
   return 1;
 }
 
+/// Follows `home_drives` until it has finished: prints each drive's reference state when it changes;
+/// 0 when every drive is homed, 1 when one failed (the daemon's log names the leg and the figures).
+int wait_homed(Client& c, double timeout_s, bool as_json) {
+  const auto start = Clock::now();
+  const auto deadline = start + std::chrono::duration<double>(timeout_s);
+  std::int64_t id = 1000;
+  std::string shown;
+  bool seen_homing = false;
+  while (Clock::now() < deadline) {
+    const json r = c.request(json{{"cmd", "status"}, {"id", id++}}, std::chrono::milliseconds(2000));
+    const auto& st = r["status"];
+    const bool homing = st["position_reference"]["homing"].get<bool>();
+    const bool referenced = st["position_reference"]["referenced"].get<bool>();
+    seen_homing = seen_homing || homing;
+    std::string states;
+    for (const auto& d : st["drives"]) states += (states.empty() ? "" : " ") + d["reference"].get<std::string>();
+    if (states != shown && !as_json) {
+      std::cout << fmt::format("{:6.1f} s  {}\n", std::chrono::duration<double>(Clock::now() - start).count(), states);
+      shown = states;
+    }
+    // The loop hands the drives to the homing worker at the cycle after the answer.
+    const bool started_or_late = seen_homing || Clock::now() - start > std::chrono::seconds(1);
+    if (!homing && started_or_late) {
+      if (as_json) std::cout << st["drives"].dump() << "\n";
+      if (referenced) return 0;
+      std::cerr << "homing failed: " << states << " (the daemon's log names the leg and the figures)\n";
+      return 1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  std::cerr << "homing not finished within " << timeout_s << " s\n";
+  return 1;
+}
+
 struct Sample {
   double t;
   std::vector<double> pose;
@@ -247,6 +281,12 @@ int main(int argc, char** argv) {
   bool degrees = false, wait = false;
   double duration = 0.0;
   std::string frame = "absolute";
+  auto* home_drives = app.add_subcommand("home-drives", "incremental encoders: CiA 402 homing of the six drives "
+                                         "(disabled, at rest); waits and shows each drive's progress");
+  bool no_wait = false;
+  double homing_timeout_s = 600.0;
+  home_drives->add_flag("--no-wait", no_wait, "return once homing has started");
+  home_drives->add_option("--homing-timeout", homing_timeout_s, "seconds to follow the homing")->capture_default_str();
   auto* home = app.add_subcommand("home", "move to the neutral pose");
   home->add_flag("--wait", wait, "return once the pose is reached");
   auto* move = app.add_subcommand("move", "move to a pose [m, rad] (or degrees with --deg)");
@@ -308,6 +348,11 @@ int main(int argc, char** argv) {
         std::cout.flush();
         std::this_thread::sleep_for(std::chrono::duration<double>(interval));
       }
+    }
+    if (home_drives->parsed()) {
+      const int rc = report(c.request(json{{"cmd", "home_drives"}, {"id", 1}}, timeout), as_json);
+      if (rc != 0 || no_wait) return rc;
+      return wait_homed(c, homing_timeout_s, as_json);
     }
     if (home->parsed() || move->parsed()) {
       json request = json{{"cmd", home->parsed() ? "home" : "move"}, {"id", 1}};
