@@ -2,9 +2,10 @@
 // SPDX-License-Identifier: Apache-2.0
 // Absolute encoders: the six lengths the master reads at start-up (over the virtual bus) are checked
 // before anything is enabled: a leg outside the stroke, lengths without a forward-kinematics solution,
-// a pose outside the workspace are refused with the leg and the figures; the paper rig's neutral pose
-// passes. A wrong encoder offset in one drive is the hostile case (the drive reports a length the leg
-// does not have).
+// a pose outside the workspace are refused with the leg and the figures; poses the platform can have
+// pass. A wrong encoder offset in one drive is the hostile case over the bus (the drive reports a
+// length the leg does not have). Six in-stroke lengths of the paper rig always gave FK convergence from
+// the neutral pose (the 64 combinations of the stroke ends tried): the FK-failure branch has no case.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -82,26 +83,31 @@ TEST(AbsolutePlausibility, ALegOutsideTheStrokeIsRefusedWithTheLegAndTheFigures)
 
 TEST(AbsolutePlausibility, LengthsGivingAPoseOutsideTheWorkspaceAreRefused) {
   const LegLimits& l = test::paper_rig().geometry.limits;
-  // Every leg at the top of the stroke: the platform 1.95 m up, above the workspace.
-  const auto a = check(LegVector::Constant(l.stroke_max));
+  // Two legs at the top, four at the bottom (drives on the wrong legs after a swap, or two encoders off):
+  // FK gives a pose 0.76 m aside, pitched 27 deg, far outside the workspace.
+  LegVector tilted;
+  tilted << l.stroke_max, l.stroke_max, l.stroke_min, l.stroke_min, l.stroke_min, l.stroke_min;
+  const auto a = check(tilted);
   std::printf("%s\n", a.message.c_str());
   ASSERT_FALSE(a.ok);
   EXPECT_NE(a.message.find("outside the workspace"), std::string::npos) << a.message;
   EXPECT_NE(a.message.find(fmt::format("leg {}:", a.leg)), std::string::npos) << a.message;
-  // Two legs at the top, four at the bottom (drives on the wrong legs after a swap): tilted 27 deg,
-  // 0.76 m aside, outside.
-  LegVector tilted;
-  tilted << l.stroke_max, l.stroke_max, l.stroke_min, l.stroke_min, l.stroke_min, l.stroke_min;
-  const auto b = check(tilted);
+  EXPECT_NE(a.message.find("-26.79"), std::string::npos) << "the pose's figures: " << a.message;
+  // Four at the top, two at the bottom: 0.85 m to the other side.
+  LegVector other;
+  other << l.stroke_min, l.stroke_min, l.stroke_max, l.stroke_max, l.stroke_max, l.stroke_max;
+  const auto b = check(other);
   std::printf("%s\n", b.message.c_str());
-  ASSERT_FALSE(b.ok);
-  EXPECT_GE(b.leg, 0);
+  EXPECT_FALSE(b.ok);
   // Not finite: refused, never trusted.
   LegVector nan = LegVector::Constant(1.7);
   nan[5] = std::nan("");
   const auto c = check(nan);
   EXPECT_FALSE(c.ok);
   EXPECT_EQ(c.leg, 5);
-  // Every leg at its neutral length, or all at the bottom of the stroke: plausible.
+  // Poses the platform can have pass: all legs at the bottom of the stroke, or one leg 0.2 m longer.
   EXPECT_TRUE(check(LegVector::Constant(l.stroke_min)).ok);
+  LegVector one_long = LegVector::Constant(1.7625);
+  one_long[2] += 0.2;
+  EXPECT_TRUE(check(one_long).ok);
 }

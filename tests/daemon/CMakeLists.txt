@@ -17,6 +17,15 @@ add_test(NAME test_daemon COMMAND test_daemon)
 # Each case runs a daemon with a 500 Hz loop: run them alone so the shared cores are not oversubscribed.
 set_tests_properties(test_daemon PROPERTIES LABELS "daemon" TIMEOUT 600 RUN_SERIAL TRUE)
 
+# End-to-end position reference: home_drives with incremental encoders, absolute plausibility at start.
+add_executable(test_home_drives test_home_drives.cpp daemon_process.cpp)
+target_link_libraries(test_home_drives PRIVATE stewart::protocol GTest::gtest_main stewart::warnings)
+target_compile_definitions(test_home_drives PRIVATE STEWARTD_BINARY="$<TARGET_FILE:stewartd>"
+  STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_home_drives stewartd)
+add_test(NAME test_home_drives COMMAND test_home_drives)
+set_tests_properties(test_home_drives PROPERTIES LABELS "daemon" TIMEOUT 300 RUN_SERIAL TRUE)
+
 # End-to-end UDP input: the real stewartd fed by the real stewart-udp-send and by hand-made datagrams.
 add_executable(test_udp_input test_udp_input.cpp daemon_process.cpp)
 target_link_libraries(test_udp_input PRIVATE stewart::protocol stewart::inputs fmt::fmt GTest::gtest_main
