@@ -34,6 +34,21 @@ canopen:
     following_error_timeout_ms: 20  # 0x6066
     position_limit_margin: 0.0005   # [m] 0x607D: the stroke minus this at both ends (below planner.stroke_margin)
     # max_velocity: 0.24            # [m/s] 0x607F / 0x6080; default: 1.2 x limits.velocity
+  # What 0x6064 means at start-up (docs/canopen.md, "Position reference"). Absolute encoders: the six
+  # lengths are checked (stroke, FK, workspace) before anything can be enabled. Incremental encoders:
+  # enable is refused until `stewartctl home-drives` has run CiA 402 homing on every drive.
+  position_reference:
+    encoder: absolute
+    # encoder: incremental
+    # homing:
+    #   method: 19                  # 0x6098: 19 positive home switch edge (3: + index pulse), 17 / 1 negative
+    #                               #   limit switch (+ index), 37 current position
+    #   switch_speed: 0.02          # [m/s] 0x6099:1
+    #   zero_speed: 0.005           # [m/s] 0x6099:2
+    #   acceleration: 0.1           # [m/s^2] 0x609A
+    #   home_position: 1.55         # [m] leg length at the switch edge / index pulse (per leg: drives[i].home_position)
+    #   timeout_s: 60
+    #   sequence: together          # together | one_at_a_time
   # 0x1018 of the drives, checked before anything is written (`stewartd --check-config --probe-bus` prints
   # what the bus reports). Set it from the drives' EDS; per leg, `serial:` catches swapped node ids.
   # identity: {vendor_id: 0x00000000, product_code: 0x00000000}

@@ -93,6 +93,40 @@ TEST(CanopenConfig, ParsesEverythingWithOverrides) {
   EXPECT_EQ(c.sdo_retries, 2u);
 }
 
+TEST(CanopenConfig, PositionReferenceParsesAndRefusesWhatCannotWork) {
+  const std::string incremental =
+      "  position_reference:\n"
+      "    encoder: incremental\n"
+      "    homing: {method: 3, switch_speed: 0.03, zero_speed: 0.004, acceleration: 0.2, home_position: 1.5,\n"
+      "             timeout_s: 40, sequence: one_at_a_time}\n"
+      "  drives:\n";
+  const CanopenConfig c = parse(with("  drives:\n", incremental));
+  EXPECT_EQ(c.reference.encoder, EncoderKind::kIncremental);
+  EXPECT_EQ(c.reference.homing.method, homing_method::kHomeSwitchIndex);
+  EXPECT_DOUBLE_EQ(c.reference.homing.zero_speed, 0.004);
+  EXPECT_DOUBLE_EQ(c.reference.homing.timeout, 40.0);
+  EXPECT_TRUE(c.reference.homing.one_at_a_time);
+  EXPECT_DOUBLE_EQ(c.home_position(2), 1.5);
+  EXPECT_EQ(parse(kSection).reference.encoder, EncoderKind::kAbsolute);
+  const auto bad = [&](const std::string& from, const std::string& to) {
+    std::string text = with("  drives:\n", incremental);
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    return error_of([&] { parse(text); });
+  };
+  EXPECT_NE(bad("method: 3", "method: 6").find("homing method 6 not supported"), std::string::npos);
+  EXPECT_NE(bad("method: 3", "method: 6").find("rig.yaml:"), std::string::npos);
+  EXPECT_NE(bad("zero_speed: 0.004", "zero_speed: 0.05").find("is above switch_speed"), std::string::npos);
+  EXPECT_NE(bad("sequence: one_at_a_time", "sequence: all").find("together | one_at_a_time"), std::string::npos);
+  EXPECT_NE(bad("encoder: incremental", "encoder: absolute").find("only incremental encoders are homed"),
+            std::string::npos);
+  EXPECT_NE(bad("encoder: incremental", "encoder: resolver").find("absolute | incremental"), std::string::npos);
+  EXPECT_NE(error_of([&] { parse(with("  drives:\n", "  position_reference: {encoder: incremental}\n  drives:\n")); })
+                .find("needs a homing section"),
+            std::string::npos);
+}
+
 TEST(CanopenConfig, ErrorsNameFileLineAndKey) {
   EXPECT_EQ(error_of([&] { parse(with("    - {node_id: 13}", "    - {node_id: 12}")); }),
             "rig.yaml:11: canopen.drives[2].node_id: node id 12 already used by drive 1");

@@ -20,6 +20,7 @@ const char* kHelp =
     "  silent LEG|all on|off        stop answering anything (as if unplugged)\n"
     "  heartbeat LEG|all on|off     stop (off) / resume (on) the heartbeat only\n"
     "  enable-fail LEG|all on|off   refuse 'enable operation'\n"
+    "  switch-dead LEG|all on|off   the home / limit switch never switches (homing ends in homing error)\n"
     "  device-type LEG|all HEX      report this 0x1000 value (0 = the real one)\n"
     "  abort LEG|all INDEX CODE     abort every SDO to INDEX with CODE (hex; INDEX 0 = off)\n"
     "  ignore-write LEG|all INDEX   confirm writes to INDEX but keep the old value (hex; 0 = off)\n"
@@ -82,9 +83,10 @@ CommandReply run_drivesim_command(SimulatedDriveSet& drives, const std::string& 
       need(1, 1);
       for (std::size_t i = 0; i < kLegs; ++i) {
         const DriveSnapshot s = drives.snapshot(i);
-        reply.text += fmt::format("leg {} node {:3} {:16} {:22} pos {:.6f} m vel {:+.4f} m/s emcy 0x{:04X} ({})\n", i,
-                                  s.node, canopen::to_string(s.nmt), canopen::cia402::to_string(s.state), s.position,
-                                  s.velocity, s.last_error, canopen::emcy_code_name(s.last_error));
+        reply.text += fmt::format("leg {} node {:3} {:16} {:22} pos {:.6f} m vel {:+.4f} m/s emcy 0x{:04X} ({}){}\n",
+                                  i, s.node, canopen::to_string(s.nmt), canopen::cia402::to_string(s.state), s.position,
+                                  s.velocity, s.last_error, canopen::emcy_code_name(s.last_error),
+                                  s.homed ? "" : s.homing_error ? " homing error" : " not homed");
       }
       if (!reply.text.empty()) reply.text.pop_back();
     } else if (cmd == "fault") {
@@ -93,7 +95,7 @@ CommandReply run_drivesim_command(SimulatedDriveSet& drives, const std::string& 
       if (code == 0) throw Bad{"EMCY code 0 means 'no error'; give a fault code"};
       for (auto leg : legs_of(w[1])) drives.fault_now(leg, static_cast<std::uint16_t>(code));
       reply.text = fmt::format("fault 0x{:04X} injected", code);
-    } else if (cmd == "silent" || cmd == "heartbeat" || cmd == "enable-fail") {
+    } else if (cmd == "silent" || cmd == "heartbeat" || cmd == "enable-fail" || cmd == "switch-dead") {
       need(3, 3);
       const bool on = on_off(w[2]);
       for (auto leg : legs_of(w[1])) {
@@ -101,6 +103,7 @@ CommandReply run_drivesim_command(SimulatedDriveSet& drives, const std::string& 
         if (cmd == "silent") f.silent = on;
         if (cmd == "heartbeat") f.no_heartbeat = !on;
         if (cmd == "enable-fail") f.fail_to_enable = on;
+        if (cmd == "switch-dead") f.switch_dead = on;
         drives.set_faults(leg, f);
       }
       reply.text = "ok";
