@@ -97,8 +97,8 @@ struct ActuatorFeedback {
   std::uint64_t emcy_warnings = 0;                 ///< warning-class EMCYs received, since start
   bool reconfiguring = false;  ///< a rebooted drive is being configured again (no cyclic exchange)
   std::array<ReferenceState, kLegs> reference{};  ///< position reference per drive
-  bool referenced = true;      ///< every drive's position is valid: enable / motion allowed
-  bool homing = false;         ///< home-drives runs (no cyclic exchange with the loop meanwhile)
+  bool referenced = true;  ///< every drive's position is valid: enable / motion allowed
+  bool homing = false;     ///< home-drives runs (no cyclic exchange with the loop meanwhile)
 };
 
 struct ActuatorCommand {

@@ -15,7 +15,8 @@ namespace {
 constexpr int kStartupIterations = 50;
 
 std::string lengths_text(const LegVector& l) {
-  return fmt::format("[{:.4f}, {:.4f}, {:.4f}, {:.4f}, {:.4f}, {:.4f}] m", l[0], l[1], l[2], l[3], l[4], l[5]);
+  return fmt::format("[{:.4f}, {:.4f}, {:.4f}, {:.4f}, {:.4f}, {:.4f}] m", l[0], l[1], l[2], l[3], l[4],
+                     l[5]);
 }
 
 /// The leg whose length is farthest from its length at `pose`.
@@ -35,17 +36,19 @@ PlausibilityResult check_absolute_positions(const LegVector& lengths, const Kine
   const auto refuse = [&](int leg, std::string message) {
     r.ok = false;
     r.leg = leg;
-    r.message = std::move(message) + ": refusing to enable (wrong encoder offset, drives on swapped legs, "
-                                     "or an encoder fault?)";
+    r.message = std::move(message) +
+                ": refusing to enable (wrong encoder offset, drives on swapped legs, "
+                "or an encoder fault?)";
     return r;
   };
   for (int i = 0; i < 6; ++i) {
     const double l = lengths[i];
     if (!std::isfinite(l) || l < limits.stroke_min || l > limits.stroke_max) {
       const double by = l < limits.stroke_min ? limits.stroke_min - l : l - limits.stroke_max;
-      return refuse(i, fmt::format("leg {}: absolute position {:.4f} m is outside the stroke {:.4f} .. {:.4f} m (by "
-                                   "{:.1f} mm); all legs {}",
-                                   i, l, limits.stroke_min, limits.stroke_max, by * 1e3, lengths_text(lengths)));
+      return refuse(
+          i, fmt::format("leg {}: absolute position {:.4f} m is outside the stroke {:.4f} .. {:.4f} m (by "
+                         "{:.1f} mm); all legs {}",
+                         i, l, limits.stroke_min, limits.stroke_max, by * 1e3, lengths_text(lengths)));
     }
   }
   ForwardKinematics fk(kinematics, FkOptions{kStartupIterations, 1e-9});
@@ -66,19 +69,21 @@ PlausibilityResult check_absolute_positions(const LegVector& lengths, const Kine
   double by = 0.0;
   if (!kinematics.within_joint_limits(pose)) {
     const int leg = farthest_leg(lengths, kinematics, seed, by);
-    return refuse(leg, fmt::format("leg {}: the six lengths {} give the pose [{:.4f}, {:.4f}, {:.4f} m, {:.2f}, "
-                                   "{:.2f}, {:.2f} deg] beyond the joint limits (leg {} is {:.1f} mm from its "
-                                   "neutral length)",
-                                   leg, lengths_text(lengths), pose[0], pose[1], pose[2], pose[3] * 180 / M_PI,
-                                   pose[4] * 180 / M_PI, pose[5] * 180 / M_PI, leg, by * 1e3));
+    return refuse(leg,
+                  fmt::format("leg {}: the six lengths {} give the pose [{:.4f}, {:.4f}, {:.4f} m, {:.2f}, "
+                              "{:.2f}, {:.2f} deg] beyond the joint limits (leg {} is {:.1f} mm from its "
+                              "neutral length)",
+                              leg, lengths_text(lengths), pose[0], pose[1], pose[2], pose[3] * 180 / M_PI,
+                              pose[4] * 180 / M_PI, pose[5] * 180 / M_PI, leg, by * 1e3));
   }
   if (map != nullptr && map->classify(pose.head<3>()) == WorkspaceLevel::kOutside) {
     const int leg = farthest_leg(lengths, kinematics, seed, by);
-    return refuse(leg, fmt::format("leg {}: the six lengths {} give the pose [{:.4f}, {:.4f}, {:.4f} m, {:.2f}, "
-                                   "{:.2f}, {:.2f} deg] outside the workspace (leg {} is {:.1f} mm from its "
-                                   "neutral length)",
-                                   leg, lengths_text(lengths), pose[0], pose[1], pose[2], pose[3] * 180 / M_PI,
-                                   pose[4] * 180 / M_PI, pose[5] * 180 / M_PI, leg, by * 1e3));
+    return refuse(leg,
+                  fmt::format("leg {}: the six lengths {} give the pose [{:.4f}, {:.4f}, {:.4f} m, {:.2f}, "
+                              "{:.2f}, {:.2f} deg] outside the workspace (leg {} is {:.1f} mm from its "
+                              "neutral length)",
+                              leg, lengths_text(lengths), pose[0], pose[1], pose[2], pose[3] * 180 / M_PI,
+                              pose[4] * 180 / M_PI, pose[5] * 180 / M_PI, leg, by * 1e3));
   }
   return r;
 }

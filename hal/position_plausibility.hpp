@@ -18,8 +18,8 @@ namespace stewart::hal {
 
 struct PlausibilityResult {
   bool ok = true;
-  int leg = -1;          ///< the leg named in the message (-1: ok)
-  std::string message;   ///< what was wrong, with the figures; empty when ok
+  int leg = -1;              ///< the leg named in the message (-1: ok)
+  std::string message;       ///< what was wrong, with the figures; empty when ok
   Pose pose = Pose::Zero();  ///< the FK pose when it converged
 };
 

@@ -48,8 +48,9 @@ const char* to_string(EncoderKind kind) noexcept {
 
 bool supported_homing_method(std::int8_t method) noexcept {
   namespace m = homing_method;
-  return method == m::kNegativeLimitIndex || method == m::kHomeSwitchIndex || method == m::kNegativeLimitEdge ||
-         method == m::kHomeSwitchEdge || method == m::kCurrentPositionOld || method == m::kCurrentPosition;
+  return method == m::kNegativeLimitIndex || method == m::kHomeSwitchIndex ||
+         method == m::kNegativeLimitEdge || method == m::kHomeSwitchEdge ||
+         method == m::kCurrentPositionOld || method == m::kCurrentPosition;
 }
 
 bool interpolation_period(std::uint32_t cycle_us, InterpolationPeriod& out) noexcept {
@@ -241,10 +242,11 @@ void parse_position_reference(const ConfigNode& node, PositionReferenceConfig& r
   if (auto v = homing->find("method")) {
     const auto m = integer_of(*v, -128, 127);
     if (!supported_homing_method(static_cast<std::int8_t>(m))) {
-      throw v->error(fmt::format("homing method {} not supported: expected 1 / 17 (negative limit switch with / "
-                                 "without index pulse), 3 / 19 (positive home switch with / without index "
-                                 "pulse) or 35 / 37 (current position)",
-                                 m));
+      throw v->error(
+          fmt::format("homing method {} not supported: expected 1 / 17 (negative limit switch with / "
+                      "without index pulse), 3 / 19 (positive home switch with / without index "
+                      "pulse) or 35 / 37 (current position)",
+                      m));
     }
     h.method = static_cast<std::int8_t>(m);
   }
@@ -257,9 +259,10 @@ void parse_position_reference(const ConfigNode& node, PositionReferenceConfig& r
     h.one_at_a_time = named_option<bool>(*v, {{"together", false}, {"one_at_a_time", true}});
   }
   if (h.zero_speed > h.switch_speed) {
-    throw homing->error_at("zero_speed", fmt::format("{} m/s is above switch_speed ({} m/s): the edge is searched "
-                                                     "slowly so that it is found precisely",
-                                                     h.zero_speed, h.switch_speed));
+    throw homing->error_at("zero_speed",
+                           fmt::format("{} m/s is above switch_speed ({} m/s): the edge is searched "
+                                       "slowly so that it is found precisely",
+                                       h.zero_speed, h.switch_speed));
   }
 }
 
@@ -472,8 +475,8 @@ void check_drive_objects(const CanopenConfig& config, const ConfigNode& section)
       return section.error(fmt::format("position_reference.homing.{}: {}", key, message));
     };
     if (h.switch_speed > l.velocity) {
-      throw homing_error("switch_speed", fmt::format("{} m/s is above the leg velocity limit {} m/s", h.switch_speed,
-                                                     l.velocity));
+      throw homing_error("switch_speed", fmt::format("{} m/s is above the leg velocity limit {} m/s",
+                                                     h.switch_speed, l.velocity));
     }
     if (h.acceleration > l.acceleration) {
       throw homing_error("acceleration", fmt::format("{} m/s^2 is above the leg acceleration limit {} m/s^2",
@@ -482,8 +485,9 @@ void check_drive_objects(const CanopenConfig& config, const ConfigNode& section)
     for (std::size_t i = 0; i < kLegs; ++i) {
       const double home = config.home_position(i);
       if (home < l.stroke_min || home > l.stroke_max) {
-        throw homing_error("home_position", fmt::format("leg {}: {:.4f} m is outside the stroke {:.4f} .. {:.4f} m", i,
-                                                        home, l.stroke_min, l.stroke_max));
+        throw homing_error("home_position",
+                           fmt::format("leg {}: {:.4f} m is outside the stroke {:.4f} .. {:.4f} m", i, home,
+                                       l.stroke_min, l.stroke_max));
       }
     }
   }

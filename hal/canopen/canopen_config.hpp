@@ -159,8 +159,9 @@ const char* to_string(EncoderKind kind) noexcept;
 
 /// CiA 402 homing methods (0x6098) the master and the simulated drives support.
 namespace homing_method {
-inline constexpr std::int8_t kNegativeLimitIndex = 1;   ///< negative limit switch, then the index pulse
-inline constexpr std::int8_t kHomeSwitchIndex = 3;      ///< positive home switch edge, then the index pulse below it
+inline constexpr std::int8_t kNegativeLimitIndex = 1;  ///< negative limit switch, then the index pulse
+inline constexpr std::int8_t kHomeSwitchIndex =
+    3;  ///< positive home switch edge, then the index pulse below it
 inline constexpr std::int8_t kNegativeLimitEdge = 17;   ///< the negative limit switch edge
 inline constexpr std::int8_t kHomeSwitchEdge = 19;      ///< the positive home switch edge
 inline constexpr std::int8_t kCurrentPositionOld = 35;  ///< the current position (CiA 402 before 2.0)
@@ -172,12 +173,12 @@ bool supported_homing_method(std::int8_t method) noexcept;
 /// The `position_reference.homing` settings, SI units (written as 0x6098, 0x6099, 0x609A, 0x607C).
 struct HomingSettings {
   std::int8_t method = homing_method::kHomeSwitchEdge;
-  double switch_speed = 0.02;   ///< [m/s] 0x6099:1
-  double zero_speed = 0.005;    ///< [m/s] 0x6099:2
-  double acceleration = 0.1;    ///< [m/s^2] 0x609A
-  double home_position = 1.5;   ///< [m] leg length at the reference found (0x607C); per drive override
-  double timeout = 60.0;        ///< [s] per drive
-  bool one_at_a_time = false;   ///< sequence: one leg after the other instead of all six together
+  double switch_speed = 0.02;  ///< [m/s] 0x6099:1
+  double zero_speed = 0.005;   ///< [m/s] 0x6099:2
+  double acceleration = 0.1;   ///< [m/s^2] 0x609A
+  double home_position = 1.5;  ///< [m] leg length at the reference found (0x607C); per drive override
+  double timeout = 60.0;       ///< [s] per drive
+  bool one_at_a_time = false;  ///< sequence: one leg after the other instead of all six together
 };
 
 struct PositionReferenceConfig {

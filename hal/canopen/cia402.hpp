@@ -75,7 +75,8 @@ inline constexpr std::uint16_t kShutdown = 0x0006;
 inline constexpr std::uint16_t kSwitchOn = 0x0007;
 inline constexpr std::uint16_t kEnableOperation = 0x000F;
 inline constexpr std::uint16_t kFaultReset = 0x0080;  ///< acts on the rising edge of bit 7
-inline constexpr std::uint16_t kHomingStart = 0x0010;  ///< homing mode: bit 4 starts (rising edge) / keeps homing
+inline constexpr std::uint16_t kHomingStart =
+    0x0010;  ///< homing mode: bit 4 starts (rising edge) / keeps homing
 }  // namespace controlword
 
 /// The command a controlword carries (bit 7 handled separately as an edge). Table of CiA 402.

@@ -169,11 +169,13 @@ std::vector<ObjectWrite> drive_object_writes(const CanopenConfig& config, std::s
     const HomingSettings& h = config.reference.homing;
     std::int32_t home_counts = 0;
     if (!u.to_counts(config.home_position(leg), home_counts)) {
-      throw std::invalid_argument(fmt::format("home position {:.4f} m is outside the int32 count range of drive {}",
-                                              config.home_position(leg), leg));
+      throw std::invalid_argument(
+          fmt::format("home position {:.4f} m is outside the int32 count range of drive {}",
+                      config.home_position(leg), leg));
     }
-    w.push_back({object::kHomingMethod, 0, 1, true, static_cast<std::uint32_t>(static_cast<std::uint8_t>(h.method)),
-                 "homing method", homing_method_name(h.method)});
+    w.push_back({object::kHomingMethod, 0, 1, true,
+                 static_cast<std::uint32_t>(static_cast<std::uint8_t>(h.method)), "homing method",
+                 homing_method_name(h.method)});
     w.push_back({object::kHomingSpeeds, 1, 4, false, rounded_u32(h.switch_speed * cpm, "0x6099:1"),
                  "homing speed (switch)", fmt::format("{:.4f} m/s", h.switch_speed)});
     w.push_back({object::kHomingSpeeds, 2, 4, false, rounded_u32(h.zero_speed * cpm, "0x6099:2"),

@@ -33,8 +33,10 @@ const char* to_string(FailureKind kind) noexcept {
     case FailureKind::kVerifyMismatch: return "read-back mismatch";
     case FailureKind::kIdentityMismatch: return "identity mismatch";
     case FailureKind::kFoundEnabled: return "found enabled";
-    case FailureKind::kHomingError: return "homing error";
-    case FailureKind::kHomingTimeout: return "homing time-out";
+    case FailureKind::kHomingError:
+      return "homing error";
+    case FailureKind::kHomingTimeout:
+      return "homing time-out";
   }
   return "unknown";
 }
@@ -56,9 +58,10 @@ std::string describe(const Failure& f) {
       return fmt::format("{}: wrong device type 0x{:08X} (profile {}, expected {})", who, f.code, f.code & 0xFFFF,
                          cia402::kProfile);
     case FailureKind::kWrongMode:
-      return fmt::format("{}: mode display 0x6061 = {} after writing 0x6060 = {} ({})", who,
-                         static_cast<std::int8_t>(f.code), f.detail == 0 ? cia402::kModeCsp : static_cast<int>(f.detail),
-                         f.detail == 0 || f.detail == static_cast<std::uint32_t>(cia402::kModeCsp) ? "CSP" : "homing");
+      return fmt::format(
+          "{}: mode display 0x6061 = {} after writing 0x6060 = {} ({})", who,
+          static_cast<std::int8_t>(f.code), f.detail == 0 ? cia402::kModeCsp : static_cast<int>(f.detail),
+          f.detail == 0 || f.detail == static_cast<std::uint32_t>(cia402::kModeCsp) ? "CSP" : "homing");
     case FailureKind::kEnableTimeout:
       return fmt::format("{}: enable time-out: stuck in '{}' for more than {} ms", who, cia402::to_string(f.state), f.code);
     case FailureKind::kDriveFault:
@@ -90,12 +93,13 @@ std::string describe(const Failure& f) {
                          kField[f.sub <= 4 ? f.sub : 0], f.detail, f.code);
     }
     case FailureKind::kHomingError:
-      return fmt::format("{}: homing error (statusword 0x{:04X}, bit 13): the drive did not find its reference "
-                         "(switch missing or broken, or the end of the stroke reached first)",
-                         who, f.code);
+      return fmt::format(
+          "{}: homing error (statusword 0x{:04X}, bit 13): the drive did not find its reference "
+          "(switch missing or broken, or the end of the stroke reached first)",
+          who, f.code);
     case FailureKind::kHomingTimeout:
-      return fmt::format("{}: homing did not attain its reference within {} ms (statusword 0x{:04X})", who, f.code,
-                         f.detail);
+      return fmt::format("{}: homing did not attain its reference within {} ms (statusword 0x{:04X})", who,
+                         f.code, f.detail);
     case FailureKind::kFoundEnabled:
       return fmt::format("{}: found in operation enabled at start-up (statusword 0x{:04X}) and "
                          "supervision.enabled_at_start is refuse: bring the platform to rest and disable the drive "

@@ -32,9 +32,9 @@ enum class FailureKind : std::uint8_t {
   kBadTarget,         ///< a target was not finite or outside the drive's count range
   kVerifyMismatch,    ///< an object read back differs from what was written (code = written, detail = read)
   kIdentityMismatch,  ///< 0x1018:sub differs from the config (code = expected, detail = read)
-  kFoundEnabled,      ///< start-up found the drive in operation enabled and is told to refuse (code = statusword)
-  kHomingError,       ///< homing mode reported homing error, statusword bit 13 (code = statusword)
-  kHomingTimeout,     ///< homing did not attain its reference in time (code = ms, detail = statusword)
+  kFoundEnabled,  ///< start-up found the drive in operation enabled and is told to refuse (code = statusword)
+  kHomingError,   ///< homing mode reported homing error, statusword bit 13 (code = statusword)
+  kHomingTimeout,  ///< homing did not attain its reference in time (code = ms, detail = statusword)
 };
 
 const char* to_string(FailureKind kind) noexcept;

@@ -182,7 +182,8 @@ void Master::dispatch(const can::CanFrame& frame, TimePoint t) noexcept {
           ++d.reboots;
           d.rebooted = true;
           if (config_.reference.encoder == EncoderKind::kIncremental) {
-            reference_[static_cast<std::size_t>(leg)].store(hal::ReferenceState::kNotHomed, std::memory_order_release);
+            reference_[static_cast<std::size_t>(leg)].store(hal::ReferenceState::kNotHomed,
+                                                            std::memory_order_release);
           }
           latch(static_cast<std::size_t>(leg), Failure{FailureKind::kDriveRebooted, d.node});
         }
@@ -327,8 +328,9 @@ void Master::configure() {
     homing_mode_[i] = false;
     // An incremental count means nothing after a restart of the master: home again (conservative: the
     // drive may have been moved, powered down or homed to another offset meanwhile).
-    reference_[i].store(config_.reference.encoder == EncoderKind::kIncremental ? hal::ReferenceState::kNotHomed
-                                                                                : hal::ReferenceState::kAbsolute,
+    reference_[i].store(config_.reference.encoder == EncoderKind::kIncremental
+                            ? hal::ReferenceState::kNotHomed
+                            : hal::ReferenceState::kAbsolute,
                         std::memory_order_release);
   }
   for (const auto& d : drives_) send_setup(encode_nmt(NmtCommand::kResetCommunication, d.node));
@@ -670,8 +672,9 @@ bool Master::cycle_until(milliseconds timeout, const std::function<bool()>& pred
 
 void Master::home_drives() {
   if (config_.reference.encoder != EncoderKind::kIncremental) {
-    throw CanopenError(Failure{}, "canopen: the encoders are absolute (canopen.position_reference.encoder): "
-                                  "nothing to home");
+    throw CanopenError(Failure{},
+                       "canopen: the encoders are absolute (canopen.position_reference.encoder): "
+                       "nothing to home");
   }
   if (!operational_) throw CanopenError(Failure{}, "canopen: home_drives() before activate()");
   for (std::size_t i = 0; i < kLegs; ++i) {
@@ -680,17 +683,19 @@ void Master::home_drives() {
     }
     if (control_[i].drive_state() == cia402::State::kOperationEnabled ||
         control_[i].goal() != DriveControl::Goal::kDisabled) {
-      throw CanopenError(Failure{}, fmt::format("leg {}: node {}: the drive is enabled: homing needs the drives "
-                                                "disabled",
-                                                i, drives_[i].node));
+      throw CanopenError(Failure{},
+                         fmt::format("leg {}: node {}: the drive is enabled: homing needs the drives "
+                                     "disabled",
+                                     i, drives_[i].node));
     }
   }
   homing_abort_.store(false, std::memory_order_relaxed);
   for (auto& r : reference_) r.store(hal::ReferenceState::kWaiting, std::memory_order_release);
   const auto& h = config_.reference.homing;
-  spdlog::info("canopen: homing {} drives ({}), method {} ({}), {:.4f} / {:.4f} m/s, {:.3f} m/s^2, time-out {:.1f} s",
-               kLegs, h.one_at_a_time ? "one at a time" : "together", h.method, homing_method_name(h.method),
-               h.switch_speed, h.zero_speed, h.acceleration, h.timeout);
+  spdlog::info(
+      "canopen: homing {} drives ({}), method {} ({}), {:.4f} / {:.4f} m/s, {:.3f} m/s^2, time-out {:.1f} s",
+      kLegs, h.one_at_a_time ? "one at a time" : "together", h.method, homing_method_name(h.method),
+      h.switch_speed, h.zero_speed, h.acceleration, h.timeout);
   try {
     if (h.one_at_a_time) {
       for (std::size_t i = 0; i < kLegs; ++i) {
@@ -767,7 +772,8 @@ void Master::home_group(const std::array<bool, kLegs>& which) {
     std::array<bool, kLegs> running = which;
     each([&](std::size_t i) { homing_start_[i] = true; });
     const TimePoint started = now();
-    const auto timeout = std::chrono::duration_cast<TimePoint::duration>(std::chrono::duration<double>(h.timeout));
+    const auto timeout =
+        std::chrono::duration_cast<TimePoint::duration>(std::chrono::duration<double>(h.timeout));
     // The first TPDOs after the start were sampled before the drive saw bit 4 (one cycle to the drive,
     // one back): they still show the state before homing.
     constexpr int kLatencyCycles = 3;
@@ -788,8 +794,9 @@ void Master::home_group(const std::array<bool, kLegs>& which) {
           fail_leg(i, hal::ReferenceState::kNotHomed, Failure{FailureKind::kNone, d.node},
                    fmt::format("leg {}: node {}: homing cancelled (the daemon is stopping)", i, d.node));
         } else if (control_[i].goal() != DriveControl::Goal::kEnabled) {
-          fail_leg(i, hal::ReferenceState::kError, Failure{FailureKind::kNone, d.node},
-                   fmt::format("leg {}: node {}: homing cancelled (disable or quick stop requested)", i, d.node));
+          fail_leg(
+              i, hal::ReferenceState::kError, Failure{FailureKind::kNone, d.node},
+              fmt::format("leg {}: node {}: homing cancelled (disable or quick stop requested)", i, d.node));
         } else if (status & sw::kHomingError) {
           Failure f{FailureKind::kHomingError, d.node};
           f.code = status;
@@ -817,8 +824,9 @@ void Master::home_group(const std::array<bool, kLegs>& which) {
   const auto at_rest = [&] {
     bool done = true;
     each([&](std::size_t i) {
-      done = done && (control_[i].failure() || control_[i].drive_state() != cia402::State::kOperationEnabled ||
-                      (drives_[i].statusword & sw::kTargetReached));
+      done =
+          done && (control_[i].failure() || control_[i].drive_state() != cia402::State::kOperationEnabled ||
+                   (drives_[i].statusword & sw::kTargetReached));
     });
     return done;
   };
@@ -846,7 +854,8 @@ void Master::home_group(const std::array<bool, kLegs>& which) {
       spdlog::info("canopen: leg {} (node {}) homed: 0x6064 = {} counts = {:.4f} m", i, d.node, counts,
                    d.actual_position);
     } else if (reference(i) == hal::ReferenceState::kHoming) {
-      reference_[i].store(hal::ReferenceState::kNotHomed, std::memory_order_release);  // stopped by another leg
+      reference_[i].store(hal::ReferenceState::kNotHomed,
+                          std::memory_order_release);  // stopped by another leg
     }
   });
   if (failed) {

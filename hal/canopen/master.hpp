@@ -269,7 +269,8 @@ class Master final : private SdoLink {
   std::array<std::atomic<hal::ReferenceState>, kLegs> reference_{};
   std::array<bool, kLegs> homing_start_{};  ///< controlword bit 4 in this drive's RPDO
   std::array<bool, kLegs> homing_mode_{};
-  std::atomic<bool> homing_abort_{false};   ///< 0x6060 = 6: no CSP supervision (the count jumps at the reference)
+  std::atomic<bool> homing_abort_{
+      false};  ///< 0x6060 = 6: no CSP supervision (the count jumps at the reference)
 };
 
 }  // namespace stewart::canopen

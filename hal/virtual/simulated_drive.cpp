@@ -70,8 +70,8 @@ std::int32_t SimulatedDrive::counts_of(double length) const noexcept {
 }
 
 double SimulatedDrive::length_of(std::int32_t counts) const noexcept {
-  return p_.units.offset +
-         static_cast<double>(static_cast<std::int64_t>(counts) - encoder_shift_) / p_.units.counts_per_metre();
+  return p_.units.offset + static_cast<double>(static_cast<std::int64_t>(counts) - encoder_shift_) /
+                               p_.units.counts_per_metre();
 }
 
 void SimulatedDrive::lose_reference() noexcept {
@@ -144,7 +144,8 @@ void SimulatedDrive::start_homing() noexcept {
 void SimulatedDrive::homing_profile(double dt) noexcept {
   const double cpm = p_.units.counts_per_metre();
   double a = std::max(objects_.homing_acceleration / cpm, 1e-6);
-  if (homing_error_) a = std::max(a, objects_.quick_stop_deceleration / cpm);  // stop at the end of the stroke
+  if (homing_error_)
+    a = std::max(a, objects_.quick_stop_deceleration / cpm);  // stop at the end of the stroke
   const double goal = homing_searching() ? homing_goal_ : 0.0;
   const double dv = a * dt;
   if (std::abs(goal - homing_velocity_) <= dv) {
@@ -211,7 +212,9 @@ double SimulatedDrive::period_s() const noexcept {
   return ip_value_ * std::pow(10.0, ip_exponent_);
 }
 
-std::int32_t SimulatedDrive::actual_counts() const noexcept { return counts_of(servo_.state().position); }
+std::int32_t SimulatedDrive::actual_counts() const noexcept {
+  return counts_of(servo_.state().position);
+}
 
 std::uint16_t SimulatedDrive::statusword() const noexcept {
   namespace sw = canopen::cia402::statusword;

@@ -84,11 +84,11 @@ struct DriveObjectValues {
   std::array<std::int64_t, 4> vendor{};    ///< 0x2001:1..4 (i8, u16, i32, u32): tuning values
   std::array<char, 32> label{};            ///< 0x2000 VISIBLE_STRING, up to 32 bytes
   std::uint8_t label_size = 0;
-  std::int8_t homing_method = 0;           ///< 0x6098 (0: none)
-  std::uint32_t homing_switch_speed = 0;   ///< 0x6099:1 [counts/s]; factory: 1 % of the hardware limit
-  std::uint32_t homing_zero_speed = 0;     ///< 0x6099:2 [counts/s]
-  std::uint32_t homing_acceleration = 0;   ///< 0x609A [counts/s^2]; factory: 10 % of the hardware limit
-  std::int32_t home_offset = 0;            ///< 0x607C [counts]
+  std::int8_t homing_method = 0;          ///< 0x6098 (0: none)
+  std::uint32_t homing_switch_speed = 0;  ///< 0x6099:1 [counts/s]; factory: 1 % of the hardware limit
+  std::uint32_t homing_zero_speed = 0;    ///< 0x6099:2 [counts/s]
+  std::uint32_t homing_acceleration = 0;  ///< 0x609A [counts/s^2]; factory: 10 % of the hardware limit
+  std::int32_t home_offset = 0;           ///< 0x607C [counts]
 };
 
 /// Where the simulated drive's homing procedure is.
@@ -287,8 +287,8 @@ class SimulatedDrive {
   bool homed_ = true;               ///< position reference valid
   bool homing_error_ = false;
   HomingPhase homing_phase_ = HomingPhase::kIdle;
-  double homing_velocity_ = 0.0;    ///< [m/s] the homing profile's velocity
-  double homing_goal_ = 0.0;        ///< [m/s] the velocity it ramps towards
+  double homing_velocity_ = 0.0;  ///< [m/s] the homing profile's velocity
+  double homing_goal_ = 0.0;      ///< [m/s] the velocity it ramps towards
   DriveObjectValues objects_;
   SdoTransfer transfer_;
   std::uint16_t last_error_ = 0;

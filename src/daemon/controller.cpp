@@ -242,8 +242,9 @@ bool Controller::settled() const noexcept {
 
 const char* Controller::not_referenced() const noexcept {
   if (feedback_.referenced) return nullptr;
-  return feedback_.homing ? "homing in progress: wait until home-drives has finished"
-                          : "not homed: run home-drives (incremental encoders, see status drives[].reference)";
+  return feedback_.homing
+             ? "homing in progress: wait until home-drives has finished"
+             : "not homed: run home-drives (incremental encoders, see status drives[].reference)";
 }
 
 bool Controller::begin_enable(std::uint64_t ticket) noexcept {
@@ -289,7 +290,8 @@ void Controller::apply(const LoopCommand& c) noexcept {
       if (faulted) return ack(c.ticket, ErrorCode::kFaultLatched, "a fault is latched: reset first");
       if (feedback_.homing) return ack(c.ticket, ErrorCode::kBadState, "homing already in progress");
       if (out_.power != PowerState::kDisabled || enabling_.active || sequence_ != Sequence::kNone) {
-        return ack(c.ticket, ErrorCode::kBadState, "home-drives is refused while enabled or moving: disable first");
+        return ack(c.ticket, ErrorCode::kBadState,
+                   "home-drives is refused while enabled or moving: disable first");
       }
       if (!hal_.request_homing()) {
         return ack(c.ticket, ErrorCode::kUnsupported,

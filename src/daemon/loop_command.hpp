@@ -14,7 +14,8 @@ namespace stewart::daemon {
 
 struct LoopCommand {
   enum class Kind : std::uint8_t {
-    kEnable, kDisable, kReset, kMove, kStreamSample, kStop, kInjectFault, kShutdown, kEngage, kPark, kHomeDrives,
+    kEnable, kDisable, kReset, kMove, kStreamSample, kStop, kInjectFault, kShutdown, kEngage, kPark,
+    kHomeDrives,
   };
   Kind kind = Kind::kStop;
   std::uint64_t ticket = 0;          ///< 0: no answer wanted

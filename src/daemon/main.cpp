@@ -99,22 +99,25 @@ planner::PreparedMove prepare_sequence_move(const planner::Planner& planner, con
 
 /// Absolute encoders: the lengths read at configuration must give a plausible pose before anything is
 /// enabled (else the daemon refuses to start). Incremental encoders: enable waits for home-drives.
-bool check_position_reference(const DeploymentConfig& config, const RigModel& model, const hal::MasterHal& hal) {
+bool check_position_reference(const DeploymentConfig& config, const RigModel& model,
+                              const hal::MasterHal& hal) {
   if (config.canopen.reference.encoder == canopen::EncoderKind::kIncremental) {
     spdlog::warn("position reference: incremental encoders, not homed: enable and motion are refused until "
                  "home-drives has run");
     return true;
   }
   LegVector lengths;
-  for (std::size_t i = 0; i < kLegs; ++i) lengths[static_cast<Eigen::Index>(i)] = hal.master().drive(i).actual_position;
-  const auto result =
-      hal::check_absolute_positions(lengths, model.kinematics, &model.map, model.kinematics.geometry().neutral_pose);
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    lengths[static_cast<Eigen::Index>(i)] = hal.master().drive(i).actual_position;
+  }
+  const auto result = hal::check_absolute_positions(lengths, model.kinematics, &model.map,
+                                                    model.kinematics.geometry().neutral_pose);
   if (!result.ok) {
     spdlog::error("position reference: {}", result.message);
     return false;
   }
-  spdlog::info("position reference: absolute encoders, the six lengths give the pose [{:.4f}, {:.4f}, {:.4f} m] "
-               "inside the workspace",
+  spdlog::info("position reference: absolute encoders, the six lengths give the pose "
+               "[{:.4f}, {:.4f}, {:.4f} m] inside the workspace",
                result.pose[0], result.pose[1], result.pose[2]);
   return true;
 }

@@ -115,8 +115,8 @@ struct Telemetry {
   std::uint32_t overrun_run = 0;               ///< consecutive overrun cycles now
   bool reconfiguring = false;                  ///< a rebooted drive is being configured again
   std::array<hal::ReferenceState, kLegs> reference{};  ///< position reference per drive
-  bool referenced = true;                      ///< every position valid: enable allowed
-  bool homing = false;                         ///< home-drives runs
+  bool referenced = true;                              ///< every position valid: enable allowed
+  bool homing = false;                                 ///< home-drives runs
 
   double s = 0, sdot = 0, lambda_v = 1, kappa = 0, velocity_ratio = 0, acceleration_ratio = 0;
   WorkspaceLevel level = WorkspaceLevel::kOutside;

@@ -97,7 +97,8 @@ TEST(CanopenConfig, PositionReferenceParsesAndRefusesWhatCannotWork) {
   const std::string incremental =
       "  position_reference:\n"
       "    encoder: incremental\n"
-      "    homing: {method: 3, switch_speed: 0.03, zero_speed: 0.004, acceleration: 0.2, home_position: 1.5,\n"
+      "    homing: {method: 3, switch_speed: 0.03, zero_speed: 0.004, acceleration: 0.2, home_position: "
+      "1.5,\n"
       "             timeout_s: 40, sequence: one_at_a_time}\n"
       "  drives:\n";
   const CanopenConfig c = parse(with("  drives:\n", incremental));
@@ -118,12 +119,15 @@ TEST(CanopenConfig, PositionReferenceParsesAndRefusesWhatCannotWork) {
   EXPECT_NE(bad("method: 3", "method: 6").find("homing method 6 not supported"), std::string::npos);
   EXPECT_NE(bad("method: 3", "method: 6").find("rig.yaml:"), std::string::npos);
   EXPECT_NE(bad("zero_speed: 0.004", "zero_speed: 0.05").find("is above switch_speed"), std::string::npos);
-  EXPECT_NE(bad("sequence: one_at_a_time", "sequence: all").find("together | one_at_a_time"), std::string::npos);
+  EXPECT_NE(bad("sequence: one_at_a_time", "sequence: all").find("together | one_at_a_time"),
+            std::string::npos);
   EXPECT_NE(bad("encoder: incremental", "encoder: absolute").find("only incremental encoders are homed"),
             std::string::npos);
-  EXPECT_NE(bad("encoder: incremental", "encoder: resolver").find("absolute | incremental"), std::string::npos);
-  EXPECT_NE(error_of([&] { parse(with("  drives:\n", "  position_reference: {encoder: incremental}\n  drives:\n")); })
-                .find("needs a homing section"),
+  EXPECT_NE(bad("encoder: incremental", "encoder: resolver").find("absolute | incremental"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              parse(with("  drives:\n", "  position_reference: {encoder: incremental}\n  drives:\n"));
+            }).find("needs a homing section"),
             std::string::npos);
 }
 

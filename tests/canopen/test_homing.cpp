@@ -144,9 +144,10 @@ TEST(CanopenHoming, HomeSwitchEdgeFromBelowAndAboveGivesTheTrueLengthAndRespects
     });
     expect_homed_on_true_length(rig);
     rig.set_observer({});
-    std::printf("home switch edge from %.2f m: peak speed %.4f m/s (0x6099:1 0.05), peak acceleration %.3f m/s^2 "
-                "(0x609A 0.2)\n",
-                start, peak_speed, peak_acceleration);
+    std::printf(
+        "home switch edge from %.2f m: peak speed %.4f m/s (0x6099:1 0.05), peak acceleration %.3f m/s^2 "
+        "(0x609A 0.2)\n",
+        start, peak_speed, peak_acceleration);
     EXPECT_LE(peak_speed, 0.05 * 1.01);
     EXPECT_GT(peak_speed, start < 1.55 ? 0.04 : 0.004);  // from below: the fast switch search
     EXPECT_LE(peak_acceleration, 0.2 * 1.1);
@@ -155,7 +156,8 @@ TEST(CanopenHoming, HomeSwitchEdgeFromBelowAndAboveGivesTheTrueLengthAndRespects
     // Homed: enable and follow a small move from where the legs stand.
     ASSERT_TRUE(rig.enable_all());
     const LegVector base = rig.actual();
-    for (int k = 0; k < 300; ++k) ASSERT_EQ(rig.cycle(base + LegVector::Constant(0.00002 * k)), CycleResult::kOk);
+    for (int k = 0; k < 300; ++k)
+      ASSERT_EQ(rig.cycle(base + LegVector::Constant(0.00002 * k)), CycleResult::kOk);
     for (std::size_t i = 0; i < kLegs; ++i)
       EXPECT_NEAR(rig.drives().snapshot(i).position, base[static_cast<Eigen::Index>(i)] + 0.006, 0.001);
   }
@@ -239,7 +241,8 @@ TEST(CanopenHoming, ATimeOutIsReportedWithTheLegAndTheDriveHalts) {
   EXPECT_NE(what.find("leg 0"), std::string::npos) << what;
   EXPECT_NE(what.find("within 5"), std::string::npos) << what;  // 500 .. 510 ms
   EXPECT_EQ(rig.master().reference(0), Reference::kTimeout);
-  for (std::size_t i = 1; i < kLegs; ++i) EXPECT_EQ(rig.master().reference(i), Reference::kNotHomed) << "leg " << i;
+  for (std::size_t i = 1; i < kLegs; ++i)
+    EXPECT_EQ(rig.master().reference(i), Reference::kNotHomed) << "leg " << i;
   const auto s = rig.drives().snapshot(0);
   EXPECT_EQ(s.homing, sim::HomingPhase::kIdle);
   EXPECT_LT(std::abs(s.velocity), 1e-3) << "halted before it was disabled";

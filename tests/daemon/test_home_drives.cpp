@@ -43,9 +43,11 @@ TEST(DaemonHomeDrives, EnableIsRefusedUntilHomedThenHomingGivesTheTrueLengths) {
   const json started = c.request({{"cmd", "home_drives"}});
   ASSERT_TRUE(started.value("ok", false)) << started.dump();
   EXPECT_EQ(error_code(c.request({{"cmd", "enable"}})), "not_homed");  // still homing
-  st = wait_for(c, [](const json& s) { return s["position_reference"]["homing"].get<bool>(); }, 5s);
+  st = wait_for(
+      c, [](const json& s) { return s["position_reference"]["homing"].get<bool>(); }, 5s);
   EXPECT_TRUE(st["position_reference"]["homing"].get<bool>());
-  st = wait_for(c, [](const json& s) { return !s["position_reference"]["homing"].get<bool>(); }, 30s);
+  st = wait_for(
+      c, [](const json& s) { return !s["position_reference"]["homing"].get<bool>(); }, 30s);
   ASSERT_TRUE(st["position_reference"]["referenced"].get<bool>()) << st["drives"].dump() << d.log();
   for (int i = 0; i < 6; ++i) {
     EXPECT_EQ(st["drives"][i]["reference"], "homed");
@@ -61,7 +63,8 @@ TEST(DaemonHomeDrives, EnableIsRefusedUntilHomedThenHomingGivesTheTrueLengths) {
 TEST(DaemonHomeDrives, ImplausibleAbsolutePositionsRefuseTheStartNamingTheLeg) {
   // The drives report 2.15 m: beyond the 2.1 m end of the stroke.
   std::string output;
-  const int rc = run_stewartd({"--config", modified_config("initial_length: 1.7625", "initial_length: 2.15")}, output);
+  const int rc =
+      run_stewartd({"--config", modified_config("initial_length: 1.7625", "initial_length: 2.15")}, output);
   EXPECT_EQ(rc, 1) << output;
   EXPECT_NE(output.find("position reference: leg 0: absolute position 2.1500 m is outside the stroke"),
             std::string::npos)

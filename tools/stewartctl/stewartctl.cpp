@@ -152,9 +152,11 @@ int wait_homed(Client& c, double timeout_s, bool as_json) {
     const bool referenced = st["position_reference"]["referenced"].get<bool>();
     seen_homing = seen_homing || homing;
     std::string states;
-    for (const auto& d : st["drives"]) states += (states.empty() ? "" : " ") + d["reference"].get<std::string>();
+    for (const auto& d : st["drives"])
+      states += (states.empty() ? "" : " ") + d["reference"].get<std::string>();
     if (states != shown && !as_json) {
-      std::cout << fmt::format("{:6.1f} s  {}\n", std::chrono::duration<double>(Clock::now() - start).count(), states);
+      std::cout << fmt::format("{:6.1f} s  {}\n", std::chrono::duration<double>(Clock::now() - start).count(),
+                               states);
       shown = states;
     }
     // The loop hands the drives to the homing worker at the cycle after the answer.
@@ -281,12 +283,14 @@ int main(int argc, char** argv) {
   bool degrees = false, wait = false;
   double duration = 0.0;
   std::string frame = "absolute";
-  auto* home_drives = app.add_subcommand("home-drives", "incremental encoders: CiA 402 homing of the six drives "
+  auto* home_drives = app.add_subcommand("home-drives",
+                                         "incremental encoders: CiA 402 homing of the six drives "
                                          "(disabled, at rest); waits and shows each drive's progress");
   bool no_wait = false;
   double homing_timeout_s = 600.0;
   home_drives->add_flag("--no-wait", no_wait, "return once homing has started");
-  home_drives->add_option("--homing-timeout", homing_timeout_s, "seconds to follow the homing")->capture_default_str();
+  home_drives->add_option("--homing-timeout", homing_timeout_s, "seconds to follow the homing")
+      ->capture_default_str();
   auto* home = app.add_subcommand("home", "move to the neutral pose");
   home->add_flag("--wait", wait, "return once the pose is reached");
   auto* move = app.add_subcommand("move", "move to a pose [m, rad] (or degrees with --deg)");
