@@ -66,24 +66,19 @@ PlausibilityResult check_absolute_positions(const LegVector& lengths, const Kine
                               std::isfinite(residual) ? residual * 1e3 : -1.0, worst));
   }
   r.pose = pose;
-  double by = 0.0;
-  if (!kinematics.within_joint_limits(pose)) {
+  // A pose exists: name the leg farthest from its length at the seed (the likeliest wrong one).
+  const auto refuse_pose = [&](const char* where) {
+    double by = 0.0;
     const int leg = farthest_leg(lengths, kinematics, seed, by);
     return refuse(leg,
                   fmt::format("leg {}: the six lengths {} give the pose [{:.4f}, {:.4f}, {:.4f} m, {:.2f}, "
-                              "{:.2f}, {:.2f} deg] beyond the joint limits (leg {} is {:.1f} mm from its "
-                              "neutral length)",
+                              "{:.2f}, {:.2f} deg] {} (leg {} is {:.1f} mm from its neutral length)",
                               leg, lengths_text(lengths), pose[0], pose[1], pose[2], pose[3] * 180 / M_PI,
-                              pose[4] * 180 / M_PI, pose[5] * 180 / M_PI, leg, by * 1e3));
-  }
+                              pose[4] * 180 / M_PI, pose[5] * 180 / M_PI, where, leg, by * 1e3));
+  };
+  if (!kinematics.within_joint_limits(pose)) return refuse_pose("beyond the joint limits");
   if (map != nullptr && map->classify(pose.head<3>()) == WorkspaceLevel::kOutside) {
-    const int leg = farthest_leg(lengths, kinematics, seed, by);
-    return refuse(leg,
-                  fmt::format("leg {}: the six lengths {} give the pose [{:.4f}, {:.4f}, {:.4f} m, {:.2f}, "
-                              "{:.2f}, {:.2f} deg] outside the workspace (leg {} is {:.1f} mm from its "
-                              "neutral length)",
-                              leg, lengths_text(lengths), pose[0], pose[1], pose[2], pose[3] * 180 / M_PI,
-                              pose[4] * 180 / M_PI, pose[5] * 180 / M_PI, leg, by * 1e3));
+    return refuse_pose("outside the workspace");
   }
   return r;
 }
