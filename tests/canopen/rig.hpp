@@ -2,18 +2,34 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 // Test rig: the master and six simulated drives on one in-process virtual bus, driven step by step
-// with a manual clock, so every test is deterministic (no sleeping threads).
+// with a manual clock, so every test is deterministic (no sleeping threads). The master sends through
+// a RefusingBus (TX failures on demand); options add a candump log of the master's side, a supervision
+// config, and a tester endpoint that hears every frame. The master can be replaced while the drives
+// keep running (a daemon restart).
 
 #include <chrono>
 #include <memory>
+#include <optional>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "hal/can/logging_bus.hpp"
 #include "hal/can/virtual_bus.hpp"
 #include "hal/canopen/master.hpp"
 #include "hal/virtual/simulated_drive_set.hpp"
+#include "refusing_bus.hpp"
 
 namespace stewart::test {
+
+struct CanopenRigOptions {
+  /// The drives' config when it differs from the master's (e.g. node ids swapped against what the
+  /// master expects); empty: the master's.
+  std::optional<canopen::CanopenConfig> drive_config;
+  std::string log_path;  ///< non-empty: the master's side of the bus is recorded in candump format
+  std::optional<hal::SupervisionConfig> supervision;  ///< set on every master the rig builds
+  bool tester = false;                                ///< a third endpoint that hears every frame (heard())
+};
 
 class CanopenRig {
  public:
@@ -29,24 +45,36 @@ class CanopenRig {
   /// `log_path` non-empty: the master's side of the bus is recorded in candump format.
   explicit CanopenRig(const canopen::CanopenConfig& config = default_config(),
                       const std::string& log_path = {})
-      : CanopenRig(config, config, log_path) {}
+      : CanopenRig(config, CanopenRigOptions{std::nullopt, log_path, std::nullopt, false}) {}
 
   /// The drives built from `drive_config` (e.g. with node ids swapped against what the master expects).
   CanopenRig(const canopen::CanopenConfig& config, const canopen::CanopenConfig& drive_config,
              const std::string& log_path = {})
-      : config_(config) {
-    if (!log_path.empty()) {
-      can::CandumpLoggerOptions options;
-      options.interface_name = "vcan0";
-      options.ring_capacity = 1u << 18;  // the test runs faster than real time: keep every frame
-      log_ = std::make_unique<can::CandumpLoggingBus>(master_ep_, log_path, options);
+      : CanopenRig(config, CanopenRigOptions{drive_config, log_path, std::nullopt, false}) {}
+
+  CanopenRig(const canopen::CanopenConfig& config, const CanopenRigOptions& options)
+      : config_(config), supervision_(options.supervision) {
+    if (options.tester) tester_ = &bus_.add_endpoint("tester");
+    if (!options.log_path.empty()) {
+      can::CandumpLoggerOptions log_options;
+      log_options.interface_name = "vcan0";
+      log_options.ring_capacity = 1u << 18;  // the test runs faster than real time: keep every frame
+      log_ = std::make_unique<can::CandumpLoggingBus>(master_ep_, options.log_path, log_options);
     }
-    drives_ = std::make_unique<sim::SimulatedDriveSet>(drive_ep_, drive_config);
+    // A refused frame never reaches the bus, so the refusing bus sits between the master and the log.
+    refusing_ = std::make_unique<RefusingBus>(log_ ? static_cast<can::CanBus&>(*log_) : master_ep_);
+    drives_ = std::make_unique<sim::SimulatedDriveSet>(drive_ep_, options.drive_config.value_or(config));
+    new_master();
+  }
+
+  /// Replaces the master (the old one vanishes without a word, as a killed daemon's would).
+  void new_master() {
+    master_.reset();
     canopen::MasterHooks hooks;
     hooks.now = [this] { return clock_; };
     hooks.wait = [this](TimePoint) { advance(kWaitStep); };
-    master_ = std::make_unique<canopen::Master>(log_ ? static_cast<can::CanBus&>(*log_) : master_ep_, config_,
-                                                hooks);
+    master_ = std::make_unique<canopen::Master>(*refusing_, config_, hooks);
+    if (supervision_) master_->set_supervision(*supervision_);
   }
 
   canopen::Master& master() { return *master_; }
@@ -54,6 +82,7 @@ class CanopenRig {
   can::VirtualBus& bus() { return bus_; }
   can::VirtualBus::Endpoint& master_endpoint() { return master_ep_; }
   can::CandumpLoggingBus* log() { return log_.get(); }
+  RefusingBus& refusing() { return *refusing_; }
   TimePoint now() const { return clock_; }
   const canopen::CanopenConfig& config() const { return config_; }
 
@@ -99,12 +128,30 @@ class CanopenRig {
     return false;
   }
 
+  hal::ActuatorFeedback feedback() const {
+    hal::ActuatorFeedback fb;
+    master_->fill_feedback(fb);
+    return fb;
+  }
+
+  /// Every frame the tester endpoint heard since the last call (needs CanopenRigOptions::tester).
+  std::vector<can::CanFrame> heard() {
+    if (tester_ == nullptr) throw std::logic_error("CanopenRig::heard: the rig was built without a tester");
+    std::vector<can::CanFrame> frames;
+    can::CanFrame f;
+    while (!tester_->receive(f, TimePoint{})) frames.push_back(f);
+    return frames;
+  }
+
  private:
   canopen::CanopenConfig config_;
+  std::optional<hal::SupervisionConfig> supervision_;
   can::VirtualBus bus_{"vbus"};
   can::VirtualBus::Endpoint& master_ep_ = bus_.add_endpoint("master");
   can::VirtualBus::Endpoint& drive_ep_ = bus_.add_endpoint("drives");
+  can::VirtualBus::Endpoint* tester_ = nullptr;
   std::unique_ptr<can::CandumpLoggingBus> log_;
+  std::unique_ptr<RefusingBus> refusing_;
   std::unique_ptr<sim::SimulatedDriveSet> drives_;
   std::unique_ptr<canopen::Master> master_;
   TimePoint clock_{std::chrono::seconds{1000}};

@@ -1,7 +1,7 @@
 # Supervision of the CANopen master and the HAL's last line (manual clock, in-process bus), and the
 # daemon's fault classes (controller + virtual backend).
 add_executable(test_master_supervision test_master_supervision.cpp test_command_guard.cpp)
-target_link_libraries(test_master_supervision PRIVATE stewart::hal GTest::gtest_main stewart::warnings)
+target_link_libraries(test_master_supervision PRIVATE stewart::hal stewart::test_support GTest::gtest_main stewart::warnings)
 gtest_discover_tests(test_master_supervision)
 
 # Random fault injections during random moves: each fault class ends as specified (--count/--seed).

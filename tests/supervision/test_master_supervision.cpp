@@ -9,16 +9,32 @@
 
 #include <cmath>
 
+#include "canopen/rig.hpp"
 #include "hal/canopen/pdo.hpp"
-#include "supervision_rig.hpp"
 
 using namespace stewart;
 using namespace stewart::canopen;
 using hal::LegFault;
 using hal::StopClass;
-using stewart::test::SupervisionRig;
+using stewart::test::CanopenRig;
+using stewart::test::CanopenRigOptions;
 
 namespace {
+
+hal::SupervisionConfig default_supervision() {
+  hal::SupervisionConfig s;
+  s.following_error_limit = 0.010;  // [m]
+  s.following_error_time = 0.020;   // [s]
+  return s;
+}
+
+/// The rig of these tests: every master supervised with `supervision`, a tester hearing every frame.
+CanopenRigOptions supervised(const hal::SupervisionConfig& supervision = default_supervision()) {
+  CanopenRigOptions options;
+  options.supervision = supervision;
+  options.tester = true;
+  return options;
+}
 
 /// A ramp of every leg at `speed` [m/s] from `base`, k cycles in.
 LegVector ramp(const LegVector& base, double speed, int k, double period = 0.002) {
@@ -32,7 +48,7 @@ bool is_rpdo(const can::CanFrame& f) {
 }  // namespace
 
 TEST(MasterCycle, SyncLeavesFirstAndTheRpdosOfTheCycleAreAppliedAtTheNextSync) {
-  SupervisionRig rig;
+  CanopenRig rig(CanopenRig::default_config(), supervised());
   rig.boot();
   ASSERT_TRUE(rig.enable_all());
   const LegVector base = rig.actual();
@@ -61,9 +77,9 @@ TEST(MasterCycle, SyncLeavesFirstAndTheRpdosOfTheCycleAreAppliedAtTheNextSync) {
 }
 
 TEST(MasterCycle, TxFailuresAreCountedPerDriveAndNConsecutiveLatch) {
-  auto sup = SupervisionRig::default_supervision();
+  auto sup = default_supervision();
   sup.send_failure_cycles = 4;
-  SupervisionRig rig(SupervisionRig::default_config(), sup);
+  CanopenRig rig(CanopenRig::default_config(), supervised(sup));
   rig.boot();
   ASSERT_TRUE(rig.enable_all());
   const LegVector hold = rig.actual();
@@ -93,9 +109,9 @@ TEST(MasterCycle, TxFailuresAreCountedPerDriveAndNConsecutiveLatch) {
 }
 
 TEST(MasterCycle, TheTpdoWatchdogRunsWhenTheSyncIsRefused) {
-  auto sup = SupervisionRig::default_supervision();
+  auto sup = default_supervision();
   sup.send_failure_cycles = 100;  // watch the TPDO watchdog alone
-  SupervisionRig rig(SupervisionRig::default_config(), sup);
+  CanopenRig rig(CanopenRig::default_config(), supervised(sup));
   rig.boot();
   ASSERT_TRUE(rig.enable_all());
   const LegVector hold = rig.actual();
@@ -112,9 +128,9 @@ TEST(MasterCycle, TheTpdoWatchdogRunsWhenTheSyncIsRefused) {
 }
 
 TEST(MasterCycle, SyncRefusedNTimesInARowLatchesSendFailedOnEveryLeg) {
-  auto sup = SupervisionRig::default_supervision();
+  auto sup = default_supervision();
   sup.send_failure_cycles = 3;
-  SupervisionRig rig(SupervisionRig::default_config(), sup);
+  CanopenRig rig(CanopenRig::default_config(), supervised(sup));
   rig.boot();
   ASSERT_TRUE(rig.enable_all());
   const LegVector hold = rig.actual();
@@ -125,7 +141,7 @@ TEST(MasterCycle, SyncRefusedNTimesInARowLatchesSendFailedOnEveryLeg) {
 }
 
 TEST(MasterSupervision, HostFollowingErrorLatchesWithTheLegAndTheFigures) {
-  SupervisionRig rig;
+  CanopenRig rig(CanopenRig::default_config(), supervised());
   rig.boot();
   ASSERT_TRUE(rig.enable_all());
   const LegVector base = rig.actual();
@@ -158,9 +174,9 @@ TEST(MasterSupervision, HostFollowingErrorLatchesWithTheLegAndTheFigures) {
 }
 
 TEST(MasterSupervision, ABriefExcessUnderTheTimeDoesNotLatch) {
-  auto sup = SupervisionRig::default_supervision();
+  auto sup = default_supervision();
   sup.following_error_time = 0.5;
-  SupervisionRig rig(SupervisionRig::default_config(), sup);
+  CanopenRig rig(CanopenRig::default_config(), supervised(sup));
   rig.boot();
   ASSERT_TRUE(rig.enable_all());
   const LegVector base = rig.actual();
@@ -177,7 +193,7 @@ TEST(MasterSupervision, ABriefExcessUnderTheTimeDoesNotLatch) {
 }
 
 TEST(MasterSupervision, DriveFollowingErrorEmcy8611IsAFollowingErrorAlarm) {
-  SupervisionRig rig;
+  CanopenRig rig(CanopenRig::default_config(), supervised());
   rig.boot();
   ASSERT_TRUE(rig.enable_all());
   const LegVector hold = rig.actual();
@@ -190,7 +206,7 @@ TEST(MasterSupervision, DriveFollowingErrorEmcy8611IsAFollowingErrorAlarm) {
 }
 
 TEST(MasterSupervision, EmcyWarningKeepsTheDriveFollowingAnErrorDoesNot) {
-  SupervisionRig rig;
+  CanopenRig rig(CanopenRig::default_config(), supervised());
   rig.boot();
   ASSERT_TRUE(rig.enable_all());
   const LegVector hold = rig.actual();
@@ -217,7 +233,7 @@ TEST(MasterSupervision, EmcyWarningKeepsTheDriveFollowingAnErrorDoesNot) {
 }
 
 TEST(MasterSupervision, ADriveThatRebootsIsReportedAndConfiguredAgainWithoutARestart) {
-  SupervisionRig rig;
+  CanopenRig rig(CanopenRig::default_config(), supervised());
   rig.boot();
   ASSERT_TRUE(rig.enable_all());
   const LegVector hold = rig.actual();
@@ -248,7 +264,7 @@ TEST(MasterSupervision, ADriveThatRebootsIsReportedAndConfiguredAgainWithoutARes
 }
 
 TEST(MasterStartUp, ADriveFoundEnabledIsHeldWhereItStandsWithoutDisabling) {
-  SupervisionRig rig;
+  CanopenRig rig(CanopenRig::default_config(), supervised());
   rig.boot();
   ASSERT_TRUE(rig.enable_all());
   const LegVector base = rig.actual();
@@ -278,9 +294,9 @@ TEST(MasterStartUp, ADriveFoundEnabledIsHeldWhereItStandsWithoutDisabling) {
 }
 
 TEST(MasterStartUp, ADriveFoundEnabledRefusesStartUpWhenConfigured) {
-  auto sup = SupervisionRig::default_supervision();
+  auto sup = default_supervision();
   sup.enabled_at_start = hal::EnabledAtStart::kRefuse;
-  SupervisionRig rig(SupervisionRig::default_config(), sup);
+  CanopenRig rig(CanopenRig::default_config(), supervised(sup));
   rig.boot();
   ASSERT_TRUE(rig.enable_all());
   rig.new_master();
@@ -297,7 +313,7 @@ TEST(MasterStartUp, ADriveFoundEnabledRefusesStartUpWhenConfigured) {
 }
 
 TEST(MasterCycle, TheDisablingRpdoCarriesTheLastTargetNotTheActualPosition) {
-  SupervisionRig rig;
+  CanopenRig rig(CanopenRig::default_config(), supervised());
   rig.boot();
   ASSERT_TRUE(rig.enable_all());
   const LegVector base = rig.actual();
