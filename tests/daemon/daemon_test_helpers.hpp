@@ -1,8 +1,8 @@
 // Copyright 2026 The stewartd Authors
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
-// Helpers of the end-to-end daemon tests: configs derived from the virtual one, status polling, and the
-// recorder's CSV with the limit check on the commanded leg lengths (finite differences).
+// Helpers of the end-to-end daemon tests: configs derived from the virtual one, status polling
+// (daemon_status.hpp) and the recorder's CSV (recording.hpp).
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -19,6 +19,7 @@
 
 #include "daemon_process.hpp"
 #include "daemon_status.hpp"
+#include "recording.hpp"
 
 namespace stewart::test {
 
@@ -67,53 +68,6 @@ inline void enable(daemon::Client& c) {
   const json r = c.request({{"cmd", "enable"}, {"id", 1}});
   ASSERT_TRUE(r.value("ok", false)) << r.dump();
   ASSERT_EQ(status(c)["power"], "enabled");
-}
-
-/// A recorder CSV: the header's column names and the rows as numbers.
-struct Recording {
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  std::size_t col(const std::string& name) const {
-    const auto it = std::find(header.begin(), header.end(), name);
-    EXPECT_NE(it, header.end()) << name;
-    return static_cast<std::size_t>(it - header.begin());
-  }
-};
-
-inline Recording read_recording(const std::string& path) {
-  Recording r;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::stringstream hs(line);
-  for (std::string f; std::getline(hs, f, ',');) r.header.push_back(f);
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream ls(line);
-    for (std::string f; std::getline(ls, f, ',');) row.push_back(std::stod(f));
-    EXPECT_EQ(row.size(), r.header.size());
-    r.rows.push_back(std::move(row));
-  }
-  return r;
-}
-
-/// Largest |velocity| and |acceleration| of the commanded leg lengths l0..l5 by finite differences
-/// over consecutive rows (one row per loop period `ts`; the recording must have dropped none).
-struct LegUse {
-  double velocity = 0, acceleration = 0;
-};
-inline LegUse leg_use_by_finite_differences(const Recording& r, double ts) {
-  LegUse use;
-  for (int i = 0; i < 6; ++i) {
-    const std::size_t c = r.col("l" + std::to_string(i));
-    for (std::size_t k = 2; k < r.rows.size(); ++k) {
-      const double v = (r.rows[k][c] - r.rows[k - 1][c]) / ts;
-      const double a = (r.rows[k][c] - 2 * r.rows[k - 1][c] + r.rows[k - 2][c]) / (ts * ts);
-      use.velocity = std::max(use.velocity, std::abs(v));
-      use.acceleration = std::max(use.acceleration, std::abs(a));
-    }
-  }
-  return use;
 }
 
 }  // namespace stewart::test

@@ -13,8 +13,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -74,7 +74,8 @@ TEST(Daemon, EnableMoveStreamAndStreamTimeout) {
     json p = json::array();
     for (int i = 0; i < 6; ++i) {
       const double home = i == 2 ? 1.58 : 0.0;
-      last[static_cast<std::size_t>(i)] = target[i].get<double>() + a * (home - target[i].get<double>()) * 0.5;
+      last[static_cast<std::size_t>(i)] =
+          target[i].get<double>() + a * (home - target[i].get<double>()) * 0.5;
       p.push_back(last[static_cast<std::size_t>(i)]);
     }
     const json s = c.request({{"cmd", "stream"}, {"t", 0.01 * k}, {"pose", p}});
@@ -83,14 +84,14 @@ TEST(Daemon, EnableMoveStreamAndStreamTimeout) {
   }
   // Wait for the planner to finish, not only for sdot == 0: at rest at the end of the known part of the
   // curve (just short of the last sample) the time-out may already be counted before the final bit.
-  st = wait_for(c, [](const json& s) {
-    return s["stream"]["timeouts"].get<int>() >= 1 && s["planner"] == "finished";
-  });
+  st = wait_for(
+      c, [](const json& s) { return s["stream"]["timeouts"].get<int>() >= 1 && s["planner"] == "finished"; });
   EXPECT_EQ(st["stream"]["timeouts"], 1);
   EXPECT_EQ(st["stream"]["samples"], n + 1);
   EXPECT_EQ(st["stream"]["rejected"], 0);
   EXPECT_EQ(st["path"]["sdot"].get<double>(), 0.0);
-  for (int i = 0; i < 6; ++i) EXPECT_NEAR(st["pose"][i].get<double>(), last[static_cast<std::size_t>(i)], 1e-6) << i;
+  for (int i = 0; i < 6; ++i)
+    EXPECT_NEAR(st["pose"][i].get<double>(), last[static_cast<std::size_t>(i)], 1e-6) << i;
   EXPECT_EQ(st["fault"]["latched"], false);
 
   // Home returns to the neutral pose.
@@ -115,8 +116,8 @@ TEST(Daemon, EveryBadInputGetsItsErrorAndTheLoopKeepsRunning) {
       {R"({"cmd":"move","pose":[0,0,1e400,0,0,0]})", "not_finite"},
       {R"({"cmd":"move","pose":[0,0,1.6,0,0,0],"duration":-2})", "out_of_range"},
       {R"({"cmd":"move","pose":[0,0,1.6,0,0,0],"speed":2})", "unknown_field"},
-      {R"({"cmd":"move","pose":[0,0,1.0,0,0,0]})", "outside_workspace"},     // legs too short
-      {R"({"cmd":"move","pose":[0.9,0,1.6,0,0,0]})", "outside_workspace"},   // far outside
+      {R"({"cmd":"move","pose":[0,0,1.0,0,0,0]})", "outside_workspace"},    // legs too short
+      {R"({"cmd":"move","pose":[0.9,0,1.6,0,0,0]})", "outside_workspace"},  // far outside
       {R"({"cmd":"stream","t":0.5,"pose":[0,0,2.5,0,0,0]})", "outside_workspace"},
       {R"({"cmd":"record","action":"start","path":"/nonexistent-dir/run.csv"})", "io_error"},
       {R"({"cmd":"inject_fault","drive":9,"kind":"fault"})", "out_of_range"},
@@ -131,7 +132,8 @@ TEST(Daemon, EveryBadInputGetsItsErrorAndTheLoopKeepsRunning) {
     }
   }
   // Stream order: a sample not after the previous one.
-  ASSERT_TRUE(c.request({{"cmd", "stream"}, {"t", 1.0}, {"pose", pose(0, 0, 1.58, 0, 0, 0)}}).value("ok", false));
+  ASSERT_TRUE(
+      c.request({{"cmd", "stream"}, {"t", 1.0}, {"pose", pose(0, 0, 1.58, 0, 0, 0)}}).value("ok", false));
   EXPECT_EQ(error_code(c.request({{"cmd", "stream"}, {"t", 0.9}, {"pose", pose(0, 0, 1.58, 0, 0, 0)}})),
             "stream_order");
 
@@ -146,7 +148,9 @@ TEST(Daemon, EveryBadInputGetsItsErrorAndTheLoopKeepsRunning) {
   {
     auto flood = d.connect();
     std::string burst;
-    for (int i = 0; i < 3000; ++i) burst += R"({"cmd":"hello"})" "\n";
+    for (int i = 0; i < 3000; ++i)
+      burst += R"({"cmd":"hello"})"
+               "\n";
     flood.send_line(burst.substr(0, burst.size() - 1));
     int answered = 0, limited = 0;
     while (auto a = flood.receive(5s)) {
@@ -384,7 +388,8 @@ TEST(Daemon, InjectedDriveFaultLatchesAndStopsAllLegs) {
   std::this_thread::sleep_for(800ms);
   const json inject = c.request({{"cmd", "inject_fault"}, {"drive", 2}, {"kind", "fault"}});
   ASSERT_TRUE(inject.value("ok", false)) << inject.dump();
-  json st = wait_for(c, [](const json& s) { return s["fault"]["latched"].get<bool>(); }, 5s);
+  json st = wait_for(
+      c, [](const json& s) { return s["fault"]["latched"].get<bool>(); }, 5s);
   ASSERT_TRUE(st["fault"]["latched"].get<bool>());
   EXPECT_EQ(st["fault"]["reason"], "drive_fault");
   EXPECT_EQ(st["fault"]["drive"], 2);
@@ -418,7 +423,8 @@ TEST(Daemon, AWarningEmcyStopsOnThePathAndDisables) {
                   .value("ok", false));
   std::this_thread::sleep_for(800ms);
   ASSERT_TRUE(c.request({{"cmd", "inject_fault"}, {"drive", 4}, {"kind", "can_warning"}}).value("ok", false));
-  json st = wait_for(c, [](const json& s) { return s["fault"]["latched"].get<bool>(); }, 5s);
+  json st = wait_for(
+      c, [](const json& s) { return s["fault"]["latched"].get<bool>(); }, 5s);
   EXPECT_EQ(st["fault"]["reason"], "emcy_warning");
   EXPECT_EQ(st["fault"]["drive"], 4);
   EXPECT_EQ(st["fault"]["error_code"], 0x8120);
@@ -451,7 +457,8 @@ TEST(Daemon, ADriveThatRebootsIsReportedAndResetConfiguresItAgain) {
                   .value("ok", false));
   std::this_thread::sleep_for(500ms);
   ASSERT_TRUE(c.request({{"cmd", "inject_fault"}, {"drive", 2}, {"kind", "reboot"}}).value("ok", false));
-  json st = wait_for(c, [](const json& s) { return s["fault"]["latched"].get<bool>(); }, 5s);
+  json st = wait_for(
+      c, [](const json& s) { return s["fault"]["latched"].get<bool>(); }, 5s);
   EXPECT_EQ(st["fault"]["reason"], "drive_rebooted");
   EXPECT_EQ(st["fault"]["drive"], 2);
   EXPECT_EQ(st["fault"]["stop"], "quick_stop");
@@ -463,8 +470,10 @@ TEST(Daemon, ADriveThatRebootsIsReportedAndResetConfiguresItAgain) {
   EXPECT_FALSE(st["fault"]["latched"].get<bool>());
   EXPECT_FALSE(st["bus"]["reconfiguring"].get<bool>());
   enable(c);
-  ASSERT_TRUE(c.request({{"cmd", "move"}, {"pose", pose(0, 0, 1.60, 0, 0, 0)}, {"duration", 1.0}}).value("ok", false));
-  st = wait_for(c, [](const json& s) { return s["target"]["reached"].get<bool>(); }, 10s);
+  ASSERT_TRUE(c.request({{"cmd", "move"}, {"pose", pose(0, 0, 1.60, 0, 0, 0)}, {"duration", 1.0}})
+                  .value("ok", false));
+  st = wait_for(
+      c, [](const json& s) { return s["target"]["reached"].get<bool>(); }, 10s);
   EXPECT_TRUE(st["target"]["reached"].get<bool>());
   EXPECT_FALSE(st["fault"]["latched"].get<bool>()) << st["fault"].dump();
   EXPECT_NE(d.log().find("rebooted drives configured and operational again"), std::string::npos) << d.log();
@@ -488,33 +497,21 @@ TEST(Daemon, SigtermStopsOnThePathDisablesAndExitsZero) {
   EXPECT_NE(::stat(d.socket().c_str(), &info), 0) << "socket file left behind";
 
   // The recording ends at rest with the drives disabled, and every row kept the leg limits.
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream hs(line);
-  for (std::string f; std::getline(hs, f, ',');) header.push_back(f);
-  const auto col = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  std::vector<double> row, last;
-  std::size_t rows = 0;
-  while (std::getline(in, line)) {
-    row.clear();
-    std::stringstream ls(line);
-    for (std::string f; std::getline(ls, f, ',');) row.push_back(std::stod(f));
-    ASSERT_EQ(row.size(), header.size());
-    for (int i = 0; i < 6; ++i) {
-      ASSERT_LE(std::abs(row[col("ldot" + std::to_string(i))]), 0.2 * (1 + 1e-6)) << "row " << rows;
-      ASSERT_LE(std::abs(row[col("lddot" + std::to_string(i))]), 0.6 * (1 + 1e-6)) << "row " << rows;
+  const Recording rec = read_recording(csv);
+  ASSERT_GT(rec.rows.size(), 100u);
+  const auto ldot = rec.legs("ldot"), lddot = rec.legs("lddot");
+  ASSERT_EQ(ldot.size(), rec.rows.size());
+  ASSERT_EQ(lddot.size(), rec.rows.size());
+  for (std::size_t k = 0; k < rec.rows.size(); ++k) {
+    for (std::size_t i = 0; i < kLegs; ++i) {
+      ASSERT_LE(std::abs(ldot[k][i]), 0.2 * (1 + 1e-6)) << "row " << k;
+      ASSERT_LE(std::abs(lddot[k][i]), 0.6 * (1 + 1e-6)) << "row " << k;
     }
-    last = row;
-    ++rows;
   }
-  ASSERT_GT(rows, 100u);
-  EXPECT_EQ(last[col("sdot")], 0.0);
-  EXPECT_EQ(last[col("power")], 0.0);  // disabled
-  EXPECT_LT(last[col("s")], 1.0);      // stopped on the path before the end of the 3 s move
+  const std::vector<double>& last = rec.rows.back();
+  EXPECT_EQ(last[rec.col("sdot")], 0.0);
+  EXPECT_EQ(last[rec.col("power")], 0.0);  // disabled
+  EXPECT_LT(last[rec.col("s")], 1.0);      // stopped on the path before the end of the 3 s move
   ::unlink(csv.c_str());
 }
 
@@ -532,10 +529,12 @@ TEST(Daemon, FollowStreamsAboveTheLimitsKeepTheCommandedLegsWithinThem) {
     const double w = 3.0 * 0.2 / (0.9 * 0.06);
     for (int k = 0; k <= static_cast<int>(seconds * 200); ++k) {
       const double t = k / 200.0;
-      const json p = pose(0.02 * std::sin(0.5 * w * t + phase), 0.0, 1.58 + 0.06 * std::sin(w * t + phase), 0, 0, 0);
+      const json p =
+          pose(0.02 * std::sin(0.5 * w * t + phase), 0.0, 1.58 + 0.06 * std::sin(w * t + phase), 0, 0, 0);
       const json s = c.request({{"cmd", "stream"}, {"t", t0 + t}, {"pose", p}, {"mode", "follow"}});
       ASSERT_TRUE(s.value("ok", false)) << s.dump();
-      if (k == 0 && moving_at_start != nullptr) *moving_at_start = status(c)["path"]["sdot"].get<double>() > 0;
+      if (k == 0 && moving_at_start != nullptr)
+        *moving_at_start = status(c)["path"]["sdot"].get<double>() > 0;
       std::this_thread::sleep_for(5ms);
     }
   };
@@ -553,25 +552,7 @@ TEST(Daemon, FollowStreamsAboveTheLimitsKeepTheCommandedLegsWithinThem) {
   ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "stop"}}).value("ok", false));
   EXPECT_EQ(st["fault"]["latched"], false);
 
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream hs(line);
-  for (std::string f; std::getline(hs, f, ',');) header.push_back(f);
-  const auto col = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  std::vector<std::array<double, 6>> legs;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream ls(line);
-    for (std::string f; std::getline(ls, f, ',');) row.push_back(std::stod(f));
-    ASSERT_EQ(row.size(), header.size());
-    std::array<double, 6> l{};
-    for (int i = 0; i < 6; ++i) l[static_cast<std::size_t>(i)] = row[col("l" + std::to_string(i))];
-    legs.push_back(l);
-  }
+  const auto legs = read_recording(csv).legs("l");
   ASSERT_GT(legs.size(), 1000u);
   EXPECT_EQ(status(c)["recorder"]["dropped_rows"], 0);
   const double ts = 0.002, length_resolution = 1e-13;  // round-off of a ~2 m length (recorded exactly)
@@ -591,8 +572,8 @@ TEST(Daemon, FollowStreamsAboveTheLimitsKeepTheCommandedLegsWithinThem) {
   }
   EXPECT_EQ(violations, 0) << "worst |v| " << worst_v << " m/s, worst |a| " << worst_a << " m/s^2";
   EXPECT_GT(worst_v, 0.19) << "the stream asks more than the limit, so the legs should reach it";
-  std::printf("follow streams: %zu recorded cycles, worst |v| %.6f m/s, worst |a| %.6f m/s^2\n", legs.size(), worst_v,
-              worst_a);
+  std::printf("follow streams: %zu recorded cycles, worst |v| %.6f m/s, worst |a| %.6f m/s^2\n", legs.size(),
+              worst_v, worst_a);
   ::unlink(csv.c_str());
   EXPECT_EQ(d.stop(), 0) << d.log();
 }

@@ -18,6 +18,7 @@
 
 #include "daemon_process.hpp"
 #include "daemon_status.hpp"
+#include "recording.hpp"
 #include "stewart/config/rig_config.hpp"
 #include "stewart/kinematics/pivot_frame.hpp"
 
@@ -68,45 +69,6 @@ std::string motion_config() {
 
 std::string state(const json& st) {
   return st["motion"]["state"].get<std::string>();
-}
-
-struct Recording {
-  std::vector<double> t;
-  std::vector<std::array<double, 6>> legs;
-  std::vector<int> power;
-  std::vector<int> planner_status;
-  std::vector<std::array<double, 6>> accelerations;  // the planner's own lddot
-};
-
-Recording read_recording(const std::string& path) {
-  Recording r;
-  std::ifstream in(path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream hs(line);
-  for (std::string f; std::getline(hs, f, ',');) header.push_back(f);
-  const auto col = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  std::vector<double> row;
-  while (std::getline(in, line)) {
-    row.clear();
-    std::stringstream ls(line);
-    for (std::string f; std::getline(ls, f, ',');) row.push_back(std::stod(f));
-    if (row.size() != header.size()) break;
-    r.t.push_back(row[col("t")]);
-    r.power.push_back(static_cast<int>(row[col("power")]));
-    r.planner_status.push_back(static_cast<int>(row[col("planner_status")]));
-    std::array<double, 6> l{}, a{};
-    for (std::size_t i = 0; i < 6; ++i) {
-      l[i] = row[col("l" + std::to_string(i))];
-      a[i] = row[col("lddot" + std::to_string(i))];
-    }
-    r.legs.push_back(l);
-    r.accelerations.push_back(a);
-  }
-  return r;
 }
 
 TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
@@ -224,7 +186,13 @@ TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
   //    planner advancing kTs per row).
   const Recording rec = read_recording(csv);
   if (std::getenv("STEWART_KEEP_RECORDING") == nullptr) ::unlink(csv.c_str());
-  ASSERT_GT(rec.t.size(), 2000u);
+  const std::vector<double> times = rec.column("t"), power = rec.column("power"),
+                            planner_status = rec.column("planner_status");
+  const auto legs = rec.legs("l");
+  const auto lddot = rec.legs("lddot");  // the planner's own leg accelerations
+  ASSERT_EQ(legs.size(), times.size());
+  ASSERT_EQ(lddot.size(), times.size());
+  ASSERT_GT(times.size(), 2000u);
   auto in_window = [](double t, double from, double to) { return t >= from && t <= to; };
   double worst_v = 0, worst_a = 0, worst_park_v = 0, worst_park_a = 0;
   std::size_t park_rows = 0;
@@ -234,31 +202,31 @@ TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
   // planner's own figures: the second difference there averages two periods whose path accelerations
   // differ by a few percent each (stream following is the planner's part, docs/planner.md), while
   // engage, park and moves are judged by finite differences for both.
-  auto following = [&](std::size_t k) { return rec.power[k] == 2 || rec.power[k] == 3; };
-  auto streaming = [&](std::size_t k) { return rec.planner_status[k] == 4 || rec.planner_status[k] == 5; };
+  auto following = [&](std::size_t k) { return power[k] == 2 || power[k] == 3; };
+  auto streaming = [&](std::size_t k) { return planner_status[k] == 4 || planner_status[k] == 5; };
   std::size_t judged = 0, worst_a_row = 0;
   double worst_stream_fd_a = 0, worst_stream_a = 0;
-  for (std::size_t k = 1; k + 1 < rec.t.size(); ++k) {
+  for (std::size_t k = 1; k + 1 < times.size(); ++k) {
     if (!following(k - 1) || !following(k) || !following(k + 1)) continue;
     ++judged;
     const bool stream_rows = streaming(k - 1) || streaming(k) || streaming(k + 1);
     for (std::size_t i = 0; i < 6; ++i) {
-      const double v = std::abs(rec.legs[k + 1][i] - rec.legs[k][i]) / kTs;
-      const double a = std::abs(rec.legs[k + 1][i] - 2 * rec.legs[k][i] + rec.legs[k - 1][i]) / (kTs * kTs);
+      const double v = std::abs(legs[k + 1][i] - legs[k][i]) / kTs;
+      const double a = std::abs(legs[k + 1][i] - 2 * legs[k][i] + legs[k - 1][i]) / (kTs * kTs);
       worst_v = std::max(worst_v, v);
       if (stream_rows) {
         worst_stream_fd_a = std::max(worst_stream_fd_a, a);
-        worst_stream_a = std::max(worst_stream_a, std::abs(rec.accelerations[k][i]));
+        worst_stream_a = std::max(worst_stream_a, std::abs(lddot[k][i]));
         continue;
       }
       if (a > worst_a) {
         worst_a = a;
         worst_a_row = k;
       }
-      const bool parking = in_window(rec.t[k - 1], auto_park_from, auto_park_to) &&
-                           in_window(rec.t[k + 1], auto_park_from, auto_park_to);
+      const bool parking = in_window(times[k - 1], auto_park_from, auto_park_to) &&
+                           in_window(times[k + 1], auto_park_from, auto_park_to);
       const bool parking2 =
-          in_window(rec.t[k - 1], park_from, park_to) && in_window(rec.t[k + 1], park_from, park_to);
+          in_window(times[k - 1], park_from, park_to) && in_window(times[k + 1], park_from, park_to);
       if (parking || parking2) {
         worst_park_v = std::max(worst_park_v, v);
         worst_park_a = std::max(worst_park_a, a);
@@ -269,7 +237,7 @@ TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
   std::printf(
       "recording: %zu rows; worst |dl/dt| %.4f m/s (limit %.1f), |d2l/dt2| %.4f m/s^2 (limit %.1f); "
       "parking (%zu rows): %.4f m/s, %.4f m/s^2 (limits %.3f, %.3f)\n",
-      rec.t.size(), worst_v, kVelocity, worst_a, kAcceleration, park_rows, worst_park_v, worst_park_a,
+      times.size(), worst_v, kVelocity, worst_a, kAcceleration, park_rows, worst_park_v, worst_park_a,
       kParkFraction * kVelocity, kParkFraction * kAcceleration);
   std::printf("stream rows: planner's |lddot| %.4f m/s^2, second difference %.4f m/s^2\n", worst_stream_a,
               worst_stream_fd_a);
@@ -278,7 +246,7 @@ TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
   EXPECT_GT(park_rows, 200u);
   EXPECT_LE(worst_v, kVelocity + kVelocityTolerance);
   EXPECT_LE(worst_a, kAcceleration + kAccelerationTolerance)
-      << "at row " << worst_a_row << ", t = " << rec.t[worst_a_row] << " s, power " << rec.power[worst_a_row];
+      << "at row " << worst_a_row << ", t = " << times[worst_a_row] << " s, power " << power[worst_a_row];
   EXPECT_LE(worst_park_v, kParkFraction * kVelocity + kVelocityTolerance);
   EXPECT_LE(worst_park_a, kParkFraction * kAcceleration + kAccelerationTolerance);
   // The parks really used most of the reduced limits (the fraction is not just a much slower move).
@@ -286,11 +254,11 @@ TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
 
   // The platform held the last sample, at rest, for hold_s of loop cycles before parking by itself.
   std::size_t held = 0, longest = 0;
-  for (std::size_t k = 1; k < rec.t.size(); ++k) {
-    bool same = rec.power[k] == 2;  // enabled
-    for (std::size_t i = 0; i < 6 && same; ++i) same = rec.legs[k][i] == rec.legs[k - 1][i];
+  for (std::size_t k = 1; k < times.size(); ++k) {
+    bool same = power[k] == 2;  // enabled
+    for (std::size_t i = 0; i < 6 && same; ++i) same = legs[k][i] == legs[k - 1][i];
     held = same ? held + 1 : 0;
-    if (rec.t[k] < auto_park_from) longest = std::max(longest, held);
+    if (times[k] < auto_park_from) longest = std::max(longest, held);
   }
   EXPECT_GE(static_cast<double>(longest), kHold / kTs * 0.99)
       << "rows at rest at the last sample before parking";
