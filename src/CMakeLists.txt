@@ -5,6 +5,7 @@ file(GLOB_RECURSE core_sources CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/kinematics/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/workspace/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/planner/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/rig/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/servo/*.cpp)
 add_library(stewart_core STATIC ${core_sources})
 add_library(stewart::core ALIAS stewart_core)

@@ -10,9 +10,8 @@
 #include <numbers>
 #include <string>
 
-#include "stewart/config/config_node.hpp"
-#include "stewart/config/rig_config.hpp"
 #include "stewart/planner/planner.hpp"
+#include "stewart/rig/rig_model.hpp"
 
 namespace {
 int fail(int status, const std::string& message) {
@@ -24,14 +23,10 @@ int fail(int status, const std::string& message) {
 int main(int argc, char** argv) try {
   using namespace stewart;
   if (argc != 2 && argc != 8) return fail(2, "usage: plan_move RIG_FILE [x y z roll pitch yaw]");
-  const RigConfig rig = load_rig_config_file(argv[1]);
-  const Kinematics kinematics(rig.geometry);
-  const WorkspaceMap map = WorkspaceMap::create(kinematics, rig.workspace);
-  const VelocityRegulation regulation(rig.regulation, &map.stats());
-  planner::Planner planner(kinematics, &map, regulation,
-                           planner::load_planner_config(ConfigNode::load_file(argv[1])));
+  const RigModel rig = RigModel::load_file(argv[1]);  // kinematics, workspace map, regulation, limits
+  planner::Planner planner(rig.kinematics, &rig.map, rig.regulation, rig.planner_config);
 
-  const Pose start = rig.geometry.neutral_pose;
+  const Pose start = rig.rig.geometry.neutral_pose;
   if (!planner.reset(start)) return fail(1, "the neutral pose is outside the stroke");
   constexpr double kDeg = std::numbers::pi / 180;
   Pose target = start + (Pose() << 0.05, 0, 0, 0, 0, 3 * kDeg).finished();

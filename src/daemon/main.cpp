@@ -96,7 +96,7 @@ planner::PreparedMove prepare_sequence_move(const planner::Planner& planner, con
   return checked.value;
 }
 
-int run(const DeploymentConfig& config, RigModel& model) {
+int run(const DeploymentConfig& config, DeploymentModel& model) {
   // Signals are taken synchronously by the main thread; every thread started below inherits the mask.
   sigset_t signals;
   sigemptyset(&signals);
@@ -349,7 +349,7 @@ int main(int argc, char** argv) {
   setup_logging(log_level.empty() ? config.daemon.log_level : log_level);
   try {
     spdlog::info("stewartd {}: config {}, rig {}", STEWARTD_VERSION, config.file, config.rig_file);
-    RigModel model(config);
+    DeploymentModel model(config);
     if (check_config) {
       std::fputs(check_config_report(config, model).c_str(), stdout);
       std::puts("configuration OK");

@@ -8,13 +8,11 @@
 
 namespace stewart::daemon {
 
-RigModel::RigModel(const DeploymentConfig& config)
-    : kinematics(config.rig.geometry),
-      map(WorkspaceMap::create(kinematics, config.rig.workspace)),
-      regulation(config.rig.regulation, &map.stats()),
-      planner(std::make_unique<planner::Planner>(kinematics, &map, regulation, config.planner)) {}
+DeploymentModel::DeploymentModel(const DeploymentConfig& config)
+    : RigModel(config.rig, config.planner),
+      planner(std::make_unique<planner::Planner>(kinematics, &map, regulation, planner_config)) {}
 
-std::string check_config_report(const DeploymentConfig& config, const RigModel& model) {
+std::string check_config_report(const DeploymentConfig& config, const DeploymentModel& model) {
   std::string out;
   auto line = [&out](const std::string& text) { out += text + "\n"; };
   line(fmt::format("config            {}", config.file));

@@ -1,30 +1,27 @@
 // Copyright 2026 The stewartd Authors
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
-// Everything the planner needs, built once at start-up from the deployment config: kinematics, the
-// workspace map (built, or loaded from workspace.map_file), the velocity regulation and the planner.
-// Set-up only (allocates, throws ConfigError / std::runtime_error with the reason).
+// The deployment's rig models (stewart/rig/rig_model.hpp: kinematics, workspace map, velocity
+// regulation) and the planner over them, built once at start-up. Set-up only (allocates, throws
+// ConfigError / std::runtime_error with the reason). Not copyable: the planner refers to the models.
 
 #include <memory>
 
 #include "daemon/daemon_config.hpp"
-#include "stewart/kinematics/kinematics.hpp"
 #include "stewart/planner/planner.hpp"
-#include "stewart/workspace/velocity_regulation.hpp"
-#include "stewart/workspace/workspace_map.hpp"
+#include "stewart/rig/rig_model.hpp"
 
 namespace stewart::daemon {
 
-struct RigModel {
-  explicit RigModel(const DeploymentConfig& config);
-  Kinematics kinematics;
-  WorkspaceMap map;
-  VelocityRegulation regulation;
+struct DeploymentModel : RigModel {
+  explicit DeploymentModel(const DeploymentConfig& config);
+  DeploymentModel(const DeploymentModel&) = delete;
+  DeploymentModel& operator=(const DeploymentModel&) = delete;
   std::unique_ptr<planner::Planner> planner;
 };
 
 /// The --check-config report: the derived figures (bus load, workspace volume per level, kappa
 /// distribution and the thresholds in effect, timing). Non-RT.
-std::string check_config_report(const DeploymentConfig& config, const RigModel& model);
+std::string check_config_report(const DeploymentConfig& config, const DeploymentModel& model);
 
 }  // namespace stewart::daemon

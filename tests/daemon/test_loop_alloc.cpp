@@ -29,7 +29,7 @@ std::int64_t now_ns() {
 
 struct Rig {
   DeploymentConfig config = load_deployment_config(std::string(STEWART_SOURCE_DIR) + "/config/stewartd-virtual.yaml");
-  RigModel model{config};
+  DeploymentModel model{config};
   hal::VirtualHal hal{config.canopen};
   CommandQueue commands;
   AckQueue acks;

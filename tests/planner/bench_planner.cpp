@@ -27,9 +27,9 @@ struct Scenario {
   PlannerOutput out;
 
   Scenario()
-      : planner(test::planner_rig().kin, &test::planner_rig().map, test::planner_rig().regulation,
-                test::planner_rig().config) {
-    const auto& kin = test::planner_rig().kin;
+      : planner(test::planner_rig().kinematics, &test::planner_rig().map, test::planner_rig().regulation,
+                test::planner_rig().planner_config) {
+    const auto& kin = test::planner_rig().kinematics;
     planner.reset(kin.geometry().neutral_pose);
     std::mt19937_64 rng(42);
     Pose from = kin.geometry().neutral_pose;
@@ -58,10 +58,10 @@ struct FollowScenario {
   PlannerOutput out;
 
   explicit FollowScenario(int every_cycles)
-      : planner(test::planner_rig().kin, &test::planner_rig().map, test::planner_rig().regulation,
-                test::planner_rig().config),
+      : planner(test::planner_rig().kinematics, &test::planner_rig().map, test::planner_rig().regulation,
+                test::planner_rig().planner_config),
         every(every_cycles) {
-    const Pose home = test::planner_rig().kin.geometry().neutral_pose;
+    const Pose home = test::planner_rig().kinematics.geometry().neutral_pose;
     planner.reset(home);
     const double dt = every * planner.config().ts;
     for (int i = 0; i < 20000; ++i) {

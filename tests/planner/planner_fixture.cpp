@@ -34,14 +34,9 @@ WorkspaceMap cached_map(const Kinematics& kin, const WorkspaceConfig& cfg) {
 
 }  // namespace
 
-const PlannerRig& planner_rig() {
-  static const PlannerRig rig = [] {
-    const RigConfig& cfg = paper_rig();
-    Kinematics kin(cfg.geometry);
-    WorkspaceMap map = cached_map(kin, cfg.workspace);
-    VelocityRegulation reg(cfg.regulation, &map.stats());
-    return PlannerRig{kin, std::move(map), reg, planner::load_planner_config(ConfigNode::load_file(paper_rig_path()))};
-  }();
+const RigModel& planner_rig() {
+  static const RigModel rig(
+      paper_rig(), planner::load_planner_config(ConfigNode::load_file(paper_rig_path())), cached_map);
   return rig;
 }
 

@@ -8,19 +8,12 @@
 
 #include "kinematics/paper_rig.hpp"
 #include "stewart/planner/planner.hpp"
-#include "stewart/workspace/workspace_map.hpp"
+#include "stewart/rig/rig_model.hpp"
 
 namespace stewart::test {
 
-struct PlannerRig {
-  Kinematics kin;
-  WorkspaceMap map;
-  VelocityRegulation regulation;
-  planner::PlannerConfig config;
-};
-
-/// Built on first use (about a second for the map).
-const PlannerRig& planner_rig();
+/// The paper rig's models, built on first use (about a second for the map, or loaded from the cache).
+const RigModel& planner_rig();
 
 /// A validated move from the planner's current pose (fails the test when validation fails).
 planner::PreparedMove prepared_move(const planner::Planner& p, const Pose& from, const Pose& target,

@@ -48,13 +48,15 @@ RunResult run(Planner& p, test::MotionChecker& check, int max_rows, Status until
   return r;
 }
 
-Pose neutral() { return planner_rig().kin.geometry().neutral_pose; }
+Pose neutral() {
+  return planner_rig().kinematics.geometry().neutral_pose;
+}
 
 Planner make_planner(VelocityScaling scaling = VelocityScaling::kPaper) {
   const auto& rig = planner_rig();
-  PlannerConfig cfg = rig.config;
+  PlannerConfig cfg = rig.planner_config;
   cfg.velocity_scaling = scaling;
-  return Planner(rig.kin, &rig.map, rig.regulation, cfg);
+  return Planner(rig.kinematics, &rig.map, rig.regulation, cfg);
 }
 
 TEST(Planner, StepBeforeResetIsAnError) {

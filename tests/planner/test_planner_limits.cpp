@@ -19,14 +19,14 @@ namespace {
 using test::planner_rig;
 
 Pose neutral() {
-  return planner_rig().kin.geometry().neutral_pose;
+  return planner_rig().kinematics.geometry().neutral_pose;
 }
 
 Planner make_planner(StreamMode mode = StreamMode::kPath) {
   const auto& rig = planner_rig();
-  PlannerConfig cfg = rig.config;
+  PlannerConfig cfg = rig.planner_config;
   cfg.stream_mode = mode;
-  return Planner(rig.kin, &rig.map, rig.regulation, cfg);
+  return Planner(rig.kinematics, &rig.map, rig.regulation, cfg);
 }
 
 struct StreamRun {
@@ -87,7 +87,7 @@ StreamRun run_stream(Planner& p, const std::vector<StreamSample>& samples, int m
 // platform's vertical speed).
 std::vector<StreamSample> reversing_stream(double rate, double seconds, double factor) {
   std::vector<StreamSample> s;
-  const double v_leg = planner_rig().kin.limits().velocity;
+  const double v_leg = planner_rig().kinematics.limits().velocity;
   const double amp = 0.08;                        // [m]
   const double w = factor * v_leg / (0.9 * amp);  // peak vertical speed amp * w
   for (int i = 0; i <= static_cast<int>(seconds * rate); ++i) {

@@ -95,9 +95,9 @@ std::string run_to_rest(Planner& p, test::MotionChecker& check, int max_rows, Pl
 TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
   const auto& args = test::property_args();
   const auto& rig = test::planner_rig();
-  const Pose home = rig.kin.geometry().neutral_pose;
-  const double v_leg = rig.kin.limits().velocity;
-  Planner p(rig.kin, &rig.map, rig.regulation, rig.config);
+  const Pose home = rig.kinematics.geometry().neutral_pose;
+  const double v_leg = rig.kinematics.limits().velocity;
+  Planner p(rig.kinematics, &rig.map, rig.regulation, rig.planner_config);
   Totals tot;
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (std::uint64_t c = 0; c < args.count; ++c) {
@@ -165,14 +165,14 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
         why = check.add(out);
       }
     }
-    const double t0 = rows * rig.config.ts;
+    const double t0 = rows * rig.planner_config.ts;
     const double stop_at = ending == 2 ? t0 + seconds * u01(rng) : 1e9;
     std::size_t next = 0;
     Pose last_accepted = Pose::Zero();
     bool any_accepted = false, stopped = false;
     const double run_for = arrivals.empty() ? 0.0 : arrivals.back().at;
-    for (; why.empty() && rows * rig.config.ts < t0 + run_for + 1e-9; ++rows) {
-      const double now = rows * rig.config.ts - t0;
+    for (; why.empty() && rows * rig.planner_config.ts < t0 + run_for + 1e-9; ++rows) {
+      const double now = rows * rig.planner_config.ts - t0;
       while (!stopped && next < arrivals.size() && arrivals[next].at <= now + 1e-9) {
         const auto checked = p.validate_sample(arrivals[next++].sample, mode);
         if (checked.ok() && p.push_sample(checked.value) == SampleResult::kAccepted) {
@@ -180,7 +180,7 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
           any_accepted = true;
         }
       }
-      if (!stopped && rows * rig.config.ts >= stop_at) {
+      if (!stopped && rows * rig.planner_config.ts >= stop_at) {
         p.request_stop();
         stopped = true;
       }
@@ -193,7 +193,7 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
             "pacc %.4f end clamps %llu guard %d\n",
             rows, to_string(out.status), out.s, out.s_end, out.sdot, out.sddot, out.o, out.bounds.a_minus,
             out.bounds.a_plus, out.v_filter, out.bounds.V_plus, out.acceleration_ratio,
-            out.path_accelerations.cwiseAbs().maxCoeff() / rig.kin.limits().acceleration,
+            out.path_accelerations.cwiseAbs().maxCoeff() / rig.kinematics.limits().acceleration,
             static_cast<unsigned long long>(p.counters().end_clamp_cycles), out.length_guarded ? 1 : 0);
       }
     }
@@ -233,8 +233,8 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
 TEST(PlannerProperty, RandomMoveChainsStayWithinTheLimits) {
   const auto& args = test::property_args();
   const auto& rig = test::planner_rig();
-  const Pose home = rig.kin.geometry().neutral_pose;
-  Planner p(rig.kin, &rig.map, rig.regulation, rig.config);
+  const Pose home = rig.kinematics.geometry().neutral_pose;
+  Planner p(rig.kinematics, &rig.map, rig.regulation, rig.planner_config);
   Totals tot;
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (std::uint64_t c = 0; c < args.count; ++c) {

@@ -33,7 +33,7 @@ using Clock = std::chrono::steady_clock;
 struct Bench {  // the rig model is built once (the workspace map takes a while)
   DeploymentConfig config =
       load_deployment_config(std::string(STEWART_SOURCE_DIR) + "/config/stewartd-virtual.yaml");
-  RigModel model{config};
+  DeploymentModel model{config};
 };
 Bench& bench() {
   static Bench b;

@@ -111,24 +111,24 @@ struct RunResult {
   double min_lambda = 1;
 };
 
-RunResult run_platform(const tools::PlanRig& rig, const VelocityRegulation& regulation,
+RunResult run_platform(const RigModel& rig, const VelocityRegulation& regulation,
                        planner::VelocityScaling scaling, const std::string& name, const Pose& start,
                        const Pose& target, double duration, const std::string& csv_path) {
-  planner::PlannerConfig config = rig.planner;
+  planner::PlannerConfig config = rig.planner_config;
   config.velocity_scaling = scaling;
   RunResult res;
   res.name = name;
   std::array<ServoModel, 6> servo;
-  ForwardKinematics fk(*rig.kin);
+  ForwardKinematics fk(rig.kinematics);
   Pose actual = start;
   LegVector l0;
-  rig.kin->inverse(start, l0);
+  rig.kinematics.inverse(start, l0);
   for (int i = 0; i < 6; ++i) servo[i].reset(l0[i]);
   std::ofstream csv = open_out(csv_path);
   tools::write_csv_header(csv);  // the planner's columns, then the drives' in a second file
   std::ofstream follow = open_out(csv_path.substr(0, csv_path.size() - 4) + "_servo.csv");
   follow << "time,la1,la2,la3,la4,la5,la6,xa,ya,za,rolla_deg,pitcha_deg,yawa_deg,e_pos,e_att_deg,boundary\n";
-  planner::Planner p(*rig.kin, rig.map.get(), regulation, config);
+  planner::Planner p(rig.kinematics, &rig.map, regulation, config);
   p.reset(start);
   planner::PlannerOutput out;
   const auto checked = p.validate_move({target, duration, 1}, start);
@@ -168,17 +168,17 @@ RunResult run_platform(const tools::PlanRig& rig, const VelocityRegulation& regu
 }
 
 int platform(const std::string& rig_file, const std::string& dir) {
-  const tools::PlanRig rig = tools::load_plan_rig(rig_file);
-  const WorkspaceStats& stats = rig.map->stats();
+  const RigModel rig = RigModel::load_file(rig_file);
+  const WorkspaceStats& stats = rig.map.stats();
   // The path: from the rated region (centre, slightly low) up and out, with rotation, into the outer
   // region (reachable but not total-orientation).
-  Pose start = rig.kin->geometry().neutral_pose, target = start;
+  Pose start = rig.kinematics.geometry().neutral_pose, target = start;
   start << 0.0, 0.0, 1.50, 0.0, 0.0, 0.0;
   Vec6 direction;
   direction << 0.42, 0.30, 0.30, 6 * kDeg, -5 * kDeg, 8 * kDeg;
   // Go along the direction to 97 % of the farthest feasible pose: the end of the path lies in the
   // outer region, close to the stroke, where the bounds are tightest.
-  planner::Planner probe(*rig.kin, rig.map.get(), *rig.regulation, rig.planner);
+  planner::Planner probe(rig.kinematics, &rig.map, rig.regulation, rig.planner_config);
   double f_max = 0;
   for (double f = 0.01; f <= 3.0; f += 0.01) {
     if (!probe.validate_move({start + f * direction, 5.0, 0}, start).ok()) break;
@@ -191,7 +191,8 @@ int platform(const std::string& rig_file, const std::string& dir) {
                            start[0], start[1], start[2], start[3] / kDeg, start[4] / kDeg, start[5] / kDeg, target[0],
                            target[1], target[2], target[3] / kDeg, target[4] / kDeg, target[5] / kDeg);
   std::cout << fmt::format("platform path: start level {}, target level {}\n",
-                           to_string(rig.map->classify(start.head<3>())), to_string(rig.map->classify(target.head<3>())));
+                           to_string(rig.map.classify(start.head<3>())),
+                           to_string(rig.map.classify(target.head<3>())));
 
   RegulationConfig paper_cfg = rig.rig.regulation;
   paper_cfg.enabled = true;

@@ -25,8 +25,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"path", "follow"}));
   CLI11_PARSE(app, argc, argv);
   try {
-    const stewart::tools::PlanRig rig = stewart::tools::load_plan_rig(rig_file, map_file);
-    stewart::planner::PlannerConfig config = rig.planner;
+    const stewart::RigModel rig = stewart::RigModel::load_file(rig_file, map_file);
+    stewart::planner::PlannerConfig config = rig.planner_config;
     if (!scaling.empty()) {
       config.velocity_scaling =
           scaling == "none" ? stewart::planner::VelocityScaling::kNone : stewart::planner::VelocityScaling::kPaper;

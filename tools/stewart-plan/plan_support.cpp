@@ -116,16 +116,6 @@ TargetScript load_csv_script(const std::string& path) {
 
 }  // namespace
 
-PlanRig load_plan_rig(const std::string& rig_file, const std::string& map_file) {
-  PlanRig r;
-  r.rig = load_rig_config_file(rig_file);
-  r.kin = std::make_unique<Kinematics>(r.rig.geometry);
-  r.map = std::make_unique<WorkspaceMap>(WorkspaceMap::create(*r.kin, r.rig.workspace, map_file));
-  r.regulation = std::make_unique<VelocityRegulation>(r.rig.regulation, &r.map->stats());
-  r.planner = planner::load_planner_config(ConfigNode::load_file(rig_file));
-  return r;
-}
-
 TargetScript load_target_script(const std::string& path) {
   TargetScript s = ends_with(path, ".yaml") || ends_with(path, ".yml") ? load_yaml_script(path) : load_csv_script(path);
   std::stable_sort(s.moves.begin(), s.moves.end(), [](const auto& a, const auto& b) { return a.at < b.at; });
@@ -137,12 +127,12 @@ TargetScript load_target_script(const std::string& path) {
   return s;
 }
 
-PlanSummary run_script(const PlanRig& rig, const planner::PlannerConfig& config, const TargetScript& script,
+PlanSummary run_script(const RigModel& rig, const planner::PlannerConfig& config, const TargetScript& script,
                        const std::function<void(const planner::PlannerOutput&)>& row) {
   using planner::Status;
-  planner::Planner p(*rig.kin, rig.map.get(), *rig.regulation, config);
+  planner::Planner p(rig.kinematics, &rig.map, rig.regulation, config);
   PlanSummary sum;
-  const Pose start = script.start.value_or(rig.kin->geometry().neutral_pose);
+  const Pose start = script.start.value_or(rig.kinematics.geometry().neutral_pose);
   if (!p.reset(start)) throw std::runtime_error("the start pose is outside the stroke");
   double last_event = 0;
   for (const auto& m : script.moves) last_event = std::max(last_event, m.at);
@@ -153,7 +143,7 @@ PlanSummary run_script(const PlanRig& rig, const planner::PlannerConfig& config,
   bool stopped = false, stream_ended = false;
   planner::PlannerOutput out;
   out.pose = start;
-  const LegLimits& lim = rig.kin->limits();
+  const LegLimits& lim = rig.kinematics.limits();
   for (double t = 0; t <= max_time + 1e-9; t = static_cast<double>(sum.cycles) * config.ts) {
     while (next_move < script.moves.size() && script.moves[next_move].at <= t + 1e-9) {
       const auto& m = script.moves[next_move++];
@@ -235,11 +225,11 @@ void write_csv_row(std::ostream& out, const planner::PlannerOutput& r) {
                      r.lag_time, r.lag_distance, planner::to_string(r.status));
 }
 
-void print_summary(std::ostream& out, const PlanRig& rig, const PlanSummary& s) {
+void print_summary(std::ostream& out, const RigModel& rig, const PlanSummary& s) {
   const planner::PlannerCounters& k = s.counters;
-  const LegLimits& lim = rig.kin->limits();
+  const LegLimits& lim = rig.kinematics.limits();
   out << fmt::format("duration            {:.3f} s ({} cycles of {} ms)\n", s.duration, s.cycles,
-                     rig.planner.ts * 1e3);
+                     rig.planner_config.ts * 1e3);
   if (s.finished_at >= 0) out << fmt::format("finished at         {:.3f} s\n", s.finished_at);
   out << fmt::format("moves               {} adopted, {} retargets, {} deferred (stopped first), {} rejected at adoption\n",
                      k.moves, k.retargets, k.deferred_moves, k.rejected_moves);

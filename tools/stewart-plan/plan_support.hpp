@@ -1,9 +1,9 @@
 // Copyright 2026 The stewartd Authors
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
-// Shared by stewart-plan and the paper experiments (tools/experiments): loading a rig with its
-// workspace map, the target script (moves, stream samples, stop), running the planner offline over a
-// script, the per-cycle CSV and the summary. Offline tools: allocate and throw freely.
+// Shared by stewart-plan and the paper experiments (tools/experiments), over a rig loaded as a
+// RigModel (stewart/rig/rig_model.hpp): the target script (moves, stream samples, stop), running the
+// planner offline over a script, the per-cycle CSV and the summary. Offline tools: allocate and throw freely.
 
 #include <functional>
 #include <iosfwd>
@@ -12,26 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "stewart/config/rig_config.hpp"
-#include "stewart/kinematics/kinematics.hpp"
 #include "stewart/planner/planner.hpp"
-#include "stewart/workspace/velocity_regulation.hpp"
-#include "stewart/workspace/workspace_map.hpp"
+#include "stewart/rig/rig_model.hpp"
 
 namespace stewart::tools {
-
-/// A rig file loaded for planning: geometry, kinematics, workspace map (from workspace.map_file or
-/// built), velocity regulation and the planner section.
-struct PlanRig {
-  RigConfig rig;
-  std::unique_ptr<Kinematics> kin;
-  std::unique_ptr<WorkspaceMap> map;
-  std::unique_ptr<VelocityRegulation> regulation;
-  planner::PlannerConfig planner;
-};
-/// Throws ConfigError / std::runtime_error with file:line:key on bad input. `map_file` overrides
-/// workspace.map_file when not empty.
-PlanRig load_plan_rig(const std::string& rig_file, const std::string& map_file = "");
 
 /// What to feed the planner, in planner time [s]. Angles are radians here (files use degrees).
 struct TargetScript {
@@ -72,7 +56,7 @@ struct PlanSummary {
 
 /// Runs `script` on a fresh planner; calls `row` for every cycle (may be empty). Targets that fail
 /// validation are reported in the summary and skipped.
-PlanSummary run_script(const PlanRig& rig, const planner::PlannerConfig& config, const TargetScript& script,
+PlanSummary run_script(const RigModel& rig, const planner::PlannerConfig& config, const TargetScript& script,
                        const std::function<void(const planner::PlannerOutput&)>& row);
 
 /// CSV with one row per cycle (header names in docs/planner.md). Angles in degrees.
@@ -80,6 +64,6 @@ void write_csv_header(std::ostream& out);
 void write_csv_row(std::ostream& out, const planner::PlannerOutput& row);
 
 /// Human-readable summary (the last lines of stewart-plan's output).
-void print_summary(std::ostream& out, const PlanRig& rig, const PlanSummary& s);
+void print_summary(std::ostream& out, const RigModel& rig, const PlanSummary& s);
 
 }  // namespace stewart::tools
