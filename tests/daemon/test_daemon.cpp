@@ -13,8 +13,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <functional>
+#include <fstream>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -74,8 +74,7 @@ TEST(Daemon, EnableMoveStreamAndStreamTimeout) {
     json p = json::array();
     for (int i = 0; i < 6; ++i) {
       const double home = i == 2 ? 1.58 : 0.0;
-      last[static_cast<std::size_t>(i)] =
-          target[i].get<double>() + a * (home - target[i].get<double>()) * 0.5;
+      last[static_cast<std::size_t>(i)] = target[i].get<double>() + a * (home - target[i].get<double>()) * 0.5;
       p.push_back(last[static_cast<std::size_t>(i)]);
     }
     const json s = c.request({{"cmd", "stream"}, {"t", 0.01 * k}, {"pose", p}});
@@ -84,14 +83,14 @@ TEST(Daemon, EnableMoveStreamAndStreamTimeout) {
   }
   // Wait for the planner to finish, not only for sdot == 0: at rest at the end of the known part of the
   // curve (just short of the last sample) the time-out may already be counted before the final bit.
-  st = wait_for(
-      c, [](const json& s) { return s["stream"]["timeouts"].get<int>() >= 1 && s["planner"] == "finished"; });
+  st = wait_for(c, [](const json& s) {
+    return s["stream"]["timeouts"].get<int>() >= 1 && s["planner"] == "finished";
+  });
   EXPECT_EQ(st["stream"]["timeouts"], 1);
   EXPECT_EQ(st["stream"]["samples"], n + 1);
   EXPECT_EQ(st["stream"]["rejected"], 0);
   EXPECT_EQ(st["path"]["sdot"].get<double>(), 0.0);
-  for (int i = 0; i < 6; ++i)
-    EXPECT_NEAR(st["pose"][i].get<double>(), last[static_cast<std::size_t>(i)], 1e-6) << i;
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(st["pose"][i].get<double>(), last[static_cast<std::size_t>(i)], 1e-6) << i;
   EXPECT_EQ(st["fault"]["latched"], false);
 
   // Home returns to the neutral pose.
@@ -116,8 +115,8 @@ TEST(Daemon, EveryBadInputGetsItsErrorAndTheLoopKeepsRunning) {
       {R"({"cmd":"move","pose":[0,0,1e400,0,0,0]})", "not_finite"},
       {R"({"cmd":"move","pose":[0,0,1.6,0,0,0],"duration":-2})", "out_of_range"},
       {R"({"cmd":"move","pose":[0,0,1.6,0,0,0],"speed":2})", "unknown_field"},
-      {R"({"cmd":"move","pose":[0,0,1.0,0,0,0]})", "outside_workspace"},    // legs too short
-      {R"({"cmd":"move","pose":[0.9,0,1.6,0,0,0]})", "outside_workspace"},  // far outside
+      {R"({"cmd":"move","pose":[0,0,1.0,0,0,0]})", "outside_workspace"},     // legs too short
+      {R"({"cmd":"move","pose":[0.9,0,1.6,0,0,0]})", "outside_workspace"},   // far outside
       {R"({"cmd":"stream","t":0.5,"pose":[0,0,2.5,0,0,0]})", "outside_workspace"},
       {R"({"cmd":"record","action":"start","path":"/nonexistent-dir/run.csv"})", "io_error"},
       {R"({"cmd":"inject_fault","drive":9,"kind":"fault"})", "out_of_range"},
@@ -132,8 +131,7 @@ TEST(Daemon, EveryBadInputGetsItsErrorAndTheLoopKeepsRunning) {
     }
   }
   // Stream order: a sample not after the previous one.
-  ASSERT_TRUE(
-      c.request({{"cmd", "stream"}, {"t", 1.0}, {"pose", pose(0, 0, 1.58, 0, 0, 0)}}).value("ok", false));
+  ASSERT_TRUE(c.request({{"cmd", "stream"}, {"t", 1.0}, {"pose", pose(0, 0, 1.58, 0, 0, 0)}}).value("ok", false));
   EXPECT_EQ(error_code(c.request({{"cmd", "stream"}, {"t", 0.9}, {"pose", pose(0, 0, 1.58, 0, 0, 0)}})),
             "stream_order");
 
@@ -148,9 +146,7 @@ TEST(Daemon, EveryBadInputGetsItsErrorAndTheLoopKeepsRunning) {
   {
     auto flood = d.connect();
     std::string burst;
-    for (int i = 0; i < 3000; ++i)
-      burst += R"({"cmd":"hello"})"
-               "\n";
+    for (int i = 0; i < 3000; ++i) burst += R"({"cmd":"hello"})" "\n";
     flood.send_line(burst.substr(0, burst.size() - 1));
     int answered = 0, limited = 0;
     while (auto a = flood.receive(5s)) {
@@ -388,8 +384,7 @@ TEST(Daemon, InjectedDriveFaultLatchesAndStopsAllLegs) {
   std::this_thread::sleep_for(800ms);
   const json inject = c.request({{"cmd", "inject_fault"}, {"drive", 2}, {"kind", "fault"}});
   ASSERT_TRUE(inject.value("ok", false)) << inject.dump();
-  json st = wait_for(
-      c, [](const json& s) { return s["fault"]["latched"].get<bool>(); }, 5s);
+  json st = wait_for(c, [](const json& s) { return s["fault"]["latched"].get<bool>(); }, 5s);
   ASSERT_TRUE(st["fault"]["latched"].get<bool>());
   EXPECT_EQ(st["fault"]["reason"], "drive_fault");
   EXPECT_EQ(st["fault"]["drive"], 2);
@@ -423,8 +418,7 @@ TEST(Daemon, AWarningEmcyStopsOnThePathAndDisables) {
                   .value("ok", false));
   std::this_thread::sleep_for(800ms);
   ASSERT_TRUE(c.request({{"cmd", "inject_fault"}, {"drive", 4}, {"kind", "can_warning"}}).value("ok", false));
-  json st = wait_for(
-      c, [](const json& s) { return s["fault"]["latched"].get<bool>(); }, 5s);
+  json st = wait_for(c, [](const json& s) { return s["fault"]["latched"].get<bool>(); }, 5s);
   EXPECT_EQ(st["fault"]["reason"], "emcy_warning");
   EXPECT_EQ(st["fault"]["drive"], 4);
   EXPECT_EQ(st["fault"]["error_code"], 0x8120);
@@ -457,8 +451,7 @@ TEST(Daemon, ADriveThatRebootsIsReportedAndResetConfiguresItAgain) {
                   .value("ok", false));
   std::this_thread::sleep_for(500ms);
   ASSERT_TRUE(c.request({{"cmd", "inject_fault"}, {"drive", 2}, {"kind", "reboot"}}).value("ok", false));
-  json st = wait_for(
-      c, [](const json& s) { return s["fault"]["latched"].get<bool>(); }, 5s);
+  json st = wait_for(c, [](const json& s) { return s["fault"]["latched"].get<bool>(); }, 5s);
   EXPECT_EQ(st["fault"]["reason"], "drive_rebooted");
   EXPECT_EQ(st["fault"]["drive"], 2);
   EXPECT_EQ(st["fault"]["stop"], "quick_stop");
@@ -470,10 +463,8 @@ TEST(Daemon, ADriveThatRebootsIsReportedAndResetConfiguresItAgain) {
   EXPECT_FALSE(st["fault"]["latched"].get<bool>());
   EXPECT_FALSE(st["bus"]["reconfiguring"].get<bool>());
   enable(c);
-  ASSERT_TRUE(c.request({{"cmd", "move"}, {"pose", pose(0, 0, 1.60, 0, 0, 0)}, {"duration", 1.0}})
-                  .value("ok", false));
-  st = wait_for(
-      c, [](const json& s) { return s["target"]["reached"].get<bool>(); }, 10s);
+  ASSERT_TRUE(c.request({{"cmd", "move"}, {"pose", pose(0, 0, 1.60, 0, 0, 0)}, {"duration", 1.0}}).value("ok", false));
+  st = wait_for(c, [](const json& s) { return s["target"]["reached"].get<bool>(); }, 10s);
   EXPECT_TRUE(st["target"]["reached"].get<bool>());
   EXPECT_FALSE(st["fault"]["latched"].get<bool>()) << st["fault"].dump();
   EXPECT_NE(d.log().find("rebooted drives configured and operational again"), std::string::npos) << d.log();
@@ -529,12 +520,10 @@ TEST(Daemon, FollowStreamsAboveTheLimitsKeepTheCommandedLegsWithinThem) {
     const double w = 3.0 * 0.2 / (0.9 * 0.06);
     for (int k = 0; k <= static_cast<int>(seconds * 200); ++k) {
       const double t = k / 200.0;
-      const json p =
-          pose(0.02 * std::sin(0.5 * w * t + phase), 0.0, 1.58 + 0.06 * std::sin(w * t + phase), 0, 0, 0);
+      const json p = pose(0.02 * std::sin(0.5 * w * t + phase), 0.0, 1.58 + 0.06 * std::sin(w * t + phase), 0, 0, 0);
       const json s = c.request({{"cmd", "stream"}, {"t", t0 + t}, {"pose", p}, {"mode", "follow"}});
       ASSERT_TRUE(s.value("ok", false)) << s.dump();
-      if (k == 0 && moving_at_start != nullptr)
-        *moving_at_start = status(c)["path"]["sdot"].get<double>() > 0;
+      if (k == 0 && moving_at_start != nullptr) *moving_at_start = status(c)["path"]["sdot"].get<double>() > 0;
       std::this_thread::sleep_for(5ms);
     }
   };
@@ -572,8 +561,8 @@ TEST(Daemon, FollowStreamsAboveTheLimitsKeepTheCommandedLegsWithinThem) {
   }
   EXPECT_EQ(violations, 0) << "worst |v| " << worst_v << " m/s, worst |a| " << worst_a << " m/s^2";
   EXPECT_GT(worst_v, 0.19) << "the stream asks more than the limit, so the legs should reach it";
-  std::printf("follow streams: %zu recorded cycles, worst |v| %.6f m/s, worst |a| %.6f m/s^2\n", legs.size(),
-              worst_v, worst_a);
+  std::printf("follow streams: %zu recorded cycles, worst |v| %.6f m/s, worst |a| %.6f m/s^2\n", legs.size(), worst_v,
+              worst_a);
   ::unlink(csv.c_str());
   EXPECT_EQ(d.stop(), 0) << d.log();
 }

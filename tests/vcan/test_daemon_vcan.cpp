@@ -103,8 +103,7 @@ class Child {
 
   void write_line(const std::string& line) {
     const std::string l = line + "\n";
-    if (::write(stdin_, l.data(), l.size()) != static_cast<ssize_t>(l.size()))
-      throw std::runtime_error("write failed");
+    if (::write(stdin_, l.data(), l.size()) != static_cast<ssize_t>(l.size())) throw std::runtime_error("write failed");
   }
   bool running() {
     if (status_) return false;
@@ -260,8 +259,7 @@ struct Session {
     exit_status = c.wait_exit(seconds(90)).value_or(-1);
     const std::string out = c.output();
     const auto first = out.find('{');
-    return first == std::string::npos ? json{{"raw", out}}
-                                      : json::parse(out.substr(first, out.find('\n', first) - first));
+    return first == std::string::npos ? json{{"raw", out}} : json::parse(out.substr(first, out.find('\n', first) - first));
   }
 };
 
@@ -303,14 +301,12 @@ TEST(DaemonOnVcanBoot, DrivesimAndStewartdBootOnVcan0) {
   ASSERT_NE(::mkdtemp(dir_template), nullptr);
   session->dir = dir_template;
   session->recording = session->dir + "/record.csv";
-  session->drives =
-      std::make_unique<Child>(std::vector<std::string>{kDrivesim, "-c", kConfig, "-i", "vcan0", "-q"},
-                              session->dir + "/drivesim.out", true);
+  session->drives = std::make_unique<Child>(
+      std::vector<std::string>{kDrivesim, "-c", kConfig, "-i", "vcan0", "-q"}, session->dir + "/drivesim.out", true);
   // candump -l names its file candump-<date>.log in its working directory; a large socket buffer
   // keeps up with 7,000 frames/s under emulation.
-  session->capture =
-      std::make_unique<Child>(std::vector<std::string>{"candump", "-l", "-r", "8388608", "vcan0"},
-                              session->dir + "/candump.out", false, session->dir);
+  session->capture = std::make_unique<Child>(std::vector<std::string>{"candump", "-l", "-r", "8388608", "vcan0"},
+                                             session->dir + "/candump.out", false, session->dir);
   std::this_thread::sleep_for(milliseconds(300));
   ASSERT_TRUE(session->drives->running()) << session->drives->output();
   ASSERT_TRUE(session->capture->running()) << "candump: " << session->capture->output();
@@ -345,9 +341,9 @@ TEST_F(DaemonOnVcan, EnableThroughStewartctl) {
 TEST_F(DaemonOnVcan, MoveReachesTheTargetAndTheDrivesFollow) {
   const json before = s().status();
   std::vector<double> target = before["pose"].get<std::vector<double>>();
-  target[0] += 0.03;  // x + 3 cm
-  target[2] += 0.02;  // z + 2 cm
-  target[3] += 0.02;  // roll + 0.02 rad
+  target[0] += 0.03;   // x + 3 cm
+  target[2] += 0.02;   // z + 2 cm
+  target[3] += 0.02;   // roll + 0.02 rad
   const json r = s().request({{"cmd", "move"}, {"pose", target}, {"duration", 1.0}});
   ASSERT_EQ(r["ok"], true) << r.dump();
   const auto id = r["target_id"].get<std::uint64_t>();
@@ -356,8 +352,7 @@ TEST_F(DaemonOnVcan, MoveReachesTheTargetAndTheDrivesFollow) {
       seconds(60));
   ASSERT_TRUE(st["target"]["reached"].get<bool>()) << st.dump() << "\n" << s().daemon->log();
   EXPECT_EQ(st["target"]["id"].get<std::uint64_t>(), id);
-  for (std::size_t i = 0; i < 6; ++i)
-    EXPECT_NEAR(st["pose"][i].get<double>(), target[i], 1e-4) << "axis " << i;
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(st["pose"][i].get<double>(), target[i], 1e-4) << "axis " << i;
   // The drives (in the other process, over vcan0) followed: actual within 1 mm of the command at rest.
   const json settled = s().wait_status(
       [](const json& t) {
@@ -369,12 +364,9 @@ TEST_F(DaemonOnVcan, MoveReachesTheTargetAndTheDrivesFollow) {
       },
       seconds(10));
   for (std::size_t i = 0; i < 6; ++i) {
-    EXPECT_NEAR(settled["legs"]["actual"][i].get<double>(), settled["legs"]["commanded"][i].get<double>(),
-                1e-3)
+    EXPECT_NEAR(settled["legs"]["actual"][i].get<double>(), settled["legs"]["commanded"][i].get<double>(), 1e-3)
         << "leg " << i;
-    EXPECT_GT(
-        std::abs(settled["legs"]["actual"][i].get<double>() - before["legs"]["actual"][i].get<double>()),
-        1e-3)
+    EXPECT_GT(std::abs(settled["legs"]["actual"][i].get<double>() - before["legs"]["actual"][i].get<double>()), 1e-3)
         << "leg " << i << " did not move";
   }
   EXPECT_FALSE(settled["fault"]["latched"].get<bool>()) << settled.dump();
@@ -422,8 +414,7 @@ TEST_F(DaemonOnVcan, FaultInOneDriveStopsAllLegsAndLatches) {
   const json before = s().status();
   ASSERT_EQ(before["power"], "enabled");
   s().drives->write_line("fault 2 2310");  // drive of leg 2 (node 3): overcurrent, EMCY 0x2310
-  const json st =
-      s().wait_status([](const json& t) { return t["fault"]["latched"].get<bool>(); }, seconds(20));
+  const json st = s().wait_status([](const json& t) { return t["fault"]["latched"].get<bool>(); }, seconds(20));
   ASSERT_TRUE(st["fault"]["latched"].get<bool>()) << st.dump();
   EXPECT_EQ(st["fault"]["reason"], "drive_fault");
   EXPECT_EQ(st["fault"]["drive"], 2);
@@ -478,8 +469,7 @@ TEST_F(DaemonOnVcan, SigtermStopsTheDaemonCleanly) {
 
 TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
   glob_t g{};
-  ASSERT_EQ(::glob((s().dir + "/candump-*.log").c_str(), 0, nullptr, &g), 0)
-      << "no candump -l file in " << s().dir;
+  ASSERT_EQ(::glob((s().dir + "/candump-*.log").c_str(), 0, nullptr, &g), 0) << "no candump -l file in " << s().dir;
   const std::string capture_path = g.gl_pathv[0];
   ::globfree(&g);
   const auto capture = can::read_candump_log(capture_path);
@@ -496,9 +486,8 @@ TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
   altered[altered.size() / 2][3] += 2;
   std::size_t unused = 0;
   EXPECT_NE(align(decoded.cycles, altered, unused), "") << "an altered recording still matched the capture";
-  std::cout << capture.size() << " frames captured, " << decoded.cycles.size() << " cycles; the "
-            << rec.rows.size() << " recorded rows match cycles " << offset << ".."
-            << offset + rec.rows.size() - 1 << "\n";
+  std::cout << capture.size() << " frames captured, " << decoded.cycles.size() << " cycles; the " << rec.rows.size()
+            << " recorded rows match cycles " << offset << ".." << offset + rec.rows.size() - 1 << "\n";
 
   // Replay the capture with canplayer (gaps over 1 s skipped) into a second candump; read it back.
   const std::string replay_dir = s().dir + "/replay";
@@ -516,9 +505,8 @@ TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
   ::globfree(&g);
   ASSERT_EQ(replayed.size(), capture.size()) << "frames lost in the replay";
   for (std::size_t i = 0; i < capture.size(); ++i) {
-    ASSERT_EQ(replayed[i].frame, capture[i].frame)
-        << "frame " << i << ": " << can::format_candump_line(replayed[i]) << " vs "
-        << can::format_candump_line(capture[i]);
+    ASSERT_EQ(replayed[i].frame, capture[i].frame) << "frame " << i << ": " << can::format_candump_line(replayed[i])
+                                                   << " vs " << can::format_candump_line(capture[i]);
   }
   const auto decoded_replay = decode_cycles(replayed);
   std::size_t replay_offset = 0;
