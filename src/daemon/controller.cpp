@@ -232,7 +232,7 @@ void Controller::check_overruns(const LoopTiming& timing) noexcept {
 }
 
 bool Controller::settled() const noexcept {
-  for (int i = 0; i < 6; ++i) {
+  for (std::size_t i = 0; i < kLegs; ++i) {
     // A leg whose TPDOs stopped has no actual position to judge: it follows its command unseen.
     if (feedback_.alarm[static_cast<std::size_t>(i)].fault == hal::LegFault::kFeedbackLate) continue;
     if (std::abs(command_.position[i] - feedback_.position[i]) > settings_.settle_tolerance) return false;

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "daemon/spsc_queue.hpp"
+#include "stewart/types.hpp"
 
 namespace stewart::daemon {
 
@@ -26,10 +27,11 @@ struct RecordSample {
   double s = 0, sdot = 0, sddot = 0, lambda_v = 1, kappa = 0;
   double v_bound = 0, a_minus = 0, a_plus = 0;  ///< V+ scaled, a-, a+ of the path [1/s, 1/s^2]
   std::array<double, 6> pose{};        ///< commanded [m, rad]
-  std::array<double, 6> legs{};        ///< commanded [m]
-  std::array<double, 6> velocities{};     ///< (l_k - l_k-1) / Ts of the commanded lengths [m/s]
-  std::array<double, 6> accelerations{};  ///< (l_k+1 - 2 l_k + l_k-1) / Ts^2 of the commanded lengths [m/s^2]
-  std::array<double, 6> actual{};      ///< drive feedback [m]
+  std::array<double, kLegs> legs{};    ///< commanded [m]
+  std::array<double, kLegs> velocities{};  ///< (l_k - l_k-1) / Ts of the commanded lengths [m/s]
+  std::array<double, kLegs>
+      accelerations{};                 ///< (l_k+1 - 2 l_k + l_k-1) / Ts^2 of the commanded lengths [m/s^2]
+  std::array<double, kLegs> actual{};  ///< drive feedback [m]
 };
 
 class Recorder {

@@ -107,9 +107,9 @@ struct Telemetry {
   std::array<hal::DriveState, kLegs> drives{};
   std::array<std::uint16_t, kLegs> error_codes{};
   std::uint64_t stale_cycles = 0;
-  std::array<std::uint64_t, 6> tx_errors{};    ///< frames to each drive the bus refused
-  std::array<std::uint64_t, 6> tpdo_missed{};  ///< cycles without a TPDO from each drive
-  std::array<double, 6> following_error{};     ///< |commanded - actual| per leg [m]
+  std::array<std::uint64_t, kLegs> tx_errors{};    ///< frames to each drive the bus refused
+  std::array<std::uint64_t, kLegs> tpdo_missed{};  ///< cycles without a TPDO from each drive
+  std::array<double, kLegs> following_error{};     ///< |commanded - actual| per leg [m]
   std::uint64_t sync_errors = 0;
   std::uint64_t emcy_warnings = 0;
   std::uint32_t overrun_run = 0;               ///< consecutive overrun cycles now

@@ -14,8 +14,8 @@ Vec3 on_circle(double radius, double angle) {
 }
 }  // namespace
 
-std::array<Vec3, 6> paired_base_joints(const PairedLayout& layout) {
-  std::array<Vec3, 6> joints;
+std::array<Vec3, kLegs> paired_base_joints(const PairedLayout& layout) {
+  std::array<Vec3, kLegs> joints;
   const double half = layout.base_short_side_angle / 2;
   for (int k = 0; k < 3; ++k) {
     const double centre = layout.base_first_pair_angle + k * kThird;
@@ -25,10 +25,10 @@ std::array<Vec3, 6> paired_base_joints(const PairedLayout& layout) {
   return joints;
 }
 
-std::array<Vec3, 6> paired_platform_joints(const PairedLayout& layout) {
+std::array<Vec3, kLegs> paired_platform_joints(const PairedLayout& layout) {
   // Platform pair k sits between base pairs k and k+1. Leg 2k goes to the + side of platform pair k-1,
   // leg 2k+1 to the - side of platform pair k.
-  std::array<Vec3, 6> joints;
+  std::array<Vec3, kLegs> joints;
   const double half = layout.platform_short_side_angle / 2;
   for (int k = 0; k < 3; ++k) {
     const double before = layout.platform_first_pair_angle + (k - 1) * kThird;

@@ -396,7 +396,8 @@ TEST(Daemon, InjectedDriveFaultLatchesAndStopsAllLegs) {
   const json legs_then = st["legs"]["actual"];
   std::this_thread::sleep_for(300ms);
   const json legs_now = status(c)["legs"]["actual"];
-  for (int i = 0; i < 6; ++i) EXPECT_NEAR(legs_now[i].get<double>(), legs_then[i].get<double>(), 1e-5) << i;
+  for (std::size_t i = 0; i < kLegs; ++i)
+    EXPECT_NEAR(legs_now[i].get<double>(), legs_then[i].get<double>(), 1e-5) << i;
 
   // Latched until reset: motion commands are refused with the reason.
   const json refused = c.request({{"cmd", "move"}, {"pose", pose(0, 0, 1.58, 0, 0, 0)}});
@@ -548,7 +549,7 @@ TEST(Daemon, FollowStreamsAboveTheLimitsKeepTheCommandedLegsWithinThem) {
   double worst_v = 0, worst_a = 0;
   int violations = 0;
   for (std::size_t k = 1; k < legs.size(); ++k) {
-    for (std::size_t i = 0; i < 6; ++i) {
+    for (std::size_t i = 0; i < kLegs; ++i) {
       const double v = std::abs(legs[k][i] - legs[k - 1][i]) / ts;
       worst_v = std::max(worst_v, v);
       if (v > 0.2 + 2 * length_resolution / ts) ++violations;

@@ -210,7 +210,7 @@ TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
     if (!following(k - 1) || !following(k) || !following(k + 1)) continue;
     ++judged;
     const bool stream_rows = streaming(k - 1) || streaming(k) || streaming(k + 1);
-    for (std::size_t i = 0; i < 6; ++i) {
+    for (std::size_t i = 0; i < kLegs; ++i) {
       const double v = std::abs(legs[k + 1][i] - legs[k][i]) / kTs;
       const double a = std::abs(legs[k + 1][i] - 2 * legs[k][i] + legs[k - 1][i]) / (kTs * kTs);
       worst_v = std::max(worst_v, v);
@@ -256,7 +256,7 @@ TEST(EngagePark, SequenceWithALostInputInTheMiddle) {
   std::size_t held = 0, longest = 0;
   for (std::size_t k = 1; k < times.size(); ++k) {
     bool same = power[k] == 2;  // enabled
-    for (std::size_t i = 0; i < 6 && same; ++i) same = legs[k][i] == legs[k - 1][i];
+    for (std::size_t i = 0; i < kLegs && same; ++i) same = legs[k][i] == legs[k - 1][i];
     held = same ? held + 1 : 0;
     if (times[k] < auto_park_from) longest = std::max(longest, held);
   }

@@ -33,7 +33,7 @@ TEST(Geometry, PairedLayoutOfThePaperRig) {
   const RigGeometry& g = test::paper_rig().geometry;
   const double base[6] = {-7.85, 7.85, 112.15, 127.85, -127.85, -112.15};
   const double plat[6] = {-53, 53, 67, 173, -173, -67};
-  for (int i = 0; i < 6; ++i) {
+  for (std::size_t i = 0; i < kLegs; ++i) {
     EXPECT_NEAR(angle_deg(g.base_joints[i]), base[i], 1e-9) << "leg " << i;
     EXPECT_NEAR(angle_deg(g.platform_joints[i]), plat[i], 1e-9) << "leg " << i;
     EXPECT_NEAR(g.base_joints[i].head<2>().norm(), 1.1, 1e-12);
@@ -48,7 +48,7 @@ TEST(Geometry, NeutralPoseIsMidStrokeAndLegsAreEqual) {
   LegVector l;
   kin().inverse(g.neutral_pose, l);
   const double mid = (g.limits.stroke_min + g.limits.stroke_max) / 2;  // 1.7625 m
-  for (int i = 0; i < 6; ++i) {
+  for (std::size_t i = 0; i < kLegs; ++i) {
     EXPECT_NEAR(l[i], mid, 1e-3) << "leg " << i;  // 1.76253 m
     EXPECT_NEAR(l[i], l[0], 1e-12);
   }

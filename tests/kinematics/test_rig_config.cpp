@@ -90,7 +90,7 @@ TEST(RigConfig, ExplicitJointsGiveTheSameRig) {
               "  platform_short_side_angle_deg: 14.0\n",
               joints);
   const RigConfig expl = load(text);
-  for (int i = 0; i < 6; ++i) {
+  for (std::size_t i = 0; i < kLegs; ++i) {
     EXPECT_EQ(expl.geometry.base_joints[i], paired.geometry.base_joints[i]);
     EXPECT_EQ(expl.geometry.platform_joints[i], paired.geometry.platform_joints[i]);
   }

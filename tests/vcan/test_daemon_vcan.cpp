@@ -134,7 +134,7 @@ class Child {
 };
 
 /// RPDO target positions [counts] of the six drives, one entry per SYNC.
-using CycleTargets = std::array<std::int32_t, 6>;
+using CycleTargets = std::array<std::int32_t, kLegs>;
 
 struct DecodedCapture {
   std::vector<CycleTargets> cycles;
@@ -154,7 +154,7 @@ DecodedCapture decode_cycles(const std::vector<can::CandumpRecord>& log) {
         ++count;
       }
     } else if (cob.kind == canopen::CobKind::kSync && r.frame.dlc == 0) {
-      if (seen == 0x3F && count == 6) {
+      if (seen == 0x3F && count == kLegs) {
         d.cycles.push_back(current);
       } else if (count != 0) {
         ++d.incomplete;
@@ -205,7 +205,7 @@ std::string align(const std::vector<CycleTargets>& capture, const std::vector<Cy
     std::size_t k = 0;
     for (; k < rows.size(); ++k) {
       bool same = true;
-      for (std::size_t i = 0; i < 6; ++i) same = same && std::abs(capture[o + k][i] - rows[k][i]) <= 1;
+      for (std::size_t i = 0; i < kLegs; ++i) same = same && std::abs(capture[o + k][i] - rows[k][i]) <= 1;
       if (!same) break;
     }
     if (k == rows.size()) {
@@ -288,7 +288,7 @@ bool all_drives(const json& st, const std::string& state) {
   for (const auto& d : st["drives"]) {
     if (d["state"] != state) return false;
   }
-  return st["drives"].size() == 6;
+  return st["drives"].size() == kLegs;
 }
 
 }  // namespace
@@ -356,14 +356,14 @@ TEST_F(DaemonOnVcan, MoveReachesTheTargetAndTheDrivesFollow) {
   // The drives (in the other process, over vcan0) followed: actual within 1 mm of the command at rest.
   const json settled = s().wait_status(
       [](const json& t) {
-        for (std::size_t i = 0; i < 6; ++i) {
+        for (std::size_t i = 0; i < kLegs; ++i) {
           if (std::abs(t["legs"]["commanded"][i].get<double>() - t["legs"]["actual"][i].get<double>()) > 1e-3)
             return false;
         }
         return true;
       },
       seconds(10));
-  for (std::size_t i = 0; i < 6; ++i) {
+  for (std::size_t i = 0; i < kLegs; ++i) {
     EXPECT_NEAR(settled["legs"]["actual"][i].get<double>(), settled["legs"]["commanded"][i].get<double>(), 1e-3)
         << "leg " << i;
     EXPECT_GT(std::abs(settled["legs"]["actual"][i].get<double>() - before["legs"]["actual"][i].get<double>()), 1e-3)
@@ -432,7 +432,7 @@ TEST_F(DaemonOnVcan, FaultInOneDriveStopsAllLegsAndLatches) {
   EXPECT_EQ(stopped["power"], "quick_stop");
   std::this_thread::sleep_for(milliseconds(500));
   const json later = s().status();
-  for (std::size_t i = 0; i < 6; ++i) {
+  for (std::size_t i = 0; i < kLegs; ++i) {
     EXPECT_NEAR(later["legs"]["actual"][i].get<double>(), stopped["legs"]["actual"][i].get<double>(), 1e-4)
         << "leg " << i << " still moves";
   }

@@ -118,12 +118,12 @@ RunResult run_platform(const RigModel& rig, const VelocityRegulation& regulation
   config.velocity_scaling = scaling;
   RunResult res;
   res.name = name;
-  std::array<ServoModel, 6> servo;
+  std::array<ServoModel, kLegs> servo;
   ForwardKinematics fk(rig.kinematics);
   Pose actual = start;
   LegVector l0;
   rig.kinematics.inverse(start, l0);
-  for (int i = 0; i < 6; ++i) servo[i].reset(l0[i]);
+  for (std::size_t i = 0; i < kLegs; ++i) servo[i].reset(l0[i]);
   std::ofstream csv = open_out(csv_path);
   tools::write_csv_header(csv);  // the planner's columns, then the drives' in a second file
   std::ofstream follow = open_out(csv_path.substr(0, csv_path.size() - 4) + "_servo.csv");
@@ -143,7 +143,7 @@ RunResult run_platform(const RigModel& rig, const VelocityRegulation& regulation
     res.min_lambda = std::min(res.min_lambda, out.lambda_v);
     // The drives follow the commanded lengths; FK of what they reach is the actual pose.
     LegVector la;
-    for (int i = 0; i < 6; ++i) {
+    for (std::size_t i = 0; i < kLegs; ++i) {
       servo[i].update(out.lengths[i], config.ts);
       la[i] = servo[i].state().position;
     }
@@ -157,7 +157,7 @@ RunResult run_platform(const RigModel& rig, const VelocityRegulation& regulation
       if (boundary) res.boundary.add(ep, ea);
     }
     follow << fmt::format("{:.3f}", out.time);
-    for (int i = 0; i < 6; ++i) follow << fmt::format(",{:.9g}", la[i]);
+    for (std::size_t i = 0; i < kLegs; ++i) follow << fmt::format(",{:.9g}", la[i]);
     for (int i = 0; i < 6; ++i) follow << fmt::format(",{:.9g}", i < 3 ? actual[i] : actual[i] / kDeg);
     follow << fmt::format(",{:.6g},{:.6g},{}\n", ep, ea, boundary ? 1 : 0);
     if (st == planner::Status::kFinished && k > 100) break;

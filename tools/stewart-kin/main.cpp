@@ -111,8 +111,8 @@ std::string fmt_pose(const Pose& x, bool radians) {
 
 void print_csv(const Result& r, bool radians) {
   std::string line = fmt_pose(r.pose, radians);
-  for (int i = 0; i < 6; ++i) line += fmt::format(",{:.6f}", r.lengths[i]);
-  for (int i = 0; i < 6; ++i) line += (r.stroke_mask >> i) & 1u ? ",1" : ",0";
+  for (std::size_t i = 0; i < kLegs; ++i) line += fmt::format(",{:.6f}", r.lengths[i]);
+  for (std::size_t i = 0; i < kLegs; ++i) line += (r.stroke_mask >> i) & 1u ? ",1" : ",0";
   line += fmt::format(",{:.4f},{},{:.4f},{},{},{},{:.3e}\n", r.kappa, to_string(r.level), r.lambda_v,
                       to_string(r.fk_status), fmt_pose(r.fk_pose, radians), r.fk_iterations, r.fk_error);
   std::fputs(line.c_str(), stdout);
@@ -129,7 +129,7 @@ void print_json(const Result& r, bool radians) {
   j["angle_unit"] = radians ? "rad" : "deg";
   j["lengths"] = std::vector<double>(r.lengths.data(), r.lengths.data() + 6);
   std::vector<bool> in;
-  for (int i = 0; i < 6; ++i) in.push_back((r.stroke_mask >> i) & 1u);
+  for (std::size_t i = 0; i < kLegs; ++i) in.push_back((r.stroke_mask >> i) & 1u);
   j["within_stroke"] = in;
   j["kappa"] = std::isfinite(r.kappa) ? nlohmann::json(r.kappa) : nlohmann::json(nullptr);
   j["level"] = to_string(r.level);

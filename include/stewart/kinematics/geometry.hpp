@@ -23,8 +23,8 @@ struct LegLimits {
 
 /// Joint positions and limits. Leg i runs from base joint A_i to platform joint B_i.
 struct RigGeometry {
-  std::array<Vec3, 6> base_joints;      ///< A_i in the base frame [m]
-  std::array<Vec3, 6> platform_joints;  ///< B_i in the platform frame [m]
+  std::array<Vec3, kLegs> base_joints;      ///< A_i in the base frame [m]
+  std::array<Vec3, kLegs> platform_joints;  ///< B_i in the platform frame [m]
   Pose neutral_pose = Pose::Zero();     ///< the home pose, near mid-stroke
   LegLimits limits;
 };
@@ -46,7 +46,7 @@ struct PairedLayout {
 ///   leg 2k+1 : base  c_k + s_b/2  ->  platform joint of the pair after, at its - side
 /// (for the paper's rig: base -7.85/7.85/112.15/127.85/232.15/247.85 deg to platform
 /// 307/53/67/173/187/293 deg). Legs 2k and 2k+1 are mirror images about the plane through c_k.
-std::array<Vec3, 6> paired_base_joints(const PairedLayout& layout);
-std::array<Vec3, 6> paired_platform_joints(const PairedLayout& layout);
+std::array<Vec3, kLegs> paired_base_joints(const PairedLayout& layout);
+std::array<Vec3, kLegs> paired_platform_joints(const PairedLayout& layout);
 
 }  // namespace stewart

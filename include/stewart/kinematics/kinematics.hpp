@@ -72,8 +72,8 @@ class Kinematics {
 
  private:
   RigGeometry geometry_;
-  std::array<Vec3, 6> base_axis_;      // neutral leg direction at the base joint (base frame)
-  std::array<Vec3, 6> platform_axis_;  // neutral leg direction at the platform joint (platform frame)
+  std::array<Vec3, kLegs> base_axis_;      // neutral leg direction at the base joint (base frame)
+  std::array<Vec3, kLegs> platform_axis_;  // neutral leg direction at the platform joint (platform frame)
 };
 
 }  // namespace stewart
