@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <string>
 
 #include "hal/canopen/bus_probe.hpp"
@@ -56,6 +57,26 @@ std::uint32_t factory_value(const sim::DriveObjectValues& o, std::uint16_t index
     default:
       return 0xFFFFFFFFu;
   }
+}
+
+/// The drive of `leg` confirms writes to `index` but keeps its own value (a parameter locked on it).
+void lock_object(CanopenRig& rig, std::size_t leg, std::uint16_t index) {
+  sim::DriveFaults f;
+  f.ignore_write_index = index;
+  rig.drives().set_faults(leg, f);
+}
+
+/// Powers the drives and runs configure(), which must refuse: the error it threw, or nothing (and a
+/// test failure) when it succeeded.
+std::optional<CanopenError> refused_configure(CanopenRig& rig) {
+  rig.power_on();
+  try {
+    rig.master().configure();
+  } catch (const CanopenError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "configure() succeeded";
+  return std::nullopt;
 }
 }  // namespace
 
@@ -113,25 +134,20 @@ TEST(DriveObjects, EveryObjectTheDriveDoesNotTakeRefusesTheStart) {
     if (w.index == object::kSoftwarePositionLimit && w.sub == 2) continue;  // sub 1 is refused first
     const std::uint32_t kept = factory_value(factory, w.index, w.sub);
     ASSERT_NE(kept, w.value) << w.name << ": the test needs a value the drive does not have already";
+    SCOPED_TRACE(w.name);
     CanopenRig rig(c);
-    sim::DriveFaults f;
-    f.ignore_write_index = w.index;
-    rig.drives().set_faults(2, f);
-    rig.power_on();
-    try {
-      rig.master().configure();
-      ADD_FAILURE() << w.name << ": configure() succeeded";
-    } catch (const CanopenError& e) {
-      EXPECT_EQ(e.failure().kind, FailureKind::kVerifyMismatch) << e.what();
-      EXPECT_EQ(e.failure().node, 3);
-      EXPECT_EQ(e.failure().index, w.index);
-      EXPECT_EQ(e.failure().sub, w.sub);
-      EXPECT_EQ(e.failure().code, w.value);
-      EXPECT_EQ(e.failure().detail, kept);
+    lock_object(rig, 2, w.index);
+    if (const auto e = refused_configure(rig)) {
+      EXPECT_EQ(e->failure().kind, FailureKind::kVerifyMismatch) << e->what();
+      EXPECT_EQ(e->failure().node, 3);
+      EXPECT_EQ(e->failure().index, w.index);
+      EXPECT_EQ(e->failure().sub, w.sub);
+      EXPECT_EQ(e->failure().code, w.value);
+      EXPECT_EQ(e->failure().detail, kept);
       const std::string expected = fmt::format("leg 2: node 3: 0x{:04X}:{:02X} read back {} after writing {}",
                                                w.index, w.sub, format_object_value(kept, w.size, w.is_signed),
                                                format_object_value(w.value, w.size, w.is_signed));
-      EXPECT_EQ(std::string(e.what()).substr(0, expected.size()), expected) << e.what();
+      EXPECT_EQ(std::string(e->what()).substr(0, expected.size()), expected) << e->what();
     }
     EXPECT_EQ(rig.master().drive(2).hal_state, hal::DriveState::kFault);
     EXPECT_THROW(rig.master().activate(), CanopenError);  // nothing is enabled after a refusal
@@ -143,17 +159,12 @@ TEST(DriveObjects, EveryObjectTheDriveDoesNotTakeRefusesTheStart) {
 TEST(DriveObjects, CommunicationObjectsAreVerifiedToo) {
   for (std::uint16_t index :
        {std::uint16_t{0x1017}, std::uint16_t{0x1016}, std::uint16_t{0x1006}, std::uint16_t{0x6060}}) {
+    SCOPED_TRACE(fmt::format("object 0x{:04X}", index));
     CanopenRig rig;
-    sim::DriveFaults f;
-    f.ignore_write_index = index;
-    rig.drives().set_faults(0, f);
-    rig.power_on();
-    try {
-      rig.master().configure();
-      ADD_FAILURE() << std::hex << index << ": configure() succeeded";
-    } catch (const CanopenError& e) {
-      EXPECT_EQ(e.failure().kind, FailureKind::kVerifyMismatch) << e.what();
-      EXPECT_EQ(e.failure().index, index) << e.what();
+    lock_object(rig, 0, index);
+    if (const auto e = refused_configure(rig)) {
+      EXPECT_EQ(e->failure().kind, FailureKind::kVerifyMismatch) << e->what();
+      EXPECT_EQ(e->failure().index, index) << e->what();
     }
   }
 }
@@ -189,46 +200,33 @@ TEST(DriveObjects, TypedSdoListsIncludingASegmentedStringAreWrittenAndReadBack) 
       EXPECT_EQ(o.vendor[3], leg == 4 ? 0xDEADBEEF : 0) << leg;
     }
   }
-  {
+  // An entry the drive keeps its own value of: refused with the leg, the node, the type, the entry's
+  // source and both values.
+  struct LockedEntry {
+    std::size_t leg;
+    std::uint16_t index;
+    const char* message;
+  };
+  for (const LockedEntry& locked :
+       {LockedEntry{1, 0x2000,
+                    "leg 1: node 2: 0x2000:00 (string from the sdo entry at rig.yaml:7) read back \"\" after "
+                    "writing \"hexapod leg, rig 1\", refusing to enable"},
+        LockedEntry{0, 0x2001,
+                    "leg 0: node 1: 0x2001:01 (i8 from the sdo entry at rig.yaml:7) read back 0 after "
+                    "writing -5, refusing to enable"}}) {
+    SCOPED_TRACE(fmt::format("leg {}, object 0x{:04X}", locked.leg, locked.index));
     CanopenRig rig(c);
-    sim::DriveFaults f;
-    f.ignore_write_index = 0x2000;
-    rig.drives().set_faults(1, f);
-    rig.power_on();
-    try {
-      rig.master().configure();
-      ADD_FAILURE() << "configure() succeeded";
-    } catch (const CanopenError& e) {
-      EXPECT_STREQ(e.what(),
-                   "leg 1: node 2: 0x2000:00 (string from the sdo entry at rig.yaml:7) read back \"\" after "
-                   "writing \"hexapod leg, rig 1\", refusing to enable");
-    }
-  }
-  {
-    CanopenRig rig(c);
-    sim::DriveFaults f;
-    f.ignore_write_index = 0x2001;
-    rig.drives().set_faults(0, f);
-    rig.power_on();
-    try {
-      rig.master().configure();
-      ADD_FAILURE() << "configure() succeeded";
-    } catch (const CanopenError& e) {
-      EXPECT_STREQ(e.what(),
-                   "leg 0: node 1: 0x2001:01 (i8 from the sdo entry at rig.yaml:7) read back 0 after "
-                   "writing -5, refusing to enable");
+    lock_object(rig, locked.leg, locked.index);
+    if (const auto e = refused_configure(rig)) {
+      EXPECT_STREQ(e->what(), locked.message);
     }
   }
   {  // an entry the drive does not have: the drive's abort, named
     c.sdo.push_back(entry(0x2002, 0, SdoType::kU8, {1}, "1"));
     CanopenRig rig(c);
-    rig.power_on();
-    try {
-      rig.master().configure();
-      ADD_FAILURE() << "configure() succeeded";
-    } catch (const CanopenError& e) {
-      EXPECT_EQ(e.failure().kind, FailureKind::kSdoAbort);
-      EXPECT_EQ(e.failure().code, 0x06020000u);
+    if (const auto e = refused_configure(rig)) {
+      EXPECT_EQ(e->failure().kind, FailureKind::kSdoAbort);
+      EXPECT_EQ(e->failure().code, 0x06020000u);
     }
   }
 }
@@ -238,16 +236,12 @@ TEST(Identity, ForeignDriveIsRefusedWithLegNodeAndValues) {
   c.identity.vendor_id = 0x00535457;
   c.identity.product_code = 0x00000403;  // the rig expects another product
   CanopenRig rig(c);
-  rig.power_on();
-  try {
-    rig.master().configure();
-    FAIL() << "configure() succeeded";
-  } catch (const CanopenError& e) {
-    EXPECT_EQ(e.failure().kind, FailureKind::kIdentityMismatch);
-    EXPECT_STREQ(e.what(),
-                 "leg 0: node 1: identity 0x1018:02 (product code) is 0x00000402, the config expects "
-                 "0x00000403: not the drive this rig is configured for, refusing to start");
-  }
+  const auto e = refused_configure(rig);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->failure().kind, FailureKind::kIdentityMismatch);
+  EXPECT_STREQ(e->what(),
+               "leg 0: node 1: identity 0x1018:02 (product code) is 0x00000402, the config expects "
+               "0x00000403: not the drive this rig is configured for, refusing to start");
   // nothing was written to it: its heartbeat producer is still at the factory value
   EXPECT_EQ(rig.drives().snapshot(0).objects.abort_connection, 1);
   EXPECT_THROW(rig.master().activate(), CanopenError);
@@ -267,17 +261,13 @@ TEST(Identity, SwappedNodeIdsAreCaughtByTheSerialNumbers) {
   CanopenConfig swapped = c;  // the drives of legs 1 and 4 carry each other's node id
   std::swap(swapped.drives[1].node_id, swapped.drives[4].node_id);
   CanopenRig rig(c, swapped);
-  rig.power_on();
-  try {
-    rig.master().configure();
-    FAIL() << "configure() succeeded";
-  } catch (const CanopenError& e) {
-    EXPECT_EQ(e.failure().kind, FailureKind::kIdentityMismatch);
-    EXPECT_STREQ(e.what(),
-                 "leg 1: node 2: identity 0x1018:04 (serial number) is 0x00005004, the config expects "
-                 "0x00005001: another leg's drive answers on this node id (swapped node ids?), refusing to "
-                 "start");
-  }
+  const auto e = refused_configure(rig);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->failure().kind, FailureKind::kIdentityMismatch);
+  EXPECT_STREQ(e->what(),
+               "leg 1: node 2: identity 0x1018:04 (serial number) is 0x00005004, the config expects "
+               "0x00005001: another leg's drive answers on this node id (swapped node ids?), refusing to "
+               "start");
 }
 
 TEST(BusProbe, ReadsIdentityAndStateWithoutWritingAndNamesEveryMismatch) {
