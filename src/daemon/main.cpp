@@ -99,7 +99,7 @@ planner::PreparedMove prepare_sequence_move(const planner::Planner& planner, con
 
 /// Absolute encoders: the lengths read at configuration must give a plausible pose before anything is
 /// enabled (else the daemon refuses to start). Incremental encoders: enable waits for home-drives.
-bool check_position_reference(const DeploymentConfig& config, const RigModel& model,
+bool check_position_reference(const DeploymentConfig& config, const DeploymentModel& model,
                               const hal::MasterHal& hal) {
   if (config.canopen.reference.encoder == canopen::EncoderKind::kIncremental) {
     spdlog::warn("position reference: incremental encoders, not homed: enable and motion are refused until "
@@ -122,7 +122,7 @@ bool check_position_reference(const DeploymentConfig& config, const RigModel& mo
   return true;
 }
 
-int run(const DeploymentConfig& config, RigModel& model) {
+int run(const DeploymentConfig& config, DeploymentModel& model) {
   // Signals are taken synchronously by the main thread; every thread started below inherits the mask.
   sigset_t signals;
   sigemptyset(&signals);
@@ -379,7 +379,7 @@ int main(int argc, char** argv) {
   setup_logging(log_level.empty() ? config.daemon.log_level : log_level);
   try {
     spdlog::info("stewartd {}: config {}, rig {}", STEWARTD_VERSION, config.file, config.rig_file);
-    RigModel model(config);
+    DeploymentModel model(config);
     if (check_config) {
       std::fputs(check_config_report(config, model).c_str(), stdout);
       std::puts("configuration OK");

@@ -396,7 +396,8 @@ TEST(Daemon, InjectedDriveFaultLatchesAndStopsAllLegs) {
   const json legs_then = st["legs"]["actual"];
   std::this_thread::sleep_for(300ms);
   const json legs_now = status(c)["legs"]["actual"];
-  for (int i = 0; i < 6; ++i) EXPECT_NEAR(legs_now[i].get<double>(), legs_then[i].get<double>(), 1e-5) << i;
+  for (std::size_t i = 0; i < kLegs; ++i)
+    EXPECT_NEAR(legs_now[i].get<double>(), legs_then[i].get<double>(), 1e-5) << i;
 
   // Latched until reset: motion commands are refused with the reason.
   const json refused = c.request({{"cmd", "move"}, {"pose", pose(0, 0, 1.58, 0, 0, 0)}});
@@ -488,33 +489,21 @@ TEST(Daemon, SigtermStopsOnThePathDisablesAndExitsZero) {
   EXPECT_NE(::stat(d.socket().c_str(), &info), 0) << "socket file left behind";
 
   // The recording ends at rest with the drives disabled, and every row kept the leg limits.
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream hs(line);
-  for (std::string f; std::getline(hs, f, ',');) header.push_back(f);
-  const auto col = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  std::vector<double> row, last;
-  std::size_t rows = 0;
-  while (std::getline(in, line)) {
-    row.clear();
-    std::stringstream ls(line);
-    for (std::string f; std::getline(ls, f, ',');) row.push_back(std::stod(f));
-    ASSERT_EQ(row.size(), header.size());
-    for (int i = 0; i < 6; ++i) {
-      ASSERT_LE(std::abs(row[col("ldot" + std::to_string(i))]), 0.2 * (1 + 1e-6)) << "row " << rows;
-      ASSERT_LE(std::abs(row[col("lddot" + std::to_string(i))]), 0.6 * (1 + 1e-6)) << "row " << rows;
+  const Recording rec = read_recording(csv);
+  ASSERT_GT(rec.rows.size(), 100u);
+  const auto ldot = rec.legs("ldot"), lddot = rec.legs("lddot");
+  ASSERT_EQ(ldot.size(), rec.rows.size());
+  ASSERT_EQ(lddot.size(), rec.rows.size());
+  for (std::size_t k = 0; k < rec.rows.size(); ++k) {
+    for (std::size_t i = 0; i < kLegs; ++i) {
+      ASSERT_LE(std::abs(ldot[k][i]), 0.2 * (1 + 1e-6)) << "row " << k;
+      ASSERT_LE(std::abs(lddot[k][i]), 0.6 * (1 + 1e-6)) << "row " << k;
     }
-    last = row;
-    ++rows;
   }
-  ASSERT_GT(rows, 100u);
-  EXPECT_EQ(last[col("sdot")], 0.0);
-  EXPECT_EQ(last[col("power")], 0.0);  // disabled
-  EXPECT_LT(last[col("s")], 1.0);      // stopped on the path before the end of the 3 s move
+  const std::vector<double>& last = rec.rows.back();
+  EXPECT_EQ(last[rec.col("sdot")], 0.0);
+  EXPECT_EQ(last[rec.col("power")], 0.0);  // disabled
+  EXPECT_LT(last[rec.col("s")], 1.0);      // stopped on the path before the end of the 3 s move
   ::unlink(csv.c_str());
 }
 
@@ -553,32 +542,14 @@ TEST(Daemon, FollowStreamsAboveTheLimitsKeepTheCommandedLegsWithinThem) {
   ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "stop"}}).value("ok", false));
   EXPECT_EQ(st["fault"]["latched"], false);
 
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  std::stringstream hs(line);
-  for (std::string f; std::getline(hs, f, ',');) header.push_back(f);
-  const auto col = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
-  };
-  std::vector<std::array<double, 6>> legs;
-  while (std::getline(in, line)) {
-    std::vector<double> row;
-    std::stringstream ls(line);
-    for (std::string f; std::getline(ls, f, ',');) row.push_back(std::stod(f));
-    ASSERT_EQ(row.size(), header.size());
-    std::array<double, 6> l{};
-    for (int i = 0; i < 6; ++i) l[static_cast<std::size_t>(i)] = row[col("l" + std::to_string(i))];
-    legs.push_back(l);
-  }
+  const auto legs = read_recording(csv).legs("l");
   ASSERT_GT(legs.size(), 1000u);
   EXPECT_EQ(status(c)["recorder"]["dropped_rows"], 0);
   const double ts = 0.002, length_resolution = 1e-13;  // round-off of a ~2 m length (recorded exactly)
   double worst_v = 0, worst_a = 0;
   int violations = 0;
   for (std::size_t k = 1; k < legs.size(); ++k) {
-    for (std::size_t i = 0; i < 6; ++i) {
+    for (std::size_t i = 0; i < kLegs; ++i) {
       const double v = std::abs(legs[k][i] - legs[k - 1][i]) / ts;
       worst_v = std::max(worst_v, v);
       if (v > 0.2 + 2 * length_resolution / ts) ++violations;

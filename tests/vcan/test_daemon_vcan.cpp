@@ -36,6 +36,7 @@
 #include "hal/canopen/canopen_config.hpp"
 #include "hal/canopen/cob_id.hpp"
 #include "hal/canopen/pdo.hpp"
+#include "recording.hpp"
 #include "stewart/config/config_node.hpp"
 
 using namespace stewart;
@@ -43,6 +44,8 @@ using nlohmann::json;
 using std::chrono::milliseconds;
 using std::chrono::seconds;
 using Clock = std::chrono::steady_clock;
+using test::read_recording;
+using test::Recording;
 
 namespace {
 
@@ -131,7 +134,7 @@ class Child {
 };
 
 /// RPDO target positions [counts] of the six drives, one entry per SYNC.
-using CycleTargets = std::array<std::int32_t, 6>;
+using CycleTargets = std::array<std::int32_t, kLegs>;
 
 struct DecodedCapture {
   std::vector<CycleTargets> cycles;
@@ -151,7 +154,7 @@ DecodedCapture decode_cycles(const std::vector<can::CandumpRecord>& log) {
         ++count;
       }
     } else if (cob.kind == canopen::CobKind::kSync && r.frame.dlc == 0) {
-      if (seen == 0x3F && count == 6) {
+      if (seen == 0x3F && count == kLegs) {
         d.cycles.push_back(current);
       } else if (count != 0) {
         ++d.incomplete;
@@ -164,42 +167,26 @@ DecodedCapture decode_cycles(const std::vector<can::CandumpRecord>& log) {
 
 /// The leg commands the daemon recorded (every row: while not following, the daemon commands the actual
 /// position, as the master does), converted to counts.
-struct Recording {
+struct RecordedCounts {
   std::vector<CycleTargets> rows;
   std::size_t enabled = 0;  ///< rows recorded with power "enabled"
-  bool moved = false;  ///< some rows differ from the first one (the session did move)
+  bool moved = false;       ///< some rows differ from the first one (the session did move)
 };
 
-Recording read_recording(const std::string& path, const canopen::CanopenConfig& config) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read the recording " + path);
-  std::string line;
-  std::getline(in, line);
-  std::vector<std::string> header;
-  {
-    std::stringstream h(line);
-    for (std::string c; std::getline(h, c, ',');) header.push_back(c);
+RecordedCounts recorded_counts(const std::string& path, const canopen::CanopenConfig& config) {
+  const Recording recording = read_recording(path);
+  const std::vector<double> power = recording.column("power");
+  const auto legs = recording.legs("l");
+  if (power.size() != recording.rows.size() || legs.size() != recording.rows.size()) {
+    throw std::runtime_error(path + ": no power or leg length columns");
   }
-  auto column = [&](const std::string& name) {
-    for (std::size_t i = 0; i < header.size(); ++i) {
-      if (header[i] == name) return i;
-    }
-    throw std::runtime_error(path + ": no column " + name);
-  };
-  const std::size_t power = column("power");
-  std::array<std::size_t, 6> legs{};
-  for (int i = 0; i < 6; ++i) legs[static_cast<std::size_t>(i)] = column("l" + std::to_string(i));
-  Recording rec;
-  while (std::getline(in, line)) {
-    std::vector<std::string> f;
-    std::stringstream s(line);
-    for (std::string c; std::getline(s, c, ',');) f.push_back(c);
-    if (f.size() != header.size()) throw std::runtime_error(path + ": short row '" + line + "'");
-    if (std::stoi(f[power]) == 2) ++rec.enabled;  // PowerState::kEnabled
+  RecordedCounts rec;
+  for (std::size_t k = 0; k < legs.size(); ++k) {
+    if (power[k] == 2) ++rec.enabled;  // PowerState::kEnabled
     CycleTargets t{};
-    for (std::size_t i = 0; i < 6; ++i) {
-      if (!config.drives[i].units.to_counts(std::stod(f[legs[i]]), t[i])) {
-        throw std::runtime_error(path + ": leg length out of range in '" + line + "'");
+    for (std::size_t i = 0; i < kLegs; ++i) {
+      if (!config.drives[i].units.to_counts(legs[k][i], t[i])) {
+        throw std::runtime_error(path + ": leg length out of range in row " + std::to_string(k + 1));
       }
     }
     if (!rec.rows.empty() && t != rec.rows.front()) rec.moved = true;
@@ -218,7 +205,7 @@ std::string align(const std::vector<CycleTargets>& capture, const std::vector<Cy
     std::size_t k = 0;
     for (; k < rows.size(); ++k) {
       bool same = true;
-      for (std::size_t i = 0; i < 6; ++i) same = same && std::abs(capture[o + k][i] - rows[k][i]) <= 1;
+      for (std::size_t i = 0; i < kLegs; ++i) same = same && std::abs(capture[o + k][i] - rows[k][i]) <= 1;
       if (!same) break;
     }
     if (k == rows.size()) {
@@ -301,7 +288,7 @@ bool all_drives(const json& st, const std::string& state) {
   for (const auto& d : st["drives"]) {
     if (d["state"] != state) return false;
   }
-  return st["drives"].size() == 6;
+  return st["drives"].size() == kLegs;
 }
 
 }  // namespace
@@ -369,14 +356,14 @@ TEST_F(DaemonOnVcan, MoveReachesTheTargetAndTheDrivesFollow) {
   // The drives (in the other process, over vcan0) followed: actual within 1 mm of the command at rest.
   const json settled = s().wait_status(
       [](const json& t) {
-        for (std::size_t i = 0; i < 6; ++i) {
+        for (std::size_t i = 0; i < kLegs; ++i) {
           if (std::abs(t["legs"]["commanded"][i].get<double>() - t["legs"]["actual"][i].get<double>()) > 1e-3)
             return false;
         }
         return true;
       },
       seconds(10));
-  for (std::size_t i = 0; i < 6; ++i) {
+  for (std::size_t i = 0; i < kLegs; ++i) {
     EXPECT_NEAR(settled["legs"]["actual"][i].get<double>(), settled["legs"]["commanded"][i].get<double>(), 1e-3)
         << "leg " << i;
     EXPECT_GT(std::abs(settled["legs"]["actual"][i].get<double>() - before["legs"]["actual"][i].get<double>()), 1e-3)
@@ -445,7 +432,7 @@ TEST_F(DaemonOnVcan, FaultInOneDriveStopsAllLegsAndLatches) {
   EXPECT_EQ(stopped["power"], "quick_stop");
   std::this_thread::sleep_for(milliseconds(500));
   const json later = s().status();
-  for (std::size_t i = 0; i < 6; ++i) {
+  for (std::size_t i = 0; i < kLegs; ++i) {
     EXPECT_NEAR(later["legs"]["actual"][i].get<double>(), stopped["legs"]["actual"][i].get<double>(), 1e-4)
         << "leg " << i << " still moves";
   }
@@ -488,7 +475,7 @@ TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
   const auto capture = can::read_candump_log(capture_path);
   const auto decoded = decode_cycles(capture);
   EXPECT_EQ(decoded.incomplete, 0u) << "cycles with a lost RPDO in " << capture_path;
-  const Recording rec = read_recording(s().recording, load_canopen());
+  const RecordedCounts rec = recorded_counts(s().recording, load_canopen());
   EXPECT_GT(rec.enabled, 500u) << "rows recorded while enabled";
   EXPECT_TRUE(rec.moved) << "the recording never moved";
   std::size_t offset = 0;
