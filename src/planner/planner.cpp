@@ -368,7 +368,8 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
   if (!moving) {
     probe_.set_line(x0, target);
     found = first_outside_stroke(probe_, 0.0, 1.0, stroke_checks, l) < 0;
-    if (found) spare_profile()->build(probe_, *kin_, 0.0, 1.0, config_.braking_margin, profile_nodes, limit_scale);
+    if (found)
+      spare_profile()->build(probe_, *kin_, 0.0, 1.0, config_.braking_margin, profile_nodes, limit_scale);
   } else {
     // Blend: cubic Hermite from the current pose along the current pose velocity, ending on the target
     // along the chord; sdot is chosen so that P'(0) sdot is the current pose velocity (pose and leg
@@ -379,9 +380,13 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
     // candidate. If no candidate is regular and inside the stroke, the target waits for a stop.
     const LegVector ldot = cur_.dT * state_.sdot;
     const double leg_stop = ldot.cwiseAbs2().maxCoeff() / (2.0 * lim.acceleration);
-    const double base = std::max({weighted_norm(chord, angle_radius_), 2.0 * leg_stop, kMinBlendTangent});
-    for (double factor : {1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 9.0}) {
-      const double u = speed / (factor * base);
+    // The first candidate has the chord's length: when the platform already moves along the chord this
+    // blend is the straight line to the target (a longer start tangent would bulge past the target,
+    // and the path speed would carry the platform there).
+    const double chord_length = std::max(weighted_norm(chord, angle_radius_), kMinBlendTangent);
+    const double base = std::max({chord_length, 2.0 * leg_stop});
+    for (double factor : {0.0, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 9.0}) {
+      const double u = speed / (factor == 0.0 ? chord_length : factor * base);
       probe_.set_hermite(x0, xd0 / u, target, chord);
       PathPoint p0;
       probe_.eval(0.0, p0);
@@ -447,7 +452,9 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
 void Planner::adopt_move(const PreparedMove& move) noexcept {
   const MoveRequest& req = move.request();
   const bool moving = state_.sdot > 0;
-  if (adopt_target(req.pose, req.duration, req.id, req.limit_scale, config_.path_check_samples, kMoveProfileNodes)) return;
+  if (adopt_target(req.pose, req.duration, req.id, req.limit_scale, config_.path_check_samples,
+                   kMoveProfileNodes))
+    return;
   if (moving) {
     // No blend is both inside the stroke and regular: stop on the current path, then go from rest.
     ++counters_.deferred_moves;
@@ -458,6 +465,29 @@ void Planner::adopt_move(const PreparedMove& move) noexcept {
     ++counters_.rejected_moves;
     rejected_this_cycle_ = true;
   }
+}
+
+bool Planner::heads_away_from_target() const noexcept {
+  const Vec6 to_target = move_.pose - cur_.p.pose;
+  const Vec6& d = cur_.p.d1;
+  const double w2 = angle_radius_ * angle_radius_;
+  return d.head<3>().dot(to_target.head<3>()) + w2 * d.tail<3>().dot(to_target.tail<3>()) < 0.0;
+}
+
+bool Planner::must_brake_for_target() const noexcept {
+  const double sdot = state_.sdot;
+  if (!(sdot > 0)) return false;
+  const Vec6 v = cur_.p.d1 * sdot;  // pose velocity
+  const Vec6 to_target = move_.pose - cur_.p.pose;
+  const double w2 = angle_radius_ * angle_radius_;
+  const double speed2 = v.head<3>().squaredNorm() + w2 * v.tail<3>().squaredNorm();
+  // |v| times the distance to the target along v (below zero: moving away from it)
+  const double along = v.head<3>().dot(to_target.head<3>()) + w2 * v.tail<3>().dot(to_target.tail<3>());
+  if (along < 0) return true;
+  // Braking on a line, the legs slow at most at their acceleration limit: the stop takes
+  // max |ldot| / a_max and travels half of that at |v|; one more period for the cycle it starts in.
+  const double t_stop = (cur_.dT * sdot).cwiseAbs().maxCoeff() / planning_limits().acceleration;
+  return speed2 * (0.5 * t_stop + config_.ts) >= along;
 }
 
 void Planner::adopt_follow_target() noexcept {
@@ -561,6 +591,13 @@ void Planner::adopt_handed_over() noexcept {
     follow_ = {};  // a move ends a follow stream
     adopt_move(move);
   }
+  if (follow_.active && !follow_.pending.valid() && mode_ == Mode::kMove && state_.sdot == 0.0 &&
+      state_.s < path_.s_end() && heads_away_from_target()) {
+    // Braked to rest on the way out of a blend (heading away from the target, see path_acceleration):
+    // head for the target again, on a line from here.
+    follow_.pending.sample_.pose = move_.pose;
+    follow_.pending.valid_ = true;
+  }
   if (follow_.active && follow_.pending.valid() && mode_ != Mode::kStopping) adopt_follow_target();
   if (follow_.active && !follow_.ending && time_ - follow_.last_arrival > config_.follow_end_after) {
     stream_end_requested_ = true;  // silence: the follow stream ends at its last target
@@ -632,7 +669,13 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
                                                  .infeasible_acceleration = lv});
     a = f.sddot;
     c.converted = f.converted;
-  } else if (mode_ == Mode::kStopping) {
+  }
+  // Follow mode: while the platform moves away from its target, or towards it faster than it can stop
+  // short of it, brake as hard as the bounds allow. A blend that starts along the current velocity
+  // bulges past the target; time-optimal along it would speed up on the way out to its turn, and with a
+  // new sample every few cycles the next blend starts before the turn along the faster velocity: the
+  // platform would wind up away from the samples.
+  if (mode_ == Mode::kStopping || (mode_ == Mode::kMove && follow_.active && must_brake_for_target())) {
     // Brake as hard as the bounds allow, never reversing.
     a = std::max(b.feasible() ? std::clamp(-sdot / ts, b.a_minus, b.a_plus) : lv, -sdot / ts);
   }
@@ -885,7 +928,8 @@ Status Planner::advance(const Cycle& c) noexcept {
   // At rest: zero speed and a last step small enough that holding still is within the limits.
   const double last_step = (cur_.T - l_prev_).cwiseAbs().maxCoeff();
   const LegLimits lim = planning_limits();
-  const bool still = state_.sdot == 0.0 && last_step <= lim.acceleration * config_.ts * config_.ts * (1.0 - kGuardMargin);
+  const bool still =
+      state_.sdot == 0.0 && last_step <= lim.acceleration * config_.ts * config_.ts * (1.0 - kGuardMargin);
   const bool arrived = state_.s == s_end && still;
   if (mode_ == Mode::kMove && arrived && c.ref.o >= s_end) {
     mode_ = Mode::kFinished;

@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
+#include <numbers>
 #include <random>
 #include <vector>
 
@@ -224,6 +226,56 @@ TEST(PlannerLimits, RetargetChainsStayWithinTheLimits) {
     EXPECT_EQ(out.status, Status::kFinished);
     EXPECT_GT(submitted, 30);
     EXPECT_GT(p.counters().retargets, 20u);
+  }
+}
+
+// Follow mode heads for the newest sample as fast as the limits allow and never beyond it: a heave of
+// +-3 cm sampled at 200 and 1000 Hz must keep the commanded pose within the envelope of the samples (a
+// blend that lets the platform accelerate away from its target at every new sample winds up: it
+// measured +25 cm of heave for +-3 cm asked).
+TEST(PlannerLimits, FollowHeaveStaysWithinTheSampleEnvelope) {
+  const auto& rig = planner_rig();
+  for (const double rate : {200.0, 1000.0}) {
+    for (const double hz : {0.5, 1.0, 2.0}) {
+      Planner p = make_planner(StreamMode::kFollow);
+      ASSERT_TRUE(p.reset(neutral()));
+      test::MotionChecker check(p);
+      const double amp = 0.03;  // [m]
+      const double z0 = neutral()[2];
+      const double seconds = 4.0;
+      std::string first;
+      double z_min = z0, z_max = z0, worst_out = 0;
+      PlannerOutput out;
+      int next = 0;
+      const int samples = static_cast<int>(seconds * rate);
+      for (int k = 0; k < 20000; ++k) {
+        const double now = k * rig.config.ts;
+        for (; next <= samples && next / rate <= now + 1e-9; ++next) {
+          const double t = next / rate;
+          Pose x = neutral();
+          x[2] += amp * std::sin(2.0 * std::numbers::pi * hz * t);
+          const auto c = p.validate_sample({t, x}, StreamMode::kFollow);
+          ASSERT_TRUE(c.ok()) << c.reason;
+          ASSERT_EQ(p.push_sample(c.value), SampleResult::kAccepted);
+          z_min = std::min(z_min, x[2]);
+          z_max = std::max(z_max, x[2]);
+        }
+        if (next > samples) p.end_stream();
+        p.step(out);
+        const std::string why = check.add(out);
+        if (!why.empty() && first.empty()) first = "row " + std::to_string(k) + ": " + why;
+        worst_out = std::max({worst_out, out.pose[2] - z_max, z_min - out.pose[2]});
+        if (out.status == Status::kFinished) break;
+      }
+      std::printf("follow heave %.1f Hz, samples at %.0f Hz: %.2e m outside the envelope at worst\n", hz,
+                  rate, worst_out);
+      EXPECT_EQ(first, "") << rate << " Hz samples, " << hz << " Hz heave";
+      EXPECT_EQ(out.status, Status::kFinished) << rate << " Hz samples, " << hz << " Hz heave";
+      EXPECT_LT(worst_out, 1e-4) << rate << " Hz samples, " << hz
+                                 << " Hz heave: the commanded heave left the "
+                                 << "envelope of the samples [" << z_min - z0 << ", " << z_max - z0
+                                 << "] m by " << worst_out << " m";
+    }
   }
 }
 

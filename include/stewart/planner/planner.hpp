@@ -332,14 +332,19 @@ class Planner {
   LegLimits planning_limits() const noexcept { return scaled_limits(limit_scale_); }
   /// A line (at rest) or a blend (moving) to `target`, planned with the leg limits times limit_scale;
   /// false when none stays in the stroke and starts regular. Builds the braking profile.
-  bool adopt_target(const Pose& target, double duration, std::uint64_t id, double limit_scale, int stroke_checks,
-                    int profile_nodes) noexcept;
+  bool adopt_target(const Pose& target, double duration, std::uint64_t id, double limit_scale,
+                    int stroke_checks, int profile_nodes) noexcept;
   void adopt_move(const PreparedMove& move) noexcept;
   BrakingProfile& profile() noexcept { return profiles_[static_cast<std::size_t>(active_profile_)]; }
   BrakingProfile* spare_profile() noexcept {
     return &profiles_[static_cast<std::size_t>(active_profile_ ^ 1)];
   }
   void adopt_follow_target() noexcept;
+  /// The current path at s points away from the move's target (weighted dot product below zero).
+  bool heads_away_from_target() const noexcept;
+  /// Follow mode: the pose velocity points away from the target, or braking on a line at the leg
+  /// acceleration limit from it would not stop short of the target's projection on it.
+  bool must_brake_for_target() const noexcept;
   void remember_sample(const Pose& pose, double time) noexcept;
   SampleResult refuse(SampleResult why) noexcept;
   Reference stream_reference() noexcept;
