@@ -203,13 +203,15 @@ void Planner::evaluate(double s, Eval& e) const noexcept {
   kin_->path_derivatives(e.p.pose, e.p.d1, e.p.d2, e.T, e.dT, e.ddT);
 }
 
-int Planner::first_outside_stroke(const LocalPath& path, double a, double b, int n,
-                                  LegVector& l) const noexcept {
+int Planner::first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l,
+                                  double margin) const noexcept {
+  const LegLimits& lim = kin_->limits();
   PathPoint p;
   for (int i = 0; i <= n; ++i) {
     path.eval(a + (b - a) * i / n, p);
     kin_->inverse(p.pose, l);
     if (!finite(l) || !kin_->within_stroke(l) || !kin_->within_joint_limits(p.pose)) return i;
+    if (i > 0 && (l.minCoeff() < lim.stroke_min + margin || l.maxCoeff() > lim.stroke_max - margin)) return i;
   }
   return -1;
 }
@@ -395,7 +397,10 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
       const PathBounds b = compute_bounds(dT, ddT, u, lim.velocity, lim.acceleration);
       if (!(b.a_minus <= 0 && b.a_plus >= 0 && u <= planned_speed_bound(b) * (1 + kRegularStartSlack)))
         continue;
-      if (first_outside_stroke(probe_, 0.0, 1.0, stroke_checks, l) >= 0) continue;
+      // (kept half the target's stroke margin inside the stroke: a blend bulges between its check points)
+      if (first_outside_stroke(probe_, 0.0, 1.0, stroke_checks, l,
+                               kBlendStrokeMargin * config_.stroke_margin) >= 0)
+        continue;
       // The target must be reachable at rest from this speed (a longer start tangent gives more room).
       spare_profile()->build(probe_, *kin_, 0.0, 1.0, config_.braking_margin, profile_nodes, limit_scale);
       if (u > spare_profile()->limit(0.0)) continue;

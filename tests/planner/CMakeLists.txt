@@ -13,14 +13,7 @@ add_executable(test_planner_property test_planner_property.cpp planner_fixture.c
 target_compile_definitions(test_planner_property PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 target_link_libraries(test_planner_property PRIVATE stewart::core stewart::test_support stewart::warnings)
 stewart_add_property_test(test_planner_property 10000)
-# Quarantined (label known_failure, left out of tools/run-tests.sh): the random-stream half finds a follow
-# stream flagged infeasible where the checker finds an admissible next length (seed 20261213, case 1809 at
-# --count=10000). Reproduce: build/tests/planner/test_planner_property --count=10000 --seed=20261213
-#   --gtest_filter='*RandomStreams*'. The move-chain half runs in the suite.
-set_tests_properties(test_planner_property PROPERTIES TIMEOUT 1200 ENVIRONMENT "GTEST_FILTER=*RandomMoveChains*")
-add_test(NAME test_planner_property_streams COMMAND test_planner_property --count=10000 --seed=20261213
-  --gtest_filter=*RandomStreams*)
-set_tests_properties(test_planner_property_streams PROPERTIES LABELS "property;known_failure" TIMEOUT 1200)
+set_tests_properties(test_planner_property PROPERTIES TIMEOUT 1200)
 
 # stewart-plan on its example target files: runs, and reports no limit violations.
 foreach(example moves.yaml stream.csv)

@@ -10,13 +10,17 @@ namespace stewart::test {
 
 namespace {
 
-// Worst excess over the limits of the step l0 -> l1 -> l2, in units of the limits (0 = within both).
-double excess(const LegVector& l2, const LegVector& l1, const LegVector& l0, double v_lim, double a_lim,
+// Worst excess over the limits of the step l0 -> l1 -> l2, in units of the limits (0 = within the
+// velocity and acceleration limits and the stroke: a next length outside the stroke is no way out).
+double excess(const LegVector& l2, const LegVector& l1, const LegVector& l0, const LegLimits& lim,
               double ts) {
   const double v = (l2 - l1).cwiseAbs().maxCoeff() / ts;
   const double a = (l2 - 2.0 * l1 + l0).cwiseAbs().maxCoeff() / (ts * ts);
   const double v_tol = 2.0 * kLengthRoundOff / ts, a_tol = 4.0 * kLengthRoundOff / (ts * ts);
-  return std::max({0.0, (v - v_lim - v_tol) / v_lim, (a - a_lim - a_tol) / a_lim});
+  const double stroke =
+      std::max(l2.maxCoeff() - lim.stroke_max, lim.stroke_min - l2.minCoeff()) - kLengthRoundOff;
+  return std::max({0.0, (v - lim.velocity - v_tol) / lim.velocity,
+                   (a - lim.acceleration - a_tol) / lim.acceleration, stroke / (lim.velocity * ts)});
 }
 
 }  // namespace
@@ -33,7 +37,7 @@ bool MotionChecker::next_length_exists(double s, double s_end, const LegVector& 
     path.eval(x, pt);
     kin.path_derivatives(pt.pose, pt.d1, pt.d2, T, dT, ddT);
     if (slope != nullptr) *slope = dT.cwiseAbs().maxCoeff();
-    return excess(T, l1, l0, lim.velocity, lim.acceleration, ts);
+    return excess(T, l1, l0, lim, ts);
   };
   // Scan forward in steps that move no leg by more than a quarter of one cycle of the acceleration
   // limit (so no window of admissible lengths is stepped over), until some leg has moved more than one
@@ -102,7 +106,8 @@ std::string MotionChecker::add(const planner::PlannerOutput& row) {
     ++stats_.flagged;
     // Legitimate only if no next length on the current path would have kept every leg within both limits.
     if (n_ >= 1 && next_length_exists(row.s, row.s_end, l, l_cur_)) {
-      why << "flagged infeasible at s = " << row.s << " although a next length within both limits exists; ";
+      why << "flagged infeasible at s = " << row.s
+          << " although a next length within both limits and the stroke exists; ";
     }
   }
   l_prev_ = n_ >= 1 ? l_cur_ : l;

@@ -6,7 +6,7 @@
 //   v_k = (l_k - l_k-1) / Ts          within the velocity limit on every cycle;
 //   a_k = (l_k+1 - 2 l_k + l_k-1) / Ts^2  within the acceleration limit, except on rows flagged
 //                                     infeasible, and a flag is accepted only where no next length on the
-//                                     current path would keep every leg within both limits;
+//                                     current path would keep every leg within both limits and the stroke;
 // plus: no NaN, stroke never exceeded, sdot >= 0, s never decreasing on one path. It never reads the
 // planner's own derivative columns (velocities / accelerations) nor its bounds. To judge a flag it
 // evaluates the planner's current path with the kinematics (inverse kinematics only).
@@ -47,7 +47,8 @@ class MotionChecker {
   const MotionStats& stats() const noexcept { return stats_; }
 
  private:
-  /// True when some next length on the current path from s keeps every leg within both limits.
+  /// True when some next length on the current path from s keeps every leg within both limits and
+  /// the stroke (the stroke is hard: a length beyond it is no admissible way out).
   bool next_length_exists(double s, double s_end, const LegVector& l1, const LegVector& l0) const;
 
   const planner::Planner* p_;

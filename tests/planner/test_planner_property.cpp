@@ -18,6 +18,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <random>
 #include <vector>
 
@@ -32,6 +33,7 @@ struct Totals {
   std::uint64_t cases = 0, cycles = 0, flagged = 0, flagged_over = 0, refused = 0, dropped = 0, clipped = 0;
   std::uint64_t retargets = 0, arrivals = 0, length_guarded = 0;
   double worst_v = 0, worst_a = 0, worst_flagged_a = 0;
+  double worst_outside = -1;  // streams: worst excess over the envelope of the poses asked for [m]
   void add(const test::MotionStats& m, const PlannerCounters& k) {
     cycles += m.rows;
     flagged += m.flagged;
@@ -56,8 +58,19 @@ struct Totals {
         static_cast<unsigned long long>(retargets), static_cast<unsigned long long>(arrivals),
         static_cast<unsigned long long>(refused), static_cast<unsigned long long>(dropped),
         static_cast<unsigned long long>(clipped));
+    if (worst_outside >= 0)
+      std::printf("%s: worst excess over the envelope of the poses asked for %.3g m\n", what, worst_outside);
   }
 };
+
+// A stream's commanded pose stays within the per-coordinate envelope of the poses asked for (start and
+// accepted samples) up to this much [m; angles count at kEnvelopeAngleRadius]. Path mode keeps it
+// exactly (a B-spline lies in the hull of its control points). Follow mode keeps it in one axis
+// (FollowHeaveStaysWithinTheSampleEnvelope: 1e-4 m), but a blend from a moving state towards a target
+// off the current direction bulges sideways along the current velocity: up to 0.084 m on seed 20261213
+// at 10^4 cases. The bound catches a wind-up (0.26 m before the follow braking rule).
+constexpr double kEnvelopeTolerance = 0.1;
+constexpr double kEnvelopeAngleRadius = 1.0;  // [m/rad]
 
 // Cases to run: all, or only PLANNER_CASE.
 bool selected(std::uint64_t c) {
@@ -76,14 +89,17 @@ double log_uniform(std::mt19937_64& rng, double lo, double hi) {
 
 // Steps and judges until the planner is at rest in a resting status (or max_rows); two more rows must
 // hold still. Returns "" or the first violation.
-std::string run_to_rest(Planner& p, test::MotionChecker& check, int max_rows, PlannerOutput& out) {
+std::string run_to_rest(Planner& p, test::MotionChecker& check, int max_rows, PlannerOutput& out,
+                        const std::function<void(const PlannerOutput&)>& each = {}) {
   for (int k = 0; k < max_rows; ++k) {
     p.step(out);
+    if (each) each(out);
     if (std::string why = check.add(out); !why.empty()) return "row " + std::to_string(k) + ": " + why;
     if (out.status == Status::kFinished || out.status == Status::kIdle ||
         out.status == Status::kStreamWaiting) {
       for (int j = 0; j < 2; ++j) {
         p.step(out);
+        if (each) each(out);
         if (std::string why = check.add(out); !why.empty()) return "holding: " + why;
       }
       return check.ended_at_rest();
@@ -156,6 +172,18 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
     PlannerOutput out;
     std::string why;
     int rows = 0;
+    // The envelope of the poses asked for: the start pose and every accepted sample, per coordinate
+    // (follow mode: the clipped pose). A stream started while a move runs also owns the move's way.
+    Pose lo = start, hi = start;
+    double worst_outside = 0;
+    auto judge_envelope = [&](const PlannerOutput& row) {
+      if (start_moving) return;
+      for (int k = 0; k < 6; ++k) {
+        const double weight = k < 3 ? 1.0 : kEnvelopeAngleRadius;
+        const double e = std::max(weight * (row.pose[k] - hi[k]), weight * (lo[k] - row.pose[k]));
+        worst_outside = std::max(worst_outside, e);
+      }
+    };
     if (start_moving) {  // a move runs when the stream starts
       const auto m = p.validate_move({test::random_pose(rng, home), 0.0, 1}, start);
       if (m.ok()) p.submit(m.value);
@@ -178,6 +206,8 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
         if (checked.ok() && p.push_sample(checked.value) == SampleResult::kAccepted) {
           last_accepted = checked.value.sample().pose;
           any_accepted = true;
+          lo = lo.cwiseMin(last_accepted);
+          hi = hi.cwiseMax(last_accepted);
         }
       }
       if (!stopped && rows * rig.config.ts >= stop_at) {
@@ -186,6 +216,7 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
       }
       p.step(out);
       why = check.add(out);
+      judge_envelope(out);
       if (std::getenv("PLANNER_TRACE") != nullptr &&
           (out.infeasible || std::getenv("PLANNER_TRACE")[0] == 'a')) {
         std::printf(
@@ -199,12 +230,13 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
     }
     if (why.empty() && ending == 0) p.end_stream();
     if (why.empty() && ending == 2 && !stopped) p.request_stop();
-    if (why.empty()) why = run_to_rest(p, check, 200000, out);
+    if (why.empty()) why = run_to_rest(p, check, 200000, out, judge_envelope);
     if (why.empty() && ending == 1 && mode == StreamMode::kFollow && any_accepted) {
       // cut off: follow mode heads for the last sample and ends there after the silence
       for (int k = 0; k < 2000 && why.empty() && out.status != Status::kFinished; ++k) {
         p.step(out);
         why = check.add(out);
+        judge_envelope(out);
       }
       if (why.empty() && out.status != Status::kFinished) why = "follow stream did not end after the silence";
     }
@@ -214,6 +246,10 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
       why = "ended " + std::to_string((out.pose - last_accepted).cwiseAbs().maxCoeff()) +
             " away from the last accepted sample (status " + to_string(out.status) + ")";
     }
+    if (why.empty() && worst_outside > kEnvelopeTolerance) {
+      why = "the commanded pose left the envelope of the poses asked for by " + std::to_string(worst_outside);
+    }
+    tot.worst_outside = std::max(tot.worst_outside, worst_outside);
     ASSERT_EQ(why, "") << "seed " << args.seed << " case " << c << ": " << to_string(mode) << " stream, "
                        << rate << " Hz, " << factor << "x, " << seconds << " s, jitter " << jitter
                        << " s, ending " << ending << (start_moving ? ", started while moving" : "");

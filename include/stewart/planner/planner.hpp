@@ -308,8 +308,11 @@ class Planner {
   // commanded-length guard keeps the stroke hard on every cycle anyway).
   static constexpr int kFollowStrokeChecks = 8;  // points checked on a follow blend
   static constexpr int kFollowProfileNodes = 9;  // braking profile of a follow blend
-  static constexpr int kGuardIterations = 8;     // Newton steps of the commanded-length guard
-  static constexpr int kGoldenIterations = 40;   // least-excess search when none is admissible
+  /// A blend's check points (after its start) keep this fraction of config().stroke_margin inside the
+  /// stroke, so that the cubic between them does not reach a stroke end.
+  static constexpr double kBlendStrokeMargin = 0.5;
+  static constexpr int kGuardIterations = 8;    // Newton steps of the commanded-length guard
+  static constexpr int kGoldenIterations = 40;  // least-excess search when none is admissible
   /// The guard aims this far inside the limits (relative), so that round-off never crosses them.
   static constexpr double kGuardMargin = 1e-7;
   /// Newton aims this fraction of one cycle's acceleration window inside the violated bound.
@@ -325,7 +328,9 @@ class Planner {
   void evaluate(double s, Eval& e) const noexcept;
   /// Samples `path` at n + 1 evenly spaced points of [a, b]: the index of the first point outside the
   /// stroke or the joint limits (its leg lengths in `l`), or -1. The one stroke-sampling loop.
-  int first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l) const noexcept;
+  /// Points after the first must also keep `margin` [m] inside both stroke ends.
+  int first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l,
+                           double margin = 0.0) const noexcept;
   /// The rig's leg limits with velocity and acceleration times `scale` (MoveRequest::limit_scale).
   LegLimits scaled_limits(double scale) const noexcept;
   /// The limits the current path is planned and guarded with: scaled_limits(limit_scale_).
