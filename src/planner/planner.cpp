@@ -382,13 +382,27 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
     // candidate. If no candidate is regular and inside the stroke, the target waits for a stop.
     const LegVector ldot = cur_.dT * state_.sdot;
     const double leg_stop = ldot.cwiseAbs2().maxCoeff() / (2.0 * lim.acceleration);
-    // The first candidate has the chord's length: when the platform already moves along the chord this
-    // blend is the straight line to the target (a longer start tangent would bulge past the target,
-    // and the path speed would carry the platform there).
+    // A start tangent of the chord's length makes the blend the straight line to the target when the
+    // platform moves along the chord (either way: a reversal turns on the line). Off the chord line the
+    // blend bulges sideways along the current velocity by about 0.15 of its start tangent, so shorter
+    // ones are tried first there for a follow target, down to twice the legs' stopping distance: the
+    // shortest regular one strays least from the chord. (A move keeps the longer tangents: its lower
+    // sdot lets a retarget with a duration continue the cosine law at the current speed.)
     const double chord_length = std::max(weighted_norm(chord, angle_radius_), kMinBlendTangent);
     const double base = std::max({chord_length, 2.0 * leg_stop});
-    for (double factor : {0.0, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 9.0}) {
-      const double u = speed / (factor == 0.0 ? chord_length : factor * base);
+    const bool along_chord = std::abs(xd0.head<3>().dot(chord.head<3>()) +
+                                      angle_radius_ * angle_radius_ * xd0.tail<3>().dot(chord.tail<3>())) >=
+                             kAlongChord * speed * weighted_norm(chord, angle_radius_);
+    // Start tangent lengths: fractions of the chord (the shorter ones off the chord line only), then
+    // multiples of the base.
+    constexpr std::array<double, 4> kOfChord{0.125, 0.25, 0.5, 1.0};
+    constexpr std::array<double, 7> kOfBase{1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 9.0};
+    for (std::size_t i = 0; i < kOfChord.size() + kOfBase.size(); ++i) {
+      const bool of_chord = i < kOfChord.size();
+      const double length = of_chord ? kOfChord[i] * chord_length : kOfBase[i - kOfChord.size()] * base;
+      if (of_chord && kOfChord[i] < 1.0 && (!follow_.active || along_chord || length < 2.0 * leg_stop))
+        continue;
+      const double u = speed / length;
       probe_.set_hermite(x0, xd0 / u, target, chord);
       PathPoint p0;
       probe_.eval(0.0, p0);

@@ -322,6 +322,7 @@ class Planner {
   static constexpr double kEndRoundOff = 1e-12;      // relative slack of the end-of-path landing test
   static constexpr double kMovingSpeed = 1e-12;      // pose speed below this counts as at rest [m/s]
   static constexpr double kMinBlendTangent = 1e-6;   // shortest blend start tangent [m]
+  static constexpr double kAlongChord = 0.99;  // |cosine| above which a pose velocity is along the chord line
   static constexpr double kRegularStartSlack =
       1e-9;  // a blend start at V+ (1 + this) still counts as regular
 
