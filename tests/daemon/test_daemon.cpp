@@ -527,12 +527,15 @@ TEST(Daemon, FollowStreamsAboveTheLimitsKeepTheCommandedLegsWithinThem) {
   auto c = d.connect();
   enable(c);
   ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "start"}, {"path", csv}}).value("ok", false));
-  // Heave and sway at about 3x the leg velocity limit (a heave moves each leg at ~0.9 of the speed).
+  // Heave and sway at about 3x the leg velocity limit (a heave moves each leg at ~0.9 of the speed),
+  // +-15 cm: follow mode never runs past the newest sample, so the platform needs a span several of its
+  // stopping distances (3.3 cm at 0.2 m/s) long to reach the velocity limit between reversals.
+  constexpr double kHeave = 0.15;  // [m]
   auto send_stream = [&](double t0, double seconds, double phase, bool* moving_at_start) {
-    const double w = 3.0 * 0.2 / (0.9 * 0.06);
+    const double w = 3.0 * 0.2 / (0.9 * kHeave);
     for (int k = 0; k <= static_cast<int>(seconds * 200); ++k) {
       const double t = k / 200.0;
-      const json p = pose(0.02 * std::sin(0.5 * w * t + phase), 0.0, 1.58 + 0.06 * std::sin(w * t + phase), 0, 0, 0);
+      const json p = pose(0.02 * std::sin(0.5 * w * t + phase), 0.0, 1.58 + kHeave * std::sin(w * t + phase), 0, 0, 0);
       const json s = c.request({{"cmd", "stream"}, {"t", t0 + t}, {"pose", p}, {"mode", "follow"}});
       ASSERT_TRUE(s.value("ok", false)) << s.dump();
       if (k == 0 && moving_at_start != nullptr) *moving_at_start = status(c)["path"]["sdot"].get<double>() > 0;
