@@ -375,11 +375,11 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
   } else {
     // Blend: cubic Hermite from the current pose along the current pose velocity, ending on the target
     // along the chord; sdot is chosen so that P'(0) sdot is the current pose velocity (pose and leg
-    // velocities continuous). The start tangent's length is at least the chord and twice the legs'
-    // stopping distance; it is lengthened (which lowers sdot and the curvature term T'' sdot^2) until
-    // the bounds at the start are regular (sdot <= planned_speed_bound, a- <= 0 <= a+), so the filter starts
-    // from a state it can handle. The cheap bounds test comes first, the stroke check only for a regular
-    // candidate. If no candidate is regular and inside the stroke, the target waits for a stop.
+    // velocities continuous). The start tangent is lengthened from the candidates below (which lowers
+    // sdot and the curvature term T'' sdot^2) until the bounds at the start are regular (sdot <=
+    // planned_speed_bound, a- <= 0 <= a+), so the filter starts from a state it can handle. The cheap bounds
+    // test comes first, the stroke check only for a regular candidate. If no candidate is regular and inside
+    // the stroke, the target waits for a stop.
     const LegVector ldot = cur_.dT * state_.sdot;
     const double leg_stop = ldot.cwiseAbs2().maxCoeff() / (2.0 * lim.acceleration);
     // A start tangent of the chord's length makes the blend the straight line to the target when the
