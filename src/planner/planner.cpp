@@ -203,13 +203,15 @@ void Planner::evaluate(double s, Eval& e) const noexcept {
   kin_->path_derivatives(e.p.pose, e.p.d1, e.p.d2, e.T, e.dT, e.ddT);
 }
 
-int Planner::first_outside_stroke(const LocalPath& path, double a, double b, int n,
-                                  LegVector& l) const noexcept {
+int Planner::first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l,
+                                  double margin) const noexcept {
+  const LegLimits& lim = kin_->limits();
   PathPoint p;
   for (int i = 0; i <= n; ++i) {
     path.eval(a + (b - a) * i / n, p);
     kin_->inverse(p.pose, l);
     if (!finite(l) || !kin_->within_stroke(l) || !kin_->within_joint_limits(p.pose)) return i;
+    if (i > 0 && (l.minCoeff() < lim.stroke_min + margin || l.maxCoeff() > lim.stroke_max - margin)) return i;
   }
   return -1;
 }
@@ -368,20 +370,39 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
   if (!moving) {
     probe_.set_line(x0, target);
     found = first_outside_stroke(probe_, 0.0, 1.0, stroke_checks, l) < 0;
-    if (found) spare_profile()->build(probe_, *kin_, 0.0, 1.0, config_.braking_margin, profile_nodes, limit_scale);
+    if (found)
+      spare_profile()->build(probe_, *kin_, 0.0, 1.0, config_.braking_margin, profile_nodes, limit_scale);
   } else {
     // Blend: cubic Hermite from the current pose along the current pose velocity, ending on the target
     // along the chord; sdot is chosen so that P'(0) sdot is the current pose velocity (pose and leg
-    // velocities continuous). The start tangent's length is at least the chord and twice the legs'
-    // stopping distance; it is lengthened (which lowers sdot and the curvature term T'' sdot^2) until
-    // the bounds at the start are regular (sdot <= planned_speed_bound, a- <= 0 <= a+), so the filter starts
-    // from a state it can handle. The cheap bounds test comes first, the stroke check only for a regular
-    // candidate. If no candidate is regular and inside the stroke, the target waits for a stop.
+    // velocities continuous). The start tangent is lengthened from the candidates below (which lowers
+    // sdot and the curvature term T'' sdot^2) until the bounds at the start are regular (sdot <=
+    // planned_speed_bound, a- <= 0 <= a+), so the filter starts from a state it can handle. The cheap bounds
+    // test comes first, the stroke check only for a regular candidate. If no candidate is regular and inside
+    // the stroke, the target waits for a stop.
     const LegVector ldot = cur_.dT * state_.sdot;
     const double leg_stop = ldot.cwiseAbs2().maxCoeff() / (2.0 * lim.acceleration);
-    const double base = std::max({weighted_norm(chord, angle_radius_), 2.0 * leg_stop, kMinBlendTangent});
-    for (double factor : {1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 9.0}) {
-      const double u = speed / (factor * base);
+    // A start tangent of the chord's length makes the blend the straight line to the target when the
+    // platform moves along the chord (either way: a reversal turns on the line). Off the chord line the
+    // blend bulges sideways along the current velocity by about 0.15 of its start tangent, so shorter
+    // ones are tried first there for a follow target, down to twice the legs' stopping distance: the
+    // shortest regular one strays least from the chord. (A move keeps the longer tangents: its lower
+    // sdot lets a retarget with a duration continue the cosine law at the current speed.)
+    const double chord_length = std::max(weighted_norm(chord, angle_radius_), kMinBlendTangent);
+    const double base = std::max({chord_length, 2.0 * leg_stop});
+    const bool along_chord = std::abs(xd0.head<3>().dot(chord.head<3>()) +
+                                      angle_radius_ * angle_radius_ * xd0.tail<3>().dot(chord.tail<3>())) >=
+                             kAlongChord * speed * weighted_norm(chord, angle_radius_);
+    // Start tangent lengths: fractions of the chord (the shorter ones off the chord line only), then
+    // multiples of the base.
+    constexpr std::array<double, 4> kOfChord{0.125, 0.25, 0.5, 1.0};
+    constexpr std::array<double, 7> kOfBase{1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 9.0};
+    for (std::size_t i = 0; i < kOfChord.size() + kOfBase.size(); ++i) {
+      const bool of_chord = i < kOfChord.size();
+      const double length = of_chord ? kOfChord[i] * chord_length : kOfBase[i - kOfChord.size()] * base;
+      if (of_chord && kOfChord[i] < 1.0 && (!follow_.active || along_chord || length < 2.0 * leg_stop))
+        continue;
+      const double u = speed / length;
       probe_.set_hermite(x0, xd0 / u, target, chord);
       PathPoint p0;
       probe_.eval(0.0, p0);
@@ -390,7 +411,10 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
       const PathBounds b = compute_bounds(dT, ddT, u, lim.velocity, lim.acceleration);
       if (!(b.a_minus <= 0 && b.a_plus >= 0 && u <= planned_speed_bound(b) * (1 + kRegularStartSlack)))
         continue;
-      if (first_outside_stroke(probe_, 0.0, 1.0, stroke_checks, l) >= 0) continue;
+      // (kept half the target's stroke margin inside the stroke: a blend bulges between its check points)
+      if (first_outside_stroke(probe_, 0.0, 1.0, stroke_checks, l,
+                               kBlendStrokeMargin * config_.stroke_margin) >= 0)
+        continue;
       // The target must be reachable at rest from this speed (a longer start tangent gives more room).
       spare_profile()->build(probe_, *kin_, 0.0, 1.0, config_.braking_margin, profile_nodes, limit_scale);
       if (u > spare_profile()->limit(0.0)) continue;
@@ -447,7 +471,9 @@ bool Planner::adopt_target(const Pose& target, double duration, std::uint64_t id
 void Planner::adopt_move(const PreparedMove& move) noexcept {
   const MoveRequest& req = move.request();
   const bool moving = state_.sdot > 0;
-  if (adopt_target(req.pose, req.duration, req.id, req.limit_scale, config_.path_check_samples, kMoveProfileNodes)) return;
+  if (adopt_target(req.pose, req.duration, req.id, req.limit_scale, config_.path_check_samples,
+                   kMoveProfileNodes))
+    return;
   if (moving) {
     // No blend is both inside the stroke and regular: stop on the current path, then go from rest.
     ++counters_.deferred_moves;
@@ -458,6 +484,29 @@ void Planner::adopt_move(const PreparedMove& move) noexcept {
     ++counters_.rejected_moves;
     rejected_this_cycle_ = true;
   }
+}
+
+bool Planner::heads_away_from_target() const noexcept {
+  const Vec6 to_target = move_.pose - cur_.p.pose;
+  const Vec6& d = cur_.p.d1;
+  const double w2 = angle_radius_ * angle_radius_;
+  return d.head<3>().dot(to_target.head<3>()) + w2 * d.tail<3>().dot(to_target.tail<3>()) < 0.0;
+}
+
+bool Planner::must_brake_for_target() const noexcept {
+  const double sdot = state_.sdot;
+  if (!(sdot > 0)) return false;
+  const Vec6 v = cur_.p.d1 * sdot;  // pose velocity
+  const Vec6 to_target = move_.pose - cur_.p.pose;
+  const double w2 = angle_radius_ * angle_radius_;
+  const double speed2 = v.head<3>().squaredNorm() + w2 * v.tail<3>().squaredNorm();
+  // |v| times the distance to the target along v (below zero: moving away from it)
+  const double along = v.head<3>().dot(to_target.head<3>()) + w2 * v.tail<3>().dot(to_target.tail<3>());
+  if (along < 0) return true;
+  // Braking on a line, the legs slow at most at their acceleration limit: the stop takes
+  // max |ldot| / a_max and travels half of that at |v|; one more period for the cycle it starts in.
+  const double t_stop = (cur_.dT * sdot).cwiseAbs().maxCoeff() / planning_limits().acceleration;
+  return speed2 * (0.5 * t_stop + config_.ts) >= along;
 }
 
 void Planner::adopt_follow_target() noexcept {
@@ -561,6 +610,13 @@ void Planner::adopt_handed_over() noexcept {
     follow_ = {};  // a move ends a follow stream
     adopt_move(move);
   }
+  if (follow_.active && !follow_.pending.valid() && mode_ == Mode::kMove && state_.sdot == 0.0 &&
+      state_.s < path_.s_end() && heads_away_from_target()) {
+    // Braked to rest on the way out of a blend (heading away from the target, see path_acceleration):
+    // head for the target again, on a line from here.
+    follow_.pending.sample_.pose = move_.pose;
+    follow_.pending.valid_ = true;
+  }
   if (follow_.active && follow_.pending.valid() && mode_ != Mode::kStopping) adopt_follow_target();
   if (follow_.active && !follow_.ending && time_ - follow_.last_arrival > config_.follow_end_after) {
     stream_end_requested_ = true;  // silence: the follow stream ends at its last target
@@ -632,7 +688,13 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
                                                  .infeasible_acceleration = lv});
     a = f.sddot;
     c.converted = f.converted;
-  } else if (mode_ == Mode::kStopping) {
+  }
+  // Follow mode: while the platform moves away from its target, or towards it faster than it can stop
+  // short of it, brake as hard as the bounds allow. A blend that starts along the current velocity
+  // bulges past the target; time-optimal along it would speed up on the way out to its turn, and with a
+  // new sample every few cycles the next blend starts before the turn along the faster velocity: the
+  // platform would wind up away from the samples.
+  if (mode_ == Mode::kStopping || (mode_ == Mode::kMove && follow_.active && must_brake_for_target())) {
     // Brake as hard as the bounds allow, never reversing.
     a = std::max(b.feasible() ? std::clamp(-sdot / ts, b.a_minus, b.a_plus) : lv, -sdot / ts);
   }
@@ -885,7 +947,8 @@ Status Planner::advance(const Cycle& c) noexcept {
   // At rest: zero speed and a last step small enough that holding still is within the limits.
   const double last_step = (cur_.T - l_prev_).cwiseAbs().maxCoeff();
   const LegLimits lim = planning_limits();
-  const bool still = state_.sdot == 0.0 && last_step <= lim.acceleration * config_.ts * config_.ts * (1.0 - kGuardMargin);
+  const bool still =
+      state_.sdot == 0.0 && last_step <= lim.acceleration * config_.ts * config_.ts * (1.0 - kGuardMargin);
   const bool arrived = state_.s == s_end && still;
   if (mode_ == Mode::kMove && arrived && c.ref.o >= s_end) {
     mode_ = Mode::kFinished;

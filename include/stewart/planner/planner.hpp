@@ -308,8 +308,11 @@ class Planner {
   // commanded-length guard keeps the stroke hard on every cycle anyway).
   static constexpr int kFollowStrokeChecks = 8;  // points checked on a follow blend
   static constexpr int kFollowProfileNodes = 9;  // braking profile of a follow blend
-  static constexpr int kGuardIterations = 8;     // Newton steps of the commanded-length guard
-  static constexpr int kGoldenIterations = 40;   // least-excess search when none is admissible
+  /// A blend's check points (after its start) keep this fraction of config().stroke_margin inside the
+  /// stroke, so that the cubic between them does not reach a stroke end.
+  static constexpr double kBlendStrokeMargin = 0.5;
+  static constexpr int kGuardIterations = 8;    // Newton steps of the commanded-length guard
+  static constexpr int kGoldenIterations = 40;  // least-excess search when none is admissible
   /// The guard aims this far inside the limits (relative), so that round-off never crosses them.
   static constexpr double kGuardMargin = 1e-7;
   /// Newton aims this fraction of one cycle's acceleration window inside the violated bound.
@@ -319,27 +322,35 @@ class Planner {
   static constexpr double kEndRoundOff = 1e-12;      // relative slack of the end-of-path landing test
   static constexpr double kMovingSpeed = 1e-12;      // pose speed below this counts as at rest [m/s]
   static constexpr double kMinBlendTangent = 1e-6;   // shortest blend start tangent [m]
+  static constexpr double kAlongChord = 0.99;  // |cosine| above which a pose velocity is along the chord line
   static constexpr double kRegularStartSlack =
       1e-9;  // a blend start at V+ (1 + this) still counts as regular
 
   void evaluate(double s, Eval& e) const noexcept;
   /// Samples `path` at n + 1 evenly spaced points of [a, b]: the index of the first point outside the
   /// stroke or the joint limits (its leg lengths in `l`), or -1. The one stroke-sampling loop.
-  int first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l) const noexcept;
+  /// Points after the first must also keep `margin` [m] inside both stroke ends.
+  int first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l,
+                           double margin = 0.0) const noexcept;
   /// The rig's leg limits with velocity and acceleration times `scale` (MoveRequest::limit_scale).
   LegLimits scaled_limits(double scale) const noexcept;
   /// The limits the current path is planned and guarded with: scaled_limits(limit_scale_).
   LegLimits planning_limits() const noexcept { return scaled_limits(limit_scale_); }
   /// A line (at rest) or a blend (moving) to `target`, planned with the leg limits times limit_scale;
   /// false when none stays in the stroke and starts regular. Builds the braking profile.
-  bool adopt_target(const Pose& target, double duration, std::uint64_t id, double limit_scale, int stroke_checks,
-                    int profile_nodes) noexcept;
+  bool adopt_target(const Pose& target, double duration, std::uint64_t id, double limit_scale,
+                    int stroke_checks, int profile_nodes) noexcept;
   void adopt_move(const PreparedMove& move) noexcept;
   BrakingProfile& profile() noexcept { return profiles_[static_cast<std::size_t>(active_profile_)]; }
   BrakingProfile* spare_profile() noexcept {
     return &profiles_[static_cast<std::size_t>(active_profile_ ^ 1)];
   }
   void adopt_follow_target() noexcept;
+  /// The current path at s points away from the move's target (weighted dot product below zero).
+  bool heads_away_from_target() const noexcept;
+  /// Follow mode: the pose velocity points away from the target, or braking on a line at the leg
+  /// acceleration limit from it would not stop short of the target's projection on it.
+  bool must_brake_for_target() const noexcept;
   void remember_sample(const Pose& pose, double time) noexcept;
   SampleResult refuse(SampleResult why) noexcept;
   Reference stream_reference() noexcept;
