@@ -46,7 +46,8 @@ supervision:                      # hal/supervision_config.hpp; stroke and veloc
   stroke_margin_mm: 0.5
   velocity_tolerance: 1.2
   send_failure_cycles: 5
-  overrun_cycles: 50              # 100 ms of overruns in a row: a shared machine without SCHED_FIFO has them
+  overrun_cycles: 250             # 500 ms of overruns in a row: a shared test machine (no SCHED_FIFO,
+                                  # sanitizer builds) stalls that long; a rig config keeps this short
   enabled_at_start: hold
   emcy_warnings: [0x8110, 0x8120, 0x8140]
 

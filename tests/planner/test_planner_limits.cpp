@@ -249,7 +249,7 @@ TEST(PlannerLimits, FollowHeaveStaysWithinTheSampleEnvelope) {
       int next = 0;
       const int samples = static_cast<int>(seconds * rate);
       for (int k = 0; k < 20000; ++k) {
-        const double now = k * rig.config.ts;
+        const double now = k * rig.planner_config.ts;
         for (; next <= samples && next / rate <= now + 1e-9; ++next) {
           const double t = next / rate;
           Pose x = neutral();
