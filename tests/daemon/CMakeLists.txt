@@ -34,7 +34,7 @@ target_compile_definitions(test_udp_input PRIVATE STEWARTD_BINARY="$<TARGET_FILE
   STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_UDP_SEND="$<TARGET_FILE:stewart-udp-send>")
 add_dependencies(test_udp_input stewartd stewart-udp-send)
 add_test(NAME test_udp_input COMMAND test_udp_input)
-set_tests_properties(test_udp_input PROPERTIES LABELS "daemon" TIMEOUT 600 RUN_SERIAL TRUE)
+set_tests_properties(test_udp_input PROPERTIES LABELS "daemon;no_sanitizer" TIMEOUT 600 RUN_SERIAL TRUE)
 
 # The loop body is allocation-free (counting operator new on the loop's thread).
 add_executable(test_loop_alloc test_loop_alloc.cpp)
@@ -50,9 +50,12 @@ target_compile_definitions(test_engage_park PRIVATE STEWARTD_BINARY="$<TARGET_FI
   STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_engage_park stewartd)
 add_test(NAME test_engage_park COMMAND test_engage_park)
-set_tests_properties(test_engage_park PROPERTIES LABELS "daemon" TIMEOUT 600 RUN_SERIAL TRUE)
+set_tests_properties(test_engage_park PROPERTIES LABELS "daemon;no_sanitizer" TIMEOUT 600 RUN_SERIAL TRUE)
 
 # stewartctl monitor under tmux against the virtual rig: the fields on the captured pane, q and SIGINT.
 add_test(NAME test_monitor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_monitor.sh $<TARGET_FILE:stewartd>
                                    $<TARGET_FILE:stewartctl> ${PROJECT_SOURCE_DIR})
-set_tests_properties(test_monitor PROPERTIES LABELS "daemon" TIMEOUT 300 RUN_SERIAL TRUE)
+# test_udp_input, test_engage_park and test_monitor stream in follow mode for seconds: a Debug ASan stewartd
+# cannot hold the 500 Hz loop through that on a 2-core machine (250 overruns in a row latch the overrun
+# fault), so the sanitizer stage leaves them out (label no_sanitizer); the release stage runs them.
+set_tests_properties(test_monitor PROPERTIES LABELS "daemon;no_sanitizer" TIMEOUT 300 RUN_SERIAL TRUE)
