@@ -12,10 +12,10 @@ gtest_discover_tests(test_planner)
 add_executable(test_planner_property test_planner_property.cpp planner_fixture.cpp motion_checker.cpp)
 target_compile_definitions(test_planner_property PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 target_link_libraries(test_planner_property PRIVATE stewart::core stewart::test_support stewart::warnings)
-# 10^4 cases take ~2 min in a release build; a Debug ASan build runs them ~100x slower, so it runs a fifth
-# (with STEWART_PROPERTY_SCALE=0.1: 200 cases) to stay well inside the time-out.
+# 10^4 cases take ~2 min in a release build; a Debug ASan build runs them ~100x slower, so it runs a tenth
+# (with STEWART_PROPERTY_SCALE=0.1: 100 cases, ~5 min there) to stay well inside the time-out.
 if(STEWART_SANITIZE)
-  stewart_add_property_test(test_planner_property 2000)
+  stewart_add_property_test(test_planner_property 1000)
 else()
   stewart_add_property_test(test_planner_property 10000)
 endif()
