@@ -47,7 +47,8 @@ if(STEWART_BUILD_MAN_PAGES)
   foreach(tool_and_name
           "stewart-kin|leg lengths, stroke, kappa and workspace level of poses, workspace map files"
           "stewart-plan|run the stewartd planner offline over a target file"
-          "stewart-drivesim|six simulated CiA 402 drives on a SocketCAN interface")
+          "stewart-drivesim|six simulated CiA 402 drives on a SocketCAN interface"
+          "stewart-udp-send|replay poses or axis values over UDP in a configured motion-software format")
     string(REPLACE "|" ";" parts "${tool_and_name}")
     list(GET parts 0 tool)
     list(GET parts 1 summary)

@@ -34,6 +34,7 @@ sed 's/^/  lintian: /' "$work/lintian.txt"
 dpkg-deb -c "$deb" | awk '{print $6}' | sed 's|^\./|/|; s|/$||' | sort >"$work/files"
 expect_file() { grep -qxF "$1" "$work/files" || fail "the package lacks $1"; }
 for f in /usr/sbin/stewartd /usr/bin/stewartctl /usr/bin/stewart-kin /usr/bin/stewart-plan /usr/bin/stewart-drivesim \
+  /usr/bin/stewart-udp-send /usr/share/man/man1/stewart-udp-send.1.gz \
   /lib/systemd/system/stewartd.service /usr/lib/sysusers.d/stewartd.conf \
   /etc/stewartd/stewartd-canopen.yaml /etc/stewartd/stewartd-virtual.yaml /etc/stewartd/rigs/paper-rig.yaml \
   /usr/share/doc/stewartd/copyright /usr/share/doc/stewartd/changelog.gz /usr/share/doc/stewartd/README.md \
