@@ -27,20 +27,45 @@ void BrakingProfile::build(const LocalPath& path, const Kinematics& kin, double 
 
 void BrakingProfile::build_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b,
                                     double margin, double leg_step) noexcept {
-  s_a_ = s_a;
-  s_b_ = std::max(s_b, s_a);
+  n_ = 0;
+  extend_adaptive(path, kin, s_a, s_b, margin, leg_step);
+}
+
+void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b,
+                                     double margin, double leg_step) noexcept {
+  s_b = std::max(s_b, s_a);
+  // Not an extension of the last build, or that build covered no length (a stream path of fewer than
+  // four points holds its start, with no derivatives yet): from scratch.
+  if (n_ < 2 || s_b_ <= s_[0] || s_a < s_[0] || s_b < s_b_) n_ = 0;
+  // Nodes wholly behind s_a are dropped (the last node at or before s_a stays, for interpolation).
+  int behind = 0;
+  while (behind + 1 < n_ && s_[behind + 1] <= s_a) ++behind;
+  if (behind > 0) {
+    std::copy(s_.begin() + behind, s_.begin() + n_, s_.begin());
+    std::copy(v2_.begin() + behind, v2_.begin() + n_, v2_.begin());
+    std::copy(dT_.begin() + behind, dT_.begin() + n_, dT_.begin());
+    std::copy(ddT_.begin() + behind, ddT_.begin() + n_, ddT_.begin());
+    n_ -= behind;
+  }
+  s_a_ = n_ > 0 ? std::max(s_a, s_[0]) : s_a;
+  // The old end node was placed at the old s_b, not by the spacing rule: the nodes continue from the
+  // one before it, as a build from scratch would place them.
+  if (n_ >= 2 && s_b > s_b_) --n_;
+  // Nodes from the last one on (or from s_a), each at most leg_step of leg travel after the one before.
+  const int kept = n_;
   PathPoint p;
   LegVector T;
-  double s = s_a_;
-  n_ = 0;
-  while (true) {
+  double s = n_ > 0 ? s_[n_ - 1] : s_a;
+  while (n_ < kMaxNodes) {
+    if (n_ > 0) {
+      if (s >= s_b) break;
+      const double tangent = std::max(dT_[n_ - 1].cwiseAbs().maxCoeff(), kZeroTangent);
+      s = std::min(s_b, s + std::min(leg_step / tangent, kMaxAdaptiveStep));
+    }
     s_[n_] = s;
     path.eval(s, p);
     kin.path_derivatives(p.pose, p.d1, p.d2, T, dT_[n_], ddT_[n_]);
     ++n_;
-    if (s >= s_b_ || n_ == kMaxNodes) break;
-    const double tangent = std::max(dT_[n_ - 1].cwiseAbs().maxCoeff(), kZeroTangent);
-    s = std::min(s_b_, s + std::min(leg_step / tangent, kMaxAdaptiveStep));
   }
   // Out of nodes before the end of the known path: the last node is treated as the end (at rest),
   // which only makes the profile more cautious.
@@ -51,10 +76,14 @@ void BrakingProfile::build_adaptive(const LocalPath& path, const Kinematics& kin
     ddT_[1] = ddT_[0];
     n_ = 2;
   }
-  backward_pass(kin, margin, 1.0);
+  // The speeds of the kept nodes (but the last, which braked onto the old end) are still valid where
+  // the backward pass from the new end reproduces one of them exactly: from there on back it would
+  // repeat itself.
+  if (n_ > kept) backward_pass(kin, margin, 1.0, std::max(kept - 1, 0));
 }
 
-void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double limit_scale) noexcept {
+void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double limit_scale,
+                                   int unchanged_below) noexcept {
   LegLimits lim = kin.limits();
   lim.velocity *= limit_scale;
   lim.acceleration *= limit_scale;
@@ -66,7 +95,7 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     // Largest speed v at s_i from which braking over [s_i, s_i+1] reaches v_next: v^2 <= v_next^2 +
     // 2 margin D h, with D the smaller of the decelerations at the two ends of the speed range (the
     // T'' sdot^2 term makes it speed dependent; it is monotonic in sdot^2 for each leg, so the extreme
-    // is at an end). Bisection on v in [v_next, planned_speed_bound].
+    // is at an end). Bisection on v in [v_next, planned_speed_bound], from below.
     const double v_next = std::sqrt(v2_[i + 1]);
     const PathBounds slow = compute_bounds(dT, ddT, v_next, lim.velocity, lim.acceleration);
     const double d_slow = std::max(0.0, -slow.a_minus);
@@ -88,7 +117,9 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
         (reachable(mid) ? lo : hi) = mid;
       }
     }
-    v2_[i] = std::min(lo * lo, cap * cap);
+    const double v2 = std::min(lo * lo, cap * cap);
+    if (i < unchanged_below && v2 == v2_[i]) break;  // the same recursion from here on
+    v2_[i] = v2;
   }
 }
 

@@ -724,10 +724,11 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
   const double sdot = state_.sdot;
   const double s_end = path_.s_end();
   // The braking profile bounds the speed at the end of this period (where s will be), so that the
-  // platform can always come to rest at the end of the known path within the bounds ahead.
+  // platform can always come to rest at the end of the known path within the bounds ahead. A stream's
+  // spline only grows at its end (and is discarded behind s), so its profile is extended, not rebuilt.
   if (mode_ == Mode::kStream && (s_end != profile().s_b() || path_.s_begin() > profile().s_a())) {
     const double from = std::max(path_.s_begin(), state_.s);
-    profile().build_adaptive(path_, *kin_, from, s_end, config_.braking_margin, kStreamProfileLegStep);
+    profile().extend_adaptive(path_, *kin_, from, s_end, config_.braking_margin, kStreamProfileLegStep);
   }
   // The profile is a continuous-time braking curve; braking in whole periods travels up to half a
   // period further at speed v, so the bound for sdot_k+1 is read that much beyond s_k+1 = s_k +

@@ -3,11 +3,13 @@
 // One planner step on the paper's rig (path eval, IK + T' + T'', bounds, kappa + lambda_v, filter,
 // braking-profile lookup, commanded-length guard), moving between random feasible targets with
 // retargets, or following a cueing-like follow-mode stream at 100 Hz or 500 Hz (every sample adopted
-// as a new blend target). BM_PlannerStep: Google Benchmark's mean; BM_*Distribution: 10^5
-// individually timed steps -> p50 / p99.9 / max counters [us]: wall and thread CPU as run (p50_us,
-// cpu_*), and each cycle's own thread CPU, the median (own_*) and minimum (min_*) of five replays on a
-// copy of the planner (the max includes the cycles that adopt a new target and build its braking
-// profile). BM_FixedWorkDistribution: the same timing of a fixed workload, the machine's noise.
+// as a new blend target), or playing a path-mode stream at 100 Hz (the braking profile rebuilt as the
+// known end moves). BM_PlannerStep: Google Benchmark's mean; BM_*Distribution: 10^5 individually timed
+// steps -> p50 / p99.9 / max counters [us]: wall and thread CPU as run (p50_us, cpu_*), the smaller of
+// the two per cycle (run_*: neither clock's artefact alone inflates it), and each cycle's own thread CPU,
+// the median (own_*) and minimum (min_*) of five replays on a copy of the planner (the max includes the
+// cycles that adopt a new target and build its braking profile). BM_FixedWorkDistribution: the same
+// timing of a fixed workload, the machine's noise.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -53,16 +55,19 @@ struct Scenario {
   }
 };
 
-// A follow-mode stream: a sum of sines in every axis (about 1.5x the leg velocity limit at its fastest),
-// one sample every `every` cycles, validated up front (the command thread's work).
-struct FollowScenario {
+// A stream: a sum of sines in every axis (at amplitude 1: about 1.5x the leg velocity limit at its
+// fastest), one sample every `every` cycles, validated up front (the command thread's work). In follow
+// mode every sample is a new blend target; in path mode each sample extends the spline and moves the
+// known end, so the planner rebuilds the braking profile over the path ahead (up to
+// BrakingProfile::kMaxNodes nodes) on the loop thread.
+struct StreamScenario {
   Planner planner;
   std::vector<PreparedSample> samples;
   int every;
   std::size_t next = 0;
   PlannerOutput out;
 
-  explicit FollowScenario(int every_cycles)
+  StreamScenario(int every_cycles, StreamMode mode, double amplitude)
       : planner(test::planner_rig().kinematics, &test::planner_rig().map, test::planner_rig().regulation,
                 test::planner_rig().planner_config),
         every(every_cycles) {
@@ -72,12 +77,12 @@ struct FollowScenario {
     for (int i = 0; i < 20000; ++i) {
       const double t = i * dt;
       Pose x = home;
-      x[0] += 0.06 * std::sin(2.1 * t) + 0.02 * std::sin(5.3 * t);
-      x[1] += 0.05 * std::sin(1.7 * t + 1);
-      x[2] += 0.06 * std::sin(2.9 * t + 2) + 0.02 * std::sin(7.3 * t);
-      x[3] += 0.05 * std::sin(2.3 * t);
-      x[5] += 0.06 * std::sin(1.3 * t);
-      samples.push_back(planner.validate_sample({t, x}, StreamMode::kFollow).value);
+      x[0] += amplitude * (0.06 * std::sin(2.1 * t) + 0.02 * std::sin(5.3 * t));
+      x[1] += amplitude * 0.05 * std::sin(1.7 * t + 1);
+      x[2] += amplitude * (0.06 * std::sin(2.9 * t + 2) + 0.02 * std::sin(7.3 * t));
+      x[3] += amplitude * 0.05 * std::sin(2.3 * t);
+      x[5] += amplitude * 0.06 * std::sin(1.3 * t);
+      samples.push_back(planner.validate_sample({t, x}, mode).value);
     }
   }
   void cycle_on(Planner& p, PlannerOutput& o, std::uint64_t k, std::size_t& n) const {
@@ -111,11 +116,15 @@ template <class S>
 void step_distribution(benchmark::State& state, S& sc) {
   constexpr int kSteps = 100000;
   constexpr int kReplays = 5;
-  std::vector<double> us(kSteps), cpu(kSteps), own(kSteps), floor(kSteps);
+  std::vector<double> us(kSteps), cpu(kSteps), own(kSteps), floor(kSteps), run(kSteps);
   double worst_own = 0;
   int worst_k = 0;
   Status worst_status = Status::kIdle;
   bool worst_flags = false;
+  // The cycle with the largest thread CPU as run: its index, own cost and wall time (a thread-CPU
+  // figure above the wall time is the clock's, not work done), and how many cycles show that.
+  double worst_cpu = 0, worst_cpu_own = 0, worst_cpu_wall = 0;
+  int worst_cpu_k = 0, cpu_above_wall = 0;
   Planner scratch = sc.planner;
   PlannerOutput scratch_out;
   for (auto _ : state) {
@@ -141,6 +150,9 @@ void step_distribution(benchmark::State& state, S& sc) {
       if (own[k] > worst_own)
         worst_own = own[k], worst_k = k, worst_status = sc.out.status, worst_flags = sc.out.infeasible;
       us[k] = std::chrono::duration<double, std::micro>(t1 - t0).count();
+      run[k] = std::min(us[k], cpu[k]);
+      if (cpu[k] > us[k] + 1.0) ++cpu_above_wall;
+      if (cpu[k] > worst_cpu) worst_cpu = cpu[k], worst_cpu_k = k, worst_cpu_own = own[k], worst_cpu_wall = us[k];
     }
     benchmark::DoNotOptimize(sc.out.lengths);
   }
@@ -156,14 +168,20 @@ void step_distribution(benchmark::State& state, S& sc) {
   percentiles(us, "");
   percentiles(cpu, "cpu_");
   percentiles(own, "own_");
+  percentiles(run, "run_");
   percentiles(floor, "min_");
   state.counters["own_p999_to_p50"] = own[kSteps * 999 / 1000] / own[kSteps / 2];
   state.counters["infeasible"] = static_cast<double>(sc.planner.counters().infeasible_cycles);
   state.counters["worst_k"] = worst_k;
+  state.counters["cpu_max_k"] = worst_cpu_k;
+  state.counters["cpu_max_own_us"] = worst_cpu_own;
+  state.counters["cpu_max_wall_us"] = worst_cpu_wall;
+  state.counters["cpu_above_wall"] = cpu_above_wall;
   state.counters["worst_status"] = static_cast<double>(worst_status);
   state.counters["worst_infeasible"] = worst_flags ? 1 : 0;
   state.counters["adopted"] = static_cast<double>(sc.planner.counters().moves);
   state.counters["adoption_waits"] = static_cast<double>(sc.planner.counters().adoption_waits);
+  state.counters["rejected_samples"] = static_cast<double>(sc.planner.counters().rejected_samples);
 }
 
 // The machine's own noise under the same timing: a fixed piece of work (twelve evaluations of the
@@ -196,16 +214,24 @@ void BM_PlannerStepDistribution(benchmark::State& state) {
 BENCHMARK(BM_PlannerStepDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_FollowStream100HzDistribution(benchmark::State& state) {
-  FollowScenario sc(5);
+  StreamScenario sc(5, StreamMode::kFollow, 1.0);
   step_distribution(state, sc);
 }
 BENCHMARK(BM_FollowStream100HzDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_FollowStream500HzDistribution(benchmark::State& state) {
-  FollowScenario sc(1);
+  StreamScenario sc(1, StreamMode::kFollow, 1.0);
   step_distribution(state, sc);
 }
 BENCHMARK(BM_FollowStream500HzDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// A path-mode stream at 100 Hz within the limits (0.5x the follow streams' amplitude): 10^5 cycles use
+// 2 * 10^4 samples, each moving the known end of the path.
+void BM_PathStream100HzDistribution(benchmark::State& state) {
+  StreamScenario sc(5, StreamMode::kPath, 0.5);
+  step_distribution(state, sc);
+}
+BENCHMARK(BM_PathStream100HzDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_FixedWorkDistribution(benchmark::State& state) {
   FixedWorkScenario sc;

@@ -11,8 +11,10 @@
 // build() evaluates the path and kinematics at evenly spaced nodes (moves, blends); build_adaptive()
 // spaces them so that no leg moves more than a given length between two (streams, whose spline
 // segments can differ in length by orders of magnitude after gaps or refused samples, so that the
-// bounds change within a fraction of a segment). A few tens of microseconds; the planner calls it when
-// it adopts a path and, for streams, when the known end moves. noexcept, no allocation (RT-safe).
+// bounds change within a fraction of a segment). build() and a full build_adaptive() take a few tens
+// of microseconds; the planner builds when it adopts a path, and for streams extends the profile when
+// the known end moves (extend_adaptive: only the new nodes and the part of the backward pass that
+// changes). noexcept, no allocation (RT-safe).
 
 #include <array>
 
@@ -39,6 +41,13 @@ class BrakingProfile {
   /// limits (streams).
   void build_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
                       double leg_step) noexcept;
+  /// build_adaptive(path, kin, s_a, s_b, ...) reusing the nodes of the last build_adaptive() or
+  /// extend_adaptive() over [s_a, old s_b] (nodes keep the spacing rule, counted from the old start):
+  /// only nodes beyond them are evaluated, and the backward pass stops where it meets its old values. The caller guarantees that the path over
+  /// the old nodes is unchanged since then (a stream spline that only grew at its end or was discarded
+  /// behind s_a). Falls back to a full build when s_a or s_b moved backwards or nothing was built.
+  void extend_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
+                       double leg_step) noexcept;
   /// No constraint (before the first build).
   void clear() noexcept { n_ = 0; }
 
@@ -50,7 +59,9 @@ class BrakingProfile {
   double s_b() const noexcept { return s_b_; }
 
  private:
-  void backward_pass(const Kinematics& kin, double margin, double limit_scale) noexcept;
+  /// Speeds from the last node back; stops at a node below `unchanged_below` whose old speed it
+  /// reproduces exactly (0: the whole profile).
+  void backward_pass(const Kinematics& kin, double margin, double limit_scale, int unchanged_below = 0) noexcept;
 
   std::array<double, kMaxNodes> s_{};              // node positions (increasing)
   std::array<double, kMaxNodes> v2_{};             // limit^2 at the nodes

@@ -1,0 +1,128 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
+// The braking profile's backward pass, judged against its own definition at every node: braking from
+// the node's speed reaches the next node's speed at margin * (the smaller deceleration of the two speed
+// ends), and no speed faster by the bisection's resolution would (unless the node sits at its speed
+// cap). Random straight and curved (Hermite) paths on the paper rig, evenly spaced nodes; and a stream
+// profile extended sample by sample equals the one built from scratch at every sample.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "planner/planner_fixture.hpp"
+#include "stewart/planner/bounds.hpp"
+#include "stewart/planner/braking_profile.hpp"
+
+namespace stewart::planner {
+namespace {
+
+struct Node {
+  LegVector dT, ddT;
+};
+
+Node node_at(const LocalPath& path, const Kinematics& kin, double s) {
+  PathPoint p;
+  path.eval(s, p);
+  Node n;
+  LegVector T;
+  kin.path_derivatives(p.pose, p.d1, p.d2, T, n.dT, n.ddT);
+  return n;
+}
+
+// Deceleration available at speed v on a node [1/s^2] (the planner's own bounds, not re-derived).
+double deceleration(const Node& n, const LegLimits& lim, double v) {
+  return std::max(0.0, -compute_bounds(n.dT, n.ddT, v, lim.velocity, lim.acceleration).a_minus);
+}
+
+// Braking from v at a node over h reaches v_next at margin times the smaller end deceleration.
+bool reaches(const Node& n, const LegLimits& lim, double v, double v_next, double margin, double h) {
+  const double d = std::min(deceleration(n, lim, v), deceleration(n, lim, v_next));
+  return v * v <= v_next * v_next + 2.0 * margin * d * h;
+}
+
+TEST(BrakingProfile, EveryNodeIsTheFastestSpeedThatStillStopsAtTheEnd) {
+  const Kinematics& kin = test::planner_rig().kinematics;
+  const LegLimits& lim = kin.limits();
+  std::mt19937_64 rng(20261223);
+  std::normal_distribution<double> tangent(0.0, 0.3);
+  constexpr double kMargin = 0.9;
+  constexpr int kNodes = 65;
+  int capped = 0, bounded = 0;
+  for (int c = 0; c < 200; ++c) {
+    const Pose from = test::random_feasible_pose(rng, kin), to = test::random_feasible_pose(rng, kin);
+    LocalPath path;
+    if (c % 2 == 0) {
+      path.set_line(from, to);
+    } else {
+      Vec6 m0, m1;
+      for (int i = 0; i < 6; ++i) m0[i] = tangent(rng), m1[i] = tangent(rng);
+      path.set_hermite(from, m0, to, m1);
+    }
+    BrakingProfile profile;
+    profile.build(path, kin, 0.0, 1.0, kMargin, kNodes);
+    EXPECT_EQ(profile.limit(1.0), 0.0);
+    EXPECT_EQ(profile.limit(-1e-9), kNoVelocityBound);
+    const double h = 1.0 / (kNodes - 1);
+    for (int i = kNodes - 2; i >= 0; --i) {
+      const double s = i * h;
+      const Node n = node_at(path, kin, s), next = node_at(path, kin, (i + 1) * h);
+      const double v = profile.limit(s), v_next = i + 2 == kNodes ? 0.0 : profile.limit((i + 1) * h);
+      const double cap =
+          std::min(planned_speed_bound(compute_bounds(n.dT, n.ddT, v_next, lim.velocity, lim.acceleration)),
+                   planned_speed_bound(compute_bounds(next.dT, next.ddT, 0.0, lim.velocity, lim.acceleration)));
+      ASSERT_LE(v, cap * (1 + 1e-12)) << "case " << c << " node " << i;
+      // Stops: braking from v reaches v_next (round-off allowance relative to v^2).
+      ASSERT_TRUE(reaches(n, lim, v * (1 - 1e-9), v_next, kMargin, h) || v <= v_next)
+          << "case " << c << " node " << i << ": v " << v << " cannot brake to " << v_next;
+      // Fastest, to the bisection's resolution: a speed one resolution step above it would not stop,
+      // unless the cap holds it down.
+      const double step = (std::max(cap, v_next) - v_next) / (1 << BrakingProfile::kBisections);
+      if (v >= cap * (1 - 1e-12)) {
+        ++capped;
+      } else {
+        ++bounded;
+        EXPECT_FALSE(reaches(n, lim, v + step * (1 + 1e-9), v_next, kMargin, h))
+            << "case " << c << " node " << i << ": v " << v << " is not the fastest stoppable speed";
+      }
+    }
+  }
+  // Both kinds of node occur, so both assertions were exercised.
+  EXPECT_GT(capped, 100);
+  EXPECT_GT(bounded, 100);
+}
+
+// A stream spline grown sample by sample (a random walk around the neutral pose, steps up to 6 mm, about one node each): the
+// profile extended after each sample is the profile built from scratch over the same path, at 64
+// points of it. (With s_a fixed the two place their nodes alike, so they must agree exactly.)
+TEST(BrakingProfile, AStreamProfileExtendedSampleBySampleEqualsAFreshBuild) {
+  const Kinematics& kin = test::planner_rig().kinematics;
+  const Pose home = kin.geometry().neutral_pose;
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> step(-0.006, 0.006);
+  constexpr double kMargin = 0.9, kLegStep = 0.003;
+  LocalPath path;
+  Pose x = home;
+  path.set_stream(home, x, 0.0);
+  BrakingProfile extended, fresh;
+  int compared = 0;
+  for (int k = 1; k <= 60; ++k) {
+    for (int i = 0; i < 3; ++i) x[i] = std::clamp(x[i] + step(rng), home[i] - 0.1, home[i] + 0.1);
+    ASSERT_TRUE(path.append(x, 0.1 * k));
+    if (k == 50) path.close_stream();
+    extended.extend_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep);
+    fresh.build_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep);
+    ASSERT_EQ(extended.s_b(), fresh.s_b()) << "sample " << k;
+    for (int j = 0; j <= 64; ++j) {
+      const double s = path.s_end() * j / 64.0;
+      ASSERT_EQ(extended.limit(s), fresh.limit(s)) << "sample " << k << " s " << s;
+      ++compared;
+    }
+    if (k == 50) break;
+  }
+  EXPECT_EQ(compared, 50 * 65);
+}
+
+}  // namespace
+}  // namespace stewart::planner
