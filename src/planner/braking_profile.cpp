@@ -93,31 +93,26 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     const LegVector& dT = dT_[i];
     const LegVector& ddT = ddT_[i];
     // Largest speed v at s_i from which braking over [s_i, s_i+1] reaches v_next: v^2 <= v_next^2 +
-    // 2 margin D h, with D the smaller of the decelerations at the two ends of the speed range (the
-    // T'' sdot^2 term makes it speed dependent; it is monotonic in sdot^2 for each leg, so the extreme
-    // is at an end). Bisection on v in [v_next, planned_speed_bound], from below.
-    const double v_next = std::sqrt(v2_[i + 1]);
-    const PathBounds slow = compute_bounds(dT, ddT, v_next, lim.velocity, lim.acceleration);
-    const double d_slow = std::max(0.0, -slow.a_minus);
-    auto reachable = [&](double v) {
-      const PathBounds fast = compute_bounds(dT, ddT, v, lim.velocity, lim.acceleration);
-      const double d = std::min(d_slow, std::max(0.0, -fast.a_minus));
-      return v * v <= v2_[i + 1] + 2.0 * margin * d * h;
-    };
+    // 2 margin D h, with D the smaller of the decelerations at the two ends of the speed range. In
+    // x = sdot^2 the deceleration is D(x) = max(0, min_j (A / |T'_j| + (T''_j / T'_j) x)) (the negated
+    // a- of compute_bounds, one line per leg with |T'_j| > kZeroTangent), concave, so its minimum over
+    // the range is at an end. The condition at the fast end, x <= v_next^2 + 2 margin h D(x), holds on
+    // an interval of x from v_next^2 on; its upper end is the first crossing of one leg's line, exactly.
+    const double x_next = v2_[i + 1];
+    const PathBounds slow = compute_bounds(dT, ddT, std::sqrt(x_next), lim.velocity, lim.acceleration);
+    const double reach = 2.0 * margin * h;
+    double x_max = x_next + reach * std::max(0.0, -slow.a_minus);  // the slow end's deceleration
+    for (int j = 0; j < 6; ++j) {
+      if (std::abs(dT[j]) <= kZeroTangent) continue;
+      const double gain = 1.0 - reach * ddT[j] / dT[j];  // x gain <= x_next + reach A / |T'_j|
+      if (gain > 0) x_max = std::min(x_max, (x_next + reach * lim.acceleration / std::abs(dT[j])) / gain);
+    }
+    x_max = std::max(x_max, x_next);
     // The cap is the smaller of the bounds at both ends of the interval (a drop of va+ between two
     // nodes is then seen from the node before it).
     const PathBounds next_rest = compute_bounds(dT_[i + 1], ddT_[i + 1], 0.0, lim.velocity, lim.acceleration);
     const double cap = std::min(planned_speed_bound(slow), planned_speed_bound(next_rest));
-    double lo = v_next, hi = std::max(v_next, cap);
-    if (reachable(hi)) {
-      lo = hi;
-    } else {
-      for (int it = 0; it < kBisections; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (reachable(mid) ? lo : hi) = mid;
-      }
-    }
-    const double v2 = std::min(lo * lo, cap * cap);
+    const double v2 = std::min(x_max, cap * cap);
     if (i < unchanged_below && v2 == v2_[i]) break;  // the same recursion from here on
     v2_[i] = v2;
   }

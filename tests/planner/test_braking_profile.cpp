@@ -2,8 +2,7 @@
 // SPDX-License-Identifier: Apache-2.0
 // The braking profile's backward pass, judged against its own definition at every node: braking from
 // the node's speed reaches the next node's speed at margin * (the smaller deceleration of the two speed
-// ends), and no speed faster by the bisection's resolution would (unless the node sits at its speed
-// cap). Random straight and curved (Hermite) paths on the paper rig, evenly spaced nodes; and a stream
+// ends), and no speed 1e-6 faster would (unless the node sits at its speed cap). Random straight and curved (Hermite) paths on the paper rig, evenly spaced nodes; and a stream
 // profile extended sample by sample equals the one built from scratch at every sample.
 #include <gtest/gtest.h>
 
@@ -76,14 +75,12 @@ TEST(BrakingProfile, EveryNodeIsTheFastestSpeedThatStillStopsAtTheEnd) {
       // Stops: braking from v reaches v_next (round-off allowance relative to v^2).
       ASSERT_TRUE(reaches(n, lim, v * (1 - 1e-9), v_next, kMargin, h) || v <= v_next)
           << "case " << c << " node " << i << ": v " << v << " cannot brake to " << v_next;
-      // Fastest, to the bisection's resolution: a speed one resolution step above it would not stop,
-      // unless the cap holds it down.
-      const double step = (std::max(cap, v_next) - v_next) / (1 << BrakingProfile::kBisections);
+      // Fastest: a speed 1e-6 above it would not stop, unless the cap holds it down.
       if (v >= cap * (1 - 1e-12)) {
         ++capped;
       } else {
         ++bounded;
-        EXPECT_FALSE(reaches(n, lim, v + step * (1 + 1e-9), v_next, kMargin, h))
+        EXPECT_FALSE(reaches(n, lim, v * (1 + 1e-6), v_next, kMargin, h))
             << "case " << c << " node " << i << ": v " << v << " is not the fastest stoppable speed";
       }
     }

@@ -253,15 +253,18 @@ TEST(PlannerLimits, FollowAdoptionsThatWaitForTheBudgetStartAtTheCommandedState)
   }
 }
 
-// Follow mode sees no preview: when the samples turn a corner, the platform learns of it only as the
-// samples arrive, and the velocity it has then needs its stopping distance v^2 / (2 a) to be reversed
-// (a: the leg acceleration limit, a fair stand-in for the platform's in an x-y translation). A square
-// of 8 cm side run at a constant speed (samples at 100 and 500 Hz): the commanded pose overshoots the
-// square by no more than the stopping distance from the platform's own highest speed (plus 1 mm), and
-// never leaves the limits. That speed exceeds the samples' when the platform catches up after cutting
-// a corner (0.27-0.34 m/s for samples at 0.2 m/s). Measured: 0.6 / 2.2 mm at 0.05 m/s (bound 4.7 /
-// 5.6 mm), 4.2 / 9.0 mm at 0.1 m/s (19.8 / 22.1 mm), 55 / 60 mm at 0.2 m/s (96 / 60 mm).
-TEST(PlannerLimits, FollowCornerOvershootIsBoundedByTheStoppingDistance) {
+// Follow mode sees no preview: the platform learns of a corner only as the samples turn it, and with
+// the velocity it has then it cannot turn tighter than the radius v^2 / a (a: the leg acceleration
+// limit, the least the platform's acceleration in an x-y translation can be, since a leg's length
+// changes by at most the translation). A square of 8 cm side run at a constant speed (samples at 100
+// and 500 Hz): the commanded pose leaves the square by no more than that radius at the platform's own
+// highest speed (plus 1 mm), and never leaves the limits. That speed exceeds the samples' when the
+// platform catches up after cutting a corner (0.27-0.34 m/s for samples at 0.2 m/s), and at 0.2 m/s
+// the radius (about 0.12 m) exceeds the square: the platform circles outside it. Measured: 0.5 / 2.2 mm
+// at 0.05 m/s (bound 9 / 11 mm), 4.3 / 8.9 mm at 0.1 m/s (41 / 44 mm), 65 / 60 mm at 0.2 m/s (118 / 121
+// mm). With must_brake_for_target() disabled the platform runs 0.36-0.50 m out at up to 0.48 m/s, past
+// the bound in five of the six cases.
+TEST(PlannerLimits, FollowCornerOvershootIsBoundedByTheTightestTurn) {
   const auto& rig = planner_rig();
   const double side = 0.08;  // [m]
   const double a_limit = rig.kinematics.limits().acceleration;
@@ -301,13 +304,13 @@ TEST(PlannerLimits, FollowCornerOvershootIsBoundedByTheStoppingDistance) {
         prev_xy = out.pose.head<2>();
         if (out.status == Status::kFinished) break;
       }
-      const double stop = vmax * vmax / (2 * a_limit);
+      const double radius = vmax * vmax / a_limit;
       std::printf("follow square at %.2f m/s, samples at %.0f Hz: overshoot %.4f m; platform up to %.3f m/s, "
-                  "stopping distance %.4f m\n",
-                  speed, rate, overshoot, vmax, stop);
+                  "tightest turn radius %.4f m\n",
+                  speed, rate, overshoot, vmax, radius);
       EXPECT_EQ(first, "") << speed << " m/s, " << rate << " Hz";
       EXPECT_EQ(out.status, Status::kFinished) << speed << " m/s, " << rate << " Hz";
-      EXPECT_LE(overshoot, stop + 1e-3) << speed << " m/s, " << rate << " Hz";
+      EXPECT_LE(overshoot, radius + 1e-3) << speed << " m/s, " << rate << " Hz";
     }
   }
 }

@@ -28,7 +28,6 @@ namespace stewart::planner {
 class BrakingProfile {
  public:
   static constexpr int kMaxNodes = 129;
-  static constexpr int kBisections = 10;  ///< per node: 0.1 % of the speed range, enough next to the margin
   static constexpr double kMaxAdaptiveStep = 0.25;  ///< largest node spacing of build_adaptive [-]
 
   /// Backward pass over [s_a, s_b] of `path` with `nodes` evenly spaced nodes (2..kMaxNodes), at rest at
