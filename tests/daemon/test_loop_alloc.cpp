@@ -3,7 +3,8 @@
 // The loop body allocates nothing: Controller::cycle with the virtual backend (CANopen master + six
 // simulated drives on the in-process bus) through enable, a move, a retarget, a stream with its
 // time-out, a stop, an injected fault and the shutdown sequence, at the real 2 ms period. Every heap
-// allocation on the loop's thread is counted (tests/support/allocation_counter.hpp).
+// allocation on the loop's thread is counted (tests/support/allocation_counter.hpp). The same rig,
+// without fault injection, checks that the controller refuses inject_fault then.
 #include <gtest/gtest.h>
 
 #include <time.h>
@@ -40,7 +41,8 @@ struct Rig {
   LoopTiming timing;
   std::int64_t deadline = 0;
 
-  Rig() {
+  /// with_fault_injection = false: as on the canopen backend, the controller gets no FaultInjection.
+  explicit Rig(bool with_fault_injection = true) {
     EXPECT_EQ(hal.configure(), hal::Result::kOk) << hal.last_error();
     EXPECT_EQ(hal.activate(), hal::Result::kOk) << hal.last_error();
     ControllerSettings s;
@@ -56,7 +58,7 @@ struct Rig {
     s.input_lost = InputLostAction::kPark;
     s.input_lost_hold = 0.1;
     controller = std::make_unique<Controller>(s, hal, *model.planner, commands, acks, telemetry, log, recorder);
-    controller->set_fault_injection(&hal);
+    if (with_fault_injection) controller->set_fault_injection(&hal);
     timing.period_ns = 2'000'000;
     deadline = now_ns();
     timing.started_ns = deadline;
@@ -230,6 +232,32 @@ TEST(LoopAllocation, CycleNeverAllocates) {
   std::size_t acks = 0;
   while (rig.acks.try_pop(ack)) ++acks;
   EXPECT_GE(acks, 4u);
+}
+
+// The fault-injection seam: a controller given no FaultInjection (the canopen backend: main.cpp passes
+// the HAL only when it implements one) acknowledges inject_fault as unsupported, and the drives stay
+// enabled with no fault latched.
+TEST(ControllerFaultInjection, WithoutSimulatedDrivesInjectFaultIsRefusedAndNothingStops) {
+  Rig rig(false);
+  rig.push(LoopCommand::Kind::kEnable, 1);
+  rig.run(200);
+  ASSERT_EQ(rig.controller->telemetry().power, PowerState::kEnabled);
+  LoopCommand fault;
+  fault.kind = LoopCommand::Kind::kInjectFault;
+  fault.drive = 3;
+  fault.ticket = 2;
+  ASSERT_TRUE(rig.commands.try_push(fault));
+  rig.run(50);
+  EXPECT_EQ(rig.controller->telemetry().power, PowerState::kEnabled);
+  EXPECT_EQ(rig.controller->telemetry().fault, FaultReason::kNone);
+  LoopAck ack;
+  bool answered = false;
+  while (rig.acks.try_pop(ack)) {
+    if (ack.ticket != 2) continue;
+    answered = true;
+    EXPECT_EQ(ack.code, protocol::ErrorCode::kUnsupported) << ack.message;
+  }
+  EXPECT_TRUE(answered) << "no answer to the inject_fault command";
 }
 
 }  // namespace
