@@ -318,9 +318,19 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
         adopting_.valid()) {
       return refuse(SampleResult::kBusy);
     }
+    // The path from the start to the first sample (the segment close_stream adds when the stream ends
+    // there) must stay inside the stroke; checked on the scratch path first, so that a refused first
+    // sample starts no stream (the stream ring cannot drop its first sample).
+    const Pose start = cur_.p.pose;
+    probe_.set_stream(start, sample.pose, sample.time);
+    probe_.append(sample.pose, sample.time);
+    probe_.close_stream();
+    LegVector l_first;
+    if (first_outside_stroke(probe_, probe_.s_begin(), probe_.s_end(), kSegmentStrokeChecks, l_first) >= 0) {
+      return refuse(SampleResult::kLeavesStroke);
+    }
     // Control point c sits near s = c - 1: the start pose (point 1) at s = 0 is given the time
     // first sample - delay, the first sample (point 2, s = 1) keeps its own time.
-    const Pose start = cur_.p.pose;
     const double t0 = sample.time - config_.stream_delay;
     path_.set_stream(start, sample.pose, t0);
     stream_clock_offset_ = t0 - time_;  // the reference at the next row is at stream time t0

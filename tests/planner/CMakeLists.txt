@@ -53,11 +53,19 @@ endif()
 #   seed 1 case 742: a cut-off follow stream whose last sample lay behind a stroke dip (reached through
 #     the neutral pose now);
 #   seed 20261216 case 23027: a closed path-mode stream whose closing segment left the stroke (the length
-#     guard held it short of its end for ever; such a sample is refused now).
+#     guard held it short of its end for ever; such a sample is refused now);
+#   seed 20261223 case 2254: a path-mode stream whose every sample left the stroke: the refused first
+#     sample stayed in the stream ring (which cannot drop it) and closing the stream ended the path on it,
+#     past the stroke, so the guard held the platform short of it for ever (a first sample is checked
+#     before the stream starts now).
 add_test(NAME test_planner_property_case_1_742
          COMMAND test_planner_property --count=1000 --seed=1 --gtest_filter=*Streams*)
 add_test(NAME test_planner_property_case_20261216_23027
          COMMAND test_planner_property --count=100000 --seed=20261216 --gtest_filter=*Streams*)
+add_test(NAME test_planner_property_case_20261223_2254
+         COMMAND test_planner_property --count=100000 --seed=20261223 --gtest_filter=*Streams*)
 set_tests_properties(test_planner_property_case_1_742 PROPERTIES ENVIRONMENT PLANNER_CASE=742 LABELS "property")
+set_tests_properties(test_planner_property_case_20261223_2254 PROPERTIES ENVIRONMENT PLANNER_CASE=2254
+                     LABELS "property")
 set_tests_properties(test_planner_property_case_20261216_23027 PROPERTIES ENVIRONMENT PLANNER_CASE=23027
                      LABELS "property")

@@ -333,7 +333,7 @@ TEST(PlannerProperty, RandomMoveChainsStayWithinTheLimits) {
   if (std::getenv("PLANNER_CASE") != nullptr) {
     EXPECT_EQ(tot.cases, 1u) << "PLANNER_CASE names no case below --count";
   }
-  if (args.count >= 100) {
+  if (args.count >= 100 && std::getenv("PLANNER_CASE") == nullptr) {  // the generator's mix, over many cases
     EXPECT_GT(tot.retargets, args.count / 4);
   }
 }
