@@ -51,6 +51,13 @@ RunResult run(Planner& p, test::MotionChecker& check, int max_rows, Status until
   return r;
 }
 
+// The run had no violation and finished on `target` (to 1e-9 in every pose coordinate).
+void expect_clean_arrival(const RunResult& r, const Pose& target) {
+  EXPECT_EQ(r.first_violation, "");
+  ASSERT_GT(r.finished_at, 0) << "never finished";
+  EXPECT_LT((r.last.pose - target).cwiseAbs().maxCoeff(), 1e-9);
+}
+
 Pose neutral() {
   return planner_rig().kinematics.geometry().neutral_pose;
 }
@@ -128,9 +135,7 @@ TEST(Planner, MoveAsFastAsAllowedArrivesExactlyWithinLimits) {
   target << 0.15, -0.1, 1.65, 0.05, -0.03, 0.08;
   p.submit(prepared_move(p, neutral(), target));
   const RunResult r = run(p, check, 20000);
-  EXPECT_EQ(r.first_violation, "");
-  ASSERT_GT(r.finished_at, 0) << "never finished";
-  EXPECT_LT((r.last.pose - target).cwiseAbs().maxCoeff(), 1e-9);
+  expect_clean_arrival(r, target);
   EXPECT_EQ(p.counters().end_clamp_cycles, 0u);
   // A move from rest never needs an infeasible cycle: none flagged, none above the limits.
   EXPECT_EQ(check.stats().flagged, 0u);
@@ -218,9 +223,7 @@ TEST(Planner, RetargetKeepsPoseAndLegVelocityContinuous) {
   EXPECT_EQ(check.add(after), "");
   EXPECT_NE(after.path_id, before.path_id);
   r = run(p, check, 20000);
-  EXPECT_EQ(r.first_violation, "");
-  ASSERT_GT(r.finished_at, 0);
-  EXPECT_LT((r.last.pose - t2).cwiseAbs().maxCoeff(), 1e-9);
+  expect_clean_arrival(r, t2);
 }
 
 TEST(Planner, RetargetWithADurationContinuesTheCosineLawAtTheCurrentSpeed) {
@@ -336,9 +339,7 @@ TEST(Planner, StreamNeverRunsPastTheKnownPathAndStopsThere) {
                   o.acceleration_ratio, o.velocity_guarded ? 1 : 0, o.o, o.v_filter);
     }
   });
-  EXPECT_EQ(r.first_violation, "");
-  ASSERT_GT(r.finished_at, 0);
-  EXPECT_LT((r.last.pose - last).cwiseAbs().maxCoeff(), 1e-9);
+  expect_clean_arrival(r, last);
 }
 
 TEST(Planner, StreamCannotStartWhileAMoveRuns) {
@@ -491,9 +492,7 @@ TEST(Planner, LimitScaleHoldsTheScaledLimitsOnTheCommandedLengths) {
     target << 0.15, -0.1, 1.65, 0.05, -0.03, 0.08;
     p.submit(scaled_move(p, neutral(), target, kScale));
     const RunResult r = run(p, check, 40000);
-    EXPECT_EQ(r.first_violation, "");
-    ASSERT_GT(r.finished_at, 0) << "never finished";
-    EXPECT_LT((r.last.pose - target).cwiseAbs().maxCoeff(), 1e-9);
+    expect_clean_arrival(r, target);
     EXPECT_EQ(check.stats().flagged, 0u);
     EXPECT_LE(check.stats().worst_velocity_ratio, kScale + kRoundOff);
     EXPECT_LE(check.stats().worst_acceleration_ratio, kScale + kRoundOff);
