@@ -79,6 +79,8 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     // nodes is then seen from the node before it).
     const PathBounds next_rest = compute_bounds(dT_[i + 1], ddT_[i + 1], 0.0, lim.velocity, lim.acceleration);
     const double cap = std::min(planned_speed_bound(slow), planned_speed_bound(next_rest));
+    cap_[i] = cap;
+    if (i + 2 == n_) cap_[i + 1] = cap;
     double lo = v_next, hi = std::max(v_next, cap);
     if (reachable(hi)) {
       lo = hi;
@@ -90,6 +92,17 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     }
     v2_[i] = std::min(lo * lo, cap * cap);
   }
+}
+
+double BrakingProfile::min_cap(double a, double b) const noexcept {
+  if (n_ == 0) return kNoVelocityBound;
+  const double* first = std::upper_bound(s_.data(), s_.data() + n_, a);
+  const double* last = std::upper_bound(s_.data(), s_.data() + n_, b);
+  const int i0 = std::clamp(static_cast<int>(first - s_.data()) - 1, 0, n_ - 1);
+  const int i1 = std::clamp(static_cast<int>(last - s_.data()) - 1, i0, n_ - 1);
+  double cap = kNoVelocityBound;
+  for (int i = i0; i <= i1; ++i) cap = std::min(cap, cap_[i]);
+  return cap;
 }
 
 double BrakingProfile::limit(double s) const noexcept {

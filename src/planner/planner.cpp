@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "stewart/kinematics/condition_number.hpp"
+#include "stewart/planner/jerk_braking.hpp"
 #include "stewart/planner/time_law.hpp"
 
 namespace stewart::planner {
@@ -32,6 +33,8 @@ const char* to_string(SampleResult result) noexcept {
       return "too_far_behind";
     case SampleResult::kModeMismatch:
       return "mode_mismatch";
+    case SampleResult::kJerkLimitNoStreams:
+      return "jerk_limit_no_streams";
   }
   return "?";
 }
@@ -90,17 +93,20 @@ Planner::Planner(const Kinematics& kinematics, const WorkspaceMap* map, const Ve
                                        .epsilon = kConverterEpsilon,
                                        .convert = true,
                                        .velocity_guard = true}),
+      jerk_filter_(config.ts, JerkFilterOptions{.braking_margin = config.braking_margin}),
       fk_(kinematics) {
   if (!(config.ts > 0) || !(config.braking_margin > 0 && config.braking_margin <= 1) ||
       !(config.stream_delay >= 0) || config.path_check_samples < 2 || !(config.stroke_margin >= 0)) {
     throw std::invalid_argument("PlannerConfig out of range (see load_planner_config for the valid ranges)");
   }
   const LegLimits& lim = kinematics.limits();
-  if (std::isfinite(lim.jerk)) {
+  if (std::isfinite(lim.jerk) && !config.jerk_limited_moves) {
     throw std::invalid_argument(
-        "a finite leg jerk limit is not enforced by this planner (second order; the jerk filter of "
-        "docs/jerk.md is not part of Planner::step yet): leave LegLimits::jerk infinite");
+        "a finite leg jerk limit is enforced on moves only, not on streams (docs/jerk.md): set "
+        "PlannerConfig::jerk_limited_moves to plan moves with it, or leave LegLimits::jerk infinite");
   }
+  if (!(lim.jerk > 0)) throw std::invalid_argument("the leg jerk limit must be > 0 (infinite: none)");
+  jerk_limited_ = std::isfinite(lim.jerk);
   if (!(lim.velocity > 0 && lim.acceleration > 0 && lim.stroke_min < lim.stroke_max)) {
     throw std::invalid_argument(
         "leg limits must have velocity > 0, acceleration > 0, stroke_min < stroke_max");
@@ -228,6 +234,7 @@ bool Planner::reset(const Pose& pose) noexcept {
   if (!finite(l) || !kin_->within_stroke(l)) return false;
   path_.set_hold(pose);
   state_ = {};
+  sddot_ = 0;
   s_prev_ = 0;
   mode_ = Mode::kIdle;
   time_ = 0;
@@ -249,6 +256,7 @@ bool Planner::reset(const Pose& pose) noexcept {
   ++path_id_;
   evaluate(0.0, cur_);
   l_prev_ = cur_.T;
+  l_prev2_ = cur_.T;
   lag_time_ = 0;
   profile().clear();
   last_good_ = {};
@@ -291,6 +299,7 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
   if (!prepared.valid() || mode_ == Mode::kUninitialised || mode_ == Mode::kFault) {
     return refuse(SampleResult::kInvalid);
   }
+  if (jerk_limited_) return refuse(SampleResult::kJerkLimitNoStreams);
   const bool path_streaming = mode_ == Mode::kStream && !path_.stream_closed();
   if (prepared.mode() == StreamMode::kFollow) {
     if (path_streaming) return refuse(SampleResult::kModeMismatch);
@@ -371,6 +380,7 @@ LegLimits Planner::scaled_limits(double scale) const noexcept {
   LegLimits lim = kin_->limits();
   lim.velocity *= scale;
   lim.acceleration *= scale;
+  lim.jerk *= scale;
   return lim;
 }
 
@@ -466,6 +476,7 @@ Planner::Adoption Planner::adopt_target(const Pose& target, double duration, std
     path_.set_line(x0, target);
   }
   state_ = {0.0, u0dot};
+  sddot_ = 0.0;                   // (a jerk-limited planner adopts from rest only)
   s_prev_ = -u0dot * config_.ts;  // the last step, in the new path's parameter
   mode_ = Mode::kMove;
   move_ = {target, duration, id, limit_scale};
@@ -507,6 +518,16 @@ void Planner::adopt_move() noexcept {
   const PreparedMove move = adopting_;
   const MoveRequest& req = move.request();
   const bool moving = state_.sdot > 0;
+  if (jerk_limited_ && (moving || sddot_ != 0.0)) {
+    // A blend would start with a jump of the leg accelerations (its curvature differs from the current
+    // path's): stop on the current path within the jerk limit, then move from rest.
+    adopting_ = {};
+    ++counters_.deferred_moves;
+    pending_ = move;
+    deferred_ = true;
+    mode_ = Mode::kStopping;
+    return;
+  }
   const Adoption result = adopt_target(req.pose, req.duration, req.id, req.limit_scale,
                                        config_.path_check_samples, kMoveProfileNodes);
   if (result == Adoption::kWaiting) {
@@ -718,6 +739,83 @@ Reference Planner::reference() noexcept {
   return {state_.s, 0.0};
 }
 
+double Planner::filter_speed_bound(double v_scaled) const noexcept {
+  const double ts = config_.ts;
+  const double sdot = state_.sdot;
+  // The profile is a continuous-time braking curve; braking in whole periods travels up to half a
+  // period further at speed v, so the bound for sdot_k+1 is read that much beyond s_k+1 = s_k +
+  // (sdot_k + sdot_k+1) Ts / 2, which depends on the bound itself: fixed-point iterations from the
+  // guess sdot_k+1 = sdot_k.
+  // Near the end of the profile the extra look-ahead is at most half the distance left, so that the
+  // bound stays positive until the two-period landing takes over.
+  const BrakingProfile& profile = profiles_[static_cast<std::size_t>(active_profile_)];
+  auto profile_bound = [&](double v_next) {
+    const double s_next = state_.s + 0.5 * (sdot + v_next) * ts;
+    return profile.limit(s_next + std::min(0.5 * v_next * ts, 0.5 * std::max(0.0, profile.s_b() - s_next)));
+  };
+  double v_filter = std::min(v_scaled, profile_bound(sdot));
+  v_filter = std::min(v_scaled, profile_bound(std::max(v_filter, 0.0)));
+  v_filter = std::min(v_filter, profile_bound(std::max(v_filter, 0.0)));
+  return v_filter;
+}
+
+JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, const LegVector& dddT, double j_limit) const noexcept {
+  // The leg jerk offsets 3 T'' s' s'' + T''' s'^3 are linear in s'': the bounds that hold at the current
+  // s'' and at 0, a- and a+ hold over every acceleration in between. The filter plans its stops with
+  // them, so a stop planned while s'' is large still has its rise rate when s'' is back near 0.
+  const double sdot = state_.sdot;
+  JerkBounds jb = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, sdot, sddot_, j_limit);
+  if (!jb.feasible()) return jb;
+  JerkBounds over = jb;
+  for (const double a : {0.0, b.a_minus, b.a_plus}) {
+    const JerkBounds at = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, sdot, a, j_limit);
+    over.j_minus = std::max(over.j_minus, at.j_minus);
+    over.j_plus = std::min(over.j_plus, at.j_plus);
+  }
+  // (empty over the whole range, e.g. where a- and a+ are wide apart at speed: the current bounds)
+  return over.j_minus < 0.0 && over.j_plus > 0.0 ? over : jb;
+}
+
+void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept {
+  const JerkFilterState x{state_.s, state_.sdot, sddot_};
+  if (mode_ != Mode::kMove && mode_ != Mode::kStopping) {  // at rest, holding (streams are refused)
+    c.v_filter = 0;
+    c.jerk_next = {x.s, 0.0, 0.0};
+    return;
+  }
+  const JerkBounds& jb = c.jerk_bounds;
+  const double ts = config_.ts;
+  // Empty acceleration bounds: the least violation is the only acceleration allowed.
+  const double lv = b.feasible() ? 0.0 : least_violation_acceleration(cur_.dT, cur_.ddT, x.sdot);
+  const double a_minus = b.feasible() ? b.a_minus : lv, a_plus = b.feasible() ? b.a_plus : lv;
+  // A jerk-limited speed cannot follow a falling cap at once: the speed given to the filter is below
+  // the cap all the way over the distance a jerk-limited stop from here (with the braking margin)
+  // travels, plus a period. Slowing to any lower speed takes at most that long and that far. (The
+  // braking part of the profile is second order, v^2 = 2 D d, which a jerk-limited speed cannot follow
+  // into the end; the filter's own third-order stop, planned with the braking margin and made firmer
+  // up to the full bounds when they tighten, lands on the end.)
+  constexpr double kTiny = 1e-9;
+  const double margin = config_.braking_margin;
+  const BrakingRates rates{std::max(-jb.j_minus * margin, kTiny), std::max(jb.j_plus * margin, kTiny),
+                           std::max(-a_minus * margin, kTiny)};
+  const Stop stop = stop_profile(x.sdot, x.sddot, rates);
+  const double reach = speed_after_ramp_down(x.sdot, x.sddot, rates.jerk_down) * (stop.duration + ts);
+  const double v_filter = std::min(v_scaled, c.lambda * profile().min_cap(x.s, x.s + reach));
+  c.v_filter = v_filter;
+  // A stop (request_stop, or before a retarget) is the fastest jerk-limited stop on the path.
+  const double target = mode_ == Mode::kStopping ? x.s : ref.o;
+  const double lvj = jb.feasible() ? 0.0 : least_violation_jerk(cur_.dT, cur_.ddT, c.dddT, x.sdot, x.sddot);
+  const JerkFilterOutput f = jerk_filter_.step(x, {.o = target,
+                                                   .s_end = path_.s_end(),
+                                                   .v_max = v_filter,
+                                                   .a_minus = a_minus,
+                                                   .a_plus = a_plus,
+                                                   .j_minus = jb.j_minus,
+                                                   .j_plus = jb.j_plus,
+                                                   .infeasible_jerk = lvj});
+  c.jerk_next = f.next;
+}
+
 double Planner::path_acceleration(const PathBounds& b, const Reference& ref, double v_scaled,
                                   Cycle& c) noexcept {
   const double ts = config_.ts;
@@ -729,20 +827,7 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
     const double from = std::max(path_.s_begin(), state_.s);
     profile().build_adaptive(path_, *kin_, from, s_end, config_.braking_margin, kStreamProfileLegStep);
   }
-  // The profile is a continuous-time braking curve; braking in whole periods travels up to half a
-  // period further at speed v, so the bound for sdot_k+1 is read that much beyond s_k+1 = s_k +
-  // (sdot_k + sdot_k+1) Ts / 2, which depends on the bound itself: fixed-point iterations from the
-  // guess sdot_k+1 = sdot_k.
-  // Near the end of the profile the extra look-ahead is at most half the distance left, so that the
-  // bound stays positive until the two-period landing takes over.
-  auto profile_bound = [&](double v_next) {
-    const double s_next = state_.s + 0.5 * (sdot + v_next) * ts;
-    return profile().limit(s_next +
-                           std::min(0.5 * v_next * ts, 0.5 * std::max(0.0, profile().s_b() - s_next)));
-  };
-  double v_filter = std::min(v_scaled, profile_bound(sdot));
-  v_filter = std::min(v_scaled, profile_bound(std::max(v_filter, 0.0)));
-  v_filter = std::min(v_filter, profile_bound(std::max(v_filter, 0.0)));
+  const double v_filter = filter_speed_bound(v_scaled);
   c.v_filter = v_filter;
   const double lv = b.feasible() ? 0.0 : least_violation_acceleration(cur_.dT, cur_.ddT, sdot);
   double a = 0;
@@ -792,19 +877,35 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
   const double sdot = state_.sdot;
   const double s_end = path_.s_end();
   const bool following = mode_ == Mode::kMove || mode_ == Mode::kStream;
-  // Integrate; never below zero speed, never past the known end of the path.
-  a = std::max(a, -sdot / ts);
-  FilterState next = filter_.integrate(state_, a);
-  next.sdot = std::max(next.sdot, 0.0);  // sdot + (-sdot / Ts) Ts can round below zero
-  if (next.s > s_end) {
-    // Landing: stopping within this period ends within rounding of s_end (not counted), or s would
-    // really have passed the end of the known path (counted: the braking profile failed).
-    c.end_clamped = state_.s + 0.5 * sdot * ts > s_end + kEndRoundOff * std::max(1.0, std::abs(s_end));
-    next = {s_end, 0.0};
+  FilterState next;
+  double next_sddot = 0;
+  if (jerk_limited_) {
+    // The third-order filter integrated the period exactly and never passes the end (if it did, the
+    // end is clamped and counted). Its speed is not lowered here: a jump of sdot would be a jerk; the
+    // commanded-length guard below judges velocity, acceleration and jerk of what is commanded.
+    next = {c.jerk_next.s, std::max(c.jerk_next.sdot, 0.0)};
+    next_sddot = c.jerk_next.sddot;
+    if (next.s > s_end) {
+      c.end_clamped = next.s > s_end + kEndRoundOff * std::max(1.0, std::abs(s_end));
+      next = {s_end, 0.0};
+      next_sddot = 0;
+    }
+    evaluate(next.s, c.next);
+  } else {
+    // Integrate; never below zero speed, never past the known end of the path.
+    a = std::max(a, -sdot / ts);
+    next = filter_.integrate(state_, a);
+    next.sdot = std::max(next.sdot, 0.0);  // sdot + (-sdot / Ts) Ts can round below zero
+    if (next.s > s_end) {
+      // Landing: stopping within this period ends within rounding of s_end (not counted), or s would
+      // really have passed the end of the known path (counted: the braking profile failed).
+      c.end_clamped = state_.s + 0.5 * sdot * ts > s_end + kEndRoundOff * std::max(1.0, std::abs(s_end));
+      next = {s_end, 0.0};
+    }
+    // The next leg velocities T'(s_k+1) sdot_k+1 stay within their limit (the speed is lowered if not).
+    evaluate(next.s, c.next);
   }
-  // The next leg velocities T'(s_k+1) sdot_k+1 stay within their limit (the speed is lowered if not).
-  evaluate(next.s, c.next);
-  for (int iter = 0; iter < 3; ++iter) {
+  for (int iter = 0; iter < 3 && !jerk_limited_; ++iter) {
     const double max_tangent = c.next.dT.cwiseAbs().maxCoeff();
     const double v_next =
         max_tangent > kZeroTangent ? lim.velocity / max_tangent * (1.0 - kGuardMargin) : kNoVelocityBound;
@@ -817,6 +918,7 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
   // Arrival within round-off: land exactly (the commanded-length check below still judges it).
   if (following && s_end - next.s <= kArrivalTolerance && next.sdot <= kArrivalTolerance && next.s != s_end) {
     next = {s_end, 0.0};
+    next_sddot = 0;
     evaluate(next.s, c.next);
   }
   // What goes to the drives is T(s_k+1): its finite differences with the two commanded lengths before
@@ -830,7 +932,12 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
     evaluate(next.s, c.next);
     s_new = commanded_length_guard(next.s, s_end, kin_->limits(), c);
   }
-  if (s_new != next.s) {
+  if (s_new != next.s && jerk_limited_) {
+    // Jerk limit: the correction is a fraction of one cycle's jerk window; the filter's (sdot, sddot)
+    // stay (an estimate from the corrected steps would be far worse than the filter's own state).
+    c.length_guarded = true;
+    next.s = s_new;
+  } else if (s_new != next.s) {
     c.length_guarded = true;
     next.s = s_new;
     // The speed at k+1 extrapolated from the last two steps, (3 ds_k - ds_k-1) / (2 Ts): exact for
@@ -839,7 +946,13 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
     const double ds = s_new - state_.s, ds_before = state_.s - s_prev_;
     next.sdot = std::max(0.0, (3.0 * ds - ds_before) / (2.0 * ts));
   }
-  c.sddot = (next.sdot - sdot) / ts;
+  if (jerk_limited_) {
+    c.sddot = sddot_;
+    c.sddot_next = next_sddot;
+    c.sdddot = (next_sddot - sddot_) / ts;
+  } else {
+    c.sddot = (next.sdot - sdot) / ts;
+  }
   c.state = next;
 }
 
@@ -850,16 +963,24 @@ double Planner::commanded_length_guard(double s_try, double s_end, const LegLimi
   const LegVector c2 = 2.0 * l1 - l_prev_;  // l_k+1 with zero second difference
   const double dv = lim.velocity * ts * (1.0 - kGuardMargin);
   const double da = lim.acceleration * ts * ts * (1.0 - kGuardMargin);
-  LegVector lo, hi, vlo, vhi;  // admissible l_k+1: both limits; velocity limit and stroke only
+  // Jerk limit: l_k+1 within dj of 3 l_k - 3 l_k-1 + l_k-2 (zero third difference).
+  const bool jerk = jerk_limited_;
+  const double dj = jerk ? lim.jerk * ts * ts * ts * (1.0 - kGuardMargin) : 0.0;
+  const LegVector c3 = 3.0 * (l1 - l_prev_) + l_prev2_;
+  LegVector lo, hi, vlo, vhi;  // admissible l_k+1: all limits; velocity limit and stroke only
   for (int i = 0; i < 6; ++i) {
     vlo[i] = std::max(l1[i] - dv, lim.stroke_min);
     vhi[i] = std::min(l1[i] + dv, lim.stroke_max);
     lo[i] = std::max(vlo[i], c2[i] - da);
     hi[i] = std::min(vhi[i], c2[i] + da);
+    if (jerk) {
+      lo[i] = std::max(lo[i], c3[i] - dj);
+      hi[i] = std::min(hi[i], c3[i] + dj);
+    }
   }
   // Newton steps on the most violated bound (T is monotonic in s over the few micrometres involved),
   // aiming a little inside the admissible window.
-  const double aim = kGuardAim * da;
+  const double aim = kGuardAim * (jerk ? std::min(da, dj) : da);
   double s = std::clamp(s_try, s0, s_end);
   if (s != s_try) evaluate(s, c.next);
   for (int iter = 0; iter < kGuardIterations; ++iter) {
@@ -896,13 +1017,19 @@ double Planner::commanded_length_guard(double s_try, double s_end, const LegLimi
   // infeasible only if even the best one exceeds the acceleration limit.
   auto excess = [&](double x) {
     evaluate(x, c.next);
-    double acc = 0, vel = 0;
+    double acc = 0, vel = 0, jrk = 0;
     for (int i = 0; i < 6; ++i) {
       const double t = c.next.T[i];
-      acc = std::max({acc, t - hi[i], lo[i] - t});
       vel = std::max({vel, t - vhi[i], vlo[i] - t});
+      if (jerk) {  // acceleration and jerk excess, each in units of its own window
+        acc = std::max({acc, t - c2[i] - da, c2[i] - da - t});
+        jrk = std::max({jrk, t - c3[i] - dj, c3[i] - dj - t});
+      } else {
+        acc = std::max({acc, t - hi[i], lo[i] - t});
+      }
     }
-    return std::max(acc, 0.0) / da + kVelocityPenalty * std::max(vel, 0.0) / dv;
+    const double over = jerk ? std::max(std::max(acc, 0.0) / da, std::max(jrk, 0.0) / dj) : std::max(acc, 0.0) / da;
+    return over + kVelocityPenalty * std::max(vel, 0.0) / dv;
   };
   const double max_tangent = std::max(cur_.dT.cwiseAbs().maxCoeff(), kZeroTangent);
   double x_lo = s0, x_hi = std::min(s_end, s0 + std::max(2.0 * (s_try - s0), 2.0 * dv / max_tangent));
@@ -945,8 +1072,10 @@ void Planner::write_row(PlannerOutput& out, const Cycle& c) noexcept {
   out.s = state_.s;
   out.sdot = sdot;
   out.sddot = c.sddot;
+  out.sdddot = c.sdddot;
   out.s_end = path_.s_end();
   out.bounds = c.bounds;
+  out.jerk_bounds = c.jerk_bounds;
   out.v_scaled = c.v_scaled;
   out.v_filter = c.v_filter;
   out.lambda_v = c.lambda;
@@ -957,15 +1086,18 @@ void Planner::write_row(PlannerOutput& out, const Cycle& c) noexcept {
   // What the drives get: finite differences of the commanded lengths (l_k+1 is decided in this cycle).
   out.velocities = (cur_.T - l_prev_) / ts;
   out.accelerations = (c.next.T - 2.0 * cur_.T + l_prev_) / (ts * ts);
+  out.jerks = (c.next.T - 3.0 * (cur_.T - l_prev_) - l_prev2_) / (ts * ts * ts);
   out.path_velocities = cur_.dT * sdot;
   out.path_accelerations = leg_accelerations(cur_.dT, cur_.ddT, sdot, c.sddot);
   out.velocity_ratio = out.velocities.cwiseAbs().maxCoeff() / lim.velocity;
   out.acceleration_ratio = out.accelerations.cwiseAbs().maxCoeff() / lim.acceleration;
+  out.jerk_ratio = std::isfinite(lim.jerk) ? out.jerks.cwiseAbs().maxCoeff() / lim.jerk : 0.0;
   out.infeasible = c.infeasible;
   out.converted = c.converted;
   out.velocity_guarded = c.velocity_guarded;
   out.length_guarded = c.length_guarded;
   out.acceleration_violation = out.acceleration_ratio > 1.0 + config_.violation_tolerance;
+  out.jerk_violation = out.jerk_ratio > 1.0 + config_.violation_tolerance;
   out.path_id = path_id_;
   out.target_id = mode_ == Mode::kMove && !follow_.active ? move_.id : 0;
   out.stream_mode = stream_mode_;
@@ -979,6 +1111,8 @@ void Planner::write_row(PlannerOutput& out, const Cycle& c) noexcept {
   if (c.length_guarded) ++counters_.length_guard_cycles;
   if (c.end_clamped) ++counters_.end_clamp_cycles;
   if (out.acceleration_violation) ++counters_.acceleration_violation_cycles;
+  if (!c.jerk_bounds.feasible()) ++counters_.empty_jerk_bounds_cycles;
+  if (out.jerk_violation) ++counters_.jerk_violation_cycles;
   if (out.velocity_ratio > 1.0 + config_.violation_tolerance) ++counters_.velocity_violation_cycles;
 }
 
@@ -1014,15 +1148,22 @@ Status Planner::advance(const Cycle& c) noexcept {
 
   const double s_row = state_.s;  // row k stays evaluable on path_ until the next step
   s_prev_ = s_row;
+  l_prev2_ = l_prev_;
   l_prev_ = cur_.T;
   state_ = c.state;
+  sddot_ = c.sddot_next;
   cur_ = c.next;
   time_ += config_.ts;
   // At rest: zero speed and a last step small enough that holding still is within the limits.
   const double last_step = (cur_.T - l_prev_).cwiseAbs().maxCoeff();
   const LegLimits lim = planning_limits();
-  const bool still =
+  bool still =
       state_.sdot == 0.0 && last_step <= lim.acceleration * config_.ts * config_.ts * (1.0 - kGuardMargin);
+  if (jerk_limited_ && still) {
+    // and holding from here is within the jerk limit: |l_k+2 - 3 l_k+1 + 3 l_k - l_k-1| with l_k+2 = l_k+1
+    const double hold_jerk = (-2.0 * (cur_.T - l_prev_) + (l_prev_ - l_prev2_)).cwiseAbs().maxCoeff();
+    still = sddot_ == 0.0 && hold_jerk <= lim.jerk * config_.ts * config_.ts * config_.ts * (1.0 - kGuardMargin);
+  }
   const bool arrived = state_.s == s_end && still;
   if (mode_ == Mode::kMove && arrived && c.ref.o >= s_end) {
     mode_ = Mode::kFinished;
@@ -1054,11 +1195,20 @@ Status Planner::step(PlannerOutput& out) noexcept {
   Cycle c;
   adopt_handed_over();                                                                        // 1
   c.bounds = compute_bounds(cur_.dT, cur_.ddT, state_.sdot, lim.velocity, lim.acceleration);  // 2
+  if (jerk_limited_) {
+    c.dddT = path_third_derivative(path_, *kin_, state_.s);
+    c.jerk_bounds = planning_jerk_bounds(c.bounds, c.dddT, kJerkPlanningShare * lim.jerk);
+  }
   c.lambda = velocity_scaling(c.kappa, c.level);                                              // 3
   c.ref = reference();                                                                        // 4
   c.v_scaled = c.lambda * planned_speed_bound(c.bounds);
-  const double a = path_acceleration(c.bounds, c.ref, c.v_scaled, c);  // 5
-  commit_next(a, c);                                                   // 6
+  double a = 0;
+  if (jerk_limited_) {
+    path_jerk(c.bounds, c.ref, c.v_scaled, c);  // 5 (third order)
+  } else {
+    a = path_acceleration(c.bounds, c.ref, c.v_scaled, c);  // 5
+  }
+  commit_next(a, c);  // 6
   if (!std::isfinite(c.state.s) || !std::isfinite(c.state.sdot) || !std::isfinite(c.sddot) ||
       !finite(c.next.T) || !finite(c.next.dT) || !finite(c.next.ddT)) {
     return fail_numerical(out);

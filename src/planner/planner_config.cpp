@@ -26,12 +26,14 @@ const char* to_string(StreamMode mode) noexcept {
 
 PlannerConfig load_planner_config(const ConfigNode& root) {
   PlannerConfig c;
-  // The rig file may carry limits.jerk (parsed with the geometry), but Planner::step is second order
-  // until the jerk filter (docs/jerk.md) is part of it: a limit that would not be enforced is refused.
+  // The rig file may carry limits.jerk (parsed with the geometry), but the planner limits jerk on moves
+  // only (PlannerConfig::jerk_limited_moves), not on streams, which the daemon takes: a limit that
+  // would not be enforced on everything the daemon runs is refused.
   if (const auto limits = root.find("limits"); limits && limits->is_map() && limits->has("jerk")) {
     if (std::isfinite(parse_jerk_limit(*limits))) {
-      throw limits->error_at("jerk", "the planner does not limit jerk yet (docs/jerk.md): this limit would not be "
-                                     "enforced; remove the key or set .inf");
+      throw limits->error_at("jerk", "the planner limits jerk on moves only, not on streams (docs/jerk.md): "
+                                     "this limit would not be enforced; remove the key or set .inf "
+                                     "(stewart-plan --jerk-moves plans moves with it)");
     }
   }
   const auto section = root.find("planner");

@@ -4,7 +4,7 @@ add_executable(test_planner_units test_bounds.cpp test_scaling_filter.cpp test_p
 target_link_libraries(test_planner_units PRIVATE stewart::core stewart::test_support GTest::gtest_main stewart::warnings)
 gtest_discover_tests(test_planner_units)
 
-add_executable(test_planner test_planner.cpp test_planner_limits.cpp planner_fixture.cpp motion_checker.cpp)
+add_executable(test_planner test_planner.cpp test_planner_limits.cpp test_planner_jerk.cpp planner_fixture.cpp motion_checker.cpp)
 target_compile_definitions(test_planner PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 target_link_libraries(test_planner PRIVATE stewart::core stewart::test_support GTest::gtest_main stewart::warnings)
 gtest_discover_tests(test_planner)

@@ -10,23 +10,34 @@ namespace stewart::test {
 
 namespace {
 
-// Worst excess over the limits of the step l0 -> l1 -> l2, in units of the limits (0 = within the
-// velocity and acceleration limits and the stroke: a next length outside the stroke is no way out).
-double excess(const LegVector& l2, const LegVector& l1, const LegVector& l0, const LegLimits& lim,
-              double ts) {
+// Round-off allowance of a third difference [m/s^3] (8 length round-offs).
+double jerk_tolerance(double ts) {
+  return 8.0 * kLengthRoundOff / (ts * ts * ts);
+}
+
+// Worst excess over the limits of the step lm1 -> l0 -> l1 -> l2, in units of the limits (0 = within
+// the velocity, acceleration and (when finite) jerk limits and the stroke: a next length outside the
+// stroke is no way out).
+double excess(const LegVector& l2, const LegVector& l1, const LegVector& l0, const LegVector& lm1,
+              const LegLimits& lim, double ts) {
   const double v = (l2 - l1).cwiseAbs().maxCoeff() / ts;
   const double a = (l2 - 2.0 * l1 + l0).cwiseAbs().maxCoeff() / (ts * ts);
   const double v_tol = 2.0 * kLengthRoundOff / ts, a_tol = 4.0 * kLengthRoundOff / (ts * ts);
   const double stroke =
       std::max(l2.maxCoeff() - lim.stroke_max, lim.stroke_min - l2.minCoeff()) - kLengthRoundOff;
-  return std::max({0.0, (v - lim.velocity - v_tol) / lim.velocity,
-                   (a - lim.acceleration - a_tol) / lim.acceleration, stroke / (lim.velocity * ts)});
+  double e = std::max({0.0, (v - lim.velocity - v_tol) / lim.velocity,
+                       (a - lim.acceleration - a_tol) / lim.acceleration, stroke / (lim.velocity * ts)});
+  if (std::isfinite(lim.jerk)) {
+    const double j = (l2 - 3.0 * (l1 - l0) - lm1).cwiseAbs().maxCoeff() / (ts * ts * ts);
+    e = std::max(e, (j - lim.jerk - jerk_tolerance(ts)) / lim.jerk);
+  }
+  return e;
 }
 
 }  // namespace
 
-bool MotionChecker::next_length_exists(double s, double s_end, const LegVector& l1,
-                                       const LegVector& l0) const {
+bool MotionChecker::next_length_exists(double s, double s_end, const LegVector& l1, const LegVector& l0,
+                                       const LegVector& lm1) const {
   const Kinematics& kin = p_->kinematics();
   const LegLimits& lim = kin.limits();
   const double ts = p_->config().ts;
@@ -37,21 +48,22 @@ bool MotionChecker::next_length_exists(double s, double s_end, const LegVector& 
     path.eval(x, pt);
     kin.path_derivatives(pt.pose, pt.d1, pt.d2, T, dT, ddT);
     if (slope != nullptr) *slope = dT.cwiseAbs().maxCoeff();
-    return excess(T, l1, l0, lim, ts);
+    return excess(T, l1, l0, lm1, lim, ts);
   };
   // Scan forward in steps that move no leg by more than a quarter of one cycle of the acceleration
-  // limit (so no window of admissible lengths is stepped over), until some leg has moved more than one
-  // cycle of the velocity limit beyond where it is (nothing further can be admissible).
+  // (and jerk) limit (so no window of admissible lengths is stepped over), until some leg has moved
+  // more than one cycle of the velocity limit beyond where it is (nothing further can be admissible).
+  const double window = std::min(lim.acceleration * ts * ts, lim.jerk * ts * ts * ts);
   double x = s, best_x = s, slope = 0;
   double best = f(x, &slope);
-  for (int i = 0; i < 200000 && best > 0 && x < s_end; ++i) {
-    x = std::min(s_end, x + 0.25 * lim.acceleration * ts * ts / std::max(slope, 1e-12));
+  for (int i = 0; i < 400000 && best > 0 && x < s_end; ++i) {
+    x = std::min(s_end, x + 0.25 * window / std::max(slope, 1e-12));
     const double e = f(x, &slope);
     if (e < best) best = e, best_x = x;
     if ((T - l1).cwiseAbs().maxCoeff() > 2.0 * lim.velocity * ts) break;
   }
   // Refine around the best scan point (the excess is piecewise smooth there).
-  const double h = 0.25 * lim.acceleration * ts * ts / std::max(slope, 1e-12);
+  const double h = 0.25 * window / std::max(slope, 1e-12);
   double lo = std::max(s, best_x - h), hi = std::min(s_end, best_x + h);
   for (int i = 0; i < 60 && best > 0; ++i) {
     const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
@@ -102,14 +114,29 @@ std::string MotionChecker::add(const planner::PlannerOutput& row) {
             << ") on the previous row, not flagged infeasible; ";
     }
   }
-  if (row.infeasible) {
-    ++stats_.flagged;
-    // Legitimate only if no next length on the current path would have kept every leg within both limits.
-    if (n_ >= 1 && next_length_exists(row.s, row.s_end, l, l_cur_)) {
-      why << "flagged infeasible at s = " << row.s
-          << " although a next length within both limits and the stroke exists; ";
+  if (std::isfinite(lim.jerk) && n_ >= 3) {  // the jerk of the previous row
+    const double j = (l - 3.0 * (l_cur_ - l_prev_) - l_prev2_).cwiseAbs().maxCoeff() / (ts * ts * ts);
+    const double ratio = j / lim.jerk;
+    stats_.worst_jerk_ratio = std::max(stats_.worst_jerk_ratio, ratio);
+    const bool over = j > lim.jerk + jerk_tolerance(ts);
+    if (flag_cur_) {
+      if (over) ++stats_.flagged_jerk_over;
+    } else {
+      stats_.worst_unflagged_jerk_ratio = std::max(stats_.worst_unflagged_jerk_ratio, ratio);
+      if (over)
+        why << "leg jerk " << j << " m/s^3 > limit " << lim.jerk << " (ratio " << ratio
+            << ") on the previous row, not flagged infeasible; ";
     }
   }
+  if (row.infeasible) {
+    ++stats_.flagged;
+    // Legitimate only if no next length on the current path would have kept every leg within the limits.
+    if (n_ >= 1 && next_length_exists(row.s, row.s_end, l, l_cur_, n_ >= 2 ? l_prev_ : l_cur_)) {
+      why << "flagged infeasible at s = " << row.s
+          << " although a next length within the limits and the stroke exists; ";
+    }
+  }
+  l_prev2_ = n_ >= 2 ? l_prev_ : (n_ >= 1 ? l_cur_ : l);
   l_prev_ = n_ >= 1 ? l_cur_ : l;
   l_cur_ = l;
   s_cur_ = row.s;
@@ -126,6 +153,15 @@ std::string MotionChecker::ended_at_rest() const {
     std::ostringstream why;
     why << "not at rest at the end: the last two commanded lengths differ by " << d << " m";
     return why.str();
+  }
+  if (std::isfinite(p_->kinematics().limits().jerk)) {
+    const double d2 = (l_prev_ - l_prev2_).cwiseAbs().maxCoeff();
+    if (n_ < 3 || d2 > kLengthRoundOff) {
+      std::ostringstream why;
+      why << "not at rest with zero acceleration at the end: the last three commanded lengths differ by "
+          << d2 << " m";
+      return why.str();
+    }
   }
   return "";
 }

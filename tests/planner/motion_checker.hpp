@@ -7,6 +7,10 @@
 //   a_k = (l_k+1 - 2 l_k + l_k-1) / Ts^2  within the acceleration limit, except on rows flagged
 //                                     infeasible, and a flag is accepted only where no next length on the
 //                                     current path would keep every leg within both limits and the stroke;
+//   j_k = (l_k+1 - 3 l_k + 3 l_k-1 - l_k-2) / Ts^3  with a finite jerk limit: within it, except on rows
+//                                     flagged infeasible (a flag then needs no next length within all
+//                                     three limits), and the plan ends with three equal lengths (at rest
+//                                     with zero acceleration);
 // plus: no NaN, stroke never exceeded, sdot >= 0, s never decreasing on one path. It never reads the
 // planner's own derivative columns (velocities / accelerations) nor its bounds. To judge a flag it
 // evaluates the planner's current path with the kinematics (inverse kinematics only).
@@ -30,6 +34,10 @@ struct MotionStats {
   double worst_velocity_ratio = 0;                ///< max |v| / limit
   double worst_acceleration_ratio = 0;            ///< max |a| / limit over all rows
   double worst_unflagged_acceleration_ratio = 0;  ///< max |a| / limit over rows not flagged
+  // with a finite jerk limit
+  std::uint64_t flagged_jerk_over = 0;    ///< rows flagged infeasible with a jerk above the limit
+  double worst_jerk_ratio = 0;            ///< max |j| / limit over all rows
+  double worst_unflagged_jerk_ratio = 0;  ///< max |j| / limit over rows not flagged
 };
 
 class MotionChecker {
@@ -49,10 +57,11 @@ class MotionChecker {
  private:
   /// True when some next length on the current path from s keeps every leg within both limits and
   /// the stroke (the stroke is hard: a length beyond it is no admissible way out).
-  bool next_length_exists(double s, double s_end, const LegVector& l1, const LegVector& l0) const;
+  bool next_length_exists(double s, double s_end, const LegVector& l1, const LegVector& l0,
+                          const LegVector& lm1) const;
 
   const planner::Planner* p_;
-  LegVector l_prev_ = LegVector::Zero(), l_cur_ = LegVector::Zero();
+  LegVector l_prev2_ = LegVector::Zero(), l_prev_ = LegVector::Zero(), l_cur_ = LegVector::Zero();
   double s_cur_ = 0;
   std::uint32_t path_cur_ = 0;
   bool flag_cur_ = false;

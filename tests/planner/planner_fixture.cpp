@@ -40,6 +40,14 @@ const RigModel& planner_rig() {
   return rig;
 }
 
+JerkLimitedRig jerk_limited_rig(double jerk) {
+  RigGeometry geometry = planner_rig().kinematics.geometry();
+  geometry.limits.jerk = jerk;
+  planner::PlannerConfig config = planner_rig().planner_config;
+  config.jerk_limited_moves = true;
+  return {Kinematics(geometry), config};
+}
+
 planner::PreparedMove prepared_move(const planner::Planner& p, const Pose& from, const Pose& target,
                                     double duration) {
   const auto checked = p.validate_move({target, duration, 1}, from);

@@ -46,6 +46,11 @@ class BrakingProfile {
   /// v^2 interpolated linearly between nodes (exact for constant deceleration).
   double limit(double s) const noexcept;
 
+  /// Smallest speed cap [1/s] (planned_speed_bound at both ends of a node interval, without the braking
+  /// part) over the node intervals that meet [a, b]: what a jerk-limited speed has to be below before
+  /// it gets there (it cannot follow a falling cap at once). kNoVelocityBound when not built.
+  double min_cap(double a, double b) const noexcept;
+
   double s_a() const noexcept { return s_a_; }
   double s_b() const noexcept { return s_b_; }
 
@@ -54,6 +59,7 @@ class BrakingProfile {
 
   std::array<double, kMaxNodes> s_{};              // node positions (increasing)
   std::array<double, kMaxNodes> v2_{};             // limit^2 at the nodes
+  std::array<double, kMaxNodes> cap_{};            // speed cap over [s_i, s_i+1] (the last: its interval's)
   std::array<LegVector, kMaxNodes> dT_{}, ddT_{};  // T', T'' at the nodes
   double s_a_ = 0, s_b_ = 0;
   int n_ = 0;

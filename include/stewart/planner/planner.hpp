@@ -41,10 +41,17 @@
 //      acceleration excess is then commanded, the velocity limit and the stroke still hold);
 //   7. write_row: the output row k;
 //   8. advance: the state moves to k+1, mode transitions (arrival, stop, end of a stream).
-// Row k: pose P(s_k), lengths l_k = T(s_k), velocities (l_k - l_k-1) / Ts and accelerations
-// (l_k+1 - 2 l_k + l_k-1) / Ts^2 of the commanded lengths (l_k+1 is decided in cycle k), and the
-// planner's own model of them, path_velocities T' sdot and path_accelerations T' sddot + T'' sdot^2.
-// Send `lengths` to the drives.
+// Row k: pose P(s_k), lengths l_k = T(s_k), velocities (l_k - l_k-1) / Ts, accelerations
+// (l_k+1 - 2 l_k + l_k-1) / Ts^2 and jerks (l_k+1 - 3 l_k + 3 l_k-1 - l_k-2) / Ts^3 of the commanded
+// lengths (l_k+1 is decided in cycle k), and the planner's own model of them, path_velocities T' sdot
+// and path_accelerations T' sddot + T'' sdot^2. Send `lengths` to the drives.
+//
+// Jerk limit (docs/jerk.md). With a finite LegLimits::jerk (accepted only with
+// PlannerConfig::jerk_limited_moves) the path acceleration s'' is state: phase 2 adds the jerk bounds
+// (jerk_bounds.hpp), phase 5 runs the third-order filter (jerk_filter.hpp) under the speed cap seen
+// ahead over the distance of a jerk-limited stop, and phase 6 judges the third difference of the
+// commanded lengths too. Retargets while moving stop on the current path first and then move from
+// rest; stream samples are refused. With an infinite jerk limit none of this runs.
 
 #include <array>
 #include <cstddef>
@@ -55,6 +62,8 @@
 #include "stewart/kinematics/kinematics.hpp"
 #include "stewart/planner/bounds.hpp"
 #include "stewart/planner/braking_profile.hpp"
+#include "stewart/planner/jerk_bounds.hpp"
+#include "stewart/planner/jerk_filter.hpp"
 #include "stewart/planner/path.hpp"
 #include "stewart/planner/planner_config.hpp"
 #include "stewart/planner/scaling_filter.hpp"
@@ -142,6 +151,7 @@ enum class SampleResult : std::uint8_t {
   kLeavesStroke,       ///< path mode: the path segment through the sample leaves the stroke
   kTooFarBehind,       ///< path mode: playback is more than stream_max_lag behind the sample
   kModeMismatch,       ///< the sample's mode differs from the running stream's
+  kJerkLimitNoStreams, ///< the planner runs with a jerk limit, which it does not enforce on streams
 };
 const char* to_string(SampleResult result) noexcept;
 
@@ -165,6 +175,8 @@ struct PlannerCounters {
   std::uint64_t acceleration_violation_cycles =
       0;  ///< commanded |a_i| above the limit (all on infeasible cycles)
   std::uint64_t velocity_violation_cycles = 0;  ///< commanded |v_i| above the limit (stays 0)
+  std::uint64_t empty_jerk_bounds_cycles = 0;   ///< jerk limit: j+ < j- at (s, sdot, sddot) (least violation used)
+  std::uint64_t jerk_violation_cycles = 0;  ///< jerk limit: commanded |j_i| above it (all on infeasible cycles)
   std::uint64_t end_clamp_cycles = 0;  ///< s would have passed the end of the known path and was clamped
   std::uint64_t moves = 0;             ///< moves adopted
   std::uint64_t retargets = 0;         ///< moves adopted while moving (blend paths)
@@ -188,8 +200,10 @@ struct PlannerOutput {
   double time = 0;         ///< planner time of this row [s] since reset
   double o = 0, odot = 0;  ///< reference (after the eq 31 saturation of odot)
   double s = 0, sdot = 0, sddot = 0;
+  double sdddot = 0;    ///< jerk limit: mean s''' over the period [1/s^3] (0 without one)
   double s_end = 0;     ///< end of the known local path
   PathBounds bounds;    ///< v+, va+, V+, a-, a+ at (s, sdot)
+  JerkBounds jerk_bounds;  ///< jerk limit: j-, j+ at (s, sdot, sddot) (+-kNoJerkBound without one)
   double v_scaled = 0;  ///< lambda_v min(v+, 0.95 va+) (planned_speed_bound, bounds.hpp) [1/s]
   double v_filter = 0;  ///< velocity bound given to the filter: min(v_scaled, stopping bound) [1/s]
   double lambda_v = 1;  ///< velocity scaling coefficient (eq 66)
@@ -201,15 +215,20 @@ struct PlannerOutput {
   LegVector velocities = LegVector::Zero();
   /// Commanded: (l_k+1 - 2 l_k + l_k-1) / Ts^2, the second difference of the commanded lengths [m/s^2]
   LegVector accelerations = LegVector::Zero();
+  /// Commanded: (l_k+1 - 3 l_k + 3 l_k-1 - l_k-2) / Ts^3, the third difference of the commanded
+  /// lengths [m/s^3] (computed with or without a jerk limit)
+  LegVector jerks = LegVector::Zero();
   LegVector path_velocities = LegVector::Zero();     ///< the planner's model: T'(s) sdot [m/s]
   LegVector path_accelerations = LegVector::Zero();  ///< the planner's model: T' sddot + T'' sdot^2 [m/s^2]
   double velocity_ratio = 0;                         ///< max_i |velocities_i| / limit (commanded)
   double acceleration_ratio = 0;                     ///< max_i |accelerations_i| / limit (commanded)
+  double jerk_ratio = 0;  ///< max_i |jerks_i| / jerk limit (commanded); 0 without a jerk limit
   bool infeasible = false;              ///< no next commanded length within both limits existed (phase 6)
   bool converted = false;               ///< converter active this cycle
   bool velocity_guarded = false;        ///< sdot_k+1 lowered this cycle (leg velocity model)
   bool length_guarded = false;          ///< s_k+1 corrected by the commanded-length guard this cycle
   bool acceleration_violation = false;  ///< acceleration_ratio above 1 (+ tolerance) this cycle
+  bool jerk_violation = false;          ///< jerk_ratio above 1 (+ tolerance) this cycle
   std::uint32_t path_id = 0;            ///< increments whenever a new local path is adopted
   std::uint64_t target_id = 0;          ///< MoveRequest::id of the current move (0 for streams / none)
   StreamMode stream_mode = StreamMode::kPath;  ///< mode of the current (or last) stream
@@ -274,6 +293,8 @@ class Planner {
   const PlannerConfig& config() const noexcept { return config_; }
   const Kinematics& kinematics() const noexcept { return *kin_; }
   bool at_rest() const noexcept { return state_.sdot == 0.0; }
+  /// The jerk limit is enforced (finite LegLimits::jerk with PlannerConfig::jerk_limited_moves).
+  bool jerk_limited() const noexcept { return jerk_limited_; }
 
  private:
   enum class Mode : std::uint8_t { kUninitialised, kIdle, kMove, kFinished, kStream, kStopping, kFault };
@@ -289,6 +310,12 @@ class Planner {
     Reference ref;
     double sddot = 0;   // what happens to sdot over the period
     FilterState state;  // (s, sdot) at k+1
+    // jerk limit only
+    LegVector dddT = LegVector::Zero();  // T''' at s_k
+    JerkBounds jerk_bounds;
+    JerkFilterState jerk_next;  // the third-order filter's state at k+1
+    double sddot_next = 0;      // s'' at k+1 after the guards
+    double sdddot = 0;          // (s''_k+1 - s''_k) / Ts
     Eval next;          // the path and legs at s_k+1
     bool converted = false, velocity_guarded = false, length_guarded = false, infeasible = false;
     bool end_clamped = false;
@@ -323,6 +350,10 @@ class Planner {
   static constexpr double kGuardMargin = 1e-7;
   /// Newton aims this fraction of one cycle's acceleration window inside the violated bound.
   static constexpr double kGuardAim = 1e-4;
+  /// Jerk limit: the filter plans with this share of it. A constant-jerk arc sampled on the grid has a
+  /// third difference of exactly its jerk, and the bounds move with the state within a period; the
+  /// rest is the commanded-length guard's room.
+  static constexpr double kJerkPlanningShare = 0.98;
   static constexpr double kVelocityPenalty = 1e3;    // velocity excess weight in the least-excess search
   static constexpr double kArrivalTolerance = 1e-9;  // |s_end - s| and sdot below this: arrived [-], [1/s]
   static constexpr double kEndRoundOff = 1e-12;      // relative slack of the end-of-path landing test
@@ -376,7 +407,13 @@ class Planner {
   void adopt_handed_over() noexcept;
   double velocity_scaling(double& kappa, WorkspaceLevel& level) const noexcept;
   Reference reference() noexcept;
+  /// The speed bound given to the filter: min(v_scaled, braking profile at s_k+1). Both filters.
+  double filter_speed_bound(double v_scaled) const noexcept;
   double path_acceleration(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept;
+  /// Jerk bounds at (s, sdot) that hold for every s'' in [a-, a+] and the current one (phase 2).
+  JerkBounds planning_jerk_bounds(const PathBounds& b, const LegVector& dddT, double j_limit) const noexcept;
+  /// Phase 5 with a jerk limit: the third-order filter's next state into c.jerk_next.
+  void path_jerk(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept;
   void commit_next(double a, Cycle& c) noexcept;
   /// s_k+1 near s_try whose T(s_k+1) has finite differences within `lim` (c.next evaluated there).
   double commanded_length_guard(double s_try, double s_end, const LegLimits& lim, Cycle& c) noexcept;
@@ -388,6 +425,8 @@ class Planner {
   const VelocityRegulation* regulation_;
   PlannerConfig config_;
   ScalingFilter filter_;
+  JerkFilter jerk_filter_;
+  bool jerk_limited_ = false;  // finite jerk limit, enforced
   ForwardKinematics fk_;
 
   Mode mode_ = Mode::kUninitialised;
@@ -398,6 +437,7 @@ class Planner {
   std::array<BrakingProfile, 2> profiles_{};
   int active_profile_ = 0;
   FilterState state_;
+  double sddot_ = 0;         // jerk limit: s'' at k (the third-order filter's state; 0 otherwise)
   Eval cur_;                 // evaluation at state_.s on path_
   double time_ = 0;          // planner time of the next row [s]
   double move_start_ = 0;    // planner time at which the current move's reference started [s]
@@ -416,6 +456,7 @@ class Planner {
   std::int64_t stream_cursor_ = 0;  // control point whose time interval holds the reference
   std::uint32_t path_id_ = 0;
   LegVector l_prev_ = LegVector::Zero();  // commanded lengths of the previous row, l_k-1 [m]
+  LegVector l_prev2_ = LegVector::Zero(); // l_k-2 [m]
   double s_prev_ = 0;                     // s_k-1 in the current path's parameter
   StreamMode stream_mode_ = StreamMode::kPath;
   FollowState follow_;

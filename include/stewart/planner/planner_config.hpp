@@ -53,6 +53,12 @@ struct PlannerConfig {
   int path_check_samples = 64;
   /// A leg acceleration counts as a violation above limit * (1 + tolerance) (round-off) [-].
   double violation_tolerance = 1e-6;
+  /// Accept a finite LegLimits::jerk and enforce it (third-order filter, docs/jerk.md) on moves,
+  /// retargets and stops. Streams are not jerk-limited: with a finite jerk limit every stream sample
+  /// is refused (SampleResult::kJerkLimitNoStreams). Set in code only (stewart-plan --jerk-moves,
+  /// tests): load_planner_config refuses a finite limits.jerk, so the daemon, which streams, never
+  /// runs with a limit it would not enforce. Without it the Planner constructor refuses a finite jerk.
+  bool jerk_limited_moves = false;
 };
 
 /// Parses the optional `planner:` section of a rig file's root node (defaults when absent). Keys:

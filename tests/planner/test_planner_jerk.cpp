@@ -1,0 +1,201 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
+// The planner with a leg jerk limit (docs/jerk.md) on the paper's rig: moves from rest, retargets,
+// stops, judged by test::MotionChecker on the commanded leg lengths alone (velocity, acceleration and
+// jerk by finite differences on every cycle); streams refused; no allocation in step().
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <stdexcept>
+
+#include "planner/motion_checker.hpp"
+#include "planner/planner_fixture.hpp"
+#include "support/allocation_counter.hpp"
+
+namespace stewart::planner {
+namespace {
+
+using test::jerk_limited_rig;
+using test::planner_rig;
+
+struct RunResult {
+  std::string why;  // "" or the first violation
+  int rows = 0;     // rows until the resting status
+  PlannerOutput last;
+};
+
+// Steps until `until` (or max_rows), judging every row; then two more rows must hold still.
+RunResult run_until(Planner& p, test::MotionChecker& check, Status until, int max_rows) {
+  RunResult r;
+  for (; r.rows < max_rows; ++r.rows) {
+    p.step(r.last);
+    if (std::getenv("JERK_TRACE") != nullptr) {
+      const PlannerOutput& o = r.last;
+      std::printf("row %d %s s %.9f/%.6f sdot %.6g sddot %.6g sdddot %.4g vf %.5g a %.4g %.4g j %.4g %.4g ratios %.4f %.4f %.4f g %d inf %d\n",
+                  r.rows, to_string(o.status), o.s, o.s_end, o.sdot, o.sddot, o.sdddot, o.v_filter, o.bounds.a_minus,
+                  o.bounds.a_plus, o.jerk_bounds.j_minus, o.jerk_bounds.j_plus, o.velocity_ratio,
+                  o.acceleration_ratio, o.jerk_ratio, o.length_guarded ? 1 : 0, o.infeasible ? 1 : 0);
+    }
+    if (std::string why = check.add(r.last); !why.empty()) {
+      r.why = "row " + std::to_string(r.rows) + ": " + why;
+      return r;
+    }
+    if (r.last.status == until) break;
+  }
+  if (r.last.status != until) {
+    r.why = std::string("not ") + to_string(until) + " after " + std::to_string(max_rows) + " rows";
+    return r;
+  }
+  for (int k = 0; k < 2; ++k) {
+    p.step(r.last);
+    if (std::string why = check.add(r.last); !why.empty()) {
+      r.why = "holding: " + why;
+      return r;
+    }
+  }
+  r.why = check.ended_at_rest();
+  return r;
+}
+
+TEST(JerkPlanner, AFiniteJerkLimitNeedsTheMovesOnlyOption) {
+  test::JerkLimitedRig j = jerk_limited_rig(5.0);
+  j.config.jerk_limited_moves = false;
+  EXPECT_THROW(Planner(j.kinematics, &planner_rig().map, planner_rig().regulation, j.config),
+               std::invalid_argument);
+  j.config.jerk_limited_moves = true;
+  const Planner p(j.kinematics, &planner_rig().map, planner_rig().regulation, j.config);
+  EXPECT_TRUE(p.jerk_limited());
+  const Planner second_order(planner_rig().kinematics, &planner_rig().map, planner_rig().regulation, j.config);
+  EXPECT_FALSE(second_order.jerk_limited()) << "an infinite jerk limit is the second-order planner";
+}
+
+// Random rest-to-rest moves between feasible poses at 2, 5 and 20 m/s^3: every row within all three
+// limits (no row flagged), each move arrives on its target at rest with zero acceleration.
+TEST(JerkPlanner, RestToRestMovesStayWithinAllThreeLimits) {
+  for (const double jerk : {2.0, 5.0, 20.0}) {
+    const test::JerkLimitedRig j = jerk_limited_rig(jerk);
+    Planner p(j.kinematics, &planner_rig().map, planner_rig().regulation, j.config);
+    std::mt19937_64 rng(12);
+    double worst_v = 0, worst_a = 0, worst_j = 0;
+    for (int m = 0; m < 20; ++m) {
+      const Pose from = test::random_feasible_pose(rng, j.kinematics);
+      const Pose to = test::random_feasible_pose(rng, j.kinematics);
+      const auto checked = p.validate_move({to, 0.0, 1}, from);
+      if (!checked.ok()) continue;
+      ASSERT_TRUE(p.reset(from));
+      test::MotionChecker check(p);
+      p.submit(checked.value);
+      const RunResult r = run_until(p, check, Status::kFinished, 20000);
+      ASSERT_EQ(r.why, "") << "J " << jerk << " move " << m;
+      EXPECT_LT((r.last.pose - to).cwiseAbs().maxCoeff(), 1e-9) << "J " << jerk << " move " << m;
+      EXPECT_EQ(check.stats().flagged, 0u) << "J " << jerk << " move " << m;
+      worst_v = std::max(worst_v, check.stats().worst_velocity_ratio);
+      worst_a = std::max(worst_a, check.stats().worst_acceleration_ratio);
+      worst_j = std::max(worst_j, check.stats().worst_jerk_ratio);
+    }
+    std::printf("J %.0f m/s^3: worst commanded |v|/limit %.6f, |a|/limit %.6f, |j|/limit %.6f\n", jerk, worst_v,
+                worst_a, worst_j);
+    EXPECT_GT(worst_j, 0.5) << "the jerk limit is reached (the test would not see a filter that ignores it)";
+  }
+}
+
+// A retarget while moving stops on the current path within the jerk limit, then moves from rest.
+TEST(JerkPlanner, RetargetStopsOnThePathThenMovesFromRest) {
+  const test::JerkLimitedRig j = jerk_limited_rig(5.0);
+  Planner p(j.kinematics, &planner_rig().map, planner_rig().regulation, j.config);
+  const Pose home = j.kinematics.geometry().neutral_pose;
+  Pose t1 = home, t2 = home;
+  t1[0] += 0.2;
+  t2[1] -= 0.15;
+  t2[2] += 0.05;
+  ASSERT_TRUE(p.reset(home));
+  test::MotionChecker check(p);
+  p.submit(test::prepared_move(p, home, t1));
+  PlannerOutput out;
+  for (int k = 0; k < 250; ++k) {
+    p.step(out);
+    ASSERT_EQ(check.add(out), "") << "row " << k;
+  }
+  ASSERT_GT(out.sdot, 0.0);
+  p.submit(test::prepared_move(p, out.pose, t2));
+  const RunResult r = run_until(p, check, Status::kFinished, 20000);
+  ASSERT_EQ(r.why, "");
+  EXPECT_LT((r.last.pose - t2).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_EQ(p.counters().deferred_moves, 1u);
+  EXPECT_EQ(p.counters().retargets, 0u) << "no blend: the retarget is adopted from rest";
+  EXPECT_EQ(check.stats().flagged, 0u);
+}
+
+// request_stop() in full motion: the stop stays on the path, within all three limits, and ends idle at
+// rest with zero acceleration.
+TEST(JerkPlanner, StopRequestBrakesWithinTheJerkLimit) {
+  const test::JerkLimitedRig j = jerk_limited_rig(5.0);
+  Planner p(j.kinematics, &planner_rig().map, planner_rig().regulation, j.config);
+  const Pose home = j.kinematics.geometry().neutral_pose;
+  Pose t = home;
+  t[0] -= 0.25;
+  t[2] += 0.1;
+  ASSERT_TRUE(p.reset(home));
+  test::MotionChecker check(p);
+  p.submit(test::prepared_move(p, home, t));
+  PlannerOutput out;
+  for (int k = 0; k < 400; ++k) {
+    p.step(out);
+    ASSERT_EQ(check.add(out), "") << "row " << k;
+  }
+  ASSERT_GT(out.sdot, 0.0);
+  const double s_at_request = out.s;
+  p.request_stop();
+  const RunResult r = run_until(p, check, Status::kIdle, 20000);
+  ASSERT_EQ(r.why, "");
+  EXPECT_GT(r.last.s, s_at_request);
+  EXPECT_LT(r.last.s, r.last.s_end) << "stopped on the way, not at the target";
+  EXPECT_EQ(check.stats().flagged, 0u);
+}
+
+TEST(JerkPlanner, StreamSamplesAreRefused) {
+  const test::JerkLimitedRig j = jerk_limited_rig(5.0);
+  Planner p(j.kinematics, &planner_rig().map, planner_rig().regulation, j.config);
+  const Pose home = j.kinematics.geometry().neutral_pose;
+  ASSERT_TRUE(p.reset(home));
+  for (const StreamMode mode : {StreamMode::kPath, StreamMode::kFollow}) {
+    const auto c = p.validate_sample({0.0, home}, mode);
+    ASSERT_TRUE(c.ok()) << c.reason;
+    EXPECT_EQ(p.push_sample(c.value), SampleResult::kJerkLimitNoStreams) << to_string(mode);
+  }
+  EXPECT_STREQ(to_string(SampleResult::kJerkLimitNoStreams), "jerk_limit_no_streams");
+  EXPECT_EQ(p.counters().rejected_samples, 2u);
+}
+
+TEST(JerkPlanner, StepDoesNotAllocate) {
+  const test::JerkLimitedRig j = jerk_limited_rig(5.0);
+  Planner p(j.kinematics, &planner_rig().map, planner_rig().regulation, j.config);
+  const Pose home = j.kinematics.geometry().neutral_pose;
+  Pose t1 = home, t2 = home;
+  t1[0] += 0.2;
+  t2[2] -= 0.1;
+  ASSERT_TRUE(p.reset(home));
+  const PreparedMove m1 = test::prepared_move(p, home, t1), m2 = test::prepared_move(p, t1, t2);
+  const PreparedSample sample = p.validate_sample({0.0, home}).value;
+  PlannerOutput out;
+  test::AllocationGuard guard;
+  p.submit(m1);
+  for (int k = 0; k < 300; ++k) p.step(out);
+  p.submit(m2);  // retarget while moving: stop, then move
+  for (int k = 0; k < 6000 && out.status != Status::kFinished; ++k) p.step(out);
+  p.submit(m1);
+  for (int k = 0; k < 200; ++k) p.step(out);
+  p.request_stop();
+  for (int k = 0; k < 2000; ++k) p.step(out);
+  p.push_sample(sample);
+  p.step(out);
+  EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_EQ(p.counters().deferred_moves, 1u);
+  EXPECT_GT(p.counters().cycles, 1000u);
+}
+
+}  // namespace
+}  // namespace stewart::planner
