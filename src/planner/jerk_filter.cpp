@@ -113,6 +113,12 @@ JerkFilterOutput JerkFilter::step(const JerkFilterState& x, const JerkFilterInpu
           rates = scaled(lo);
           p = stop_profile(v, a, rates);
         }
+        if (a > kTolA && rates.jerk_down < jd && speed_after_ramp_down(v, a, rates.jerk_down) > v_max + kTolV) {
+          // Ramping a positive acceleration down at the margin's rate would carry the speed above
+          // v_max (the forward law brings it to v_max at the full rate): fall fast enough not to.
+          rates.jerk_down = v_max > v ? std::min(jd, std::max(rates.jerk_down, a * a / (2.0 * (v_max - v)))) : jd;
+          p = stop_profile(v, a, rates);
+        }
         if (!p.reaches_rest && rates.jerk_up < ju) {
           // Below the margin's rise curve (the bounds moved): rise as fast as the full bound allows.
           rates.jerk_up = ju;

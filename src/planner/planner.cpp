@@ -759,18 +759,24 @@ double Planner::filter_speed_bound(double v_scaled) const noexcept {
   return v_filter;
 }
 
-JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, const LegVector& dddT, double j_limit) const noexcept {
-  // The leg jerk offsets 3 T'' s' s'' + T''' s'^3 are linear in s'': the bounds that hold at the current
-  // s'' and at 0, a- and a+ hold over every acceleration in between. The filter plans its stops with
-  // them, so a stop planned while s'' is large still has its rise rate when s'' is back near 0.
+JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, const LegVector& dddT,
+                                         double j_limit) const noexcept {
+  // The leg jerk offsets 3 T'' s' s'' + T''' s'^3 are linear in s'' and monotonic in s' term by term:
+  // the bounds at the corners (s' in {sdot, v_high}, s'' in {sddot, 0, a-, a+}) hold, near enough,
+  // over the states the motion passes through next. The filter plans its speed-up and its stops with
+  // them, so that a stop planned at one state still has its rates at the states it passes later (the
+  // bounds at the current state alone shrink as the speed grows, and the speed then overshoots).
   const double sdot = state_.sdot;
   JerkBounds jb = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, sdot, sddot_, j_limit);
   if (!jb.feasible()) return jb;
   JerkBounds over = jb;
-  for (const double a : {0.0, b.a_minus, b.a_plus}) {
-    const JerkBounds at = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, sdot, a, j_limit);
-    over.j_minus = std::max(over.j_minus, at.j_minus);
-    over.j_plus = std::min(over.j_plus, at.j_plus);
+  const double v_top = std::min(v_high, speed_after_ramp_down(sdot, sddot_, std::max(-jb.j_minus, 1e-9)));
+  for (const double v : {sdot, std::max(sdot, v_top)}) {
+    for (const double a : {sddot_, 0.0, b.a_minus, b.a_plus}) {
+      const JerkBounds at = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, v, a, j_limit);
+      over.j_minus = std::max(over.j_minus, at.j_minus);
+      over.j_plus = std::min(over.j_plus, at.j_plus);
+    }
   }
   // (empty over the whole range, e.g. where a- and a+ are wide apart at speed: the current bounds)
   return over.j_minus < 0.0 && over.j_plus > 0.0 ? over : jb;
@@ -787,7 +793,8 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   const double ts = config_.ts;
   // Empty acceleration bounds: the least violation is the only acceleration allowed.
   const double lv = b.feasible() ? 0.0 : least_violation_acceleration(cur_.dT, cur_.ddT, x.sdot);
-  const double a_minus = b.feasible() ? b.a_minus : lv, a_plus = b.feasible() ? b.a_plus : lv;
+  const double a_minus = kJerkModeShare * (b.feasible() ? b.a_minus : lv);
+  const double a_plus = kJerkModeShare * (b.feasible() ? b.a_plus : lv);
   // A jerk-limited speed cannot follow a falling cap at once: the speed given to the filter is below
   // the cap all the way over the distance a jerk-limited stop from here (with the braking margin)
   // travels, plus a period. Slowing to any lower speed takes at most that long and that far. (The
@@ -798,9 +805,12 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   const double margin = config_.braking_margin;
   const BrakingRates rates{std::max(-jb.j_minus * margin, kTiny), std::max(jb.j_plus * margin, kTiny),
                            std::max(-a_minus * margin, kTiny)};
-  const Stop stop = stop_profile(x.sdot, x.sddot, rates);
-  const double reach = speed_after_ramp_down(x.sdot, x.sddot, rates.jerk_down) * (stop.duration + ts);
-  const double v_filter = std::min(v_scaled, c.lambda * profile().min_cap(x.s, x.s + reach));
+  // (from the highest state the speed-up can reach, so that the window does not grow under a speed-up
+  // and drop the cap below the speed)
+  const double v_high = std::max(x.sdot, v_scaled), a_high = std::max(x.sddot, 0.0);
+  const Stop stop = stop_profile(v_high, a_high, rates);
+  const double reach = speed_after_ramp_down(v_high, a_high, rates.jerk_down) * (stop.duration + ts);
+  const double v_filter = kJerkModeShare * std::min(v_scaled, c.lambda * profile().min_cap(x.s, x.s + reach));
   c.v_filter = v_filter;
   // A stop (request_stop, or before a retarget) is the fastest jerk-limited stop on the path.
   const double target = mode_ == Mode::kStopping ? x.s : ref.o;
@@ -932,9 +942,11 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
     evaluate(next.s, c.next);
     s_new = commanded_length_guard(next.s, s_end, kin_->limits(), c);
   }
-  if (s_new != next.s && jerk_limited_) {
-    // Jerk limit: the correction is a fraction of one cycle's jerk window; the filter's (sdot, sddot)
-    // stay (an estimate from the corrected steps would be far worse than the filter's own state).
+  const double ds_filter = next.s - state_.s;
+  if (s_new != next.s && jerk_limited_ &&
+      std::abs(s_new - next.s) <= kSmallCorrection * std::max(ds_filter, 0.0)) {
+    // Jerk limit, a small correction (round-off of the bounds moving within the period): the filter's
+    // (sdot, sddot) stay; an estimate from the corrected steps would be worse than the filter's state.
     c.length_guarded = true;
     next.s = s_new;
   } else if (s_new != next.s) {
@@ -945,6 +957,8 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
     // error into an oscillating sdot.
     const double ds = s_new - state_.s, ds_before = state_.s - s_prev_;
     next.sdot = std::max(0.0, (3.0 * ds - ds_before) / (2.0 * ts));
+    // (jerk limit: the filter goes on from the acceleration of the last two steps)
+    if (jerk_limited_) next_sddot = next.sdot > 0 ? (ds - ds_before) / (ts * ts) : 0.0;
   }
   if (jerk_limited_) {
     c.sddot = sddot_;
@@ -1197,11 +1211,11 @@ Status Planner::step(PlannerOutput& out) noexcept {
   c.bounds = compute_bounds(cur_.dT, cur_.ddT, state_.sdot, lim.velocity, lim.acceleration);  // 2
   if (jerk_limited_) {
     c.dddT = path_third_derivative(path_, *kin_, state_.s);
-    c.jerk_bounds = planning_jerk_bounds(c.bounds, c.dddT, kJerkPlanningShare * lim.jerk);
   }
   c.lambda = velocity_scaling(c.kappa, c.level);                                              // 3
   c.ref = reference();                                                                        // 4
   c.v_scaled = c.lambda * planned_speed_bound(c.bounds);
+  if (jerk_limited_) c.jerk_bounds = planning_jerk_bounds(c.bounds, c.v_scaled, c.dddT, kJerkPlanningShare * lim.jerk);
   double a = 0;
   if (jerk_limited_) {
     path_jerk(c.bounds, c.ref, c.v_scaled, c);  // 5 (third order)

@@ -11,7 +11,10 @@
 // runs; ended by end_stream() (the plan must end exactly on the last accepted sample), cut off (samples
 // just stop) or by request_stop(). Chains: 1-8 targets anywhere in the workspace, retargets every few
 // cycles or every few hundred, durations 0 or 0.3-3 s; the last one runs to the end and must arrive
-// exactly. Each case draws from its own generator (seed, case), so a failure names both:
+// exactly. A share of the chains (kJerkShare) runs with a random leg jerk limit (log-uniform in
+// [kJerkMin, kJerkMax] m/s^3, PlannerConfig::jerk_limited_moves): the checker then also judges the
+// third differences of the commanded lengths and the end at rest with zero acceleration (streams are
+// not jerk-limited). Each case draws from its own generator (seed, case), so a failure names both:
 //   test_planner_property --count=N+1 --seed=S --gtest_filter=... with PLANNER_CASE=N replays case N.
 #include <gtest/gtest.h>
 
@@ -19,6 +22,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <functional>
+#include <memory>
 #include <random>
 #include <vector>
 
@@ -29,10 +33,16 @@
 namespace stewart::planner {
 namespace {
 
+// Chains with a random jerk limit: this share of the cases, limits log-uniform in [min, max] [m/s^3].
+constexpr double kJerkShare = 0.4;
+constexpr double kJerkMin = 0.5;
+constexpr double kJerkMax = 50.0;
+
 struct Totals {
   std::uint64_t cases = 0, cycles = 0, flagged = 0, flagged_over = 0, refused = 0, dropped = 0, clipped = 0;
   std::uint64_t retargets = 0, arrivals = 0, length_guarded = 0;
-  double worst_v = 0, worst_a = 0, worst_flagged_a = 0;
+  std::uint64_t deferred = 0, flagged_jerk_over = 0;
+  double worst_v = 0, worst_a = 0, worst_flagged_a = 0, worst_j = -1;
   double worst_outside = -1;  // streams: worst excess over the envelope of the poses asked for [m]
   void add(const test::MotionStats& m, const PlannerCounters& k) {
     cycles += m.rows;
@@ -45,8 +55,11 @@ struct Totals {
     dropped += k.dropped_samples;
     clipped += k.clipped_samples;
     retargets += k.retargets;
+    deferred += k.deferred_moves;
     length_guarded += k.length_guard_cycles;
+    flagged_jerk_over += m.flagged_jerk_over;
   }
+  void add_jerk(const test::MotionStats& m) { worst_j = std::max(worst_j, m.worst_unflagged_jerk_ratio); }
   void print(const char* what) const {
     std::printf(
         "%s: %llu cases, %llu cycles, worst |v|/limit %.6f, worst unflagged |a|/limit %.6f, %llu flagged "
@@ -58,6 +71,11 @@ struct Totals {
         static_cast<unsigned long long>(retargets), static_cast<unsigned long long>(arrivals),
         static_cast<unsigned long long>(refused), static_cast<unsigned long long>(dropped),
         static_cast<unsigned long long>(clipped));
+    if (worst_j >= 0)
+      std::printf("%s with a jerk limit: worst unflagged |j|/limit %.6f, %llu flagged rows above it, %llu retargets "
+                  "stopped first (all chains)\n",
+                  what, worst_j, static_cast<unsigned long long>(flagged_jerk_over),
+                  static_cast<unsigned long long>(deferred));
     if (worst_outside >= 0)
       std::printf("%s: worst excess over the envelope of the poses asked for %.3g m\n", what, worst_outside);
   }
@@ -95,10 +113,11 @@ std::string run_to_rest(Planner& p, test::MotionChecker& check, int max_rows, Pl
     p.step(out);
     if (each) each(out);
     if (std::getenv("PLANNER_TRACE") != nullptr && std::getenv("PLANNER_TRACE")[0] == 'a' && k < 3000) {
-      std::printf("  rest row %d %s s %.9f / %.9f sdot %.6g sddot %.6g o %.6f a- %.4g a+ %.4g V+ %.6g guard %d "
+      std::printf("  rest row %d %s s %.9f / %.9f sdot %.6g sddot %.6g o %.6f a- %.4g a+ %.4g V+ %.6g vf %.6g j %.4g %.4g guard %d "
                   "infeasible %d\n",
                   k, to_string(out.status), out.s, out.s_end, out.sdot, out.sddot, out.o, out.bounds.a_minus,
-                  out.bounds.a_plus, out.bounds.V_plus, out.length_guarded ? 1 : 0, out.infeasible ? 1 : 0);
+                  out.bounds.a_plus, out.bounds.V_plus, out.v_filter, out.jerk_bounds.j_minus, out.jerk_bounds.j_plus,
+                  out.length_guarded ? 1 : 0, out.infeasible ? 1 : 0);
     }
     if (std::string why = check.add(out); !why.empty()) return "row " + std::to_string(k) + ": " + why;
     if (out.status == Status::kFinished || out.status == Status::kIdle ||
@@ -279,12 +298,23 @@ TEST(PlannerProperty, RandomMoveChainsStayWithinTheLimits) {
   const auto& args = test::property_args();
   const auto& rig = test::planner_rig();
   const Pose home = rig.kinematics.geometry().neutral_pose;
-  Planner p(rig.kinematics, &rig.map, rig.regulation, rig.planner_config);
+  Planner second_order(rig.kinematics, &rig.map, rig.regulation, rig.planner_config);
   Totals tot;
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (std::uint64_t c = 0; c < args.count; ++c) {
     if (!selected(c)) continue;
     std::mt19937_64 rng = case_rng(args.seed, c, 2);
+    // (drawn from their own generator, so that the second-order cases stay those of the seed)
+    std::mt19937_64 jerk_rng = case_rng(args.seed, c, 3);
+    const double jerk = u01(jerk_rng) < kJerkShare ? log_uniform(jerk_rng, kJerkMin, kJerkMax) : 0.0;
+    std::unique_ptr<test::JerkLimitedRig> jerk_rig;
+    std::unique_ptr<Planner> jerk_planner;
+    if (jerk > 0) {
+      jerk_rig = std::make_unique<test::JerkLimitedRig>(test::jerk_limited_rig(jerk));
+      jerk_planner =
+          std::make_unique<Planner>(jerk_rig->kinematics, &rig.map, rig.regulation, jerk_rig->config);
+    }
+    Planner& p = jerk > 0 ? *jerk_planner : second_order;
     ASSERT_TRUE(p.reset(home));
     test::MotionChecker check(p);
     const int targets = 1 + static_cast<int>(8 * u01(rng));
@@ -312,6 +342,11 @@ TEST(PlannerProperty, RandomMoveChainsStayWithinTheLimits) {
       const int gap = rapid ? 1 + static_cast<int>(5 * u01(rng)) : 1 + static_cast<int>(600 * u01(rng));
       for (int k = 0; k < gap && why.empty(); ++k) {
         p.step(out);
+        if (std::getenv("PLANNER_TRACE") != nullptr && std::getenv("PLANNER_TRACE")[0] == 'a') {
+          std::printf("  gap row %s s %.9f / %.9f sdot %.6g sddot %.6g V+ %.6g vf %.6g j %.4g %.4g guard %d infeasible %d\n",
+                      to_string(out.status), out.s, out.s_end, out.sdot, out.sddot, out.bounds.V_plus, out.v_filter,
+                      out.jerk_bounds.j_minus, out.jerk_bounds.j_plus, out.length_guarded ? 1 : 0, out.infeasible ? 1 : 0);
+        }
         why = check.add(out);
       }
     }
@@ -324,10 +359,18 @@ TEST(PlannerProperty, RandomMoveChainsStayWithinTheLimits) {
     if (why.empty() && out.status != Status::kFinished && out.status != Status::kIdle)
       why = "ended " + std::string(to_string(out.status));
     ASSERT_EQ(why, "") << "seed " << args.seed << " case " << c << ": chain of " << targets
-                       << (rapid ? " rapid" : "") << " targets";
+                       << (rapid ? " rapid" : "") << " targets"
+                       << (jerk > 0 ? ", jerk limit " + std::to_string(jerk) + " m/s^3" : std::string());
     ++tot.cases;
     if (out.status == Status::kFinished) ++tot.arrivals;
     tot.add(check.stats(), p.counters());
+    if (jerk > 0) tot.add_jerk(check.stats());
+    if (std::getenv("PLANNER_TRACE") != nullptr && check.stats().flagged > 0) {
+      std::printf("case %llu: chain of %d%s, jerk limit %g: %llu flagged, worst |a| %.3f, |j| %.3f\n",
+                  static_cast<unsigned long long>(c), targets, rapid ? " rapid" : "", jerk,
+                  static_cast<unsigned long long>(check.stats().flagged), check.stats().worst_acceleration_ratio,
+                  check.stats().worst_jerk_ratio);
+    }
   }
   tot.print("move chains");
   if (std::getenv("PLANNER_CASE") != nullptr) {

@@ -354,6 +354,12 @@ class Planner {
   /// third difference of exactly its jerk, and the bounds move with the state within a period; the
   /// rest is the commanded-length guard's room.
   static constexpr double kJerkPlanningShare = 0.98;
+  /// Jerk limit: the filter's speed cap and acceleration bounds are this share of the planner's (the
+  /// bounds move with s and sdot within a period; at the bound exactly the guard would trim every cycle).
+  static constexpr double kJerkModeShare = 0.99;
+  /// Jerk limit: a guard correction up to this fraction of the filter's step keeps the filter's state;
+  /// a larger one re-estimates sdot and sddot from the commanded steps.
+  static constexpr double kSmallCorrection = 1e-3;
   static constexpr double kVelocityPenalty = 1e3;    // velocity excess weight in the least-excess search
   static constexpr double kArrivalTolerance = 1e-9;  // |s_end - s| and sdot below this: arrived [-], [1/s]
   static constexpr double kEndRoundOff = 1e-12;      // relative slack of the end-of-path landing test
@@ -410,8 +416,9 @@ class Planner {
   /// The speed bound given to the filter: min(v_scaled, braking profile at s_k+1). Both filters.
   double filter_speed_bound(double v_scaled) const noexcept;
   double path_acceleration(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept;
-  /// Jerk bounds at (s, sdot) that hold for every s'' in [a-, a+] and the current one (phase 2).
-  JerkBounds planning_jerk_bounds(const PathBounds& b, const LegVector& dddT, double j_limit) const noexcept;
+  /// Jerk bounds at s that hold for s' in [sdot, v_high] and s'' in [a-, a+] (corners; phase 2).
+  JerkBounds planning_jerk_bounds(const PathBounds& b, double v_high, const LegVector& dddT,
+                                  double j_limit) const noexcept;
   /// Phase 5 with a jerk limit: the third-order filter's next state into c.jerk_next.
   void path_jerk(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept;
   void commit_next(double a, Cycle& c) noexcept;
