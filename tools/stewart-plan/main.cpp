@@ -5,6 +5,7 @@
 // summary on stdout.
 //
 //   stewart-plan -c config/rigs/paper-rig.yaml -t moves.yaml -o plan.csv [--scaling none] [--stream-mode follow]
+//                [--jerk-moves 5]
 #include <CLI/CLI.hpp>
 
 #include <fstream>
@@ -23,10 +24,21 @@ int main(int argc, char** argv) {
   app.add_option("--stream-mode", stream_mode, "override planner.stream_mode: path (keep the path through the "
                  "samples) or follow (head for the newest sample)")
       ->check(CLI::IsMember({"path", "follow"}));
+  double jerk = 0;
+  app.add_option("--jerk-moves", jerk, "plan with a leg jerk limit [m/s^3] (third order, docs/jerk.md): moves, "
+                 "retargets and stops are jerk-limited; stream samples are refused")
+      ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
   try {
-    const stewart::RigModel rig = stewart::RigModel::load_file(rig_file, map_file);
+    stewart::RigModel rig = stewart::RigModel::load_file(rig_file, map_file);
     stewart::planner::PlannerConfig config = rig.planner_config;
+    if (jerk > 0) {
+      // (the map and the regulation do not depend on the jerk limit)
+      stewart::RigGeometry geometry = rig.kinematics.geometry();
+      geometry.limits.jerk = jerk;
+      rig.kinematics = stewart::Kinematics(geometry);
+      config.jerk_limited_moves = true;
+    }
     if (!scaling.empty()) {
       config.velocity_scaling =
           scaling == "none" ? stewart::planner::VelocityScaling::kNone : stewart::planner::VelocityScaling::kPaper;

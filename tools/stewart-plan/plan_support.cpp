@@ -186,6 +186,9 @@ PlanSummary run_script(const RigModel& rig, const planner::PlannerConfig& config
     }
     sum.worst_velocity_ratio = std::max(sum.worst_velocity_ratio, out.velocity_ratio);
     sum.worst_acceleration_ratio = std::max(sum.worst_acceleration_ratio, out.acceleration_ratio);
+    // (the third difference of the first rows reaches back before the start, where the lengths are held)
+    sum.worst_jerk = std::max(sum.worst_jerk, out.jerks.cwiseAbs().maxCoeff());
+    sum.worst_jerk_ratio = std::max(sum.worst_jerk_ratio, out.jerk_ratio);
     sum.min_stroke_margin = std::min({sum.min_stroke_margin, out.lengths.minCoeff() - lim.stroke_min,
                                       lim.stroke_max - out.lengths.maxCoeff()});
     const bool events_done = next_move >= script.moves.size() && next_sample >= script.stream.size() &&
@@ -205,7 +208,7 @@ PlanSummary run_script(const RigModel& rig, const planner::PlannerConfig& config
 void write_csv_header(std::ostream& out) {
   out << "time,o,s,sdot,sddot,v_plus,va_plus,V_plus,v_scaled,v_filter,lambda_v,a_minus,a_plus,kappa,level,"
          "x,y,z,roll_deg,pitch_deg,yaw_deg";
-  for (const char* q : {"l", "ld", "ldd", "model_ld", "model_ldd"}) {
+  for (const char* q : {"l", "ld", "ldd", "lddd", "model_ld", "model_ldd"}) {
     for (int i = 1; i <= 6; ++i) out << ',' << q << i;
   }
   out << ",infeasible,converted,velocity_guarded,length_guarded,acceleration_violation,lag_time,lag_distance,status\n";
@@ -217,7 +220,8 @@ void write_csv_row(std::ostream& out, const planner::PlannerOutput& r) {
                      r.v_scaled, r.v_filter, r.lambda_v, r.bounds.a_minus, r.bounds.a_plus, r.kappa,
                      static_cast<int>(r.level));
   for (int i = 0; i < 6; ++i) out << fmt::format(",{:.9g}", i < 3 ? r.pose[i] : r.pose[i] / kDeg);
-  for (const LegVector* v : {&r.lengths, &r.velocities, &r.accelerations, &r.path_velocities, &r.path_accelerations}) {
+  for (const LegVector* v :
+       {&r.lengths, &r.velocities, &r.accelerations, &r.jerks, &r.path_velocities, &r.path_accelerations}) {
     for (int i = 0; i < 6; ++i) out << fmt::format(",{:.9g}", (*v)[i]);
   }
   out << fmt::format(",{},{},{},{},{},{:.6g},{:.6g},{}\n", r.infeasible ? 1 : 0, r.converted ? 1 : 0,
@@ -254,6 +258,15 @@ void print_summary(std::ostream& out, const RigModel& rig, const PlanSummary& s)
                      "commanded lengths), {} cycles above, {} infeasible cycles\n",
                      s.worst_acceleration_ratio, lim.acceleration, k.acceleration_violation_cycles,
                      k.infeasible_cycles);
+  if (std::isfinite(lim.jerk)) {
+    out << fmt::format("jerk                worst |j| / limit = {:.4f} (limit {} m/s^3; finite differences of the "
+                       "commanded lengths), {} cycles above, {} with empty jerk bounds\n",
+                       s.worst_jerk_ratio, lim.jerk, k.jerk_violation_cycles, k.empty_jerk_bounds_cycles);
+  } else {
+    out << fmt::format("jerk                worst |j| = {:.4g} m/s^3 (no jerk limit; finite differences of the "
+                       "commanded lengths)\n",
+                       s.worst_jerk);
+  }
   out << fmt::format("converter           {} cycles with same-signed bounds, {} velocity-guarded cycles, "
                      "{} length-guarded cycles, {} end clamps\n",
                      k.converted_cycles, k.velocity_guard_cycles, k.length_guard_cycles, k.end_clamp_cycles);

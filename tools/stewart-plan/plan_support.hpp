@@ -46,6 +46,8 @@ struct PlanSummary {
   planner::PlannerCounters counters;
   double worst_velocity_ratio = 0;      ///< max |v| / limit of the commanded lengths (finite differences)
   double worst_acceleration_ratio = 0;  ///< max |a| / limit of the commanded lengths (finite differences)
+  double worst_jerk = 0;        ///< max |j| of the commanded lengths (third differences) [m/s^3]
+  double worst_jerk_ratio = 0;  ///< max |j| / jerk limit (0 without a jerk limit)
   double min_stroke_margin = 1e9;       ///< smallest distance of any leg to a stroke end [m]
   std::vector<std::string> rejected;    ///< validation failures (target file line: reason)
   std::vector<double> lag_time;         ///< per streaming cycle: PlannerOutput::lag_time [s]
