@@ -5,12 +5,14 @@
 // jerk by finite differences on every cycle); streams refused; no allocation in step().
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
 #include <stdexcept>
 
+#include "planner/double_s.hpp"
 #include "planner/motion_checker.hpp"
 #include "planner/planner_fixture.hpp"
 #include "support/allocation_counter.hpp"
@@ -195,6 +197,70 @@ TEST(JerkPlanner, StepDoesNotAllocate) {
   EXPECT_EQ(guard.allocations(), 0u);
   EXPECT_EQ(p.counters().deferred_moves, 1u);
   EXPECT_GT(p.counters().cycles, 1000u);
+}
+
+// A measurement (run with --gtest_also_run_disabled_tests): 40 random rest-to-rest moves between
+// feasible poses of the paper's rig (seed 1, velocity scaling off so that only the leg limits bound the
+// motion), as fast as allowed, second order and with jerk limits 2, 5, 20 m/s^3. For each move the
+// arrival time (first row at rest on the target) against the lower bound of the same limits: the
+// one-dimensional minimum time of the slowest leg (double-S over its length change; for the second
+// order the same with an unbounded jerk). Every row is judged by the checker.
+TEST(JerkPlanner, DISABLED_TimeCostAgainstTheSlowestLegLowerBound) {
+  PlannerConfig second_config = planner_rig().planner_config;
+  second_config.velocity_scaling = VelocityScaling::kNone;
+  const LegLimits& lim = planner_rig().kinematics.limits();
+  std::mt19937_64 rng(1);
+  std::vector<std::pair<Pose, Pose>> moves;
+  while (moves.size() < 40) {
+    const Pose from = test::random_feasible_pose(rng, planner_rig().kinematics);
+    const Pose to = test::random_feasible_pose(rng, planner_rig().kinematics);
+    const Planner probe(planner_rig().kinematics, &planner_rig().map, planner_rig().regulation, second_config);
+    if (probe.validate_move({to, 0.0, 1}, from).ok()) moves.emplace_back(from, to);
+  }
+  std::vector<double> second_order_time(moves.size());
+  for (const double jerk : {0.0, 2.0, 5.0, 20.0}) {
+    test::JerkLimitedRig j = jerk_limited_rig(jerk > 0 ? jerk : 1.0);
+    j.config.velocity_scaling = VelocityScaling::kNone;
+    const Kinematics& kin = jerk > 0 ? j.kinematics : planner_rig().kinematics;
+    Planner p(kin, &planner_rig().map, planner_rig().regulation, jerk > 0 ? j.config : second_config);
+    double sum_ratio = 0, worst_ratio = 0, sum_vs_second = 0, worst_vs_second = 0;
+    double worst_v = 0, worst_a = 0, worst_j = 0;
+    std::uint64_t flagged = 0;
+    for (std::size_t m = 0; m < moves.size(); ++m) {
+      ASSERT_TRUE(p.reset(moves[m].first));
+      test::MotionChecker check(p);
+      p.submit(p.validate_move({moves[m].second, 0.0, 1}, moves[m].first).value);
+      const RunResult r = run_until(p, check, Status::kFinished, 50000);
+      ASSERT_EQ(r.why, "") << "J " << jerk << " move " << m;
+      const double arrival = r.rows * p.config().ts;
+      LegVector l0, l1;
+      kin.inverse(moves[m].first, l0);
+      kin.inverse(moves[m].second, l1);
+      double bound = 0;
+      for (int i = 0; i < 6; ++i) {
+        const double d = std::abs(l1[i] - l0[i]);
+        if (d > 0) bound = std::max(bound, test::double_s(d, lim.velocity, lim.acceleration, jerk > 0 ? jerk : 1e12).total());
+      }
+      const double ratio = arrival / bound;
+      sum_ratio += ratio;
+      worst_ratio = std::max(worst_ratio, ratio);
+      if (jerk == 0) {
+        second_order_time[m] = arrival;
+      } else {
+        sum_vs_second += arrival / second_order_time[m];
+        worst_vs_second = std::max(worst_vs_second, arrival / second_order_time[m]);
+      }
+      worst_v = std::max(worst_v, check.stats().worst_velocity_ratio);
+      worst_a = std::max(worst_a, check.stats().worst_acceleration_ratio);
+      worst_j = std::max(worst_j, check.stats().worst_jerk_ratio);
+      flagged += check.stats().flagged;
+    }
+    const double n = static_cast<double>(moves.size());
+    std::printf("%s: arrival / slowest-leg lower bound mean %.3f max %.3f", jerk > 0 ? ("J " + std::to_string(static_cast<int>(jerk)) + " m/s^3").c_str() : "second order", sum_ratio / n, worst_ratio);
+    if (jerk > 0) std::printf("; / second order mean %.3f max %.3f", sum_vs_second / n, worst_vs_second);
+    std::printf("; worst |v| %.4f |a| %.4f |j| %.4f of the limits; %llu flagged rows\n", worst_v, worst_a, worst_j,
+                static_cast<unsigned long long>(flagged));
+  }
 }
 
 }  // namespace
