@@ -100,33 +100,31 @@ std::string MotionChecker::add(const planner::PlannerOutput& row) {
           << "); ";
     }
   }
-  if (n_ >= 2) {  // the acceleration of the previous row, now that its next length is known
-    const double a = (l - 2.0 * l_cur_ + l_prev_).cwiseAbs().maxCoeff() / (ts * ts);
-    const double ratio = a / lim.acceleration;
-    stats_.worst_acceleration_ratio = std::max(stats_.worst_acceleration_ratio, ratio);
-    const bool over = a > lim.acceleration + 4.0 * kLengthRoundOff / (ts * ts);
+  // A derivative of the previous row (now that its next length is known) against its limit: over it only
+  // on a row flagged infeasible.
+  auto judge = [&](const char* what, const char* unit, double value, double limit, double tolerance,
+                   std::uint64_t& flagged_over, double& worst, double& worst_unflagged) {
+    const double ratio = value / limit;
+    worst = std::max(worst, ratio);
+    const bool over = value > limit + tolerance;
     if (flag_cur_) {
-      if (over) ++stats_.flagged_over;
+      if (over) ++flagged_over;
     } else {
-      stats_.worst_unflagged_acceleration_ratio = std::max(stats_.worst_unflagged_acceleration_ratio, ratio);
+      worst_unflagged = std::max(worst_unflagged, ratio);
       if (over)
-        why << "leg acceleration " << a << " m/s^2 > limit " << lim.acceleration << " (ratio " << ratio
+        why << "leg " << what << " " << value << " " << unit << " > limit " << limit << " (ratio " << ratio
             << ") on the previous row, not flagged infeasible; ";
     }
+  };
+  if (n_ >= 2) {
+    judge("acceleration", "m/s^2", (l - 2.0 * l_cur_ + l_prev_).cwiseAbs().maxCoeff() / (ts * ts), lim.acceleration,
+          4.0 * kLengthRoundOff / (ts * ts), stats_.flagged_over, stats_.worst_acceleration_ratio,
+          stats_.worst_unflagged_acceleration_ratio);
   }
-  if (std::isfinite(lim.jerk) && n_ >= 3) {  // the jerk of the previous row
-    const double j = (l - 3.0 * (l_cur_ - l_prev_) - l_prev2_).cwiseAbs().maxCoeff() / (ts * ts * ts);
-    const double ratio = j / lim.jerk;
-    stats_.worst_jerk_ratio = std::max(stats_.worst_jerk_ratio, ratio);
-    const bool over = j > lim.jerk + jerk_tolerance(ts);
-    if (flag_cur_) {
-      if (over) ++stats_.flagged_jerk_over;
-    } else {
-      stats_.worst_unflagged_jerk_ratio = std::max(stats_.worst_unflagged_jerk_ratio, ratio);
-      if (over)
-        why << "leg jerk " << j << " m/s^3 > limit " << lim.jerk << " (ratio " << ratio
-            << ") on the previous row, not flagged infeasible; ";
-    }
+  if (std::isfinite(lim.jerk) && n_ >= 3) {
+    judge("jerk", "m/s^3", (l - 3.0 * (l_cur_ - l_prev_) - l_prev2_).cwiseAbs().maxCoeff() / (ts * ts * ts),
+          lim.jerk, jerk_tolerance(ts), stats_.flagged_jerk_over, stats_.worst_jerk_ratio,
+          stats_.worst_unflagged_jerk_ratio);
   }
   if (row.infeasible) {
     ++stats_.flagged;

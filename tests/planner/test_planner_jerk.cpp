@@ -62,6 +62,37 @@ RunResult run_until(Planner& p, test::MotionChecker& check, Status until, int ma
   return r;
 }
 
+// A jerk-limited planner on the paper's rig at rest at the neutral pose (`p` keeps a pointer to the
+// rig's kinematics: the object stays in place).
+struct AtHome {
+  explicit AtHome(double jerk)
+      : rig(jerk_limited_rig(jerk)),
+        p(rig.kinematics, &planner_rig().map, planner_rig().regulation, rig.config),
+        home(rig.kinematics.geometry().neutral_pose) {
+    EXPECT_TRUE(p.reset(home));
+  }
+  test::JerkLimitedRig rig;
+  Planner p;
+  Pose home;
+};
+
+Pose translated(const Pose& x, double dx, double dy, double dz) {
+  Pose y = x;
+  y.head<3>() += Vec3(dx, dy, dz);
+  return y;
+}
+
+// A move from `from` to `to`, judged for `rows` rows (the last one in `out`): "" or the first violation.
+std::string move_for(Planner& p, test::MotionChecker& check, const Pose& from, const Pose& to, int rows,
+                     PlannerOutput& out) {
+  p.submit(test::prepared_move(p, from, to));
+  for (int k = 0; k < rows; ++k) {
+    p.step(out);
+    if (std::string why = check.add(out); !why.empty()) return "row " + std::to_string(k) + ": " + why;
+  }
+  return "";
+}
+
 TEST(JerkPlanner, AFiniteJerkLimitNeedsTheMovesOnlyOption) {
   test::JerkLimitedRig j = jerk_limited_rig(5.0);
   j.config.jerk_limited_moves = false;
@@ -106,21 +137,13 @@ TEST(JerkPlanner, RestToRestMovesStayWithinAllThreeLimits) {
 
 // A retarget while moving stops on the current path within the jerk limit, then moves from rest.
 TEST(JerkPlanner, RetargetStopsOnThePathThenMovesFromRest) {
-  const test::JerkLimitedRig j = jerk_limited_rig(5.0);
-  Planner p(j.kinematics, &planner_rig().map, planner_rig().regulation, j.config);
-  const Pose home = j.kinematics.geometry().neutral_pose;
-  Pose t1 = home, t2 = home;
-  t1[0] += 0.2;
-  t2[1] -= 0.15;
-  t2[2] += 0.05;
-  ASSERT_TRUE(p.reset(home));
+  AtHome at(5.0);
+  Planner& p = at.p;
+  const Pose home = at.home;
+  const Pose t1 = translated(home, 0.2, 0.0, 0.0), t2 = translated(home, 0.0, -0.15, 0.05);
   test::MotionChecker check(p);
-  p.submit(test::prepared_move(p, home, t1));
   PlannerOutput out;
-  for (int k = 0; k < 250; ++k) {
-    p.step(out);
-    ASSERT_EQ(check.add(out), "") << "row " << k;
-  }
+  ASSERT_EQ(move_for(p, check, home, t1, 250, out), "");
   ASSERT_GT(out.sdot, 0.0);
   p.submit(test::prepared_move(p, out.pose, t2));
   const RunResult r = run_until(p, check, Status::kFinished, 20000);
@@ -134,20 +157,13 @@ TEST(JerkPlanner, RetargetStopsOnThePathThenMovesFromRest) {
 // request_stop() in full motion: the stop stays on the path, within all three limits, and ends idle at
 // rest with zero acceleration.
 TEST(JerkPlanner, StopRequestBrakesWithinTheJerkLimit) {
-  const test::JerkLimitedRig j = jerk_limited_rig(5.0);
-  Planner p(j.kinematics, &planner_rig().map, planner_rig().regulation, j.config);
-  const Pose home = j.kinematics.geometry().neutral_pose;
-  Pose t = home;
-  t[0] -= 0.25;
-  t[2] += 0.1;
-  ASSERT_TRUE(p.reset(home));
+  AtHome at(5.0);
+  Planner& p = at.p;
+  const Pose home = at.home;
+  const Pose t = translated(home, -0.25, 0.0, 0.1);
   test::MotionChecker check(p);
-  p.submit(test::prepared_move(p, home, t));
   PlannerOutput out;
-  for (int k = 0; k < 400; ++k) {
-    p.step(out);
-    ASSERT_EQ(check.add(out), "") << "row " << k;
-  }
+  ASSERT_EQ(move_for(p, check, home, t, 400, out), "");
   ASSERT_GT(out.sdot, 0.0);
   const double s_at_request = out.s;
   p.request_stop();
@@ -159,10 +175,9 @@ TEST(JerkPlanner, StopRequestBrakesWithinTheJerkLimit) {
 }
 
 TEST(JerkPlanner, StreamSamplesAreRefused) {
-  const test::JerkLimitedRig j = jerk_limited_rig(5.0);
-  Planner p(j.kinematics, &planner_rig().map, planner_rig().regulation, j.config);
-  const Pose home = j.kinematics.geometry().neutral_pose;
-  ASSERT_TRUE(p.reset(home));
+  AtHome at(5.0);
+  Planner& p = at.p;
+  const Pose home = at.home;
   for (const StreamMode mode : {StreamMode::kPath, StreamMode::kFollow}) {
     const auto c = p.validate_sample({0.0, home}, mode);
     ASSERT_TRUE(c.ok()) << c.reason;
@@ -173,13 +188,10 @@ TEST(JerkPlanner, StreamSamplesAreRefused) {
 }
 
 TEST(JerkPlanner, StepDoesNotAllocate) {
-  const test::JerkLimitedRig j = jerk_limited_rig(5.0);
-  Planner p(j.kinematics, &planner_rig().map, planner_rig().regulation, j.config);
-  const Pose home = j.kinematics.geometry().neutral_pose;
-  Pose t1 = home, t2 = home;
-  t1[0] += 0.2;
-  t2[2] -= 0.1;
-  ASSERT_TRUE(p.reset(home));
+  AtHome at(5.0);
+  Planner& p = at.p;
+  const Pose home = at.home;
+  const Pose t1 = translated(home, 0.2, 0.0, 0.0), t2 = translated(home, 0.0, 0.0, -0.1);
   const PreparedMove m1 = test::prepared_move(p, home, t1), m2 = test::prepared_move(p, t1, t2);
   const PreparedSample sample = p.validate_sample({0.0, home}).value;
   PlannerOutput out;
