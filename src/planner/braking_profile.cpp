@@ -43,6 +43,7 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
   if (behind > 0) {
     std::copy(s_.begin() + behind, s_.begin() + n_, s_.begin());
     std::copy(v2_.begin() + behind, v2_.begin() + n_, v2_.begin());
+    std::copy(cap_.begin() + behind, cap_.begin() + n_, cap_.begin());
     std::copy(dT_.begin() + behind, dT_.begin() + n_, dT_.begin());
     std::copy(ddT_.begin() + behind, ddT_.begin() + n_, ddT_.begin());
     n_ -= behind;
@@ -112,10 +113,23 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     // nodes is then seen from the node before it).
     const PathBounds next_rest = compute_bounds(dT_[i + 1], ddT_[i + 1], 0.0, lim.velocity, lim.acceleration);
     const double cap = std::min(planned_speed_bound(slow), planned_speed_bound(next_rest));
+    cap_[i] = cap;
+    if (i + 2 == n_) cap_[i + 1] = cap;
     const double v2 = std::min(x_max, cap * cap);
-    if (i < unchanged_below && v2 == v2_[i]) break;  // the same recursion from here on
+    if (i < unchanged_below && v2 == v2_[i]) break;  // the same recursion from here on (caps too)
     v2_[i] = v2;
   }
+}
+
+double BrakingProfile::min_cap(double a, double b) const noexcept {
+  if (n_ == 0) return kNoVelocityBound;
+  const double* first = std::upper_bound(s_.data(), s_.data() + n_, a);
+  const double* last = std::upper_bound(s_.data(), s_.data() + n_, b);
+  const int i0 = std::clamp(static_cast<int>(first - s_.data()) - 1, 0, n_ - 1);
+  const int i1 = std::clamp(static_cast<int>(last - s_.data()) - 1, i0, n_ - 1);
+  double cap = kNoVelocityBound;
+  for (int i = i0; i <= i1; ++i) cap = std::min(cap, cap_[i]);
+  return cap;
 }
 
 double BrakingProfile::limit(double s) const noexcept {

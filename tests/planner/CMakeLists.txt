@@ -4,8 +4,8 @@ add_executable(test_planner_units test_bounds.cpp test_scaling_filter.cpp test_p
 target_link_libraries(test_planner_units PRIVATE stewart::core stewart::test_support GTest::gtest_main stewart::warnings)
 gtest_discover_tests(test_planner_units)
 
-add_executable(test_planner test_planner.cpp test_planner_limits.cpp test_braking_profile.cpp planner_fixture.cpp
-                            motion_checker.cpp)
+add_executable(test_planner test_planner.cpp test_planner_limits.cpp test_planner_jerk.cpp test_braking_profile.cpp
+                            planner_fixture.cpp motion_checker.cpp)
 target_compile_definitions(test_planner PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 target_link_libraries(test_planner PRIVATE stewart::core stewart::test_support GTest::gtest_main stewart::warnings)
 gtest_discover_tests(test_planner)
@@ -30,6 +30,13 @@ foreach(example moves.yaml stream.csv)
   set_tests_properties(stewart_plan_${example} PROPERTIES
     PASS_REGULAR_EXPRESSION "0 cycles above, 0 infeasible cycles" FAIL_REGULAR_EXPRESSION "rejected  |NUMERICAL")
 endforeach()
+# ... and with a jerk limit on the moves (every commanded length within all three limits).
+add_test(NAME stewart_plan_moves_jerk
+         COMMAND stewart-plan -c ${PROJECT_SOURCE_DIR}/config/rigs/paper-rig.yaml
+                 -t ${PROJECT_SOURCE_DIR}/tools/stewart-plan/examples/moves.yaml --jerk-moves 5)
+set_tests_properties(stewart_plan_moves_jerk PROPERTIES
+  PASS_REGULAR_EXPRESSION "limit 5 m/s\\^3; finite differences of the commanded lengths\\), 0 cycles above, 0 with empty"
+  FAIL_REGULAR_EXPRESSION "rejected  |NUMERICAL|[1-9][0-9]* infeasible cycles|[1-9][0-9]* cycles above")
 
 if(STEWART_BUILD_BENCHMARKS)
   add_executable(bench_planner bench_planner.cpp planner_fixture.cpp)
