@@ -3,7 +3,7 @@
 // One planner step on the paper's rig (path eval, IK + T' + T'', bounds, kappa + lambda_v, filter,
 // braking-profile lookup, commanded-length guard), moving between random feasible targets with
 // retargets, or following a cueing-like follow-mode stream at 100 Hz or 500 Hz (every sample adopted
-// as a new blend target), or playing a path-mode stream at 100 Hz (the braking profile rebuilt as the
+// as a new blend target), the same moves with a leg jerk limit, or playing a path-mode stream at 100 Hz (the braking profile rebuilt as the
 // known end moves). BM_PlannerStep: Google Benchmark's mean; BM_*Distribution: 10^5 individually timed
 // steps -> p50 / p99.9 / max counters [us]: wall and thread CPU as run (p50_us, cpu_*), the smaller of
 // the two per cycle (run_*: neither clock's artefact alone inflates it), and each cycle's own thread CPU,
@@ -26,16 +26,22 @@
 namespace stewart::planner {
 namespace {
 
+// The paper rig with a leg jerk limit of 5 m/s^3 (moves, stops and retargets jerk-limited), built once
+// and kept in place (the planner keeps a pointer to its kinematics).
+const test::JerkLimitedRig& jerk_rig() {
+  static const test::JerkLimitedRig rig = test::jerk_limited_rig(5.0);
+  return rig;
+}
+
 struct Scenario {
   Planner planner;
   std::vector<PreparedMove> moves;
   std::size_t next = 0;
   PlannerOutput out;
 
-  Scenario()
-      : planner(test::planner_rig().kinematics, &test::planner_rig().map, test::planner_rig().regulation,
-                test::planner_rig().planner_config) {
-    const auto& kin = test::planner_rig().kinematics;
+  explicit Scenario(const Kinematics& kin = test::planner_rig().kinematics,
+                    const PlannerConfig& config = test::planner_rig().planner_config)
+      : planner(kin, &test::planner_rig().map, test::planner_rig().regulation, config) {
     planner.reset(kin.geometry().neutral_pose);
     std::mt19937_64 rng(42);
     Pose from = kin.geometry().neutral_pose;
@@ -212,6 +218,13 @@ void BM_PlannerStepDistribution(benchmark::State& state) {
   step_distribution(state, sc);
 }
 BENCHMARK(BM_PlannerStepDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// The same moves and retargets with the leg jerk limit (third-order filter, retargets stop first).
+void BM_JerkLimitedStepDistribution(benchmark::State& state) {
+  Scenario sc(jerk_rig().kinematics, jerk_rig().config);
+  step_distribution(state, sc);
+}
+BENCHMARK(BM_JerkLimitedStepDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_FollowStream100HzDistribution(benchmark::State& state) {
   StreamScenario sc(5, StreamMode::kFollow, 1.0);
