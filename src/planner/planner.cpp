@@ -217,12 +217,46 @@ void Planner::evaluate(double s, Eval& e) const noexcept {
 int Planner::first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l,
                                   double margin) const noexcept {
   const LegLimits& lim = kin_->limits();
+  const double h = (b - a) / n;  // spacing of the checked points in s
   PathPoint p;
+  LegVector dT, ddT, l_before, ddT_before;
+  bool curvature_before = false;  // ddT_before holds T'' at the point before
+  // T'' at the point of parameter s into `out` (the costly part, only for intervals near a stroke end).
+  auto curvature_at = [&](double s, LegVector& out) {
+    PathPoint q;
+    LegVector T;
+    path.eval(s, q);
+    kin_->path_derivatives(q.pose, q.d1, q.d2, T, dT, out);
+  };
   for (int i = 0; i <= n; ++i) {
-    path.eval(a + (b - a) * i / n, p);
+    const double s = a + (b - a) * i / n;
+    path.eval(s, p);
     kin_->inverse(p.pose, l);
     if (!finite(l) || !kin_->within_stroke(l) || !kin_->within_joint_limits(p.pose)) return i;
-    if (i > 0 && (l.minCoeff() < lim.stroke_min + margin || l.maxCoeff() > lim.stroke_max - margin)) return i;
+    bool curvature = false;
+    if (i > 0) {
+      // Between two checked points a leg's length lies within h^2 / 8 max |T''| of the chord between
+      // them (T'' = d2l/ds2, taken as the larger of its values at the two points), so a curved path
+      // can dip past a stroke end between them. Only intervals that come within kSagBand of an end are
+      // judged so: a sag of kSagBand needs |T''| >= 8 kSagBand / h^2 (1700 m at 65 points, 40 m at 9,
+      // 6 m on a stream segment's 4 intervals), beyond the paths the planner builds.
+      const double low = l.cwiseMin(l_before).minCoeff(), high = l.cwiseMax(l_before).maxCoeff();
+      if (low < lim.stroke_min + margin + kSagBand || high > lim.stroke_max - margin - kSagBand) {
+        if (!curvature_before) curvature_at(a + (b - a) * (i - 1) / n, ddT_before);
+        curvature_at(s, ddT);
+        curvature = true;
+        for (int j = 0; j < 6; ++j) {
+          const double sag = 0.125 * h * h * std::max(std::abs(ddT[j]), std::abs(ddT_before[j]));
+          if (std::min(l[j], l_before[j]) - sag < lim.stroke_min + margin ||
+              std::max(l[j], l_before[j]) + sag > lim.stroke_max - margin) {
+            return i;
+          }
+        }
+      }
+    }
+    l_before = l;
+    ddT_before = ddT;
+    curvature_before = curvature;
   }
   return -1;
 }

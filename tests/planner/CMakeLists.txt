@@ -64,13 +64,20 @@ endif()
 #   seed 20261223 case 2254: a path-mode stream whose every sample left the stroke: the refused first
 #     sample stayed in the stream ring (which cannot drop it) and closing the stream ended the path on it,
 #     past the stroke, so the guard held the platform short of it for ever (a first sample is checked
-#     before the stream starts now).
+#     before the stream starts now);
+#   seed 20261223 case 61617: a closed follow stream whose last blend dipped below stroke_min between
+#     two of its nine checked points (the guard held the platform at the stroke for ever; the check
+#     bounds the legs' sag between the points now).
 add_test(NAME test_planner_property_case_1_742
          COMMAND test_planner_property --count=1000 --seed=1 --gtest_filter=*Streams*)
 add_test(NAME test_planner_property_case_20261216_23027
          COMMAND test_planner_property --count=100000 --seed=20261216 --gtest_filter=*Streams*)
 add_test(NAME test_planner_property_case_20261223_2254
          COMMAND test_planner_property --count=100000 --seed=20261223 --gtest_filter=*Streams*)
+add_test(NAME test_planner_property_case_20261223_61617
+         COMMAND test_planner_property --count=100000 --seed=20261223 --gtest_filter=*Streams*)
+set_tests_properties(test_planner_property_case_20261223_61617 PROPERTIES ENVIRONMENT PLANNER_CASE=61617
+                     LABELS "property")
 set_tests_properties(test_planner_property_case_1_742 PROPERTIES ENVIRONMENT PLANNER_CASE=742 LABELS "property")
 set_tests_properties(test_planner_property_case_20261223_2254 PROPERTIES ENVIRONMENT PLANNER_CASE=2254
                      LABELS "property")

@@ -114,10 +114,10 @@ std::string run_to_rest(Planner& p, test::MotionChecker& check, int max_rows, Pl
     if (each) each(out);
     if (std::getenv("PLANNER_TRACE") != nullptr && std::getenv("PLANNER_TRACE")[0] == 'a' && k < 3000) {
       std::printf("  rest row %d %s s %.9f / %.9f sdot %.6g sddot %.6g o %.6f a- %.4g a+ %.4g V+ %.6g vf %.6g j %.4g %.4g guard %d "
-                  "infeasible %d\n",
+                  "infeasible %d legs %.6f .. %.6f m\n",
                   k, to_string(out.status), out.s, out.s_end, out.sdot, out.sddot, out.o, out.bounds.a_minus,
                   out.bounds.a_plus, out.bounds.V_plus, out.v_filter, out.jerk_bounds.j_minus, out.jerk_bounds.j_plus,
-                  out.length_guarded ? 1 : 0, out.infeasible ? 1 : 0);
+                  out.length_guarded ? 1 : 0, out.infeasible ? 1 : 0, out.lengths.minCoeff(), out.lengths.maxCoeff());
     }
     if (std::string why = check.add(out); !why.empty()) return "row " + std::to_string(k) + ": " + why;
     if (out.status == Status::kFinished || out.status == Status::kIdle ||

@@ -372,9 +372,11 @@ class Planner {
   void evaluate(double s, Eval& e) const noexcept;
   /// Samples `path` at n + 1 evenly spaced points of [a, b]: the index of the first point outside the
   /// stroke or the joint limits (its leg lengths in `l`), or -1. The one stroke-sampling loop.
-  /// Points after the first must also keep `margin` [m] inside both stroke ends.
+  /// Points after the first must also keep `margin` [m] inside both stroke ends, and so must the legs
+  /// between the points (their sag from the chord bounded through T'').
   int first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l,
                            double margin = 0.0) const noexcept;
+  static constexpr double kSagBand = 0.05;  // [m] intervals this near a stroke end get the sag bound
   /// The rig's leg limits with velocity and acceleration times `scale` (MoveRequest::limit_scale).
   LegLimits scaled_limits(double scale) const noexcept;
   /// The limits the current path is planned and guarded with: scaled_limits(limit_scale_).
