@@ -28,7 +28,7 @@ constexpr std::uint32_t abort(SdoAbort a) noexcept {
 constexpr double kStoppedVelocity = 1e-4;  ///< [m/s] below this a stopping ramp is complete
 constexpr std::uint8_t kRegGeneric = 0x01, kRegCommunication = 0x10, kRegProfile = 0x20;
 constexpr std::uint16_t kInternalLimit = 1u << 11;  ///< statusword bit 11
-constexpr std::uint16_t kLabel = 0x2000, kVendorParameters = 0x2001;
+constexpr std::uint16_t kLabel = 0x2000, kVendorParameters = 0x2001, kSetpointExtrapolation = 0x2002;
 constexpr const char* kDeviceName = "stewartd simulated CiA 402 drive";
 constexpr const char* kHardwareVersion = "sim";
 constexpr const char* kSoftwareVersion = "stewart-drivesim 1";
@@ -280,6 +280,8 @@ void SimulatedDrive::reset_application() noexcept {
   lose_reference();  // the firmware restarts its position counter
   command_ = servo_.state().position;
   target_counts_ = actual_counts();
+  setpoint_velocity_ = extrapolated_ = extrapolated_distance_ = 0.0;
+  following_setpoints_ = false;
   servo_.reset(servo_.state().position);
 }
 
@@ -471,6 +473,7 @@ void SimulatedDrive::tick(can::CanBus& bus, TimePoint now) noexcept {
     if (now - last_motion_ > std::chrono::seconds{1}) last_motion_ = now - period;  // after a long pause
     while (now - last_motion_ >= period) {
       last_motion_ += period;
+      extrapolate_one_period();
       move_one_period(bus, last_motion_);
     }
   }
@@ -533,6 +536,7 @@ void SimulatedDrive::on_sync(can::CanBus& bus, TimePoint now) noexcept {
     send(bus, f);
   }
   // 2. Apply the RPDO received before this SYNC.
+  const std::int32_t previous_target = target_counts_;
   if (rpdo_pending_) {
     rpdo_pending_ = false;
     target_counts_ = rpdo_target_;
@@ -540,6 +544,16 @@ void SimulatedDrive::on_sync(can::CanBus& bus, TimePoint now) noexcept {
   } else {
     apply_controlword(controlword_, bus);
   }
+  // The set-point speed [m/s] that 0x2002 extrapolates when set-points stop: that of the last two
+  // (while following; a target taken up at the enable is no speed).
+  const bool following = state_ == State::kOperationEnabled && mode_ == cia402::kModeCsp;
+  setpoint_velocity_ = following && following_setpoints_
+                           ? (static_cast<double>(target_counts_) - static_cast<double>(previous_target)) /
+                                 (p_.units.counts_per_metre() * period_s())
+                           : 0.0;
+  following_setpoints_ = following;
+  extrapolated_ = 0.0;
+  extrapolated_distance_ = 0.0;
   // 3. Move for one interpolation period.
   move_one_period(bus, now);
   last_motion_ = now;
@@ -560,6 +574,14 @@ void SimulatedDrive::note_motion(TimePoint at) noexcept {
     loss_.rest_at = still_since_;
     loss_.rest_position = servo_.state().position;
     loss_.rest_state = state_;
+  }
+}
+
+void SimulatedDrive::extrapolate_one_period() noexcept {
+  const double dt = period_s();
+  extrapolated_ += dt;
+  if (extrapolated_ * 1e3 <= objects_.setpoint_extrapolation_ms + 1e-9) {
+    extrapolated_distance_ += setpoint_velocity_ * dt;
   }
 }
 
@@ -601,7 +623,7 @@ void SimulatedDrive::move_one_period(can::CanBus& bus, TimePoint at) noexcept {
   if (following) {
     // Software position limits (0x607D): the demand is clamped into them (once the position has a
     // reference: counts of an incremental encoder that was never homed say nothing about the stroke).
-    const double demand = length_of(target_counts_);
+    const double demand = length_of(target_counts_) + extrapolated_distance_;
     command_ = demand;
     if (homed_) {
       command_ = std::clamp(demand, length_of(objects_.position_min), length_of(objects_.position_max));
@@ -1005,6 +1027,8 @@ std::uint32_t SimulatedDrive::sdo_read(std::uint16_t index, std::uint8_t sub, st
       return one(objects_.homing_acceleration, 4);
     case canopen::object::kHomeOffset:
       return one(static_cast<std::uint32_t>(objects_.home_offset), 4);
+    case kSetpointExtrapolation:
+      return one(objects_.setpoint_extrapolation_ms, 2);
     case kVendorParameters: {
       static constexpr std::uint8_t kSizes[] = {1, 2, 4, 4};  // i8, u16, i32, u32
       if (sub == 0) {
@@ -1241,6 +1265,9 @@ std::uint32_t SimulatedDrive::sdo_write(std::uint16_t index, std::uint8_t sub, s
       (index == canopen::object::kMaxProfileVelocity ? objects_.max_profile_velocity
                                                      : objects_.max_motor_speed) = value;
       apply_velocity_cap();
+      return 0;
+    case kSetpointExtrapolation:
+      objects_.setpoint_extrapolation_ms = static_cast<std::uint16_t>(value);
       return 0;
     case kVendorParameters:
       if (sub == 0) return abort(SdoAbort::kReadOnly);

@@ -8,7 +8,7 @@ target_link_libraries(test_canopen_config PRIVATE stewart::hal stewart::test_sup
 gtest_discover_tests(test_canopen_config)
 
 add_executable(test_canopen_master test_master.cpp test_sdo.cpp test_drive_objects.cpp test_simulated_drive.cpp
-  test_homing.cpp test_position_plausibility.cpp)
+  test_homing.cpp test_position_plausibility.cpp test_setpoint_extrapolation.cpp)
 target_link_libraries(test_canopen_master PRIVATE stewart::hal stewart::test_support GTest::gtest_main stewart::warnings)
 target_compile_definitions(test_canopen_master PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_canopen_master)

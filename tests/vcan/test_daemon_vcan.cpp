@@ -247,6 +247,58 @@ std::string align(const std::vector<CycleTargets>& capture, const std::vector<Cy
   return why;
 }
 
+/// What the kernel dropped on its way to the sockets, summed over the CPUs: /proc/net/softnet_stat
+/// (hexadecimal; column 2 frames dropped because the input backlog was full, column 3 softirq runs cut
+/// short) and vcan0's own drop counters.
+struct KernelDrops {
+  std::uint64_t backlog_dropped = 0, squeezed = 0, vcan_rx_dropped = 0, vcan_tx_dropped = 0;
+  std::string text() const {
+    return "backlog_dropped=" + std::to_string(backlog_dropped) + " time_squeeze=" + std::to_string(squeezed) +
+           " vcan0 rx_dropped=" + std::to_string(vcan_rx_dropped) + " tx_dropped=" + std::to_string(vcan_tx_dropped);
+  }
+};
+
+KernelDrops kernel_drops() {
+  KernelDrops k;
+  std::ifstream softnet("/proc/net/softnet_stat");
+  for (std::string line; std::getline(softnet, line);) {
+    std::istringstream in(line);
+    std::string processed, dropped, squeezed;
+    in >> processed >> dropped >> squeezed;
+    if (!squeezed.empty()) {
+      k.backlog_dropped += std::stoull(dropped, nullptr, 16);
+      k.squeezed += std::stoull(squeezed, nullptr, 16);
+    }
+  }
+  const auto stat = [](const char* name) {
+    std::ifstream in(std::string("/sys/class/net/vcan0/statistics/") + name);
+    std::uint64_t v = 0;
+    in >> v;
+    return v;
+  };
+  k.vcan_rx_dropped = stat("rx_dropped");
+  k.vcan_tx_dropped = stat("tx_dropped");
+  return k;
+}
+
+/// The daemon's TX counters from `status`: RPDOs each drive's sends were refused, and refused SYNCs.
+struct TxCounters {
+  std::array<std::uint64_t, kLegs> rpdo{};
+  std::uint64_t sync = 0;
+  std::string text() const {
+    std::string t = "rpdo tx_errors";
+    for (const auto e : rpdo) t += " " + std::to_string(e);
+    return t + ", sync_errors " + std::to_string(sync);
+  }
+};
+
+TxCounters tx_counters(const json& status) {
+  TxCounters c;
+  for (std::size_t i = 0; i < kLegs; ++i) c.rpdo[i] = status["drives"][i]["tx_errors"].get<std::uint64_t>();
+  c.sync = status["bus"]["sync_errors"].get<std::uint64_t>();
+  return c;
+}
+
 canopen::CanopenConfig load_canopen() {
   return canopen::parse_canopen_config(ConfigNode::load_file(kConfig).at("canopen"));
 }
@@ -258,6 +310,8 @@ struct Session {
   std::unique_ptr<test::DaemonProcess> daemon;
   std::unique_ptr<daemon::Client> client;
   std::string recording;
+  TxCounters tx_at_record_start, tx_at_record_stop;
+  KernelDrops drops_at_start;
   std::int64_t next_id = 1;
 
   json request(json r, milliseconds timeout = milliseconds(30000)) {
@@ -341,6 +395,7 @@ TEST(DaemonOnVcanBoot, DrivesimAndStewartdBootOnVcan0) {
   if (!why.empty()) GTEST_SKIP() << why;
   auto session = start_session("stewart-vcan-session");
   session->recording = session->dir + "/record.csv";
+  session->drops_at_start = kernel_drops();
   // candump -l names its file candump-<date>.log in its working directory; a large socket buffer
   // keeps up with 7,000 frames/s under emulation.
   session->capture = std::make_unique<Child>(std::vector<std::string>{"candump", "-l", "-r", "8388608", "vcan0"},
@@ -366,6 +421,7 @@ TEST(DaemonOnVcanBoot, DrivesimAndStewartdBootOnVcan0) {
 }
 
 TEST_F(DaemonOnVcan, EnableThroughStewartctl) {
+  s().tx_at_record_start = tx_counters(s().status());
   ASSERT_EQ(s().request({{"cmd", "record"}, {"action", "start"}, {"path", s().recording}})["ok"], true);
   int rc = -1;
   const json r = s().ctl({"enable"}, rc);
@@ -444,6 +500,7 @@ TEST_F(DaemonOnVcan, StreamIsFollowedThenStopBringsThePlatformToRest) {
   EXPECT_FALSE(rest["fault"]["latched"].get<bool>()) << rest.dump();
   const json stopped = s().request({{"cmd", "record"}, {"action", "stop"}});
   EXPECT_EQ(stopped["ok"], true);
+  s().tx_at_record_stop = tx_counters(s().status());
   EXPECT_GT(stopped["rows"].get<std::uint64_t>(), 500u) << stopped.dump();
   EXPECT_EQ(rest["recorder"]["dropped_rows"].get<std::uint64_t>(), 0u);
 }
@@ -511,6 +568,26 @@ TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
   EXPECT_TRUE(rec.moved) << "the recording never moved";
   std::size_t offset = 0;
   const std::string why = align(decoded.cycles, rec.rows, offset);
+  // Frames delivered out of the order they were sent in: candump's timestamps are the kernel's, taken
+  // when each frame was queued for delivery (send order); a timestamp below its predecessor's is a frame
+  // that overtook an earlier one.
+  std::size_t backwards = 0;
+  std::string first_backwards;
+  for (std::size_t i = 1; i < capture.size(); ++i) {
+    const auto us = [](const can::CandumpRecord& r) { return r.seconds * 1000000 + r.microseconds; };
+    if (us(capture[i]) < us(capture[i - 1])) {
+      if (backwards++ == 0) {
+        first_backwards = "frame " + std::to_string(i) + ": " + can::format_candump_line(capture[i - 1]) + " then " +
+                          can::format_candump_line(capture[i]);
+      }
+    }
+  }
+  std::cout << backwards << " captured frames with a timestamp below the one before" << (backwards ? "; first at " : "")
+            << first_backwards << "\n";
+  const KernelDrops drops = kernel_drops();
+  std::cout << "daemon TX while recording: before " << s().tx_at_record_start.text() << "; after "
+            << s().tx_at_record_stop.text() << "\nkernel: at the session start " << s().drops_at_start.text()
+            << "; now " << drops.text() << "\n";
   EXPECT_EQ(why, "") << capture_path << " vs " << s().recording;
   // The comparison can fail: one leg command off by two counts in the middle of the recording.
   auto altered = rec.rows;

@@ -9,17 +9,20 @@
 # possible, or when a test fails: it never skips silently.
 #
 #   tools/vcan-vm/run-vcan-tests.sh --build-dir DIR [--mode auto|host|vm] [--file PATH]... [--timeout S]
-#                                   [-- EXTRA_TEST_ARGS...]
+#                                   [--tests REGEX] [--repeat N] [--load N] [-- EXTRA_TEST_ARGS...]
 #
 #   --mode       auto (default; env STEWART_VCAN_MODE), host (fail if the host cannot), vm (always the VM)
 #   --file PATH  extra data for the tests inside the VM (tests/data is always included when it exists)
-#   --timeout S  limit for the whole VM run (default 170 s)
+#   --timeout S  limit for the whole VM run (default 170 s; raise it with --repeat)
+#   --tests RE   only the vcan tests whose ctest name matches RE (ctest -R)
+#   --repeat N   run each test N times in the one boot (flake hunting; every run is reported)
+#   --load N     N busy loops compete for the CPUs while the tests run (provokes scheduling stalls)
 #   EXTRA        appended to every test command, e.g. -- --gtest_filter='SocketCanVcan.*'
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 src_root=$(cd "$here/../.." && pwd)
 
-build_dir="" mode=${STEWART_VCAN_MODE:-auto} vm_timeout=170
+build_dir="" mode=${STEWART_VCAN_MODE:-auto} vm_timeout=170 tests_regex="" repeat=1 load=0
 files=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -27,13 +30,18 @@ while [ $# -gt 0 ]; do
     --mode) mode=$2; shift 2 ;;
     --file) files+=("$2"); shift 2 ;;
     --timeout) vm_timeout=$2; shift 2 ;;
+    --tests) tests_regex=$2; shift 2 ;;
+    --repeat) repeat=$2; shift 2 ;;
+    --load) load=$2; shift 2 ;;
     --) shift; break ;;
-    -h|--help) sed -n '2,18p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,22p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "run-vcan-tests: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
 [ -n "$build_dir" ] || { echo "run-vcan-tests: --build-dir DIR is required" >&2; exit 2; }
 case "$mode" in auto|host|vm) ;; *) echo "run-vcan-tests: --mode must be auto, host or vm, not '$mode'" >&2; exit 2 ;; esac
+case "$repeat" in ''|*[!0-9]*|0) echo "run-vcan-tests: --repeat must be a positive integer, not '$repeat'" >&2; exit 2 ;; esac
+case "$load" in ''|*[!0-9]*) echo "run-vcan-tests: --load must be a number of busy loops (0 or more), not '$load'" >&2; exit 2 ;; esac
 if [ ! -f "$build_dir/CTestTestfile.cmake" ]; then
   echo "run-vcan-tests: '$build_dir' is not a configured and built CMake build directory (cmake -S . -B $build_dir && cmake --build $build_dir)" >&2
   exit 1
@@ -44,12 +52,12 @@ work=$(mktemp -d "${TMPDIR:-/tmp}/stewart-vcan.XXXXXX")
 trap 'rm -rf "$work"' EXIT
 
 # ---- the tests: every ctest entry labelled vcan ----
-ctest --test-dir "$build_dir" -L vcan --show-only=json-v1 > "$work/tests.json" ||
+ctest --test-dir "$build_dir" -L vcan ${tests_regex:+-R "$tests_regex"} --show-only=json-v1 > "$work/tests.json" ||
   { echo "run-vcan-tests: ctest could not list the tests of $build_dir (configured?)" >&2; exit 1; }
-/usr/bin/python3 "$here/list-tests.py" "$@" < "$work/tests.json" > "$work/run-tests.sh" 3> "$work/exes.txt" 4> "$work/required.txt"
+STEWART_VCAN_REPEAT=$repeat STEWART_VCAN_LOAD=$load /usr/bin/python3 "$here/list-tests.py" "$@" < "$work/tests.json" > "$work/run-tests.sh" 3> "$work/exes.txt" 4> "$work/required.txt"
 count=$(grep -c '^run_test ' "$work/run-tests.sh" || true)
 if [ "$count" = 0 ]; then
-  echo "run-vcan-tests: no tests labelled 'vcan' in $build_dir (built with STEWART_BUILD_TESTS=ON?)" >&2
+  echo "run-vcan-tests: no tests labelled 'vcan'${tests_regex:+ matching '$tests_regex'} in $build_dir (built with STEWART_BUILD_TESTS=ON?)" >&2
   exit 1
 fi
 while read -r exe; do
