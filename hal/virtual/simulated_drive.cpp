@@ -28,7 +28,7 @@ constexpr std::uint32_t abort(SdoAbort a) noexcept {
 constexpr double kStoppedVelocity = 1e-4;  ///< [m/s] below this a stopping ramp is complete
 constexpr std::uint8_t kRegGeneric = 0x01, kRegCommunication = 0x10, kRegProfile = 0x20;
 constexpr std::uint16_t kInternalLimit = 1u << 11;  ///< statusword bit 11
-constexpr std::uint16_t kLabel = 0x2000, kVendorParameters = 0x2001, kSetpointExtrapolation = 0x2002;
+constexpr std::uint16_t kLabel = 0x2000, kVendorParameters = 0x2001, kSetpointExtrapolation = 0x2003;
 constexpr const char* kDeviceName = "stewartd simulated CiA 402 drive";
 constexpr const char* kHardwareVersion = "sim";
 constexpr const char* kSoftwareVersion = "stewart-drivesim 1";
@@ -544,7 +544,7 @@ void SimulatedDrive::on_sync(can::CanBus& bus, TimePoint now) noexcept {
   } else {
     apply_controlword(controlword_, bus);
   }
-  // The set-point speed [m/s] that 0x2002 extrapolates when set-points stop: that of the last two
+  // The set-point speed [m/s] that 0x2003 extrapolates when set-points stop: that of the last two
   // (while following; a target taken up at the enable is no speed).
   const bool following = state_ == State::kOperationEnabled && mode_ == cia402::kModeCsp;
   setpoint_velocity_ = following && following_setpoints_

@@ -23,7 +23,7 @@
 //          edge), 3 / 19 (positive home switch, then the index pulse below the edge / the edge), 35 / 37
 //          (current position). The switch search runs at 0x6099:1, the edge / index search at 0x6099:2,
 //          both ramped at 0x609A; reaching the end of the stroke without the switch is a homing error.
-//   0x2002 (vendor, u16) set-point extrapolation [ms]: in CSP, when set-points stop coming (no SYNC for
+//   0x2003 (vendor, u16) set-point extrapolation [ms]: in CSP, when set-points stop coming (no SYNC for
 //          two periods), the demand goes on at the speed of the last two set-points for up to this long,
 //          then holds where the extrapolation ended; 0 (factory) holds the last target at once. The
 //          next SYNC brings the demand back to the received target.
@@ -90,7 +90,7 @@ struct DriveObjectValues {
   std::array<std::int64_t, 4> vendor{};    ///< 0x2001:1..4 (i8, u16, i32, u32): tuning values
   std::array<char, 32> label{};            ///< 0x2000 VISIBLE_STRING, up to 32 bytes
   std::uint8_t label_size = 0;
-  std::uint16_t setpoint_extrapolation_ms = 0;  ///< 0x2002 [ms]: see the file comment; 0 holds the last target
+  std::uint16_t setpoint_extrapolation_ms = 0;  ///< 0x2003 [ms]: see the file comment; 0 holds the last target
   std::int8_t homing_method = 0;          ///< 0x6098 (0: none)
   std::uint32_t homing_switch_speed = 0;  ///< 0x6099:1 [counts/s]; factory: 1 % of the hardware limit
   std::uint32_t homing_zero_speed = 0;    ///< 0x6099:2 [counts/s]
@@ -253,7 +253,7 @@ class SimulatedDrive {
                               std::uint32_t value) noexcept;
   void on_rpdo(const can::CanFrame& frame) noexcept;
   void on_sync(can::CanBus& bus, TimePoint now) noexcept;
-  /// One period without SYNC: the demand advances at the last set-point speed within 0x2002.
+  /// One period without SYNC: the demand advances at the last set-point speed within 0x2003.
   void extrapolate_one_period() noexcept;
   /// One interpolation period of motion, the step taken at `at`.
   void move_one_period(can::CanBus& bus, TimePoint at) noexcept;
@@ -316,9 +316,9 @@ class SimulatedDrive {
   std::int32_t rpdo_target_ = 0;
   std::int8_t mode_ = 0;             ///< 0x6060
   std::int32_t target_counts_ = 0;   ///< 0x607A
-  double setpoint_velocity_ = 0.0;      ///< [m/s] speed of the last two set-points (0x2002)
+  double setpoint_velocity_ = 0.0;      ///< [m/s] speed of the last two set-points (0x2003)
   double extrapolated_ = 0.0;           ///< [s] without SYNC since the last set-point
-  double extrapolated_distance_ = 0.0;  ///< [m] the demand's advance beyond the last target (0x2002)
+  double extrapolated_distance_ = 0.0;  ///< [m] the demand's advance beyond the last target (0x2003)
   bool following_setpoints_ = false;    ///< the last SYNC found the drive following in CSP
   double command_ = 0.0;             ///< [m] what the servo follows
   std::uint8_t ip_value_ = 1;        ///< 0x60C2:1

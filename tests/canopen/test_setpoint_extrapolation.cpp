@@ -1,10 +1,10 @@
 // Copyright 2026 The stewartd Authors
 // SPDX-License-Identifier: Apache-2.0
-// The simulated drive's set-point extrapolation (vendor object 0x2002, written by the master from the
+// The simulated drive's set-point extrapolation (vendor object 0x2003, written by the master from the
 // config's `sdo:` list): when the set-points stop, a drive that extrapolates keeps moving at the speed
-// of the last two set-points for up to 0x2002 ms. A dead master then finds the drives still moving
+// of the last two set-points for up to 0x2003 ms. A dead master then finds the drives still moving
 // when their 0x1016 time-out fires, and their stop runs on the configured 0x6085 ramp (v / a, v^2 / 2a);
-// a drive with 0x2002 = 0 (the factory value) holds its last target at once.
+// a drive with 0x2003 = 0 (the factory value) holds its last target at once.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -25,14 +25,14 @@ constexpr double kRamp = 0.6;    // [m/s^2] 0x6085 of the default config: the le
 
 double ms(std::chrono::steady_clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); }
 
-/// The default rig with 0x2002 = `extrapolation_ms` in the common sdo list and a `consumer_ms` time-out
+/// The default rig with 0x2003 = `extrapolation_ms` in the common sdo list and a `consumer_ms` time-out
 /// (master heartbeat every 10 ms).
 CanopenConfig extrapolating(std::uint16_t extrapolation_ms, std::uint16_t consumer_ms = 100) {
   CanopenConfig c = CanopenRig::default_config();
   c.master_heartbeat_ms = 10;
   c.drive_consumer_timeout_ms = consumer_ms;
   SdoWrite w;
-  w.index = 0x2002;
+  w.index = 0x2003;
   w.type = SdoType::kU16;
   w.bytes = {static_cast<std::uint8_t>(extrapolation_ms & 0xFF), static_cast<std::uint8_t>(extrapolation_ms >> 8)};
   w.text = std::to_string(extrapolation_ms);
@@ -101,13 +101,13 @@ TEST(SimulatedDriveSetpointExtrapolation, ADeadMasterFindsTheDrivesMovingAndThey
     dist_lo = std::min(dist_lo, distance);
     dist_hi = std::max(dist_hi, distance);
   }
-  std::printf("0x2002 = 500 ms, consumer 100 ms, six legs at %.2f m/s: stop %.0f-%.0f ms, %.2f-%.2f mm after the "
+  std::printf("0x2003 = 500 ms, consumer 100 ms, six legs at %.2f m/s: stop %.0f-%.0f ms, %.2f-%.2f mm after the "
               "detection (v/a %.0f ms, v^2/2a %.2f mm)\n",
               kSpeed, stop_lo * 1e3, stop_hi * 1e3, dist_lo * 1e3, dist_hi * 1e3, 1e3 * kSpeed / kRamp,
               1e3 * kSpeed * kSpeed / (2 * kRamp));
 }
 
-// The extrapolation ends after 0x2002 ms: 40 ms here, well before the 500 ms time-out. The drive then
+// The extrapolation ends after 0x2003 ms: 40 ms here, well before the 500 ms time-out. The drive then
 // holds where the extrapolation ended (its demand stops there), stands before it detects the loss, and
 // the ramp has nothing left to stop. (Its position loop, braking at the hardware's 1 m/s^2, overshoots
 // the demand by about 2.5 mm and settles back on it within 0.3 s.)

@@ -97,7 +97,7 @@ std::string objects_line(std::size_t leg, const DriveSnapshot& s) {
   const DriveObjectValues& o = s.objects;
   return fmt::format(
       "leg={} node={} 0x1017={} 0x1016:1=0x{:08X} 0x6007={} 0x1029:1={} 0x605A={} 0x605E={} 0x6084={} 0x6085={}"
-      " 0x6065={} 0x6066={} 0x607D:1={} 0x607D:2={} 0x607F={} 0x6080={} 0x6060={} 0x2002={}",
+      " 0x6065={} 0x6066={} 0x607D:1={} 0x607D:2={} 0x607F={} 0x6080={} 0x6060={} 0x2003={}",
       leg, s.node, s.producer_heartbeat_ms, s.consumer_heartbeat, o.abort_connection, o.error_behaviour,
       o.quick_stop_option, o.fault_reaction_option, o.profile_deceleration, o.quick_stop_deceleration,
       o.following_error_window, o.following_error_timeout, o.position_min, o.position_max, o.max_profile_velocity,
