@@ -23,8 +23,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -33,6 +35,7 @@
 #include <memory>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "daemon_process.hpp"
 #include "hal/can/candump_log.hpp"
@@ -568,22 +571,38 @@ TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
   EXPECT_TRUE(rec.moved) << "the recording never moved";
   std::size_t offset = 0;
   const std::string why = align(decoded.cycles, rec.rows, offset);
-  // Frames delivered out of the order they were sent in: candump's timestamps are the kernel's, taken
-  // when each frame was queued for delivery (send order); a timestamp below its predecessor's is a frame
-  // that overtook an earlier one.
-  std::size_t backwards = 0;
-  std::string first_backwards;
-  for (std::size_t i = 1; i < capture.size(); ++i) {
-    const auto us = [](const can::CandumpRecord& r) { return r.seconds * 1000000 + r.microseconds; };
-    if (us(capture[i]) < us(capture[i - 1])) {
-      if (backwards++ == 0) {
-        first_backwards = "frame " + std::to_string(i) + ": " + can::format_candump_line(capture[i - 1]) + " then " +
-                          can::format_candump_line(capture[i]);
-      }
+  // Frames delivered out of the order they were sent in. candump's timestamps are the kernel's, taken
+  // when each frame was queued for delivery, so in each sender's send order; a frame with a timestamp
+  // below an earlier one's overtook it. Between two processes that is harmless (they run on two CPUs);
+  // among the daemon's own cycle frames (SYNC, RPDOs, its heartbeat: all sent by the loop thread) it
+  // would hand the drives a SYNC before the RPDOs it should apply, which no CAN bus does.
+  const auto us = [](const can::CandumpRecord& r) { return r.seconds * 1000000 + r.microseconds; };
+  const std::uint32_t master_heartbeat = 0x700u + load_canopen().master_node_id;
+  const auto from_loop = [&](const can::CanFrame& f) {
+    const auto cob = canopen::classify_cob_id(f.id);
+    return cob.kind == canopen::CobKind::kSync || cob.kind == canopen::CobKind::kRpdo1 || f.id == master_heartbeat;
+  };
+  std::size_t backwards = 0, loop_backwards = 0;
+  std::string first_loop_backwards;
+  std::int64_t loop_last = 0;
+  std::size_t loop_last_index = 0;
+  for (std::size_t i = 0; i < capture.size(); ++i) {
+    if (i > 0 && us(capture[i]) < us(capture[i - 1])) ++backwards;
+    if (!from_loop(capture[i].frame)) continue;
+    if (us(capture[i]) < loop_last && loop_backwards++ == 0) {
+      first_loop_backwards = "frame " + std::to_string(i) + " " + can::format_candump_line(capture[i]) +
+                             " after frame " + std::to_string(loop_last_index) + " " +
+                             can::format_candump_line(capture[loop_last_index]);
+    }
+    if (us(capture[i]) >= loop_last) {
+      loop_last = us(capture[i]);
+      loop_last_index = i;
     }
   }
-  std::cout << backwards << " captured frames with a timestamp below the one before" << (backwards ? "; first at " : "")
-            << first_backwards << "\n";
+  std::cout << backwards << " captured frames with a timestamp below the one before; " << loop_backwards
+            << " of the daemon's cycle frames delivered after a later one\n";
+  EXPECT_EQ(loop_backwards, 0u) << "the daemon's cycle frames reached the bus out of their send order; first: "
+                                << first_loop_backwards;
   const KernelDrops drops = kernel_drops();
   std::cout << "daemon TX while recording: before " << s().tx_at_record_start.text() << "; after "
             << s().tx_at_record_stop.text() << "\nkernel: at the session start " << s().drops_at_start.text()
@@ -662,21 +681,29 @@ double number(const std::string& line, const std::string& key) {
 /// Everything after node=: the configured values, identical on every leg of this rig.
 std::string objects_of(const std::string& objects_line) { return objects_line.substr(objects_line.find(" 0x1017")); }
 
-/// A copy of the vcan config, `dir`/`name`, with `from` replaced by `to` (the rig path made absolute).
-std::string config_variant(const std::string& dir, const std::string& name, const std::string& from,
-                           const std::string& to) {
+/// A copy of the vcan config, `dir`/`name`, with each `from` replaced by its `to` (the rig path made
+/// absolute).
+std::string config_variant(const std::string& dir, const std::string& name,
+                           const std::vector<std::pair<std::string, std::string>>& replacements) {
   const std::string relative_rig = "rig: paper-rig.yaml";
   std::string text = read_file(kConfig);
   const auto rig = text.find(relative_rig);
   if (rig == std::string::npos) throw std::runtime_error(kConfig + ": no '" + relative_rig + "'");
   text.replace(rig, relative_rig.size(),
                "rig: " + std::filesystem::path(kConfig).parent_path().string() + "/paper-rig.yaml");
-  const auto at = text.find(from);
-  if (at == std::string::npos) throw std::runtime_error(kConfig + ": no '" + from + "'");
-  text.replace(at, from.size(), to);
+  for (const auto& [from, to] : replacements) {
+    const auto at = text.find(from);
+    if (at == std::string::npos) throw std::runtime_error(kConfig + ": no '" + from + "'");
+    text.replace(at, from.size(), to);
+  }
   const std::string path = dir + "/" + name;
   std::ofstream(path) << text;
   return path;
+}
+
+std::string config_variant(const std::string& dir, const std::string& name, const std::string& from,
+                           const std::string& to) {
+  return config_variant(dir, name, {{from, to}});
 }
 
 class DaemonOnVcanRecovery : public ::testing::Test {
@@ -722,6 +749,27 @@ TEST(DaemonOnVcanProbe, ProbeBusListsTheSixDrivesWithTheirIdentity) {
                                 "): 0x1018:02 (product code) is 0x00000402, the config expects 0x00000403";
     EXPECT_NE(out.find(problem), std::string::npos) << "no '" << problem << "' in\n" << out;
   }
+
+  // Another vendor, and the serial numbers of legs 0 and 1 swapped (their drives' node ids exchanged on
+  // the rig): the vendor named on every leg, both serials on legs 0 and 1, exit 3.
+  const std::string swapped = config_variant(
+      s.dir, "other-vendor-swapped-serials.yaml",
+      {{"vendor_id: 0x00535457", "vendor_id: 0x00535458"},
+       {"- {node_id: 1}", "- {node_id: 1, serial: 0x00001001}"},
+       {"- {node_id: 2}", "- {node_id: 2, serial: 0x00001000}"}});
+  rc = test::run_stewartd({"--config", swapped, "--check-config", "--probe-bus"}, out);
+  EXPECT_EQ(rc, 3) << out;
+  for (int leg = 0; leg < 6; ++leg) {
+    const std::string problem = "leg " + std::to_string(leg) + " (node " + std::to_string(leg + 1) +
+                                "): 0x1018:01 (vendor id) is 0x00535457, the config expects 0x00535458";
+    EXPECT_NE(out.find(problem), std::string::npos) << "no '" << problem << "' in\n" << out;
+  }
+  for (const auto& [leg, seen, expected] : {std::tuple{0, "0x00001000", "0x00001001"}, std::tuple{1, "0x00001001", "0x00001000"}}) {
+    const std::string problem = "leg " + std::to_string(leg) + " (node " + std::to_string(leg + 1) +
+                                "): 0x1018:04 (serial number) is " + seen + ", the config expects " + expected;
+    EXPECT_NE(out.find(problem), std::string::npos) << "no '" << problem << "' in\n" << out;
+  }
+  EXPECT_EQ(out.find("0x1018:04 (serial number) is 0x00001002"), std::string::npos) << "leg 2 has no serial set\n" << out;
 
   s.daemon = std::make_unique<test::DaemonProcess>(kConfig);
   s.client = std::make_unique<daemon::Client>(s.daemon->socket());
@@ -873,48 +921,198 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineMidMoveEveryDriveDetectsTheLossAndStops
   EXPECT_TRUE(s().drives->stop(SIGTERM, seconds(10)).has_value());
 }
 
-// Incremental encoders over vcan0: drivesim and the daemon read the same variant (home switch edge at
-// 1.80 m, the legs standing at 1.7625 m, the count at power-on 1000); `home_drives` through the socket.
-TEST_F(DaemonOnVcanRecovery, HomeDrivesWithIncrementalEncoders) {
-  const std::string variant =
-      config_variant(s().dir, "incremental.yaml", "  simulation:",
-                     "  position_reference:\n"
-                     "    encoder: incremental\n"
-                     "    homing: {method: 19, switch_speed: 0.05, zero_speed: 0.01, acceleration: 0.2,\n"
-                     "             home_position: 1.80, timeout_s: 40, sequence: together}\n"
-                     "  simulation:\n"
-                     "    home_switch: 1.80\n"
-                     "    power_on_counts: 1000");
-  s().client.reset();
-  s().daemon.reset();  // (killed above; SIGKILL otherwise)
-  s().drives.reset();  // one drivesim on the bus at a time
-  s().drives = std::make_unique<Child>(std::vector<std::string>{kDrivesim, "-c", variant, "-i", "vcan0", "-q"},
-                                       s().dir + "/drivesim-incremental.out", true);
+namespace {
+/// A fresh drivesim and daemon reading `variant` (one drivesim on the bus at a time; a daemon still running
+/// is killed). The daemon is up (its socket answers) on return.
+void restart_with(Session& s, const std::string& variant, const std::string& drivesim_output) {
+  s.client.reset();
+  s.daemon.reset();
+  s.drives.reset();
+  s.drives = std::make_unique<Child>(std::vector<std::string>{kDrivesim, "-c", variant, "-i", "vcan0", "-q"},
+                                     s.dir + "/" + drivesim_output, true);
   std::this_thread::sleep_for(milliseconds(300));
-  ASSERT_TRUE(s().drives->running()) << s().drives->output();
-  s().daemon = std::make_unique<test::DaemonProcess>(variant);
-  s().client = std::make_unique<daemon::Client>(s().daemon->socket());
-  json st = s().wait_status([](const json& t) { return all_drives(t, "disabled"); }, seconds(20));
+  if (!s.drives->running()) throw std::runtime_error("drivesim did not start: " + s.drives->output());
+  s.daemon = std::make_unique<test::DaemonProcess>(variant);
+  s.client = std::make_unique<daemon::Client>(s.daemon->socket());
+}
+}  // namespace
+
+// Drives that extrapolate missing set-points (the simulated drive's vendor object 0x2003, written through
+// the config's `sdo:` list; see docs/canopen.md) and a 500 ms consumer time-out: after `kill -9` they go on
+// at the last set-point speed, so each is still moving when it detects the loss and stops on the written
+// 0x6085 ramp: v / a after the detection, v^2 / 2a far. (With the factory behaviour, holding the last
+// target, the case above finds them at rest long before the 2 s time-out.)
+TEST_F(DaemonOnVcanRecovery, KillDashNineWithExtrapolatingDrivesStopsOnTheQuickStopRamp) {
+  constexpr int kConsumerMs = 500, kExtrapolationMs = 2000;
+  const std::string variant = config_variant(
+      s().dir, "extrapolating.yaml",
+      {{"drive_consumer_timeout_ms: 2000", "drive_consumer_timeout_ms: " + std::to_string(kConsumerMs)},
+       {"  identity: {", "  sdo:\n    - {index: 0x2003, sub: 0, type: u16, value: " + std::to_string(kExtrapolationMs) +
+                             "}   # simulated drive: set-point extrapolation [ms]\n  identity: {"}});
+  restart_with(s(), variant, "drivesim-extrapolating.out");
+  const json ready = s().wait_status([](const json& t) { return all_drives(t, "disabled"); }, seconds(20));
+  ASSERT_TRUE(all_drives(ready, "disabled")) << ready.dump() << "\n" << s().daemon->log();
+  ASSERT_EQ(s().request({{"cmd", "enable"}})["ok"], true) << s().daemon->log();
+  const auto configured = drivesim_lines(*s().drives, "objects");
+  for (const auto& l : configured) {
+    EXPECT_EQ(sim::drivesim_field(l, "0x2003"), std::to_string(kExtrapolationMs)) << l;
+    // 0x1016:1 = master node 127 << 16 | the time-out in ms
+    EXPECT_EQ(sim::drivesim_field(l, "0x1016:1"), fmt::format("0x{:08X}", (127u << 16) | kConsumerMs)) << l;
+  }
+  const canopen::CanopenConfig config = load_canopen();
+  const double ramp = number(configured[0], "0x6085") / config.drives[0].units.counts_per_metre();  // [m/s^2]
+
+  const json before = s().status();
+  std::vector<double> target = before["pose"].get<std::vector<double>>();
+  target[0] -= 0.08;
+  target[2] -= 0.05;
+  target[5] += 0.08;
+  ASSERT_EQ(s().request({{"cmd", "move"}, {"pose", target}, {"duration", 2.0}})["ok"], true);
+  const json moving = s().wait_status(
+      [](const json& t) {
+        double fastest = 0;
+        for (const auto& v : t["legs"]["velocity"]) fastest = std::max(fastest, std::abs(v.get<double>()));
+        return fastest > 0.04 || t["fault"]["latched"].get<bool>();
+      },
+      seconds(30));
+  ASSERT_FALSE(moving["fault"]["latched"].get<bool>()) << moving["fault"].dump();
+  const auto killed = s().daemon->stop(SIGKILL, seconds(10));
+  ASSERT_TRUE(killed.has_value());
+
+  std::vector<std::string> stops;
+  const auto deadline = Clock::now() + milliseconds(kConsumerMs) + seconds(30);
+  for (;;) {
+    stops = drivesim_lines(*s().drives, "stops");
+    bool all = true;
+    for (const auto& l : stops) all = all && sim::drivesim_field(l, "rest") == "1";
+    if (all || Clock::now() > deadline) break;
+    std::this_thread::sleep_for(milliseconds(200));
+  }
+  // Drivesim's clock: the ramp runs in 2 ms periods, caught up in steps of up to three periods after a
+  // stall of its thread; the detection fires within a loop step (tolerance as in the case above).
+  constexpr double kPeriods = 8.0;               // [ms] on the stop time
+  constexpr double kDetectionTolerance = 250.0;  // [ms]
+  std::printf("kill -9 mid-move, drives extrapolating (0x2003 %d ms), consumer time-out %d ms, 0x6085 %.2f m/s^2\n"
+              "leg | detection [ms after last heartbeat] | v at heartbeat | v at detection | stop after detection "
+              "(v/a) [ms] | distance after detection (v^2/2a) [mm]\n",
+              kExtrapolationMs, kConsumerMs, ramp);
+  double det_lo = 1e9, det_hi = 0, stop_lo = 1e9, stop_hi = 0, dist_lo = 1e9, dist_hi = 0, fastest = 0;
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    const std::string& l = stops[i];
+    ASSERT_EQ(sim::drivesim_field(l, "lost"), "1") << "leg " << i << ": " << l;
+    ASSERT_EQ(sim::drivesim_field(l, "rest"), "1") << "leg " << i << ": " << l;
+    EXPECT_EQ(number(l, "consumer_ms"), static_cast<double>(kConsumerMs)) << l;
+    EXPECT_EQ(sim::drivesim_field(l, "state"), "fault") << l;
+    const double detection = number(l, "detection_ms");
+    EXPECT_GT(detection, kConsumerMs) << l;
+    EXPECT_LE(detection, kConsumerMs + kDetectionTolerance) << l;
+    const double v = std::abs(number(l, "v_detection"));
+    // Still at the speed it had at the master's last heartbeat: the extrapolation holds the set-point
+    // speed (within the 20 ms from the last heartbeat to the last set-point at the leg's 0.6 m/s^2).
+    EXPECT_NEAR(v, std::abs(number(l, "v_heartbeat")), 0.6 * 0.025 + 0.002) << l;
+    const double stop = number(l, "stop_after_detection_ms"), distance = number(l, "distance_after_detection_mm");
+    EXPECT_NEAR(stop, 1e3 * v / ramp, kPeriods) << l;
+    EXPECT_NEAR(distance, 1e3 * v * v / (2 * ramp), 1e3 * v * kPeriods * 1e-3 + 0.05) << l;
+    std::printf("%zu | %.1f | %+.4f | %+.4f | %.1f (%.1f) | %.3f (%.3f)\n", i, detection, number(l, "v_heartbeat"),
+                number(l, "v_detection"), stop, 1e3 * v / ramp, distance, 1e3 * v * v / (2 * ramp));
+    det_lo = std::min(det_lo, detection);
+    det_hi = std::max(det_hi, detection);
+    stop_lo = std::min(stop_lo, stop);
+    stop_hi = std::max(stop_hi, stop);
+    dist_lo = std::min(dist_lo, distance);
+    dist_hi = std::max(dist_hi, distance);
+    fastest = std::max(fastest, v);
+  }
+  // Mid-move and still moving at the detection: the ramp had something to stop.
+  EXPECT_GT(fastest, 0.02) << "no leg was moving at the detection (status at the kill: "
+                           << moving["legs"]["velocity"].dump() << ")";
+  std::printf("spread over the legs: detection %.1f ms, stop after detection %.1f ms, distance %.3f mm\n",
+              det_hi - det_lo, stop_hi - stop_lo, dist_hi - dist_lo);
+  EXPECT_LE(det_hi - det_lo, 1.0);  // one drivesim process: the six hear the same heartbeat frame
+  s().drives->write_line("status");
+  std::this_thread::sleep_for(milliseconds(500));
+  EXPECT_EQ(s().drives->output().find("operation enabled"), std::string::npos) << s().drives->output();
+}
+
+namespace {
+/// One homing run over vcan0 with incremental encoders: drivesim and the daemon read the same variant
+/// (the legs standing at 1.7625 m, the count at power-on 1000), `home_drives` through the socket. The
+/// reference states are polled while it runs: how many drives home at once, and in which order they end.
+struct HomingCase {
+  int method;
+  const char* sequence;    ///< together | one_at_a_time
+  const char* simulation;  ///< the switch, in the simulation section
+  double home_position;    ///< [m] the switch edge: the legs end just past it
+};
+
+void home_over_vcan(Session& s, const HomingCase& c) {
+  const std::string variant = config_variant(
+      s.dir, "incremental-" + std::to_string(c.method) + ".yaml", "  simulation:",
+      fmt::format("  position_reference:\n"
+                  "    encoder: incremental\n"
+                  "    homing: {{method: {}, switch_speed: 0.05, zero_speed: 0.01, acceleration: 0.2,\n"
+                  "             home_position: {:.2f}, timeout_s: 40, sequence: {}}}\n"
+                  "  simulation:\n"
+                  "    {}\n"
+                  "    power_on_counts: 1000",
+                  c.method, c.home_position, c.sequence, c.simulation));
+  restart_with(s, variant, "drivesim-incremental-" + std::to_string(c.method) + ".out");
+  json st = s.wait_status([](const json& t) { return all_drives(t, "disabled"); }, seconds(20));
   EXPECT_FALSE(st["position_reference"]["referenced"].get<bool>()) << st.dump();
   for (const auto& d : st["drives"]) EXPECT_EQ(d["reference"], "not_homed");
-  const json refused = s().request({{"cmd", "enable"}});
+  const json refused = s.request({{"cmd", "enable"}});
   EXPECT_EQ(refused["error"]["code"], "not_homed") << refused.dump();
 
-  ASSERT_EQ(s().request({{"cmd", "home_drives"}})["ok"], true) << s().daemon->log();
-  st = s().wait_status([](const json& t) { return t["position_reference"]["homing"].get<bool>(); }, seconds(10));
-  st = s().wait_status([](const json& t) { return !t["position_reference"]["homing"].get<bool>(); }, seconds(90));
-  ASSERT_TRUE(st["position_reference"]["referenced"].get<bool>()) << st["drives"].dump() << "\n" << s().daemon->log();
+  ASSERT_EQ(s.request({{"cmd", "home_drives"}})["ok"], true) << s.daemon->log();
+  std::size_t most_homing = 0;
+  std::vector<int> homed_order;
+  const auto deadline = Clock::now() + seconds(90);
+  bool started = false;
+  for (; Clock::now() < deadline; std::this_thread::sleep_for(milliseconds(50))) {
+    st = s.status();
+    std::size_t homing = 0;
+    for (int i = 0; i < static_cast<int>(kLegs); ++i) {
+      const auto state = st["drives"][static_cast<std::size_t>(i)]["reference"];
+      if (state == "homing") ++homing;
+      if (state == "homed" && std::find(homed_order.begin(), homed_order.end(), i) == homed_order.end()) {
+        homed_order.push_back(i);
+      }
+    }
+    most_homing = std::max(most_homing, homing);
+    started = started || st["position_reference"]["homing"].get<bool>();
+    if (started && !st["position_reference"]["homing"].get<bool>()) break;
+  }
+  ASSERT_TRUE(st["position_reference"]["referenced"].get<bool>()) << st["drives"].dump() << "\n" << s.daemon->log();
+  std::string order;
+  for (const int i : homed_order) order += " " + std::to_string(i);
+  std::printf("homing method %d %s: at most %zu drive(s) homing at once, homed in the order%s\n", c.method, c.sequence,
+              most_homing, order.c_str());
+  if (std::string(c.sequence) == "one_at_a_time") {
+    EXPECT_EQ(most_homing, 1u);
+    EXPECT_EQ(homed_order, (std::vector<int>{0, 1, 2, 3, 4, 5}));
+  }
   for (std::size_t i = 0; i < kLegs; ++i) {
     EXPECT_EQ(st["drives"][i]["reference"], "homed");
     // Just past the switch edge (found at 0.01 m/s, stopped at 0.2 m/s^2): the true length, over the bus.
-    EXPECT_NEAR(st["legs"]["actual"][i].get<double>(), 1.80, 0.003) << "leg " << i;
+    EXPECT_NEAR(st["legs"]["actual"][i].get<double>(), c.home_position, 0.003) << "leg " << i;
   }
-  ASSERT_EQ(s().request({{"cmd", "enable"}})["ok"], true) << s().daemon->log();
-  EXPECT_TRUE(all_drives(s().status(), "enabled"));
-  const auto status = s().daemon->stop(SIGTERM, seconds(60));
-  ASSERT_TRUE(status.has_value()) << s().daemon->log();
-  EXPECT_EQ(*status, 0) << s().daemon->log();
-  EXPECT_TRUE(s().drives->stop(SIGTERM, seconds(10)).has_value());
+  ASSERT_EQ(s.request({{"cmd", "enable"}})["ok"], true) << s.daemon->log();
+  EXPECT_TRUE(all_drives(s.status(), "enabled"));
+  const auto status = s.daemon->stop(SIGTERM, seconds(60));
+  ASSERT_TRUE(status.has_value()) << s.daemon->log();
+  EXPECT_EQ(*status, 0) << s.daemon->log();
+  EXPECT_TRUE(s.drives->stop(SIGTERM, seconds(10)).has_value());
+}
+}  // namespace
+
+// Method 19 (the positive home switch's edge), all six together: the switch at 1.80 m, above the legs.
+TEST_F(DaemonOnVcanRecovery, HomeDrivesWithIncrementalEncoders) {
+  home_over_vcan(s(), {19, "together", "home_switch: 1.80", 1.80});
+}
+
+// Method 17 (the negative limit switch's edge), one leg at a time: the switch at 1.72 m, below the legs.
+TEST_F(DaemonOnVcanRecovery, HomeDrivesOneAtATimeOnTheNegativeLimitSwitch) {
+  home_over_vcan(s(), {17, "one_at_a_time", "negative_limit_switch: 1.72", 1.72});
 }
 
 int main(int argc, char** argv) {
