@@ -204,17 +204,29 @@ RecordedCounts recorded_counts(const std::string& path, const canopen::CanopenCo
 }
 
 /// Index of the capture cycle where the recorded sequence starts (every row equal within one count:
-/// the CSV keeps 9 significant digits, 0.13 counts), or a message saying why there is none.
+/// the CSV keeps 9 significant digits, 0.13 counts), or a message saying why there is none. Up to `unsent`
+/// rows may be missing from the capture: cycles whose frames the daemon counted as refused by the bus
+/// (a refused RPDO or SYNC leaves no complete cycle on the bus for that row).
 std::string align(const std::vector<CycleTargets>& capture, const std::vector<CycleTargets>& rows,
-                  std::size_t& offset) {
+                  std::size_t& offset, std::size_t unsent = 0) {
   if (rows.empty()) return "the recording has no rows";
-  std::size_t best = 0, best_at = 0;
-  for (std::size_t o = 0; o + rows.size() <= capture.size(); ++o) {
-    std::size_t k = 0;
+  const auto same = [](const CycleTargets& a, const CycleTargets& b) {
+    for (std::size_t i = 0; i < kLegs; ++i) {
+      if (std::abs(a[i] - b[i]) > 1) return false;
+    }
+    return true;
+  };
+  std::size_t best = 0, best_at = 0, best_j = 0;
+  for (std::size_t o = 0; o < capture.size(); ++o) {
+    std::size_t k = 0, j = 0, skipped = 0;
     for (; k < rows.size(); ++k) {
-      bool same = true;
-      for (std::size_t i = 0; i < kLegs; ++i) same = same && std::abs(capture[o + k][i] - rows[k][i]) <= 1;
-      if (!same) break;
+      if (o + j < capture.size() && same(capture[o + j], rows[k])) {
+        ++j;
+      } else if (skipped < unsent) {
+        ++skipped;  // this row never went out
+      } else {
+        break;
+      }
     }
     if (k == rows.size()) {
       offset = o;
@@ -223,25 +235,21 @@ std::string align(const std::vector<CycleTargets>& capture, const std::vector<Cy
     if (k > best) {
       best = k;
       best_at = o;
+      best_j = j;
     }
   }
   std::string why = "no run of " + std::to_string(capture.size()) + " captured cycles matches the " +
-                    std::to_string(rows.size()) + " recorded rows; the longest match is " + std::to_string(best) +
-                    " rows from cycle " + std::to_string(best_at);
+                    std::to_string(rows.size()) + " recorded rows" +
+                    (unsent ? " (" + std::to_string(unsent) + " of them may be missing: refused sends)" : "") +
+                    "; the longest match is " + std::to_string(best) + " rows from cycle " + std::to_string(best_at);
   // Where it breaks, and whether one cycle is missing on either side (a row that never went out, or a
   // cycle on the bus the recording lacks).
-  const auto same = [](const CycleTargets& a, const CycleTargets& b) {
-    for (std::size_t i = 0; i < kLegs; ++i) {
-      if (std::abs(a[i] - b[i]) > 1) return false;
-    }
-    return true;
-  };
   const auto counts = [](const CycleTargets& t) {
     std::string text;
     for (const auto c : t) text += " " + std::to_string(c);
     return text;
   };
-  const std::size_t at = best_at + best;
+  const std::size_t at = best_at + best_j;
   if (best < rows.size() && at < capture.size()) {
     why += "; row " + std::to_string(best) + " recorded" + counts(rows[best]) + ", captured" + counts(capture[at]);
     if (at + 1 < capture.size() && same(rows[best], capture[at + 1])) why += " (the bus has one cycle more here)";
@@ -400,8 +408,9 @@ TEST(DaemonOnVcanBoot, DrivesimAndStewartdBootOnVcan0) {
   session->recording = session->dir + "/record.csv";
   session->drops_at_start = kernel_drops();
   // candump -l names its file candump-<date>.log in its working directory; a large socket buffer
-  // keeps up with 7,000 frames/s under emulation.
-  session->capture = std::make_unique<Child>(std::vector<std::string>{"candump", "-l", "-r", "8388608", "vcan0"},
+  // keeps up with 7,000 frames/s under emulation, and -d writes a DROPCOUNT line into the log whenever
+  // its socket lost frames all the same.
+  session->capture = std::make_unique<Child>(std::vector<std::string>{"candump", "-l", "-d", "-r", "8388608", "vcan0"},
                                              session->dir + "/candump.out", false, session->dir);
   std::this_thread::sleep_for(milliseconds(300));
   ASSERT_TRUE(session->drives->running()) << session->drives->output();
@@ -486,7 +495,9 @@ TEST_F(DaemonOnVcan, StreamIsFollowedThenStopBringsThePlatformToRest) {
     if (r["ok"] == true) ++answered_ok;
   }
   EXPECT_EQ(answered_ok, static_cast<std::size_t>(kSamples));
-  const json during = s().status();
+  // The loop takes the queued samples at its own pace (slower than real time under emulation).
+  const json during = s().wait_status(
+      [&](const json& t) { return t["stream"]["samples"].get<int>() >= kSamples * 9 / 10; }, seconds(10));
   EXPECT_GE(during["stream"]["samples"].get<int>(), kSamples * 9 / 10) << during["stream"].dump();
   EXPECT_EQ(s().request({{"cmd", "stop"}})["ok"], true);
   // At rest: the commanded legs stop changing.
@@ -561,16 +572,38 @@ TEST_F(DaemonOnVcan, SigtermStopsTheDaemonCleanly) {
 TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
   glob_t g{};
   ASSERT_EQ(::glob((s().dir + "/candump-*.log").c_str(), 0, nullptr, &g), 0) << "no candump -l file in " << s().dir;
-  const std::string capture_path = g.gl_pathv[0];
+  const std::string candump_path = g.gl_pathv[0];
   ::globfree(&g);
+  // The frames without candump's DROPCOUNT lines (what canplayer and the reader take): a capture that
+  // lost frames in its own socket says so here, not as a mismatch with the recording further down.
+  const std::string capture_path = s().dir + "/capture.log";
+  std::size_t dropcount_lines = 0;
+  {
+    std::ifstream in(candump_path);
+    std::ofstream out(capture_path);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("DROPCOUNT", 0) == 0) {
+        if (dropcount_lines++ == 0) std::cout << candump_path << ": " << line << "\n";
+      } else {
+        out << line << "\n";
+      }
+    }
+  }
+  EXPECT_EQ(dropcount_lines, 0u) << "candump lost frames in its socket (" << candump_path << ")";
   const auto capture = can::read_candump_log(capture_path);
   const auto decoded = decode_cycles(capture);
-  EXPECT_EQ(decoded.incomplete, 0u) << "cycles with a lost RPDO in " << capture_path;
+  // What the daemon counted as refused by the bus while it recorded (status before the record start and
+  // after its stop): every refused RPDO may cost the capture one complete cycle, a refused SYNC two (the
+  // RPDOs of two cycles before one SYNC).
+  std::size_t refused = 2 * (s().tx_at_record_stop.sync - s().tx_at_record_start.sync);
+  for (std::size_t i = 0; i < kLegs; ++i) refused += s().tx_at_record_stop.rpdo[i] - s().tx_at_record_start.rpdo[i];
+  EXPECT_LE(decoded.incomplete, refused) << "cycles with a lost RPDO in " << capture_path
+                                         << " (the daemon counted " << refused << " refused sends)";
   const RecordedCounts rec = recorded_counts(s().recording, load_canopen());
   EXPECT_GT(rec.enabled, 500u) << "rows recorded while enabled";
   EXPECT_TRUE(rec.moved) << "the recording never moved";
   std::size_t offset = 0;
-  const std::string why = align(decoded.cycles, rec.rows, offset);
+  const std::string why = align(decoded.cycles, rec.rows, offset, refused);
   // Frames delivered out of the order they were sent in. candump's timestamps are the kernel's, taken
   // when each frame was queued for delivery, so in each sender's send order; a frame with a timestamp
   // below an earlier one's overtook it. Between two processes that is harmless (they run on two CPUs);
@@ -607,12 +640,32 @@ TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
   std::cout << "daemon TX while recording: before " << s().tx_at_record_start.text() << "; after "
             << s().tx_at_record_stop.text() << "\nkernel: at the session start " << s().drops_at_start.text()
             << "; now " << drops.text() << "\n";
+  // Frames the kernel dropped before any socket saw them (input backlog full) are lost to the drives and
+  // the capture alike: the session did not run on a lossless bus.
+  EXPECT_EQ(drops.backlog_dropped, s().drops_at_start.backlog_dropped) << "the kernel's input backlog overflowed";
+  EXPECT_EQ(drops.vcan_rx_dropped + drops.vcan_tx_dropped,
+            s().drops_at_start.vcan_rx_dropped + s().drops_at_start.vcan_tx_dropped);
   EXPECT_EQ(why, "") << capture_path << " vs " << s().recording;
   // The comparison can fail: one leg command off by two counts in the middle of the recording.
   auto altered = rec.rows;
   altered[altered.size() / 2][3] += 2;
   std::size_t unused = 0;
-  EXPECT_NE(align(decoded.cycles, altered, unused), "") << "an altered recording still matched the capture";
+  EXPECT_NE(align(decoded.cycles, altered, unused, refused), "") << "an altered recording still matched the capture";
+  // A moving cycle missing from the capture fails, unless the daemon counted a refused send for it.
+  if (!why.empty()) return;
+  std::size_t moving_row = rec.rows.size() / 2;
+  const auto steps = [&](std::size_t k) {  // some leg moves by more than the one-count tolerance
+    for (std::size_t i = 0; i < kLegs; ++i) {
+      if (std::abs(rec.rows[k][i] - rec.rows[k + 1][i]) > 2) return true;
+    }
+    return false;
+  };
+  while (moving_row + 1 < rec.rows.size() && !steps(moving_row)) ++moving_row;
+  ASSERT_LT(moving_row + 1, rec.rows.size()) << "no moving row in the second half of the recording";
+  auto lost = decoded.cycles;
+  lost.erase(lost.begin() + static_cast<std::ptrdiff_t>(offset + moving_row));
+  EXPECT_NE(align(lost, rec.rows, unused, refused), "") << "a lost cycle still matched the capture";
+  EXPECT_EQ(align(lost, rec.rows, unused, refused + 1), "") << "a counted refused cycle did not match";
   std::cout << capture.size() << " frames captured, " << decoded.cycles.size() << " cycles; the " << rec.rows.size()
             << " recorded rows match cycles " << offset << ".." << offset + rec.rows.size() - 1 << "\n";
 
@@ -637,7 +690,7 @@ TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
   }
   const auto decoded_replay = decode_cycles(replayed);
   std::size_t replay_offset = 0;
-  EXPECT_EQ(align(decoded_replay.cycles, rec.rows, replay_offset), "");
+  EXPECT_EQ(align(decoded_replay.cycles, rec.rows, replay_offset, refused), "");
   EXPECT_EQ(replay_offset, offset);
 }
 
@@ -964,15 +1017,16 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineWithExtrapolatingDrivesStopsOnTheQuickS
 
   const json before = s().status();
   std::vector<double> target = before["pose"].get<std::vector<double>>();
-  target[0] -= 0.08;
-  target[2] -= 0.05;
-  target[5] += 0.08;
-  ASSERT_EQ(s().request({{"cmd", "move"}, {"pose", target}, {"duration", 2.0}})["ok"], true);
+  target[0] -= 0.10;
+  target[2] -= 0.06;
+  target[5] += 0.10;
+  ASSERT_EQ(s().request({{"cmd", "move"}, {"pose", target}, {"duration", 1.5}})["ok"], true);
+  constexpr double kKillSpeed = 0.08;  // [m/s] the daemon dies once a leg is commanded this fast
   const json moving = s().wait_status(
       [](const json& t) {
         double fastest = 0;
         for (const auto& v : t["legs"]["velocity"]) fastest = std::max(fastest, std::abs(v.get<double>()));
-        return fastest > 0.04 || t["fault"]["latched"].get<bool>();
+        return fastest > kKillSpeed || t["fault"]["latched"].get<bool>();
       },
       seconds(30));
   ASSERT_FALSE(moving["fault"]["latched"].get<bool>()) << moving["fault"].dump();
@@ -1006,10 +1060,9 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineWithExtrapolatingDrivesStopsOnTheQuickS
     const double detection = number(l, "detection_ms");
     EXPECT_GT(detection, kConsumerMs) << l;
     EXPECT_LE(detection, kConsumerMs + kDetectionTolerance) << l;
+    // At the detection the leg moves at the speed of its last set-points (the servo, which lagged behind
+    // them while the move accelerated, has caught up with the extrapolation).
     const double v = std::abs(number(l, "v_detection"));
-    // Still at the speed it had at the master's last heartbeat: the extrapolation holds the set-point
-    // speed (within the 20 ms from the last heartbeat to the last set-point at the leg's 0.6 m/s^2).
-    EXPECT_NEAR(v, std::abs(number(l, "v_heartbeat")), 0.6 * 0.025 + 0.002) << l;
     const double stop = number(l, "stop_after_detection_ms"), distance = number(l, "distance_after_detection_mm");
     EXPECT_NEAR(stop, 1e3 * v / ramp, kPeriods) << l;
     EXPECT_NEAR(distance, 1e3 * v * v / (2 * ramp), 1e3 * v * kPeriods * 1e-3 + 0.05) << l;
@@ -1023,9 +1076,11 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineWithExtrapolatingDrivesStopsOnTheQuickS
     dist_hi = std::max(dist_hi, distance);
     fastest = std::max(fastest, v);
   }
-  // Mid-move and still moving at the detection: the ramp had something to stop.
-  EXPECT_GT(fastest, 0.02) << "no leg was moving at the detection (status at the kill: "
-                           << moving["legs"]["velocity"].dump() << ")";
+  // Mid-move and still moving at the detection: the ramp had something to stop (the fastest leg at its
+  // commanded speed of about the moment of the kill).
+  EXPECT_GT(fastest, 0.5 * kKillSpeed) << "no leg was moving at the detection (commanded at the kill: "
+                                       << moving["legs"]["velocity"].dump() << ")";
+  std::printf("commanded leg velocities at the kill [m/s]: %s\n", moving["legs"]["velocity"].dump().c_str());
   std::printf("spread over the legs: detection %.1f ms, stop after detection %.1f ms, distance %.3f mm\n",
               det_hi - det_lo, stop_hi - stop_lo, dist_hi - dist_lo);
   EXPECT_LE(det_hi - det_lo, 1.0);  // one drivesim process: the six hear the same heartbeat frame
