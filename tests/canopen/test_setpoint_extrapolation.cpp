@@ -7,6 +7,7 @@
 // a drive with 0x2003 = 0 (the factory value) holds its last target at once.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -41,15 +42,19 @@ CanopenConfig extrapolating(std::uint16_t extrapolation_ms, std::uint16_t consum
   return c;
 }
 
-/// Boots and enables, then moves every leg at kSpeed for 0.4 s (alternating directions); returns the
-/// last targets sent.
-LegVector boot_and_move(CanopenRig& rig) {
+/// Boots and enables, then accelerates every leg from rest at kRamp (alternating directions) and cruises
+/// at kSpeed for 0.2 s; returns the last targets sent.
+LegVector boot_and_accelerate(CanopenRig& rig) {
   rig.boot();
   EXPECT_TRUE(rig.enable_all());
   const LegVector base = rig.actual();
   LegVector target = base;
-  for (int k = 0; k < 200; ++k) {
-    for (int i = 0; i < static_cast<int>(kLegs); ++i) target[i] = base[i] + (i % 2 ? 1 : -1) * kSpeed * k * kDt;
+  double travelled = 0.0, speed = 0.0;
+  for (int cruise = 0; cruise < 100;) {
+    speed = std::min(kSpeed, speed + kRamp * kDt);
+    if (speed == kSpeed) ++cruise;
+    travelled += speed * kDt;
+    for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(kLegs); ++i) target[i] = base[i] + (i % 2 ? travelled : -travelled);
     EXPECT_EQ(rig.cycle(target), CycleResult::kOk) << rig.master().last_error();
   }
   return target;
@@ -70,7 +75,7 @@ TEST(SimulatedDriveSetpointExtrapolation, TheMasterWritesAndVerifiesIt) {
 // at full speed and stops on the 0x6085 ramp.
 TEST(SimulatedDriveSetpointExtrapolation, ADeadMasterFindsTheDrivesMovingAndTheyStopOnTheQuickStopRamp) {
   CanopenRig rig(extrapolating(500));
-  const LegVector last = boot_and_move(rig);
+  const LegVector last = boot_and_accelerate(rig);
   for (int k = 0; k < 500; ++k) rig.advance(microseconds{2000});  // the master is silent: 1 s
   double stop_lo = 1e9, stop_hi = 0, dist_lo = 1e9, dist_hi = 0;
   for (std::size_t i = 0; i < kLegs; ++i) {
@@ -113,7 +118,7 @@ TEST(SimulatedDriveSetpointExtrapolation, ADeadMasterFindsTheDrivesMovingAndThey
 // the demand by about 2.5 mm and settles back on it within 0.3 s.)
 TEST(SimulatedDriveSetpointExtrapolation, AShortExtrapolationEndsAndTheDriveHoldsBeforeItDetects) {
   CanopenRig rig(extrapolating(40, 500));
-  const LegVector last = boot_and_move(rig);
+  const LegVector last = boot_and_accelerate(rig);
   for (int k = 0; k < 200; ++k) rig.advance(microseconds{2000});
   // 400 ms after the last set-point: the demand is the last received target (one step behind the last
   // one sent: that RPDO waited for a SYNC that never came) plus 40 ms at the set-point speed.
@@ -132,7 +137,7 @@ TEST(SimulatedDriveSetpointExtrapolation, AShortExtrapolationEndsAndTheDriveHold
 // receives is its demand again (it follows the master, not its own guess).
 TEST(SimulatedDriveSetpointExtrapolation, SetpointsThatResumeAreFollowedAgain) {
   CanopenRig rig(extrapolating(500));
-  LegVector target = boot_and_move(rig);
+  LegVector target = boot_and_accelerate(rig);
   for (int k = 0; k < 10; ++k) rig.advance(microseconds{2000});  // a 20 ms stall of the master
   // The demand went on without the master from the last target received (one step behind the last one
   // sent): 11 periods had no SYNC, of which the drive's free-running loop (it steps once more than two

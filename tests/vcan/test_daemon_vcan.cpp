@@ -725,6 +725,18 @@ std::vector<std::string> drivesim_lines(Child& drives, const std::string& comman
   return lines;
 }
 
+/// drivesim's `stops`, polled until every drive rests after the loss (or the consumer time-out plus 30 s).
+std::vector<std::string> stops_at_rest(Child& drives, milliseconds consumer_timeout) {
+  const auto deadline = Clock::now() + consumer_timeout + seconds(30);
+  for (;;) {
+    std::vector<std::string> stops = drivesim_lines(drives, "stops");
+    bool all = true;
+    for (const auto& l : stops) all = all && sim::drivesim_field(l, "rest") == "1";
+    if (all || Clock::now() > deadline) return stops;
+    std::this_thread::sleep_for(milliseconds(200));
+  }
+}
+
 double number(const std::string& line, const std::string& key) {
   const std::string v = sim::drivesim_field(line, key);
   if (v.empty()) throw std::runtime_error("no " + key + "= in: " + line);
@@ -911,15 +923,7 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineMidMoveEveryDriveDetectsTheLossAndStops
   EXPECT_EQ(*killed, 128 + SIGKILL);
 
   // Drive side: wait until every drive has detected the loss and come to rest.
-  std::vector<std::string> stops;
-  const auto deadline = Clock::now() + milliseconds(static_cast<int>(consumer_ms)) + seconds(30);
-  for (;;) {
-    stops = drivesim_lines(*s().drives, "stops");
-    bool all = true;
-    for (const auto& l : stops) all = all && sim::drivesim_field(l, "rest") == "1";
-    if (all || Clock::now() > deadline) break;
-    std::this_thread::sleep_for(milliseconds(200));
-  }
+  const std::vector<std::string> stops = stops_at_rest(*s().drives, milliseconds(static_cast<int>(consumer_ms)));
   // Tolerance on the detection: drivesim's loop wakes at least every 0.5 ms; under emulation its thread
   // can stall for tens of milliseconds.
   constexpr double kDetectionTolerance = 250.0;  // [ms]
@@ -1033,15 +1037,7 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineWithExtrapolatingDrivesStopsOnTheQuickS
   const auto killed = s().daemon->stop(SIGKILL, seconds(10));
   ASSERT_TRUE(killed.has_value());
 
-  std::vector<std::string> stops;
-  const auto deadline = Clock::now() + milliseconds(kConsumerMs) + seconds(30);
-  for (;;) {
-    stops = drivesim_lines(*s().drives, "stops");
-    bool all = true;
-    for (const auto& l : stops) all = all && sim::drivesim_field(l, "rest") == "1";
-    if (all || Clock::now() > deadline) break;
-    std::this_thread::sleep_for(milliseconds(200));
-  }
+  const std::vector<std::string> stops = stops_at_rest(*s().drives, milliseconds(kConsumerMs));
   // Drivesim's clock: the ramp runs in 2 ms periods, caught up in steps of up to three periods after a
   // stall of its thread; the detection fires within a loop step (tolerance as in the case above).
   constexpr double kPeriods = 8.0;               // [ms] on the stop time
