@@ -16,11 +16,10 @@
 using namespace stewart;
 using namespace stewart::canopen;
 using stewart::test::CanopenRig;
-using State = cia402::State;
-using std::chrono::microseconds;
 
 namespace {
 constexpr double kDt = 0.002;    // [s] the cycle period
+constexpr std::chrono::microseconds kPeriod{2000};
 constexpr double kSpeed = 0.12;  // [m/s] of every leg when the master dies
 constexpr double kRamp = 0.6;    // [m/s^2] 0x6085 of the default config: the leg acceleration limit
 
@@ -76,7 +75,7 @@ TEST(SimulatedDriveSetpointExtrapolation, TheMasterWritesAndVerifiesIt) {
 TEST(SimulatedDriveSetpointExtrapolation, ADeadMasterFindsTheDrivesMovingAndTheyStopOnTheQuickStopRamp) {
   CanopenRig rig(extrapolating(500));
   const LegVector last = boot_and_accelerate(rig);
-  for (int k = 0; k < 500; ++k) rig.advance(microseconds{2000});  // the master is silent: 1 s
+  for (int k = 0; k < 500; ++k) rig.advance(kPeriod);  // the master is silent: 1 s
   double stop_lo = 1e9, stop_hi = 0, dist_lo = 1e9, dist_hi = 0;
   for (std::size_t i = 0; i < kLegs; ++i) {
     const auto s = rig.drives().snapshot(i);
@@ -100,7 +99,7 @@ TEST(SimulatedDriveSetpointExtrapolation, ADeadMasterFindsTheDrivesMovingAndThey
     const double distance = std::abs(h.rest_position - h.position_at_detection);
     EXPECT_NEAR(stop, v / kRamp, 2 * kDt) << "leg " << i;
     EXPECT_NEAR(distance, v * v / (2 * kRamp), v * 2 * kDt) << "leg " << i;
-    EXPECT_EQ(h.rest_state, State::kFault);
+    EXPECT_EQ(h.rest_state, cia402::State::kFault);
     stop_lo = std::min(stop_lo, stop);
     stop_hi = std::max(stop_hi, stop);
     dist_lo = std::min(dist_lo, distance);
@@ -119,13 +118,13 @@ TEST(SimulatedDriveSetpointExtrapolation, ADeadMasterFindsTheDrivesMovingAndThey
 TEST(SimulatedDriveSetpointExtrapolation, AShortExtrapolationEndsAndTheDriveHoldsBeforeItDetects) {
   CanopenRig rig(extrapolating(40, 500));
   const LegVector last = boot_and_accelerate(rig);
-  for (int k = 0; k < 200; ++k) rig.advance(microseconds{2000});
+  for (int k = 0; k < 200; ++k) rig.advance(kPeriod);
   // 400 ms after the last set-point: the demand is the last received target (one step behind the last
   // one sent: that RPDO waited for a SYNC that never came) plus 40 ms at the set-point speed.
   const double demand = rig.drives().snapshot(0).target;
   EXPECT_NEAR(last[0] - demand, kSpeed * 0.040 - kSpeed * kDt, 1e-6);
   EXPECT_NEAR(rig.drives().snapshot(0).position, demand, 1e-5);  // the position loop settled on it
-  for (int k = 0; k < 200; ++k) rig.advance(microseconds{2000});
+  for (int k = 0; k < 200; ++k) rig.advance(kPeriod);
   const sim::HeartbeatLoss& h = rig.drives().snapshot(0).heartbeat_loss;
   ASSERT_TRUE(h.detected && h.at_rest);
   EXPECT_LT(h.rest_at, h.detected_at);
@@ -138,7 +137,7 @@ TEST(SimulatedDriveSetpointExtrapolation, AShortExtrapolationEndsAndTheDriveHold
 TEST(SimulatedDriveSetpointExtrapolation, SetpointsThatResumeAreFollowedAgain) {
   CanopenRig rig(extrapolating(500));
   LegVector target = boot_and_accelerate(rig);
-  for (int k = 0; k < 10; ++k) rig.advance(microseconds{2000});  // a 20 ms stall of the master
+  for (int k = 0; k < 10; ++k) rig.advance(kPeriod);  // a 20 ms stall of the master
   // The demand went on without the master from the last target received (one step behind the last one
   // sent): 11 periods had no SYNC, of which the drive's free-running loop (it steps once more than two
   // periods are missing, then catches up) has run 9 to 11.
@@ -149,5 +148,5 @@ TEST(SimulatedDriveSetpointExtrapolation, SetpointsThatResumeAreFollowedAgain) {
   for (int k = 0; k < 300; ++k) ASSERT_EQ(rig.cycle(target), CycleResult::kOk) << rig.master().last_error();
   EXPECT_NEAR(rig.drives().snapshot(0).target, target[0], 1e-6);
   EXPECT_NEAR(rig.drives().snapshot(0).position, target[0], 1e-5);
-  EXPECT_EQ(rig.drives().snapshot(0).state, State::kOperationEnabled);
+  EXPECT_EQ(rig.drives().snapshot(0).state, cia402::State::kOperationEnabled);
 }
