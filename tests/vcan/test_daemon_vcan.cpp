@@ -173,12 +173,17 @@ DecodedCapture decode_cycles(const std::vector<can::CandumpRecord>& log) {
   return d;
 }
 
-/// The leg commands the daemon recorded (every row: while not following, the daemon commands the actual
-/// position, as the master does), converted to counts.
+/// The leg commands the daemon recorded, converted to counts, up to the first row recorded while
+/// disabling or in quick stop. Until then every row is what the master sent: the planner's lengths while
+/// enabled, and the actual positions before (the controller commands them and the master sends them to
+/// a drive not yet enabled). From the first disabling row on the master holds each powered drive's last
+/// target while the recording shows the actual positions (a few counts apart: the servo's residual), so
+/// those rows are not compared.
 struct RecordedCounts {
   std::vector<CycleTargets> rows;
-  std::size_t enabled = 0;  ///< rows recorded with power "enabled"
-  bool moved = false;       ///< some rows differ from the first one (the session did move)
+  std::size_t enabled = 0;       ///< rows recorded with power "enabled"
+  std::size_t not_compared = 0;  ///< rows from the first disabling / quick-stop row on
+  bool moved = false;            ///< some rows differ from the first one (the session did move)
 };
 
 RecordedCounts recorded_counts(const std::string& path, const canopen::CanopenConfig& config) {
@@ -190,6 +195,10 @@ RecordedCounts recorded_counts(const std::string& path, const canopen::CanopenCo
   }
   RecordedCounts rec;
   for (std::size_t k = 0; k < legs.size(); ++k) {
+    if (power[k] == 3 || power[k] == 4) {  // PowerState::kDisabling, kQuickStop
+      rec.not_compared = legs.size() - k;
+      break;
+    }
     if (power[k] == 2) ++rec.enabled;  // PowerState::kEnabled
     CycleTargets t{};
     for (std::size_t i = 0; i < kLegs; ++i) {
@@ -601,6 +610,7 @@ TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
                                          << " (the daemon counted " << refused << " refused sends)";
   const RecordedCounts rec = recorded_counts(s().recording, load_canopen());
   EXPECT_GT(rec.enabled, 500u) << "rows recorded while enabled";
+  EXPECT_EQ(rec.not_compared, 0u) << "the recording went on into a disable or quick stop";
   EXPECT_TRUE(rec.moved) << "the recording never moved";
   std::size_t offset = 0;
   const std::string why = align(decoded.cycles, rec.rows, offset, refused);
