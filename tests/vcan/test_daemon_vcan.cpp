@@ -23,8 +23,10 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -33,6 +35,7 @@
 #include <memory>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "daemon_process.hpp"
 #include "hal/can/candump_log.hpp"
@@ -170,12 +173,17 @@ DecodedCapture decode_cycles(const std::vector<can::CandumpRecord>& log) {
   return d;
 }
 
-/// The leg commands the daemon recorded (every row: while not following, the daemon commands the actual
-/// position, as the master does), converted to counts.
+/// The leg commands the daemon recorded, converted to counts, up to the first row recorded while
+/// disabling or in quick stop. Until then every row is what the master sent: the planner's lengths while
+/// enabled, and the actual positions before (the controller commands them and the master sends them to
+/// a drive not yet enabled). From the first disabling row on the master holds each powered drive's last
+/// target while the recording shows the actual positions (a few counts apart: the servo's residual), so
+/// those rows are not compared.
 struct RecordedCounts {
   std::vector<CycleTargets> rows;
-  std::size_t enabled = 0;  ///< rows recorded with power "enabled"
-  bool moved = false;       ///< some rows differ from the first one (the session did move)
+  std::size_t enabled = 0;       ///< rows recorded with power "enabled"
+  std::size_t not_compared = 0;  ///< rows from the first disabling / quick-stop row on
+  bool moved = false;            ///< some rows differ from the first one (the session did move)
 };
 
 RecordedCounts recorded_counts(const std::string& path, const canopen::CanopenConfig& config) {
@@ -187,6 +195,10 @@ RecordedCounts recorded_counts(const std::string& path, const canopen::CanopenCo
   }
   RecordedCounts rec;
   for (std::size_t k = 0; k < legs.size(); ++k) {
+    if (power[k] == 3 || power[k] == 4) {  // PowerState::kDisabling, kQuickStop
+      rec.not_compared = legs.size() - k;
+      break;
+    }
     if (power[k] == 2) ++rec.enabled;  // PowerState::kEnabled
     CycleTargets t{};
     for (std::size_t i = 0; i < kLegs; ++i) {
@@ -201,17 +213,29 @@ RecordedCounts recorded_counts(const std::string& path, const canopen::CanopenCo
 }
 
 /// Index of the capture cycle where the recorded sequence starts (every row equal within one count:
-/// the CSV keeps 9 significant digits, 0.13 counts), or a message saying why there is none.
+/// the CSV keeps 9 significant digits, 0.13 counts), or a message saying why there is none. Up to `unsent`
+/// rows may be missing from the capture: cycles whose frames the daemon counted as refused by the bus
+/// (a refused RPDO or SYNC leaves no complete cycle on the bus for that row).
 std::string align(const std::vector<CycleTargets>& capture, const std::vector<CycleTargets>& rows,
-                  std::size_t& offset) {
+                  std::size_t& offset, std::size_t unsent = 0) {
   if (rows.empty()) return "the recording has no rows";
-  std::size_t best = 0, best_at = 0;
-  for (std::size_t o = 0; o + rows.size() <= capture.size(); ++o) {
-    std::size_t k = 0;
+  const auto same = [](const CycleTargets& a, const CycleTargets& b) {
+    for (std::size_t i = 0; i < kLegs; ++i) {
+      if (std::abs(a[i] - b[i]) > 1) return false;
+    }
+    return true;
+  };
+  std::size_t best = 0, best_at = 0, best_j = 0;
+  for (std::size_t o = 0; o < capture.size(); ++o) {
+    std::size_t k = 0, j = 0, skipped = 0;
     for (; k < rows.size(); ++k) {
-      bool same = true;
-      for (std::size_t i = 0; i < kLegs; ++i) same = same && std::abs(capture[o + k][i] - rows[k][i]) <= 1;
-      if (!same) break;
+      if (o + j < capture.size() && same(capture[o + j], rows[k])) {
+        ++j;
+      } else if (skipped < unsent) {
+        ++skipped;  // this row never went out
+      } else {
+        break;
+      }
     }
     if (k == rows.size()) {
       offset = o;
@@ -220,31 +244,79 @@ std::string align(const std::vector<CycleTargets>& capture, const std::vector<Cy
     if (k > best) {
       best = k;
       best_at = o;
+      best_j = j;
     }
   }
   std::string why = "no run of " + std::to_string(capture.size()) + " captured cycles matches the " +
-                    std::to_string(rows.size()) + " recorded rows; the longest match is " + std::to_string(best) +
-                    " rows from cycle " + std::to_string(best_at);
+                    std::to_string(rows.size()) + " recorded rows" +
+                    (unsent ? " (" + std::to_string(unsent) + " of them may be missing: refused sends)" : "") +
+                    "; the longest match is " + std::to_string(best) + " rows from cycle " + std::to_string(best_at);
   // Where it breaks, and whether one cycle is missing on either side (a row that never went out, or a
   // cycle on the bus the recording lacks).
-  const auto same = [](const CycleTargets& a, const CycleTargets& b) {
-    for (std::size_t i = 0; i < kLegs; ++i) {
-      if (std::abs(a[i] - b[i]) > 1) return false;
-    }
-    return true;
-  };
   const auto counts = [](const CycleTargets& t) {
     std::string text;
     for (const auto c : t) text += " " + std::to_string(c);
     return text;
   };
-  const std::size_t at = best_at + best;
+  const std::size_t at = best_at + best_j;
   if (best < rows.size() && at < capture.size()) {
     why += "; row " + std::to_string(best) + " recorded" + counts(rows[best]) + ", captured" + counts(capture[at]);
     if (at + 1 < capture.size() && same(rows[best], capture[at + 1])) why += " (the bus has one cycle more here)";
     if (best + 1 < rows.size() && same(rows[best + 1], capture[at])) why += " (the recording has one row more here)";
   }
   return why;
+}
+
+/// What the kernel dropped on its way to the sockets, summed over the CPUs: /proc/net/softnet_stat
+/// (hexadecimal; column 2 frames dropped because the input backlog was full, column 3 softirq runs cut
+/// short) and vcan0's own drop counters.
+struct KernelDrops {
+  std::uint64_t backlog_dropped = 0, squeezed = 0, vcan_rx_dropped = 0, vcan_tx_dropped = 0;
+  std::string text() const {
+    return "backlog_dropped=" + std::to_string(backlog_dropped) + " time_squeeze=" + std::to_string(squeezed) +
+           " vcan0 rx_dropped=" + std::to_string(vcan_rx_dropped) + " tx_dropped=" + std::to_string(vcan_tx_dropped);
+  }
+};
+
+KernelDrops kernel_drops() {
+  KernelDrops k;
+  std::ifstream softnet("/proc/net/softnet_stat");
+  for (std::string line; std::getline(softnet, line);) {
+    std::istringstream in(line);
+    std::string processed, dropped, squeezed;
+    in >> processed >> dropped >> squeezed;
+    if (!squeezed.empty()) {
+      k.backlog_dropped += std::stoull(dropped, nullptr, 16);
+      k.squeezed += std::stoull(squeezed, nullptr, 16);
+    }
+  }
+  const auto stat = [](const char* name) {
+    std::ifstream in(std::string("/sys/class/net/vcan0/statistics/") + name);
+    std::uint64_t v = 0;
+    in >> v;
+    return v;
+  };
+  k.vcan_rx_dropped = stat("rx_dropped");
+  k.vcan_tx_dropped = stat("tx_dropped");
+  return k;
+}
+
+/// The daemon's TX counters from `status`: RPDOs each drive's sends were refused, and refused SYNCs.
+struct TxCounters {
+  std::array<std::uint64_t, kLegs> rpdo{};
+  std::uint64_t sync = 0;
+  std::string text() const {
+    std::string t = "rpdo tx_errors";
+    for (const auto e : rpdo) t += " " + std::to_string(e);
+    return t + ", sync_errors " + std::to_string(sync);
+  }
+};
+
+TxCounters tx_counters(const json& status) {
+  TxCounters c;
+  for (std::size_t i = 0; i < kLegs; ++i) c.rpdo[i] = status["drives"][i]["tx_errors"].get<std::uint64_t>();
+  c.sync = status["bus"]["sync_errors"].get<std::uint64_t>();
+  return c;
 }
 
 canopen::CanopenConfig load_canopen() {
@@ -258,6 +330,8 @@ struct Session {
   std::unique_ptr<test::DaemonProcess> daemon;
   std::unique_ptr<daemon::Client> client;
   std::string recording;
+  TxCounters tx_at_record_start, tx_at_record_stop;
+  KernelDrops drops_at_start;
   std::int64_t next_id = 1;
 
   json request(json r, milliseconds timeout = milliseconds(30000)) {
@@ -341,9 +415,11 @@ TEST(DaemonOnVcanBoot, DrivesimAndStewartdBootOnVcan0) {
   if (!why.empty()) GTEST_SKIP() << why;
   auto session = start_session("stewart-vcan-session");
   session->recording = session->dir + "/record.csv";
+  session->drops_at_start = kernel_drops();
   // candump -l names its file candump-<date>.log in its working directory; a large socket buffer
-  // keeps up with 7,000 frames/s under emulation.
-  session->capture = std::make_unique<Child>(std::vector<std::string>{"candump", "-l", "-r", "8388608", "vcan0"},
+  // keeps up with 7,000 frames/s under emulation, and -d writes a DROPCOUNT line into the log whenever
+  // its socket lost frames all the same.
+  session->capture = std::make_unique<Child>(std::vector<std::string>{"candump", "-l", "-d", "-r", "8388608", "vcan0"},
                                              session->dir + "/candump.out", false, session->dir);
   std::this_thread::sleep_for(milliseconds(300));
   ASSERT_TRUE(session->drives->running()) << session->drives->output();
@@ -366,6 +442,7 @@ TEST(DaemonOnVcanBoot, DrivesimAndStewartdBootOnVcan0) {
 }
 
 TEST_F(DaemonOnVcan, EnableThroughStewartctl) {
+  s().tx_at_record_start = tx_counters(s().status());
   ASSERT_EQ(s().request({{"cmd", "record"}, {"action", "start"}, {"path", s().recording}})["ok"], true);
   int rc = -1;
   const json r = s().ctl({"enable"}, rc);
@@ -427,7 +504,9 @@ TEST_F(DaemonOnVcan, StreamIsFollowedThenStopBringsThePlatformToRest) {
     if (r["ok"] == true) ++answered_ok;
   }
   EXPECT_EQ(answered_ok, static_cast<std::size_t>(kSamples));
-  const json during = s().status();
+  // The loop takes the queued samples at its own pace (slower than real time under emulation).
+  const json during = s().wait_status(
+      [&](const json& t) { return t["stream"]["samples"].get<int>() >= kSamples * 9 / 10; }, seconds(10));
   EXPECT_GE(during["stream"]["samples"].get<int>(), kSamples * 9 / 10) << during["stream"].dump();
   EXPECT_EQ(s().request({{"cmd", "stop"}})["ok"], true);
   // At rest: the commanded legs stop changing.
@@ -444,6 +523,7 @@ TEST_F(DaemonOnVcan, StreamIsFollowedThenStopBringsThePlatformToRest) {
   EXPECT_FALSE(rest["fault"]["latched"].get<bool>()) << rest.dump();
   const json stopped = s().request({{"cmd", "record"}, {"action", "stop"}});
   EXPECT_EQ(stopped["ok"], true);
+  s().tx_at_record_stop = tx_counters(s().status());
   EXPECT_GT(stopped["rows"].get<std::uint64_t>(), 500u) << stopped.dump();
   EXPECT_EQ(rest["recorder"]["dropped_rows"].get<std::uint64_t>(), 0u);
 }
@@ -501,22 +581,101 @@ TEST_F(DaemonOnVcan, SigtermStopsTheDaemonCleanly) {
 TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
   glob_t g{};
   ASSERT_EQ(::glob((s().dir + "/candump-*.log").c_str(), 0, nullptr, &g), 0) << "no candump -l file in " << s().dir;
-  const std::string capture_path = g.gl_pathv[0];
+  const std::string candump_path = g.gl_pathv[0];
   ::globfree(&g);
+  // The frames without candump's DROPCOUNT lines (what canplayer and the reader take): a capture that
+  // lost frames in its own socket says so here, not as a mismatch with the recording further down.
+  const std::string capture_path = s().dir + "/capture.log";
+  std::size_t dropcount_lines = 0;
+  {
+    std::ifstream in(candump_path);
+    std::ofstream out(capture_path);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("DROPCOUNT", 0) == 0) {
+        if (dropcount_lines++ == 0) std::cout << candump_path << ": " << line << "\n";
+      } else {
+        out << line << "\n";
+      }
+    }
+  }
+  EXPECT_EQ(dropcount_lines, 0u) << "candump lost frames in its socket (" << candump_path << ")";
   const auto capture = can::read_candump_log(capture_path);
   const auto decoded = decode_cycles(capture);
-  EXPECT_EQ(decoded.incomplete, 0u) << "cycles with a lost RPDO in " << capture_path;
+  // What the daemon counted as refused by the bus while it recorded (status before the record start and
+  // after its stop): every refused RPDO may cost the capture one complete cycle, a refused SYNC two (the
+  // RPDOs of two cycles before one SYNC).
+  std::size_t refused = 2 * (s().tx_at_record_stop.sync - s().tx_at_record_start.sync);
+  for (std::size_t i = 0; i < kLegs; ++i) refused += s().tx_at_record_stop.rpdo[i] - s().tx_at_record_start.rpdo[i];
+  EXPECT_LE(decoded.incomplete, refused) << "cycles with a lost RPDO in " << capture_path
+                                         << " (the daemon counted " << refused << " refused sends)";
   const RecordedCounts rec = recorded_counts(s().recording, load_canopen());
   EXPECT_GT(rec.enabled, 500u) << "rows recorded while enabled";
+  EXPECT_EQ(rec.not_compared, 0u) << "the recording went on into a disable or quick stop";
   EXPECT_TRUE(rec.moved) << "the recording never moved";
   std::size_t offset = 0;
-  const std::string why = align(decoded.cycles, rec.rows, offset);
+  const std::string why = align(decoded.cycles, rec.rows, offset, refused);
+  // Frames delivered out of the order they were sent in. candump's timestamps are the kernel's, taken
+  // when each frame was queued for delivery, so in each sender's send order; a frame with a timestamp
+  // below an earlier one's overtook it. Between two processes that is harmless (they run on two CPUs);
+  // among the daemon's own cycle frames (SYNC, RPDOs, its heartbeat: all sent by the loop thread) it
+  // would hand the drives a SYNC before the RPDOs it should apply, which no CAN bus does.
+  const auto us = [](const can::CandumpRecord& r) { return r.seconds * 1000000 + r.microseconds; };
+  const std::uint32_t master_heartbeat = 0x700u + load_canopen().master_node_id;
+  const auto from_loop = [&](const can::CanFrame& f) {
+    const auto cob = canopen::classify_cob_id(f.id);
+    return cob.kind == canopen::CobKind::kSync || cob.kind == canopen::CobKind::kRpdo1 || f.id == master_heartbeat;
+  };
+  std::size_t backwards = 0, loop_backwards = 0;
+  std::string first_loop_backwards;
+  std::int64_t loop_last = 0;
+  std::size_t loop_last_index = 0;
+  for (std::size_t i = 0; i < capture.size(); ++i) {
+    if (i > 0 && us(capture[i]) < us(capture[i - 1])) ++backwards;
+    if (!from_loop(capture[i].frame)) continue;
+    if (us(capture[i]) < loop_last && loop_backwards++ == 0) {
+      first_loop_backwards = "frame " + std::to_string(i) + " " + can::format_candump_line(capture[i]) +
+                             " after frame " + std::to_string(loop_last_index) + " " +
+                             can::format_candump_line(capture[loop_last_index]);
+    }
+    if (us(capture[i]) >= loop_last) {
+      loop_last = us(capture[i]);
+      loop_last_index = i;
+    }
+  }
+  std::cout << backwards << " captured frames with a timestamp below the one before; " << loop_backwards
+            << " of the daemon's cycle frames delivered after a later one\n";
+  EXPECT_EQ(loop_backwards, 0u) << "the daemon's cycle frames reached the bus out of their send order; first: "
+                                << first_loop_backwards;
+  const KernelDrops drops = kernel_drops();
+  std::cout << "daemon TX while recording: before " << s().tx_at_record_start.text() << "; after "
+            << s().tx_at_record_stop.text() << "\nkernel: at the session start " << s().drops_at_start.text()
+            << "; now " << drops.text() << "\n";
+  // Frames the kernel dropped before any socket saw them (input backlog full) are lost to the drives and
+  // the capture alike: the session did not run on a lossless bus.
+  EXPECT_EQ(drops.backlog_dropped, s().drops_at_start.backlog_dropped) << "the kernel's input backlog overflowed";
+  EXPECT_EQ(drops.vcan_rx_dropped + drops.vcan_tx_dropped,
+            s().drops_at_start.vcan_rx_dropped + s().drops_at_start.vcan_tx_dropped);
   EXPECT_EQ(why, "") << capture_path << " vs " << s().recording;
   // The comparison can fail: one leg command off by two counts in the middle of the recording.
   auto altered = rec.rows;
   altered[altered.size() / 2][3] += 2;
   std::size_t unused = 0;
-  EXPECT_NE(align(decoded.cycles, altered, unused), "") << "an altered recording still matched the capture";
+  EXPECT_NE(align(decoded.cycles, altered, unused, refused), "") << "an altered recording still matched the capture";
+  // A moving cycle missing from the capture fails, unless the daemon counted a refused send for it.
+  if (!why.empty()) return;
+  std::size_t moving_row = rec.rows.size() / 2;
+  const auto steps = [&](std::size_t k) {  // some leg moves by more than the one-count tolerance
+    for (std::size_t i = 0; i < kLegs; ++i) {
+      if (std::abs(rec.rows[k][i] - rec.rows[k + 1][i]) > 2) return true;
+    }
+    return false;
+  };
+  while (moving_row + 1 < rec.rows.size() && !steps(moving_row)) ++moving_row;
+  ASSERT_LT(moving_row + 1, rec.rows.size()) << "no moving row in the second half of the recording";
+  auto lost = decoded.cycles;
+  lost.erase(lost.begin() + static_cast<std::ptrdiff_t>(offset + moving_row));
+  EXPECT_NE(align(lost, rec.rows, unused, refused), "") << "a lost cycle still matched the capture";
+  EXPECT_EQ(align(lost, rec.rows, unused, refused + 1), "") << "a counted refused cycle did not match";
   std::cout << capture.size() << " frames captured, " << decoded.cycles.size() << " cycles; the " << rec.rows.size()
             << " recorded rows match cycles " << offset << ".." << offset + rec.rows.size() - 1 << "\n";
 
@@ -541,7 +700,7 @@ TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
   }
   const auto decoded_replay = decode_cycles(replayed);
   std::size_t replay_offset = 0;
-  EXPECT_EQ(align(decoded_replay.cycles, rec.rows, replay_offset), "");
+  EXPECT_EQ(align(decoded_replay.cycles, rec.rows, replay_offset, refused), "");
   EXPECT_EQ(replay_offset, offset);
 }
 
@@ -576,6 +735,18 @@ std::vector<std::string> drivesim_lines(Child& drives, const std::string& comman
   return lines;
 }
 
+/// drivesim's `stops`, polled until every drive rests after the loss (or the consumer time-out plus 30 s).
+std::vector<std::string> stops_at_rest(Child& drives, milliseconds consumer_timeout) {
+  const auto deadline = Clock::now() + consumer_timeout + seconds(30);
+  for (;;) {
+    std::vector<std::string> stops = drivesim_lines(drives, "stops");
+    bool all = true;
+    for (const auto& l : stops) all = all && sim::drivesim_field(l, "rest") == "1";
+    if (all || Clock::now() > deadline) return stops;
+    std::this_thread::sleep_for(milliseconds(200));
+  }
+}
+
 double number(const std::string& line, const std::string& key) {
   const std::string v = sim::drivesim_field(line, key);
   if (v.empty()) throw std::runtime_error("no " + key + "= in: " + line);
@@ -585,21 +756,29 @@ double number(const std::string& line, const std::string& key) {
 /// Everything after node=: the configured values, identical on every leg of this rig.
 std::string objects_of(const std::string& objects_line) { return objects_line.substr(objects_line.find(" 0x1017")); }
 
-/// A copy of the vcan config, `dir`/`name`, with `from` replaced by `to` (the rig path made absolute).
-std::string config_variant(const std::string& dir, const std::string& name, const std::string& from,
-                           const std::string& to) {
+/// A copy of the vcan config, `dir`/`name`, with each `from` replaced by its `to` (the rig path made
+/// absolute).
+std::string config_variant(const std::string& dir, const std::string& name,
+                           const std::vector<std::pair<std::string, std::string>>& replacements) {
   const std::string relative_rig = "rig: paper-rig.yaml";
   std::string text = read_file(kConfig);
   const auto rig = text.find(relative_rig);
   if (rig == std::string::npos) throw std::runtime_error(kConfig + ": no '" + relative_rig + "'");
   text.replace(rig, relative_rig.size(),
                "rig: " + std::filesystem::path(kConfig).parent_path().string() + "/paper-rig.yaml");
-  const auto at = text.find(from);
-  if (at == std::string::npos) throw std::runtime_error(kConfig + ": no '" + from + "'");
-  text.replace(at, from.size(), to);
+  for (const auto& [from, to] : replacements) {
+    const auto at = text.find(from);
+    if (at == std::string::npos) throw std::runtime_error(kConfig + ": no '" + from + "'");
+    text.replace(at, from.size(), to);
+  }
   const std::string path = dir + "/" + name;
   std::ofstream(path) << text;
   return path;
+}
+
+std::string config_variant(const std::string& dir, const std::string& name, const std::string& from,
+                           const std::string& to) {
+  return config_variant(dir, name, {{from, to}});
 }
 
 class DaemonOnVcanRecovery : public ::testing::Test {
@@ -645,6 +824,27 @@ TEST(DaemonOnVcanProbe, ProbeBusListsTheSixDrivesWithTheirIdentity) {
                                 "): 0x1018:02 (product code) is 0x00000402, the config expects 0x00000403";
     EXPECT_NE(out.find(problem), std::string::npos) << "no '" << problem << "' in\n" << out;
   }
+
+  // Another vendor, and the serial numbers of legs 0 and 1 swapped (their drives' node ids exchanged on
+  // the rig): the vendor named on every leg, both serials on legs 0 and 1, exit 3.
+  const std::string swapped = config_variant(
+      s.dir, "other-vendor-swapped-serials.yaml",
+      {{"vendor_id: 0x00535457", "vendor_id: 0x00535458"},
+       {"- {node_id: 1}", "- {node_id: 1, serial: 0x00001001}"},
+       {"- {node_id: 2}", "- {node_id: 2, serial: 0x00001000}"}});
+  rc = test::run_stewartd({"--config", swapped, "--check-config", "--probe-bus"}, out);
+  EXPECT_EQ(rc, 3) << out;
+  for (int leg = 0; leg < 6; ++leg) {
+    const std::string problem = "leg " + std::to_string(leg) + " (node " + std::to_string(leg + 1) +
+                                "): 0x1018:01 (vendor id) is 0x00535457, the config expects 0x00535458";
+    EXPECT_NE(out.find(problem), std::string::npos) << "no '" << problem << "' in\n" << out;
+  }
+  for (const auto& [leg, seen, expected] : {std::tuple{0, "0x00001000", "0x00001001"}, std::tuple{1, "0x00001001", "0x00001000"}}) {
+    const std::string problem = "leg " + std::to_string(leg) + " (node " + std::to_string(leg + 1) +
+                                "): 0x1018:04 (serial number) is " + seen + ", the config expects " + expected;
+    EXPECT_NE(out.find(problem), std::string::npos) << "no '" << problem << "' in\n" << out;
+  }
+  EXPECT_EQ(out.find("0x1018:04 (serial number) is 0x00001002"), std::string::npos) << "leg 2 has no serial set\n" << out;
 
   s.daemon = std::make_unique<test::DaemonProcess>(kConfig);
   s.client = std::make_unique<daemon::Client>(s.daemon->socket());
@@ -733,15 +933,7 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineMidMoveEveryDriveDetectsTheLossAndStops
   EXPECT_EQ(*killed, 128 + SIGKILL);
 
   // Drive side: wait until every drive has detected the loss and come to rest.
-  std::vector<std::string> stops;
-  const auto deadline = Clock::now() + milliseconds(static_cast<int>(consumer_ms)) + seconds(30);
-  for (;;) {
-    stops = drivesim_lines(*s().drives, "stops");
-    bool all = true;
-    for (const auto& l : stops) all = all && sim::drivesim_field(l, "rest") == "1";
-    if (all || Clock::now() > deadline) break;
-    std::this_thread::sleep_for(milliseconds(200));
-  }
+  const std::vector<std::string> stops = stops_at_rest(*s().drives, milliseconds(static_cast<int>(consumer_ms)));
   // Tolerance on the detection: drivesim's loop wakes at least every 0.5 ms; under emulation its thread
   // can stall for tens of milliseconds.
   constexpr double kDetectionTolerance = 250.0;  // [ms]
@@ -796,48 +988,192 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineMidMoveEveryDriveDetectsTheLossAndStops
   EXPECT_TRUE(s().drives->stop(SIGTERM, seconds(10)).has_value());
 }
 
-// Incremental encoders over vcan0: drivesim and the daemon read the same variant (home switch edge at
-// 1.80 m, the legs standing at 1.7625 m, the count at power-on 1000); `home_drives` through the socket.
-TEST_F(DaemonOnVcanRecovery, HomeDrivesWithIncrementalEncoders) {
-  const std::string variant =
-      config_variant(s().dir, "incremental.yaml", "  simulation:",
-                     "  position_reference:\n"
-                     "    encoder: incremental\n"
-                     "    homing: {method: 19, switch_speed: 0.05, zero_speed: 0.01, acceleration: 0.2,\n"
-                     "             home_position: 1.80, timeout_s: 40, sequence: together}\n"
-                     "  simulation:\n"
-                     "    home_switch: 1.80\n"
-                     "    power_on_counts: 1000");
-  s().client.reset();
-  s().daemon.reset();  // (killed above; SIGKILL otherwise)
-  s().drives.reset();  // one drivesim on the bus at a time
-  s().drives = std::make_unique<Child>(std::vector<std::string>{kDrivesim, "-c", variant, "-i", "vcan0", "-q"},
-                                       s().dir + "/drivesim-incremental.out", true);
+namespace {
+/// A fresh drivesim and daemon reading `variant` (one drivesim on the bus at a time; a daemon still running
+/// is killed). The daemon is up (its socket answers) on return.
+void restart_with(Session& s, const std::string& variant, const std::string& drivesim_output) {
+  s.client.reset();
+  s.daemon.reset();
+  s.drives.reset();
+  s.drives = std::make_unique<Child>(std::vector<std::string>{kDrivesim, "-c", variant, "-i", "vcan0", "-q"},
+                                     s.dir + "/" + drivesim_output, true);
   std::this_thread::sleep_for(milliseconds(300));
-  ASSERT_TRUE(s().drives->running()) << s().drives->output();
-  s().daemon = std::make_unique<test::DaemonProcess>(variant);
-  s().client = std::make_unique<daemon::Client>(s().daemon->socket());
-  json st = s().wait_status([](const json& t) { return all_drives(t, "disabled"); }, seconds(20));
+  if (!s.drives->running()) throw std::runtime_error("drivesim did not start: " + s.drives->output());
+  s.daemon = std::make_unique<test::DaemonProcess>(variant);
+  s.client = std::make_unique<daemon::Client>(s.daemon->socket());
+}
+}  // namespace
+
+// Drives that extrapolate missing set-points (the simulated drive's vendor object 0x2003, written through
+// the config's `sdo:` list; see docs/canopen.md) and a 500 ms consumer time-out: after `kill -9` they go on
+// at the last set-point speed, so each is still moving when it detects the loss and stops on the written
+// 0x6085 ramp: v / a after the detection, v^2 / 2a far. (With the factory behaviour, holding the last
+// target, the case above finds them at rest long before the 2 s time-out.)
+TEST_F(DaemonOnVcanRecovery, KillDashNineWithExtrapolatingDrivesStopsOnTheQuickStopRamp) {
+  constexpr int kConsumerMs = 500, kExtrapolationMs = 2000;
+  const std::string variant = config_variant(
+      s().dir, "extrapolating.yaml",
+      {{"drive_consumer_timeout_ms: 2000", "drive_consumer_timeout_ms: " + std::to_string(kConsumerMs)},
+       {"  identity: {", "  sdo:\n    - {index: 0x2003, sub: 0, type: u16, value: " + std::to_string(kExtrapolationMs) +
+                             "}   # simulated drive: set-point extrapolation [ms]\n  identity: {"}});
+  restart_with(s(), variant, "drivesim-extrapolating.out");
+  const json ready = s().wait_status([](const json& t) { return all_drives(t, "disabled"); }, seconds(20));
+  ASSERT_TRUE(all_drives(ready, "disabled")) << ready.dump() << "\n" << s().daemon->log();
+  ASSERT_EQ(s().request({{"cmd", "enable"}})["ok"], true) << s().daemon->log();
+  const auto configured = drivesim_lines(*s().drives, "objects");
+  for (const auto& l : configured) {
+    EXPECT_EQ(sim::drivesim_field(l, "0x2003"), std::to_string(kExtrapolationMs)) << l;
+    // 0x1016:1 = master node 127 << 16 | the time-out in ms
+    EXPECT_EQ(sim::drivesim_field(l, "0x1016:1"), fmt::format("0x{:08X}", (127u << 16) | kConsumerMs)) << l;
+  }
+  const canopen::CanopenConfig config = load_canopen();
+  const double ramp = number(configured[0], "0x6085") / config.drives[0].units.counts_per_metre();  // [m/s^2]
+
+  const json before = s().status();
+  std::vector<double> target = before["pose"].get<std::vector<double>>();
+  target[0] -= 0.10;
+  target[2] -= 0.06;
+  target[5] += 0.10;
+  ASSERT_EQ(s().request({{"cmd", "move"}, {"pose", target}, {"duration", 1.5}})["ok"], true);
+  constexpr double kKillSpeed = 0.08;  // [m/s] the daemon dies once a leg is commanded this fast
+  const json moving = s().wait_status(
+      [](const json& t) {
+        double fastest = 0;
+        for (const auto& v : t["legs"]["velocity"]) fastest = std::max(fastest, std::abs(v.get<double>()));
+        return fastest > kKillSpeed || t["fault"]["latched"].get<bool>();
+      },
+      seconds(30));
+  ASSERT_FALSE(moving["fault"]["latched"].get<bool>()) << moving["fault"].dump();
+  const auto killed = s().daemon->stop(SIGKILL, seconds(10));
+  ASSERT_TRUE(killed.has_value());
+
+  const std::vector<std::string> stops = stops_at_rest(*s().drives, milliseconds(kConsumerMs));
+  // Drivesim's clock: the ramp runs in 2 ms periods, caught up in steps of up to three periods after a
+  // stall of its thread; the detection fires within a loop step (tolerance as in the case above).
+  constexpr double kPeriods = 8.0;               // [ms] on the stop time
+  constexpr double kDetectionTolerance = 250.0;  // [ms]
+  std::printf("kill -9 mid-move, drives extrapolating (0x2003 %d ms), consumer time-out %d ms, 0x6085 %.2f m/s^2\n"
+              "leg | detection [ms after last heartbeat] | v at heartbeat | v at detection | stop after detection "
+              "(v/a) [ms] | distance after detection (v^2/2a) [mm]\n",
+              kExtrapolationMs, kConsumerMs, ramp);
+  double det_lo = 1e9, det_hi = 0, stop_lo = 1e9, stop_hi = 0, dist_lo = 1e9, dist_hi = 0, fastest = 0;
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    const std::string& l = stops[i];
+    ASSERT_EQ(sim::drivesim_field(l, "lost"), "1") << "leg " << i << ": " << l;
+    ASSERT_EQ(sim::drivesim_field(l, "rest"), "1") << "leg " << i << ": " << l;
+    EXPECT_EQ(number(l, "consumer_ms"), static_cast<double>(kConsumerMs)) << l;
+    EXPECT_EQ(sim::drivesim_field(l, "state"), "fault") << l;
+    const double detection = number(l, "detection_ms");
+    EXPECT_GT(detection, kConsumerMs) << l;
+    EXPECT_LE(detection, kConsumerMs + kDetectionTolerance) << l;
+    // At the detection the leg moves at the speed of its last set-points (the servo, which lagged behind
+    // them while the move accelerated, has caught up with the extrapolation).
+    const double v = std::abs(number(l, "v_detection"));
+    const double stop = number(l, "stop_after_detection_ms"), distance = number(l, "distance_after_detection_mm");
+    EXPECT_NEAR(stop, 1e3 * v / ramp, kPeriods) << l;
+    EXPECT_NEAR(distance, 1e3 * v * v / (2 * ramp), 1e3 * v * kPeriods * 1e-3 + 0.05) << l;
+    std::printf("%zu | %.1f | %+.4f | %+.4f | %.1f (%.1f) | %.3f (%.3f)\n", i, detection, number(l, "v_heartbeat"),
+                number(l, "v_detection"), stop, 1e3 * v / ramp, distance, 1e3 * v * v / (2 * ramp));
+    det_lo = std::min(det_lo, detection);
+    det_hi = std::max(det_hi, detection);
+    stop_lo = std::min(stop_lo, stop);
+    stop_hi = std::max(stop_hi, stop);
+    dist_lo = std::min(dist_lo, distance);
+    dist_hi = std::max(dist_hi, distance);
+    fastest = std::max(fastest, v);
+  }
+  // Mid-move and still moving at the detection: the ramp had something to stop (the fastest leg at its
+  // commanded speed of about the moment of the kill).
+  EXPECT_GT(fastest, 0.5 * kKillSpeed) << "no leg was moving at the detection (commanded at the kill: "
+                                       << moving["legs"]["velocity"].dump() << ")";
+  std::printf("commanded leg velocities at the kill [m/s]: %s\n", moving["legs"]["velocity"].dump().c_str());
+  std::printf("spread over the legs: detection %.1f ms, stop after detection %.1f ms, distance %.3f mm\n",
+              det_hi - det_lo, stop_hi - stop_lo, dist_hi - dist_lo);
+  EXPECT_LE(det_hi - det_lo, 1.0);  // one drivesim process: the six hear the same heartbeat frame
+  s().drives->write_line("status");
+  std::this_thread::sleep_for(milliseconds(500));
+  EXPECT_EQ(s().drives->output().find("operation enabled"), std::string::npos) << s().drives->output();
+}
+
+namespace {
+/// One homing run over vcan0 with incremental encoders: drivesim and the daemon read the same variant
+/// (the legs standing at 1.7625 m, the count at power-on 1000), `home_drives` through the socket. The
+/// reference states are polled while it runs: how many drives home at once, and in which order they end.
+struct HomingCase {
+  int method;
+  const char* sequence;    ///< together | one_at_a_time
+  const char* simulation;  ///< the switch, in the simulation section
+  double home_position;    ///< [m] the switch edge: the legs end just past it
+};
+
+void home_over_vcan(Session& s, const HomingCase& c) {
+  const std::string variant = config_variant(
+      s.dir, "incremental-" + std::to_string(c.method) + ".yaml", "  simulation:",
+      fmt::format("  position_reference:\n"
+                  "    encoder: incremental\n"
+                  "    homing: {{method: {}, switch_speed: 0.05, zero_speed: 0.01, acceleration: 0.2,\n"
+                  "             home_position: {:.2f}, timeout_s: 40, sequence: {}}}\n"
+                  "  simulation:\n"
+                  "    {}\n"
+                  "    power_on_counts: 1000",
+                  c.method, c.home_position, c.sequence, c.simulation));
+  restart_with(s, variant, "drivesim-incremental-" + std::to_string(c.method) + ".out");
+  json st = s.wait_status([](const json& t) { return all_drives(t, "disabled"); }, seconds(20));
   EXPECT_FALSE(st["position_reference"]["referenced"].get<bool>()) << st.dump();
   for (const auto& d : st["drives"]) EXPECT_EQ(d["reference"], "not_homed");
-  const json refused = s().request({{"cmd", "enable"}});
+  const json refused = s.request({{"cmd", "enable"}});
   EXPECT_EQ(refused["error"]["code"], "not_homed") << refused.dump();
 
-  ASSERT_EQ(s().request({{"cmd", "home_drives"}})["ok"], true) << s().daemon->log();
-  st = s().wait_status([](const json& t) { return t["position_reference"]["homing"].get<bool>(); }, seconds(10));
-  st = s().wait_status([](const json& t) { return !t["position_reference"]["homing"].get<bool>(); }, seconds(90));
-  ASSERT_TRUE(st["position_reference"]["referenced"].get<bool>()) << st["drives"].dump() << "\n" << s().daemon->log();
+  ASSERT_EQ(s.request({{"cmd", "home_drives"}})["ok"], true) << s.daemon->log();
+  std::size_t most_homing = 0;
+  std::vector<int> homed_order;
+  const auto deadline = Clock::now() + seconds(90);
+  bool started = false;
+  for (; Clock::now() < deadline; std::this_thread::sleep_for(milliseconds(50))) {
+    st = s.status();
+    std::size_t homing = 0;
+    for (int i = 0; i < static_cast<int>(kLegs); ++i) {
+      const auto state = st["drives"][static_cast<std::size_t>(i)]["reference"];
+      if (state == "homing") ++homing;
+      if (state == "homed" && std::find(homed_order.begin(), homed_order.end(), i) == homed_order.end()) {
+        homed_order.push_back(i);
+      }
+    }
+    most_homing = std::max(most_homing, homing);
+    started = started || st["position_reference"]["homing"].get<bool>();
+    if (started && !st["position_reference"]["homing"].get<bool>()) break;
+  }
+  ASSERT_TRUE(st["position_reference"]["referenced"].get<bool>()) << st["drives"].dump() << "\n" << s.daemon->log();
+  std::string order;
+  for (const int i : homed_order) order += " " + std::to_string(i);
+  std::printf("homing method %d %s: at most %zu drive(s) homing at once, homed in the order%s\n", c.method, c.sequence,
+              most_homing, order.c_str());
+  if (std::string(c.sequence) == "one_at_a_time") {
+    EXPECT_EQ(most_homing, 1u);
+    EXPECT_EQ(homed_order, (std::vector<int>{0, 1, 2, 3, 4, 5}));
+  }
   for (std::size_t i = 0; i < kLegs; ++i) {
     EXPECT_EQ(st["drives"][i]["reference"], "homed");
     // Just past the switch edge (found at 0.01 m/s, stopped at 0.2 m/s^2): the true length, over the bus.
-    EXPECT_NEAR(st["legs"]["actual"][i].get<double>(), 1.80, 0.003) << "leg " << i;
+    EXPECT_NEAR(st["legs"]["actual"][i].get<double>(), c.home_position, 0.003) << "leg " << i;
   }
-  ASSERT_EQ(s().request({{"cmd", "enable"}})["ok"], true) << s().daemon->log();
-  EXPECT_TRUE(all_drives(s().status(), "enabled"));
-  const auto status = s().daemon->stop(SIGTERM, seconds(60));
-  ASSERT_TRUE(status.has_value()) << s().daemon->log();
-  EXPECT_EQ(*status, 0) << s().daemon->log();
-  EXPECT_TRUE(s().drives->stop(SIGTERM, seconds(10)).has_value());
+  ASSERT_EQ(s.request({{"cmd", "enable"}})["ok"], true) << s.daemon->log();
+  EXPECT_TRUE(all_drives(s.status(), "enabled"));
+  const auto status = s.daemon->stop(SIGTERM, seconds(60));
+  ASSERT_TRUE(status.has_value()) << s.daemon->log();
+  EXPECT_EQ(*status, 0) << s.daemon->log();
+  EXPECT_TRUE(s.drives->stop(SIGTERM, seconds(10)).has_value());
+}
+}  // namespace
+
+// Method 19 (the positive home switch's edge), all six together: the switch at 1.80 m, above the legs.
+TEST_F(DaemonOnVcanRecovery, HomeDrivesWithIncrementalEncoders) {
+  home_over_vcan(s(), {19, "together", "home_switch: 1.80", 1.80});
+}
+
+// Method 17 (the negative limit switch's edge), one leg at a time: the switch at 1.72 m, below the legs.
+TEST_F(DaemonOnVcanRecovery, HomeDrivesOneAtATimeOnTheNegativeLimitSwitch) {
+  home_over_vcan(s(), {17, "one_at_a_time", "negative_limit_switch: 1.72", 1.72});
 }
 
 int main(int argc, char** argv) {
