@@ -214,49 +214,75 @@ void Planner::evaluate(double s, Eval& e) const noexcept {
   kin_->path_derivatives(e.p.pose, e.p.d1, e.p.d2, e.T, e.dT, e.ddT);
 }
 
+namespace {
+
+// Smallest and largest value on [0, 1] of the cubic Hermite interpolant with values y0, y1 and
+// derivatives m0, m1 (per unit of u) at the ends.
+void hermite_range(double y0, double m0, double y1, double m1, double& lo, double& hi) noexcept {
+  lo = std::min(y0, y1);
+  hi = std::max(y0, y1);
+  // p'(u) = a u^2 + b u + c
+  const double a = 6 * y0 + 3 * m0 - 6 * y1 + 3 * m1, b = -6 * y0 - 4 * m0 + 6 * y1 - 2 * m1, c = m0;
+  auto consider = [&](double u) {
+    if (!(u > 0 && u < 1)) return;
+    const double u2 = u * u, u3 = u2 * u;
+    const double p = (2 * u3 - 3 * u2 + 1) * y0 + (u3 - 2 * u2 + u) * m0 + (-2 * u3 + 3 * u2) * y1 + (u3 - u2) * m1;
+    lo = std::min(lo, p);
+    hi = std::max(hi, p);
+  };
+  if (std::abs(a) < 1e-15) {
+    if (std::abs(b) > 1e-15) consider(-c / b);
+    return;
+  }
+  const double disc = b * b - 4 * a * c;
+  if (disc < 0) return;
+  const double r = std::sqrt(disc);
+  consider((-b + r) / (2 * a));
+  consider((-b - r) / (2 * a));
+}
+
+}  // namespace
+
 int Planner::first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l,
                                   double margin) const noexcept {
   const LegLimits& lim = kin_->limits();
   const double h = (b - a) / n;  // spacing of the checked points in s
   PathPoint p;
-  LegVector dT, ddT, l_before, ddT_before;
-  bool curvature_before = false;  // ddT_before holds T'' at the point before
-  // T'' at the point of parameter s into `out` (the costly part, only for intervals near a stroke end).
-  auto curvature_at = [&](double s, LegVector& out) {
+  LegVector dT, ddT, l_before, dT_before;
+  bool tangent_before = false;  // dT_before holds T' at the point before
+  // T' at the point of parameter s into `out` (the costly part, only for intervals near a stroke end).
+  auto tangent_at = [&](double s, LegVector& out) {
     PathPoint q;
     LegVector T;
     path.eval(s, q);
-    kin_->path_derivatives(q.pose, q.d1, q.d2, T, dT, out);
+    kin_->path_derivatives(q.pose, q.d1, q.d2, T, out, ddT);
   };
   for (int i = 0; i <= n; ++i) {
     const double s = a + (b - a) * i / n;
     path.eval(s, p);
     kin_->inverse(p.pose, l);
     if (!finite(l) || !kin_->within_stroke(l) || !kin_->within_joint_limits(p.pose)) return i;
-    bool curvature = false;
+    bool tangent = false;
     if (i > 0) {
-      // Between two checked points a leg's length lies within h^2 / 8 max |T''| of the chord between
-      // them (T'' = d2l/ds2, taken as the larger of its values at the two points), so a curved path
-      // can dip past a stroke end between them. Only intervals that come within kSagBand of an end are
-      // judged so: a sag of kSagBand needs |T''| >= 8 kSagBand / h^2 (1700 m at 65 points, 40 m at 9,
-      // 6 m on a stream segment's 4 intervals), beyond the paths the planner builds.
+      // A curved path can take a leg past a stroke end between two checked points. On intervals that
+      // come within kSagBand of an end, each leg's length between the points is taken as the cubic
+      // through their lengths and T' = dl/ds (exact to h^4 / 384 times the largest fourth derivative),
+      // and its extremes must keep the margin too.
       const double low = l.cwiseMin(l_before).minCoeff(), high = l.cwiseMax(l_before).maxCoeff();
       if (low < lim.stroke_min + margin + kSagBand || high > lim.stroke_max - margin - kSagBand) {
-        if (!curvature_before) curvature_at(a + (b - a) * (i - 1) / n, ddT_before);
-        curvature_at(s, ddT);
-        curvature = true;
+        if (!tangent_before) tangent_at(a + (b - a) * (i - 1) / n, dT_before);
+        tangent_at(s, dT);
+        tangent = true;
         for (int j = 0; j < 6; ++j) {
-          const double sag = 0.125 * h * h * std::max(std::abs(ddT[j]), std::abs(ddT_before[j]));
-          if (std::min(l[j], l_before[j]) - sag < lim.stroke_min + margin ||
-              std::max(l[j], l_before[j]) + sag > lim.stroke_max - margin) {
-            return i;
-          }
+          double lo = 0, hi = 0;
+          hermite_range(l_before[j], dT_before[j] * h, l[j], dT[j] * h, lo, hi);
+          if (lo < lim.stroke_min + margin || hi > lim.stroke_max - margin) return i;
         }
       }
     }
     l_before = l;
-    ddT_before = ddT;
-    curvature_before = curvature;
+    dT_before = dT;
+    tangent_before = tangent;
   }
   return -1;
 }
@@ -644,6 +670,7 @@ void Planner::adopt_follow_target() noexcept {
     const Pose home = kin_->geometry().neutral_pose;
     if (adopt_target(home, 0.0, 0, 1.0, kFollowStrokeChecks, kFollowProfileNodes) == Adoption::kAdopted) {
       follow_.via_neutral = true;  // the sample stays pending
+      ++counters_.neutral_detours;
       return;
     }
   }

@@ -86,7 +86,9 @@ struct Totals {
 // exactly (a B-spline lies in the hull of its control points). Follow mode keeps it in one axis
 // (FollowHeaveStaysWithinTheSampleEnvelope: 1e-4 m), but a blend from a moving state towards a target
 // off the current direction bulges sideways along the current velocity: up to 0.084 m on seed 20261213
-// at 10^4 cases. The bound catches a wind-up (0.26 m before the follow braking rule).
+// at 10^4 cases. The bound catches a wind-up (0.26 m before the follow braking rule). A follow stream
+// that detours through the neutral pose (PlannerCounters::neutral_detours: the line to a sample left
+// the stroke) owns the neutral pose's way too.
 constexpr double kEnvelopeTolerance = 0.1;
 constexpr double kEnvelopeAngleRadius = 1.0;  // [m/rad]
 
@@ -201,8 +203,13 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
     // (follow mode: the clipped pose). A stream started while a move runs also owns the move's way.
     Pose lo = start, hi = start;
     double worst_outside = 0;
+    const Pose neutral_pose = rig.kinematics.geometry().neutral_pose;
     auto judge_envelope = [&](const PlannerOutput& row) {
       if (start_moving) return;
+      if (p.counters().neutral_detours > 0) {  // a follow detour through the neutral pose owns its way too
+        lo = lo.cwiseMin(neutral_pose);
+        hi = hi.cwiseMax(neutral_pose);
+      }
       for (int k = 0; k < 6; ++k) {
         const double weight = k < 3 ? 1.0 : kEnvelopeAngleRadius;
         const double e = std::max(weight * (row.pose[k] - hi[k]), weight * (lo[k] - row.pose[k]));

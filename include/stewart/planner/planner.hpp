@@ -185,6 +185,7 @@ struct PlannerCounters {
   /// Cycles on which a target waited for the adoption budget (one full blend check per cycle): the
   /// current path ran on, and the search went on from the next candidate at the next cycle's state.
   std::uint64_t adoption_waits = 0;
+  std::uint64_t neutral_detours = 0;  ///< follow: the line to a sample left the stroke, so via the neutral pose
   std::uint64_t stream_samples = 0;    ///< samples appended to the stream path
   std::uint64_t rejected_samples = 0;  ///< samples refused, every reason (SampleResult other than kAccepted)
   std::uint64_t refused_lag = 0;       ///< of those: kTooFarBehind (path mode fell behind)
@@ -373,10 +374,10 @@ class Planner {
   /// Samples `path` at n + 1 evenly spaced points of [a, b]: the index of the first point outside the
   /// stroke or the joint limits (its leg lengths in `l`), or -1. The one stroke-sampling loop.
   /// Points after the first must also keep `margin` [m] inside both stroke ends, and so must the legs
-  /// between the points (their sag from the chord bounded through T'').
+  /// between the points (a cubic through their lengths and T', near the stroke ends).
   int first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l,
                            double margin = 0.0) const noexcept;
-  static constexpr double kSagBand = 0.05;  // [m] intervals this near a stroke end get the sag bound
+  static constexpr double kSagBand = 0.05;  // [m] intervals this near a stroke end are judged between points
   /// The rig's leg limits with velocity and acceleration times `scale` (MoveRequest::limit_scale).
   LegLimits scaled_limits(double scale) const noexcept;
   /// The limits the current path is planned and guarded with: scaled_limits(limit_scale_).
