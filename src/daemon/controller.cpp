@@ -551,6 +551,7 @@ void Controller::publish(std::int64_t now_ns, const LoopTiming& timing) noexcept
   out_.legs = to_array(command_.position);
   out_.leg_velocities = to_array(plan_.velocities);
   out_.leg_accelerations = to_array(plan_.accelerations);
+  out_.leg_jerks = to_array(plan_.jerks);
   out_.actual = to_array(feedback_.position);
   out_.drives = feedback_.state;
   out_.error_codes = feedback_.error_code;
@@ -571,6 +572,7 @@ void Controller::publish(std::int64_t now_ns, const LoopTiming& timing) noexcept
   out_.level = plan_.level;
   out_.velocity_ratio = plan_.velocity_ratio;
   out_.acceleration_ratio = plan_.acceleration_ratio;
+  out_.jerk_ratio = plan_.jerk_ratio;
   out_.planner_counters = plan_.counters;
   out_.stream_mode = plan_.stream_mode;
   out_.lag_time = plan_.lag_time;
@@ -604,7 +606,8 @@ void Controller::publish(std::int64_t now_ns, const LoopTiming& timing) noexcept
     r.pose = out_.pose;
     r.legs = out_.legs;
     r.velocities = out_.leg_velocities;
-    r.accelerations = to_array(plan_.accelerations);
+    r.accelerations = out_.leg_accelerations;
+    r.jerks = out_.leg_jerks;
     r.actual = out_.actual;
     recorder_.push(r);
   }

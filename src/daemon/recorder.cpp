@@ -33,7 +33,7 @@ void Recorder::start(const std::string& path) {
   std::fputs("t,power,planner_status,fault,level,s,sdot,sddot,lambda_v,kappa,v_bound,a_minus,a_plus,"
              "x,y,z,roll,pitch,yaw",
              file);
-  for (const char* group : {"l", "ldot", "lddot", "actual"}) {
+  for (const char* group : {"l", "ldot", "lddot", "ldddot", "actual"}) {
     for (std::size_t i = 0; i < kLegs; ++i) std::fprintf(file, ",%s%zu", group, i);
   }
   std::fputc('\n', file);
@@ -80,7 +80,7 @@ void Recorder::write_locked(const RecordSample& r) {
                r.fault ? 1 : 0, r.level, r.s, r.sdot, r.sddot, r.lambda_v, r.kappa, r.v_bound, r.a_minus, r.a_plus);
   // The commanded lengths exactly (17 digits): their finite differences over 2 ms are the ones the drives
   // get; 9 digits would round a ~2 m length to 1e-9 m, 1e-3 m/s^2 in a second difference.
-  for (const auto* group : {&r.pose, &r.velocities, &r.accelerations, &r.actual}) {
+  for (const auto* group : {&r.pose, &r.velocities, &r.accelerations, &r.jerks, &r.actual}) {
     if (group == &r.velocities) {
       for (double v : r.legs) std::fprintf(file_, ",%.17g", v);
     }

@@ -31,6 +31,8 @@ struct RecordSample {
   std::array<double, kLegs> velocities{};  ///< (l_k - l_k-1) / Ts of the commanded lengths [m/s]
   std::array<double, kLegs>
       accelerations{};                 ///< (l_k+1 - 2 l_k + l_k-1) / Ts^2 of the commanded lengths [m/s^2]
+  std::array<double, kLegs>
+      jerks{};  ///< (l_k+1 - 3 l_k + 3 l_k-1 - l_k-2) / Ts^3 of the commanded lengths [m/s^3]
   std::array<double, kLegs> actual{};  ///< drive feedback [m]
 };
 

@@ -68,9 +68,9 @@ json telemetry_json(const Telemetry& t) {
       {"target", {{"id", t.target_id}, {"pose", t.target}, {"reached", t.target_reached}}},
       {"path", {{"s", t.s}, {"sdot", t.sdot}, {"lambda_v", t.lambda_v}, {"kappa", t.kappa},
                 {"level", to_string(t.level)}, {"velocity_ratio", t.velocity_ratio},
-                {"acceleration_ratio", t.acceleration_ratio}}},
+                {"acceleration_ratio", t.acceleration_ratio}, {"jerk_ratio", t.jerk_ratio}}},
       {"legs", {{"commanded", t.legs}, {"velocity", t.leg_velocities}, {"acceleration", t.leg_accelerations},
-                {"actual", t.actual}}},
+                {"jerk", t.leg_jerks}, {"actual", t.actual}}},
       {"drives", drives},
       {"stale_cycles", t.stale_cycles},
       {"position_reference", {{"referenced", t.referenced}, {"homing", t.homing}}},
@@ -142,7 +142,9 @@ json Service::status(const protocol::Request& request) const {
   const auto& limits = ctx_.config->rig.geometry.limits;
   response["status"]["limits"] = {{"stroke", {limits.stroke_min, limits.stroke_max}},
                                   {"velocity", limits.velocity},
-                                  {"acceleration", limits.acceleration}};
+                                  {"acceleration", limits.acceleration},
+                                  // null: no jerk limit (infinite)
+                                  {"jerk", std::isfinite(limits.jerk) ? json(limits.jerk) : json(nullptr)}};
   Pose pose;
   for (int i = 0; i < 6; ++i) pose[i] = t.pose[static_cast<std::size_t>(i)];
   const AxisVector relative = frame_.relative_from_absolute(pose);

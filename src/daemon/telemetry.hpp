@@ -103,6 +103,8 @@ struct Telemetry {
   Array6 legs{};            ///< commanded leg lengths [m]
   Array6 leg_velocities{};     ///< commanded: finite differences of the commanded lengths [m/s]
   Array6 leg_accelerations{};  ///< commanded [m/s^2]
+  /// Commanded: the third difference of the commanded lengths [m/s^3], not the planner's model
+  Array6 leg_jerks{};
   Array6 actual{};          ///< actual leg lengths [m]
   std::array<hal::DriveState, kLegs> drives{};
   std::array<std::uint16_t, kLegs> error_codes{};
@@ -119,6 +121,7 @@ struct Telemetry {
   bool homing = false;                                 ///< home-drives runs
 
   double s = 0, sdot = 0, lambda_v = 1, kappa = 0, velocity_ratio = 0, acceleration_ratio = 0;
+  double jerk_ratio = 0;  ///< max |leg_jerks| / jerk limit; 0 without a jerk limit
   WorkspaceLevel level = WorkspaceLevel::kOutside;
   std::uint64_t target_id = 0;          ///< id of the current move (0: none)
   Array6 target{};                      ///< its target pose

@@ -59,3 +59,13 @@ add_test(NAME test_monitor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_monitor
 # cannot hold the 500 Hz loop through that on a 2-core machine (250 overruns in a row latch the overrun
 # fault), so the sanitizer stage leaves them out (label no_sanitizer); the release stage runs them.
 set_tests_properties(test_monitor PROPERTIES LABELS "daemon;no_sanitizer" TIMEOUT 300 RUN_SERIAL TRUE)
+
+# The recorder's derivative columns against the finite differences of its recorded lengths, on the real
+# stewartd.
+add_executable(test_recorder test_recorder.cpp daemon_process.cpp)
+target_link_libraries(test_recorder PRIVATE stewart::protocol GTest::gtest_main stewart::warnings)
+target_compile_definitions(test_recorder PRIVATE STEWARTD_BINARY="$<TARGET_FILE:stewartd>"
+  STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_recorder stewartd)
+add_test(NAME test_recorder COMMAND test_recorder)
+set_tests_properties(test_recorder PROPERTIES LABELS "daemon" TIMEOUT 300 RUN_SERIAL TRUE)

@@ -3,7 +3,10 @@
 # SPDX-License-Identifier: Apache-2.0
 """Plots a stewartd recording (record start/stop CSV) and prints a summary.
 
-usage: plot_run.py RUN.csv OUT.png [--velocity-limit 0.2] [--acceleration-limit 0.6]
+usage: plot_run.py RUN.csv OUT.png [--velocity-limit 0.2] [--acceleration-limit 0.6] [--jerk-limit J]
+
+The jerk panel is the commanded jerk (ldddot, the third difference of the commanded lengths); with
+--jerk-limit it is drawn against that limit, without it (the second-order planner) it is shown alone.
 """
 import argparse
 import csv
@@ -22,6 +25,7 @@ def main():
     ap.add_argument("png")
     ap.add_argument("--velocity-limit", type=float, default=0.2)
     ap.add_argument("--acceleration-limit", type=float, default=0.6)
+    ap.add_argument("--jerk-limit", type=float, default=None, help="m/s^3; none: no jerk limit")
     args = ap.parse_args()
 
     with open(args.csv, newline="") as f:
@@ -33,10 +37,11 @@ def main():
     legs = np.stack([col[f"l{i}"] for i in range(6)], axis=1)
     ldot = np.stack([col[f"ldot{i}"] for i in range(6)], axis=1)
     lddot = np.stack([col[f"lddot{i}"] for i in range(6)], axis=1)
+    ldddot = np.stack([col[f"ldddot{i}"] for i in range(6)], axis=1)
     actual = np.stack([col[f"actual{i}"] for i in range(6)], axis=1)
     enabled = col["power"] == 2
 
-    fig, ax = plt.subplots(5, 1, figsize=(11, 13), sharex=True)
+    fig, ax = plt.subplots(6, 1, figsize=(11, 15.5), sharex=True)
     for i, name in enumerate(["x", "y", "z"]):
         ax[0].plot(t, col[name] - (col[name][0] if name == "z" else 0), label=f"{name}" + (" - z0" if name == "z" else ""))
     for name in ["roll", "pitch", "yaw"]:
@@ -67,7 +72,14 @@ def main():
     ax[4].axhline(args.acceleration_limit, color="k", ls=":")
     ax[4].axhline(-args.acceleration_limit, color="k", ls=":")
     ax[4].set_ylabel("leg acceleration [m/s^2]")
-    ax[4].set_xlabel("t [s]")
+    for i in range(6):
+        ax[5].plot(t, ldddot[:, i])
+    if args.jerk_limit is not None:
+        ax[5].axhline(args.jerk_limit, color="k", ls=":")
+        ax[5].axhline(-args.jerk_limit, color="k", ls=":")
+        ax[5].set_ylim(-3 * args.jerk_limit, 3 * args.jerk_limit)  # spikes beyond are cut, the summary has them
+    ax[5].set_ylabel("leg jerk [m/s^3]")
+    ax[5].set_xlabel("t [s]")
     fig.tight_layout()
     fig.savefig(args.png, dpi=90)
 
@@ -76,6 +88,11 @@ def main():
     print(f"plot            {args.png}")
     print(f"max |ldot|      {np.max(np.abs(ldot)):.4f} m/s ({np.max(np.abs(ldot)) / args.velocity_limit * 100:.1f} % of the limit)")
     print(f"max |lddot|     {np.max(np.abs(lddot)):.4f} m/s^2 ({np.max(np.abs(lddot)) / args.acceleration_limit * 100:.1f} % of the limit)")
+    worst_jerk = np.max(np.abs(ldddot))
+    if args.jerk_limit is not None:
+        print(f"max |ldddot|    {worst_jerk:.1f} m/s^3 ({worst_jerk / args.jerk_limit * 100:.1f} % of the limit)")
+    else:
+        print(f"max |ldddot|    {worst_jerk:.1f} m/s^3 (no jerk limit)")
     if tracking.size:
         print(f"tracking error  max {np.max(tracking) * 1e3:.3f} mm, mean {np.mean(tracking) * 1e3:.3f} mm (|actual - commanded|, enabled rows)")
     print(f"stroke used     {np.min(legs):.4f} .. {np.max(legs):.4f} m")

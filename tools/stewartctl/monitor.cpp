@@ -159,26 +159,27 @@ std::vector<std::string> render_monitor(const json& st, const MonitorRates& rate
   }
   lines.emplace_back();
 
-  // Legs against the stroke, with their velocity and acceleration use.
+  // Legs against the stroke, with their velocity and acceleration use and the commanded jerk [m/s^3].
   const double lo = element(st, {"limits", "stroke"}, 0), hi = element(st, {"limits", "stroke"}, 1);
   const double vmax = num(st, {"limits", "velocity"}, std::nan("")),
                amax = num(st, {"limits", "acceleration"}, std::nan(""));
   lines.push_back(fmt::format("LEGS     stroke {:.3f} .. {:.3f} m   limits {:.3f} m/s, {:.3f} m/s^2", lo, hi,
                               vmax, amax));
-  const int stroke_cells = std::clamp(width - 68, 10, 40);
+  const int stroke_cells = std::clamp(width - 82, 10, 40);
   for (std::size_t i = 0; i < 6; ++i) {
     const double l = element(st, {"legs", "commanded"}, i);
     const double v = element(st, {"legs", "velocity"}, i);
     const double a = element(st, {"legs", "acceleration"}, i);
+    const double j = element(st, {"legs", "jerk"}, i);
     const double v_use = std::abs(v) / vmax, a_use = std::abs(a) / amax;
     std::string drive = "-";
     if (st.contains("drives") && st["drives"].is_array() && i < st["drives"].size()) {
       drive = st["drives"][i].value("state", "-");
     }
-    lines.push_back(fmt::format(" leg {}  {:<10} {} {:.4f} m  v {} {:3.0f}%  a {} {:3.0f}%", i + 1, drive,
-                                position_bar((l - lo) / (hi - lo), stroke_cells), l, use_bar(v_use, 10),
+    lines.push_back(fmt::format(" leg {}  {:<10} {} {:.4f} m  v {} {:3.0f}%  a {} {:3.0f}%  j {:7.1f}", i + 1,
+                                drive, position_bar((l - lo) / (hi - lo), stroke_cells), l, use_bar(v_use, 10),
                                 std::isfinite(v_use) ? v_use * 100 : 0.0, use_bar(a_use, 10),
-                                std::isfinite(a_use) ? a_use * 100 : 0.0));
+                                std::isfinite(a_use) ? a_use * 100 : 0.0, std::isfinite(j) ? j : 0.0));
   }
   lines.emplace_back();
 
