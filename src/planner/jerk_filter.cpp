@@ -148,8 +148,10 @@ JerkFilterOutput JerkFilter::step(const JerkFilterState& x, const JerkFilterInpu
         } else if (a >= in.a_plus - kTolA) {
           j = 0;  // hold a_plus until the curve to v_max
           t = in.a_plus > 0 ? (v_max - speed_after_ramp_down(v, in.a_plus, jd)) / in.a_plus : left;
-        } else if (a < 0) {
-          j = ju, t = std::min(-a / ju, (in.a_plus - a) / ju);  // back to zero acceleration first
+        } else if (a < -kTolA) {
+          // Back to zero acceleration first. (Not for round-off: a rise of -a / ju that rounds to no
+          // time at all would use up the period's arcs and leave the speed coasting.)
+          j = ju, t = std::min(-a / ju, (in.a_plus - a) / ju);
         } else {
           // Rise until a_plus or until the curve v + a^2 / (2 jd) = v_max, whichever comes first.
           const double c2 = ju / 2.0 + ju * ju / (2.0 * jd), c1 = a + a * ju / jd;

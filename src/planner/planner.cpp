@@ -779,17 +779,28 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
   const double sdot = state_.sdot;
   JerkBounds jb = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, sdot, sddot_, j_limit);
   if (!jb.feasible()) return jb;
-  JerkBounds over = jb;
-  const double v_top = std::min(v_high, speed_after_ramp_down(sdot, sddot_, std::max(-jb.j_minus, 1e-9)));
-  for (const double v : {sdot, std::max(sdot, v_top)}) {
-    for (const double a : {sddot_, 0.0, b.a_minus, b.a_plus}) {
-      const JerkBounds at = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, v, a, j_limit);
-      over.j_minus = std::max(over.j_minus, at.j_minus);
-      over.j_plus = std::min(over.j_plus, at.j_plus);
+  // The speed a ramp-down of the current s'' reaches depends on the fall rate the stop plans with (the
+  // braking margin of the bounds over the range), and the range on that speed: a few fixed-point
+  // steps, each raising the top speed (a lower rate, a higher speed), from the current bounds' rate.
+  const double margin = config_.braking_margin;
+  JerkBounds result = jb;
+  double fall_rate = -jb.j_minus;
+  for (int pass = 0; pass < kJerkRangePasses; ++pass) {
+    const double v_top = std::min(v_high, speed_after_ramp_down(sdot, sddot_, std::max(fall_rate, 1e-9)));
+    JerkBounds over = jb;
+    for (const double v : {sdot, std::max(sdot, v_top)}) {
+      for (const double a : {sddot_, 0.0, b.a_minus, b.a_plus}) {
+        const JerkBounds at = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, v, a, j_limit);
+        over.j_minus = std::max(over.j_minus, at.j_minus);
+        over.j_plus = std::min(over.j_plus, at.j_plus);
+      }
     }
+    // (empty over the whole range, e.g. where a- and a+ are wide apart at speed: the last usable one)
+    if (!(over.j_minus < 0.0 && over.j_plus > 0.0)) break;
+    result = over;
+    fall_rate = -margin * over.j_minus;
   }
-  // (empty over the whole range, e.g. where a- and a+ are wide apart at speed: the current bounds)
-  return over.j_minus < 0.0 && over.j_plus > 0.0 ? over : jb;
+  return result;
 }
 
 void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept {

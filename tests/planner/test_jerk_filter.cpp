@@ -188,6 +188,25 @@ TEST(JerkFilter, RestToRestOneMetre) {
   EXPECT_FALSE(r.flagged);
 }
 
+// A state the planner reached at the end of a move (property chains, seed 20261213 case 1719): a
+// creeping speed and a negative acceleration of round-off size (a denormal). The rise back to zero
+// acceleration would take no time at all; the filter must still arrive, not coast at 4e-11 for ever.
+TEST(JerkFilter, RoundOffAccelerationNearTheTargetStillArrives) {
+  const JerkFilter f(kTs, JerkFilterOptions{.braking_margin = 0.85});
+  JerkFilterState x{0.999999922, 4.36478e-11, -7.90505e-323};
+  int k = 0;
+  for (; k < 10 && !(x.s == 1.0 && x.sdot == 0.0 && x.sddot == 0.0); ++k) {
+    const JerkFilterOutput out = f.step(
+        x, {.o = 1.0, .s_end = 1.0, .v_max = 2.48, .a_minus = -7.52, .a_plus = 7.52, .j_minus = -496, .j_plus = 496});
+    EXPECT_LE(out.next.s, 1.0);
+    EXPECT_FALSE(out.past_end || out.speed_floor) << "step " << k;
+    x = out.next;
+  }
+  EXPECT_EQ(x.s, 1.0) << "did not arrive in 10 steps (speed " << x.sdot << ")";
+  EXPECT_EQ(x.sdot, 0.0);
+  EXPECT_EQ(x.sddot, 0.0);
+}
+
 // Rest-to-rest on random (v, a, j, d): arrival within one sample of the closed-form minimum time, no
 // overshoot, limits on every sample by finite differences, at rest with zero acceleration.
 TEST(JerkFilter, RandomRestToRestWithinOneSampleOfTheDoubleS) {

@@ -357,6 +357,9 @@ class Planner {
   /// Jerk limit: the filter's speed cap and acceleration bounds are this share of the planner's (the
   /// bounds move with s and sdot within a period; at the bound exactly the guard would trim every cycle).
   static constexpr double kJerkModeShare = 0.99;
+  /// Jerk limit: fixed-point passes of the speed range the planning jerk bounds are taken over (the top
+  /// speed depends on the fall rate, the rate on the range).
+  static constexpr int kJerkRangePasses = 3;
   /// Jerk limit: a guard correction up to this fraction of the filter's step keeps the filter's state;
   /// a larger one re-estimates sdot and sddot from the commanded steps.
   static constexpr double kSmallCorrection = 1e-3;
