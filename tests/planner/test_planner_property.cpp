@@ -42,6 +42,7 @@ struct Totals {
   std::uint64_t cases = 0, cycles = 0, flagged = 0, flagged_over = 0, refused = 0, dropped = 0, clipped = 0;
   std::uint64_t retargets = 0, arrivals = 0, length_guarded = 0;
   std::uint64_t deferred = 0, flagged_jerk_over = 0;
+  std::uint64_t failed = 0;  // cases that broke the invariant (each reported as it fails)
   double worst_v = 0, worst_a = 0, worst_flagged_a = 0, worst_j = -1;
   double worst_outside = -1;  // streams: worst excess over the envelope of the poses asked for [m]
   void add(const test::MotionStats& m, const PlannerCounters& k) {
@@ -64,13 +65,13 @@ struct Totals {
     std::printf(
         "%s: %llu cases, %llu cycles, worst |v|/limit %.6f, worst unflagged |a|/limit %.6f, %llu flagged "
         "infeasible (%llu above the limit, worst %.3f), %llu length-guarded cycles, %llu retargets, "
-        "%llu arrivals, samples: %llu refused, %llu dropped, %llu clipped\n",
+        "%llu arrivals, samples: %llu refused, %llu dropped, %llu clipped; %llu failed cases\n",
         what, static_cast<unsigned long long>(cases), static_cast<unsigned long long>(cycles), worst_v,
         worst_a, static_cast<unsigned long long>(flagged), static_cast<unsigned long long>(flagged_over),
         worst_flagged_a, static_cast<unsigned long long>(length_guarded),
         static_cast<unsigned long long>(retargets), static_cast<unsigned long long>(arrivals),
         static_cast<unsigned long long>(refused), static_cast<unsigned long long>(dropped),
-        static_cast<unsigned long long>(clipped));
+        static_cast<unsigned long long>(clipped), static_cast<unsigned long long>(failed));
     if (worst_j >= 0)
       std::printf("%s with a jerk limit: worst unflagged |j|/limit %.6f, %llu flagged rows above it, %llu retargets "
                   "stopped first (all chains)\n",
@@ -90,6 +91,9 @@ struct Totals {
 // that detours through the neutral pose (PlannerCounters::neutral_detours: the line to a sample left
 // the stroke) owns the neutral pose's way too.
 constexpr double kEnvelopeTolerance = 0.1;
+// A failing case is reported and the run goes on (so that a full-count run lists its failures), up to
+// this many failed cases.
+constexpr std::uint64_t kMaxFailedCases = 20;
 constexpr double kEnvelopeAngleRadius = 1.0;  // [m/rad]
 
 // Cases to run: all, or only PLANNER_CASE.
@@ -282,10 +286,11 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
       why = "the commanded pose left the envelope of the poses asked for by " + std::to_string(worst_outside);
     }
     tot.worst_outside = std::max(tot.worst_outside, worst_outside);
-    ASSERT_EQ(why, "") << "seed " << args.seed << " case " << c << ": " << to_string(mode) << " stream, "
+    EXPECT_EQ(why, "") << "seed " << args.seed << " case " << c << ": " << to_string(mode) << " stream, "
                        << rate << " Hz, " << factor << "x, " << seconds << " s, jitter " << jitter
                        << " s, ending " << ending << (start_moving ? ", started while moving" : "");
     ++tot.cases;
+    if (!why.empty() && ++tot.failed >= kMaxFailedCases) break;
     tot.add(check.stats(), p.counters());
     if (std::getenv("PLANNER_TRACE") != nullptr && check.stats().flagged > 0) {
       std::printf("case %llu: %s %.0f Hz %.2fx ending %d%s: %llu flagged, worst %.3f\n",
@@ -365,10 +370,11 @@ TEST(PlannerProperty, RandomMoveChainsStayWithinTheLimits) {
     }
     if (why.empty() && out.status != Status::kFinished && out.status != Status::kIdle)
       why = "ended " + std::string(to_string(out.status));
-    ASSERT_EQ(why, "") << "seed " << args.seed << " case " << c << ": chain of " << targets
+    EXPECT_EQ(why, "") << "seed " << args.seed << " case " << c << ": chain of " << targets
                        << (rapid ? " rapid" : "") << " targets"
                        << (jerk > 0 ? ", jerk limit " + std::to_string(jerk) + " m/s^3" : std::string());
     ++tot.cases;
+    if (!why.empty() && ++tot.failed >= kMaxFailedCases) break;
     if (out.status == Status::kFinished) ++tot.arrivals;
     tot.add(check.stats(), p.counters());
     if (jerk > 0) tot.add_jerk(check.stats());
