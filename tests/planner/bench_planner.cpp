@@ -128,7 +128,8 @@ void step_distribution(benchmark::State& state, S& sc) {
   Status worst_status = Status::kIdle;
   bool worst_flags = false;
   // The cycle with the largest thread CPU as run: its index, own cost and wall time (a thread-CPU
-  // figure above the wall time is the clock's, not work done), and how many cycles show that.
+  // figure above the wall time is the clock's, not work done), and how many cycles show that by more
+  // than 10 us.
   double worst_cpu = 0, worst_cpu_own = 0, worst_cpu_wall = 0;
   int worst_cpu_k = 0, cpu_above_wall = 0;
   Planner scratch = sc.planner;
@@ -157,7 +158,7 @@ void step_distribution(benchmark::State& state, S& sc) {
         worst_own = own[k], worst_k = k, worst_status = sc.out.status, worst_flags = sc.out.infeasible;
       us[k] = std::chrono::duration<double, std::micro>(t1 - t0).count();
       run[k] = std::min(us[k], cpu[k]);
-      if (cpu[k] > us[k] + 1.0) ++cpu_above_wall;
+      if (cpu[k] > us[k] + 10.0) ++cpu_above_wall;  // (the thread-CPU clock's own read costs about 1 us)
       if (cpu[k] > worst_cpu) worst_cpu = cpu[k], worst_cpu_k = k, worst_cpu_own = own[k], worst_cpu_wall = us[k];
     }
     benchmark::DoNotOptimize(sc.out.lengths);
