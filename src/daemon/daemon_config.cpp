@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -86,7 +87,13 @@ DeploymentConfig load_deployment_config(const std::string& path, const std::stri
   return load_deployment_config(ConfigNode::load_file(path), socket_override);
 }
 
-DeploymentConfig load_deployment_config(const ConfigNode& root, const std::string& socket_override) {
+RigFile load_rig_file(const ConfigNode& rig_node, const std::string& path) {
+  const ConfigNode rig_root = rig_node.load_named_file(path);
+  return {load_rig_config(rig_root), planner::load_planner_config(rig_root)};
+}
+
+DeploymentConfig load_deployment_config(const ConfigNode& root, const std::string& socket_override,
+                                        const RigFileLoader& load_rig) {
   const std::string& path = root.file();
   root.expect_only({"rig", "hal", "canopen", "supervision", "daemon", "inputs", "motion"});
   DeploymentConfig config;
@@ -96,9 +103,9 @@ DeploymentConfig load_deployment_config(const ConfigNode& root, const std::strin
   std::filesystem::path rig = rig_node.as_string();
   if (rig.is_relative()) rig = std::filesystem::path(path).parent_path() / rig;
   config.rig_file = rig.lexically_normal().string();
-  const ConfigNode rig_root = rig_node.load_named_file(config.rig_file);
-  config.rig = load_rig_config(rig_root);
-  config.planner = planner::load_planner_config(rig_root);
+  RigFile rig_file = load_rig(rig_node, config.rig_file);
+  config.rig = std::move(rig_file.rig);
+  config.planner = std::move(rig_file.planner);
   config.motion = load_motion_settings(root.find("motion"), config.rig);
 
   const ConfigNode hal = root.at("hal");

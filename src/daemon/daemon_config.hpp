@@ -26,6 +26,7 @@
 //     udp: {...}                    # stewart/inputs/udp_input_config.hpp; off by default
 //   motion: {...}                   # frames, park pose, input loss (daemon/motion_config.hpp)
 
+#include <functional>
 #include <string>
 
 #include "daemon/command_server.hpp"
@@ -67,11 +68,23 @@ struct DeploymentConfig {
   MotionSettings motion;
 };
 
+/// What a deployment config takes from the rig file it names.
+struct RigFile {
+  RigConfig rig;
+  planner::PlannerConfig planner;
+};
+/// Reads and validates the rig file at `path` (resolved from `rig_node`, whose location file errors
+/// about the path name). Throws ConfigError.
+RigFile load_rig_file(const ConfigNode& rig_node, const std::string& path);
+using RigFileLoader = std::function<RigFile(const ConfigNode& rig_node, const std::string& path)>;
+
 /// Loads and validates a deployment config and the rig file it names. Throws ConfigError.
 /// `socket_override` (non-empty) replaces daemon.socket (the command line's --socket).
 DeploymentConfig load_deployment_config(const std::string& path, const std::string& socket_override = {});
 /// The same from an already parsed root (its file() names the config; a relative rig path is resolved
-/// against that file's directory). Used by the config fuzzer.
-DeploymentConfig load_deployment_config(const ConfigNode& root, const std::string& socket_override = {});
+/// against that file's directory). `load_rig` reads the rig file; the config fuzzer passes one that
+/// keeps the rig files it has loaded, since they do not change between its inputs.
+DeploymentConfig load_deployment_config(const ConfigNode& root, const std::string& socket_override = {},
+                                        const RigFileLoader& load_rig = load_rig_file);
 
 }  // namespace stewart::daemon

@@ -47,6 +47,10 @@ foreach(name fuzz_request_parser fuzz_config_loader fuzz_udp_decoders fuzz_canop
     ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(${name} PRIVATE ${fuzz_libs} ${${name}_libs})
   target_compile_definitions(${name} PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(name STREQUAL "fuzz_canopen_master")
+    target_compile_options(${name} PRIVATE
+      -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/fixture_coverage.ignorelist)
+  endif()
   add_dependencies(fuzz_targets ${name})
   string(REPLACE "fuzz_" "" corpus ${name})
   # libFuzzer adds new inputs to the first directory: give it a scratch one, read the stored corpus second.
