@@ -32,13 +32,14 @@ canopen:
     - {node_id: 4}
     - {node_id: 5}
     - {node_id: 6}
-  simulation:
-    natural_frequency: 60         # [rad/s]
-    damping: 1.0
-    max_velocity: 0.25            # [m/s], a little above the planner's 0.2
-    max_acceleration: 1.0         # [m/s^2], above the planner's 0.6
-    following_error_limit: 0.02   # [m]
-    initial_length: 1.7625        # [m] mid-stroke: the platform starts near its neutral pose
+
+simulation:                       # the simulated drives (hal/virtual/simulation_config.hpp)
+  natural_frequency: 60           # [rad/s]
+  damping: 1.0
+  max_velocity: 0.25              # [m/s], a little above the planner's 0.2
+  max_acceleration: 1.0           # [m/s^2], above the planner's 0.6
+  following_error_limit: 0.02     # [m]
+  initial_length: 1.7625          # [m] mid-stroke: the platform starts near its neutral pose
 
 supervision:                      # hal/supervision_config.hpp; stroke and velocity from the rig file
   following_error_limit_mm: 10    # the simulated servo lags 2*zeta*v/omega = 6.7 mm at 0.2 m/s

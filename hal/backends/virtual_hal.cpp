@@ -8,7 +8,8 @@
 
 namespace stewart::hal {
 
-VirtualHal::VirtualHal(const canopen::CanopenConfig& config) : MasterHal("virtual") {
+VirtualHal::VirtualHal(const canopen::CanopenConfig& config, const sim::SimulationConfig& simulation)
+    : MasterHal("virtual") {
   can::CanBus* master_bus = nullptr;
   can::CanBus* drive_bus = nullptr;
   if (can::SocketCanBus::probe(config.interface).empty()) {
@@ -24,7 +25,7 @@ VirtualHal::VirtualHal(const canopen::CanopenConfig& config) : MasterHal("virtua
     drive_bus = &virtual_bus_->add_endpoint("drives");
     name_ = "virtual:in-process";
   }
-  drives_ = std::make_unique<sim::SimulatedDriveSet>(*drive_bus, config);
+  drives_ = std::make_unique<sim::SimulatedDriveSet>(*drive_bus, config, simulation);
   canopen::MasterHooks hooks;
   if (!threaded_) {
     // Set-up never blocks on the in-process bus: while the master waits, the drives answer here.

@@ -15,13 +15,15 @@
 #include "hal/can/virtual_bus.hpp"
 #include "hal/fault_injection.hpp"
 #include "hal/virtual/simulated_drive_set.hpp"
+#include "hal/virtual/simulation_config.hpp"
 
 namespace stewart::hal {
 
 class VirtualHal final : public MasterHal, public FaultInjection {
  public:
-  /// Set-up (allocates, may throw).
-  explicit VirtualHal(const canopen::CanopenConfig& config);
+  /// Set-up (allocates, may throw). `config` is the bus and the drives' node ids and units (the same
+  /// section a real bus uses), `simulation` how the simulated drives behave.
+  VirtualHal(const canopen::CanopenConfig& config, const sim::SimulationConfig& simulation);
   ~VirtualHal() override;
 
   Result configure() override;

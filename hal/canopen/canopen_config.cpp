@@ -72,15 +72,6 @@ bool interpolation_period(std::uint32_t cycle_us, InterpolationPeriod& out) noex
   return false;
 }
 
-namespace {
-int int_in(const ConfigNode& node, const std::string& key, int lo, int hi, int fallback) {
-  const int v = node.get_int(key, fallback);
-  if (v < lo || v > hi)
-    throw node.error_at(key, fmt::format("value {} outside the allowed range [{}, {}]", v, lo, hi));
-  return v;
-}
-
-/// An integer scalar in [lo, hi], decimal or 0x hex (as CANopen indices and codes are written).
 std::int64_t integer_of(const ConfigNode& node, std::int64_t lo, std::int64_t hi) {
   const std::string text = node.as_string();
   std::size_t used = 0;
@@ -99,6 +90,14 @@ std::int64_t integer_of(const ConfigNode& node, std::int64_t lo, std::int64_t hi
 
 std::uint32_t u32_of(const ConfigNode& node) {
   return static_cast<std::uint32_t>(integer_of(node, 0, 0xFFFFFFFFll));
+}
+
+namespace {
+int int_in(const ConfigNode& node, const std::string& key, int lo, int hi, int fallback) {
+  const int v = node.get_int(key, fallback);
+  if (v < lo || v > hi)
+    throw node.error_at(key, fmt::format("value {} outside the allowed range [{}, {}]", v, lo, hi));
+  return v;
 }
 
 /// The value whose name is the node's text; the error lists every allowed name.
@@ -259,6 +258,10 @@ DriveUnits parse_units(const ConfigNode& node, const DriveUnits& fallback) {
 
 CanopenConfig parse_canopen_config(const ConfigNode& section) {
   if (!section.is_map()) throw section.error("expected a map (the canopen section)");
+  if (section.has("simulation")) {
+    throw section.error_at("simulation", "the simulated drives have a top-level `simulation:` section of their own "
+                                         "(hal/virtual/simulation_config.hpp): move it there, out of canopen");
+  }
   section.expect_only({"interface",
                        "bitrate",
                        "cycle_us",
@@ -279,8 +282,7 @@ CanopenConfig parse_canopen_config(const ConfigNode& section) {
                        "position_reference",
                        "identity",
                        "sdo",
-                       "drives",
-                       "simulation"});
+                       "drives"});
   CanopenConfig c;
   c.interface = section.get_string("interface", c.interface);
   if (c.interface.empty()) throw section.error_at("interface", "must not be empty");
@@ -380,28 +382,6 @@ CanopenConfig parse_canopen_config(const ConfigNode& section) {
         }
       }
     }
-  }
-
-  if (auto sim = section.find("simulation")) {
-    if (!sim->is_map()) throw sim->error("expected a map");
-    sim->expect_only({"natural_frequency", "damping", "max_velocity", "max_acceleration",
-                      "following_error_limit", "initial_length", "vendor_id", "product_code", "revision",
-                      "home_switch", "negative_limit_switch", "index_phase", "power_on_counts"});
-    auto& s = c.simulation;
-    s.servo.natural_frequency = sim->get_positive("natural_frequency", s.servo.natural_frequency);
-    s.servo.damping = sim->get_positive("damping", s.servo.damping);
-    s.servo.max_velocity = sim->get_positive("max_velocity", s.servo.max_velocity);
-    s.servo.max_acceleration = sim->get_positive("max_acceleration", s.servo.max_acceleration);
-    s.following_error_limit = sim->get_positive("following_error_limit", s.following_error_limit);
-    if (sim->has("initial_length")) s.initial_length = sim->get_double("initial_length");
-    if (auto v = sim->find("vendor_id")) s.vendor_id = u32_of(*v);
-    if (auto v = sim->find("product_code")) s.product_code = u32_of(*v);
-    if (auto v = sim->find("revision")) s.revision = u32_of(*v);
-    s.home_switch = sim->get_double("home_switch", s.home_switch);
-    s.negative_limit_switch = sim->get_double("negative_limit_switch", s.negative_limit_switch);
-    s.index_phase = sim->get_double("index_phase", s.index_phase);
-    if (auto v = sim->find("power_on_counts"))
-      s.power_on_counts = static_cast<std::int32_t>(integer_of(*v, -2147483648ll, 2147483647ll));
   }
 
   const BusLoad load = compute_bus_load(c.bus_load_input());

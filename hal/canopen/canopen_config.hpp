@@ -2,8 +2,9 @@
 // SPDX-License-Identifier: Apache-2.0
 #pragma once
 // The `canopen:` config section: bus, node ids, timing of heartbeats / SDO / enable, unit conversion
-// metres <-> drive counts per drive, and the parameters of the simulated drives. Parsing is set-up
-// code (allocates, throws stewart::ConfigError with file:line:key); the conversions are RT-safe.
+// metres <-> drive counts per drive: what a real CANopen bus needs (the simulated drives have a section
+// of their own, hal/virtual/simulation_config.hpp). Parsing is set-up code (allocates, throws
+// stewart::ConfigError with file:line:key); the conversions are RT-safe.
 //
 //   canopen:
 //     interface: can0            # SocketCAN interface (vcan0 in tests)
@@ -52,20 +53,6 @@
 //       - {node_id: 2, home_position: 1.5012}   # this leg's reference (homing.home_position)
 //       - {node_id: 2, offset: 1.4251, sdo: [...]}   # sdo: written to this drive after the common list
 //       ...
-//     simulation:                # only for the simulated drives (hal/virtual, stewart-drivesim)
-//       natural_frequency: 60    # [rad/s]
-//       damping: 1.0
-//       max_velocity: 0.25       # [m/s], a little above the planner's limit
-//       max_acceleration: 1.0    # [m/s^2]
-//       following_error_limit: 0.02  # [m]
-//       initial_length: 1.5      # [m]; default: each drive's offset
-//       vendor_id: 0x00535457    # identity the simulated drives report in 0x1018 (serial: the
-//       product_code: 0x00000402 #   drive's `serial` above, else 0x1000 + leg)
-//       revision: 0x00010000
-//       home_switch: 1.55        # [m] true leg length of the home switch edge (active above it)
-//       negative_limit_switch: 1.43   # [m] the negative limit switch (active below it)
-//       index_phase: 0.0         # [m] index pulses at offset + index_phase + k * lead
-//       power_on_counts: 0       # incremental encoders: the count at power-on, wherever the leg stands
 //
 // The leg limits (stroke, velocity, acceleration) come from the rig file: the daemon copies them into
 // `limits` and checks the drive objects against them with check_drive_objects().
@@ -83,7 +70,6 @@
 #include "hal/cia402/drive_units.hpp"
 #include "stewart/config/config_node.hpp"
 #include "stewart/kinematics/geometry.hpp"
-#include "stewart/servo/servo_model.hpp"
 #include "stewart/types.hpp"
 
 namespace stewart::canopen {
@@ -178,20 +164,6 @@ struct DriveConfig {
   std::vector<SdoWrite> sdo;            ///< extra writes to this drive only (after the common list)
 };
 
-/// Parameters of a simulated drive (hal/virtual).
-struct SimulationConfig {
-  ServoParams servo{60.0, 1.0, 0.25, 1.0, 4};
-  double following_error_limit = 0.02;                               ///< [m] factory default of 0x6065
-  double initial_length = std::numeric_limits<double>::quiet_NaN();  ///< [m]; NaN = each drive's offset
-  std::uint32_t vendor_id = 0x00535457;                              ///< 0x1018:1 of the simulated drives
-  std::uint32_t product_code = 0x00000402;                           ///< 0x1018:2
-  std::uint32_t revision = 0x00010000;                               ///< 0x1018:3
-  double home_switch = 1.55;            ///< [m] true length of the home switch edge (active above)
-  double negative_limit_switch = 1.43;  ///< [m] true length of the negative limit switch (active below)
-  double index_phase = 0.0;             ///< [m] index pulses at offset + index_phase + k * lead
-  std::int32_t power_on_counts = 0;     ///< incremental: the count at power-on, wherever the leg stands
-};
-
 struct CanopenConfig {
   std::string interface = "can0";
   std::uint32_t bitrate = 1'000'000;  ///< [bit/s]
@@ -215,7 +187,6 @@ struct CanopenConfig {
   LegLimits limits{1.425, 2.1, 0.2, 0.6, 0.0};
   /// How far the planner keeps its targets from the stroke ends [m] (planner.stroke_margin).
   double command_margin = 0.001;
-  SimulationConfig simulation;
 
   /// The default: nodes 1..6 with the default units.
   CanopenConfig();
@@ -234,6 +205,12 @@ struct InterpolationPeriod {
 };
 /// The exact encoding of `cycle_us`, or false when none exists (e.g. 2001 us). RT-safe.
 bool interpolation_period(std::uint32_t cycle_us, InterpolationPeriod& out) noexcept;
+
+/// An integer scalar in [lo, hi], decimal or 0x hex (as CANopen indices and codes are written); the
+/// error names the node. Shared with the simulated drives' section.
+std::int64_t integer_of(const ConfigNode& node, std::int64_t lo, std::int64_t hi);
+/// integer_of() over the whole 32-bit unsigned range.
+std::uint32_t u32_of(const ConfigNode& node);
 
 /// Parses and validates a `canopen:` section (the node passed is the section itself). Rejects unknown
 /// keys, duplicate node ids, the master's id on a drive, time-outs that cannot work (a consumer time-out

@@ -7,36 +7,39 @@
 
 namespace stewart::sim {
 
-SimulatedDriveParams drive_params(const canopen::CanopenConfig& config, std::size_t leg) {
+SimulatedDriveParams drive_params(const canopen::CanopenConfig& config, const SimulationConfig& simulation,
+                                  std::size_t leg) {
   SimulatedDriveParams p;
   p.node = config.drives.at(leg).node_id;
   p.units = config.drives[leg].units;
-  p.servo = config.simulation.servo;
-  p.following_error_limit = config.simulation.following_error_limit;
-  p.initial_length = std::isnan(config.simulation.initial_length) ? p.units.offset : config.simulation.initial_length;
+  p.servo = simulation.servo;
+  p.following_error_limit = simulation.following_error_limit;
+  p.initial_length = std::isnan(simulation.initial_length) ? p.units.offset : simulation.initial_length;
   // The serial number belongs to the drive of this leg (it moves with the drive if node ids are swapped).
-  p.identity = {config.simulation.vendor_id, config.simulation.product_code, config.simulation.revision,
+  p.identity = {simulation.vendor_id, simulation.product_code, simulation.revision,
                 config.drives[leg].serial.value_or(0x1000u + static_cast<std::uint32_t>(leg))};
   p.incremental = config.reference.encoder == canopen::EncoderKind::kIncremental;
-  p.power_on_counts = config.simulation.power_on_counts;
-  p.home_switch = config.simulation.home_switch;
-  p.negative_limit_switch = config.simulation.negative_limit_switch;
-  p.index_phase = config.simulation.index_phase;
+  p.power_on_counts = simulation.power_on_counts;
+  p.home_switch = simulation.home_switch;
+  p.negative_limit_switch = simulation.negative_limit_switch;
+  p.index_phase = simulation.index_phase;
   p.stroke_min = config.limits.stroke_min;
   p.stroke_max = config.limits.stroke_max;
   return p;
 }
 
 namespace {
-std::array<SimulatedDrive, kLegs> make_drives(const canopen::CanopenConfig& config) {
-  return {SimulatedDrive(drive_params(config, 0)), SimulatedDrive(drive_params(config, 1)),
-          SimulatedDrive(drive_params(config, 2)), SimulatedDrive(drive_params(config, 3)),
-          SimulatedDrive(drive_params(config, 4)), SimulatedDrive(drive_params(config, 5))};
+std::array<SimulatedDrive, kLegs> make_drives(const canopen::CanopenConfig& config,
+                                              const SimulationConfig& simulation) {
+  return {SimulatedDrive(drive_params(config, simulation, 0)), SimulatedDrive(drive_params(config, simulation, 1)),
+          SimulatedDrive(drive_params(config, simulation, 2)), SimulatedDrive(drive_params(config, simulation, 3)),
+          SimulatedDrive(drive_params(config, simulation, 4)), SimulatedDrive(drive_params(config, simulation, 5))};
 }
 }  // namespace
 
-SimulatedDriveSet::SimulatedDriveSet(can::CanBus& bus, const canopen::CanopenConfig& config)
-    : bus_(bus), drives_(make_drives(config)) {
+SimulatedDriveSet::SimulatedDriveSet(can::CanBus& bus, const canopen::CanopenConfig& config,
+                                     const SimulationConfig& simulation)
+    : bus_(bus), drives_(make_drives(config, simulation)) {
   static_assert(kLegs == 6, "make_drives lists six drives");
 }
 

@@ -16,19 +16,22 @@
 #include "hal/can/can_bus.hpp"
 #include "hal/canopen/canopen_config.hpp"
 #include "hal/virtual/simulated_drive.hpp"
+#include "hal/virtual/simulation_config.hpp"
 #include "stewart/types.hpp"
 
 namespace stewart::sim {
 
-/// Parameters of drive `leg` from a canopen config (node id, units, simulation section).
-SimulatedDriveParams drive_params(const canopen::CanopenConfig& config, std::size_t leg);
+/// Parameters of drive `leg`: node id, units and serial from the canopen section, behaviour from the
+/// simulation section.
+SimulatedDriveParams drive_params(const canopen::CanopenConfig& config, const SimulationConfig& simulation,
+                                  std::size_t leg);
 
 class SimulatedDriveSet {
  public:
   using TimePoint = std::chrono::steady_clock::time_point;
 
   /// Set-up. The bus endpoint must outlive the set; the set owns the receiving side of it.
-  SimulatedDriveSet(can::CanBus& bus, const canopen::CanopenConfig& config);
+  SimulatedDriveSet(can::CanBus& bus, const canopen::CanopenConfig& config, const SimulationConfig& simulation = {});
   ~SimulatedDriveSet();
   SimulatedDriveSet(const SimulatedDriveSet&) = delete;
   SimulatedDriveSet& operator=(const SimulatedDriveSet&) = delete;

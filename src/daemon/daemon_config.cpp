@@ -95,7 +95,7 @@ RigFile load_rig_file(const ConfigNode& rig_node, const std::string& path) {
 DeploymentConfig load_deployment_config(const ConfigNode& root, const std::string& socket_override,
                                         const RigFileLoader& load_rig) {
   const std::string& path = root.file();
-  root.expect_only({"rig", "hal", "canopen", "supervision", "daemon", "inputs", "motion"});
+  root.expect_only({"rig", "hal", "canopen", "simulation", "supervision", "daemon", "inputs", "motion"});
   DeploymentConfig config;
   config.file = path;
 
@@ -144,6 +144,7 @@ DeploymentConfig load_deployment_config(const ConfigNode& root, const std::strin
     throw canopen.error_at("cycle_us", "is set by stewartd from daemon.period_ms; remove it here");
   }
   config.canopen = canopen::parse_canopen_config(canopen);
+  if (const auto simulation = root.find("simulation")) config.simulation = sim::parse_simulation_config(*simulation);
   const auto supervision = root.find("supervision");
   config.supervision = hal::parse_supervision_config(
       supervision ? *supervision : ConfigNode::parse("{}", path + " (supervision defaults)"), config.rig.geometry.limits);

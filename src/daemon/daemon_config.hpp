@@ -9,6 +9,8 @@
 //   hal:
 //     backend: virtual              # virtual (simulated drives) | canopen (real drives)
 //   canopen: {...}                  # hal/canopen/canopen_config.hpp; cycle_us follows daemon.period_ms
+//   simulation: {...}               # the simulated drives (hal/virtual/simulation_config.hpp; optional,
+//                                   #   read by the virtual backend and stewart-drivesim)
 //   supervision: {...}              # hal/supervision_config.hpp (optional; stroke and velocity from the rig)
 //   daemon:
 //     socket: /run/stewartd/stewartd.sock
@@ -34,6 +36,7 @@
 #include "daemon/realtime.hpp"
 #include "hal/canopen/canopen_config.hpp"
 #include "hal/supervision_config.hpp"
+#include "hal/virtual/simulation_config.hpp"
 #include "stewart/config/rig_config.hpp"
 #include "stewart/inputs/udp_input_config.hpp"
 #include "stewart/planner/planner_config.hpp"
@@ -62,6 +65,7 @@ struct DeploymentConfig {
   planner::PlannerConfig planner;
   Backend backend = Backend::kVirtual;
   canopen::CanopenConfig canopen;
+  sim::SimulationConfig simulation;  ///< the simulated drives (virtual backend)
   hal::SupervisionConfig supervision;
   DaemonSettings daemon;
   inputs::UdpInputConfig udp;  ///< inputs.udp

@@ -77,7 +77,7 @@ std::unique_ptr<hal::MasterHal> make_hal(const DeploymentConfig& config) {
   if (config.backend == Backend::kCanopen) {
     hal = std::make_unique<hal::CanopenHal>(config.canopen);
   } else {
-    hal = std::make_unique<hal::VirtualHal>(config.canopen);
+    hal = std::make_unique<hal::VirtualHal>(config.canopen, config.simulation);
   }
   hal->set_supervision(config.supervision, config.daemon.period);
   return hal;
@@ -328,7 +328,7 @@ int probe_configured_bus(const DeploymentConfig& config) {
     std::unique_ptr<sim::SimulatedDriveSet> drives;
     if (config.backend == Backend::kVirtual) {
       drive_socket = std::make_unique<can::SocketCanBus>(c.interface);
-      drives = std::make_unique<sim::SimulatedDriveSet>(*drive_socket, c);
+      drives = std::make_unique<sim::SimulatedDriveSet>(*drive_socket, c, config.simulation);
       drives->start();
     }
     can::SocketCanBus bus(c.interface);
@@ -336,7 +336,7 @@ int probe_configured_bus(const DeploymentConfig& config) {
   } else {
     can::VirtualBus bus("virtual");
     auto& master_end = bus.add_endpoint("probe");
-    sim::SimulatedDriveSet drives(bus.add_endpoint("drives"), c);
+    sim::SimulatedDriveSet drives(bus.add_endpoint("drives"), c, config.simulation);
     drives.power_on(std::chrono::steady_clock::now());
     canopen::ProbeHooks hooks;
     hooks.wait = [&](std::chrono::steady_clock::time_point deadline) {

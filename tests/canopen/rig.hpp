@@ -23,6 +23,19 @@
 
 namespace stewart::test {
 
+/// What the rig is built from: the master's canopen section with the simulated drives' section beside
+/// it, as a deployment config holds them. The rig's drives start at 1.6 m, mid-stroke, also when it is
+/// built from a plain canopen config.
+struct CanopenRigConfig : canopen::CanopenConfig {
+  CanopenRigConfig() { simulation.initial_length = kInitialLength; }
+  CanopenRigConfig(const canopen::CanopenConfig& canopen)  // NOLINT(google-explicit-constructor)
+      : canopen::CanopenConfig(canopen) {
+    simulation.initial_length = kInitialLength;
+  }
+  static constexpr double kInitialLength = 1.6;  ///< [m]
+  sim::SimulationConfig simulation;
+};
+
 struct CanopenRigOptions {
   /// The drives' config when it differs from the master's (e.g. node ids swapped against what the
   /// master expects); empty: the master's.
@@ -37,23 +50,18 @@ class CanopenRig {
   using TimePoint = std::chrono::steady_clock::time_point;
   static constexpr std::chrono::microseconds kWaitStep{200};  ///< manual-clock step while set-up waits
 
-  static canopen::CanopenConfig default_config() {
-    canopen::CanopenConfig c;
-    c.simulation.initial_length = 1.6;
-    return c;
-  }
+  static CanopenRigConfig default_config() { return {}; }
 
   /// `log_path` non-empty: the master's side of the bus is recorded in candump format.
-  explicit CanopenRig(const canopen::CanopenConfig& config = default_config(),
-                      const std::string& log_path = {})
+  explicit CanopenRig(const CanopenRigConfig& config = default_config(), const std::string& log_path = {})
       : CanopenRig(config, CanopenRigOptions{std::nullopt, log_path, std::nullopt, false}) {}
 
   /// The drives built from `drive_config` (e.g. with node ids swapped against what the master expects).
-  CanopenRig(const canopen::CanopenConfig& config, const canopen::CanopenConfig& drive_config,
+  CanopenRig(const CanopenRigConfig& config, const canopen::CanopenConfig& drive_config,
              const std::string& log_path = {})
       : CanopenRig(config, CanopenRigOptions{drive_config, log_path, std::nullopt, false}) {}
 
-  CanopenRig(const canopen::CanopenConfig& config, const CanopenRigOptions& options)
+  CanopenRig(const CanopenRigConfig& config, const CanopenRigOptions& options)
       : config_(config), supervision_(options.supervision) {
     if (options.tester) tester_ = &bus_.add_endpoint("tester");
     if (!options.log_path.empty()) {
@@ -64,7 +72,8 @@ class CanopenRig {
     }
     // A refused frame never reaches the bus, so the refusing bus sits between the master and the log.
     refusing_ = std::make_unique<RefusingBus>(log_ ? static_cast<can::CanBus&>(*log_) : master_ep_);
-    drives_ = std::make_unique<sim::SimulatedDriveSet>(drive_ep_, options.drive_config.value_or(config));
+    drives_ = std::make_unique<sim::SimulatedDriveSet>(drive_ep_, options.drive_config.value_or(config),
+                                                       config.simulation);
     new_master();
   }
 

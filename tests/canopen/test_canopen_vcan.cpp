@@ -19,7 +19,6 @@ TEST(CanopenVcan, MasterBootsEnablesAndFollowsSimulatedDrivesOnVcan0) {
   if (!why.empty()) GTEST_SKIP() << why;
   canopen::CanopenConfig c;
   c.interface = "vcan0";
-  c.simulation.initial_length = 1.6;
   c.heartbeat_timeout_ms = 3000;
   c.drive_consumer_timeout_ms = 3000;
   c.sdo_timeout_ms = 1000;
@@ -27,7 +26,9 @@ TEST(CanopenVcan, MasterBootsEnablesAndFollowsSimulatedDrivesOnVcan0) {
   c.tpdo_missing_cycles = 1000;
   can::SocketCanBus drive_bus("vcan0");
   can::SocketCanBus master_bus("vcan0");
-  sim::SimulatedDriveSet drives(drive_bus, c);
+  sim::SimulationConfig simulation;
+  simulation.initial_length = 1.6;
+  sim::SimulatedDriveSet drives(drive_bus, c, simulation);
   drives.start();
   canopen::Master master(master_bus, c);
   master.configure();

@@ -10,6 +10,7 @@
 
 #include "hal/canopen/bus_load.hpp"
 #include "hal/canopen/canopen_config.hpp"
+#include "hal/virtual/simulation_config.hpp"
 
 using namespace stewart::canopen;
 using stewart::ConfigError;
@@ -30,8 +31,8 @@ const char* kSection = R"(canopen:
     - {node_id: 14, lead: 0.01}
     - {node_id: 15}
     - {node_id: 16, counts_per_revolution: 4096}
-  simulation:
-    max_velocity: 0.3
+simulation:
+  max_velocity: 0.3
 )";
 
 std::string error_of(const std::function<void()>& f) {
@@ -47,6 +48,10 @@ std::string with(const std::string& from, const std::string& to) {
 
 CanopenConfig parse(const std::string& text) {
   return parse_canopen_config(ConfigNode::parse(text, "rig.yaml").at("canopen"));
+}
+
+stewart::sim::SimulationConfig parse_simulation(const std::string& text) {
+  return stewart::sim::parse_simulation_config(ConfigNode::parse(text, "rig.yaml").at("simulation"));
 }
 }  // namespace
 
@@ -86,8 +91,17 @@ TEST(CanopenConfig, ParsesEverythingWithOverrides) {
   EXPECT_DOUBLE_EQ(c.drives[3].units.lead, 0.01);
   EXPECT_DOUBLE_EQ(c.drives[5].units.counts_per_revolution, 4096);
   EXPECT_DOUBLE_EQ(c.drives[5].units.lead, 0.005);
-  EXPECT_DOUBLE_EQ(c.simulation.servo.max_velocity, 0.3);
   EXPECT_EQ(c.sdo_retries, 2u);
+  EXPECT_DOUBLE_EQ(parse_simulation(kSection).servo.max_velocity, 0.3);
+}
+
+// The simulated drives' section sits beside canopen, not in it: the old place is refused with a
+// pointer to the new one.
+TEST(CanopenConfig, SimulationInsideCanopenSaysWhereItMoved) {
+  EXPECT_EQ(error_of([&] { parse(with("    - {node_id: 16, counts_per_revolution: 4096}\nsimulation:",
+                                      "    - {node_id: 16, counts_per_revolution: 4096}\n  simulation:")); }),
+            "rig.yaml:16: canopen.simulation: the simulated drives have a top-level `simulation:` section of "
+            "their own (hal/virtual/simulation_config.hpp): move it there, out of canopen");
 }
 
 TEST(CanopenConfig, PositionReferenceParsesAndRefusesWhatCannotWork) {
@@ -153,7 +167,7 @@ TEST(CanopenConfig, ErrorsNameFileLineAndKey) {
             }).find("canopen.drive_consumer_timeout_ms: 20 ms must be longer than master_heartbeat_ms"),
             std::string::npos);
   EXPECT_NE(error_of([&] {
-              parse(with("    max_velocity: 0.3", "    max_velocity: -1"));
+              parse_simulation(with("  max_velocity: 0.3", "  max_velocity: -1"));
             }).find("simulation.max_velocity"),
             std::string::npos);
 }

@@ -24,8 +24,8 @@ namespace {
 constexpr double kCount = 1.0 / 13107200.0;  ///< one encoder count of the default units [m]
 
 /// Incremental encoders, home switch edge (19) at 1.55 m, the drives standing at `start`.
-CanopenConfig incremental_config(double start = 1.5) {
-  CanopenConfig c = CanopenRig::default_config();
+test::CanopenRigConfig incremental_config(double start = 1.5) {
+  test::CanopenRigConfig c = CanopenRig::default_config();
   c.reference.encoder = EncoderKind::kIncremental;
   c.reference.homing.method = homing_method::kHomeSwitchEdge;
   c.reference.homing.switch_speed = 0.05;
@@ -64,7 +64,7 @@ void expect_homed_on_true_length(CanopenRig& rig) {
 }  // namespace
 
 TEST(CanopenHoming, HomingObjectsAreWrittenAndReadBack) {
-  CanopenConfig c = incremental_config();
+  test::CanopenRigConfig c = incremental_config();
   c.drives[3].home_position = 1.5512;
   CanopenRig rig(c);
   rig.boot();
@@ -178,7 +178,7 @@ TEST(CanopenHoming, IndexPulseLimitSwitchAndCurrentPositionMethods) {
                         {homing_method::kCurrentPosition, 1.6, 1.6}};
   for (const Case& k : cases) {
     SCOPED_TRACE(::testing::Message() << "method " << int{k.method} << " from " << k.start);
-    CanopenConfig c = incremental_config(k.start);
+    test::CanopenRigConfig c = incremental_config(k.start);
     c.reference.homing.method = k.method;
     c.reference.homing.home_position = k.home;
     c.simulation.home_switch = 1.5537;
@@ -194,7 +194,7 @@ TEST(CanopenHoming, IndexPulseLimitSwitchAndCurrentPositionMethods) {
 }
 
 TEST(CanopenHoming, ABrokenSwitchIsAHomingErrorNamingTheLeg) {
-  CanopenConfig c = incremental_config(1.5);
+  test::CanopenRigConfig c = incremental_config(1.5);
   c.reference.homing.switch_speed = 0.1;
   c.reference.homing.zero_speed = 0.05;
   c.reference.homing.acceleration = 0.5;
@@ -231,7 +231,7 @@ TEST(CanopenHoming, ABrokenSwitchIsAHomingErrorNamingTheLeg) {
 }
 
 TEST(CanopenHoming, ATimeOutIsReportedWithTheLegAndTheDriveHalts) {
-  CanopenConfig c = incremental_config(1.45);  // 0.1 m below the switch: 2 s at 0.05 m/s
+  test::CanopenRigConfig c = incremental_config(1.45);  // 0.1 m below the switch: 2 s at 0.05 m/s
   c.reference.homing.timeout = 0.5;
   c.reference.homing.one_at_a_time = true;
   CanopenRig rig(c);
@@ -251,7 +251,7 @@ TEST(CanopenHoming, ATimeOutIsReportedWithTheLegAndTheDriveHalts) {
 }
 
 TEST(CanopenHoming, OneAtATimeMovesOneLegWhileTheOthersStand) {
-  CanopenConfig c = incremental_config(1.5);
+  test::CanopenRigConfig c = incremental_config(1.5);
   c.reference.homing.one_at_a_time = true;
   CanopenRig rig(c);
   rig.boot();

@@ -528,7 +528,7 @@ TEST(CanopenMasterFailure, DriveThatRebootsWhileOperational) {
 }
 
 TEST(CanopenMaster, OtherNodeIdsMasterIdAndUnits) {
-  CanopenConfig c = CanopenRig::default_config();
+  test::CanopenRigConfig c = CanopenRig::default_config();
   c.master_node_id = 100;
   for (std::size_t i = 0; i < kLegs; ++i) {
     c.drives[i].node_id = static_cast<NodeId>(21 + 2 * i);
@@ -599,7 +599,7 @@ TEST(CanopenMaster, RefusesABusLoadOver90Percent) {
 // The same master and drives with real threads and the steady clock (generous time-outs: the machine
 // is shared), as the daemon's virtual backend runs them.
 TEST(CanopenMaster, RunsWithDrivesOnTheirOwnThread) {
-  CanopenConfig c = CanopenRig::default_config();
+  test::CanopenRigConfig c = CanopenRig::default_config();
   c.heartbeat_timeout_ms = 2000;
   c.drive_consumer_timeout_ms = 2000;
   c.sdo_timeout_ms = 1000;
@@ -608,7 +608,7 @@ TEST(CanopenMaster, RunsWithDrivesOnTheirOwnThread) {
   can::VirtualBus bus;
   auto& master_ep = bus.add_endpoint("master");
   auto& drive_ep = bus.add_endpoint("drives");
-  sim::SimulatedDriveSet drives(drive_ep, c);
+  sim::SimulatedDriveSet drives(drive_ep, c, c.simulation);
   drives.start();
   Master master(master_ep, c);
   master.configure();

@@ -40,8 +40,8 @@ const Model& model() {
   return m;
 }
 
-canopen::CanopenConfig rig_config() {
-  canopen::CanopenConfig c = CanopenRig::default_config();
+test::CanopenRigConfig rig_config() {
+  test::CanopenRigConfig c = CanopenRig::default_config();
   c.limits = test::paper_rig().geometry.limits;
   LegVector neutral;
   model().kinematics.inverse(test::paper_rig().geometry.neutral_pose, neutral);

@@ -640,6 +640,26 @@ TEST(Daemon, CheckConfigPrintsFiguresAndBadConfigNamesFileLineKey) {
     EXPECT_EQ(run_stewartd({"--config", bad, "--check-config"}, out), 2) << out;
     EXPECT_NE(out.find(bad + ":2: rig: "), std::string::npos) << out;
   }
+
+  // The simulated drives' settings where they used to be, inside canopen: refused with where they went.
+  {
+    std::ifstream in(virtual_config());
+    std::stringstream s;
+    s << in.rdbuf();
+    std::string text = "rig: " + DaemonProcess::source_dir() + "/config/rigs/paper-rig.yaml\n" +
+                       s.str().substr(s.str().find("\nhal:") + 1);
+    const auto drives_end = text.find("\n\nsimulation:");
+    ASSERT_NE(drives_end, std::string::npos);
+    text.insert(drives_end + 1, "  simulation:\n    max_velocity: 0.3\n");
+    // The error names the line of the key's value, the block map below `simulation:`.
+    const auto line = std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(drives_end) + 1, '\n') + 2;
+    std::ofstream(bad) << text;
+    EXPECT_EQ(run_stewartd({"--config", bad, "--check-config"}, out), 2) << out;
+    EXPECT_NE(out.find(bad + ":" + std::to_string(line) + ": canopen.simulation: the simulated drives have a "
+                                                          "top-level `simulation:` section"),
+              std::string::npos)
+        << out;
+  }
   ::unlink(bad.c_str());
 }
 

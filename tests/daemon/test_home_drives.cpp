@@ -15,14 +15,15 @@ namespace {
 
 /// The virtual rig with incremental encoders: home switch edge at 1.80 m, the legs standing at 1.7625.
 std::string incremental_config() {
-  return modified_config("  simulation:\n",
+  // position_reference ends the canopen section; the two simulation keys open the simulation section.
+  return modified_config("\nsimulation:                       # the simulated drives (hal/virtual/simulation_config.hpp)\n",
                          "  position_reference:\n"
                          "    encoder: incremental\n"
                          "    homing: {method: 19, switch_speed: 0.05, zero_speed: 0.01, acceleration: 0.2,\n"
                          "             home_position: 1.80, timeout_s: 20, sequence: together}\n"
-                         "  simulation:\n"
-                         "    home_switch: 1.80\n"
-                         "    power_on_counts: 1000\n");
+                         "\nsimulation:\n"
+                         "  home_switch: 1.80\n"
+                         "  power_on_counts: 1000\n");
 }
 
 TEST(DaemonHomeDrives, EnableIsRefusedUntilHomedThenHomingGivesTheTrueLengths) {

@@ -30,7 +30,7 @@ std::int64_t now_ns() {
 struct Rig {
   DeploymentConfig config = load_deployment_config(std::string(STEWART_SOURCE_DIR) + "/config/stewartd-virtual.yaml");
   DeploymentModel model{config};
-  hal::VirtualHal hal{config.canopen};
+  hal::VirtualHal hal{config.canopen, config.simulation};
   CommandQueue commands;
   AckQueue acks;
   Seqlock<Telemetry> telemetry;

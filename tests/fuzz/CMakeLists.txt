@@ -19,7 +19,8 @@ file(GLOB fuzz_config_loader_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src
   ${PROJECT_SOURCE_DIR}/src/kinematics/*.cpp)
 list(APPEND fuzz_config_loader_sources ${PROJECT_SOURCE_DIR}/src/daemon/daemon_config.cpp
   ${PROJECT_SOURCE_DIR}/src/planner/planner_config.cpp ${PROJECT_SOURCE_DIR}/src/servo/servo_model.cpp
-  ${PROJECT_SOURCE_DIR}/hal/canopen/canopen_config.cpp ${PROJECT_SOURCE_DIR}/hal/canopen/bus_load.cpp)
+  ${PROJECT_SOURCE_DIR}/hal/canopen/canopen_config.cpp ${PROJECT_SOURCE_DIR}/hal/canopen/bus_load.cpp
+  ${PROJECT_SOURCE_DIR}/hal/virtual/simulation_config.cpp)
 file(GLOB fuzz_canopen_master_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/hal/canopen/*.cpp
   ${PROJECT_SOURCE_DIR}/hal/cia402/*.cpp ${PROJECT_SOURCE_DIR}/hal/virtual/*.cpp)
 list(APPEND fuzz_canopen_master_sources ${PROJECT_SOURCE_DIR}/hal/actuator_hal.cpp

@@ -55,21 +55,21 @@ class Bytes {
   std::size_t pos_ = 0;
 };
 
-canopen::CanopenConfig rig_config() {
-  canopen::CanopenConfig c;
-  c.simulation.initial_length = 1.6;
-  return c;
+sim::SimulationConfig simulation_config() {
+  sim::SimulationConfig s;
+  s.initial_length = 1.6;
+  return s;
 }
 
 /// Master + simulated drives + intruder on one virtual bus with a manual clock.
 struct Rig {
-  explicit Rig(bool with_drives) : config(rig_config()) {
+  explicit Rig(bool with_drives) {
     can::VirtualEndpointOptions master_options;
     master_options.receive_error_frames = true;  // bus-state changes reach the master as error frames
     master_ep = &bus.add_endpoint("master", master_options);
     can::CanBus& drive_ep = bus.add_endpoint("drives");
     intruder = &bus.add_endpoint("intruder");
-    drives = std::make_unique<sim::SimulatedDriveSet>(drive_ep, config);
+    drives = std::make_unique<sim::SimulatedDriveSet>(drive_ep, config, simulation_config());
     canopen::MasterHooks hooks;
     hooks.now = [this] { return clock; };
     hooks.wait = [this](Clock::time_point) {

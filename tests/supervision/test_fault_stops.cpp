@@ -66,7 +66,7 @@ struct Row {
 
 struct Session {
   Bench& b = bench();
-  hal::VirtualHal hal{b.config.canopen};
+  hal::VirtualHal hal{b.config.canopen, b.config.simulation};
   CommandQueue commands;
   AckQueue acks;
   Seqlock<Telemetry> telemetry;
@@ -126,7 +126,7 @@ TEST(FaultStops, EachFaultClassEndsAsSpecified) {
   std::mt19937_64 rng(args.seed);
   const LegLimits limits = bench().config.rig.geometry.limits;
   const double qs_decel =
-      bench().config.canopen.simulation.servo.max_acceleration;  // the drives' quick-stop ramp
+      bench().config.simulation.servo.max_acceleration;  // the drives' quick-stop ramp
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::vector<double> spreads_t, spreads_d;
   for (std::uint64_t n = 0; n < args.count; ++n) {

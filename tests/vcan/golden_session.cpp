@@ -117,13 +117,16 @@ class ReplayBus final : public can::CanBus {
   std::string mismatch_;
 };
 
+/// The simulated drives of the golden session: every leg starts at 1.6 m.
+sim::SimulationConfig golden_simulation() {
+  sim::SimulationConfig s;
+  s.initial_length = 1.6;
+  return s;
+}
+
 }  // namespace
 
-canopen::CanopenConfig golden_config() {
-  canopen::CanopenConfig c;
-  c.simulation.initial_length = 1.6;
-  return c;
-}
+canopen::CanopenConfig golden_config() { return {}; }
 
 bool sent_by_master(const can::CanFrame& frame, const canopen::CanopenConfig& config) {
   const auto cob = canopen::classify_cob_id(frame.id);
@@ -188,7 +191,7 @@ std::vector<can::CandumpRecord> generate_golden_log() {
   can::VirtualBus bus("golden");
   auto& master_endpoint = bus.add_endpoint("master");
   auto& drive_endpoint = bus.add_endpoint("drives");
-  sim::SimulatedDriveSet drives(drive_endpoint, golden_config());
+  sim::SimulatedDriveSet drives(drive_endpoint, golden_config(), golden_simulation());
   RecordingBus recorder(master_endpoint, clock);
   drives.power_on(clock.now);
   SessionHooks hooks;

@@ -42,13 +42,14 @@ canopen:
     - {node_id: 4}
     - {node_id: 5}
     - {node_id: 6}
-  simulation:                     # read by stewart-drivesim only
-    natural_frequency: 60         # [rad/s]
-    damping: 1.0
-    max_velocity: 0.25            # [m/s]
-    max_acceleration: 1.0         # [m/s^2]
-    following_error_limit: 0.05   # [m]; generous: the drives' thread may stall under emulation
-    initial_length: 1.7625        # [m] mid-stroke
+
+simulation:                       # read by stewart-drivesim only
+  natural_frequency: 60           # [rad/s]
+  damping: 1.0
+  max_velocity: 0.25              # [m/s]
+  max_acceleration: 1.0           # [m/s^2]
+  following_error_limit: 0.05     # [m]; generous: the drives' thread may stall under emulation
+  initial_length: 1.7625          # [m] mid-stroke
 
 supervision:                      # hal/supervision_config.hpp; the VM emulates its CPUs: overruns come in runs
   overrun_cycles: 100

@@ -800,14 +800,14 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineMidMoveEveryDriveDetectsTheLossAndStops
 // 1.80 m, the legs standing at 1.7625 m, the count at power-on 1000); `home_drives` through the socket.
 TEST_F(DaemonOnVcanRecovery, HomeDrivesWithIncrementalEncoders) {
   const std::string variant =
-      config_variant(s().dir, "incremental.yaml", "  simulation:",
+      config_variant(s().dir, "incremental.yaml", "\nsimulation:                       # read by stewart-drivesim only",
                      "  position_reference:\n"
                      "    encoder: incremental\n"
                      "    homing: {method: 19, switch_speed: 0.05, zero_speed: 0.01, acceleration: 0.2,\n"
                      "             home_position: 1.80, timeout_s: 40, sequence: together}\n"
-                     "  simulation:\n"
-                     "    home_switch: 1.80\n"
-                     "    power_on_counts: 1000");
+                     "\nsimulation:\n"
+                     "  home_switch: 1.80\n"
+                     "  power_on_counts: 1000");
   s().client.reset();
   s().daemon.reset();  // (killed above; SIGKILL otherwise)
   s().drives.reset();  // one drivesim on the bus at a time

@@ -2,7 +2,8 @@
 // SPDX-License-Identifier: Apache-2.0
 // stewart-drivesim: the six simulated CiA 402 drives of a rig on a SocketCAN interface (vcan0 in
 // tests, or a real bus for a bench master), so that stewartd or can-utils can talk to them as to real
-// drives. Node ids, units and the servo model come from the `canopen:` section of a config file.
+// drives. Node ids and units come from the `canopen:` section of a config file, the servo model and
+// the rest of the drives' behaviour from its `simulation:` section (hal/virtual/simulation_config.hpp).
 // Faults are injected with commands on stdin (see `help`), or SIGUSR1 (fault every drive now).
 
 #include <poll.h>
@@ -11,12 +12,14 @@
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <iostream>
+#include <optional>
 #include <string>
 
 #include "drivesim_commands.hpp"
 #include "hal/can/socketcan_bus.hpp"
 #include "hal/canopen/canopen_config.hpp"
 #include "hal/virtual/simulated_drive_set.hpp"
+#include "hal/virtual/simulation_config.hpp"
 #include "stewart/config/config_node.hpp"
 
 namespace {
@@ -37,24 +40,39 @@ stewart::ConfigNode section_at(const stewart::ConfigNode& root, const std::strin
   }
   return node;
 }
+
+/// The section at a dotted path, or nothing when its last key is absent (an optional section).
+std::optional<stewart::ConfigNode> section_if_any(const stewart::ConfigNode& root, const std::string& path) {
+  const std::size_t dot = path.rfind('.');
+  const stewart::ConfigNode parent = dot == std::string::npos ? root : section_at(root, path.substr(0, dot));
+  return parent.find(dot == std::string::npos ? path : path.substr(dot + 1));
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Six simulated CiA 402 drives on a SocketCAN interface"};
   std::string config_path;
   std::string section = "canopen";
+  std::string simulation_section = "simulation";
   std::string interface;
   bool quiet = false;
   app.add_option("-c,--config", config_path, "YAML config with a canopen section (default: nodes 1..6, defaults)");
   app.add_option("-s,--section", section, "dotted path of the canopen section in the config")->capture_default_str();
+  app.add_option("--simulation-section", simulation_section,
+                 "dotted path of the simulation section in the config (optional there; defaults when absent)")
+      ->capture_default_str();
   app.add_option("-i,--interface", interface, "SocketCAN interface (default: the config's canopen.interface)");
   app.add_flag("-q,--quiet", quiet, "no prompt or banner (for scripts)");
   CLI11_PARSE(app, argc, argv);
 
   stewart::canopen::CanopenConfig config;
+  stewart::sim::SimulationConfig simulation;
   try {
     if (!config_path.empty()) {
-      config = stewart::canopen::parse_canopen_config(section_at(stewart::ConfigNode::load_file(config_path), section));
+      const stewart::ConfigNode root = stewart::ConfigNode::load_file(config_path);
+      config = stewart::canopen::parse_canopen_config(section_at(root, section));
+      if (const auto node = section_if_any(root, simulation_section))
+        simulation = stewart::sim::parse_simulation_config(*node);
     }
   } catch (const std::exception& e) {
     std::cerr << "stewart-drivesim: " << e.what() << "\n";
@@ -73,7 +91,7 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_stop);
   std::signal(SIGTERM, on_stop);
   std::signal(SIGUSR1, on_fault);
-  stewart::sim::SimulatedDriveSet drives(*bus, config);
+  stewart::sim::SimulatedDriveSet drives(*bus, config, simulation);
   drives.start();
   if (!quiet) {
     std::cout << "stewart-drivesim: 6 drives (nodes";
