@@ -40,6 +40,12 @@ struct Trace {
   std::vector<State> state;
   std::vector<double> velocity, position;
 
+  void record(const sim::DriveSnapshot& s) {
+    state.push_back(s.state);
+    velocity.push_back(s.velocity);
+    position.push_back(s.position);
+  }
+
   /// First sample that left operation enabled, or -1.
   int left_operation() const {
     for (std::size_t k = 0; k < state.size(); ++k) {
@@ -67,17 +73,43 @@ CanopenConfig fast_detection() {
   return c;
 }
 
+/// A rig booted from `config` with every drive enabled (`enabled`), and the target of every leg where it
+/// stands except `leg`, stepped by `step` [m].
+struct SteppedRig {
+  SteppedRig(const test::CanopenRigConfig& config, std::size_t leg, double step) : rig(config) {
+    rig.boot();
+    enabled = rig.enable_all();
+    target = rig.actual();
+    target[static_cast<Eigen::Index>(leg)] += step;
+  }
+  CanopenRig rig;
+  bool enabled = false;
+  LegVector target;
+};
+
 /// The master goes silent (kill -9): only the drives run, for `cycles` periods.
 Trace kill_master(CanopenRig& rig, std::size_t leg, int cycles) {
   Trace t;
   for (int k = 0; k < cycles; ++k) {
     rig.advance(microseconds{2000});
-    const auto s = rig.drives().snapshot(leg);
-    t.state.push_back(s.state);
-    t.velocity.push_back(s.velocity);
-    t.position.push_back(s.position);
+    t.record(rig.drives().snapshot(leg));
   }
   return t;
+}
+
+/// Drive `leg` after the master dies mid-move: a rig from `config`, boot_and_move(), kill_master().
+Trace after_master_loss(const test::CanopenRigConfig& config, std::size_t leg, int cycles) {
+  CanopenRig rig(config);
+  boot_and_move(rig);
+  return kill_master(rig, leg, cycles);
+}
+
+/// fast_detection() with 0x6007 = quick stop and 0x605A = `option`.
+CanopenConfig quick_stop_on_loss(std::int16_t option) {
+  CanopenConfig c = fast_detection();
+  c.objects.abort_connection = AbortConnection::kQuickStop;
+  c.objects.quick_stop_option = option;
+  return c;
 }
 }  // namespace
 
@@ -96,10 +128,8 @@ TEST(SimulatedDriveAbortConnection, NoActionKeepsFollowingTheLastCommand) {
 }
 
 TEST(SimulatedDriveAbortConnection, FaultRunsTheFaultReactionOnTheQuickStopRamp) {
-  CanopenRig rig(
-      fast_detection());  // defaults: 0x6007 fault, 0x605E quick-stop ramp at the leg limit 0.6 m/s^2
-  boot_and_move(rig);
-  const Trace t = kill_master(rig, 0, 300);
+  // defaults: 0x6007 fault, 0x605E quick-stop ramp at the leg limit 0.6 m/s^2
+  const Trace t = after_master_loss(fast_detection(), 0, 300);
   const int k = t.left_operation();
   ASSERT_GE(k, 0);
   // detection: 0x1016 time-out 12 ms after the last heartbeat (sent every 5 ms)
@@ -197,9 +227,7 @@ TEST(SimulatedDriveHeartbeatLoss, ADriveHoldingItsLastTargetIsAtRestBeforeItDete
 TEST(SimulatedDriveAbortConnection, DisableVoltageStopsOnTheBrakeAtOnce) {
   CanopenConfig c = fast_detection();
   c.objects.abort_connection = AbortConnection::kDisableVoltage;
-  CanopenRig rig(c);
-  boot_and_move(rig);
-  const Trace t = kill_master(rig, 0, 100);
+  const Trace t = after_master_loss(c, 0, 100);
   const int k = t.left_operation();
   ASSERT_GE(k, 0);
   EXPECT_EQ(t.state[static_cast<std::size_t>(k)], State::kSwitchOnDisabled);
@@ -215,12 +243,7 @@ TEST(SimulatedDriveAbortConnection, QuickStopUsesTheQuickStopOption) {
   };
   for (const Case& q : {Case{6, 0.6, State::kQuickStopActive}, Case{2, 0.6, State::kSwitchOnDisabled},
                         Case{5, 0.3, State::kQuickStopActive}, Case{1, 0.3, State::kSwitchOnDisabled}}) {
-    CanopenConfig c = fast_detection();
-    c.objects.abort_connection = AbortConnection::kQuickStop;
-    c.objects.quick_stop_option = q.option;
-    CanopenRig rig(c);
-    boot_and_move(rig);
-    const Trace t = kill_master(rig, 1, 400);
+    const Trace t = after_master_loss(quick_stop_on_loss(q.option), 1, 400);
     const int k = t.left_operation();
     ASSERT_GE(k, 0) << q.option;
     EXPECT_EQ(t.state[static_cast<std::size_t>(k)], State::kQuickStopActive) << q.option;
@@ -230,12 +253,7 @@ TEST(SimulatedDriveAbortConnection, QuickStopUsesTheQuickStopOption) {
     EXPECT_EQ(t.position.back(), t.position[t.position.size() - 20]) << q.option;  // holding still
   }
   // 0: no ramp at all
-  CanopenConfig c = fast_detection();
-  c.objects.abort_connection = AbortConnection::kQuickStop;
-  c.objects.quick_stop_option = 0;
-  CanopenRig rig(c);
-  boot_and_move(rig);
-  const Trace t = kill_master(rig, 1, 100);
+  const Trace t = after_master_loss(quick_stop_on_loss(0), 1, 100);
   const int k = t.left_operation();
   ASSERT_GE(k, 0);
   EXPECT_EQ(t.state[static_cast<std::size_t>(k)], State::kSwitchOnDisabled);
@@ -265,10 +283,7 @@ TEST(SimulatedDriveFaultReaction, OptionPicksTheRamp) {
     Trace t;
     for (int k = 0; k < 300; ++k) {
       rig.cycle(last);  // the master keeps running and holding the last target
-      const auto s = rig.drives().snapshot(3);
-      t.state.push_back(s.state);
-      t.velocity.push_back(s.velocity);
-      t.position.push_back(s.position);
+      t.record(rig.drives().snapshot(3));
     }
     const int k = t.left_operation();
     ASSERT_GE(k, 0);
@@ -290,33 +305,28 @@ TEST(SimulatedDriveFollowingError, WindowAndTimeOut) {
   c.objects.following_error_timeout_ms = 100;
   {
     // a 6 mm step: above the 5 mm window for about 45 ms (1 mm at the drive's 1 m/s^2), less than 100 ms
-    CanopenRig rig(c);
-    rig.boot();
-    ASSERT_TRUE(rig.enable_all());
-    LegVector target = rig.actual();
-    target[0] += 0.006;
-    for (int k = 0; k < 150; ++k) rig.cycle(target);
-    EXPECT_FALSE(rig.master().any_fault()) << rig.master().last_error();
-    EXPECT_NEAR(rig.drives().snapshot(0).position, target[0], 1e-5);
+    SteppedRig s(c, 0, 0.006);
+    ASSERT_TRUE(s.enabled);
+    for (int k = 0; k < 150; ++k) s.rig.cycle(s.target);
+    EXPECT_FALSE(s.rig.master().any_fault()) << s.rig.master().last_error();
+    EXPECT_NEAR(s.rig.drives().snapshot(0).position, s.target[0], 1e-5);
   }
   {
     // a 10 cm step with a 40 ms time-out: fault 40 ms after the step, EMCY 0x8611, statusword bit 13
     c.objects.following_error_timeout_ms = 40;
-    CanopenRig rig(c);
-    rig.boot();
-    ASSERT_TRUE(rig.enable_all());
-    LegVector target = rig.actual();
-    target[0] += 0.1;
+    SteppedRig s(c, 0, 0.1);
+    ASSERT_TRUE(s.enabled);
+    CanopenRig& rig = s.rig;
     int faulted = -1;
     for (int k = 0; k < 100 && faulted < 0; ++k) {
-      rig.cycle(target);
+      rig.cycle(s.target);
       if (rig.drives().snapshot(0).state != State::kOperationEnabled) faulted = k;
     }
     ASSERT_GE(faulted, 0);
     // the step is applied at the SYNC of cycle 0 and counted from the first period it is followed
     EXPECT_GE((faulted + 1) * kDt, 0.040 - 1e-9);
     EXPECT_LE((faulted + 1) * kDt, 0.042 + 1e-9);
-    for (int k = 0; k < 3; ++k) rig.cycle(target);
+    for (int k = 0; k < 3; ++k) rig.cycle(s.target);
     EXPECT_EQ(rig.drives().snapshot(0).last_error, emcy_code::kFollowingError);
     EXPECT_NE(rig.master().drive(0).statusword & cia402::statusword::kFollowingError, 0);
     EXPECT_EQ(rig.master().drive(0).failure.code, emcy_code::kFollowingError);
@@ -324,23 +334,20 @@ TEST(SimulatedDriveFollowingError, WindowAndTimeOut) {
   {
     // time-out 0: the 6 mm step faults at once
     c.objects.following_error_timeout_ms = 0;
-    CanopenRig rig(c);
-    rig.boot();
-    ASSERT_TRUE(rig.enable_all());
-    LegVector target = rig.actual();
-    target[0] += 0.006;
-    for (int k = 0; k < 3; ++k) rig.cycle(target);
-    EXPECT_EQ(rig.drives().snapshot(0).last_error, emcy_code::kFollowingError);
+    SteppedRig s(c, 0, 0.006);
+    ASSERT_TRUE(s.enabled);
+    for (int k = 0; k < 3; ++k) s.rig.cycle(s.target);
+    EXPECT_EQ(s.rig.drives().snapshot(0).last_error, emcy_code::kFollowingError);
   }
 }
 
 TEST(SimulatedDriveLimits, SoftwarePositionLimitClampsAndSetsBit11) {
-  CanopenRig rig;
-  rig.boot();
-  ASSERT_TRUE(rig.enable_all());
+  SteppedRig stepped(CanopenRig::default_config(), 2, 0.0);
+  ASSERT_TRUE(stepped.enabled);
+  CanopenRig& rig = stepped.rig;
   const double max = rig.config().limits.stroke_max - rig.config().objects.position_limit_margin;
   // walk leg 2 to 5 mm beyond the software limit at 0.1 m/s
-  LegVector target = rig.actual();
+  LegVector& target = stepped.target;
   const double start = target[2];
   const int steps = static_cast<int>((max + 0.005 - start) / (0.1 * kDt)) + 1;
   for (int k = 0; k < steps + 150; ++k) {
@@ -366,19 +373,16 @@ TEST(SimulatedDriveLimits, MaxVelocityCapsTheDrive) {
   c.limits.velocity = 0.05;
   c.objects.max_velocity = 0.06;  // 0x607F and 0x6080 below the hardware's 0.25 m/s
   c.objects.following_error_window = 0.5;
-  CanopenRig rig(c);
-  rig.boot();
-  ASSERT_TRUE(rig.enable_all());
-  LegVector target = rig.actual();
-  target[5] += 0.03;
+  SteppedRig s(c, 5, 0.03);
+  ASSERT_TRUE(s.enabled);
   double fastest = 0;
   for (int k = 0; k < 400; ++k) {
-    rig.cycle(target);
-    fastest = std::max(fastest, std::abs(rig.drives().snapshot(5).velocity));
+    s.rig.cycle(s.target);
+    fastest = std::max(fastest, std::abs(s.rig.drives().snapshot(5).velocity));
   }
   EXPECT_LE(fastest, 0.06 + 1e-9);
   EXPECT_GE(fastest, 0.0599);
-  EXPECT_NEAR(rig.drives().snapshot(5).position, target[5], 1e-5);
+  EXPECT_NEAR(s.rig.drives().snapshot(5).position, s.target[5], 1e-5);
 }
 
 TEST(SimulatedDrivePower, PowerLossLosesTheConfigurationAndTheRebootAnnouncesItself) {
