@@ -13,6 +13,9 @@
 // between inputs (booting costs as much as thousands of operations) and brought back to "operational,
 // disabled, no fault" before each input, or rebuilt when that fails.
 //
+// Coverage comes from the master and the CiA 402 profile only (fixture_coverage.ignorelist): the
+// simulated drives and the bus run with the sanitizers but guide nothing.
+//
 // Findings: a crash or sanitizer report, an exception out of a noexcept cycle call, and these
 // properties: feedback positions and velocities are finite; a latched failure shows in the feedback
 // (any_fault); a drive whose failure stays latched across a cycle never gets "enable operation" in
