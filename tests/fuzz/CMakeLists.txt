@@ -19,7 +19,8 @@ file(GLOB fuzz_config_loader_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src
   ${PROJECT_SOURCE_DIR}/src/kinematics/*.cpp)
 list(APPEND fuzz_config_loader_sources ${PROJECT_SOURCE_DIR}/src/daemon/daemon_config.cpp
   ${PROJECT_SOURCE_DIR}/src/planner/planner_config.cpp ${PROJECT_SOURCE_DIR}/src/servo/servo_model.cpp
-  ${PROJECT_SOURCE_DIR}/hal/canopen/canopen_config.cpp ${PROJECT_SOURCE_DIR}/hal/canopen/bus_load.cpp)
+  ${PROJECT_SOURCE_DIR}/hal/canopen/canopen_config.cpp ${PROJECT_SOURCE_DIR}/hal/canopen/bus_load.cpp
+  ${PROJECT_SOURCE_DIR}/hal/virtual/simulation_config.cpp)
 file(GLOB fuzz_canopen_master_sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/hal/canopen/*.cpp
   ${PROJECT_SOURCE_DIR}/hal/cia402/*.cpp ${PROJECT_SOURCE_DIR}/hal/virtual/*.cpp)
 list(APPEND fuzz_canopen_master_sources ${PROJECT_SOURCE_DIR}/hal/actuator_hal.cpp
@@ -47,6 +48,10 @@ foreach(name fuzz_request_parser fuzz_config_loader fuzz_udp_decoders fuzz_canop
     ${PROJECT_SOURCE_DIR}/src)
   target_link_libraries(${name} PRIVATE ${fuzz_libs} ${${name}_libs})
   target_compile_definitions(${name} PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  if(name STREQUAL "fuzz_canopen_master")
+    target_compile_options(${name} PRIVATE
+      -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/fixture_coverage.ignorelist)
+  endif()
   add_dependencies(fuzz_targets ${name})
   string(REPLACE "fuzz_" "" corpus ${name})
   # libFuzzer adds new inputs to the first directory: give it a scratch one, read the stored corpus second.

@@ -1108,14 +1108,15 @@ struct HomingCase {
 
 void home_over_vcan(Session& s, const HomingCase& c) {
   const std::string variant = config_variant(
-      s.dir, "incremental-" + std::to_string(c.method) + ".yaml", "  simulation:",
+      s.dir, "incremental-" + std::to_string(c.method) + ".yaml",
+      "\nsimulation:                       # read by stewart-drivesim only",
       fmt::format("  position_reference:\n"
                   "    encoder: incremental\n"
                   "    homing: {{method: {}, switch_speed: 0.05, zero_speed: 0.01, acceleration: 0.2,\n"
                   "             home_position: {:.2f}, timeout_s: 40, sequence: {}}}\n"
-                  "  simulation:\n"
-                  "    {}\n"
-                  "    power_on_counts: 1000",
+                  "\nsimulation:\n"
+                  "  {}\n"
+                  "  power_on_counts: 1000",
                   c.method, c.home_position, c.sequence, c.simulation));
   restart_with(s, variant, "drivesim-incremental-" + std::to_string(c.method) + ".out");
   json st = s.wait_status([](const json& t) { return all_drives(t, "disabled"); }, seconds(20));
