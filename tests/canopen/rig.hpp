@@ -62,7 +62,7 @@ class CanopenRig {
       : CanopenRig(config, CanopenRigOptions{drive_config, log_path, std::nullopt, false}) {}
 
   CanopenRig(const CanopenRigConfig& config, const CanopenRigOptions& options)
-      : config_(config), supervision_(options.supervision) {
+      : config_(config), simulation_(config.simulation), supervision_(options.supervision) {
     if (options.tester) tester_ = &bus_.add_endpoint("tester");
     if (!options.log_path.empty()) {
       can::CandumpLoggerOptions log_options;
@@ -95,6 +95,7 @@ class CanopenRig {
   RefusingBus& refusing() { return *refusing_; }
   TimePoint now() const { return clock_; }
   const canopen::CanopenConfig& config() const { return config_; }
+  const sim::SimulationConfig& simulation() const { return simulation_; }
 
   /// Lets time pass for the drives only (the master is silent, as if dead).
   void advance(std::chrono::microseconds dt) {
@@ -160,6 +161,7 @@ class CanopenRig {
 
  private:
   canopen::CanopenConfig config_;
+  sim::SimulationConfig simulation_;
   std::optional<hal::SupervisionConfig> supervision_;
   can::VirtualBus bus_{"vbus"};
   can::VirtualBus::Endpoint& master_ep_ = bus_.add_endpoint("master");

@@ -88,7 +88,7 @@ TEST(SimulatedDriveSetpointExtrapolation, ADeadMasterFindsTheDrivesMovingAndThey
     // Past the last target by the extrapolated distance, less the position loop's lag behind a ramp
     // (2 zeta v / omega): the last heartbeat came 0-10 ms before the last set-point, the detection
     // 100-102 ms after the heartbeat.
-    const sim::SimulatedDriveParams params = sim::drive_params(rig.config(), i);
+    const sim::SimulatedDriveParams params = sim::drive_params(rig.config(), rig.simulation(), i);
     const double lag = 2 * params.servo.damping * kSpeed / params.servo.natural_frequency;
     const double beyond = (i % 2 ? 1 : -1) * (h.position_at_detection - last[static_cast<Eigen::Index>(i)]);
     EXPECT_GT(beyond, kSpeed * 0.088 - lag) << "leg " << i;
