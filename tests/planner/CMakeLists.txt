@@ -69,7 +69,9 @@ endif()
 #     two of its nine checked points (the guard held the platform at the stroke for ever; the stroke
 #     check judges the legs between the points now). It ends at rest on its last sample now, but its
 #     commanded pose leaves the envelope of the samples by 0.176 m, over the 0.1 m the property test
-#     allows: labelled known_failure (CI skips it) until that is understood.
+#     allows: labelled known_failure (CI skips it) until that is understood;
+#   seed 20261223 case 14783: a chain of 7 targets with a 12.5 m/s^3 jerk limit that never came to rest
+#     (the jerk-limited stop's ramp-down was planned at the wrong rate).
 add_test(NAME test_planner_property_case_1_742
          COMMAND test_planner_property --count=1000 --seed=1 --gtest_filter=*Streams*)
 add_test(NAME test_planner_property_case_20261216_23027
@@ -80,6 +82,10 @@ add_test(NAME test_planner_property_case_20261223_61617
          COMMAND test_planner_property --count=100000 --seed=20261223 --gtest_filter=*Streams*)
 set_tests_properties(test_planner_property_case_20261223_61617 PROPERTIES ENVIRONMENT PLANNER_CASE=61617
                      LABELS "property;known_failure")
+add_test(NAME test_planner_property_case_20261223_14783
+         COMMAND test_planner_property --count=100000 --seed=20261223 --gtest_filter=*Chains*)
+set_tests_properties(test_planner_property_case_20261223_14783 PROPERTIES ENVIRONMENT PLANNER_CASE=14783
+                     LABELS "property")
 set_tests_properties(test_planner_property_case_1_742 PROPERTIES ENVIRONMENT PLANNER_CASE=742 LABELS "property")
 set_tests_properties(test_planner_property_case_20261223_2254 PROPERTIES ENVIRONMENT PLANNER_CASE=2254
                      LABELS "property")
