@@ -87,6 +87,15 @@ std::size_t ConfigNode::size() const { return node_.size(); }
 
 bool ConfigNode::has(const std::string& key) const { return node_.IsMap() && node_[key].IsDefined(); }
 
+ConfigNode& ConfigNode::operator=(const ConfigNode& other) {
+  if (this != &other) {
+    node_.reset(other.node_);
+    file_ = other.file_;
+    key_path_ = other.key_path_;
+  }
+  return *this;
+}
+
 std::optional<ConfigNode> ConfigNode::find(const std::string& key) const {
   if (!node_.IsMap()) return std::nullopt;
   YAML::Node child = node_[key];

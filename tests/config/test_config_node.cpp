@@ -54,3 +54,16 @@ TEST(AllocationCounter, SeesAnAllocation) {
   EXPECT_EQ(guard.allocations(), 1u);
   delete p;
 }
+
+// A handle assigned a section refers to it; the document keeps every section (stewart-drivesim walks
+// dotted section paths this way and then looks for a second section in the same document).
+TEST(ConfigNode, AssigningASectionToAHandleLeavesTheDocumentWhole) {
+  const ConfigNode root = ConfigNode::parse("canopen:\n  bitrate: 1000000\nsimulation:\n  damping: 1.0\n", "t.yaml");
+  ConfigNode walk = root;
+  walk = walk.at("canopen");
+  EXPECT_TRUE(walk.has("bitrate"));
+  EXPECT_EQ(walk.key_path(), "canopen");
+  EXPECT_TRUE(root.has("simulation"));
+  EXPECT_TRUE(root.has("canopen"));
+  EXPECT_FALSE(root.has("bitrate"));
+}

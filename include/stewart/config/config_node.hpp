@@ -29,6 +29,11 @@ class ConfigNode {
   ConfigNode load_named_file(const std::string& path) const;
 
   ConfigNode(YAML::Node node, std::string file, std::string key_path);
+  ConfigNode(const ConfigNode&) = default;
+  /// Makes this handle refer to `other`'s node. (YAML::Node's own assignment writes `other`'s value
+  /// into the node this one refers to, inside its document: `node = node.at("a")` would replace the
+  /// whole document by its section `a`.)
+  ConfigNode& operator=(const ConfigNode& other);
 
   const std::string& file() const noexcept { return file_; }
   /// Dotted key path from the document root, e.g. "limits.velocity" or "hal.nodes[2]".
