@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "stewart/planner/bounds.hpp"
+#include "stewart/planner/jerk_bounds.hpp"
 
 namespace stewart::planner {
 
@@ -118,6 +119,29 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     const double v2 = std::min(x_max, cap * cap);
     if (i < unchanged_below && v2 == v2_[i]) break;  // the same recursion from here on (caps too)
     v2_[i] = v2;
+  }
+}
+
+void BrakingProfile::apply_jerk_caps(const LocalPath& path, const Kinematics& kin, double j_limit,
+                                     double acceleration, double share) noexcept {
+  // At s'' = 0 the leg jerks are T' s''' + T''' s'^3: with |T'''_i| s'^3 <= share J on every leg, s'''
+  // keeps room both ways (the jerk bounds contain +-(1 - share) J / |T'_i|), so that s'' can be
+  // brought up or down from any speed below the cap.
+  double cap_before = kNoVelocityBound;
+  for (int i = 0; i < n_; ++i) {
+    const double m = path_third_derivative(path, kin, s_[i]).cwiseAbs().maxCoeff();
+    double cap = m > 0 ? std::cbrt(share * j_limit / m) : kNoVelocityBound;
+    // Braking room: a leg whose T'' sdot^2 works against braking (g = -T'' sign T' > 0) leaves A - g
+    // sdot^2 of its acceleration limit for it; keep at least (1 - share) A.
+    for (int k = 0; k < 6; ++k) {
+      if (std::abs(dT_[i][k]) <= kZeroTangent) continue;
+      const double g = dT_[i][k] > 0 ? -ddT_[i][k] : ddT_[i][k];
+      if (g > 0) cap = std::min(cap, std::sqrt(share * acceleration / g));
+    }
+    // (an interval's cap is the smaller of its two ends')
+    if (i > 0) cap_[i - 1] = std::min(cap_[i - 1], std::min(cap_before, cap));
+    if (i + 1 == n_) cap_[i] = std::min(cap_[i], cap);
+    cap_before = cap;
   }
 }
 

@@ -27,6 +27,17 @@ void LocalPath::set_hermite(const Pose& p0, const Vec6& m0, const Pose& p1, cons
   m1_ = m1;
 }
 
+void LocalPath::set_quintic(const Pose& p0, const Vec6& m0, const Vec6& c0, const Pose& p1, const Vec6& m1,
+                            const Vec6& c1) noexcept {
+  kind_ = Kind::kQuintic;
+  p0_ = p0;
+  p1_ = p1;
+  m0_ = m0;
+  m1_ = m1;
+  c0_ = c0;
+  c1_ = c1;
+}
+
 void LocalPath::set_stream(const Pose& start, const Pose& first, double start_time) noexcept {
   kind_ = Kind::kStream;
   first_ = 0;
@@ -95,6 +106,7 @@ double LocalPath::s_end() const noexcept {
       return 0.0;
     case Kind::kLine:
     case Kind::kHermite:
+    case Kind::kQuintic:
       return 1.0;
     case Kind::kStream:
       return count_ >= 4 ? static_cast<double>(end_point() - 3) : static_cast<double>(first_);
@@ -123,6 +135,23 @@ void LocalPath::eval(double s, PathPoint& out) const noexcept {
       out.pose = h00 * p0_ + h10 * m0_ + h01 * p1_ + h11 * m1_;
       out.d1 = d00 * p0_ + d10 * m0_ + d01 * p1_ + d11 * m1_;
       out.d2 = e00 * p0_ + e10 * m0_ + e01 * p1_ + e11 * m1_;
+      return;
+    }
+    case Kind::kQuintic: {
+      // Quintic Hermite basis (values, first and second derivatives at both ends) and its derivatives.
+      const double t = s, t2 = t * t, t3 = t2 * t, t4 = t3 * t, t5 = t4 * t;
+      const double h0 = 1 - 10 * t3 + 15 * t4 - 6 * t5, h1 = t - 6 * t3 + 8 * t4 - 3 * t5;
+      const double h2 = 0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5, h3 = 0.5 * t3 - t4 + 0.5 * t5;
+      const double h4 = -4 * t3 + 7 * t4 - 3 * t5, h5 = 10 * t3 - 15 * t4 + 6 * t5;
+      const double d0 = -30 * t2 + 60 * t3 - 30 * t4, d1 = 1 - 18 * t2 + 32 * t3 - 15 * t4;
+      const double d2 = t - 4.5 * t2 + 6 * t3 - 2.5 * t4, d3 = 1.5 * t2 - 4 * t3 + 2.5 * t4;
+      const double d4 = -12 * t2 + 28 * t3 - 15 * t4, d5 = 30 * t2 - 60 * t3 + 30 * t4;
+      const double e0 = -60 * t + 180 * t2 - 120 * t3, e1 = -36 * t + 96 * t2 - 60 * t3;
+      const double e2 = 1 - 9 * t + 18 * t2 - 10 * t3, e3 = 3 * t - 12 * t2 + 10 * t3;
+      const double e4 = -24 * t + 84 * t2 - 60 * t3, e5 = 60 * t - 180 * t2 + 120 * t3;
+      out.pose = h0 * p0_ + h1 * m0_ + h2 * c0_ + h3 * c1_ + h4 * m1_ + h5 * p1_;
+      out.d1 = d0 * p0_ + d1 * m0_ + d2 * c0_ + d3 * c1_ + d4 * m1_ + d5 * p1_;
+      out.d2 = e0 * p0_ + e1 * m0_ + e2 * c0_ + e3 * c1_ + e4 * m1_ + e5 * p1_;
       return;
     }
     case Kind::kStream: {

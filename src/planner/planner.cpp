@@ -33,8 +33,10 @@ const char* to_string(SampleResult result) noexcept {
       return "too_far_behind";
     case SampleResult::kModeMismatch:
       return "mode_mismatch";
-    case SampleResult::kJerkLimitNoStreams:
-      return "jerk_limit_no_streams";
+    case SampleResult::kJerkLimitNoPathStreams:
+      return "jerk_limit_no_path_streams";
+    case SampleResult::kJerkFollowNeedsBlends:
+      return "jerk_follow_needs_blends";
   }
   return "?";
 }
@@ -81,6 +83,11 @@ double weighted_norm(const Vec6& v, double radius) noexcept {
   return std::sqrt(v.head<3>().squaredNorm() + radius * radius * v.tail<3>().squaredNorm());
 }
 
+// The scalar product that weighted_norm belongs to.
+double weighted_dot(const Vec6& a, const Vec6& b, double radius) noexcept {
+  return a.head<3>().dot(b.head<3>()) + radius * radius * a.tail<3>().dot(b.tail<3>());
+}
+
 }  // namespace
 
 Planner::Planner(const Kinematics& kinematics, const WorkspaceMap* map, const VelocityRegulation& regulation,
@@ -107,6 +114,7 @@ Planner::Planner(const Kinematics& kinematics, const WorkspaceMap* map, const Ve
   }
   if (!(lim.jerk > 0)) throw std::invalid_argument("the leg jerk limit must be > 0 (infinite: none)");
   jerk_limited_ = std::isfinite(lim.jerk);
+  jerk_blends_ = jerk_limited_ && config.jerk_blends;
   if (!(lim.velocity > 0 && lim.acceleration > 0 && lim.stroke_min < lim.stroke_max)) {
     throw std::invalid_argument(
         "leg limits must have velocity > 0, acceleration > 0, stroke_min < stroke_max");
@@ -359,7 +367,8 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
   if (!prepared.valid() || mode_ == Mode::kUninitialised || mode_ == Mode::kFault) {
     return refuse(SampleResult::kInvalid);
   }
-  if (jerk_limited_) return refuse(SampleResult::kJerkLimitNoStreams);
+  if (jerk_limited_ && prepared.mode() == StreamMode::kPath) return refuse(SampleResult::kJerkLimitNoPathStreams);
+  if (jerk_limited_ && !jerk_blends_) return refuse(SampleResult::kJerkFollowNeedsBlends);
   const bool path_streaming = mode_ == Mode::kStream && !path_.stream_closed();
   if (prepared.mode() == StreamMode::kFollow) {
     if (path_streaming) return refuse(SampleResult::kModeMismatch);
@@ -465,6 +474,14 @@ Planner::Adoption Planner::adopt_target(const Pose& target, double duration, std
   Vec6 m0 = Vec6::Zero();
   const Vec6 chord = target - x0;
   const bool moving = state_.sdot > 0 && speed > kMovingSpeed;
+  // Jerk limit: a line from rest needs the state at rest with zero acceleration (anything else would
+  // jump the leg accelerations); such a target waits for a stop.
+  if (jerk_limited_ && !moving && (state_.sdot > 0 || sddot_ != 0.0)) {
+    search_next_ = 0;
+    return Adoption::kNone;
+  }
+  double u0ddot = 0;        // jerk limit: the blend's s'' at its start [1/s^2]
+  Vec6 c0 = Vec6::Zero();   // jerk limit: the blend's P''(0)
   bool found = false;
   bool budget_spent = false;  // one candidate had its full check this call and failed it
   LegVector l;
@@ -504,6 +521,22 @@ Planner::Adoption Planner::adopt_target(const Pose& target, double duration, std
     LegVector T, j_xd0, q_xd0, j_chord, unused;
     kin_->path_derivatives(x0, xd0, Vec6::Zero(), T, j_xd0, q_xd0);
     kin_->path_derivatives(x0, Vec6::Zero(), chord, T, unused, j_chord);
+    // Jerk limit: the blend is a quintic Hermite that also matches the current pose acceleration
+    // xdd0 = P'' sdot^2 + P' sddot, so that the leg accelerations are continuous too. Of xdd0, the
+    // part along xd0 becomes the new path's acceleration u'' = along_rate u, the part across it the
+    // curvature P''(0) = across / u^2 (the smallest P''(0) that matches; pose acceleration and leg
+    // accelerations are the same as on the current path, so the start is as regular as the current
+    // state). Then T'(0) = J xd0 / u, T''(0) = (Q(xd0) + J across) / u^2. The end is at rest on the
+    // target along the chord with P''(1) = 0.
+    double along_rate = 0;  // [1/s]
+    Vec6 across = Vec6::Zero();
+    LegVector j_across = LegVector::Zero();
+    if (jerk_limited_) {
+      const Vec6 xdd0 = cur_.p.d2 * (state_.sdot * state_.sdot) + cur_.p.d1 * sddot_;
+      along_rate = weighted_dot(xdd0, xd0, angle_radius_) / (speed * speed);
+      across = xdd0 - along_rate * xd0;
+      kin_->path_derivatives(x0, Vec6::Zero(), across, T, unused, j_across);
+    }
     constexpr std::array<double, 4> kOfChord{0.125, 0.25, 0.5, 1.0};
     constexpr std::array<double, 7> kOfBase{1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 9.0};
     // The search resumes where the last cycle's budget ran out (the cheap bounds test runs for every
@@ -519,11 +552,20 @@ Planner::Adoption Planner::adopt_target(const Pose& target, double duration, std
         continue;
       const double u = speed / length;
       const LegVector dT = j_xd0 / u;
-      const LegVector ddT = q_xd0 / (u * u) + 4.0 * j_chord - 4.0 * dT;
+      const double u_acc = along_rate * u;
+      const LegVector ddT = jerk_limited_ ? LegVector((q_xd0 + j_across) / (u * u))
+                                          : LegVector(q_xd0 / (u * u) + 4.0 * j_chord - 4.0 * dT);
       const PathBounds b = compute_bounds(dT, ddT, u, lim.velocity, lim.acceleration);
-      if (!(b.a_minus <= 0 && b.a_plus >= 0 && u <= planned_speed_bound(b) * (1 + kRegularStartSlack)))
-        continue;
-      probe_.set_hermite(x0, xd0 / u, target, chord);
+      if (jerk_limited_) {
+        // (the start state is the current one in the new parameter: the filter returns a state a
+        // little outside its bounds into them at the jerk bound, as on the current path)
+        if (!(b.feasible() && u <= planned_speed_bound(b) * (1 + kJerkStartSlack))) continue;
+        probe_.set_quintic(x0, xd0 / u, across / (u * u), target, chord, Vec6::Zero());
+      } else {
+        if (!(b.a_minus <= 0 && b.a_plus >= 0 && u <= planned_speed_bound(b) * (1 + kRegularStartSlack)))
+          continue;
+        probe_.set_hermite(x0, xd0 / u, target, chord);
+      }
       // (kept half the target's stroke margin inside the stroke: a blend bulges between its check points)
       budget_spent = true;
       if (first_outside_stroke(probe_, 0.0, 1.0, stroke_checks, l,
@@ -532,22 +574,31 @@ Planner::Adoption Planner::adopt_target(const Pose& target, double duration, std
       // The target must be reachable at rest from this speed (a longer start tangent gives more room).
       spare_profile()->build(probe_, *kin_, 0.0, 1.0, config_.braking_margin, profile_nodes, limit_scale);
       if (u > spare_profile()->limit(0.0)) continue;
+      if (jerk_limited_) {
+        spare_profile()->apply_jerk_caps(probe_, *kin_, lim.jerk, lim.acceleration, kJerkCapShare);
+        if (!jerk_blend_stops(dT, ddT, b, u, u_acc, lim.jerk)) continue;
+      }
       u0dot = u;
       m0 = xd0 / u;
+      u0ddot = jerk_limited_ ? u_acc : 0.0;
+      c0 = across / (u * u);
       found = true;
       break;
     }
   }
   search_next_ = 0;
   if (!found) return Adoption::kNone;
-  if (moving) {
+  if (moving && jerk_limited_) {
+    path_.set_quintic(x0, m0, c0, target, chord, Vec6::Zero());
+  } else if (moving) {
     path_.set_hermite(x0, m0, target, chord);
   } else {
     path_.set_line(x0, target);
   }
   state_ = {0.0, u0dot};
-  sddot_ = 0.0;                   // (a jerk-limited planner adopts from rest only)
-  s_prev_ = -u0dot * config_.ts;  // the last step, in the new path's parameter
+  sddot_ = u0ddot;
+  // the last step, in the new path's parameter
+  s_prev_ = -u0dot * config_.ts + 0.5 * u0ddot * config_.ts * config_.ts;
   mode_ = Mode::kMove;
   move_ = {target, duration, id, limit_scale};
   limit_scale_ = limit_scale;
@@ -584,13 +635,65 @@ Planner::Adoption Planner::adopt_target(const Pose& target, double duration, std
   return Adoption::kAdopted;
 }
 
+bool Planner::jerk_blend_stops(const LegVector& dT, const LegVector& ddT, const PathBounds& b, double u,
+                               double u_acc, double j_limit) noexcept {
+  // The jerk bounds at the start (at the current s'' and at zero, between which a stop begins), from
+  // T''' of the candidate (probe_).
+  // A quintic bent by a large start curvature can nearly stop in s on the way (|P'| -> 0): T' -> 0
+  // there, the bounds in s grow without limit and T(s) is far from linear over one step, which the
+  // commanded-length guard's steps assume. Such a candidate is not taken (a longer tangent is tried).
+  {
+    PathPoint q;
+    probe_.eval(0.0, q);
+    const double start = weighted_norm(q.d1, angle_radius_);
+    probe_.eval(1.0, q);
+    const double least = kJerkBlendTangentShare * std::min(start, weighted_norm(q.d1, angle_radius_));
+    for (int k = 1; k < kJerkBlendTangentChecks; ++k) {
+      probe_.eval(static_cast<double>(k) / kJerkBlendTangentChecks, q);
+      if (weighted_norm(q.d1, angle_radius_) < least) return false;
+    }
+  }
+  const double jl = kJerkPlanningShare * j_limit;
+  const LegVector dddT = path_third_derivative(probe_, *kin_, 0.0);
+  JerkBounds jb = compute_jerk_bounds(dT, ddT, dddT, u, u_acc, jl);
+  const JerkBounds at_zero = compute_jerk_bounds(dT, ddT, dddT, u, 0.0, jl);
+  jb.j_minus = std::max(jb.j_minus, at_zero.j_minus);
+  jb.j_plus = std::min(jb.j_plus, at_zero.j_plus);
+  if (!(jb.j_minus < 0 && jb.j_plus > 0 && b.a_minus < 0)) return false;
+  const double m = config_.braking_margin;
+  const BrakingRates rates{-m * jb.j_minus, m * jb.j_plus, -m * b.a_minus};
+  const double reach = stopping_distance(u, u_acc, rates);
+  // (and the speed is within the jerk caps over that distance: a stop cannot begin at once)
+  if (!(reach <= kJerkBlendStopShare * probe_.s_end() &&
+        u <= spare_profile()->min_cap(0.0, reach) * (1 + kJerkStartSlack)))
+    return false;
+  // Over the first part of the blend (where a stop from the start would end) the jerk bounds must keep
+  // room both ways at the states the motion passes (the speed a ramp-down of s'' reaches, s'' from the
+  // current one to 0): a blend whose curvature changes fast there would leave the leg jerk no room to
+  // bring s'' down (the bounds turn same-signed, then empty, and the guard flags the cycle).
+  const double u_top = speed_after_ramp_down(u, u_acc, rates.jerk_down);
+  for (const double at : {0.0, 0.5 * reach, reach}) {
+    Eval e;
+    probe_.eval(at, e.p);
+    kin_->path_derivatives(e.p.pose, e.p.d1, e.p.d2, e.T, e.dT, e.ddT);
+    const LegVector d3 = at == 0.0 ? dddT : path_third_derivative(probe_, *kin_, at);
+    const double room = kJerkBlendRoom * jl / std::max(e.dT.cwiseAbs().maxCoeff(), kZeroTangent);
+    for (const double v : {u, u_top}) {
+      for (const double a : {u_acc, 0.0}) {
+        const JerkBounds here = compute_jerk_bounds(e.dT, e.ddT, d3, v, a, jl);
+        if (!(here.j_minus <= -room && here.j_plus >= room)) return false;
+      }
+    }
+  }
+  return true;
+}
+
 void Planner::adopt_move() noexcept {
   const PreparedMove move = adopting_;
   const MoveRequest& req = move.request();
-  const bool moving = state_.sdot > 0;
-  if (jerk_limited_ && (moving || sddot_ != 0.0)) {
-    // A blend would start with a jump of the leg accelerations (its curvature differs from the current
-    // path's): stop on the current path within the jerk limit, then move from rest.
+  const bool moving = state_.sdot > 0 || (jerk_limited_ && sddot_ != 0.0);
+  if (jerk_limited_ && !jerk_blends_ && moving) {
+    // Without jerk blends: stop on the current path within the jerk limit, then move from rest.
     adopting_ = {};
     ++counters_.deferred_moves;
     pending_ = move;
@@ -637,13 +740,21 @@ bool Planner::must_brake_for_target() const noexcept {
   if (along < 0) return true;
   // Braking on a line, the legs slow at most at their acceleration limit: the stop takes
   // max |ldot| / a_max and travels half of that at |v|; one more period for the cycle it starts in.
-  const double t_stop = (cur_.dT * sdot).cwiseAbs().maxCoeff() / planning_limits().acceleration;
+  const LegLimits lim = planning_limits();
+  double t_stop = (cur_.dT * sdot).cwiseAbs().maxCoeff() / lim.acceleration;
+  if (jerk_limited_) {
+    // With a jerk limit the leg accelerations ramp to -a_max and back (a_max / j more, as a symmetric
+    // double-S stop takes), after the current ones have been brought down (counted twice: the speed
+    // still grows meanwhile).
+    const double a_now = leg_accelerations(cur_.dT, cur_.ddT, sdot, sddot_).cwiseAbs().maxCoeff();
+    t_stop += (lim.acceleration + 2.0 * a_now) / lim.jerk;
+  }
   return speed2 * (0.5 * t_stop + config_.ts) >= along;
 }
 
 void Planner::adopt_follow_target() noexcept {
   const Pose target = follow_.pending.sample().pose;
-  const bool moving = state_.sdot > 0;
+  const bool moving = state_.sdot > 0 || (jerk_limited_ && sddot_ != 0.0);
   // A newer sample arriving while the search waits replaces the target; the search goes on from its
   // candidate index (it only grows, so that an adoption ends within a bounded number of cycles even at
   // a new sample every cycle).
@@ -849,8 +960,14 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
   for (int pass = 0; pass < kJerkRangePasses; ++pass) {
     const double v_top = std::min(v_high, speed_after_ramp_down(sdot, sddot_, std::max(fall_rate, 1e-9)));
     JerkBounds over = jb;
+    // (jerk blends: the forward law raises s'' no higher than the fall onto the speed bound allows,
+    // sqrt(2 |j-| (v_high - s')), which near the bound is far below a+; the a+ corner at speed on a
+    // curved path would leave a stop almost no fall rate)
+    const double a_top = jerk_blends_ ? std::clamp(std::sqrt(2.0 * fall_rate * std::max(v_high - sdot, 0.0)),
+                                                   std::max(sddot_, 0.0), std::max(b.a_plus, 0.0))
+                                      : b.a_plus;
     for (const double v : {sdot, std::max(sdot, v_top)}) {
-      for (const double a : {sddot_, 0.0, b.a_minus, b.a_plus}) {
+      for (const double a : {sddot_, 0.0, b.a_minus, a_top}) {
         const JerkBounds at = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, v, a, j_limit);
         over.j_minus = std::max(over.j_minus, at.j_minus);
         over.j_plus = std::min(over.j_plus, at.j_plus);
@@ -866,17 +983,30 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
 
 void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept {
   const JerkFilterState x{state_.s, state_.sdot, sddot_};
-  if (mode_ != Mode::kMove && mode_ != Mode::kStopping) {  // at rest, holding (streams are refused)
+  if (mode_ != Mode::kMove && mode_ != Mode::kStopping) {  // at rest, holding (path-mode streams are refused)
     c.v_filter = 0;
     c.jerk_next = {x.s, 0.0, 0.0};
     return;
   }
-  const JerkBounds& jb = c.jerk_bounds;
+  const JerkBounds jb = c.jerk_bounds;
   const double ts = config_.ts;
   // Empty acceleration bounds: the least violation is the only acceleration allowed.
   const double lv = b.feasible() ? 0.0 : least_violation_acceleration(cur_.dT, cur_.ddT, x.sdot);
-  const double a_minus = kJerkModeShare * (b.feasible() ? b.a_minus : lv);
-  const double a_plus = kJerkModeShare * (b.feasible() ? b.a_plus : lv);
+  double a_minus = kJerkModeShare * (b.feasible() ? b.a_minus : lv);
+  double a_plus = kJerkModeShare * (b.feasible() ? b.a_plus : lv);
+  if (jerk_blends_ && b.feasible() && x.sddot > 0) {
+    // The bounds move with s' (T'' s'^2, large on a curved blend): a jerk-limited s'' cannot follow a+
+    // down at once, so while speeding up the filter plans with the bounds at the speed a ramp-down of
+    // s'' reaches too (where they are not empty).
+    const double v_top = speed_after_ramp_down(x.sdot, x.sddot, std::max(-config_.braking_margin * jb.j_minus, 1e-9));
+    const LegLimits lim = planning_limits();
+    const PathBounds top = compute_bounds(cur_.dT, cur_.ddT, v_top, lim.velocity, lim.acceleration);
+    if (top.feasible() && top.a_plus > 0) {
+      a_plus = std::min(a_plus, kJerkModeShare * top.a_plus);
+      a_minus = std::max(a_minus, kJerkModeShare * top.a_minus);
+      a_minus = std::min(a_minus, a_plus);
+    }
+  }
   // A jerk-limited speed cannot follow a falling cap at once: the speed given to the filter is below
   // the cap all the way over the distance a jerk-limited stop from here (with the braking margin)
   // travels, plus a period. Slowing to any lower speed takes at most that long and that far. (The
@@ -894,18 +1024,22 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   const double reach = speed_after_ramp_down(v_high, a_high, rates.jerk_down) * (stop.duration + ts);
   const double v_filter = kJerkModeShare * std::min(v_scaled, c.lambda * profile().min_cap(x.s, x.s + reach));
   c.v_filter = v_filter;
-  // A stop (request_stop, or before a retarget) is the fastest jerk-limited stop on the path.
-  const double target = mode_ == Mode::kStopping ? x.s : ref.o;
+  // A stop (request_stop, or before a retarget) is the fastest jerk-limited stop on the path; so is the
+  // follow-mode braking for a target the platform would otherwise run past (see path_acceleration).
+  const bool brake = mode_ == Mode::kStopping || (follow_.active && must_brake_for_target());
+  const double target = brake ? x.s : ref.o;
   const double lvj = jb.feasible() ? 0.0 : least_violation_jerk(cur_.dT, cur_.ddT, c.dddT, x.sdot, x.sddot);
-  const JerkFilterOutput f = jerk_filter_.step(x, {.o = target,
-                                                   .s_end = path_.s_end(),
-                                                   .v_max = v_filter,
-                                                   .a_minus = a_minus,
-                                                   .a_plus = a_plus,
-                                                   .j_minus = jb.j_minus,
-                                                   .j_plus = jb.j_plus,
-                                                   .infeasible_jerk = lvj});
-  c.jerk_next = f.next;
+  auto filter_with = [&](const JerkBounds& bounds) {
+    return jerk_filter_.step(x, {.o = target,
+                                 .s_end = path_.s_end(),
+                                 .v_max = v_filter,
+                                 .a_minus = a_minus,
+                                 .a_plus = a_plus,
+                                 .j_minus = bounds.j_minus,
+                                 .j_plus = bounds.j_plus,
+                                 .infeasible_jerk = lvj});
+  };
+  c.jerk_next = filter_with(jb).next;
 }
 
 double Planner::path_acceleration(const PathBounds& b, const Reference& ref, double v_scaled,
@@ -1062,6 +1196,7 @@ double Planner::commanded_length_guard(double s_try, double s_end, const LegLimi
   const double da = lim.acceleration * ts * ts * (1.0 - kGuardMargin);
   // Jerk limit: l_k+1 within dj of 3 l_k - 3 l_k-1 + l_k-2 (zero third difference).
   const bool jerk = jerk_limited_;
+  const bool blends = jerk_blends_;  // (the guard's searches below that the blends need)
   const double dj = jerk ? lim.jerk * ts * ts * ts * (1.0 - kGuardMargin) : 0.0;
   const LegVector c3 = 3.0 * (l1 - l_prev_) + l_prev2_;
   LegVector lo, hi, vlo, vhi;  // admissible l_k+1: all limits; velocity limit and stroke only
@@ -1130,6 +1265,33 @@ double Planner::commanded_length_guard(double s_try, double s_end, const LegLimi
   };
   const double max_tangent = std::max(cur_.dT.cwiseAbs().maxCoeff(), kZeroTangent);
   double x_lo = s0, x_hi = std::min(s_end, s0 + std::max(2.0 * (s_try - s0), 2.0 * dv / max_tangent));
+  if (blends) {
+    // Newton stops where two legs pull opposite ways; the admissible windows of all legs can still
+    // meet (the jerk window is J Ts^3 wide, nanometres at a low limit). Each leg's window, linearised
+    // in s at the current point, is an interval of s: step to the middle of their intersection.
+    double x = s;
+    for (int iter = 0; iter < kJerkGuardScan; ++iter) {
+      double from = s0, to = s_end;
+      bool inside = true;
+      for (int i = 0; i < 6; ++i) {
+        const double t = c.next.T[i], d = c.next.dT[i];
+        if (t < lo[i] || t > hi[i]) inside = false;
+        if (std::abs(d) <= kZeroTangent) {
+          if (t < lo[i] || t > hi[i]) from = s_end, to = s0;  // cannot be moved into its window
+          continue;
+        }
+        const double a1 = x + (lo[i] - t) / d, a2 = x + (hi[i] - t) / d;
+        from = std::max(from, std::min(a1, a2));
+        to = std::min(to, std::max(a1, a2));
+      }
+      if (inside) return x;
+      if (!(from <= to)) break;
+      const double x_next = 0.5 * (from + to);
+      if (x_next == x) break;
+      x = x_next;
+      evaluate(x, c.next);
+    }
+  }
   constexpr double kPhi = 0.6180339887498949;
   double x1 = x_hi - kPhi * (x_hi - x_lo), x2 = x_lo + kPhi * (x_hi - x_lo);
   double f1 = excess(x1), f2 = excess(x2);
@@ -1145,6 +1307,21 @@ double Planner::commanded_length_guard(double s_try, double s_end, const LegLimi
     }
   }
   double best = f1 <= f2 ? x1 : x2;
+  if (blends) {
+    // Keep the velocity limit and the stroke hard (s_k always keeps them): towards s_k only while
+    // the velocity or the stroke is exceeded, not for the acceleration or jerk excess.
+    auto velocity_excess = [&](double x) {
+      evaluate(x, c.next);
+      double vel = 0;
+      for (int i = 0; i < 6; ++i) vel = std::max({vel, c.next.T[i] - vhi[i], vlo[i] - c.next.T[i]});
+      return vel;
+    };
+    for (int iter = 0; iter < kGoldenIterations && velocity_excess(best) > 0.0; ++iter) best = s0 + 0.5 * (best - s0);
+    if (velocity_excess(best) > 0.0) best = s0;
+    const double e = excess(best);
+    c.infeasible = e > 0;
+    return best;
+  }
   // Keep the velocity limit and the stroke hard: move towards s_k (always admissible) until they hold.
   double e = excess(best);
   for (int iter = 0; iter < kGoldenIterations && e >= kVelocityPenalty * kGuardMargin; ++iter) {

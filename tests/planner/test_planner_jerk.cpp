@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <random>
 #include <stdexcept>
+#include <vector>
 
 #include "planner/double_s.hpp"
 #include "planner/motion_checker.hpp"
@@ -65,11 +66,15 @@ RunResult run_until(Planner& p, test::MotionChecker& check, Status until, int ma
 // A jerk-limited planner on the paper's rig at rest at the neutral pose (`p` keeps a pointer to the
 // rig's kinematics: the object stays in place).
 struct AtHome {
-  explicit AtHome(double jerk)
-      : rig(jerk_limited_rig(jerk)),
+  explicit AtHome(double jerk, bool blends = false)
+      : rig(with_blends(jerk_limited_rig(jerk), blends)),
         p(rig.kinematics, &planner_rig().map, planner_rig().regulation, rig.config),
         home(rig.kinematics.geometry().neutral_pose) {
     EXPECT_TRUE(p.reset(home));
+  }
+  static test::JerkLimitedRig with_blends(test::JerkLimitedRig r, bool blends) {
+    r.config.jerk_blends = blends;
+    return r;
   }
   test::JerkLimitedRig rig;
   Planner p;
@@ -135,7 +140,8 @@ TEST(JerkPlanner, RestToRestMovesStayWithinAllThreeLimits) {
   }
 }
 
-// A retarget while moving stops on the current path within the jerk limit, then moves from rest.
+// Without PlannerConfig::jerk_blends a retarget while moving stops on the current path within the jerk
+// limit, then moves from rest.
 TEST(JerkPlanner, RetargetStopsOnThePathThenMovesFromRest) {
   AtHome at(5.0);
   Planner& p = at.p;
@@ -152,6 +158,59 @@ TEST(JerkPlanner, RetargetStopsOnThePathThenMovesFromRest) {
   EXPECT_EQ(p.counters().deferred_moves, 1u);
   EXPECT_EQ(p.counters().retargets, 0u) << "no blend: the retarget is adopted from rest";
   EXPECT_EQ(check.stats().flagged, 0u);
+}
+
+// With PlannerConfig::jerk_blends a retarget while moving blends from the current state (a quintic matching pose, pose velocity and
+// pose acceleration): no stop on the way (the path speed stays positive until the arrival), every row
+// within all three limits by finite differences (a jump of the leg accelerations at the blend would be
+// a third difference of (a jump) / Ts, far above the limit) except on flagged rows, which the checker
+// accepts only where no next length keeps all three limits. Retargets at several points of the first
+// move: speeding up, cruising, braking. The blends still have flagged rows (docs/jerk.md, "What is
+// left"): at most kFlaggedRows per retarget here, and where one is flagged the speed may drop to zero
+// on the way.
+TEST(JerkPlanner, RetargetBlendsFromTheCurrentAcceleration) {
+  constexpr std::uint64_t kFlaggedRows = 3;
+  for (const int at_row : {60, 250, 420}) {
+    AtHome at(5.0, true);
+    Planner& p = at.p;
+    const Pose home = at.home;
+    const Pose t1 = translated(home, 0.2, 0.0, 0.0), t2 = translated(home, 0.0, -0.15, 0.05);
+    test::MotionChecker check(p);
+    PlannerOutput out;
+    ASSERT_EQ(move_for(p, check, home, t1, at_row, out), "") << at_row;
+    ASSERT_GT(out.sdot, 0.0);
+    ASSERT_NE(out.sddot, 0.0) << at_row << ": the blend must start from a state with an acceleration";
+    const std::uint32_t first_path = out.path_id;
+    p.submit(test::prepared_move(p, out.pose, t2));
+    bool stopped_on_the_way = false;
+    RunResult r;
+    for (; r.rows < 20000 && r.last.status != Status::kFinished; ++r.rows) {
+      p.step(r.last);
+      if (std::getenv("JERK_TRACE") != nullptr) {
+        const PlannerOutput& o = r.last;
+        std::printf("row %d %s s %.9f/%.6f sdot %.6g sddot %.6g sdddot %.4g vf %.5g a %.4g %.4g j %.4g %.4g ratios %.4f %.4f %.4f g %d inf %d\n",
+                    r.rows, to_string(o.status), o.s, o.s_end, o.sdot, o.sddot, o.sdddot, o.v_filter, o.bounds.a_minus,
+                    o.bounds.a_plus, o.jerk_bounds.j_minus, o.jerk_bounds.j_plus, o.velocity_ratio,
+                    o.acceleration_ratio, o.jerk_ratio, o.length_guarded ? 1 : 0, o.infeasible ? 1 : 0);
+      }
+      ASSERT_EQ(check.add(r.last), "") << at_row << " row " << r.rows;
+      if (r.last.path_id != first_path && r.last.sdot == 0.0 && r.last.status != Status::kFinished &&
+          r.last.s < r.last.s_end - 1e-6)
+        stopped_on_the_way = true;
+    }
+    ASSERT_EQ(r.last.status, Status::kFinished) << at_row;
+    EXPECT_LT((r.last.pose - t2).cwiseAbs().maxCoeff(), 1e-9) << at_row;
+    EXPECT_EQ(p.counters().deferred_moves, 0u) << at_row;
+    EXPECT_EQ(p.counters().retargets, 1u) << at_row << ": the retarget is a blend";
+    EXPECT_LE(check.stats().flagged, kFlaggedRows) << at_row;
+    if (check.stats().flagged == 0) {
+      EXPECT_FALSE(stopped_on_the_way) << at_row;
+    }
+    std::printf("retarget at row %d: %llu flagged rows%s; worst |v| %.4f |a| %.4f |j| %.4f of the limits\n", at_row,
+                static_cast<unsigned long long>(check.stats().flagged), stopped_on_the_way ? ", stopped on the way" : "",
+                check.stats().worst_velocity_ratio, check.stats().worst_acceleration_ratio,
+                check.stats().worst_jerk_ratio);
+  }
 }
 
 // request_stop() in full motion: the stop stays on the path, within all three limits, and ends idle at
@@ -174,40 +233,102 @@ TEST(JerkPlanner, StopRequestBrakesWithinTheJerkLimit) {
   EXPECT_EQ(check.stats().flagged, 0u);
 }
 
-TEST(JerkPlanner, StreamSamplesAreRefused) {
-  AtHome at(5.0);
+// Path-mode samples are refused with the reason; follow-mode samples are taken.
+TEST(JerkPlanner, PathModeStreamSamplesAreRefused) {
+  AtHome at(5.0, true);
   Planner& p = at.p;
   const Pose home = at.home;
-  for (const StreamMode mode : {StreamMode::kPath, StreamMode::kFollow}) {
-    const auto c = p.validate_sample({0.0, home}, mode);
-    ASSERT_TRUE(c.ok()) << c.reason;
-    EXPECT_EQ(p.push_sample(c.value), SampleResult::kJerkLimitNoStreams) << to_string(mode);
+  const auto path_sample = p.validate_sample({0.0, home}, StreamMode::kPath);
+  ASSERT_TRUE(path_sample.ok()) << path_sample.reason;
+  EXPECT_EQ(p.push_sample(path_sample.value), SampleResult::kJerkLimitNoPathStreams);
+  EXPECT_STREQ(to_string(SampleResult::kJerkLimitNoPathStreams), "jerk_limit_no_path_streams");
+  EXPECT_EQ(p.counters().rejected_samples, 1u);
+  const auto follow_sample = p.validate_sample({0.0, translated(home, 0.01, 0.0, 0.0)}, StreamMode::kFollow);
+  ASSERT_TRUE(follow_sample.ok()) << follow_sample.reason;
+  EXPECT_EQ(p.push_sample(follow_sample.value), SampleResult::kAccepted);
+  AtHome without(5.0);  // follow samples need the jerk blends
+  EXPECT_EQ(without.p.push_sample(follow_sample.value), SampleResult::kJerkFollowNeedsBlends);
+  EXPECT_STREQ(to_string(SampleResult::kJerkFollowNeedsBlends), "jerk_follow_needs_blends");
+}
+
+// An over-limit cueing-like follow stream (100 Hz, surge and heave sines asking about 3x the leg
+// velocity limit, with a reversal every half period) at each of 2, 5 and 20 m/s^3, then closed: every
+// row within all three limits by finite differences (flags only where no next length keeps them), the
+// plan ends exactly on the last sample, at rest with zero acceleration.
+TEST(JerkPlanner, OverLimitFollowStreamStaysWithinAllThreeLimits) {
+  for (const double jerk : {2.0, 5.0, 20.0}) {
+    AtHome at(jerk, true);
+    Planner& p = at.p;
+    const Pose home = at.home;
+    test::MotionChecker check(p);
+    PlannerOutput out;
+    Pose last = home;
+    for (int row = 0; row < 1500; ++row) {
+      if (row % 5 == 0) {
+        const double t = row * p.config().ts;
+        const Pose x = translated(home, 0.08 * std::sin(7.0 * t), 0.0, 0.05 * std::sin(11.0 * t));
+        const auto c = p.validate_sample({t, x}, StreamMode::kFollow);
+        ASSERT_TRUE(c.ok()) << c.reason;
+        ASSERT_EQ(p.push_sample(c.value), SampleResult::kAccepted);
+        last = c.value.sample().pose;
+      }
+      p.step(out);
+      ASSERT_EQ(check.add(out), "") << "J " << jerk << " row " << row;
+    }
+    p.end_stream();
+    const RunResult r = run_until(p, check, Status::kFinished, 20000);
+    ASSERT_EQ(r.why, "") << "J " << jerk;
+    EXPECT_LT((r.last.pose - last).cwiseAbs().maxCoeff(), 1e-9) << "J " << jerk;
+    EXPECT_GT(p.counters().retargets, 100u) << "J " << jerk << ": the samples are blended into";
+    std::printf("J %.0f m/s^3 follow: %llu rows, %llu flagged, %llu blends, %llu stops; worst |v| %.4f |a| %.4f "
+                "|j| %.4f of the limits (unflagged |a| %.4f |j| %.4f)\n",
+                jerk, static_cast<unsigned long long>(check.stats().rows),
+                static_cast<unsigned long long>(check.stats().flagged),
+                static_cast<unsigned long long>(p.counters().retargets),
+                static_cast<unsigned long long>(p.counters().deferred_moves), check.stats().worst_velocity_ratio,
+                check.stats().worst_acceleration_ratio, check.stats().worst_jerk_ratio,
+                check.stats().worst_unflagged_acceleration_ratio, check.stats().worst_unflagged_jerk_ratio);
+    EXPECT_GT(check.stats().worst_jerk_ratio, 0.5) << "J " << jerk << ": the jerk limit is reached";
   }
-  EXPECT_STREQ(to_string(SampleResult::kJerkLimitNoStreams), "jerk_limit_no_streams");
-  EXPECT_EQ(p.counters().rejected_samples, 2u);
 }
 
 TEST(JerkPlanner, StepDoesNotAllocate) {
-  AtHome at(5.0);
+  AtHome at(5.0, true);
   Planner& p = at.p;
   const Pose home = at.home;
   const Pose t1 = translated(home, 0.2, 0.0, 0.0), t2 = translated(home, 0.0, 0.0, -0.1);
   const PreparedMove m1 = test::prepared_move(p, home, t1), m2 = test::prepared_move(p, t1, t2);
-  const PreparedSample sample = p.validate_sample({0.0, home}).value;
+  const PreparedSample sample = p.validate_sample({0.0, home}, StreamMode::kPath).value;
+  std::vector<PreparedSample> follow;  // a follow stream at 100 Hz (every 5 cycles), 2 s
+  for (int i = 0; i < 200; ++i) {
+    const double t = 0.01 * i;
+    follow.push_back(p.validate_sample({t, translated(t2, 0.06 * std::sin(5.0 * t), 0.03 * std::sin(9.0 * t), 0.0)},
+                                       StreamMode::kFollow)
+                         .value);
+  }
   PlannerOutput out;
   test::AllocationGuard guard;
   p.submit(m1);
   for (int k = 0; k < 300; ++k) p.step(out);
-  p.submit(m2);  // retarget while moving: stop, then move
+  p.submit(m2);  // retarget while moving: a quintic blend
   for (int k = 0; k < 6000 && out.status != Status::kFinished; ++k) p.step(out);
   p.submit(m1);
   for (int k = 0; k < 200; ++k) p.step(out);
   p.request_stop();
   for (int k = 0; k < 2000; ++k) p.step(out);
-  p.push_sample(sample);
+  p.push_sample(sample);  // refused (path mode)
   p.step(out);
+  p.submit(m2);
+  for (int k = 0; k < 150; ++k) p.step(out);
+  for (std::size_t i = 0; i < follow.size(); ++i) {  // starts while the move runs
+    p.push_sample(follow[i]);
+    for (int k = 0; k < 5; ++k) p.step(out);
+  }
+  p.end_stream();
+  for (int k = 0; k < 6000 && out.status != Status::kFinished; ++k) p.step(out);
   EXPECT_EQ(guard.allocations(), 0u);
-  EXPECT_EQ(p.counters().deferred_moves, 1u);
+  EXPECT_GE(p.counters().retargets, 50u);
+  EXPECT_EQ(out.status, Status::kFinished);
   EXPECT_GT(p.counters().cycles, 1000u);
 }
 

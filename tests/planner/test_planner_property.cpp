@@ -13,8 +13,10 @@
 // cycles or every few hundred, durations 0 or 0.3-3 s; the last one runs to the end and must arrive
 // exactly. A share of the chains (kJerkShare) runs with a random leg jerk limit (log-uniform in
 // [kJerkMin, kJerkMax] m/s^3, PlannerConfig::jerk_limited_moves): the checker then also judges the
-// third differences of the commanded lengths and the end at rest with zero acceleration (streams are
-// not jerk-limited). Each case draws from its own generator (seed, case), so a failure names both:
+// third differences of the commanded lengths and the end at rest with zero acceleration. With
+// PLANNER_JERK_BLENDS set, the jerk-limited chains blend their retargets (PlannerConfig::jerk_blends)
+// and the same share of the follow streams runs with a random jerk limit and the blends (path-mode
+// streams are refused by a jerk-limited planner). Each case draws from its own generator (seed, case), so a failure names both:
 //   test_planner_property --count=N+1 --seed=S --gtest_filter=... with PLANNER_CASE=N replays case N.
 #include <gtest/gtest.h>
 
@@ -74,7 +76,7 @@ struct Totals {
         static_cast<unsigned long long>(clipped), static_cast<unsigned long long>(failed));
     if (worst_j >= 0)
       std::printf("%s with a jerk limit: worst unflagged |j|/limit %.6f, %llu flagged rows above it, %llu retargets "
-                  "stopped first (all chains)\n",
+                  "stopped first (all cases)\n",
                   what, worst_j, static_cast<unsigned long long>(flagged_jerk_over),
                   static_cast<unsigned long long>(deferred));
     if (worst_outside >= 0)
@@ -95,6 +97,13 @@ constexpr double kEnvelopeTolerance = 0.1;
 // this many failed cases.
 constexpr std::uint64_t kMaxFailedCases = 20;
 constexpr double kEnvelopeAngleRadius = 1.0;  // [m/rad]
+
+// PLANNER_JERK_BLENDS set: the jerk-limited chains run with PlannerConfig::jerk_blends, and a share of
+// the follow streams with a random jerk limit and the blends (not in ctest: the blends still have open
+// failures, docs/jerk.md "What is left").
+bool jerk_blends_requested() {
+  return std::getenv("PLANNER_JERK_BLENDS") != nullptr;
+}
 
 // Cases to run: all, or only PLANNER_CASE.
 bool selected(std::uint64_t c) {
@@ -144,13 +153,28 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
   const auto& rig = test::planner_rig();
   const Pose home = rig.kinematics.geometry().neutral_pose;
   const double v_leg = rig.kinematics.limits().velocity;
-  Planner p(rig.kinematics, &rig.map, rig.regulation, rig.planner_config);
+  Planner second_order(rig.kinematics, &rig.map, rig.regulation, rig.planner_config);
+  const bool jerk_streams = jerk_blends_requested();
   Totals tot;
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (std::uint64_t c = 0; c < args.count; ++c) {
     if (!selected(c)) continue;
     std::mt19937_64 rng = case_rng(args.seed, c, 1);
     const StreamMode mode = u01(rng) < 0.5 ? StreamMode::kPath : StreamMode::kFollow;
+    // A share of the follow streams with a random jerk limit (its own generator: the other cases stay
+    // those of the seed). Path-mode streams are refused by a jerk-limited planner.
+    std::mt19937_64 jerk_rng = case_rng(args.seed, c, 4);
+    const double jerk = jerk_streams && mode == StreamMode::kFollow && u01(jerk_rng) < kJerkShare
+                            ? log_uniform(jerk_rng, kJerkMin, kJerkMax)
+                            : 0.0;
+    std::unique_ptr<test::JerkLimitedRig> jerk_rig;
+    std::unique_ptr<Planner> jerk_planner;
+    if (jerk > 0) {
+      jerk_rig = std::make_unique<test::JerkLimitedRig>(test::jerk_limited_rig(jerk));
+      jerk_rig->config.jerk_blends = true;
+      jerk_planner = std::make_unique<Planner>(jerk_rig->kinematics, &rig.map, rig.regulation, jerk_rig->config);
+    }
+    Planner& p = jerk > 0 ? *jerk_planner : second_order;
     const double rate = log_uniform(rng, 10.0, 1000.0);
     const double factor = log_uniform(rng, 0.1, 10.0);
     const double seconds = 0.1 + 1.4 * u01(rng);
@@ -288,14 +312,16 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
     tot.worst_outside = std::max(tot.worst_outside, worst_outside);
     EXPECT_EQ(why, "") << "seed " << args.seed << " case " << c << ": " << to_string(mode) << " stream, "
                        << rate << " Hz, " << factor << "x, " << seconds << " s, jitter " << jitter
-                       << " s, ending " << ending << (start_moving ? ", started while moving" : "");
+                       << " s, ending " << ending << (start_moving ? ", started while moving" : "")
+                       << (jerk > 0 ? ", jerk limit " + std::to_string(jerk) + " m/s^3" : std::string());
     ++tot.cases;
     if (!why.empty() && ++tot.failed >= kMaxFailedCases) break;
     tot.add(check.stats(), p.counters());
+    if (jerk > 0) tot.add_jerk(check.stats());
     if (std::getenv("PLANNER_TRACE") != nullptr && check.stats().flagged > 0) {
-      std::printf("case %llu: %s %.0f Hz %.2fx ending %d%s: %llu flagged, worst %.3f\n",
+      std::printf("case %llu: %s %.0f Hz %.2fx ending %d%s, jerk limit %g: %llu flagged, worst %.3f\n",
                   static_cast<unsigned long long>(c), to_string(mode), rate, factor, ending,
-                  start_moving ? " started moving" : "",
+                  start_moving ? " started moving" : "", jerk,
                   static_cast<unsigned long long>(check.stats().flagged),
                   check.stats().worst_acceleration_ratio);
     }
@@ -323,6 +349,7 @@ TEST(PlannerProperty, RandomMoveChainsStayWithinTheLimits) {
     std::unique_ptr<Planner> jerk_planner;
     if (jerk > 0) {
       jerk_rig = std::make_unique<test::JerkLimitedRig>(test::jerk_limited_rig(jerk));
+      jerk_rig->config.jerk_blends = jerk_blends_requested();
       jerk_planner =
           std::make_unique<Planner>(jerk_rig->kinematics, &rig.map, rig.regulation, jerk_rig->config);
     }

@@ -8,6 +8,8 @@
 //   line    : straight pose-space segment from p0 to p1, s in [0, 1] (moves from rest);
 //   hermite : cubic Hermite curve p0 -> p1 with end tangents m0, m1, s in [0, 1] (retargeting while
 //             moving: it starts at the current pose with the current pose velocity direction);
+//   quintic : quintic Hermite curve p0 -> p1 with end tangents m0, m1 and end second derivatives c0, c1,
+//             s in [0, 1] (a jerk-limited retarget: it also matches the current pose acceleration);
 //   stream  : uniform cubic B-spline through streamed samples (C2), control points in a ring buffer;
 //             s counts control points and the path is known only up to s_end() (the last segment whose
 //             four control points have arrived).
@@ -30,7 +32,7 @@ struct PathPoint {
 
 class LocalPath {
  public:
-  enum class Kind : std::uint8_t { kHold, kLine, kHermite, kStream };
+  enum class Kind : std::uint8_t { kHold, kLine, kHermite, kStream, kQuintic };
   /// Control points kept by a stream path (0.5 s at 500 Hz, enough for a playback delay of a few
   /// hundred ms); older ones are discarded behind s.
   static constexpr std::size_t kStreamCapacity = 256;
@@ -40,6 +42,9 @@ class LocalPath {
   void set_hold(const Pose& pose) noexcept;
   void set_line(const Pose& from, const Pose& to) noexcept;
   void set_hermite(const Pose& p0, const Vec6& m0, const Pose& p1, const Vec6& m1) noexcept;
+  /// P(0) = p0, P'(0) = m0, P''(0) = c0, P(1) = p1, P'(1) = m1, P''(1) = c1 (C2 everywhere).
+  void set_quintic(const Pose& p0, const Vec6& m0, const Vec6& c0, const Pose& p1, const Vec6& m1,
+                   const Vec6& c1) noexcept;
 
   /// Starts a stream path at `start` heading for `first` (the first sample, which the caller appends
   /// next): control points 2 start - first and start, so that P(0) = start, P'(0) = first - start and
@@ -83,6 +88,7 @@ class LocalPath {
   Kind kind_ = Kind::kHold;
   Pose p0_ = Pose::Zero(), p1_ = Pose::Zero();
   Vec6 m0_ = Vec6::Zero(), m1_ = Vec6::Zero();
+  Vec6 c0_ = Vec6::Zero(), c1_ = Vec6::Zero();  // quintic: end second derivatives
   // stream
   std::array<Pose, kStreamCapacity> points_{};
   std::array<double, kStreamCapacity> times_{};

@@ -151,7 +151,12 @@ enum class SampleResult : std::uint8_t {
   kLeavesStroke,       ///< path mode: the path segment through the sample leaves the stroke
   kTooFarBehind,       ///< path mode: playback is more than stream_max_lag behind the sample
   kModeMismatch,       ///< the sample's mode differs from the running stream's
-  kJerkLimitNoStreams, ///< the planner runs with a jerk limit, which it does not enforce on streams
+  /// path mode: the planner runs with a jerk limit, which it does not enforce on path-mode streams
+  /// (follow-mode streams are jerk-limited)
+  kJerkLimitNoPathStreams,
+  /// follow mode: the planner runs with a jerk limit but without PlannerConfig::jerk_blends, which
+  /// follow-mode streams need
+  kJerkFollowNeedsBlends,
 };
 const char* to_string(SampleResult result) noexcept;
 
@@ -347,6 +352,7 @@ class Planner {
   static constexpr double kBlendStrokeMargin = 0.5;
   static constexpr int kGuardIterations = 8;    // Newton steps of the commanded-length guard
   static constexpr int kGoldenIterations = 40;  // least-excess search when none is admissible
+  static constexpr int kJerkGuardScan = 8;  // jerk limit: window-intersection steps before the least-excess search
   /// The guard aims this far inside the limits (relative), so that round-off never crosses them.
   static constexpr double kGuardMargin = 1e-7;
   /// Newton aims this fraction of one cycle's acceleration window inside the violated bound.
@@ -372,6 +378,22 @@ class Planner {
   static constexpr double kAlongChord = 0.99;  // |cosine| above which a pose velocity is along the chord line
   static constexpr double kRegularStartSlack =
       1e-9;  // a blend start at V+ (1 + this) still counts as regular
+  /// Jerk limit: a quintic blend starts at the current state (sdot a little above the speed bound is
+  /// slowed at the jerk bound, as on the current path), up to this much above it.
+  static constexpr double kJerkStartSlack = 0.02;
+  /// Jerk limit: a blend's jerk-limited stop from its start (braking margin of the start bounds) must
+  /// take at most this share of the blend, which leaves room for the bounds to tighten on the way.
+  static constexpr double kJerkBlendStopShare = 0.5;
+  /// Jerk limit: a blend's speed caps keep the leg jerk of its own curvature at constant speed within
+  /// this share of the limit (BrakingProfile::apply_jerk_caps).
+  static constexpr double kJerkCapShare = 0.5;
+  /// Jerk limit: over the first part of a blend, the jerk bounds keep at least this share of the s'''
+  /// that moves the fastest leg's jerk by the whole limit on both sides of zero.
+  static constexpr double kJerkBlendRoom = 0.25;
+  /// Jerk limit: a blend's |P'| stays above this share of the smaller end tangent at
+  /// kJerkBlendTangentChecks - 1 inner points.
+  static constexpr double kJerkBlendTangentShare = 0.3;
+  static constexpr int kJerkBlendTangentChecks = 16;
 
   void evaluate(double s, Eval& e) const noexcept;
   /// Samples `path` at n + 1 evenly spaced points of [a, b]: the index of the first point outside the
@@ -397,6 +419,10 @@ class Planner {
   /// candidate from this cycle's state, so a blend adopted after waiting still starts exactly there.
   Adoption adopt_target(const Pose& target, double duration, std::uint64_t id, double limit_scale,
                         int stroke_checks, int profile_nodes) noexcept;
+  /// Jerk limit: the jerk-limited stop from the start (u, u_acc) of the blend candidate in probe_, with
+  /// start derivatives dT, ddT and bounds b, fits within kJerkBlendStopShare of it.
+  bool jerk_blend_stops(const LegVector& dT, const LegVector& ddT, const PathBounds& b, double u, double u_acc,
+                        double j_limit) noexcept;
   /// Continues the adoption of adopting_ (a move handed over by submit()).
   void adopt_move() noexcept;
   BrakingProfile& profile() noexcept { return profiles_[static_cast<std::size_t>(active_profile_)]; }
@@ -440,6 +466,7 @@ class Planner {
   ScalingFilter filter_;
   JerkFilter jerk_filter_;
   bool jerk_limited_ = false;  // finite jerk limit, enforced
+  bool jerk_blends_ = false;   // and retargets / follow samples blend (PlannerConfig::jerk_blends)
   ForwardKinematics fk_;
 
   Mode mode_ = Mode::kUninitialised;

@@ -54,11 +54,18 @@ struct PlannerConfig {
   /// A leg acceleration counts as a violation above limit * (1 + tolerance) (round-off) [-].
   double violation_tolerance = 1e-6;
   /// Accept a finite LegLimits::jerk and enforce it (third-order filter, docs/jerk.md) on moves,
-  /// retargets and stops. Streams are not jerk-limited: with a finite jerk limit every stream sample
-  /// is refused (SampleResult::kJerkLimitNoStreams). Set in code only (stewart-plan --jerk-moves,
-  /// tests): load_planner_config refuses a finite limits.jerk, so the daemon, which streams, never
-  /// runs with a limit it would not enforce. Without it the Planner constructor refuses a finite jerk.
+  /// retargets and stops. Path-mode streams are not jerk-limited: with a finite jerk limit their
+  /// samples are refused (SampleResult::kJerkLimitNoPathStreams). Set in code only (stewart-plan
+  /// --jerk-moves, tests): load_planner_config refuses a finite limits.jerk, so the daemon, which
+  /// streams, never runs with a limit it would not enforce. Without it the Planner constructor refuses
+  /// a finite jerk.
   bool jerk_limited_moves = false;
+  /// With jerk_limited_moves: retargets while moving blend from the current state (a quintic matching
+  /// pose, pose velocity and pose acceleration) instead of stopping first, and follow-mode streams are
+  /// taken (each sample such a blend). Off: retargets stop first and follow samples are refused
+  /// (SampleResult::kJerkFollowNeedsBlends). Not the default: the blends still have flagged cycles
+  /// and open property-test failures (docs/jerk.md, "What is left").
+  bool jerk_blends = false;
 };
 
 /// Parses the optional `planner:` section of a rig file's root node (defaults when absent). Keys:
