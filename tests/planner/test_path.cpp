@@ -52,6 +52,30 @@ TEST(LocalPath, LineAndHermiteDerivativesAndEnds) {
   }
 }
 
+// The quintic Hermite of a jerk-limited blend: derivatives against finite differences inside, and
+// P, P', P'' equal to the given values at both ends.
+TEST(LocalPath, QuinticMatchesPositionTangentAndCurvatureAtBothEnds) {
+  std::mt19937_64 rng(2);
+  for (int i = 0; i < 200; ++i) {
+    const Pose p0 = random_pose(rng), p1 = random_pose(rng);
+    const Vec6 m0 = random_pose(rng), m1 = random_pose(rng), c0 = random_pose(rng), c1 = random_pose(rng);
+    LocalPath q;
+    q.set_quintic(p0, m0, c0, p1, m1, c1);
+    EXPECT_EQ(q.kind(), LocalPath::Kind::kQuintic);
+    EXPECT_EQ(q.s_end(), 1.0);
+    for (double s : {0.1, 0.37, 0.5, 0.9}) expect_derivatives_match(q, s, "quintic");
+    PathPoint e;
+    q.eval(0, e);
+    EXPECT_LT((e.pose - p0).norm(), 1e-12);
+    EXPECT_LT((e.d1 - m0).norm(), 1e-12);
+    EXPECT_LT((e.d2 - c0).norm(), 1e-12);
+    q.eval(1, e);
+    EXPECT_LT((e.pose - p1).norm(), 1e-11);
+    EXPECT_LT((e.d1 - m1).norm(), 1e-11);
+    EXPECT_LT((e.d2 - c1).norm(), 1e-11);
+  }
+}
+
 TEST(LocalPath, StreamSplineIsC2StartsAndEndsAtRest) {
   std::mt19937_64 rng(2);
   LocalPath path;

@@ -181,11 +181,33 @@ TEST(JerkPlanner, RetargetBlendsFromTheCurrentAcceleration) {
     ASSERT_GT(out.sdot, 0.0);
     ASSERT_NE(out.sddot, 0.0) << at_row << ": the blend must start from a state with an acceleration";
     const std::uint32_t first_path = out.path_id;
+    // The pose acceleration P'' s'^2 + P' s'' of a row on the path it was made on (the commanded-length
+    // guard would hide a jump of it in the lengths by trimming s; this sees the plan itself).
+    auto pose_acceleration = [&](const PlannerOutput& row) {
+      PathPoint q;
+      p.path().eval(row.s, q);
+      return Vec6(q.d2 * (row.sdot * row.sdot) + q.d1 * row.sddot);
+    };
+    Vec6 xdd_before = pose_acceleration(out), xdd_change = Vec6::Zero();
     p.submit(test::prepared_move(p, out.pose, t2));
-    bool stopped_on_the_way = false;
+    bool stopped_on_the_way = false, blended = false;
     RunResult r;
     for (; r.rows < 20000 && r.last.status != Status::kFinished; ++r.rows) {
       p.step(r.last);
+      if (!blended) {
+        const Vec6 xdd = pose_acceleration(r.last);
+        if (r.last.path_id == first_path) {
+          xdd_change = xdd - xdd_before;  // one period's change on the first path
+        } else {
+          blended = true;
+          // Continuous: the change over the period of the adoption is of the size of one period's
+          // change on the first path, or of one period at twice the jerk limit (a blend that ignored
+          // s'' or the curvature would jump by the whole acceleration, about 1 m/s^2 here).
+          EXPECT_LT((xdd - xdd_before).norm(), std::max(3.0 * xdd_change.norm(), 2.0 * 5.0 * p.config().ts))
+              << at_row;
+        }
+        xdd_before = xdd;
+      }
       if (std::getenv("JERK_TRACE") != nullptr) {
         const PlannerOutput& o = r.last;
         std::printf("row %d %s s %.9f/%.6f sdot %.6g sddot %.6g sdddot %.4g vf %.5g a %.4g %.4g j %.4g %.4g ratios %.4f %.4f %.4f g %d inf %d\n",
