@@ -10,7 +10,11 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 set(STEWART_FUZZ_RUNS 20000 CACHE STRING "Executions per fuzz target in ctest")
-set(fuzz_flags -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
+# The sanitizers beside libFuzzer. CI keeps ASan + UBSan; the long runs (10^7 executions per target) use
+# a second build with -DSTEWART_FUZZ_SANITIZERS=undefined, 2-3x faster, and then replay the grown corpus
+# in the ASan build (docs/daemon.md, "Tests").
+set(STEWART_FUZZ_SANITIZERS "address,undefined" CACHE STRING "Sanitizers beside libFuzzer (comma list)")
+set(fuzz_flags -fsanitize=fuzzer,${STEWART_FUZZ_SANITIZERS} -fno-omit-frame-pointer)
 add_custom_target(fuzz_targets)
 
 # The code under test is compiled into each fuzzer with coverage instrumentation.

@@ -301,6 +301,11 @@ void run_operations(Rig& rig, Bytes& in) {
 
 }  // namespace
 
+/// One input in kSetupShare (by byte 0) boots a fresh rig under attack. A boot costs as much as a few
+/// thousand operations on the kept rig (every configured object is written and read back on six
+/// drives): at one input in 8 the boots took 45 % of a run's time (perf), at one in 32 about 17 %.
+constexpr std::uint8_t kSetupShare = 32;
+
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   spdlog::set_level(spdlog::level::off);  // the master logs every boot
   return 0;
@@ -310,7 +315,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static std::unique_ptr<Rig> kept;
   Bytes in(data, size);
   const std::uint8_t start = in.u8();
-  if (start % 8 == 0) {
+  if (start % kSetupShare == 0) {
     // Set-up under attack: intruder frames arrive while configure() and activate() wait for the
     // drives' answers. Set-up either finishes or throws CanopenError (nothing else); the rest of the
     // input then runs on whatever state that left.
