@@ -243,6 +243,17 @@ void hermite_range(double y0, double m0, double y1, double m1, double& lo, doubl
 
 }  // namespace
 
+bool Planner::blend_within(const Pose& x0, const Vec6& m0, const Pose& target, const Vec6& m1, const Pose& lo,
+                           const Pose& hi) const noexcept {
+  for (int k = 0; k < 6; ++k) {
+    const double slack = k < 3 ? kDetourBoxSlack : kDetourBoxSlack / angle_radius_;
+    double low = 0, high = 0;
+    hermite_range(x0[k], m0[k], target[k], m1[k], low, high);
+    if (low < lo[k] - slack || high > hi[k] + slack) return false;
+  }
+  return true;
+}
+
 int Planner::first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l,
                                   double margin) const noexcept {
   const LegLimits& lim = kin_->limits();
@@ -504,6 +515,12 @@ Planner::Adoption Planner::adopt_target(const Pose& target, double duration, std
     LegVector T, j_xd0, q_xd0, j_chord, unused;
     kin_->path_derivatives(x0, xd0, Vec6::Zero(), T, j_xd0, q_xd0);
     kin_->path_derivatives(x0, Vec6::Zero(), chord, T, unused, j_chord);
+    // On a detour through the neutral pose the platform heads for the neutral pose because the line to
+    // the sample left the stroke; a blend to the sample from there must not carry it past the neutral
+    // pose (a long start tangent points at it): it stays within the box of start, neutral pose and sample.
+    const bool on_detour = follow_.active && follow_.via_neutral;
+    const Pose& neutral = kin_->geometry().neutral_pose;
+    const Pose box_lo = x0.cwiseMin(neutral).cwiseMin(target), box_hi = x0.cwiseMax(neutral).cwiseMax(target);
     constexpr std::array<double, 4> kOfChord{0.125, 0.25, 0.5, 1.0};
     constexpr std::array<double, 7> kOfBase{1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 9.0};
     // The search resumes where the last cycle's budget ran out (the cheap bounds test runs for every
@@ -523,6 +540,7 @@ Planner::Adoption Planner::adopt_target(const Pose& target, double duration, std
       const PathBounds b = compute_bounds(dT, ddT, u, lim.velocity, lim.acceleration);
       if (!(b.a_minus <= 0 && b.a_plus >= 0 && u <= planned_speed_bound(b) * (1 + kRegularStartSlack)))
         continue;
+      if (on_detour && !blend_within(x0, xd0 / u, target, chord, box_lo, box_hi)) continue;
       probe_.set_hermite(x0, xd0 / u, target, chord);
       // (kept half the target's stroke margin inside the stroke: a blend bulges between its check points)
       budget_spent = true;

@@ -67,9 +67,9 @@ endif()
 #     before the stream starts now);
 #   seed 20261223 case 61617: a closed follow stream whose last blend dipped below stroke_min between
 #     two of its nine checked points (the guard held the platform at the stroke for ever; the stroke
-#     check judges the legs between the points now). It ends at rest on its last sample now, but its
-#     commanded pose leaves the envelope of the samples by 0.176 m, over the 0.1 m the property test
-#     allows: labelled known_failure (CI skips it) until that is understood;
+#     check judges the legs between the points now); then its blend towards the last sample, begun on
+#     a detour through the neutral pose, carried the platform 0.176 rad past the neutral pitch (a detour
+#     blend stays within the box of its start, the neutral pose and the sample now);
 #   seed 20261223 case 14783: a chain of 7 targets with a 12.5 m/s^3 jerk limit that never came to rest
 #     (the jerk-limited stop's ramp-down was planned at the wrong rate).
 add_test(NAME test_planner_property_case_1_742
@@ -81,7 +81,7 @@ add_test(NAME test_planner_property_case_20261223_2254
 add_test(NAME test_planner_property_case_20261223_61617
          COMMAND test_planner_property --count=100000 --seed=20261223 --gtest_filter=*Streams*)
 set_tests_properties(test_planner_property_case_20261223_61617 PROPERTIES ENVIRONMENT PLANNER_CASE=61617
-                     LABELS "property;known_failure")
+                     LABELS "property")
 add_test(NAME test_planner_property_case_20261223_14783
          COMMAND test_planner_property --count=100000 --seed=20261223 --gtest_filter=*Chains*)
 set_tests_properties(test_planner_property_case_20261223_14783 PROPERTIES ENVIRONMENT PLANNER_CASE=14783

@@ -372,8 +372,15 @@ class Planner {
   static constexpr double kAlongChord = 0.99;  // |cosine| above which a pose velocity is along the chord line
   static constexpr double kRegularStartSlack =
       1e-9;  // a blend start at V+ (1 + this) still counts as regular
+  /// A follow blend begun on a detour through the neutral pose stays within the per-coordinate box of
+  /// its start, the neutral pose and its target, widened by this much [m; angles at angle_radius_].
+  static constexpr double kDetourBoxSlack = 0.01;
 
   void evaluate(double s, Eval& e) const noexcept;
+  /// True when the cubic Hermite blend (x0, m0) -> (target, m1) on u in [0, 1] keeps every pose
+  /// coordinate within [lo - slack, hi + slack] (closed form: the extremes of each cubic). RT-safe.
+  bool blend_within(const Pose& x0, const Vec6& m0, const Pose& target, const Vec6& m1, const Pose& lo,
+                    const Pose& hi) const noexcept;
   /// Samples `path` at n + 1 evenly spaced points of [a, b]: the index of the first point outside the
   /// stroke or the joint limits (its leg lengths in `l`), or -1. The one stroke-sampling loop.
   /// Points after the first must also keep `margin` [m] inside both stroke ends, and so must the legs
