@@ -147,9 +147,17 @@ struct Rig {
 };
 
 /// Brings the kept rig to "operational, every drive disabled, no failure"; false when it cannot.
+/// Rebooted drives are configured again as the daemon's reset does (a failure there: rebuild).
 bool normalise(Rig& rig) {
   rig.master_ep->recover();
   rig.intruder->recover();
+  if (rig.master->needs_reconfigure()) {
+    try {
+      rig.master->reconfigure_rebooted();
+    } catch (const canopen::CanopenError&) {
+      return false;
+    }
+  }
   rig.master->request_fault_reset();
   rig.master->request_disable();
   for (int i = 0; i < 200; ++i) {
