@@ -69,10 +69,12 @@ struct DeploymentConfig {
   hal::SupervisionConfig supervision;
   DaemonSettings daemon;
   inputs::UdpInputConfig udp;  ///< inputs.udp
+  ConfigLocation udp_source;   ///< where inputs.udp is (errors about it found after loading)
   MotionSettings motion;
 };
 
-/// What a deployment config takes from the rig file it names.
+/// What a deployment config takes from the rig file it names. A finite limits.jerk gives a jerk-limited
+/// planner (PlannerConfig::jerk_limited_moves); absent or .inf, the second-order planner.
 struct RigFile {
   RigConfig rig;
   planner::PlannerConfig planner;

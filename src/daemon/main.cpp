@@ -161,6 +161,7 @@ int run(const DeploymentConfig& config, DeploymentModel& model) {
   Service::Context context;
   context.config = &config;
   context.planner = model.planner.get();
+  context.streams = &model.streams;
   context.commands = commands.get();
   context.acks = acks.get();
   context.telemetry = telemetry.get();

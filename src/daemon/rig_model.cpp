@@ -3,6 +3,8 @@
 #include "daemon/rig_model.hpp"
 
 #include <fmt/format.h>
+
+#include <cmath>
 #include <stdexcept>
 #include <utility>
 
@@ -10,7 +12,15 @@ namespace stewart::daemon {
 
 DeploymentModel::DeploymentModel(const DeploymentConfig& config)
     : RigModel(config.rig, config.planner),
-      planner(std::make_unique<planner::Planner>(kinematics, &map, regulation, planner_config)) {}
+      planner(std::make_unique<planner::Planner>(kinematics, &map, regulation, planner_config)),
+      streams(probe_stream_support(kinematics, &map, regulation, planner_config, config.rig.geometry.neutral_pose)) {
+  // The UDP input streams its targets in follow mode (UdpReceiver::Context::mode).
+  if (config.udp.enabled && !streams.accepts(planner::StreamMode::kFollow)) {
+    throw ConfigError(config.udp_source, "the UDP input streams follow-mode samples, but " +
+                                             streams.refusal(planner::StreamMode::kFollow) +
+                                             "; switch inputs.udp off to run this rig");
+  }
+}
 
 std::string check_config_report(const DeploymentConfig& config, const DeploymentModel& model) {
   std::string out;
@@ -20,8 +30,11 @@ std::string check_config_report(const DeploymentConfig& config, const Deployment
   line(fmt::format("backend           {} (CAN interface {}{})", to_string(config.backend), config.canopen.interface,
                    config.backend == Backend::kVirtual ? ", in-process bus when it cannot be opened" : ""));
   const auto& lim = config.rig.geometry.limits;
-  line(fmt::format("leg limits        stroke {:.4f} .. {:.4f} m, |v| <= {} m/s, |a| <= {} m/s^2", lim.stroke_min,
-                   lim.stroke_max, lim.velocity, lim.acceleration));
+  line(fmt::format("leg limits        stroke {:.4f} .. {:.4f} m, |v| <= {} m/s, |a| <= {} m/s^2, {}", lim.stroke_min,
+                   lim.stroke_max, lim.velocity, lim.acceleration,
+                   std::isfinite(lim.jerk) ? fmt::format("|j| <= {} m/s^3 (jerk-limited planner)", lim.jerk)
+                                           : std::string("no jerk limit")));
+  line(fmt::format("streams           {}", model.streams.summary()));
   const auto load = canopen::compute_bus_load(config.canopen.bus_load_input());
   line(fmt::format("bus load          {:.1f} % at {} bit/s, {} us cycle ({:.1f} % SYNC + 6 RPDO + 6 TPDO = {} bits, "
                    "{:.2f} % heartbeats; limit {:.0f} %)",

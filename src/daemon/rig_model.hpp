@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "daemon/daemon_config.hpp"
+#include "daemon/stream_support.hpp"
 #include "stewart/planner/planner.hpp"
 #include "stewart/rig/rig_model.hpp"
 
@@ -18,6 +19,9 @@ struct DeploymentModel : RigModel {
   DeploymentModel(const DeploymentModel&) = delete;
   DeploymentModel& operator=(const DeploymentModel&) = delete;
   std::unique_ptr<planner::Planner> planner;
+  /// The stream modes this planner takes (asked once). An enabled inputs.udp needs follow mode: the
+  /// constructor throws a ConfigError naming inputs.udp when the planner refuses it.
+  StreamSupport streams;
 };
 
 /// The --check-config report: the derived figures (bus load, workspace volume per level, kappa

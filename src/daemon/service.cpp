@@ -278,6 +278,11 @@ std::optional<json> Service::handle(std::uint64_t ticket, const protocol::Reques
       const planner::StreamMode mode = request.mode.empty() ? ctx_.planner->config().stream_mode
                                        : request.mode == "follow"   ? planner::StreamMode::kFollow
                                                                     : planner::StreamMode::kPath;
+      // A mode the planner refuses on this rig (a jerk limit) is answered with its reason before
+      // anything reaches the loop.
+      if (ctx_.streams != nullptr && !ctx_.streams->accepts(mode)) {
+        return protocol::error_response(id, ErrorCode::kUnsupported, "stream: " + ctx_.streams->refusal(mode));
+      }
       // A follow-mode stream may start while the platform moves (it blends from the current motion).
       if (auto refused = refused_response(stream_gate_.check(t, request.t, now, mode), id)) {
         return refused;

@@ -16,6 +16,7 @@
 #include "daemon/daemon_config.hpp"
 #include "daemon/realtime.hpp"
 #include "daemon/stream_gate.hpp"
+#include "daemon/stream_support.hpp"
 #include "daemon/udp_receiver.hpp"
 #include "stewart/kinematics/pivot_frame.hpp"
 
@@ -37,6 +38,7 @@ class Service final : public RequestHandler {
     const RealtimeOutcome* realtime = nullptr;
     const char* backend = "";
     const UdpCounters* udp = nullptr;           ///< the UDP input's counters (null: input off)
+    const StreamSupport* streams = nullptr;     ///< the stream modes the planner takes (null: all)
   };
 
   explicit Service(const Context& context);
