@@ -69,3 +69,13 @@ target_compile_definitions(test_recorder PRIVATE STEWARTD_BINARY="$<TARGET_FILE:
 add_dependencies(test_recorder stewartd)
 add_test(NAME test_recorder COMMAND test_recorder)
 set_tests_properties(test_recorder PROPERTIES LABELS "daemon" TIMEOUT 300 RUN_SERIAL TRUE)
+
+# The real stewartd with a jerk limit (config/rigs/paper-rig-jerk.yaml): moves, a retarget, a stop and a
+# follow stream (skipped while the planner refuses jerk-limited streams) judged on the recording.
+add_executable(test_daemon_jerk test_daemon_jerk.cpp daemon_process.cpp)
+target_link_libraries(test_daemon_jerk PRIVATE stewart::protocol GTest::gtest_main stewart::warnings)
+target_compile_definitions(test_daemon_jerk PRIVATE STEWARTD_BINARY="$<TARGET_FILE:stewartd>"
+  STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_daemon_jerk stewartd)
+add_test(NAME test_daemon_jerk COMMAND test_daemon_jerk)
+set_tests_properties(test_daemon_jerk PROPERTIES LABELS "daemon" TIMEOUT 300 RUN_SERIAL TRUE)

@@ -30,15 +30,16 @@ inline std::string virtual_config() {
   return DaemonProcess::source_dir() + "/config/stewartd-virtual.yaml";
 }
 
-/// The virtual config after `edit` (with the rig path made absolute), written to /tmp; `tag` makes the
-/// file name unique.
+/// The virtual config after `edit` (with a rig path under rigs/ made absolute), written to /tmp; `tag`
+/// makes the file name unique.
 inline std::string edited_config(const std::function<void(std::string&)>& edit, const std::string& tag) {
   std::ifstream in(virtual_config());
   std::stringstream s;
   s << in.rdbuf();
   std::string text = s.str();
   edit(text);
-  text.replace(text.find("rig: rigs/"), 10, "rig: " + DaemonProcess::source_dir() + "/config/rigs/");
+  if (const auto rig = text.find("rig: rigs/"); rig != std::string::npos)
+    text.replace(rig, 10, "rig: " + DaemonProcess::source_dir() + "/config/rigs/");
   const std::string path = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-" +
                            std::to_string(std::hash<std::string>{}(tag)) + ".yaml";
   std::ofstream(path) << text;

@@ -79,20 +79,28 @@ inline Recording read_recording(const std::string& path) {
   return r;
 }
 
-/// Largest |velocity| and |acceleration| of the commanded leg lengths l0..l5 by finite differences
-/// over consecutive rows (one row per loop period `ts`; the recording must have dropped none).
+/// Largest |velocity|, |acceleration| and |jerk| of the commanded leg lengths l0..l5 by finite
+/// differences over consecutive rows (one row per loop period `ts`; the recording must have dropped
+/// none), with the row where each is largest.
 struct LegUse {
-  double velocity = 0, acceleration = 0;
+  double velocity = 0, acceleration = 0, jerk = 0;
+  std::size_t velocity_row = 0, acceleration_row = 0, jerk_row = 0;
 };
 inline LegUse leg_use_by_finite_differences(const Recording& r, double ts) {
   LegUse use;
   const auto legs = r.legs("l");
+  const auto keep = [](double value, double& worst, std::size_t& worst_row, std::size_t row) {
+    if (std::abs(value) > worst) worst = std::abs(value), worst_row = row;
+  };
   for (std::size_t i = 0; i < kLegs; ++i) {
     for (std::size_t k = 2; k < legs.size(); ++k) {
       const double v = (legs[k][i] - legs[k - 1][i]) / ts;
       const double a = (legs[k][i] - 2 * legs[k - 1][i] + legs[k - 2][i]) / (ts * ts);
-      use.velocity = std::max(use.velocity, std::abs(v));
-      use.acceleration = std::max(use.acceleration, std::abs(a));
+      keep(v, use.velocity, use.velocity_row, k);
+      keep(a, use.acceleration, use.acceleration_row, k);
+      if (k < 3) continue;
+      const double j = (legs[k][i] - 3 * (legs[k - 1][i] - legs[k - 2][i]) - legs[k - 3][i]) / (ts * ts * ts);
+      keep(j, use.jerk, use.jerk_row, k);
     }
   }
   return use;

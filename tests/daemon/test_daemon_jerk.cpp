@@ -1,0 +1,264 @@
+// Copyright 2026 The stewartd Authors
+// SPDX-License-Identifier: Apache-2.0
+// The real stewartd on the virtual backend with a jerk limit (config/rigs/paper-rig-jerk.yaml,
+// limits.jerk 5 m/s^3), through its socket only: moves, a retarget while moving, a stop, home, all
+// recorded and judged by finite differences of the recorded commanded leg lengths (velocity,
+// acceleration and jerk); stream requests of a mode the planner refuses answered with its reason and
+// nothing moving; a follow stream judged the same way once the planner takes jerk-limited streams
+// (skipped, with the daemon's answer, while it refuses them); --check-config and bad jerk limits.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "daemon_test_helpers.hpp"
+
+namespace stewart::test {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kTs = 0.002;  // loop period = planner ts [s]
+// config/rigs/paper-rig-jerk.yaml
+constexpr double kVelocity = 0.2;      // [m/s]
+constexpr double kAcceleration = 0.6;  // [m/s^2]
+constexpr double kJerk = 5.0;          // [m/s^3]
+// The lengths are recorded exactly (17 digits); the round-off of a difference of ~2 m lengths is
+// 8 x 4.4e-16 m / Ts^order. The limits themselves get the planner's violation tolerance (1e-6).
+double allowed(double limit, int order) {
+  return limit * (1 + 1e-6) + 8 * 4.4e-16 / std::pow(kTs, order);
+}
+
+std::string jerk_config() {
+  return modified_config("rig: rigs/paper-rig.yaml", "rig: rigs/paper-rig-jerk.yaml");
+}
+
+std::string planner_state(const json& st) {
+  return st["planner"].get<std::string>();
+}
+
+bool reached(const json& st) {
+  return st["target"]["reached"].get<bool>();
+}
+
+void expect_pose(const json& st, const json& expected, const char* what) {
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(st["pose"][i].get<double>(), expected[i].get<double>(), 1e-6) << what << " " << i;
+}
+
+/// Judges the recording: zero violations of the three leg limits by finite differences, and the
+/// jerk limit is what bounds the motion (the worst jerk is close to it, as it is on the planner's
+/// moves: 0.98 J), so a planner that stepped the acceleration would be seen.
+void expect_within_the_three_limits(const std::string& csv, const char* what) {
+  const Recording r = read_recording(csv);
+  ASSERT_GT(r.rows.size(), 500u) << what;
+  const LegUse use = leg_use_by_finite_differences(r, kTs);
+  EXPECT_LE(use.velocity, allowed(kVelocity, 1)) << what << ": row " << use.velocity_row;
+  EXPECT_LE(use.acceleration, allowed(kAcceleration, 2)) << what << ": row " << use.acceleration_row;
+  EXPECT_LE(use.jerk, allowed(kJerk, 3)) << what << ": row " << use.jerk_row;
+  EXPECT_GT(use.jerk, 0.9 * kJerk) << what;
+  std::printf("[ jerk ] %s: %zu rows, max |ldot| %.4f m/s, |lddot| %.4f m/s^2, |ldddot| %.4f m/s^3\n", what,
+              r.rows.size(), use.velocity, use.acceleration, use.jerk);
+}
+
+TEST(DaemonJerk, MovesRetargetAndStopStayWithinAllThreeLimits) {
+  const std::string config = jerk_config();
+  DaemonProcess d(config);
+  ::unlink(config.c_str());
+  auto c = d.connect();
+  enable(c);
+  json st = status(c);
+  EXPECT_EQ(st["limits"]["jerk"], kJerk) << st["limits"].dump();
+  const std::string csv = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-jerk.csv";
+  ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "start"}, {"path", csv}}).value("ok", false));
+
+  // 1. As fast as allowed.
+  const json a = pose(0, -0.06, 1.50, 3 * kPi / 180, 0, 0);
+  ASSERT_TRUE(c.request({{"cmd", "move"}, {"pose", a}}).value("ok", false));
+  std::this_thread::sleep_for(300ms);
+  st = status(c);
+  EXPECT_EQ(planner_state(st), "moving") << st.dump();
+  EXPECT_GT(st["path"]["jerk_ratio"].get<double>(), 0.0) << st["path"].dump();  // reported against the limit
+  st = wait_for(c, reached, 20s);
+  ASSERT_TRUE(reached(st)) << st.dump();
+  expect_pose(st, a, "first move");
+
+  // 2. A move with a duration, retargeted while it moves: the platform ends on the second target.
+  const json b = pose(0.05, 0.05, 1.60, 0, -3 * kPi / 180, 0);
+  const json b2 = pose(-0.04, 0.02, 1.58, 0, 2 * kPi / 180, -2 * kPi / 180);
+  ASSERT_TRUE(c.request({{"cmd", "move"}, {"pose", b}, {"duration", 3.0}}).value("ok", false));
+  std::this_thread::sleep_for(800ms);
+  EXPECT_EQ(planner_state(status(c)), "moving");
+  ASSERT_TRUE(c.request({{"cmd", "move"}, {"pose", b2}}).value("ok", false));
+  st = wait_for(c, reached, 20s);
+  ASSERT_TRUE(reached(st)) << st.dump();
+  expect_pose(st, b2, "retarget");
+
+  // 3. A long move stopped while it moves: the platform comes to rest short of the target.
+  const json far = pose(0.1, -0.1, 1.66, 0, 0, 4 * kPi / 180);
+  ASSERT_TRUE(c.request({{"cmd", "move"}, {"pose", far}}).value("ok", false));
+  std::this_thread::sleep_for(400ms);
+  ASSERT_TRUE(c.request({{"cmd", "stop"}}).value("ok", false));
+  st = wait_for(c, [](const json& s) { return planner_state(s) == "idle"; }, 20s);
+  ASSERT_EQ(planner_state(st), "idle") << st.dump();
+  EXPECT_FALSE(reached(st));
+  EXPECT_GT(std::abs(st["pose"][0].get<double>() - 0.1), 0.01) << st["pose"].dump();
+
+  // 4. Home, then a stream request in each mode the planner refuses: answered with the reason at
+  //    once, and nothing moves.
+  ASSERT_TRUE(c.request({{"cmd", "home"}}).value("ok", false));
+  st = wait_for(c, reached, 20s);
+  ASSERT_TRUE(reached(st)) << st.dump();
+  const json home = st["pose"];
+  for (const char* mode : {"path", "follow"}) {
+    const json r = c.request({{"cmd", "stream"}, {"t", 0.0}, {"mode", mode}, {"pose", pose(0, 0, 1.60, 0, 0, 0)}});
+    if (r.value("ok", false)) continue;  // this mode is jerk-limited: the follow test judges it
+    EXPECT_EQ(error_code(r), "unsupported") << r.dump();
+    const std::string message = r["error"]["message"].get<std::string>();
+    EXPECT_NE(message.find(std::string(mode) + "-mode"), std::string::npos) << message;
+    EXPECT_NE(message.find("jerk_limit_no_streams"), std::string::npos) << message;
+    EXPECT_NE(message.find("limits.jerk = 5"), std::string::npos) << message;
+  }
+  std::this_thread::sleep_for(300ms);
+  st = status(c);
+  if (st["stream"]["samples"] == 0) {
+    expect_pose(st, home, "after the refused streams");
+    EXPECT_EQ(st["stream"]["rejected"], 0) << "refused on the server, not in the loop";
+  }
+
+  ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "stop"}}).value("ok", false));
+  st = status(c);
+  EXPECT_EQ(st["recorder"]["dropped_rows"], 0);
+  EXPECT_FALSE(st["fault"]["latched"].get<bool>()) << st["fault"].dump();
+  EXPECT_EQ(st["counters"]["infeasible_cycles"], 0) << st["counters"].dump();
+  EXPECT_EQ(st["counters"]["velocity_violation_cycles"], 0);
+  EXPECT_EQ(st["counters"]["acceleration_violation_cycles"], 0);
+  EXPECT_EQ(d.stop(), 0) << d.log();
+  expect_within_the_three_limits(csv, "moves, retarget, stop, home");
+  ::unlink(csv.c_str());
+}
+
+// Runs by itself once the planner takes jerk-limited follow streams: the daemon's answer to the first
+// sample decides, not a flag of this test.
+TEST(DaemonJerk, FollowStreamStaysWithinAllThreeLimits) {
+  const std::string config = jerk_config();
+  DaemonProcess d(config);
+  ::unlink(config.c_str());
+  auto c = d.connect();
+  enable(c);
+  const json start = status(c)["pose"];
+  const std::string csv = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-jerk-follow.csv";
+  ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "start"}, {"path", csv}}).value("ok", false));
+  // Heave and roll at 100 Hz, from the neutral pose and back.
+  const auto sample = [](int k, int n) {
+    const double a = std::sin(kPi * k / n);
+    return pose(0, 0, 1.58 + 0.03 * a * a, 3 * kPi / 180 * a, 0, 0);
+  };
+  const int n = 200;
+  const json first = c.request({{"cmd", "stream"}, {"t", 0.0}, {"mode", "follow"}, {"pose", sample(0, n)}});
+  if (!first.value("ok", false)) {
+    ASSERT_EQ(error_code(first), "unsupported") << first.dump();
+    const std::string message = first["error"]["message"].get<std::string>();
+    ASSERT_NE(message.find("follow-mode"), std::string::npos) << message;
+    std::this_thread::sleep_for(200ms);
+    const json st = status(c);
+    expect_pose(st, start, "after the refused follow stream");
+    EXPECT_EQ(st["stream"]["samples"], 0);
+    ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "stop"}}).value("ok", false));
+    ::unlink(csv.c_str());
+    GTEST_SKIP() << "stewartd refuses jerk-limited follow streams on this rig: " << message;
+  }
+  for (int k = 1; k <= n; ++k) {
+    std::this_thread::sleep_for(10ms);
+    const json r = c.request({{"cmd", "stream"}, {"t", 0.01 * k}, {"mode", "follow"}, {"pose", sample(k, n)}});
+    ASSERT_TRUE(r.value("ok", false)) << r.dump();
+  }
+  json st = wait_for(c, [](const json& s) { return planner_state(s) == "finished" || planner_state(s) == "idle"; }, 20s);
+  ASSERT_NE(planner_state(st), "streaming") << st.dump();
+  EXPECT_EQ(st["stream"]["samples"], n + 1) << st["stream"].dump();
+  EXPECT_EQ(st["stream"]["rejected"], 0) << st["stream"].dump();
+  expect_pose(st, sample(n, n), "end of the follow stream");
+  ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "stop"}}).value("ok", false));
+  st = status(c);
+  EXPECT_EQ(st["recorder"]["dropped_rows"], 0);
+  EXPECT_FALSE(st["fault"]["latched"].get<bool>()) << st["fault"].dump();
+  EXPECT_EQ(st["counters"]["infeasible_cycles"], 0) << st["counters"].dump();
+  EXPECT_EQ(d.stop(), 0) << d.log();
+  expect_within_the_three_limits(csv, "follow stream");
+  ::unlink(csv.c_str());
+}
+
+/// paper-rig-jerk.yaml with its jerk line replaced, written to /tmp, and a deployment config naming it.
+std::string config_with_jerk_line(const std::string& jerk_line, std::string& rig_path) {
+  std::ifstream in(DaemonProcess::source_dir() + "/config/rigs/paper-rig-jerk.yaml");
+  std::stringstream s;
+  s << in.rdbuf();
+  std::string rig = s.str();
+  const std::string line = "  jerk: 5.0 ";
+  const auto at = rig.find(line);
+  EXPECT_NE(at, std::string::npos);
+  if (at != std::string::npos) rig.replace(at, line.size(), "  " + jerk_line + " ");
+  rig_path = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-jerk-rig.yaml";
+  std::ofstream(rig_path) << rig;
+  return modified_config("rig: rigs/paper-rig.yaml", "rig: " + rig_path);
+}
+
+TEST(DaemonJerk, CheckConfigNamesTheJerkLimitAndTheStreamModes) {
+  std::string out;
+  ASSERT_EQ(run_stewartd({"--config", virtual_config(), "--check-config"}, out), 0) << out;
+  EXPECT_NE(out.find("no jerk limit"), std::string::npos) << out;
+  EXPECT_NE(out.find("streams           accepted: path, follow\n"), std::string::npos) << out;
+
+  const std::string config = jerk_config();
+  ASSERT_EQ(run_stewartd({"--config", config, "--check-config"}, out), 0) << out;
+  EXPECT_NE(out.find("|j| <= 5 m/s^3 (jerk-limited planner)"), std::string::npos) << out;
+  const auto streams = out.find("streams           ");
+  ASSERT_NE(streams, std::string::npos) << out;
+  const std::string modes = out.substr(streams, out.find('\n', streams) - streams);
+  std::printf("[ jerk ] %s\n", modes.c_str());
+  // Whatever the planner answers, the line says it: refused modes with the planner's reason.
+  if (modes.find("refused") != std::string::npos) {
+    EXPECT_NE(modes.find("jerk_limit_no_streams"), std::string::npos) << modes;
+  }
+
+  // The UDP input streams in follow mode: while the planner refuses that, the config is refused,
+  // naming inputs.udp.
+  const std::string udp = edited_config(
+      [](std::string& text) {
+        text.replace(text.find("rig: rigs/paper-rig.yaml"), 24, "rig: rigs/paper-rig-jerk.yaml");
+        text.replace(text.find("    enabled: false "), 19, "    enabled: true  ");
+      },
+      "jerk-udp");
+  const int rc = run_stewartd({"--config", udp, "--check-config"}, out);
+  if (modes.find("follow (") != std::string::npos) {
+    EXPECT_EQ(rc, 2) << out;
+    EXPECT_NE(out.find(udp + ":"), std::string::npos) << out;
+    EXPECT_NE(out.find(": inputs.udp: the UDP input streams follow-mode samples"), std::string::npos) << out;
+  } else {
+    EXPECT_EQ(rc, 0) << out;
+  }
+  ::unlink(udp.c_str());
+  ::unlink(config.c_str());
+}
+
+TEST(DaemonJerk, BadJerkLimitsNameTheRigFileLineAndKey) {
+  std::string rig, out;
+  for (const char* bad : {"jerk: -2", "jerk: 0", "jerk: fast", "jerk: .nan", "jerk: [5]"}) {
+    const std::string config = config_with_jerk_line(bad, rig);
+    EXPECT_EQ(run_stewartd({"--config", config, "--check-config"}, out), 2) << bad << "\n" << out;
+    EXPECT_NE(out.find(rig + ":19: limits.jerk:"), std::string::npos) << bad << "\n" << out;
+    ::unlink(config.c_str());
+  }
+  // .inf is no jerk limit: the second-order planner, streams accepted.
+  const std::string config = config_with_jerk_line("jerk: .inf", rig);
+  EXPECT_EQ(run_stewartd({"--config", config, "--check-config"}, out), 0) << out;
+  EXPECT_NE(out.find("no jerk limit"), std::string::npos) << out;
+  EXPECT_NE(out.find("streams           accepted: path, follow\n"), std::string::npos) << out;
+  ::unlink(config.c_str());
+  ::unlink(rig.c_str());
+}
+
+}  // namespace
+}  // namespace stewart::test
