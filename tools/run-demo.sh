@@ -6,7 +6,9 @@
 # stewartctl (enable, three moves, a 6 s pose stream, home), ends with 4 s of motion-software input over
 # UDP (stewart-udp-send: 16-bit axis string at 200 Hz with jitter, loss and reordering), records the run,
 # writes a PNG plot, prints a summary and shuts the daemon down with SIGTERM (stop on the path, disable,
-# exit 0).
+# exit 0). Then the same moves on the jerk-limited virtual rig (config/rigs/paper-rig-jerk.yaml,
+# limits.jerk 5 m/s^3): a second daemon, its own recording and plot with the jerk panel against the
+# limit, a stream request answered with the reason the planner refuses it, SIGTERM.
 #   tools/run-demo.sh            outputs in build/demo/ (STEWART_BUILD_DIR, STEWART_DEMO_DIR override)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -40,30 +42,50 @@ text = text.replace("    enabled: false ", "    enabled: true  ", 1).replace("  
 open(path, "w").write(text)
 PY
 
-echo "==== starting stewartd on the virtual rig (log: $log)"
-"$build/src/daemon/stewartd" --config "$config" --socket "$socket" >"$log" 2>&1 &
-daemon=$!
+# start_daemon CONFIG: stewartd on $socket (stderr to $log) in the background, until it answers hello.
+start_daemon() {
+  echo "==== starting stewartd ($1, log: $log)"
+  "$build/src/daemon/stewartd" --config "$1" --socket "$socket" >"$log" 2>&1 &
+  daemon=$!
+  trap cleanup EXIT
+  for _ in $(seq 1 600); do
+    ctl hello >/dev/null 2>&1 && break
+    kill -0 "$daemon" 2>/dev/null || { cat "$log"; echo "stewartd exited during start-up" >&2; exit 1; }
+    sleep 0.1
+  done
+  ctl hello
+}
 cleanup() { if kill -0 "$daemon" 2>/dev/null; then kill -KILL "$daemon"; fi; }
-trap cleanup EXIT
-for _ in $(seq 1 600); do
-  ctl hello >/dev/null 2>&1 && break
-  kill -0 "$daemon" 2>/dev/null || { cat "$log"; echo "stewartd exited during start-up" >&2; exit 1; }
-  sleep 0.1
-done
-ctl hello
+# stop_daemon: SIGTERM (stop on the path, disable, exit 0); fails unless it exits 0.
+stop_daemon() {
+  echo "==== SIGTERM"
+  kill -TERM "$daemon"
+  rc=0
+  wait "$daemon" || rc=$?
+  trap - EXIT
+  tail -n 3 "$log"
+  [ "$rc" -eq 0 ] || { echo "stewartd exited with $rc" >&2; exit 1; }
+}
+# The three moves and home (the retarget blends on the second-order rig; on the jerk-limited one the
+# first move stops on its path and the second starts from rest).
+demo_moves() {
+  echo "-- move: surge 8 cm, heave +5 cm, yaw 4 deg in 2 s"
+  ctl move 0.08 0 1.63 0 0 4 --deg --duration 2 --wait
+  echo "-- move: sway -6 cm, heave -8 cm, roll 3 deg, as fast as the limits allow"
+  ctl move 0 -0.06 1.50 3 0 0 --deg --wait
+  echo "-- move: retarget while moving"
+  ctl move 0.05 0.05 1.60 0 -3 0 --deg --duration 3 >/dev/null
+  sleep 0.8
+  ctl move -0.04 0.02 1.58 0 2 -2 --deg --wait
+  ctl home --wait
+}
+
+start_daemon "$config"
 
 echo "==== demo"
 ctl enable
 ctl record start "$out/run.csv"
-echo "-- move: surge 8 cm, heave +5 cm, yaw 4 deg in 2 s"
-ctl move 0.08 0 1.63 0 0 4 --deg --duration 2 --wait
-echo "-- move: sway -6 cm, heave -8 cm, roll 3 deg, as fast as the limits allow"
-ctl move 0 -0.06 1.50 3 0 0 --deg --wait
-echo "-- move: retarget while moving (the second move blends from the first)"
-ctl move 0.05 0.05 1.60 0 -3 0 --deg --duration 3 >/dev/null
-sleep 0.8
-ctl move -0.04 0.02 1.58 0 2 -2 --deg --wait
-ctl home --wait
+demo_moves
 echo "-- stream: 6 s of heave and roll at 100 Hz from the neutral pose, sent at its own pace"
 /usr/bin/python3 - "$out/stream.csv" <<'PY'
 import math, sys
@@ -102,15 +124,29 @@ ctl record stop
 echo "==== status"
 ctl status
 
-echo "==== SIGTERM"
-kill -TERM "$daemon"
-rc=0
-wait "$daemon" || rc=$?
-trap - EXIT
-tail -n 3 "$log"
-[ "$rc" -eq 0 ] || { echo "stewartd exited with $rc" >&2; exit 1; }
+stop_daemon
 
 echo "==== summary"
 /usr/bin/python3 tools/daemon/plot_run.py "$out/run.csv" "$out/run.png"
 grep -h "loop:" "$log" | tail -n 1 | sed 's/^.*loop: /loop            /'
+echo "daemon exit     $rc (clean shutdown)"
+
+echo
+echo "==== the jerk-limited virtual rig: limits.jerk 5 m/s^3"
+jerk_config=$out/stewartd-demo-jerk.yaml
+sed -e "s|^rig: rigs/paper-rig.yaml|rig: $root/config/rigs/paper-rig-jerk.yaml|" \
+  config/stewartd-virtual.yaml >"$jerk_config"
+"$build/src/daemon/stewartd" --config "$jerk_config" --check-config 2>/dev/null | grep -E "^(leg limits|streams) "
+log=$out/stewartd-jerk.log
+start_daemon "$jerk_config"
+ctl enable
+ctl record start "$out/run-jerk.csv"
+demo_moves
+echo "-- a stream sample: answered with the reason while the planner refuses jerk-limited streams"
+ctl raw '{"cmd": "stream", "t": 0, "pose": [0, 0, 1.58, 0, 0, 0]}' || true
+ctl record stop
+stop_daemon
+
+echo "==== summary (jerk-limited)"
+/usr/bin/python3 tools/daemon/plot_run.py "$out/run-jerk.csv" "$out/run-jerk.png" --jerk-limit 5
 echo "daemon exit     $rc (clean shutdown)"
