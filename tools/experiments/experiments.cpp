@@ -13,7 +13,9 @@
 //       lambda_v = 1, with the paper's lambda_v (kappa0/kappac = 10/20) and with kappa thresholds taken
 //       from the rig's kappa distribution (50th / 99th percentile over the total-orientation workspace).
 //       The leg commands go through stewart::ServoModel; forward kinematics of the followed leg lengths
-//       gives the contour and pose errors of eqs 68-69.
+//       gives the contour and pose errors of eqs 68-69. The paper's lambda_v runs are repeated with
+//       the jerk-limited planner (leg jerk limits 2, 5 and 20 m/s^3, docs/jerk.md), also as fast as
+//       allowed, into platform_jerk.md: does limiting jerk lower the servo's tracking error?
 #include <fmt/format.h>
 
 #include <array>
@@ -109,26 +111,42 @@ struct RunResult {
   ErrorStats whole, boundary;
   std::size_t at_limit_cycles = 0;  // |lddot| within 0.1 % of the limit
   double min_lambda = 1;
+  double worst_jerk = 0;  // max |jerk| of the commanded lengths by third differences [m/s^3]
+  double max_e_p = 0;     // max e_p while moving [m]
+  // What the drives do: max |acceleration| and |jerk| of the servo's actual lengths by second and third
+  // differences (the acceleration is the drive current's proxy) [m/s^2, m/s^3].
+  double servo_acceleration = 0, servo_jerk = 0;
 };
 
+constexpr double kNoJerkLimit = std::numeric_limits<double>::infinity();
+
+/// `jerk` [m/s^3]: finite = the jerk-limited planner with that leg jerk limit (same map and
+/// regulation: the map does not depend on the jerk limit); kNoJerkLimit = the second-order planner.
 RunResult run_platform(const RigModel& rig, const VelocityRegulation& regulation,
                        planner::VelocityScaling scaling, const std::string& name, const Pose& start,
-                       const Pose& target, double duration, const std::string& csv_path) {
+                       const Pose& target, double duration, const std::string& csv_path,
+                       double jerk = kNoJerkLimit) {
   planner::PlannerConfig config = rig.planner_config;
   config.velocity_scaling = scaling;
+  RigGeometry geometry = rig.kinematics.geometry();
+  geometry.limits.jerk = jerk;
+  config.jerk_limited_moves = std::isfinite(jerk);
+  const Kinematics kinematics(geometry);
   RunResult res;
   res.name = name;
   std::array<ServoModel, kLegs> servo;
-  ForwardKinematics fk(rig.kinematics);
+  ForwardKinematics fk(kinematics);
   Pose actual = start;
   LegVector l0;
-  rig.kinematics.inverse(start, l0);
+  kinematics.inverse(start, l0);
+  std::array<LegVector, 3> previous{l0, l0, l0};  // commanded lengths of the last three cycles
+  std::array<LegVector, 3> followed{l0, l0, l0};  // the servo's actual lengths of the last three cycles
   for (std::size_t i = 0; i < kLegs; ++i) servo[i].reset(l0[i]);
   std::ofstream csv = open_out(csv_path);
   tools::write_csv_header(csv);  // the planner's columns, then the drives' in a second file
   std::ofstream follow = open_out(csv_path.substr(0, csv_path.size() - 4) + "_servo.csv");
   follow << "time,la1,la2,la3,la4,la5,la6,xa,ya,za,rolla_deg,pitcha_deg,yawa_deg,e_pos,e_att_deg,boundary\n";
-  planner::Planner p(rig.kinematics, &rig.map, regulation, config);
+  planner::Planner p(kinematics, &rig.map, regulation, config);
   p.reset(start);
   planner::PlannerOutput out;
   const auto checked = p.validate_move({target, duration, 1}, start);
@@ -141,18 +159,32 @@ RunResult run_platform(const RigModel& rig, const VelocityRegulation& regulation
     res.summary.worst_acceleration_ratio = std::max(res.summary.worst_acceleration_ratio, out.acceleration_ratio);
     if (out.acceleration_ratio > 0.999) ++res.at_limit_cycles;
     res.min_lambda = std::min(res.min_lambda, out.lambda_v);
+    if (k >= 3) {
+      const LegVector j = (out.lengths - 3.0 * (previous[0] - previous[1]) - previous[2]) / std::pow(config.ts, 3);
+      res.worst_jerk = std::max(res.worst_jerk, j.cwiseAbs().maxCoeff());
+    }
+    previous = {out.lengths, previous[0], previous[1]};
     // The drives follow the commanded lengths; FK of what they reach is the actual pose.
     LegVector la;
     for (std::size_t i = 0; i < kLegs; ++i) {
       servo[i].update(out.lengths[i], config.ts);
       la[i] = servo[i].state().position;
     }
+    if (k >= 3) {
+      const double ts2 = config.ts * config.ts;
+      res.servo_acceleration =
+          std::max(res.servo_acceleration, ((la - 2.0 * followed[0] + followed[1]) / ts2).cwiseAbs().maxCoeff());
+      res.servo_jerk = std::max(
+          res.servo_jerk, ((la - 3.0 * (followed[0] - followed[1]) - followed[2]) / (ts2 * config.ts)).cwiseAbs().maxCoeff());
+    }
+    followed = {la, followed[0], followed[1]};
     Pose fk_pose;
     if (fk.solve(la, actual, fk_pose) == FkStatus::kConverged) actual = fk_pose;
     const double ep = (actual.head<3>() - out.pose.head<3>()).norm();                // eq 68
     const double ea = (actual.tail<3>() - out.pose.tail<3>()).norm() / kDeg;         // eq 69 [deg]
     const bool boundary = out.level != WorkspaceLevel::kRated && out.level != WorkspaceLevel::kTotalOrientation;
     if (st == planner::Status::kMoving) {
+      res.max_e_p = std::max(res.max_e_p, ep);
       res.whole.add(ep, ea);
       if (boundary) res.boundary.add(ep, ea);
     }
@@ -165,6 +197,35 @@ RunResult run_platform(const RigModel& rig, const VelocityRegulation& regulation
   res.summary.counters = p.counters();
   res.summary.duration = out.time;
   return res;
+}
+
+/// The paper's lambda_v runs with the second-order planner and with jerk limits 20, 5, 2 m/s^3, for
+/// T = 5 s, 2 s and as fast as allowed: servo tracking error (eqs 68-69) over the boundary region and
+/// over the whole motion, into platform_jerk.md (CSVs platform_jerk<J>_T<T>.csv and _servo.csv).
+void write_jerk_table(const RigModel& rig, const VelocityRegulation& regulation, const Pose& start,
+                      const Pose& target, const std::string& dir) {
+  std::ofstream md = open_out(dir + "/platform_jerk.md");
+  md << fmt::format("Paper lambda_v (kappa0/kappac = 10/20), servo model omega_n = {} rad/s, zeta = {}; e_p and "
+                    "e_theta of eqs 68-69 while the planner moves.\n\n",
+                    ServoParams{}.natural_frequency, ServoParams{}.damping);
+  md << "| T (s) | planner | arrival (s) | worst leg jerk (m/s^3) | boundary mean e_p (mm) | boundary std e_p (mm) | "
+        "boundary mean e_theta (deg) | boundary std e_theta (deg) | whole mean e_p (mm) | whole std e_p (mm) | "
+        "max e_p (mm) | servo max |a| (m/s^2) | servo max |j| (m/s^3) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const double duration : {5.0, 2.0, 0.0}) {
+    for (const double jerk : {kNoJerkLimit, 20.0, 5.0, 2.0}) {
+      const std::string tag = std::isfinite(jerk) ? fmt::format("{:g}", jerk) : "inf";
+      const RunResult r = run_platform(rig, regulation, planner::VelocityScaling::kPaper, tag, start, target, duration,
+                                       fmt::format("{}/platform_jerk{}_T{:.0f}.csv", dir, tag, duration), jerk);
+      md << fmt::format("| {} | {} | {:.3f} | {:.2f} | {:.3f} | {:.3f} | {:.4f} | {:.4f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.1f} |\n",
+                        duration > 0 ? fmt::format("{:.0f}", duration) : std::string("0 (as fast as allowed)"),
+                        std::isfinite(jerk) ? fmt::format("J = {:g} m/s^3", jerk) : std::string("second order"),
+                        r.summary.duration, r.worst_jerk, r.boundary.mean_p() * 1e3, r.boundary.std_p() * 1e3,
+                        r.boundary.mean_a(), r.boundary.std_a(), r.whole.mean_p() * 1e3, r.whole.std_p() * 1e3,
+                        r.max_e_p * 1e3, r.servo_acceleration, r.servo_jerk);
+    }
+  }
+  md.close();
+  std::cout << "\n" << std::ifstream(dir + "/platform_jerk.md").rdbuf();
 }
 
 int platform(const std::string& rig_file, const std::string& dir) {
@@ -243,7 +304,9 @@ int platform(const std::string& rig_file, const std::string& dir) {
                         r.name, e.mean_p(), e.std_p(), e.mean_a(), e.std_a(), e.n);
     }
   }
+  md.close();  // flushed before it is printed (an empty read would set cout's failbit)
   std::cout << std::ifstream(dir + "/platform.md").rdbuf();
+  write_jerk_table(rig, paper, start, target, dir);
   return 0;
 }
 
