@@ -2,7 +2,8 @@
 # Copyright 2026 The stewartd Authors
 # SPDX-License-Identifier: Apache-2.0
 """PNG plots of the paper's experiments in the style of its Figures 3, 6, 7, 8 (and 9), from the CSVs
-written by stewart-experiments. Usage: plot_experiments.py OUT_DIR"""
+written by stewart-experiments, and fig10 (jerk limits against the second order through the servo
+model). Usage: plot_experiments.py OUT_DIR"""
 import csv
 import sys
 
@@ -131,6 +132,33 @@ def figure9(d, runs, suffix):
     fig.savefig(f"{d}/fig9_errors{suffix}.png", dpi=110)
 
 
+def figure10(d, suffix):
+    """The paper's lambda_v run, second order and jerk-limited: tracking error, the commanded and the
+    servo's acceleration of the leg that moves most (by finite differences of the lengths)."""
+    runs = [(f"J = {j} m/s^3" if j != "inf" else "second order", load(f"{d}/platform_jerk{j}{suffix}.csv"),
+             load(f"{d}/platform_jerk{j}{suffix}_servo.csv")) for j in ("inf", "20", "5", "2")]
+    first = runs[0][1]
+    leg = max(range(1, 7), key=lambda i: max(abs(v) for v in first[f"ld{i}"]))
+    fig, ax = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
+    for label, c, f in runs:
+        t = f["time"]
+        ax[0].plot(t, [1e3 * e for e in f["e_pos"]], label=label)
+        ax[1].plot(c["time"], c[f"ldd{leg}"], label=label)
+        la = f[f"la{leg}"]
+        ts = t[1] - t[0]
+        ax[2].plot(t[1:-1], [(la[k + 1] - 2 * la[k] + la[k - 1]) / ts**2 for k in range(1, len(la) - 1)], label=label)
+    ax[0].set_ylabel("position error e_p [mm]")
+    ax[1].set_ylabel(f"commanded accel. leg {leg} [m/s^2]")
+    ax[2].set_ylabel(f"servo accel. leg {leg} [m/s^2]")
+    ax[2].set_xlabel("t [s]")
+    for a in ax:
+        a.grid(True)
+        a.legend(fontsize=8)
+    fig.suptitle(f"Jerk limits through the servo model, paper lambda_v, {suffix[1:]}")
+    fig.tight_layout()
+    fig.savefig(f"{d}/fig10_jerk_servo{suffix}.png", dpi=110)
+
+
 def main():
     d = sys.argv[1] if len(sys.argv) > 1 else "."
     figure3(d)
@@ -140,6 +168,7 @@ def main():
         figure7(d, runs, suffix)
         figure8(d, runs, suffix)
         figure9(d, runs, suffix)
+        figure10(d, suffix)
     print(f"plots written to {d}")
 
 
