@@ -209,18 +209,19 @@ void write_jerk_table(const RigModel& rig, const VelocityRegulation& regulation,
                     "e_theta of eqs 68-69 while the planner moves.\n\n",
                     ServoParams{}.natural_frequency, ServoParams{}.damping);
   md << "| T (s) | planner | arrival (s) | worst leg jerk (m/s^3) | boundary mean e_p (mm) | boundary std e_p (mm) | "
-        "boundary mean e_theta (deg) | boundary std e_theta (deg) | whole mean e_p (mm) | whole std e_p (mm) | "
-        "max e_p (mm) | servo max |a| (m/s^2) | servo max |j| (m/s^3) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "boundary mean e_theta (deg) | boundary std e_theta (deg) | boundary cycles | whole mean e_p (mm) | "
+        "whole std e_p (mm) | max e_p (mm) | servo peak accel. (m/s^2) | servo peak jerk (m/s^3) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const double duration : {5.0, 2.0, 0.0}) {
     for (const double jerk : {kNoJerkLimit, 20.0, 5.0, 2.0}) {
       const std::string tag = std::isfinite(jerk) ? fmt::format("{:g}", jerk) : "inf";
       const RunResult r = run_platform(rig, regulation, planner::VelocityScaling::kPaper, tag, start, target, duration,
                                        fmt::format("{}/platform_jerk{}_T{:.0f}.csv", dir, tag, duration), jerk);
-      md << fmt::format("| {} | {} | {:.3f} | {:.2f} | {:.3f} | {:.3f} | {:.4f} | {:.4f} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.1f} |\n",
+      md << fmt::format("| {} | {} | {:.3f} | {:.2f} | {:.3f} | {:.3f} | {:.4f} | {:.4f} | {} | {:.3f} | {:.3f} | {:.3f} | {:.3f} | {:.1f} |\n",
                         duration > 0 ? fmt::format("{:.0f}", duration) : std::string("0 (as fast as allowed)"),
                         std::isfinite(jerk) ? fmt::format("J = {:g} m/s^3", jerk) : std::string("second order"),
                         r.summary.duration, r.worst_jerk, r.boundary.mean_p() * 1e3, r.boundary.std_p() * 1e3,
-                        r.boundary.mean_a(), r.boundary.std_a(), r.whole.mean_p() * 1e3, r.whole.std_p() * 1e3,
+                        r.boundary.mean_a(), r.boundary.std_a(), r.boundary.n, r.whole.mean_p() * 1e3, r.whole.std_p() * 1e3,
                         r.max_e_p * 1e3, r.servo_acceleration, r.servo_jerk);
     }
   }
