@@ -7,24 +7,23 @@ target_link_libraries(test_lockfree PRIVATE stewart::daemon stewart::test_suppor
 stewart_add_property_test(test_protocol 20000)
 stewart_add_property_test(test_lockfree 200)
 
+# An end-to-end test <name>.cpp that starts the real stewartd (label daemon, run alone: each case runs a
+# daemon with a 500 Hz loop, and the shared cores must not be oversubscribed) with the time-out [s].
+function(stewart_add_daemon_test name timeout)
+  add_executable(${name} ${name}.cpp daemon_process.cpp)
+  target_link_libraries(${name} PRIVATE stewart::protocol GTest::gtest_main stewart::warnings)
+  target_compile_definitions(${name} PRIVATE STEWARTD_BINARY="$<TARGET_FILE:stewartd>"
+    STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} stewartd)
+  add_test(NAME ${name} COMMAND ${name})
+  set_tests_properties(${name} PROPERTIES LABELS "daemon" TIMEOUT ${timeout} RUN_SERIAL TRUE)
+endfunction()
+
 # End-to-end: the real stewartd on the virtual backend, through its socket only.
-add_executable(test_daemon test_daemon.cpp daemon_process.cpp)
-target_link_libraries(test_daemon PRIVATE stewart::protocol GTest::gtest_main stewart::warnings)
-target_compile_definitions(test_daemon PRIVATE STEWARTD_BINARY="$<TARGET_FILE:stewartd>"
-  STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_daemon stewartd)
-add_test(NAME test_daemon COMMAND test_daemon)
-# Each case runs a daemon with a 500 Hz loop: run them alone so the shared cores are not oversubscribed.
-set_tests_properties(test_daemon PROPERTIES LABELS "daemon" TIMEOUT 600 RUN_SERIAL TRUE)
+stewart_add_daemon_test(test_daemon 600)
 
 # End-to-end position reference: home_drives with incremental encoders, absolute plausibility at start.
-add_executable(test_home_drives test_home_drives.cpp daemon_process.cpp)
-target_link_libraries(test_home_drives PRIVATE stewart::protocol GTest::gtest_main stewart::warnings)
-target_compile_definitions(test_home_drives PRIVATE STEWARTD_BINARY="$<TARGET_FILE:stewartd>"
-  STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_home_drives stewartd)
-add_test(NAME test_home_drives COMMAND test_home_drives)
-set_tests_properties(test_home_drives PROPERTIES LABELS "daemon" TIMEOUT 300 RUN_SERIAL TRUE)
+stewart_add_daemon_test(test_home_drives 300)
 
 # End-to-end UDP input: the real stewartd fed by the real stewart-udp-send and by hand-made datagrams.
 add_executable(test_udp_input test_udp_input.cpp daemon_process.cpp)
@@ -62,20 +61,8 @@ set_tests_properties(test_monitor PROPERTIES LABELS "daemon;no_sanitizer" TIMEOU
 
 # The recorder's derivative columns against the finite differences of its recorded lengths, on the real
 # stewartd.
-add_executable(test_recorder test_recorder.cpp daemon_process.cpp)
-target_link_libraries(test_recorder PRIVATE stewart::protocol GTest::gtest_main stewart::warnings)
-target_compile_definitions(test_recorder PRIVATE STEWARTD_BINARY="$<TARGET_FILE:stewartd>"
-  STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_recorder stewartd)
-add_test(NAME test_recorder COMMAND test_recorder)
-set_tests_properties(test_recorder PROPERTIES LABELS "daemon" TIMEOUT 300 RUN_SERIAL TRUE)
+stewart_add_daemon_test(test_recorder 300)
 
 # The real stewartd with a jerk limit (config/rigs/paper-rig-jerk.yaml): moves, a retarget, a stop and a
 # follow stream (skipped while the planner refuses jerk-limited streams) judged on the recording.
-add_executable(test_daemon_jerk test_daemon_jerk.cpp daemon_process.cpp)
-target_link_libraries(test_daemon_jerk PRIVATE stewart::protocol GTest::gtest_main stewart::warnings)
-target_compile_definitions(test_daemon_jerk PRIVATE STEWARTD_BINARY="$<TARGET_FILE:stewartd>"
-  STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_daemon_jerk stewartd)
-add_test(NAME test_daemon_jerk COMMAND test_daemon_jerk)
-set_tests_properties(test_daemon_jerk PROPERTIES LABELS "daemon" TIMEOUT 300 RUN_SERIAL TRUE)
+stewart_add_daemon_test(test_daemon_jerk 300)

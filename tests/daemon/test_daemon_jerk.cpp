@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <thread>
 
@@ -34,6 +35,33 @@ double allowed(double limit, int order) {
 
 std::string jerk_config() {
   return modified_config("rig: rigs/paper-rig.yaml", "rig: rigs/paper-rig-jerk.yaml");
+}
+
+/// stewartd on the jerk-limited virtual rig (its config file removed once it runs).
+std::unique_ptr<DaemonProcess> start_jerk_daemon() {
+  const std::string config = jerk_config();
+  auto d = std::make_unique<DaemonProcess>(config);
+  ::unlink(config.c_str());
+  return d;
+}
+
+/// Starts a recording into /tmp named by `tag`; returns its path.
+std::string start_recording(daemon::Client& c, const std::string& tag) {
+  const std::string csv = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-" + tag + ".csv";
+  EXPECT_TRUE(c.request({{"cmd", "record"}, {"action", "start"}, {"path", csv}}).value("ok", false));
+  return csv;
+}
+
+/// Stops the recording and the daemon (SIGTERM, exit 0): no row dropped, no fault, no infeasible cycle.
+void finish_run(DaemonProcess& d, daemon::Client& c) {
+  ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "stop"}}).value("ok", false));
+  const json st = status(c);
+  EXPECT_EQ(st["recorder"]["dropped_rows"], 0);
+  EXPECT_FALSE(st["fault"]["latched"].get<bool>()) << st["fault"].dump();
+  EXPECT_EQ(st["counters"]["infeasible_cycles"], 0) << st["counters"].dump();
+  EXPECT_EQ(st["counters"]["velocity_violation_cycles"], 0);
+  EXPECT_EQ(st["counters"]["acceleration_violation_cycles"], 0);
+  EXPECT_EQ(d.stop(), 0) << d.log();
 }
 
 std::string planner_state(const json& st) {
@@ -64,15 +92,12 @@ void expect_within_the_three_limits(const std::string& csv, const char* what) {
 }
 
 TEST(DaemonJerk, MovesRetargetAndStopStayWithinAllThreeLimits) {
-  const std::string config = jerk_config();
-  DaemonProcess d(config);
-  ::unlink(config.c_str());
-  auto c = d.connect();
+  const auto d = start_jerk_daemon();
+  auto c = d->connect();
   enable(c);
   json st = status(c);
   EXPECT_EQ(st["limits"]["jerk"], kJerk) << st["limits"].dump();
-  const std::string csv = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-jerk.csv";
-  ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "start"}, {"path", csv}}).value("ok", false));
+  const std::string csv = start_recording(c, "jerk");
 
   // 1. As fast as allowed.
   const json a = pose(0, -0.06, 1.50, 3 * kPi / 180, 0, 0);
@@ -128,14 +153,7 @@ TEST(DaemonJerk, MovesRetargetAndStopStayWithinAllThreeLimits) {
     EXPECT_EQ(st["stream"]["rejected"], 0) << "refused on the server, not in the loop";
   }
 
-  ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "stop"}}).value("ok", false));
-  st = status(c);
-  EXPECT_EQ(st["recorder"]["dropped_rows"], 0);
-  EXPECT_FALSE(st["fault"]["latched"].get<bool>()) << st["fault"].dump();
-  EXPECT_EQ(st["counters"]["infeasible_cycles"], 0) << st["counters"].dump();
-  EXPECT_EQ(st["counters"]["velocity_violation_cycles"], 0);
-  EXPECT_EQ(st["counters"]["acceleration_violation_cycles"], 0);
-  EXPECT_EQ(d.stop(), 0) << d.log();
+  finish_run(*d, c);
   expect_within_the_three_limits(csv, "moves, retarget, stop, home");
   ::unlink(csv.c_str());
 }
@@ -143,14 +161,11 @@ TEST(DaemonJerk, MovesRetargetAndStopStayWithinAllThreeLimits) {
 // Runs by itself once the planner takes jerk-limited follow streams: the daemon's answer to the first
 // sample decides, not a flag of this test.
 TEST(DaemonJerk, FollowStreamStaysWithinAllThreeLimits) {
-  const std::string config = jerk_config();
-  DaemonProcess d(config);
-  ::unlink(config.c_str());
-  auto c = d.connect();
+  const auto d = start_jerk_daemon();
+  auto c = d->connect();
   enable(c);
   const json start = status(c)["pose"];
-  const std::string csv = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-jerk-follow.csv";
-  ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "start"}, {"path", csv}}).value("ok", false));
+  const std::string csv = start_recording(c, "jerk-follow");
   // Heave and roll at 100 Hz, from the neutral pose and back.
   const auto sample = [](int k, int n) {
     const double a = std::sin(kPi * k / n);
@@ -180,12 +195,7 @@ TEST(DaemonJerk, FollowStreamStaysWithinAllThreeLimits) {
   EXPECT_EQ(st["stream"]["samples"], n + 1) << st["stream"].dump();
   EXPECT_EQ(st["stream"]["rejected"], 0) << st["stream"].dump();
   expect_pose(st, sample(n, n), "end of the follow stream");
-  ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "stop"}}).value("ok", false));
-  st = status(c);
-  EXPECT_EQ(st["recorder"]["dropped_rows"], 0);
-  EXPECT_FALSE(st["fault"]["latched"].get<bool>()) << st["fault"].dump();
-  EXPECT_EQ(st["counters"]["infeasible_cycles"], 0) << st["counters"].dump();
-  EXPECT_EQ(d.stop(), 0) << d.log();
+  finish_run(*d, c);
   expect_within_the_three_limits(csv, "follow stream");
   ::unlink(csv.c_str());
 }

@@ -116,6 +116,17 @@ def figure8(d, runs, suffix):
     fig.savefig(f"{d}/fig8_legs{suffix}.png", dpi=110)
 
 
+def finish(fig, ax, title, path):
+    """Time axis label, grid and legend on a column of axes, the title, and the PNG."""
+    ax[-1].set_xlabel("t [s]")
+    for a in ax:
+        a.grid(True)
+        a.legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
 def figure9(d, runs, suffix):
     fig, ax = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     for label, _, f in runs:
@@ -123,13 +134,8 @@ def figure9(d, runs, suffix):
         ax[1].plot(f["time"], f["e_att_deg"], label=label)
     ax[0].set_ylabel("position error e_p [mm]")
     ax[1].set_ylabel("attitude error [deg]")
-    ax[1].set_xlabel("t [s]")
-    for a in ax:
-        a.grid(True)
-        a.legend(fontsize=8)
-    fig.suptitle(f"Tracking through the servo model, eqs 68-69 (cf. Figure 9), {suffix[1:]}")
-    fig.tight_layout()
-    fig.savefig(f"{d}/fig9_errors{suffix}.png", dpi=110)
+    finish(fig, ax, f"Tracking through the servo model, eqs 68-69 (cf. Figure 9), {suffix[1:]}",
+           f"{d}/fig9_errors{suffix}.png")
 
 
 def figure10(d, suffix):
@@ -150,13 +156,8 @@ def figure10(d, suffix):
     ax[0].set_ylabel("position error e_p [mm]")
     ax[1].set_ylabel(f"commanded accel. leg {leg} [m/s^2]")
     ax[2].set_ylabel(f"servo accel. leg {leg} [m/s^2]")
-    ax[2].set_xlabel("t [s]")
-    for a in ax:
-        a.grid(True)
-        a.legend(fontsize=8)
-    fig.suptitle(f"Jerk limits through the servo model, paper lambda_v, {suffix[1:]}")
-    fig.tight_layout()
-    fig.savefig(f"{d}/fig10_jerk_servo{suffix}.png", dpi=110)
+    finish(fig, ax, f"Jerk limits through the servo model, paper lambda_v, {suffix[1:]}",
+           f"{d}/fig10_jerk_servo{suffix}.png")
 
 
 def main():
