@@ -33,10 +33,8 @@ const char* to_string(SampleResult result) noexcept {
       return "too_far_behind";
     case SampleResult::kModeMismatch:
       return "mode_mismatch";
-    case SampleResult::kJerkLimitNoPathStreams:
-      return "jerk_limit_no_path_streams";
-    case SampleResult::kJerkFollowNeedsBlends:
-      return "jerk_follow_needs_blends";
+    case SampleResult::kJerkLimitNoStreams:
+      return "jerk_limit_no_streams";
   }
   return "?";
 }
@@ -251,6 +249,17 @@ void hermite_range(double y0, double m0, double y1, double m1, double& lo, doubl
 
 }  // namespace
 
+bool Planner::blend_within(const Pose& x0, const Vec6& m0, const Pose& target, const Vec6& m1, const Pose& lo,
+                           const Pose& hi) const noexcept {
+  for (int k = 0; k < 6; ++k) {
+    const double slack = k < 3 ? kDetourBoxSlack : kDetourBoxSlack / angle_radius_;
+    double low = 0, high = 0;
+    hermite_range(x0[k], m0[k], target[k], m1[k], low, high);
+    if (low < lo[k] - slack || high > hi[k] + slack) return false;
+  }
+  return true;
+}
+
 int Planner::first_outside_stroke(const LocalPath& path, double a, double b, int n, LegVector& l,
                                   double margin) const noexcept {
   const LegLimits& lim = kin_->limits();
@@ -367,8 +376,9 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
   if (!prepared.valid() || mode_ == Mode::kUninitialised || mode_ == Mode::kFault) {
     return refuse(SampleResult::kInvalid);
   }
-  if (jerk_limited_ && prepared.mode() == StreamMode::kPath) return refuse(SampleResult::kJerkLimitNoPathStreams);
-  if (jerk_limited_ && !jerk_blends_) return refuse(SampleResult::kJerkFollowNeedsBlends);
+  // (path mode is not jerk-limited; follow mode needs the jerk blends)
+  if (jerk_limited_ && (prepared.mode() == StreamMode::kPath || !jerk_blends_))
+    return refuse(SampleResult::kJerkLimitNoStreams);
   const bool path_streaming = mode_ == Mode::kStream && !path_.stream_closed();
   if (prepared.mode() == StreamMode::kFollow) {
     if (path_streaming) return refuse(SampleResult::kModeMismatch);
@@ -537,6 +547,12 @@ Planner::Adoption Planner::adopt_target(const Pose& target, double duration, std
       across = xdd0 - along_rate * xd0;
       kin_->path_derivatives(x0, Vec6::Zero(), across, T, unused, j_across);
     }
+    // On a detour through the neutral pose the platform heads for the neutral pose because the line to
+    // the sample left the stroke; a blend to the sample from there must not carry it past the neutral
+    // pose (a long start tangent points at it): it stays within the box of start, neutral pose and sample.
+    const bool on_detour = follow_.active && follow_.via_neutral;
+    const Pose& neutral = kin_->geometry().neutral_pose;
+    const Pose box_lo = x0.cwiseMin(neutral).cwiseMin(target), box_hi = x0.cwiseMax(neutral).cwiseMax(target);
     constexpr std::array<double, 4> kOfChord{0.125, 0.25, 0.5, 1.0};
     constexpr std::array<double, 7> kOfBase{1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 9.0};
     // The search resumes where the last cycle's budget ran out (the cheap bounds test runs for every
@@ -558,12 +574,14 @@ Planner::Adoption Planner::adopt_target(const Pose& target, double duration, std
       const PathBounds b = compute_bounds(dT, ddT, u, lim.velocity, lim.acceleration);
       if (jerk_limited_) {
         // (the start state is the current one in the new parameter: the filter returns a state a
-        // little outside its bounds into them at the jerk bound, as on the current path)
+        // little outside its bounds into them at the jerk bound, as on the current path; the detour
+        // box of the cubic blends is not checked for the quintic)
         if (!(b.feasible() && u <= planned_speed_bound(b) * (1 + kJerkStartSlack))) continue;
         probe_.set_quintic(x0, xd0 / u, across / (u * u), target, chord, Vec6::Zero());
       } else {
         if (!(b.a_minus <= 0 && b.a_plus >= 0 && u <= planned_speed_bound(b) * (1 + kRegularStartSlack)))
           continue;
+        if (on_detour && !blend_within(x0, xd0 / u, target, chord, box_lo, box_hi)) continue;
         probe_.set_hermite(x0, xd0 / u, target, chord);
       }
       // (kept half the target's stroke margin inside the stroke: a blend bulges between its check points)

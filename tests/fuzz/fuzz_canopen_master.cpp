@@ -147,9 +147,17 @@ struct Rig {
 };
 
 /// Brings the kept rig to "operational, every drive disabled, no failure"; false when it cannot.
+/// Rebooted drives are configured again as the daemon's reset does (a failure there: rebuild).
 bool normalise(Rig& rig) {
   rig.master_ep->recover();
   rig.intruder->recover();
+  if (rig.master->needs_reconfigure()) {
+    try {
+      rig.master->reconfigure_rebooted();
+    } catch (const canopen::CanopenError&) {
+      return false;
+    }
+  }
   rig.master->request_fault_reset();
   rig.master->request_disable();
   for (int i = 0; i < 200; ++i) {
@@ -301,6 +309,11 @@ void run_operations(Rig& rig, Bytes& in) {
 
 }  // namespace
 
+/// One input in kSetupShare (by byte 0) boots a fresh rig under attack. A boot costs as much as a few
+/// thousand operations on the kept rig (every configured object is written and read back on six
+/// drives): at one input in 8 the boots took 45 % of a run's time (perf), at one in 32 about 17 %.
+constexpr std::uint8_t kSetupShare = 32;
+
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   spdlog::set_level(spdlog::level::off);  // the master logs every boot
   return 0;
@@ -310,7 +323,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static std::unique_ptr<Rig> kept;
   Bytes in(data, size);
   const std::uint8_t start = in.u8();
-  if (start % 8 == 0) {
+  if (start % kSetupShare == 0) {
     // Set-up under attack: intruder frames arrive while configure() and activate() wait for the
     // drives' answers. Set-up either finishes or throws CanopenError (nothing else); the rest of the
     // input then runs on whatever state that left.

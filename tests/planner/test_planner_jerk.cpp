@@ -262,15 +262,14 @@ TEST(JerkPlanner, PathModeStreamSamplesAreRefused) {
   const Pose home = at.home;
   const auto path_sample = p.validate_sample({0.0, home}, StreamMode::kPath);
   ASSERT_TRUE(path_sample.ok()) << path_sample.reason;
-  EXPECT_EQ(p.push_sample(path_sample.value), SampleResult::kJerkLimitNoPathStreams);
-  EXPECT_STREQ(to_string(SampleResult::kJerkLimitNoPathStreams), "jerk_limit_no_path_streams");
+  EXPECT_EQ(p.push_sample(path_sample.value), SampleResult::kJerkLimitNoStreams);
+  EXPECT_STREQ(to_string(SampleResult::kJerkLimitNoStreams), "jerk_limit_no_streams");
   EXPECT_EQ(p.counters().rejected_samples, 1u);
   const auto follow_sample = p.validate_sample({0.0, translated(home, 0.01, 0.0, 0.0)}, StreamMode::kFollow);
   ASSERT_TRUE(follow_sample.ok()) << follow_sample.reason;
   EXPECT_EQ(p.push_sample(follow_sample.value), SampleResult::kAccepted);
   AtHome without(5.0);  // follow samples need the jerk blends
-  EXPECT_EQ(without.p.push_sample(follow_sample.value), SampleResult::kJerkFollowNeedsBlends);
-  EXPECT_STREQ(to_string(SampleResult::kJerkFollowNeedsBlends), "jerk_follow_needs_blends");
+  EXPECT_EQ(without.p.push_sample(follow_sample.value), SampleResult::kJerkLimitNoStreams);
 }
 
 // An over-limit cueing-like follow stream (100 Hz, surge and heave sines asking about 3x the leg

@@ -151,12 +151,9 @@ enum class SampleResult : std::uint8_t {
   kLeavesStroke,       ///< path mode: the path segment through the sample leaves the stroke
   kTooFarBehind,       ///< path mode: playback is more than stream_max_lag behind the sample
   kModeMismatch,       ///< the sample's mode differs from the running stream's
-  /// path mode: the planner runs with a jerk limit, which it does not enforce on path-mode streams
-  /// (follow-mode streams are jerk-limited)
-  kJerkLimitNoPathStreams,
-  /// follow mode: the planner runs with a jerk limit but without PlannerConfig::jerk_blends, which
-  /// follow-mode streams need
-  kJerkFollowNeedsBlends,
+  /// The planner runs with a jerk limit, which it does not enforce on this stream: path mode always,
+  /// follow mode unless PlannerConfig::jerk_blends is set
+  kJerkLimitNoStreams,
 };
 const char* to_string(SampleResult result) noexcept;
 
@@ -394,8 +391,15 @@ class Planner {
   /// kJerkBlendTangentChecks - 1 inner points.
   static constexpr double kJerkBlendTangentShare = 0.3;
   static constexpr int kJerkBlendTangentChecks = 16;
+  /// A follow blend begun on a detour through the neutral pose stays within the per-coordinate box of
+  /// its start, the neutral pose and its target, widened by this much [m; angles at angle_radius_].
+  static constexpr double kDetourBoxSlack = 0.01;
 
   void evaluate(double s, Eval& e) const noexcept;
+  /// True when the cubic Hermite blend (x0, m0) -> (target, m1) on u in [0, 1] keeps every pose
+  /// coordinate within [lo - slack, hi + slack] (closed form: the extremes of each cubic). RT-safe.
+  bool blend_within(const Pose& x0, const Vec6& m0, const Pose& target, const Vec6& m1, const Pose& lo,
+                    const Pose& hi) const noexcept;
   /// Samples `path` at n + 1 evenly spaced points of [a, b]: the index of the first point outside the
   /// stroke or the joint limits (its leg lengths in `l`), or -1. The one stroke-sampling loop.
   /// Points after the first must also keep `margin` [m] inside both stroke ends, and so must the legs
