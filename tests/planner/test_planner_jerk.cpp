@@ -30,18 +30,21 @@ struct RunResult {
   PlannerOutput last;
 };
 
+// With JERK_TRACE set, one line per row (state, bounds, ratios, guard and flag).
+void trace_row(int row, const PlannerOutput& o) {
+  if (std::getenv("JERK_TRACE") == nullptr) return;
+  std::printf("row %d %s s %.9f/%.6f sdot %.6g sddot %.6g sdddot %.4g vf %.5g a %.4g %.4g j %.4g %.4g ratios %.4f %.4f %.4f g %d inf %d\n",
+              row, to_string(o.status), o.s, o.s_end, o.sdot, o.sddot, o.sdddot, o.v_filter, o.bounds.a_minus,
+              o.bounds.a_plus, o.jerk_bounds.j_minus, o.jerk_bounds.j_plus, o.velocity_ratio, o.acceleration_ratio,
+              o.jerk_ratio, o.length_guarded ? 1 : 0, o.infeasible ? 1 : 0);
+}
+
 // Steps until `until` (or max_rows), judging every row; then two more rows must hold still.
 RunResult run_until(Planner& p, test::MotionChecker& check, Status until, int max_rows) {
   RunResult r;
   for (; r.rows < max_rows; ++r.rows) {
     p.step(r.last);
-    if (std::getenv("JERK_TRACE") != nullptr) {
-      const PlannerOutput& o = r.last;
-      std::printf("row %d %s s %.9f/%.6f sdot %.6g sddot %.6g sdddot %.4g vf %.5g a %.4g %.4g j %.4g %.4g ratios %.4f %.4f %.4f g %d inf %d\n",
-                  r.rows, to_string(o.status), o.s, o.s_end, o.sdot, o.sddot, o.sdddot, o.v_filter, o.bounds.a_minus,
-                  o.bounds.a_plus, o.jerk_bounds.j_minus, o.jerk_bounds.j_plus, o.velocity_ratio,
-                  o.acceleration_ratio, o.jerk_ratio, o.length_guarded ? 1 : 0, o.infeasible ? 1 : 0);
-    }
+    trace_row(r.rows, r.last);
     if (std::string why = check.add(r.last); !why.empty()) {
       r.why = "row " + std::to_string(r.rows) + ": " + why;
       return r;
@@ -208,13 +211,7 @@ TEST(JerkPlanner, RetargetBlendsFromTheCurrentAcceleration) {
         }
         xdd_before = xdd;
       }
-      if (std::getenv("JERK_TRACE") != nullptr) {
-        const PlannerOutput& o = r.last;
-        std::printf("row %d %s s %.9f/%.6f sdot %.6g sddot %.6g sdddot %.4g vf %.5g a %.4g %.4g j %.4g %.4g ratios %.4f %.4f %.4f g %d inf %d\n",
-                    r.rows, to_string(o.status), o.s, o.s_end, o.sdot, o.sddot, o.sdddot, o.v_filter, o.bounds.a_minus,
-                    o.bounds.a_plus, o.jerk_bounds.j_minus, o.jerk_bounds.j_plus, o.velocity_ratio,
-                    o.acceleration_ratio, o.jerk_ratio, o.length_guarded ? 1 : 0, o.infeasible ? 1 : 0);
-      }
+      trace_row(r.rows, r.last);
       ASSERT_EQ(check.add(r.last), "") << at_row << " row " << r.rows;
       if (r.last.path_id != first_path && r.last.sdot == 0.0 && r.last.status != Status::kFinished &&
           r.last.s < r.last.s_end - 1e-6)
