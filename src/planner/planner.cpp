@@ -973,6 +973,7 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
   // braking margin of the bounds over the range), and the range on that speed: a few fixed-point
   // steps, each raising the top speed (a lower rate, a higher speed), from the current bounds' rate.
   const double margin = config_.braking_margin;
+  const bool stopping = jerk_blends_ && (mode_ == Mode::kStopping || (follow_.active && must_brake_for_target()));
   JerkBounds result = jb;
   double fall_rate = -jb.j_minus;
   for (int pass = 0; pass < kJerkRangePasses; ++pass) {
@@ -981,9 +982,11 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
     // (jerk blends: the forward law raises s'' no higher than the fall onto the speed bound allows,
     // sqrt(2 |j-| (v_high - s')), which near the bound is far below a+; the a+ corner at speed on a
     // curved path would leave a stop almost no fall rate)
-    const double a_top = jerk_blends_ ? std::clamp(std::sqrt(2.0 * fall_rate * std::max(v_high - sdot, 0.0)),
-                                                   std::max(sddot_, 0.0), std::max(b.a_plus, 0.0))
-                                      : b.a_plus;
+    // (a stop, requested or the follow braking, never rises: its s'' stays at or below max(s'', 0))
+    const double a_top = !jerk_blends_ ? b.a_plus
+                         : stopping    ? std::max(sddot_, 0.0)
+                                       : std::clamp(std::sqrt(2.0 * fall_rate * std::max(v_high - sdot, 0.0)),
+                                                    std::max(sddot_, 0.0), std::max(b.a_plus, 0.0));
     for (const double v : {sdot, std::max(sdot, v_top)}) {
       for (const double a : {sddot_, 0.0, b.a_minus, a_top}) {
         const JerkBounds at = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, v, a, j_limit);

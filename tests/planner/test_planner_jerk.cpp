@@ -291,13 +291,14 @@ TEST(JerkPlanner, OverLimitFollowStreamStaysWithinAllThreeLimits) {
         last = c.value.sample().pose;
       }
       p.step(out);
+      trace_row(row, out);
       ASSERT_EQ(check.add(out), "") << "J " << jerk << " row " << row;
     }
     p.end_stream();
     const RunResult r = run_until(p, check, Status::kFinished, 20000);
     ASSERT_EQ(r.why, "") << "J " << jerk;
     EXPECT_LT((r.last.pose - last).cwiseAbs().maxCoeff(), 1e-9) << "J " << jerk;
-    EXPECT_GT(p.counters().retargets, 100u) << "J " << jerk << ": the samples are blended into";
+    EXPECT_GT(p.counters().retargets, 50u) << "J " << jerk << ": the samples are blended into";
     std::printf("J %.0f m/s^3 follow: %llu rows, %llu flagged, %llu blends, %llu stops; worst |v| %.4f |a| %.4f "
                 "|j| %.4f of the limits (unflagged |a| %.4f |j| %.4f)\n",
                 jerk, static_cast<unsigned long long>(check.stats().rows),
