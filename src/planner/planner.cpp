@@ -680,9 +680,12 @@ bool Planner::jerk_blend_stops(const LegVector& dT, const LegVector& ddT, const 
   if (!(jb.j_minus < 0 && jb.j_plus > 0 && b.a_minus < 0)) return false;
   const double m = config_.braking_margin;
   const BrakingRates rates{-m * jb.j_minus, m * jb.j_plus, -m * b.a_minus};
-  const double reach = stopping_distance(u, u_acc, rates);
-  // (and the speed is within the jerk caps over that distance: a stop cannot begin at once)
-  if (!(reach <= kJerkBlendStopShare * probe_.s_end() &&
+  const Stop stop = stop_profile(u, u_acc, rates);
+  const double reach = stop.distance;
+  // (a state braking so hard that its speed would reach zero before its acceleration is no start: the
+  // current path's stop was planned with its own bounds, which the blend's do not keep; and the speed
+  // is within the jerk caps over the stop's distance: a stop cannot begin at once)
+  if (!(stop.reaches_rest && reach <= kJerkBlendStopShare * probe_.s_end() &&
         u <= spare_profile()->min_cap(0.0, reach) * (1 + kJerkStartSlack)))
     return false;
   // Over the first part of the blend (where a stop from the start would end) the jerk bounds must keep
@@ -1015,6 +1018,16 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   const double lv = b.feasible() ? 0.0 : least_violation_acceleration(cur_.dT, cur_.ddT, x.sdot);
   double a_minus = kJerkModeShare * (b.feasible() ? b.a_minus : lv);
   double a_plus = kJerkModeShare * (b.feasible() ? b.a_plus : lv);
+  if (jerk_blends_ && x.sdot > 0) {
+    // The leg jerk offset 3 T'' s' s'' grows with the acceleration as well as the speed: a speed-up
+    // at a+ on a curved blend left the jerk bounds same-signed (s'' could no longer come down) before
+    // the speed cap was reached. Speeding up is held to a quarter of the jerk limit in that term.
+    const double curvature = cur_.ddT.cwiseAbs().maxCoeff();
+    if (curvature > 0) {
+      const double a_jerk = kJerkAccelerationShare * planning_limits().jerk / (3.0 * curvature * x.sdot);
+      a_plus = std::max(std::min(a_plus, a_jerk), std::min(a_minus, 0.0));
+    }
+  }
   if (jerk_blends_ && b.feasible() && x.sddot > 0) {
     // The bounds move with s' (T'' s'^2, large on a curved blend): a jerk-limited s'' cannot follow a+
     // down at once, so while speeding up the filter plans with the bounds at the speed a ramp-down of
