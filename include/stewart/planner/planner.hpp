@@ -383,12 +383,12 @@ class Planner {
   static constexpr double kJerkBlendStopShare = 0.5;
   /// Jerk limit: a blend's speed caps keep the leg jerk of its own curvature at constant speed within
   /// this share of the limit (BrakingProfile::apply_jerk_caps).
-  static constexpr double kJerkCapShare = 0.5;
+  static constexpr double kJerkCapShare = 0.35;
   /// Jerk limit: over the first part of a blend, the jerk bounds keep at least this share of the s'''
   /// that moves the fastest leg's jerk by the whole limit on both sides of zero.
   static constexpr double kJerkBlendRoom = 0.25;
   /// Jerk blends: a speed-up keeps the leg jerk offset 3 |T''| s' s'' within this share of the limit.
-  static constexpr double kJerkAccelerationShare = 0.25;
+  static constexpr double kJerkAccelerationShare = 0.2;
   /// Jerk limit: a blend's |P'| stays above this share of the smaller end tangent at
   /// kJerkBlendTangentChecks - 1 inner points.
   static constexpr double kJerkBlendTangentShare = 0.3;
