@@ -54,6 +54,10 @@ set_tests_properties(test_engage_park PROPERTIES LABELS "daemon;no_sanitizer" TI
 # stewartctl monitor under tmux against the virtual rig: the fields on the captured pane, q and SIGINT.
 add_test(NAME test_monitor COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_monitor.sh $<TARGET_FILE:stewartd>
                                    $<TARGET_FILE:stewartctl> ${PROJECT_SOURCE_DIR})
+# stewartctl stream: a refusal that ends the stream (not_enabled before engage) stops the sending.
+add_test(NAME test_stewartctl_stream COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_stewartctl_stream.sh
+                                            $<TARGET_FILE:stewartd> $<TARGET_FILE:stewartctl> ${PROJECT_SOURCE_DIR})
+set_tests_properties(test_stewartctl_stream PROPERTIES LABELS "daemon" TIMEOUT 300 RUN_SERIAL TRUE)
 # test_udp_input, test_engage_park and test_monitor stream in follow mode for seconds: a Debug ASan stewartd
 # cannot hold the 500 Hz loop through that on a 2-core machine (250 overruns in a row latch the overrun
 # fault), so the sanitizer stage leaves them out (label no_sanitizer); the release stage runs them.

@@ -210,22 +210,33 @@ std::vector<Sample> read_stream_file(const std::string& path, bool degrees) {
   return samples;
 }
 
-/// Sends the samples at the pace of their timestamps; collects the answers as they come.
+/// Errors the daemon would give every later sample of the stream too (the rig cannot take it, the drives
+/// are off, a fault is latched, the daemon stops): sending the rest would only repeat them.
+bool ends_the_stream(const std::string& code) {
+  return code == "unsupported" || code == "not_enabled" || code == "fault_latched" || code == "not_homed" ||
+         code == "shutting_down";
+}
+
+/// Sends the samples at the pace of their timestamps; collects the answers as they come. Stops sending
+/// at the first error that ends the stream (ends_the_stream); other errors are counted and it goes on.
 int stream(Client& c, const std::vector<Sample>& samples, const std::string& mode, const std::string& frame,
            bool as_json) {
   const auto start = Clock::now();
-  std::uint64_t errors = 0, answered = 0;
-  std::string first_error;
+  std::uint64_t errors = 0, answered = 0, sent = 0;
+  std::string first_error, ended_by;
   auto collect = [&](std::chrono::milliseconds wait) {
     while (auto r = c.receive(wait)) {
       ++answered;
       if (!r->value("ok", false)) {
-        if (errors++ == 0) first_error = (*r)["error"]["message"].get<std::string>();
+        const json& error = (*r)["error"];
+        if (errors++ == 0) first_error = error["message"].get<std::string>();
+        const std::string code = error.value("code", "");
+        if (ended_by.empty() && ends_the_stream(code)) ended_by = code;
       }
       wait = std::chrono::milliseconds(0);
     }
   };
-  for (std::size_t i = 0; i < samples.size(); ++i) {
+  for (std::size_t i = 0; i < samples.size() && ended_by.empty(); ++i, ++sent) {
     std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(
                                               std::chrono::duration<double>(samples[i].t - samples[0].t)));
     json request{{"cmd", "stream"}, {"id", static_cast<std::int64_t>(i)}, {"t", samples[i].t},
@@ -236,18 +247,20 @@ int stream(Client& c, const std::vector<Sample>& samples, const std::string& mod
     collect(std::chrono::milliseconds(0));
   }
   const auto deadline = Clock::now() + std::chrono::seconds(2);
-  while (answered < samples.size() && Clock::now() < deadline) collect(std::chrono::milliseconds(50));
+  while (answered < sent && Clock::now() < deadline) collect(std::chrono::milliseconds(50));
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   if (as_json) {
-    std::cout << json{{"ok", errors == 0}, {"sent", samples.size()}, {"answered", answered}, {"errors", errors},
-                      {"first_error", first_error}, {"seconds", seconds}}
+    std::cout << json{{"ok", errors == 0 && sent == samples.size()}, {"sent", sent}, {"samples", samples.size()},
+                      {"answered", answered}, {"errors", errors}, {"first_error", first_error},
+                      {"stopped_by", ended_by}, {"seconds", seconds}}
                      .dump()
               << "\n";
   } else {
-    std::cout << fmt::format("streamed {} samples in {:.2f} s: {} answered, {} errors{}\n", samples.size(), seconds,
-                             answered, errors, errors ? " (first: " + first_error + ")" : "");
+    std::cout << fmt::format("streamed {} of {} samples in {:.2f} s: {} answered, {} errors{}{}\n", sent,
+                             samples.size(), seconds, answered, errors, errors ? " (first: " + first_error + ")" : "",
+                             ended_by.empty() ? "" : "; stopped: " + ended_by + " ends the stream");
   }
-  return errors == 0 && answered == samples.size() ? 0 : 1;
+  return errors == 0 && sent == samples.size() && answered == sent ? 0 : 1;
 }
 
 }  // namespace
