@@ -134,6 +134,13 @@ class ActuatorHal {
   virtual Result read(ActuatorFeedback& feedback) noexcept = 0;
   /// Sends the leg position targets and the SYNC for this cycle.
   virtual Result write(const ActuatorCommand& command) noexcept = 0;
+  /// Per drive, the position target the last write() put into its RPDO [m]: after the conversion to
+  /// counts and its rounding, converted back. Equal to the command (rounded) only while the drive
+  /// follows; a drive that does not (disabled, disabling, quick stop, held at start-up) gets its held
+  /// last target or its actual position instead. NaN for a drive to which the last write() sent
+  /// nothing (the HAL's worker owns the bus, or the master is not operational). A frame the bus
+  /// refused still counts as sent here (ActuatorFeedback::tx_errors counts it). RT-safe.
+  virtual const LegVector& sent_targets() const noexcept = 0;
 
   /// Reason of the last failure (lifecycle or cycle). Not RT (returns a copy); call it from the thread
   /// that owns the HAL (set-up, or after the loop stopped).

@@ -130,7 +130,10 @@ Result MasterHal::read(ActuatorFeedback& feedback) noexcept {
 }
 
 Result MasterHal::write(const ActuatorCommand& command) noexcept {
-  if (owner_.load(std::memory_order_acquire) != kLoop) return Result::kOk;  // the worker sets up a drive
+  if (owner_.load(std::memory_order_acquire) != kLoop) {  // the worker sets up a drive: nothing sent here
+    sent_targets_.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return Result::kOk;
+  }
   const auto now = clock_();
   std::array<bool, kLegs> following{};
   for (std::size_t i = 0; i < kLegs; ++i) following[i] = last_feedback_.state[i] == DriveState::kEnabled;
@@ -147,6 +150,11 @@ Result MasterHal::write(const ActuatorCommand& command) noexcept {
     result = master_->cycle_write(guard_.last_good(), now);
   } else {
     result = master_->cycle_write(command.position, now);
+  }
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    sent_targets_[static_cast<Eigen::Index>(i)] = result == canopen::CycleResult::kNotOperational
+                                                       ? std::numeric_limits<double>::quiet_NaN()
+                                                       : master_->sent_target(i);
   }
   after_write(now);
   return result == canopen::CycleResult::kNotOperational ? Result::kError : Result::kOk;

@@ -15,6 +15,7 @@
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <string>
 #include <thread>
@@ -53,6 +54,7 @@ class MasterHal : public ActuatorHal {
 
   Result read(ActuatorFeedback& feedback) noexcept override;
   Result write(const ActuatorCommand& command) noexcept override;
+  const LegVector& sent_targets() const noexcept override { return sent_targets_; }
 
   std::string last_error() const override;
   const char* backend_name() const noexcept override { return name_.c_str(); }
@@ -86,6 +88,7 @@ class MasterHal : public ActuatorHal {
   LegAlarm guard_alarm_{};  // loop thread
   std::size_t guard_leg_ = 0;
   ActuatorFeedback last_feedback_{};    // loop thread: what read() reports while the worker owns the master
+  LegVector sent_targets_ = LegVector::Constant(std::numeric_limits<double>::quiet_NaN());  // loop thread [m]
   bool reconfigure_requested_ = false;  // loop thread
   bool homing_requested_ = false;       // loop thread
   /// What the worker does once it owns the master.

@@ -75,7 +75,7 @@ struct DriveStatus {
   std::int32_t actual_counts = 0;
   double actual_position = 0.0;      ///< [m]
   double actual_velocity = 0.0;      ///< [m/s], from successive TPDOs at the cycle period
-  std::int32_t target_counts = 0;    ///< last target sent
+  std::int32_t target_counts = 0;    ///< target of the last RPDO (also when the bus refused it)
   bool tpdo_seen = false;            ///< at least one TPDO since configure()
   bool tpdo_this_cycle = false;      ///< a TPDO arrived since the last SYNC
   std::uint32_t tpdo_missing = 0;    ///< consecutive cycles without a TPDO
@@ -177,6 +177,11 @@ class Master final : private SdoLink {
 
   // ---- state: the master's thread ----
   const DriveStatus& drive(std::size_t leg) const noexcept { return drives_[leg]; }
+  /// The target of the leg's last RPDO [m]: its counts (DriveStatus::target_counts) converted back with
+  /// the drive's units, so the rounding to counts shows. RT-safe.
+  double sent_target(std::size_t leg) const noexcept {
+    return config_.drives[leg].units.to_metres(drives_[leg].target_counts);
+  }
   bool operational() const noexcept { return operational_; }
   bool any_fault() const noexcept;
   bool all_enabled() const noexcept;

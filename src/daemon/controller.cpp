@@ -609,6 +609,7 @@ void Controller::publish(std::int64_t now_ns, const LoopTiming& timing) noexcept
     r.accelerations = out_.leg_accelerations;
     r.jerks = out_.leg_jerks;
     r.actual = out_.actual;
+    r.sent = to_array(hal_.sent_targets());
     recorder_.push(r);
   }
 }

@@ -33,7 +33,7 @@ void Recorder::start(const std::string& path) {
   std::fputs("t,power,planner_status,fault,level,s,sdot,sddot,lambda_v,kappa,v_bound,a_minus,a_plus,"
              "x,y,z,roll,pitch,yaw",
              file);
-  for (const char* group : {"l", "ldot", "lddot", "ldddot", "actual"}) {
+  for (const char* group : {"l", "ldot", "lddot", "ldddot", "actual", "sent"}) {
     for (std::size_t i = 0; i < kLegs; ++i) std::fprintf(file, ",%s%zu", group, i);
   }
   std::fputc('\n', file);
@@ -86,6 +86,8 @@ void Recorder::write_locked(const RecordSample& r) {
     }
     for (double v : *group) std::fprintf(file_, ",%.9g", v);
   }
+  // The sent targets exactly too, so that each converts back to the very count on the bus.
+  for (double v : r.sent) std::fprintf(file_, ",%.17g", v);
   std::fputc('\n', file_);
   ++rows_;
 }

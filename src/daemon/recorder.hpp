@@ -27,13 +27,16 @@ struct RecordSample {
   double s = 0, sdot = 0, sddot = 0, lambda_v = 1, kappa = 0;
   double v_bound = 0, a_minus = 0, a_plus = 0;  ///< V+ scaled, a-, a+ of the path [1/s, 1/s^2]
   std::array<double, 6> pose{};        ///< commanded [m, rad]
-  std::array<double, kLegs> legs{};    ///< commanded [m]
+  std::array<double, kLegs> legs{};    ///< commanded [m]: the planner's lengths, or the actual ones while not following
   std::array<double, kLegs> velocities{};  ///< (l_k - l_k-1) / Ts of the commanded lengths [m/s]
   std::array<double, kLegs>
       accelerations{};                 ///< (l_k+1 - 2 l_k + l_k-1) / Ts^2 of the commanded lengths [m/s^2]
   std::array<double, kLegs>
       jerks{};  ///< (l_k+1 - 3 l_k + 3 l_k-1 - l_k-2) / Ts^3 of the commanded lengths [m/s^3]
   std::array<double, kLegs> actual{};  ///< drive feedback [m]
+  /// The target each drive's RPDO carried in this cycle [m] (ActuatorHal::sent_targets: rounded to
+  /// counts; a drive not following gets its held target or its actual position; NaN: nothing sent).
+  std::array<double, kLegs> sent{};
 };
 
 class Recorder {

@@ -2,12 +2,13 @@
 // SPDX-License-Identifier: Apache-2.0
 // The loop body allocates nothing: Controller::cycle with the virtual backend (CANopen master + six
 // simulated drives on the in-process bus) through enable, a move, a retarget, a stream with its
-// time-out, a stop, an injected fault and the shutdown sequence, at the real 2 ms period. Every heap
-// allocation on the loop's thread is counted (tests/support/allocation_counter.hpp). The same rig,
-// without fault injection, checks that the controller refuses inject_fault then.
+// time-out, a stop, an injected fault and the shutdown sequence, at the real 2 ms period, recording
+// every cycle. Every heap allocation on the loop's thread is counted (tests/support/allocation_counter.hpp).
+// The same rig, without fault injection, checks that the controller refuses inject_fault then.
 #include <gtest/gtest.h>
 
 #include <time.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <random>
@@ -105,11 +106,18 @@ TEST(LoopAllocation, CycleNeverAllocates) {
     return checked.value;
   };
 
+  // Recording all along: the loop pushes a row per cycle (the sent targets included); the ring is
+  // drained to the file between the guarded sections, off the loop as the drain thread does.
+  const std::string csv = "/tmp/stewart-loop-alloc-" + std::to_string(::getpid()) + ".csv";
+  rig.recorder.start(csv);
   std::size_t during = 0;
   auto guarded = [&](auto&& body) {
-    const test::AllocationGuard guard;
-    body();
-    during += guard.allocations();
+    {
+      const test::AllocationGuard guard;
+      body();
+      during += guard.allocations();
+    }
+    rig.recorder.drain();
   };
 
   guarded([&] { rig.push(LoopCommand::Kind::kEnable, 1); rig.run(200); });
@@ -218,6 +226,9 @@ TEST(LoopAllocation, CycleNeverAllocates) {
   EXPECT_TRUE(rig.controller->telemetry().finished);
 
   EXPECT_EQ(during, 0u) << "the loop body allocated " << during << " times";
+  EXPECT_GT(rig.recorder.stop(), 1000u) << "rows recorded";
+  EXPECT_EQ(rig.recorder.dropped(), 0u);
+  ::unlink(csv.c_str());
   // The guard itself works: an allocation in a guarded section is seen.
   std::size_t seen = 0;
   {

@@ -173,47 +173,53 @@ DecodedCapture decode_cycles(const std::vector<can::CandumpRecord>& log) {
   return d;
 }
 
-/// The leg commands the daemon recorded, converted to counts, up to the first row recorded while
-/// disabling or in quick stop. Until then every row is what the master sent: the planner's lengths while
-/// enabled, and the actual positions before (the controller commands them and the master sends them to
-/// a drive not yet enabled). From the first disabling row on the master holds each powered drive's last
-/// target while the recording shows the actual positions (a few counts apart: the servo's residual), so
-/// those rows are not compared.
+/// The targets the daemon recorded as sent (`sent0..5`: each RPDO's target, exact), converted to counts,
+/// every row: disabled, enabling, enabled, disabling on the path and quick stop alike (while not
+/// following, the master sends each powered drive's held last target and the others their actual
+/// positions; the commanded columns `l0..5` show the actual positions then, a few counts off).
 struct RecordedCounts {
   std::vector<CycleTargets> rows;
-  std::size_t enabled = 0;       ///< rows recorded with power "enabled"
-  std::size_t not_compared = 0;  ///< rows from the first disabling / quick-stop row on
-  bool moved = false;            ///< some rows differ from the first one (the session did move)
+  std::size_t enabled = 0;     ///< rows recorded with power "enabled"
+  std::size_t disabling = 0;   ///< rows recorded with power "disabling" (braking on the path)
+  std::size_t quick_stop = 0;  ///< rows recorded with power "quick_stop"
+  std::size_t off_command = 0;  ///< rows where some sent target is more than a count from the commanded `l`
+  bool moved = false;          ///< some rows differ from the first one (the session did move)
 };
 
 RecordedCounts recorded_counts(const std::string& path, const canopen::CanopenConfig& config) {
   const Recording recording = read_recording(path);
   const std::vector<double> power = recording.column("power");
-  const auto legs = recording.legs("l");
-  if (power.size() != recording.rows.size() || legs.size() != recording.rows.size()) {
-    throw std::runtime_error(path + ": no power or leg length columns");
+  const auto sent = recording.legs("sent");
+  const auto commanded = recording.legs("l");
+  if (power.size() != recording.rows.size() || sent.size() != recording.rows.size() ||
+      commanded.size() != recording.rows.size()) {
+    throw std::runtime_error(path + ": no power, sent or commanded leg columns");
   }
   RecordedCounts rec;
-  for (std::size_t k = 0; k < legs.size(); ++k) {
-    if (power[k] == 3 || power[k] == 4) {  // PowerState::kDisabling, kQuickStop
-      rec.not_compared = legs.size() - k;
-      break;
-    }
-    if (power[k] == 2) ++rec.enabled;  // PowerState::kEnabled
+  for (std::size_t k = 0; k < sent.size(); ++k) {
+    if (power[k] == 2) ++rec.enabled;     // PowerState::kEnabled
+    if (power[k] == 3) ++rec.disabling;   // PowerState::kDisabling
+    if (power[k] == 4) ++rec.quick_stop;  // PowerState::kQuickStop
     CycleTargets t{};
+    bool off = false;
     for (std::size_t i = 0; i < kLegs; ++i) {
-      if (!config.drives[i].units.to_counts(legs[k][i], t[i])) {
-        throw std::runtime_error(path + ": leg length out of range in row " + std::to_string(k + 1));
+      // NaN (nothing sent in that cycle) fails here too: the recording covers no homing or reconfiguration.
+      if (!config.drives[i].units.to_counts(sent[k][i], t[i])) {
+        throw std::runtime_error(path + ": sent target not a count in row " + std::to_string(k + 1) + " leg " +
+                                 std::to_string(i) + ": " + std::to_string(sent[k][i]));
       }
+      std::int32_t c = 0;
+      off = off || !config.drives[i].units.to_counts(commanded[k][i], c) || std::abs(c - t[i]) > 1;
     }
+    if (off) ++rec.off_command;
     if (!rec.rows.empty() && t != rec.rows.front()) rec.moved = true;
     rec.rows.push_back(t);
   }
   return rec;
 }
 
-/// Index of the capture cycle where the recorded sequence starts (every row equal within one count:
-/// the CSV keeps 9 significant digits, 0.13 counts), or a message saying why there is none. Up to `unsent`
+/// Index of the capture cycle where the recorded sequence starts (every row equal to its cycle, count for
+/// count: the sent columns are written exactly), or a message saying why there is none. Up to `unsent`
 /// rows may be missing from the capture: cycles whose frames the daemon counted as refused by the bus
 /// (a refused RPDO or SYNC leaves no complete cycle on the bus for that row).
 std::string align(const std::vector<CycleTargets>& capture, const std::vector<CycleTargets>& rows,
@@ -221,7 +227,7 @@ std::string align(const std::vector<CycleTargets>& capture, const std::vector<Cy
   if (rows.empty()) return "the recording has no rows";
   const auto same = [](const CycleTargets& a, const CycleTargets& b) {
     for (std::size_t i = 0; i < kLegs; ++i) {
-      if (std::abs(a[i] - b[i]) > 1) return false;
+      if (a[i] != b[i]) return false;
     }
     return true;
   };
@@ -521,11 +527,6 @@ TEST_F(DaemonOnVcan, StreamIsFollowedThenStopBringsThePlatformToRest) {
   for (const auto& v : rest["legs"]["velocity"]) EXPECT_NEAR(v.get<double>(), 0.0, 1e-6) << rest.dump();
   EXPECT_EQ(rest["power"], "enabled");
   EXPECT_FALSE(rest["fault"]["latched"].get<bool>()) << rest.dump();
-  const json stopped = s().request({{"cmd", "record"}, {"action", "stop"}});
-  EXPECT_EQ(stopped["ok"], true);
-  s().tx_at_record_stop = tx_counters(s().status());
-  EXPECT_GT(stopped["rows"].get<std::uint64_t>(), 500u) << stopped.dump();
-  EXPECT_EQ(rest["recorder"]["dropped_rows"].get<std::uint64_t>(), 0u);
 }
 
 TEST_F(DaemonOnVcan, FaultInOneDriveStopsAllLegsAndLatches) {
@@ -569,6 +570,42 @@ TEST_F(DaemonOnVcan, ResetClearsTheFaultAndTheDrivesEnableAgain) {
   EXPECT_TRUE(all_drives(s().status(), "enabled"));
 }
 
+TEST_F(DaemonOnVcan, DisableMidMoveBrakesOnThePathThenEnableAgain) {
+  const json before = s().status();
+  ASSERT_EQ(before["power"], "enabled");
+  std::vector<double> target = before["pose"].get<std::vector<double>>();
+  target[0] -= 0.03;  // back by 3 cm in x, down 2 cm
+  target[2] -= 0.02;
+  const json move = s().request({{"cmd", "move"}, {"pose", target}, {"duration", 1.5}});
+  ASSERT_EQ(move["ok"], true) << move.dump();
+  s().wait_status(
+      [](const json& t) {
+        for (const auto& v : t["legs"]["velocity"]) {
+          if (std::abs(v.get<double>()) > 0.005) return true;
+        }
+        return false;
+      },
+      seconds(10));
+  // The disable answers once the platform braked to rest on its path and the drives are off.
+  const json disable = s().request({{"cmd", "disable"}});
+  EXPECT_EQ(disable["ok"], true) << disable.dump() << "\n" << s().daemon->log();
+  const json off = s().wait_status(none_enabled, seconds(20));
+  EXPECT_EQ(off["power"], "disabled") << off.dump();
+  EXPECT_FALSE(off["fault"]["latched"].get<bool>()) << off.dump();
+  std::this_thread::sleep_for(milliseconds(200));
+  const json enable = s().request({{"cmd", "enable"}});
+  EXPECT_EQ(enable["ok"], true) << enable.dump();
+  const json rest = s().status();
+  EXPECT_TRUE(all_drives(rest, "enabled")) << rest["drives"].dump();
+  // The recording (from before the first enable) ends here: enabled, quick stop, disabled, enabling,
+  // disabling on the path, enabled again.
+  const json stopped = s().request({{"cmd", "record"}, {"action", "stop"}});
+  EXPECT_EQ(stopped["ok"], true);
+  s().tx_at_record_stop = tx_counters(s().status());
+  EXPECT_GT(stopped["rows"].get<std::uint64_t>(), 500u) << stopped.dump();
+  EXPECT_EQ(rest["recorder"]["dropped_rows"].get<std::uint64_t>(), 0u);
+}
+
 TEST_F(DaemonOnVcan, SigtermStopsTheDaemonCleanly) {
   const auto status = s().daemon->stop(SIGTERM, seconds(60));
   ASSERT_TRUE(status.has_value()) << "stewartd did not exit\n" << s().daemon->log();
@@ -610,8 +647,12 @@ TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
                                          << " (the daemon counted " << refused << " refused sends)";
   const RecordedCounts rec = recorded_counts(s().recording, load_canopen());
   EXPECT_GT(rec.enabled, 500u) << "rows recorded while enabled";
-  EXPECT_EQ(rec.not_compared, 0u) << "the recording went on into a disable or quick stop";
+  EXPECT_GT(rec.quick_stop, 0u) << "rows recorded in the quick stop";
+  EXPECT_GT(rec.disabling, 0u) << "rows recorded while braking on the path to disable";
   EXPECT_TRUE(rec.moved) << "the recording never moved";
+  std::cout << rec.rows.size() << " recorded rows: " << rec.enabled << " enabled, " << rec.disabling
+            << " disabling, " << rec.quick_stop << " quick stop; in " << rec.off_command
+            << " a sent target is more than a count from the commanded length\n";
   std::size_t offset = 0;
   const std::string why = align(decoded.cycles, rec.rows, offset, refused);
   // Frames delivered out of the order they were sent in. candump's timestamps are the kernel's, taken
@@ -656,9 +697,9 @@ TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
   EXPECT_EQ(drops.vcan_rx_dropped + drops.vcan_tx_dropped,
             s().drops_at_start.vcan_rx_dropped + s().drops_at_start.vcan_tx_dropped);
   EXPECT_EQ(why, "") << capture_path << " vs " << s().recording;
-  // The comparison can fail: one leg command off by two counts in the middle of the recording.
+  // The comparison can fail: one leg target off by one count in the middle of the recording.
   auto altered = rec.rows;
-  altered[altered.size() / 2][3] += 2;
+  altered[altered.size() / 2][3] += 1;
   std::size_t unused = 0;
   EXPECT_NE(align(decoded.cycles, altered, unused, refused), "") << "an altered recording still matched the capture";
   // A moving cycle missing from the capture fails, unless the daemon counted a refused send for it.
