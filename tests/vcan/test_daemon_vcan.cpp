@@ -4,9 +4,9 @@
 // CiA 402 drives) and `stewartd` with the canopen backend run as separate processes on vcan0, while
 // `candump -l` captures the bus. Through the command socket only (and stewartctl --json): boot,
 // configure, enable, move, stream, stop, then a fault injected in one drive (drivesim's stdin) ->
-// coordinated stop (latched fault, all six legs stopped), reset, SIGTERM. Afterwards the capture is
-// checked against the daemon's own recording (`record start/stop`: the RPDO target positions per node,
-// cycle by cycle, in order), and replayed with `canplayer` into a second candump, read back with the
+// coordinated stop (latched fault, all six legs stopped), reset, a disable mid-move (path stop), SIGTERM.
+// Afterwards the capture is checked against the daemon's own recording (`record start/stop`: the RPDO
+// target positions per node as sent, every cycle, in order), and replayed with `canplayer` into a second candump, read back with the
 // project's reader, which must yield the same frames and the same leg-command sequence.
 // A second session on a fresh drivesim: `stewartd --check-config --probe-bus` (identity, and a mismatch),
 // one drive power-cycled while enabled (reported as a reboot, `reset` configures it again), `kill -9` of

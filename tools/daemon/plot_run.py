@@ -95,6 +95,13 @@ def main():
         print(f"max |ldddot|    {worst_jerk:.1f} m/s^3 (no jerk limit)")
     if tracking.size:
         print(f"tracking error  max {np.max(tracking) * 1e3:.3f} mm, mean {np.mean(tracking) * 1e3:.3f} mm (|actual - commanded|, enabled rows)")
+    if "sent0" in col:  # the RPDO targets (recordings of older daemons lack them)
+        sent = np.stack([col[f"sent{i}"] for i in range(6)], axis=1)
+        gap = np.abs(sent - legs)
+        for label, rows_of in (("enabled", enabled), ("others", ~enabled)):
+            if np.any(rows_of):
+                print(f"sent - command  max {np.nanmax(gap[rows_of]) * 1e3:.4f} mm ({label} rows: "
+                      + ("rounding to counts)" if label == "enabled" else "held targets vs actual positions)"))
     print(f"stroke used     {np.min(legs):.4f} .. {np.max(legs):.4f} m")
     print(f"faults          {int(np.max(col['fault']))}")
 
