@@ -38,16 +38,33 @@ std::array<SimulatedDrive, kLegs> make_drives(const canopen::CanopenConfig& conf
 }  // namespace
 
 SimulatedDriveSet::SimulatedDriveSet(can::CanBus& bus, const canopen::CanopenConfig& config,
-                                     const SimulationConfig& simulation)
-    : bus_(bus), drives_(make_drives(config, simulation)) {
+                                     const SimulationConfig& simulation, const ServedLegs& served)
+    : bus_(bus), drives_(make_drives(config, simulation)), served_(served) {
   static_assert(kLegs == 6, "make_drives lists six drives");
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    if (!served_[i]) drives_[i].power_off();  // absent: never powered here
+  }
 }
 
 SimulatedDriveSet::~SimulatedDriveSet() { stop(); }
 
 void SimulatedDriveSet::power_on(TimePoint now) {
   std::lock_guard lock(mutex_);
-  for (auto& d : drives_) d.power_on(bus_, now);
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    if (served_[i]) drives_[i].power_on(bus_, now);
+  }
+}
+
+void SimulatedDriveSet::handle_locked(const can::CanFrame& frame, TimePoint now) {
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    if (served_[i]) drives_[i].on_frame(frame, bus_, now);
+  }
+}
+
+void SimulatedDriveSet::tick_locked(TimePoint now) {
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    if (served_[i]) drives_[i].tick(bus_, now);
+  }
 }
 
 std::size_t SimulatedDriveSet::step(TimePoint now) {
@@ -55,10 +72,10 @@ std::size_t SimulatedDriveSet::step(TimePoint now) {
   std::size_t handled = 0;
   can::CanFrame frame;
   while (!bus_.receive(frame, TimePoint{})) {
-    for (auto& d : drives_) d.on_frame(frame, bus_, now);
+    handle_locked(frame, now);
     ++handled;
   }
-  for (auto& d : drives_) d.tick(bus_, now);
+  tick_locked(now);
   return handled;
 }
 
@@ -84,14 +101,12 @@ void SimulatedDriveSet::run(std::chrono::microseconds tick) {
     std::lock_guard lock(mutex_);
     const auto t = std::chrono::steady_clock::now();
     if (!ec) {
-      for (auto& d : drives_) d.on_frame(frame, bus_, t);
-      while (!bus_.receive(frame, TimePoint{})) {
-        for (auto& d : drives_) d.on_frame(frame, bus_, t);
-      }
+      handle_locked(frame, t);
+      while (!bus_.receive(frame, TimePoint{})) handle_locked(frame, t);
     } else if (ec == std::errc::network_down) {
       std::this_thread::sleep_for(tick);  // our controller is bus-off: nothing to hear
     }
-    for (auto& d : drives_) d.tick(bus_, t);
+    tick_locked(t);
   }
 }
 
@@ -112,7 +127,7 @@ void SimulatedDriveSet::power_off(std::size_t leg) {
 
 void SimulatedDriveSet::power_on(std::size_t leg, TimePoint now) {
   std::lock_guard lock(mutex_);
-  drives_.at(leg).power_on(bus_, now);
+  if (served_.at(leg)) drives_[leg].power_on(bus_, now);
 }
 
 void SimulatedDriveSet::fault_now(std::size_t leg, std::uint16_t emcy_code) {
@@ -127,7 +142,7 @@ void SimulatedDriveSet::warn_now(std::size_t leg, std::uint16_t emcy_code) {
 
 void SimulatedDriveSet::power_cycle(std::size_t leg, TimePoint now) {
   std::lock_guard lock(mutex_);
-  drives_.at(leg).power_cycle(bus_, now);
+  if (served_.at(leg)) drives_[leg].power_cycle(bus_, now);
 }
 
 DriveSnapshot SimulatedDriveSet::snapshot(std::size_t leg) const {

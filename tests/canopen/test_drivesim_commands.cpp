@@ -166,3 +166,59 @@ TEST(DrivesimCommands, StopsAndObjectsReportTheDriveSide) {
   EXPECT_EQ(drivesim_field(lines[2], "0x1016:1"), "0x00000000") << lines[2];
   EXPECT_EQ(drivesim_field(lines_of(run_drivesim_command(rig.drives(), "stops").text)[2], "lost"), "0");
 }
+
+// stewart-drivesim --legs: a set serving legs 1 and 4 only. The other drives are absent from the bus
+// (no boot-up, no SDO answer) and from the commands' output; naming one of them is an error, `all`
+// means the served two.
+TEST(DrivesimCommands, ASetServingSomeLegsRunsOnlyThoseDrives) {
+  const test::CanopenRigConfig config = test::CanopenRig::default_config();
+  can::VirtualBus bus("subset");
+  can::CanBus& drive_side = bus.add_endpoint("drives");
+  can::CanBus& tester = bus.add_endpoint("tester");
+  sim::SimulatedDriveSet drives(drive_side, config, config.simulation, {false, true, false, false, true, false});
+  auto now = std::chrono::steady_clock::time_point{} + std::chrono::seconds(1);
+  drives.power_on(now);
+  // An SDO upload of 0x1000 (device type) to every node.
+  for (std::uint32_t node = 1; node <= kLegs; ++node) {
+    can::CanFrame request;
+    request.id = 0x600 + node;
+    request.dlc = 8;
+    request.data = {0x40, 0x00, 0x10, 0x00, 0, 0, 0, 0};
+    ASSERT_FALSE(tester.send(request));
+  }
+  for (int k = 0; k < 10; ++k) {
+    now += std::chrono::milliseconds(2);
+    drives.step(now);
+  }
+  std::vector<std::uint32_t> boot_ups, sdo_answers;
+  can::CanFrame frame;
+  while (!tester.receive(frame, {})) {
+    if (frame.id >= 0x701 && frame.id <= 0x706 && frame.dlc == 1 && frame.data[0] == 0) boot_ups.push_back(frame.id - 0x700);
+    if (frame.id >= 0x581 && frame.id <= 0x586) sdo_answers.push_back(frame.id - 0x580);
+  }
+  EXPECT_EQ(boot_ups, (std::vector<std::uint32_t>{2, 5}));
+  EXPECT_EQ(sdo_answers, (std::vector<std::uint32_t>{2, 5}));
+
+  auto r = run_drivesim_command(drives, "status");
+  ASSERT_TRUE(r.ok);
+  const auto status = lines_of(r.text);
+  ASSERT_EQ(status.size(), 2u) << r.text;
+  EXPECT_EQ(status[0].rfind("leg 1 node   2", 0), 0u) << r.text;
+  EXPECT_EQ(status[1].rfind("leg 4 node   5", 0), 0u) << r.text;
+  r = run_drivesim_command(drives, "stops");
+  EXPECT_EQ(r.text, "leg=1 node=2 lost=0\nleg=4 node=5 lost=0");
+  r = run_drivesim_command(drives, "fault 3 2310");
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.text, "leg 3 is not served by this drivesim (see --legs)");
+  EXPECT_FALSE(run_drivesim_command(drives, "power 0 on").ok);
+  EXPECT_FALSE(drives.snapshot(0).powered);
+  ASSERT_TRUE(run_drivesim_command(drives, "fault all 2310").ok);
+  for (int k = 0; k < 10; ++k) {
+    now += std::chrono::milliseconds(2);
+    drives.step(now);
+  }
+  EXPECT_EQ(drives.snapshot(1).state, cia402::State::kFault);
+  EXPECT_EQ(drives.snapshot(4).state, cia402::State::kFault);
+  EXPECT_NE(drives.snapshot(3).state, cia402::State::kFault);
+  EXPECT_FALSE(drives.snapshot(3).powered);
+}

@@ -36,10 +36,21 @@ struct Bad {
   std::string message;
 };
 
-std::vector<std::size_t> legs_of(const std::string& word) {
-  if (word == "all") return {0, 1, 2, 3, 4, 5};
+/// The legs this drivesim serves, in order.
+std::vector<std::size_t> served_legs(const SimulatedDriveSet& drives) {
+  std::vector<std::size_t> legs;
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    if (drives.serves(i)) legs.push_back(i);
+  }
+  return legs;
+}
+
+std::vector<std::size_t> legs_of(const SimulatedDriveSet& drives, const std::string& word) {
+  if (word == "all") return served_legs(drives);
   if (word.size() == 1 && word[0] >= '0' && word[0] < static_cast<char>('0' + kLegs)) {
-    return {static_cast<std::size_t>(word[0] - '0')};
+    const auto leg = static_cast<std::size_t>(word[0] - '0');
+    if (!drives.serves(leg)) throw Bad{fmt::format("leg {} is not served by this drivesim (see --legs)", leg)};
+    return {leg};
   }
   throw Bad{fmt::format("leg '{}' is not 0..5 or all", word)};
 }
@@ -71,6 +82,9 @@ double ms_between(HeartbeatLoss::TimePoint from, HeartbeatLoss::TimePoint to) {
   return std::chrono::duration<double, std::milli>(to - from).count();
 }
 
+/// A steady-clock instant [s since the clock's epoch].
+double seconds_of(HeartbeatLoss::TimePoint t) { return std::chrono::duration<double>(t.time_since_epoch()).count(); }
+
 /// One `stops` line: times in ms from the master's last heartbeat (drive clock), distances in mm.
 std::string stop_line(std::size_t leg, const DriveSnapshot& s) {
   const HeartbeatLoss& h = s.heartbeat_loss;
@@ -79,6 +93,10 @@ std::string stop_line(std::size_t leg, const DriveSnapshot& s) {
   line += fmt::format(" abort_connection={} consumer_ms={} detection_ms={:.1f} v_heartbeat={:+.5f} v_detection={:+.5f}",
                       h.abort_connection, h.consumer_timeout_ms, ms_between(h.last_heartbeat, h.detected_at),
                       h.velocity_at_heartbeat, h.velocity_at_detection);
+  // The same instants on the steady clock, which every process of one machine shares: detections of
+  // drives run by several drivesim processes compare there.
+  line += fmt::format(" t_heartbeat_s={:.6f} t_detection_s={:.6f}", seconds_of(h.last_heartbeat),
+                      seconds_of(h.detected_at));
   line += fmt::format(" rest={}", h.at_rest ? 1 : 0);
   if (!h.at_rest) return line + fmt::format(" state={}", word_of(s.state));
   // The standstill may have begun before the detection (a drive that holds its last target settles on it).
@@ -141,7 +159,7 @@ CommandReply run_drivesim_command(SimulatedDriveSet& drives, const std::string& 
       reply.quit = true;
     } else if (cmd == "status") {
       need(1, 1);
-      for (std::size_t i = 0; i < kLegs; ++i) {
+      for (const std::size_t i : served_legs(drives)) {
         const DriveSnapshot s = drives.snapshot(i);
         reply.text +=
             fmt::format("leg {} node {:3} {:16} {:22} pos {:.6f} m vel {:+.4f} m/s emcy 0x{:04X} ({}){}\n", i,
@@ -154,21 +172,21 @@ CommandReply run_drivesim_command(SimulatedDriveSet& drives, const std::string& 
       if (!reply.text.empty()) reply.text.pop_back();
     } else if (cmd == "stops" || cmd == "objects") {
       need(1, 1);
-      for (std::size_t i = 0; i < kLegs; ++i) {
+      for (const std::size_t i : served_legs(drives)) {
         const DriveSnapshot s = drives.snapshot(i);
         reply.text += (cmd == "stops" ? stop_line(i, s) : objects_line(i, s)) + "\n";
       }
-      reply.text.pop_back();
+      if (!reply.text.empty()) reply.text.pop_back();
     } else if (cmd == "fault") {
       need(2, 3);
       const auto code = w.size() == 3 ? hex_of(w[2], "EMCY code", 0xFFFF) : 0x1000u;
       if (code == 0) throw Bad{"EMCY code 0 means 'no error'; give a fault code"};
-      for (auto leg : legs_of(w[1])) drives.fault_now(leg, static_cast<std::uint16_t>(code));
+      for (auto leg : legs_of(drives, w[1])) drives.fault_now(leg, static_cast<std::uint16_t>(code));
       reply.text = fmt::format("fault 0x{:04X} injected", code);
     } else if (cmd == "silent" || cmd == "heartbeat" || cmd == "enable-fail" || cmd == "switch-dead") {
       need(3, 3);
       const bool on = on_off(w[2]);
-      for (auto leg : legs_of(w[1])) {
+      for (auto leg : legs_of(drives, w[1])) {
         DriveFaults f = drives.faults(leg);
         if (cmd == "silent") f.silent = on;
         if (cmd == "heartbeat") f.no_heartbeat = !on;
@@ -180,7 +198,7 @@ CommandReply run_drivesim_command(SimulatedDriveSet& drives, const std::string& 
     } else if (cmd == "device-type") {
       need(3, 3);
       const auto value = hex_of(w[2], "device type", 0xFFFFFFFF);
-      for (auto leg : legs_of(w[1])) {
+      for (auto leg : legs_of(drives, w[1])) {
         DriveFaults f = drives.faults(leg);
         f.device_type = value;
         drives.set_faults(leg, f);
@@ -190,7 +208,7 @@ CommandReply run_drivesim_command(SimulatedDriveSet& drives, const std::string& 
       need(4, 4);
       const auto index = hex_of(w[2], "index", 0xFFFF);
       const auto code = hex_of(w[3], "abort code", 0xFFFFFFFF);
-      for (auto leg : legs_of(w[1])) {
+      for (auto leg : legs_of(drives, w[1])) {
         DriveFaults f = drives.faults(leg);
         f.abort_index = static_cast<std::uint16_t>(index);
         f.abort_code = code;
@@ -200,7 +218,7 @@ CommandReply run_drivesim_command(SimulatedDriveSet& drives, const std::string& 
     } else if (cmd == "ignore-write") {
       need(3, 3);
       const auto index = hex_of(w[2], "index", 0xFFFF);
-      for (auto leg : legs_of(w[1])) {
+      for (auto leg : legs_of(drives, w[1])) {
         DriveFaults f = drives.faults(leg);
         f.ignore_write_index = static_cast<std::uint16_t>(index);
         drives.set_faults(leg, f);
@@ -209,7 +227,7 @@ CommandReply run_drivesim_command(SimulatedDriveSet& drives, const std::string& 
     } else if (cmd == "power") {
       need(3, 3);
       const bool on = on_off(w[2]);
-      for (auto leg : legs_of(w[1])) {
+      for (auto leg : legs_of(drives, w[1])) {
         if (on) {
           drives.power_on(leg, std::chrono::steady_clock::now());
         } else {
@@ -219,7 +237,7 @@ CommandReply run_drivesim_command(SimulatedDriveSet& drives, const std::string& 
       reply.text = on ? "powered on (boot-up sent; the drive needs a full configuration)" : "powered off";
     } else if (cmd == "clear") {
       need(2, 2);
-      for (auto leg : legs_of(w[1])) drives.set_faults(leg, DriveFaults{});
+      for (auto leg : legs_of(drives, w[1])) drives.set_faults(leg, DriveFaults{});
       reply.text = "ok";
     } else {
       throw Bad{fmt::format("unknown command '{}' (try help)", cmd)};

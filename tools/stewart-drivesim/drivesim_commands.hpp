@@ -3,12 +3,14 @@
 #pragma once
 // The control commands of stewart-drivesim (one per stdin line), parsed and applied to a
 // SimulatedDriveSet. Kept apart from main() so the tests can drive them without a CAN interface.
-// Not RT: allocates, returns the reply text.
+// Not RT: allocates, returns the reply text. Only the legs the set serves are listed, and `all` means
+// them; naming another leg is an error.
 //
 //   status                       one line per drive: node, NMT state, CiA 402 state, position, velocity, last EMCY
 //   stops                        one key=value line per drive: the master's last heartbeat loss as the drive
-//                                met it (0x6007 option, detection time after the last heartbeat, velocity
-//                                then, when and where it came to rest and in which state)
+//                                met it (0x6007 option, detection time after the last heartbeat, both
+//                                instants on the machine's steady clock, velocity then, when and where it
+//                                came to rest and in which state)
 //   objects                      one key=value line per drive: 0x1017, 0x1016:1 and the drive objects
 //   fault LEG|all [CODE]         fault now with EMCY CODE (hex, default 1000)
 //   silent LEG|all on|off        stop answering anything (as if unplugged)

@@ -5,12 +5,16 @@
 // drives. Node ids and units come from the `canopen:` section of a config file, the servo model and
 // the rest of the drives' behaviour from its `simulation:` section (hal/virtual/simulation_config.hpp).
 // Faults are injected with commands on stdin (see `help`), or SIGUSR1 (fault every drive now).
+// `--legs 2` (or `0,3,5`) serves only those legs' drives: six processes with one leg each give every drive
+// its own thread and clock, as six drives on a rig have.
 
 #include <poll.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <csignal>
+#include <stdexcept>
 #include <iostream>
 #include <optional>
 #include <string>
@@ -47,6 +51,25 @@ std::optional<stewart::ConfigNode> section_if_any(const stewart::ConfigNode& roo
   const stewart::ConfigNode parent = dot == std::string::npos ? root : section_at(root, path.substr(0, dot));
   return parent.find(dot == std::string::npos ? path : path.substr(dot + 1));
 }
+
+/// `--legs` "0,3,5" -> the served legs; throws std::invalid_argument naming the bad item.
+stewart::sim::ServedLegs parse_legs(const std::string& list) {
+  stewart::sim::ServedLegs served{};
+  std::size_t start = 0;
+  while (start <= list.size()) {
+    const std::size_t comma = list.find(',', start);
+    const std::string item = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
+    if (item.size() != 1 || item[0] < '0' || item[0] >= static_cast<char>('0' + stewart::kLegs)) {
+      throw std::invalid_argument("--legs '" + list + "': '" + item + "' is not a leg 0..5");
+    }
+    const auto leg = static_cast<std::size_t>(item[0] - '0');
+    if (served[leg]) throw std::invalid_argument("--legs '" + list + "': leg " + item + " twice");
+    served[leg] = true;
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
+  return served;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -55,6 +78,7 @@ int main(int argc, char** argv) {
   std::string section = "canopen";
   std::string simulation_section = "simulation";
   std::string interface;
+  std::string legs = "0,1,2,3,4,5";
   bool quiet = false;
   app.add_option("-c,--config", config_path, "YAML config with a canopen section (default: nodes 1..6, defaults)");
   app.add_option("-s,--section", section, "dotted path of the canopen section in the config")->capture_default_str();
@@ -62,12 +86,16 @@ int main(int argc, char** argv) {
                  "dotted path of the simulation section in the config (optional there; defaults when absent)")
       ->capture_default_str();
   app.add_option("-i,--interface", interface, "SocketCAN interface (default: the config's canopen.interface)");
+  app.add_option("--legs", legs, "comma-separated legs whose drives this process runs (the others stay absent)")
+      ->capture_default_str();
   app.add_flag("-q,--quiet", quiet, "no prompt or banner (for scripts)");
   CLI11_PARSE(app, argc, argv);
 
   stewart::canopen::CanopenConfig config;
   stewart::sim::SimulationConfig simulation;
+  stewart::sim::ServedLegs served{};
   try {
+    served = parse_legs(legs);
     if (!config_path.empty()) {
       const stewart::ConfigNode root = stewart::ConfigNode::load_file(config_path);
       config = stewart::canopen::parse_canopen_config(section_at(root, section));
@@ -91,11 +119,13 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_stop);
   std::signal(SIGTERM, on_stop);
   std::signal(SIGUSR1, on_fault);
-  stewart::sim::SimulatedDriveSet drives(*bus, config, simulation);
+  stewart::sim::SimulatedDriveSet drives(*bus, config, simulation, served);
   drives.start();
   if (!quiet) {
-    std::cout << "stewart-drivesim: 6 drives (nodes";
-    for (const auto& d : config.drives) std::cout << ' ' << static_cast<int>(d.node_id);
+    std::cout << "stewart-drivesim: " << std::count(served.begin(), served.end(), true) << " drive(s) (nodes";
+    for (std::size_t i = 0; i < stewart::kLegs; ++i) {
+      if (served[i]) std::cout << ' ' << static_cast<int>(config.drives[i].node_id);
+    }
     std::cout << ") on " << config.interface << "; type help\n" << std::flush;
   }
 
@@ -107,7 +137,9 @@ int main(int argc, char** argv) {
   while (!g_stop) {
     if (g_fault) {
       g_fault = 0;
-      for (std::size_t i = 0; i < stewart::kLegs; ++i) drives.fault_now(i, 0x1000);
+      for (std::size_t i = 0; i < stewart::kLegs; ++i) {
+        if (served[i]) drives.fault_now(i, 0x1000);
+      }
       std::cout << "SIGUSR1: fault injected on every drive\n" << std::flush;
     }
     std::string line;
