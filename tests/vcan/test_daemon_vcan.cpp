@@ -754,8 +754,9 @@ namespace {
 
 Session* g_recovery = nullptr;
 
-/// Sends a drivesim command and returns the six "leg=" lines of its answer.
-std::vector<std::string> drivesim_lines(Child& drives, const std::string& command) {
+/// Sends a drivesim command and returns the `expected` "leg=" lines of its answer (six, or one for a
+/// drivesim serving one leg).
+std::vector<std::string> drivesim_lines(Child& drives, const std::string& command, std::size_t expected = kLegs) {
   const std::size_t before = drives.output().size();
   drives.write_line(command);
   std::vector<std::string> lines;
@@ -766,12 +767,12 @@ std::vector<std::string> drivesim_lines(Child& drives, const std::string& comman
     for (std::string l; std::getline(in, l);) {
       if (l.rfind("leg=", 0) == 0) lines.push_back(l);
     }
-    if (lines.size() >= kLegs) break;
+    if (lines.size() >= expected) break;
     std::this_thread::sleep_for(milliseconds(50));
   }
-  if (lines.size() != kLegs) {
-    throw std::runtime_error("drivesim '" + command + "': " + std::to_string(lines.size()) +
-                             " leg lines, expected 6:\n" + drives.output().substr(before));
+  if (lines.size() != expected) {
+    throw std::runtime_error("drivesim '" + command + "': " + std::to_string(lines.size()) + " leg lines, expected " +
+                             std::to_string(expected) + ":\n" + drives.output().substr(before));
   }
   return lines;
 }
@@ -987,7 +988,7 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineMidMoveEveryDriveDetectsTheLossAndStops
     EXPECT_EQ(sim::drivesim_field(l, "abort_connection"), "1") << l;  // the config's `fault`, as written
     EXPECT_EQ(number(l, "consumer_ms"), consumer_ms) << l;
     const double detection = number(l, "detection_ms");
-    EXPECT_GT(detection, consumer_ms) << l;
+    EXPECT_GE(detection, consumer_ms) << l;  // printed to 0.1 ms: 2000.04 reads 2000.0
     EXPECT_LE(detection, consumer_ms + kDetectionTolerance) << l;
     ASSERT_EQ(sim::drivesim_field(l, "rest"), "1") << "leg " << i << " never came to rest: " << l;
     EXPECT_EQ(sim::drivesim_field(l, "state"), "fault") << l;  // 0x6007 fault -> 0x605E reaction -> fault
@@ -1030,6 +1031,18 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineMidMoveEveryDriveDetectsTheLossAndStops
 }
 
 namespace {
+constexpr int kExtrapolatingConsumerMs = 500;  ///< 0x1016 time-out of the extrapolating variant [ms]
+constexpr int kExtrapolatingMs = 2000;         ///< its 0x2003 set-point extrapolation [ms]
+
+/// The vcan config with a 500 ms consumer time-out and drives that extrapolate missing set-points for 2 s.
+std::string extrapolating_variant(const std::string& dir) {
+  return config_variant(
+      dir, "extrapolating.yaml",
+      {{"drive_consumer_timeout_ms: 2000", "drive_consumer_timeout_ms: " + std::to_string(kExtrapolatingConsumerMs)},
+       {"  identity: {", "  sdo:\n    - {index: 0x2003, sub: 0, type: u16, value: " + std::to_string(kExtrapolatingMs) +
+                             "}   # simulated drive: set-point extrapolation [ms]\n  identity: {"}});
+}
+
 /// A fresh drivesim and daemon reading `variant` (one drivesim on the bus at a time; a daemon still running
 /// is killed). The daemon is up (its socket answers) on return.
 void restart_with(Session& s, const std::string& variant, const std::string& drivesim_output) {
@@ -1051,13 +1064,8 @@ void restart_with(Session& s, const std::string& variant, const std::string& dri
 // 0x6085 ramp: v / a after the detection, v^2 / 2a far. (With the factory behaviour, holding the last
 // target, the case above finds them at rest long before the 2 s time-out.)
 TEST_F(DaemonOnVcanRecovery, KillDashNineWithExtrapolatingDrivesStopsOnTheQuickStopRamp) {
-  constexpr int kConsumerMs = 500, kExtrapolationMs = 2000;
-  const std::string variant = config_variant(
-      s().dir, "extrapolating.yaml",
-      {{"drive_consumer_timeout_ms: 2000", "drive_consumer_timeout_ms: " + std::to_string(kConsumerMs)},
-       {"  identity: {", "  sdo:\n    - {index: 0x2003, sub: 0, type: u16, value: " + std::to_string(kExtrapolationMs) +
-                             "}   # simulated drive: set-point extrapolation [ms]\n  identity: {"}});
-  restart_with(s(), variant, "drivesim-extrapolating.out");
+  constexpr int kConsumerMs = kExtrapolatingConsumerMs, kExtrapolationMs = kExtrapolatingMs;
+  restart_with(s(), extrapolating_variant(s().dir), "drivesim-extrapolating.out");
   const json ready = s().wait_status([](const json& t) { return all_drives(t, "disabled"); }, seconds(20));
   ASSERT_TRUE(all_drives(ready, "disabled")) << ready.dump() << "\n" << s().daemon->log();
   ASSERT_EQ(s().request({{"cmd", "enable"}})["ok"], true) << s().daemon->log();
@@ -1105,7 +1113,7 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineWithExtrapolatingDrivesStopsOnTheQuickS
     EXPECT_EQ(number(l, "consumer_ms"), static_cast<double>(kConsumerMs)) << l;
     EXPECT_EQ(sim::drivesim_field(l, "state"), "fault") << l;
     const double detection = number(l, "detection_ms");
-    EXPECT_GT(detection, kConsumerMs) << l;
+    EXPECT_GE(detection, kConsumerMs) << l;
     EXPECT_LE(detection, kConsumerMs + kDetectionTolerance) << l;
     // At the detection the leg moves at the speed of its last set-points (the servo, which lagged behind
     // them while the move accelerated, has caught up with the extrapolation).
@@ -1134,6 +1142,169 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineWithExtrapolatingDrivesStopsOnTheQuickS
   s().drives->write_line("status");
   std::this_thread::sleep_for(milliseconds(500));
   EXPECT_EQ(s().drives->output().find("operation enabled"), std::string::npos) << s().drives->output();
+}
+
+namespace {
+/// Six stewart-drivesim processes on vcan0 reading `config`, process i running leg i's drive only
+/// (`--legs i`): every drive on its own thread, woken by its own socket and timers, as six drives on a
+/// rig have six clocks. The daemon in `s` and its drivesim are stopped first; the daemon is started on
+/// the six and up on return.
+std::vector<std::unique_ptr<Child>> restart_with_one_drivesim_per_drive(Session& s, const std::string& config,
+                                                                        const std::string& tag) {
+  s.client.reset();
+  s.daemon.reset();
+  s.drives.reset();
+  std::vector<std::unique_ptr<Child>> sims;
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    sims.push_back(std::make_unique<Child>(
+        std::vector<std::string>{kDrivesim, "-c", config, "-i", "vcan0", "-q", "--legs", std::to_string(i)},
+        s.dir + "/drivesim-" + tag + "-leg" + std::to_string(i) + ".out", true));
+  }
+  std::this_thread::sleep_for(milliseconds(300));
+  for (auto& sim : sims) {
+    if (!sim->running()) throw std::runtime_error("drivesim did not start: " + sim->output());
+  }
+  s.daemon = std::make_unique<test::DaemonProcess>(config);
+  s.client = std::make_unique<daemon::Client>(s.daemon->socket());
+  return sims;
+}
+
+/// `command` to each of the six one-leg drivesims: their lines in leg order.
+std::vector<std::string> lines_of_each(std::vector<std::unique_ptr<Child>>& sims, const std::string& command) {
+  std::vector<std::string> lines;
+  for (auto& sim : sims) lines.push_back(drivesim_lines(*sim, command, 1).front());
+  return lines;
+}
+
+/// What a `kill -9` mid-move did on six drives with six clocks.
+struct PerDriveKill {
+  std::string config;  ///< the config of daemon and drives
+  std::string tag;     ///< output file names
+  double dx, dz, dyaw;  ///< the move [m, m, rad]
+  double duration;      ///< [s]
+  double kill_speed;    ///< [m/s] the daemon dies once a commanded leg passes it
+};
+
+/// Enables, moves, kills the daemon mid-move and reads every drive's `stops` once all rest. Per leg and
+/// over the six: the detection after the master's last heartbeat (each drive's own reception of it), the
+/// detection instant on the machine's steady clock (which the six processes share), the stop and the
+/// distance; each drive detects the loss inside its time-out plus the stall tolerance, ends in fault at
+/// rest, and stops after the detection within the 0x6085 ramp.
+void kill_mid_move_on_six_clocks(Session& s, const PerDriveKill& k) {
+  auto sims = restart_with_one_drivesim_per_drive(s, k.config, k.tag);
+  const json ready = s.wait_status([](const json& t) { return all_drives(t, "disabled"); }, seconds(20));
+  ASSERT_TRUE(all_drives(ready, "disabled")) << ready.dump() << "\n" << s.daemon->log();
+  ASSERT_EQ(s.request({{"cmd", "enable"}})["ok"], true) << s.daemon->log();
+  const canopen::CanopenConfig config =
+      canopen::parse_canopen_config(ConfigNode::load_file(k.config).at("canopen"));
+  const double consumer_ms = config.drive_consumer_timeout_ms;
+  const auto configured = lines_of_each(sims, "objects");
+  const double ramp = number(configured[0], "0x6085") / config.drives[0].units.counts_per_metre();  // [m/s^2]
+  for (const auto& l : configured) EXPECT_EQ(objects_of(l), objects_of(configured[0])) << l;
+
+  const json before = s.status();
+  std::vector<double> target = before["pose"].get<std::vector<double>>();
+  target[0] += k.dx;
+  target[2] += k.dz;
+  target[5] += k.dyaw;
+  ASSERT_EQ(s.request({{"cmd", "move"}, {"pose", target}, {"duration", k.duration}})["ok"], true);
+  const json moving = s.wait_status(
+      [&](const json& t) {
+        double fastest = 0;
+        for (const auto& v : t["legs"]["velocity"]) fastest = std::max(fastest, std::abs(v.get<double>()));
+        return fastest > k.kill_speed || t["fault"]["latched"].get<bool>();
+      },
+      seconds(30));
+  ASSERT_FALSE(moving["fault"]["latched"].get<bool>()) << moving["fault"].dump();
+  const auto killed = s.daemon->stop(SIGKILL, seconds(10));
+  ASSERT_TRUE(killed.has_value());
+
+  std::vector<std::string> stops;
+  const auto deadline = Clock::now() + milliseconds(static_cast<int>(consumer_ms)) + seconds(30);
+  for (;;) {
+    stops = lines_of_each(sims, "stops");
+    bool all = true;
+    for (const auto& l : stops) all = all && sim::drivesim_field(l, "rest") == "1";
+    if (all || Clock::now() > deadline) break;
+    std::this_thread::sleep_for(milliseconds(200));
+  }
+  constexpr double kDetectionTolerance = 250.0;  // [ms] a drivesim thread stalls for tens of ms under emulation
+  constexpr double kPeriods = 8.0;               // [ms] the ramp's 2 ms periods, caught up after a stall
+  double t_first = 1e300, t_last = 0, hb_first = 1e300, hb_last = 0;
+  for (const auto& l : stops) {
+    ASSERT_EQ(sim::drivesim_field(l, "lost"), "1") << l;
+    t_first = std::min(t_first, number(l, "t_detection_s"));
+    t_last = std::max(t_last, number(l, "t_detection_s"));
+    hb_first = std::min(hb_first, number(l, "t_heartbeat_s"));
+    hb_last = std::max(hb_last, number(l, "t_heartbeat_s"));
+  }
+  std::printf("kill -9 mid-move, one drivesim process per drive (%s): consumer time-out %.0f ms, 0x6085 %.2f m/s^2\n"
+              "leg | last heartbeat heard [ms after the first drive heard it] | detection [ms after the first "
+              "detection] | detection [ms after its last heartbeat] | v at heartbeat | v at detection | stop [ms] | "
+              "distance [mm] | stop after detection [ms] (v/a) | distance after detection [mm] (v^2/2a) | state\n",
+              k.tag.c_str(), consumer_ms, ramp);
+  double det_lo = 1e9, det_hi = 0, stop_lo = 1e9, stop_hi = 0, dist_lo = 1e9, dist_hi = 0, after_lo = 1e9,
+         after_hi = 0, v_lo = 1e9, v_hi = 0;
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    const std::string& l = stops[i];
+    std::cout << l << "\n";
+    EXPECT_EQ(sim::drivesim_field(l, "leg"), std::to_string(i)) << l;
+    EXPECT_EQ(sim::drivesim_field(l, "abort_connection"), "1") << l;
+    const double detection = number(l, "detection_ms");
+    EXPECT_GE(detection, consumer_ms) << l;  // printed to 0.1 ms
+    EXPECT_LE(detection, consumer_ms + kDetectionTolerance) << l;
+    ASSERT_EQ(sim::drivesim_field(l, "rest"), "1") << "leg " << i << " never came to rest: " << l;
+    EXPECT_EQ(sim::drivesim_field(l, "state"), "fault") << l;
+    const double v = std::abs(number(l, "v_detection"));
+    const double after = number(l, "stop_after_detection_ms");
+    EXPECT_LE(after, 1e3 * v / ramp + kPeriods) << l;
+    EXPECT_LE(number(l, "distance_after_detection_mm"), 1e3 * v * v / (2 * ramp) + 1e3 * v * kPeriods * 1e-3 + 0.1)
+        << l;
+    std::printf("%zu | %.2f | %.2f | %.1f | %+.4f | %+.4f | %.1f | %.3f | %.1f (%.1f) | %.3f (%.3f) | %s\n", i,
+                1e3 * (number(l, "t_heartbeat_s") - hb_first), 1e3 * (number(l, "t_detection_s") - t_first),
+                detection, number(l, "v_heartbeat"), number(l, "v_detection"), number(l, "stop_ms"),
+                number(l, "distance_mm"), after, 1e3 * v / ramp, number(l, "distance_after_detection_mm"),
+                1e3 * v * v / (2 * ramp), sim::drivesim_field(l, "state").c_str());
+    det_lo = std::min(det_lo, detection);
+    det_hi = std::max(det_hi, detection);
+    stop_lo = std::min(stop_lo, number(l, "stop_ms"));
+    stop_hi = std::max(stop_hi, number(l, "stop_ms"));
+    dist_lo = std::min(dist_lo, number(l, "distance_mm"));
+    dist_hi = std::max(dist_hi, number(l, "distance_mm"));
+    after_lo = std::min(after_lo, after);
+    after_hi = std::max(after_hi, after);
+    v_lo = std::min(v_lo, v);
+    v_hi = std::max(v_hi, v);
+  }
+  std::printf("spread over the six: last heartbeat heard %.2f ms, detection instant %.2f ms, detection after the "
+              "last heartbeat %.1f ms, stop %.1f ms, distance %.3f mm, stop after detection %.1f ms (velocities at "
+              "detection %.4f-%.4f m/s)\n",
+              1e3 * (hb_last - hb_first), 1e3 * (t_last - t_first), det_hi - det_lo, stop_hi - stop_lo,
+              dist_hi - dist_lo, after_hi - after_lo, v_lo, v_hi);
+  // Each drive on its own clock detects within its time-out plus the stall tolerance, so the six
+  // detection instants lie within that tolerance plus the spread of their last heartbeats.
+  EXPECT_LE(1e3 * (t_last - t_first), kDetectionTolerance + 1e3 * (hb_last - hb_first));
+  // The same ramp: stop times after the detection differ by the velocities, plus the periods.
+  EXPECT_LE(after_hi - after_lo, 1e3 * (v_hi - v_lo) / ramp + kPeriods);
+  for (auto& sim : sims) {
+    sim->write_line("status");
+    std::this_thread::sleep_for(milliseconds(200));
+    EXPECT_EQ(sim->output().find("operation enabled"), std::string::npos) << sim->output();
+    EXPECT_TRUE(sim->stop(SIGTERM, seconds(10)).has_value());
+  }
+}
+}  // namespace
+
+// The case of KillDashNineMidMoveEveryDriveDetectsTheLossAndStops (2 s time-out, drives holding their last
+// target) on six drivesim processes, one drive each.
+TEST_F(DaemonOnVcanRecovery, KillDashNineOnSixDriveClocksHoldingTheLastTarget) {
+  kill_mid_move_on_six_clocks(s(), {kConfig, "six-clocks-hold", -0.08, -0.05, 0.08, 2.0, 0.04});
+}
+
+// The extrapolating case (500 ms time-out, 0x2003 = 2 s) on six drivesim processes, one drive each.
+TEST_F(DaemonOnVcanRecovery, KillDashNineOnSixDriveClocksExtrapolating) {
+  kill_mid_move_on_six_clocks(s(), {extrapolating_variant(s().dir), "six-clocks-extrapolating", -0.10, -0.06, 0.10,
+                                    1.5, 0.08});
 }
 
 namespace {
