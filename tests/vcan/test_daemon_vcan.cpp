@@ -32,6 +32,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <thread>
@@ -1176,6 +1177,16 @@ std::vector<std::string> lines_of_each(std::vector<std::unique_ptr<Child>>& sims
   return lines;
 }
 
+/// Smallest and largest of some figures.
+struct Range {
+  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+  void add(double v) {
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  double spread() const { return hi - lo; }
+};
+
 /// What a `kill -9` mid-move did on six drives with six clocks.
 struct PerDriveKill {
   std::string config;  ///< the config of daemon and drives
@@ -1230,21 +1241,18 @@ void kill_mid_move_on_six_clocks(Session& s, const PerDriveKill& k) {
   }
   constexpr double kDetectionTolerance = 250.0;  // [ms] a drivesim thread stalls for tens of ms under emulation
   constexpr double kPeriods = 8.0;               // [ms] the ramp's 2 ms periods, caught up after a stall
-  double t_first = 1e300, t_last = 0, hb_first = 1e300, hb_last = 0;
+  Range heard, detected;  // steady clock [s]
   for (const auto& l : stops) {
     ASSERT_EQ(sim::drivesim_field(l, "lost"), "1") << l;
-    t_first = std::min(t_first, number(l, "t_detection_s"));
-    t_last = std::max(t_last, number(l, "t_detection_s"));
-    hb_first = std::min(hb_first, number(l, "t_heartbeat_s"));
-    hb_last = std::max(hb_last, number(l, "t_heartbeat_s"));
+    heard.add(number(l, "t_heartbeat_s"));
+    detected.add(number(l, "t_detection_s"));
   }
   std::printf("kill -9 mid-move, one drivesim process per drive (%s): consumer time-out %.0f ms, 0x6085 %.2f m/s^2\n"
               "leg | last heartbeat heard [ms after the first drive heard it] | detection [ms after the first "
               "detection] | detection [ms after its last heartbeat] | v at heartbeat | v at detection | stop [ms] | "
               "distance [mm] | stop after detection [ms] (v/a) | distance after detection [mm] (v^2/2a) | state\n",
               k.tag.c_str(), consumer_ms, ramp);
-  double det_lo = 1e9, det_hi = 0, stop_lo = 1e9, stop_hi = 0, dist_lo = 1e9, dist_hi = 0, after_lo = 1e9,
-         after_hi = 0, v_lo = 1e9, v_hi = 0;
+  Range detections, stop_times, distances, after_detection, velocities;
   for (std::size_t i = 0; i < kLegs; ++i) {
     const std::string& l = stops[i];
     std::cout << l << "\n";
@@ -1261,31 +1269,26 @@ void kill_mid_move_on_six_clocks(Session& s, const PerDriveKill& k) {
     EXPECT_LE(number(l, "distance_after_detection_mm"), 1e3 * v * v / (2 * ramp) + 1e3 * v * kPeriods * 1e-3 + 0.1)
         << l;
     std::printf("%zu | %.2f | %.2f | %.1f | %+.4f | %+.4f | %.1f | %.3f | %.1f (%.1f) | %.3f (%.3f) | %s\n", i,
-                1e3 * (number(l, "t_heartbeat_s") - hb_first), 1e3 * (number(l, "t_detection_s") - t_first),
+                1e3 * (number(l, "t_heartbeat_s") - heard.lo), 1e3 * (number(l, "t_detection_s") - detected.lo),
                 detection, number(l, "v_heartbeat"), number(l, "v_detection"), number(l, "stop_ms"),
                 number(l, "distance_mm"), after, 1e3 * v / ramp, number(l, "distance_after_detection_mm"),
                 1e3 * v * v / (2 * ramp), sim::drivesim_field(l, "state").c_str());
-    det_lo = std::min(det_lo, detection);
-    det_hi = std::max(det_hi, detection);
-    stop_lo = std::min(stop_lo, number(l, "stop_ms"));
-    stop_hi = std::max(stop_hi, number(l, "stop_ms"));
-    dist_lo = std::min(dist_lo, number(l, "distance_mm"));
-    dist_hi = std::max(dist_hi, number(l, "distance_mm"));
-    after_lo = std::min(after_lo, after);
-    after_hi = std::max(after_hi, after);
-    v_lo = std::min(v_lo, v);
-    v_hi = std::max(v_hi, v);
+    detections.add(detection);
+    stop_times.add(number(l, "stop_ms"));
+    distances.add(number(l, "distance_mm"));
+    after_detection.add(after);
+    velocities.add(v);
   }
   std::printf("spread over the six: last heartbeat heard %.2f ms, detection instant %.2f ms, detection after the "
               "last heartbeat %.1f ms, stop %.1f ms, distance %.3f mm, stop after detection %.1f ms (velocities at "
               "detection %.4f-%.4f m/s)\n",
-              1e3 * (hb_last - hb_first), 1e3 * (t_last - t_first), det_hi - det_lo, stop_hi - stop_lo,
-              dist_hi - dist_lo, after_hi - after_lo, v_lo, v_hi);
+              1e3 * heard.spread(), 1e3 * detected.spread(), detections.spread(), stop_times.spread(),
+              distances.spread(), after_detection.spread(), velocities.lo, velocities.hi);
   // Each drive on its own clock detects within its time-out plus the stall tolerance, so the six
   // detection instants lie within that tolerance plus the spread of their last heartbeats.
-  EXPECT_LE(1e3 * (t_last - t_first), kDetectionTolerance + 1e3 * (hb_last - hb_first));
+  EXPECT_LE(1e3 * detected.spread(), kDetectionTolerance + 1e3 * heard.spread());
   // The same ramp: stop times after the detection differ by the velocities, plus the periods.
-  EXPECT_LE(after_hi - after_lo, 1e3 * (v_hi - v_lo) / ramp + kPeriods);
+  EXPECT_LE(after_detection.spread(), 1e3 * velocities.spread() / ramp + kPeriods);
   for (auto& sim : sims) {
     sim->write_line("status");
     std::this_thread::sleep_for(milliseconds(200));
