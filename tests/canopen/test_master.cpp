@@ -627,3 +627,49 @@ TEST(CanopenMaster, RunsWithDrivesOnTheirOwnThread) {
   master.deactivate();
   drives.stop();
 }
+
+// Master::sent_target is the target of the RPDO on the bus, count for count, in every cycle: while the
+// drives follow (the command rounded to counts) and through a disable (held last targets, then actual
+// positions), which the command no longer tells.
+TEST(MasterSentTarget, IsTheTargetOfTheRpdoOnTheBus) {
+  test::CanopenRigOptions options;
+  options.tester = true;
+  CanopenRig rig(CanopenRig::default_config(), options);
+  rig.boot();
+  ASSERT_TRUE(rig.enable_all());
+  const LegVector start = rig.actual();
+  rig.heard();
+  std::size_t cycles = 0, held = 0;
+  const auto check_cycle = [&](const LegVector& command) {
+    rig.cycle(command);
+    std::array<bool, kLegs> seen{};
+    for (const auto& frame : rig.heard()) {
+      const auto cob = classify_cob_id(frame.id);
+      if (cob.kind != CobKind::kRpdo1) continue;
+      const auto pdo = decode_rpdo(frame);
+      ASSERT_TRUE(pdo.has_value());
+      const auto leg = static_cast<std::size_t>(cob.node - 1);
+      const auto& units = rig.config().drives[leg].units;
+      EXPECT_EQ(rig.master().sent_target(leg), units.to_metres(pdo->target_position)) << "cycle " << cycles;
+      std::int32_t rounded = 0;
+      ASSERT_TRUE(units.to_counts(command[static_cast<Eigen::Index>(leg)], rounded));
+      if (pdo->target_position != rounded) ++held;
+      seen[leg] = true;
+    }
+    EXPECT_EQ(std::count(seen.begin(), seen.end(), true), static_cast<long>(kLegs)) << "cycle " << cycles;
+    ++cycles;
+  };
+  // Following: 0.05 m/s on every leg for 100 cycles, the sent target is the command rounded.
+  LegVector command = start;
+  for (int k = 1; k <= 100; ++k) {
+    command = start + LegVector::Constant(0.05 * 0.002 * k);
+    check_cycle(command);
+  }
+  EXPECT_EQ(held, 0u) << "targets off the rounded command while following";
+  // Disable while the command goes on: the powered drives keep their last target, then get their
+  // actual positions; neither is the command.
+  rig.master().request_disable();
+  for (int k = 101; k <= 130; ++k) check_cycle(start + LegVector::Constant(0.05 * 0.002 * k));
+  EXPECT_GT(held, 0u);
+  EXPECT_FALSE(rig.master().all_enabled());
+}
