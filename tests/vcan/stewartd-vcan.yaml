@@ -69,4 +69,7 @@ daemon:
   realtime:
     fifo_priority: 0
     lock_memory: false
-    cpu: -1
+    # The loop thread (SYNC, RPDOs, heartbeat) pinned, as on the rig: vcan delivers each frame through the
+    # input backlog of the CPU that sent it, so a sender that moves to the other CPU while the first one's
+    # softirq is held up has its frames delivered out of order (a SYNC after an RPDO sent 13 ms later).
+    cpu: 1
