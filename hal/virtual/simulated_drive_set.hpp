@@ -3,8 +3,9 @@
 #pragma once
 // The six simulated drives of a rig on one bus endpoint: what the daemon's virtual backend and
 // stewart-drivesim run. A set may serve only some of the legs (stewart-drivesim --legs: one process per
-// drive gives each drive its own thread and clock); the others stay unpowered and silent, as if absent. Either step-by-step with a manual clock (deterministic tests: step(now)), or on
-// an own thread with the steady clock (start() / stop()). All public methods are thread-safe (one
+// drive gives each drive its own thread, socket and timers); the others stay unpowered and silent, as if
+// absent. Either step-by-step with a manual clock (deterministic tests: step(now)), or on an own thread
+// with the steady clock (start() / stop()). All public methods are thread-safe (one
 // mutex); they are simulation control, not RT code, but none allocates after construction.
 
 #include <array>

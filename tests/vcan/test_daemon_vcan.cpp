@@ -1147,8 +1147,8 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineWithExtrapolatingDrivesStopsOnTheQuickS
 
 namespace {
 /// Six stewart-drivesim processes on vcan0 reading `config`, process i running leg i's drive only
-/// (`--legs i`): every drive on its own thread, woken by its own socket and timers, as six drives on a
-/// rig have six clocks. The daemon in `s` and its drivesim are stopped first; the daemon is started on
+/// (`--legs i`): every drive on its own thread, woken by its own socket and timers (the machine's one
+/// monotonic clock). The daemon in `s` and its drivesim are stopped first; the daemon is started on
 /// the six and up on return.
 std::vector<std::unique_ptr<Child>> restart_with_one_drivesim_per_drive(Session& s, const std::string& config,
                                                                         const std::string& tag) {
@@ -1187,7 +1187,7 @@ struct Range {
   double spread() const { return hi - lo; }
 };
 
-/// What a `kill -9` mid-move did on six drives with six clocks.
+/// A `kill -9` mid-move with six drivesim processes, one drive each.
 struct PerDriveKill {
   std::string config;  ///< the config of daemon and drives
   std::string tag;     ///< output file names
@@ -1201,7 +1201,7 @@ struct PerDriveKill {
 /// detection instant on the machine's steady clock (which the six processes share), the stop and the
 /// distance; each drive detects the loss inside its time-out plus the stall tolerance, ends in fault at
 /// rest, and stops after the detection within the 0x6085 ramp.
-void kill_mid_move_on_six_clocks(Session& s, const PerDriveKill& k) {
+void kill_mid_move_on_six_drivesims(Session& s, const PerDriveKill& k) {
   auto sims = restart_with_one_drivesim_per_drive(s, k.config, k.tag);
   const json ready = s.wait_status([](const json& t) { return all_drives(t, "disabled"); }, seconds(20));
   ASSERT_TRUE(all_drives(ready, "disabled")) << ready.dump() << "\n" << s.daemon->log();
@@ -1284,7 +1284,7 @@ void kill_mid_move_on_six_clocks(Session& s, const PerDriveKill& k) {
               "detection %.4f-%.4f m/s)\n",
               1e3 * heard.spread(), 1e3 * detected.spread(), detections.spread(), stop_times.spread(),
               distances.spread(), after_detection.spread(), velocities.lo, velocities.hi);
-  // Each drive on its own clock detects within its time-out plus the stall tolerance, so the six
+  // Each drive on its own thread detects within its time-out plus the stall tolerance, so the six
   // detection instants lie within that tolerance plus the spread of their last heartbeats.
   EXPECT_LE(1e3 * detected.spread(), kDetectionTolerance + 1e3 * heard.spread());
   // The same ramp: stop times after the detection differ by the velocities, plus the periods.
@@ -1300,13 +1300,13 @@ void kill_mid_move_on_six_clocks(Session& s, const PerDriveKill& k) {
 
 // The case of KillDashNineMidMoveEveryDriveDetectsTheLossAndStops (2 s time-out, drives holding their last
 // target) on six drivesim processes, one drive each.
-TEST_F(DaemonOnVcanRecovery, KillDashNineOnSixDriveClocksHoldingTheLastTarget) {
-  kill_mid_move_on_six_clocks(s(), {kConfig, "six-clocks-hold", -0.08, -0.05, 0.08, 2.0, 0.04});
+TEST_F(DaemonOnVcanRecovery, KillDashNineOnSixDrivesimProcessesHoldingTheLastTarget) {
+  kill_mid_move_on_six_drivesims(s(), {kConfig, "six-processes-hold", -0.08, -0.05, 0.08, 2.0, 0.04});
 }
 
 // The extrapolating case (500 ms time-out, 0x2003 = 2 s) on six drivesim processes, one drive each.
-TEST_F(DaemonOnVcanRecovery, KillDashNineOnSixDriveClocksExtrapolating) {
-  kill_mid_move_on_six_clocks(s(), {extrapolating_variant(s().dir), "six-clocks-extrapolating", -0.10, -0.06, 0.10,
+TEST_F(DaemonOnVcanRecovery, KillDashNineOnSixDrivesimProcessesExtrapolating) {
+  kill_mid_move_on_six_drivesims(s(), {extrapolating_variant(s().dir), "six-processes-extrapolating", -0.10, -0.06, 0.10,
                                     1.5, 0.08});
 }
 

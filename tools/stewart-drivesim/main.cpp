@@ -6,7 +6,7 @@
 // the rest of the drives' behaviour from its `simulation:` section (hal/virtual/simulation_config.hpp).
 // Faults are injected with commands on stdin (see `help`), or SIGUSR1 (fault every drive now).
 // `--legs 2` (or `0,3,5`) serves only those legs' drives: six processes with one leg each give every drive
-// its own thread and clock, as six drives on a rig have.
+// its own thread, socket and timers, as six drives on a rig run on their own.
 
 #include <poll.h>
 #include <unistd.h>
