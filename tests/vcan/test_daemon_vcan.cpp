@@ -4,9 +4,9 @@
 // CiA 402 drives) and `stewartd` with the canopen backend run as separate processes on vcan0, while
 // `candump -l` captures the bus. Through the command socket only (and stewartctl --json): boot,
 // configure, enable, move, stream, stop, then a fault injected in one drive (drivesim's stdin) ->
-// coordinated stop (latched fault, all six legs stopped), reset, SIGTERM. Afterwards the capture is
-// checked against the daemon's own recording (`record start/stop`: the RPDO target positions per node,
-// cycle by cycle, in order), and replayed with `canplayer` into a second candump, read back with the
+// coordinated stop (latched fault, all six legs stopped), reset, a disable mid-move (path stop), SIGTERM.
+// Afterwards the capture is checked against the daemon's own recording (`record start/stop`: the RPDO
+// target positions per node as sent, every cycle, in order), and replayed with `canplayer` into a second candump, read back with the
 // project's reader, which must yield the same frames and the same leg-command sequence.
 // A second session on a fresh drivesim: `stewartd --check-config --probe-bus` (identity, and a mismatch),
 // one drive power-cycled while enabled (reported as a reboot, `reset` configures it again), `kill -9` of
@@ -32,6 +32,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <thread>
@@ -173,47 +174,53 @@ DecodedCapture decode_cycles(const std::vector<can::CandumpRecord>& log) {
   return d;
 }
 
-/// The leg commands the daemon recorded, converted to counts, up to the first row recorded while
-/// disabling or in quick stop. Until then every row is what the master sent: the planner's lengths while
-/// enabled, and the actual positions before (the controller commands them and the master sends them to
-/// a drive not yet enabled). From the first disabling row on the master holds each powered drive's last
-/// target while the recording shows the actual positions (a few counts apart: the servo's residual), so
-/// those rows are not compared.
+/// The targets the daemon recorded as sent (`sent0..5`: each RPDO's target, exact), converted to counts,
+/// every row: disabled, enabling, enabled, disabling on the path and quick stop alike (while not
+/// following, the master sends each powered drive's held last target and the others their actual
+/// positions; the commanded columns `l0..5` show the actual positions then, a few counts off).
 struct RecordedCounts {
   std::vector<CycleTargets> rows;
-  std::size_t enabled = 0;       ///< rows recorded with power "enabled"
-  std::size_t not_compared = 0;  ///< rows from the first disabling / quick-stop row on
-  bool moved = false;            ///< some rows differ from the first one (the session did move)
+  std::size_t enabled = 0;     ///< rows recorded with power "enabled"
+  std::size_t disabling = 0;   ///< rows recorded with power "disabling" (braking on the path)
+  std::size_t quick_stop = 0;  ///< rows recorded with power "quick_stop"
+  std::size_t off_command = 0;  ///< rows where some sent target is more than a count from the commanded `l`
+  bool moved = false;          ///< some rows differ from the first one (the session did move)
 };
 
 RecordedCounts recorded_counts(const std::string& path, const canopen::CanopenConfig& config) {
   const Recording recording = read_recording(path);
   const std::vector<double> power = recording.column("power");
-  const auto legs = recording.legs("l");
-  if (power.size() != recording.rows.size() || legs.size() != recording.rows.size()) {
-    throw std::runtime_error(path + ": no power or leg length columns");
+  const auto sent = recording.legs("sent");
+  const auto commanded = recording.legs("l");
+  if (power.size() != recording.rows.size() || sent.size() != recording.rows.size() ||
+      commanded.size() != recording.rows.size()) {
+    throw std::runtime_error(path + ": no power, sent or commanded leg columns");
   }
   RecordedCounts rec;
-  for (std::size_t k = 0; k < legs.size(); ++k) {
-    if (power[k] == 3 || power[k] == 4) {  // PowerState::kDisabling, kQuickStop
-      rec.not_compared = legs.size() - k;
-      break;
-    }
-    if (power[k] == 2) ++rec.enabled;  // PowerState::kEnabled
+  for (std::size_t k = 0; k < sent.size(); ++k) {
+    if (power[k] == 2) ++rec.enabled;     // PowerState::kEnabled
+    if (power[k] == 3) ++rec.disabling;   // PowerState::kDisabling
+    if (power[k] == 4) ++rec.quick_stop;  // PowerState::kQuickStop
     CycleTargets t{};
+    bool off = false;
     for (std::size_t i = 0; i < kLegs; ++i) {
-      if (!config.drives[i].units.to_counts(legs[k][i], t[i])) {
-        throw std::runtime_error(path + ": leg length out of range in row " + std::to_string(k + 1));
+      // NaN (nothing sent in that cycle) fails here too: the recording covers no homing or reconfiguration.
+      if (!config.drives[i].units.to_counts(sent[k][i], t[i])) {
+        throw std::runtime_error(path + ": sent target not a count in row " + std::to_string(k + 1) + " leg " +
+                                 std::to_string(i) + ": " + std::to_string(sent[k][i]));
       }
+      std::int32_t c = 0;
+      off = off || !config.drives[i].units.to_counts(commanded[k][i], c) || std::abs(c - t[i]) > 1;
     }
+    if (off) ++rec.off_command;
     if (!rec.rows.empty() && t != rec.rows.front()) rec.moved = true;
     rec.rows.push_back(t);
   }
   return rec;
 }
 
-/// Index of the capture cycle where the recorded sequence starts (every row equal within one count:
-/// the CSV keeps 9 significant digits, 0.13 counts), or a message saying why there is none. Up to `unsent`
+/// Index of the capture cycle where the recorded sequence starts (every row equal to its cycle, count for
+/// count: the sent columns are written exactly), or a message saying why there is none. Up to `unsent`
 /// rows may be missing from the capture: cycles whose frames the daemon counted as refused by the bus
 /// (a refused RPDO or SYNC leaves no complete cycle on the bus for that row).
 std::string align(const std::vector<CycleTargets>& capture, const std::vector<CycleTargets>& rows,
@@ -221,7 +228,7 @@ std::string align(const std::vector<CycleTargets>& capture, const std::vector<Cy
   if (rows.empty()) return "the recording has no rows";
   const auto same = [](const CycleTargets& a, const CycleTargets& b) {
     for (std::size_t i = 0; i < kLegs; ++i) {
-      if (std::abs(a[i] - b[i]) > 1) return false;
+      if (a[i] != b[i]) return false;
     }
     return true;
   };
@@ -521,11 +528,6 @@ TEST_F(DaemonOnVcan, StreamIsFollowedThenStopBringsThePlatformToRest) {
   for (const auto& v : rest["legs"]["velocity"]) EXPECT_NEAR(v.get<double>(), 0.0, 1e-6) << rest.dump();
   EXPECT_EQ(rest["power"], "enabled");
   EXPECT_FALSE(rest["fault"]["latched"].get<bool>()) << rest.dump();
-  const json stopped = s().request({{"cmd", "record"}, {"action", "stop"}});
-  EXPECT_EQ(stopped["ok"], true);
-  s().tx_at_record_stop = tx_counters(s().status());
-  EXPECT_GT(stopped["rows"].get<std::uint64_t>(), 500u) << stopped.dump();
-  EXPECT_EQ(rest["recorder"]["dropped_rows"].get<std::uint64_t>(), 0u);
 }
 
 TEST_F(DaemonOnVcan, FaultInOneDriveStopsAllLegsAndLatches) {
@@ -569,6 +571,42 @@ TEST_F(DaemonOnVcan, ResetClearsTheFaultAndTheDrivesEnableAgain) {
   EXPECT_TRUE(all_drives(s().status(), "enabled"));
 }
 
+TEST_F(DaemonOnVcan, DisableMidMoveBrakesOnThePathThenEnableAgain) {
+  const json before = s().status();
+  ASSERT_EQ(before["power"], "enabled");
+  std::vector<double> target = before["pose"].get<std::vector<double>>();
+  target[0] -= 0.03;  // back by 3 cm in x, down 2 cm
+  target[2] -= 0.02;
+  const json move = s().request({{"cmd", "move"}, {"pose", target}, {"duration", 1.5}});
+  ASSERT_EQ(move["ok"], true) << move.dump();
+  s().wait_status(
+      [](const json& t) {
+        for (const auto& v : t["legs"]["velocity"]) {
+          if (std::abs(v.get<double>()) > 0.005) return true;
+        }
+        return false;
+      },
+      seconds(10));
+  // The disable answers once the platform braked to rest on its path and the drives are off.
+  const json disable = s().request({{"cmd", "disable"}});
+  EXPECT_EQ(disable["ok"], true) << disable.dump() << "\n" << s().daemon->log();
+  const json off = s().wait_status(none_enabled, seconds(20));
+  EXPECT_EQ(off["power"], "disabled") << off.dump();
+  EXPECT_FALSE(off["fault"]["latched"].get<bool>()) << off.dump();
+  std::this_thread::sleep_for(milliseconds(200));
+  const json enable = s().request({{"cmd", "enable"}});
+  EXPECT_EQ(enable["ok"], true) << enable.dump();
+  const json rest = s().status();
+  EXPECT_TRUE(all_drives(rest, "enabled")) << rest["drives"].dump();
+  // The recording (from before the first enable) ends here: enabled, quick stop, disabled, enabling,
+  // disabling on the path, enabled again.
+  const json stopped = s().request({{"cmd", "record"}, {"action", "stop"}});
+  EXPECT_EQ(stopped["ok"], true);
+  s().tx_at_record_stop = tx_counters(s().status());
+  EXPECT_GT(stopped["rows"].get<std::uint64_t>(), 500u) << stopped.dump();
+  EXPECT_EQ(rest["recorder"]["dropped_rows"].get<std::uint64_t>(), 0u);
+}
+
 TEST_F(DaemonOnVcan, SigtermStopsTheDaemonCleanly) {
   const auto status = s().daemon->stop(SIGTERM, seconds(60));
   ASSERT_TRUE(status.has_value()) << "stewartd did not exit\n" << s().daemon->log();
@@ -610,8 +648,12 @@ TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
                                          << " (the daemon counted " << refused << " refused sends)";
   const RecordedCounts rec = recorded_counts(s().recording, load_canopen());
   EXPECT_GT(rec.enabled, 500u) << "rows recorded while enabled";
-  EXPECT_EQ(rec.not_compared, 0u) << "the recording went on into a disable or quick stop";
+  EXPECT_GT(rec.quick_stop, 0u) << "rows recorded in the quick stop";
+  EXPECT_GT(rec.disabling, 0u) << "rows recorded while braking on the path to disable";
   EXPECT_TRUE(rec.moved) << "the recording never moved";
+  std::cout << rec.rows.size() << " recorded rows: " << rec.enabled << " enabled, " << rec.disabling
+            << " disabling, " << rec.quick_stop << " quick stop; in " << rec.off_command
+            << " a sent target is more than a count from the commanded length\n";
   std::size_t offset = 0;
   const std::string why = align(decoded.cycles, rec.rows, offset, refused);
   // Frames delivered out of the order they were sent in. candump's timestamps are the kernel's, taken
@@ -656,9 +698,9 @@ TEST_F(DaemonOnVcan, CaptureYieldsTheRecordedLegCommandSequence) {
   EXPECT_EQ(drops.vcan_rx_dropped + drops.vcan_tx_dropped,
             s().drops_at_start.vcan_rx_dropped + s().drops_at_start.vcan_tx_dropped);
   EXPECT_EQ(why, "") << capture_path << " vs " << s().recording;
-  // The comparison can fail: one leg command off by two counts in the middle of the recording.
+  // The comparison can fail: one leg target off by one count in the middle of the recording.
   auto altered = rec.rows;
-  altered[altered.size() / 2][3] += 2;
+  altered[altered.size() / 2][3] += 1;
   std::size_t unused = 0;
   EXPECT_NE(align(decoded.cycles, altered, unused, refused), "") << "an altered recording still matched the capture";
   // A moving cycle missing from the capture fails, unless the daemon counted a refused send for it.
@@ -713,8 +755,9 @@ namespace {
 
 Session* g_recovery = nullptr;
 
-/// Sends a drivesim command and returns the six "leg=" lines of its answer.
-std::vector<std::string> drivesim_lines(Child& drives, const std::string& command) {
+/// Sends a drivesim command and returns the `expected` "leg=" lines of its answer (six, or one for a
+/// drivesim serving one leg).
+std::vector<std::string> drivesim_lines(Child& drives, const std::string& command, std::size_t expected = kLegs) {
   const std::size_t before = drives.output().size();
   drives.write_line(command);
   std::vector<std::string> lines;
@@ -725,12 +768,12 @@ std::vector<std::string> drivesim_lines(Child& drives, const std::string& comman
     for (std::string l; std::getline(in, l);) {
       if (l.rfind("leg=", 0) == 0) lines.push_back(l);
     }
-    if (lines.size() >= kLegs) break;
+    if (lines.size() >= expected) break;
     std::this_thread::sleep_for(milliseconds(50));
   }
-  if (lines.size() != kLegs) {
-    throw std::runtime_error("drivesim '" + command + "': " + std::to_string(lines.size()) +
-                             " leg lines, expected 6:\n" + drives.output().substr(before));
+  if (lines.size() != expected) {
+    throw std::runtime_error("drivesim '" + command + "': " + std::to_string(lines.size()) + " leg lines, expected " +
+                             std::to_string(expected) + ":\n" + drives.output().substr(before));
   }
   return lines;
 }
@@ -946,7 +989,7 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineMidMoveEveryDriveDetectsTheLossAndStops
     EXPECT_EQ(sim::drivesim_field(l, "abort_connection"), "1") << l;  // the config's `fault`, as written
     EXPECT_EQ(number(l, "consumer_ms"), consumer_ms) << l;
     const double detection = number(l, "detection_ms");
-    EXPECT_GT(detection, consumer_ms) << l;
+    EXPECT_GE(detection, consumer_ms) << l;  // printed to 0.1 ms: 2000.04 reads 2000.0
     EXPECT_LE(detection, consumer_ms + kDetectionTolerance) << l;
     ASSERT_EQ(sim::drivesim_field(l, "rest"), "1") << "leg " << i << " never came to rest: " << l;
     EXPECT_EQ(sim::drivesim_field(l, "state"), "fault") << l;  // 0x6007 fault -> 0x605E reaction -> fault
@@ -989,6 +1032,18 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineMidMoveEveryDriveDetectsTheLossAndStops
 }
 
 namespace {
+constexpr int kExtrapolatingConsumerMs = 500;  ///< 0x1016 time-out of the extrapolating variant [ms]
+constexpr int kExtrapolatingMs = 2000;         ///< its 0x2003 set-point extrapolation [ms]
+
+/// The vcan config with a 500 ms consumer time-out and drives that extrapolate missing set-points for 2 s.
+std::string extrapolating_variant(const std::string& dir) {
+  return config_variant(
+      dir, "extrapolating.yaml",
+      {{"drive_consumer_timeout_ms: 2000", "drive_consumer_timeout_ms: " + std::to_string(kExtrapolatingConsumerMs)},
+       {"  identity: {", "  sdo:\n    - {index: 0x2003, sub: 0, type: u16, value: " + std::to_string(kExtrapolatingMs) +
+                             "}   # simulated drive: set-point extrapolation [ms]\n  identity: {"}});
+}
+
 /// A fresh drivesim and daemon reading `variant` (one drivesim on the bus at a time; a daemon still running
 /// is killed). The daemon is up (its socket answers) on return.
 void restart_with(Session& s, const std::string& variant, const std::string& drivesim_output) {
@@ -1010,13 +1065,8 @@ void restart_with(Session& s, const std::string& variant, const std::string& dri
 // 0x6085 ramp: v / a after the detection, v^2 / 2a far. (With the factory behaviour, holding the last
 // target, the case above finds them at rest long before the 2 s time-out.)
 TEST_F(DaemonOnVcanRecovery, KillDashNineWithExtrapolatingDrivesStopsOnTheQuickStopRamp) {
-  constexpr int kConsumerMs = 500, kExtrapolationMs = 2000;
-  const std::string variant = config_variant(
-      s().dir, "extrapolating.yaml",
-      {{"drive_consumer_timeout_ms: 2000", "drive_consumer_timeout_ms: " + std::to_string(kConsumerMs)},
-       {"  identity: {", "  sdo:\n    - {index: 0x2003, sub: 0, type: u16, value: " + std::to_string(kExtrapolationMs) +
-                             "}   # simulated drive: set-point extrapolation [ms]\n  identity: {"}});
-  restart_with(s(), variant, "drivesim-extrapolating.out");
+  constexpr int kConsumerMs = kExtrapolatingConsumerMs, kExtrapolationMs = kExtrapolatingMs;
+  restart_with(s(), extrapolating_variant(s().dir), "drivesim-extrapolating.out");
   const json ready = s().wait_status([](const json& t) { return all_drives(t, "disabled"); }, seconds(20));
   ASSERT_TRUE(all_drives(ready, "disabled")) << ready.dump() << "\n" << s().daemon->log();
   ASSERT_EQ(s().request({{"cmd", "enable"}})["ok"], true) << s().daemon->log();
@@ -1064,7 +1114,7 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineWithExtrapolatingDrivesStopsOnTheQuickS
     EXPECT_EQ(number(l, "consumer_ms"), static_cast<double>(kConsumerMs)) << l;
     EXPECT_EQ(sim::drivesim_field(l, "state"), "fault") << l;
     const double detection = number(l, "detection_ms");
-    EXPECT_GT(detection, kConsumerMs) << l;
+    EXPECT_GE(detection, kConsumerMs) << l;
     EXPECT_LE(detection, kConsumerMs + kDetectionTolerance) << l;
     // At the detection the leg moves at the speed of its last set-points (the servo, which lagged behind
     // them while the move accelerated, has caught up with the extrapolation).
@@ -1093,6 +1143,171 @@ TEST_F(DaemonOnVcanRecovery, KillDashNineWithExtrapolatingDrivesStopsOnTheQuickS
   s().drives->write_line("status");
   std::this_thread::sleep_for(milliseconds(500));
   EXPECT_EQ(s().drives->output().find("operation enabled"), std::string::npos) << s().drives->output();
+}
+
+namespace {
+/// Six stewart-drivesim processes on vcan0 reading `config`, process i running leg i's drive only
+/// (`--legs i`): every drive on its own thread, woken by its own socket and timers (the machine's one
+/// monotonic clock). The daemon in `s` and its drivesim are stopped first; the daemon is started on
+/// the six and up on return.
+std::vector<std::unique_ptr<Child>> restart_with_one_drivesim_per_drive(Session& s, const std::string& config,
+                                                                        const std::string& tag) {
+  s.client.reset();
+  s.daemon.reset();
+  s.drives.reset();
+  std::vector<std::unique_ptr<Child>> sims;
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    sims.push_back(std::make_unique<Child>(
+        std::vector<std::string>{kDrivesim, "-c", config, "-i", "vcan0", "-q", "--legs", std::to_string(i)},
+        s.dir + "/drivesim-" + tag + "-leg" + std::to_string(i) + ".out", true));
+  }
+  std::this_thread::sleep_for(milliseconds(300));
+  for (auto& sim : sims) {
+    if (!sim->running()) throw std::runtime_error("drivesim did not start: " + sim->output());
+  }
+  s.daemon = std::make_unique<test::DaemonProcess>(config);
+  s.client = std::make_unique<daemon::Client>(s.daemon->socket());
+  return sims;
+}
+
+/// `command` to each of the six one-leg drivesims: their lines in leg order.
+std::vector<std::string> lines_of_each(std::vector<std::unique_ptr<Child>>& sims, const std::string& command) {
+  std::vector<std::string> lines;
+  for (auto& sim : sims) lines.push_back(drivesim_lines(*sim, command, 1).front());
+  return lines;
+}
+
+/// Smallest and largest of some figures.
+struct Range {
+  double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+  void add(double v) {
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  double spread() const { return hi - lo; }
+};
+
+/// A `kill -9` mid-move with six drivesim processes, one drive each.
+struct PerDriveKill {
+  std::string config;  ///< the config of daemon and drives
+  std::string tag;     ///< output file names
+  double dx, dz, dyaw;  ///< the move [m, m, rad]
+  double duration;      ///< [s]
+  double kill_speed;    ///< [m/s] the daemon dies once a commanded leg passes it
+};
+
+/// Enables, moves, kills the daemon mid-move and reads every drive's `stops` once all rest. Per leg and
+/// over the six: the detection after the master's last heartbeat (each drive's own reception of it), the
+/// detection instant on the machine's steady clock (which the six processes share), the stop and the
+/// distance; each drive detects the loss inside its time-out plus the stall tolerance, ends in fault at
+/// rest, and stops after the detection within the 0x6085 ramp.
+void kill_mid_move_on_six_drivesims(Session& s, const PerDriveKill& k) {
+  auto sims = restart_with_one_drivesim_per_drive(s, k.config, k.tag);
+  const json ready = s.wait_status([](const json& t) { return all_drives(t, "disabled"); }, seconds(20));
+  ASSERT_TRUE(all_drives(ready, "disabled")) << ready.dump() << "\n" << s.daemon->log();
+  ASSERT_EQ(s.request({{"cmd", "enable"}})["ok"], true) << s.daemon->log();
+  const canopen::CanopenConfig config =
+      canopen::parse_canopen_config(ConfigNode::load_file(k.config).at("canopen"));
+  const double consumer_ms = config.drive_consumer_timeout_ms;
+  const auto configured = lines_of_each(sims, "objects");
+  const double ramp = number(configured[0], "0x6085") / config.drives[0].units.counts_per_metre();  // [m/s^2]
+  for (const auto& l : configured) EXPECT_EQ(objects_of(l), objects_of(configured[0])) << l;
+
+  const json before = s.status();
+  std::vector<double> target = before["pose"].get<std::vector<double>>();
+  target[0] += k.dx;
+  target[2] += k.dz;
+  target[5] += k.dyaw;
+  ASSERT_EQ(s.request({{"cmd", "move"}, {"pose", target}, {"duration", k.duration}})["ok"], true);
+  const json moving = s.wait_status(
+      [&](const json& t) {
+        double fastest = 0;
+        for (const auto& v : t["legs"]["velocity"]) fastest = std::max(fastest, std::abs(v.get<double>()));
+        return fastest > k.kill_speed || t["fault"]["latched"].get<bool>();
+      },
+      seconds(30));
+  ASSERT_FALSE(moving["fault"]["latched"].get<bool>()) << moving["fault"].dump();
+  const auto killed = s.daemon->stop(SIGKILL, seconds(10));
+  ASSERT_TRUE(killed.has_value());
+
+  std::vector<std::string> stops;
+  const auto deadline = Clock::now() + milliseconds(static_cast<int>(consumer_ms)) + seconds(30);
+  for (;;) {
+    stops = lines_of_each(sims, "stops");
+    bool all = true;
+    for (const auto& l : stops) all = all && sim::drivesim_field(l, "rest") == "1";
+    if (all || Clock::now() > deadline) break;
+    std::this_thread::sleep_for(milliseconds(200));
+  }
+  constexpr double kDetectionTolerance = 250.0;  // [ms] a drivesim thread stalls for tens of ms under emulation
+  constexpr double kPeriods = 8.0;               // [ms] the ramp's 2 ms periods, caught up after a stall
+  Range heard, detected;  // steady clock [s]
+  for (const auto& l : stops) {
+    ASSERT_EQ(sim::drivesim_field(l, "lost"), "1") << l;
+    heard.add(number(l, "t_heartbeat_s"));
+    detected.add(number(l, "t_detection_s"));
+  }
+  std::printf("kill -9 mid-move, one drivesim process per drive (%s): consumer time-out %.0f ms, 0x6085 %.2f m/s^2\n"
+              "leg | last heartbeat heard [ms after the first drive heard it] | detection [ms after the first "
+              "detection] | detection [ms after its last heartbeat] | v at heartbeat | v at detection | stop [ms] | "
+              "distance [mm] | stop after detection [ms] (v/a) | distance after detection [mm] (v^2/2a) | state\n",
+              k.tag.c_str(), consumer_ms, ramp);
+  Range detections, stop_times, distances, after_detection, velocities;
+  for (std::size_t i = 0; i < kLegs; ++i) {
+    const std::string& l = stops[i];
+    std::cout << l << "\n";
+    EXPECT_EQ(sim::drivesim_field(l, "leg"), std::to_string(i)) << l;
+    EXPECT_EQ(sim::drivesim_field(l, "abort_connection"), "1") << l;
+    const double detection = number(l, "detection_ms");
+    EXPECT_GE(detection, consumer_ms) << l;  // printed to 0.1 ms
+    EXPECT_LE(detection, consumer_ms + kDetectionTolerance) << l;
+    ASSERT_EQ(sim::drivesim_field(l, "rest"), "1") << "leg " << i << " never came to rest: " << l;
+    EXPECT_EQ(sim::drivesim_field(l, "state"), "fault") << l;
+    const double v = std::abs(number(l, "v_detection"));
+    const double after = number(l, "stop_after_detection_ms");
+    EXPECT_LE(after, 1e3 * v / ramp + kPeriods) << l;
+    EXPECT_LE(number(l, "distance_after_detection_mm"), 1e3 * v * v / (2 * ramp) + 1e3 * v * kPeriods * 1e-3 + 0.1)
+        << l;
+    std::printf("%zu | %.2f | %.2f | %.1f | %+.4f | %+.4f | %.1f | %.3f | %.1f (%.1f) | %.3f (%.3f) | %s\n", i,
+                1e3 * (number(l, "t_heartbeat_s") - heard.lo), 1e3 * (number(l, "t_detection_s") - detected.lo),
+                detection, number(l, "v_heartbeat"), number(l, "v_detection"), number(l, "stop_ms"),
+                number(l, "distance_mm"), after, 1e3 * v / ramp, number(l, "distance_after_detection_mm"),
+                1e3 * v * v / (2 * ramp), sim::drivesim_field(l, "state").c_str());
+    detections.add(detection);
+    stop_times.add(number(l, "stop_ms"));
+    distances.add(number(l, "distance_mm"));
+    after_detection.add(after);
+    velocities.add(v);
+  }
+  std::printf("spread over the six: last heartbeat heard %.2f ms, detection instant %.2f ms, detection after the "
+              "last heartbeat %.1f ms, stop %.1f ms, distance %.3f mm, stop after detection %.1f ms (velocities at "
+              "detection %.4f-%.4f m/s)\n",
+              1e3 * heard.spread(), 1e3 * detected.spread(), detections.spread(), stop_times.spread(),
+              distances.spread(), after_detection.spread(), velocities.lo, velocities.hi);
+  // Each drive on its own thread detects within its time-out plus the stall tolerance, so the six
+  // detection instants lie within that tolerance plus the spread of their last heartbeats.
+  EXPECT_LE(1e3 * detected.spread(), kDetectionTolerance + 1e3 * heard.spread());
+  // The same ramp: stop times after the detection differ by the velocities, plus the periods.
+  EXPECT_LE(after_detection.spread(), 1e3 * velocities.spread() / ramp + kPeriods);
+  for (auto& sim : sims) {
+    sim->write_line("status");
+    std::this_thread::sleep_for(milliseconds(200));
+    EXPECT_EQ(sim->output().find("operation enabled"), std::string::npos) << sim->output();
+    EXPECT_TRUE(sim->stop(SIGTERM, seconds(10)).has_value());
+  }
+}
+}  // namespace
+
+// The case of KillDashNineMidMoveEveryDriveDetectsTheLossAndStops (2 s time-out, drives holding their last
+// target) on six drivesim processes, one drive each.
+TEST_F(DaemonOnVcanRecovery, KillDashNineOnSixDrivesimProcessesHoldingTheLastTarget) {
+  kill_mid_move_on_six_drivesims(s(), {kConfig, "six-processes-hold", -0.08, -0.05, 0.08, 2.0, 0.04});
+}
+
+// The extrapolating case (500 ms time-out, 0x2003 = 2 s) on six drivesim processes, one drive each.
+TEST_F(DaemonOnVcanRecovery, KillDashNineOnSixDrivesimProcessesExtrapolating) {
+  kill_mid_move_on_six_drivesims(s(), {extrapolating_variant(s().dir), "six-processes-extrapolating", -0.10, -0.06, 0.10,
+                                    1.5, 0.08});
 }
 
 namespace {
