@@ -51,7 +51,9 @@
 // (jerk_bounds.hpp), phase 5 runs the third-order filter (jerk_filter.hpp) under the speed cap seen
 // ahead over the distance of a jerk-limited stop, and phase 6 judges the third difference of the
 // commanded lengths too. Retargets while moving stop on the current path first and then move from
-// rest; stream samples are refused. With an infinite jerk limit none of this runs.
+// rest, and stream samples are refused; with PlannerConfig::jerk_blends as well, retargets and
+// follow-mode samples blend along a quintic that matches the current pose acceleration (path-mode
+// samples stay refused). With an infinite jerk limit none of this runs.
 
 #include <array>
 #include <cstddef>

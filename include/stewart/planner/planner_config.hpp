@@ -55,10 +55,9 @@ struct PlannerConfig {
   double violation_tolerance = 1e-6;
   /// Accept a finite LegLimits::jerk and enforce it (third-order filter, docs/jerk.md) on moves,
   /// retargets and stops. Path-mode streams are not jerk-limited: with a finite jerk limit their
-  /// samples are refused (SampleResult::kJerkLimitNoStreams). Set in code only (stewart-plan
-  /// --jerk-moves, tests): load_planner_config refuses a finite limits.jerk, so the daemon, which
-  /// streams, never runs with a limit it would not enforce. Without it the Planner constructor refuses
-  /// a finite jerk.
+  /// samples are refused (SampleResult::kJerkLimitNoStreams). Set in code (stewart-plan --jerk-moves,
+  /// the daemon's rig loading, tests): load_planner_config alone refuses a finite limits.jerk. Without
+  /// it the Planner constructor refuses a finite jerk.
   bool jerk_limited_moves = false;
   /// With jerk_limited_moves: retargets while moving blend from the current state (a quintic matching
   /// pose, pose velocity and pose acceleration) instead of stopping first, and follow-mode streams are
