@@ -3,7 +3,8 @@
 // One planner step on the paper's rig (path eval, IK + T' + T'', bounds, kappa + lambda_v, filter,
 // braking-profile lookup, commanded-length guard), moving between random feasible targets with
 // retargets, or following a cueing-like follow-mode stream at 100 Hz or 500 Hz (every sample adopted
-// as a new blend target), the same moves with a leg jerk limit, or playing a path-mode stream at 100 Hz (the braking profile rebuilt as the
+// as a new blend target), the same moves with a leg jerk limit (retargets stopping first, or blending
+// with PlannerConfig::jerk_blends; also a 100 Hz follow stream with the blends), or playing a path-mode stream at 100 Hz (the braking profile rebuilt as the
 // known end moves). BM_PlannerStep: Google Benchmark's mean; BM_*Distribution: 10^5 individually timed
 // steps -> p50 / p99.9 / max counters [us]: wall and thread CPU as run (p50_us, cpu_*), the smaller of
 // the two per cycle (run_*: neither clock's artefact alone inflates it), and each cycle's own thread CPU,
@@ -31,6 +32,17 @@ namespace {
 const test::JerkLimitedRig& jerk_rig() {
   static const test::JerkLimitedRig rig = test::jerk_limited_rig(5.0);
   return rig;
+}
+
+// The same rig with the jerk-continuous blends (PlannerConfig::jerk_blends): retargets blend from the
+// current pose acceleration instead of stopping first, and follow-mode samples are taken.
+const PlannerConfig& jerk_blend_config() {
+  static const PlannerConfig config = [] {
+    PlannerConfig c = jerk_rig().config;
+    c.jerk_blends = true;
+    return c;
+  }();
+  return config;
 }
 
 struct Scenario {
@@ -73,11 +85,11 @@ struct StreamScenario {
   std::size_t next = 0;
   PlannerOutput out;
 
-  StreamScenario(int every_cycles, StreamMode mode, double amplitude)
-      : planner(test::planner_rig().kinematics, &test::planner_rig().map, test::planner_rig().regulation,
-                test::planner_rig().planner_config),
-        every(every_cycles) {
-    const Pose home = test::planner_rig().kinematics.geometry().neutral_pose;
+  StreamScenario(int every_cycles, StreamMode mode, double amplitude,
+                 const Kinematics& kin = test::planner_rig().kinematics,
+                 const PlannerConfig& config = test::planner_rig().planner_config)
+      : planner(kin, &test::planner_rig().map, test::planner_rig().regulation, config), every(every_cycles) {
+    const Pose home = kin.geometry().neutral_pose;
     planner.reset(home);
     const double dt = every * planner.config().ts;
     for (int i = 0; i < 20000; ++i) {
@@ -227,6 +239,14 @@ void BM_JerkLimitedStepDistribution(benchmark::State& state) {
 }
 BENCHMARK(BM_JerkLimitedStepDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
 
+// The same with the jerk-continuous blends: every retarget adopts a quintic blend (the candidates' jerk
+// checks and caps, T''' at every profile node) instead of stopping first.
+void BM_JerkBlendsStepDistribution(benchmark::State& state) {
+  Scenario sc(jerk_rig().kinematics, jerk_blend_config());
+  step_distribution(state, sc);
+}
+BENCHMARK(BM_JerkBlendsStepDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
+
 void BM_FollowStream100HzDistribution(benchmark::State& state) {
   StreamScenario sc(5, StreamMode::kFollow, 1.0);
   step_distribution(state, sc);
@@ -238,6 +258,13 @@ void BM_FollowStream500HzDistribution(benchmark::State& state) {
   step_distribution(state, sc);
 }
 BENCHMARK(BM_FollowStream500HzDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// The 100 Hz follow stream on the jerk-limited rig with the blends (every sample a quintic blend target).
+void BM_JerkFollowStream100HzDistribution(benchmark::State& state) {
+  StreamScenario sc(5, StreamMode::kFollow, 1.0, jerk_rig().kinematics, jerk_blend_config());
+  step_distribution(state, sc);
+}
+BENCHMARK(BM_JerkFollowStream100HzDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 // A path-mode stream at 100 Hz within the limits (0.5x the follow streams' amplitude): 10^5 cycles use
 // 2 * 10^4 samples, each moving the known end of the path.
