@@ -38,6 +38,12 @@ set_tests_properties(stewart_plan_moves_jerk PROPERTIES
   PASS_REGULAR_EXPRESSION "limit 5 m/s\\^3; finite differences of the commanded lengths\\), 0 cycles above, 0 with empty"
   FAIL_REGULAR_EXPRESSION "rejected  |NUMERICAL|[1-9][0-9]* infeasible cycles|[1-9][0-9]* cycles above")
 
+# ... and judged from its CSV alone (the commanded lengths' differences against all three limits).
+add_test(NAME stewart_plan_moves_jerk_csv
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_plan_csv_jerk.sh $<TARGET_FILE:stewart-plan>
+                 ${PROJECT_SOURCE_DIR}/config/rigs/paper-rig.yaml
+                 ${PROJECT_SOURCE_DIR}/tools/stewart-plan/examples/moves.yaml 5 0.2 0.6)
+
 if(STEWART_BUILD_BENCHMARKS)
   add_executable(bench_planner bench_planner.cpp planner_fixture.cpp)
   target_compile_definitions(bench_planner PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}")

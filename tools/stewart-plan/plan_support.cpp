@@ -220,8 +220,10 @@ void write_csv_row(std::ostream& out, const planner::PlannerOutput& r) {
                      r.v_scaled, r.v_filter, r.lambda_v, r.bounds.a_minus, r.bounds.a_plus, r.kappa,
                      static_cast<int>(r.level));
   for (int i = 0; i < 6; ++i) out << fmt::format(",{:.9g}", i < 3 ? r.pose[i] : r.pose[i] / kDeg);
-  for (const LegVector* v :
-       {&r.lengths, &r.velocities, &r.accelerations, &r.jerks, &r.path_velocities, &r.path_accelerations}) {
+  // The commanded lengths exactly (17 digits, the double's round trip): at 9 digits (10 nm) their third
+  // difference over 2 ms moved in steps of 1.25 m/s^3, too coarse to judge a jerk limit from the file.
+  for (int i = 0; i < 6; ++i) out << fmt::format(",{:.17g}", r.lengths[i]);
+  for (const LegVector* v : {&r.velocities, &r.accelerations, &r.jerks, &r.path_velocities, &r.path_accelerations}) {
     for (int i = 0; i < 6; ++i) out << fmt::format(",{:.9g}", (*v)[i]);
   }
   out << fmt::format(",{},{},{},{},{},{:.6g},{:.6g},{}\n", r.infeasible ? 1 : 0, r.converted ? 1 : 0,
