@@ -143,6 +143,51 @@ TEST(JerkPlanner, RestToRestMovesStayWithinAllThreeLimits) {
   }
 }
 
+// A leg that cruises at its velocity limit while T' changes along the path runs under a speed cap that
+// moves with s: the commanded jerk there stays small (third differences of the commanded lengths), not
+// a train of full-jerk pulses at every node of the braking profile (a stepped cap had pulsed to
+// +-0.97 of the limit on about half of the cruise rows).
+TEST(JerkPlanner, CruiseAtTheVelocityLimitIsSmooth) {
+  constexpr double kJerk = 5.0;
+  const test::JerkLimitedRig j = jerk_limited_rig(kJerk);
+  Planner p(j.kinematics, &planner_rig().map, planner_rig().regulation, j.config);
+  const double ts = p.config().ts, v_limit = j.kinematics.limits().velocity;
+  std::mt19937_64 rng(12);
+  int cruise_rows = 0, jerky_rows = 0;
+  for (int m = 0; m < 20; ++m) {
+    const Pose from = test::random_feasible_pose(rng, j.kinematics);
+    const Pose to = test::random_feasible_pose(rng, j.kinematics);
+    const auto checked = p.validate_move({to, 0.0, 1}, from);
+    if (!checked.ok()) continue;
+    ASSERT_TRUE(p.reset(from));
+    test::MotionChecker check(p);
+    p.submit(checked.value);
+    std::vector<LegVector> lengths;
+    PlannerOutput out;
+    for (int k = 0; k < 20000 && out.status != Status::kFinished; ++k) {
+      p.step(out);
+      ASSERT_EQ(check.add(out), "") << "move " << m << " row " << k;
+      lengths.push_back(out.lengths);
+    }
+    // A cruise row: the leg within 1.5 % of its velocity limit over the five rows either side.
+    const auto velocity = [&](std::size_t k, int leg) { return (lengths[k][leg] - lengths[k - 1][leg]) / ts; };
+    for (int leg = 0; leg < 6; ++leg) {
+      for (std::size_t k = 8; k + 8 < lengths.size(); ++k) {
+        bool cruise = true;
+        for (std::size_t q = k - 5; q <= k + 5 && cruise; ++q) cruise = std::abs(velocity(q, leg)) > 0.985 * v_limit;
+        if (!cruise) continue;
+        ++cruise_rows;
+        const double jerk = (lengths[k][leg] - 3 * lengths[k - 1][leg] + 3 * lengths[k - 2][leg] - lengths[k - 3][leg]) /
+                            (ts * ts * ts);
+        if (std::abs(jerk) > 0.1 * kJerk) ++jerky_rows;
+      }
+    }
+  }
+  std::printf("cruise rows %d, with |jerk| > 0.1 of the limit %d\n", cruise_rows, jerky_rows);
+  ASSERT_GT(cruise_rows, 200) << "the moves must cruise at the velocity limit for the test to mean anything";
+  EXPECT_LT(jerky_rows, cruise_rows / 20);
+}
+
 // Without PlannerConfig::jerk_blends a retarget while moving stops on the current path within the jerk
 // limit, then moves from rest.
 TEST(JerkPlanner, RetargetStopsOnThePathThenMovesFromRest) {
