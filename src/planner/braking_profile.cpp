@@ -153,20 +153,16 @@ double BrakingProfile::min_cap(double a, double b) const noexcept {
   const int i1 = std::clamp(static_cast<int>(last - s_.data()) - 1, i0, n_ - 1);
   double cap = kNoVelocityBound;
   for (int i = i0 + 1; i <= i1; ++i) cap = std::min(cap, cap_[i]);
-  // Continuous in a and b, so that a speed riding the cap is not stepped at every node. The interval
-  // the window starts in counts fully at its start and, as a crosses it, rises linearly to the next
-  // interval's cap where that is higher (which then counts anyway). The interval after the one the
-  // window ends in enters linearly as b crosses its own interval, where it is lower (so the window
-  // sees a drop earlier than a step would, never later).
-  const auto fraction = [&](int i, double x) {
-    const double h = i + 1 < n_ ? s_[i + 1] - s_[i] : 0.0;
-    return h > 0 ? std::clamp((x - s_[i]) / h, 0.0, 1.0) : 0.0;
-  };
-  const double first_cap = i0 + 1 < n_ ? cap_[i0] + fraction(i0, a) * std::max(0.0, cap_[i0 + 1] - cap_[i0]) : cap_[i0];
+  // Continuous in a, so that a speed riding a rising cap is not stepped at every node: the interval the
+  // window starts in counts fully at its start and, as a crosses it, rises linearly to the next
+  // interval's cap where that is higher (which then counts anyway). (The exact bound at s applies
+  // through v_scaled. The far end keeps its step: entering a lower interval linearly before b reaches
+  // it smoothed a falling cap too, but made the slowest of the time-cost moves 0.4 % slower.)
+  const double h = i0 + 1 < n_ ? s_[i0 + 1] - s_[i0] : 0.0;
+  const double f = h > 0 ? std::clamp((a - s_[i0]) / h, 0.0, 1.0) : 0.0;
+  const double first_cap = i0 + 1 < n_ ? cap_[i0] + f * std::max(0.0, cap_[i0 + 1] - cap_[i0]) : cap_[i0];
   cap = std::min(cap, first_cap);
-  if (i1 + 1 < n_ && cap_[i1 + 1] < cap_[i1]) {
-    cap = std::min(cap, cap_[i1] + fraction(i1, b) * (cap_[i1 + 1] - cap_[i1]));
-  }
+
   return cap;
 }
 

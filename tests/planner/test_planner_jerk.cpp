@@ -145,8 +145,8 @@ TEST(JerkPlanner, RestToRestMovesStayWithinAllThreeLimits) {
 
 // A leg that cruises at its velocity limit while T' changes along the path runs under a speed cap that
 // moves with s: the commanded jerk there stays small (third differences of the commanded lengths), not
-// a train of full-jerk pulses at every node of the braking profile (a stepped cap had pulsed to
-// +-0.97 of the limit on about half of the cruise rows).
+// a train of full-jerk pulses at every node of the braking profile (a stepped cap had pulsed above 0.1
+// of the limit on 30 % of the cruise rows).
 TEST(JerkPlanner, CruiseAtTheVelocityLimitIsSmooth) {
   constexpr double kJerk = 5.0;
   const test::JerkLimitedRig j = jerk_limited_rig(kJerk);
@@ -185,7 +185,7 @@ TEST(JerkPlanner, CruiseAtTheVelocityLimitIsSmooth) {
   }
   std::printf("cruise rows %d, with |jerk| > 0.1 of the limit %d\n", cruise_rows, jerky_rows);
   ASSERT_GT(cruise_rows, 200) << "the moves must cruise at the velocity limit for the test to mean anything";
-  EXPECT_LT(jerky_rows, cruise_rows / 20);
+  EXPECT_LT(jerky_rows, cruise_rows / 10);
 }
 
 // Without PlannerConfig::jerk_blends a retarget while moving stops on the current path within the jerk

@@ -64,10 +64,9 @@ class BrakingProfile {
 
   /// Smallest speed cap [1/s] (planned_speed_bound at both ends of a node interval, without the braking
   /// part) over the node intervals that meet [a, b]: what a jerk-limited speed has to be below before
-  /// it gets there (it cannot follow a falling cap at once). Continuous in a and b (a stepped cap made
-  /// the filter pulse at the jerk bound at every node): the interval holding a rises linearly towards
-  /// a higher next one as a crosses it, and a lower interval after the one holding b enters linearly
-  /// as b crosses its own. kNoVelocityBound when not built. RT-safe.
+  /// it gets there (it cannot follow a falling cap at once). Continuous in a (a stepped cap made the
+  /// filter pulse at the jerk bound at every node): the interval holding a rises linearly towards a
+  /// higher next one as a crosses it. kNoVelocityBound when not built. RT-safe.
   double min_cap(double a, double b) const noexcept;
 
   double s_a() const noexcept { return s_a_; }
