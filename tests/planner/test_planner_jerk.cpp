@@ -101,6 +101,21 @@ std::string move_for(Planner& p, test::MotionChecker& check, const Pose& from, c
   return "";
 }
 
+// Resets the planner at rest on a random feasible pose and submits a move to another (its target in
+// `to`); false when the planner refuses that target from there.
+bool submit_random_move_from_rest(Planner& p, std::mt19937_64& rng, const Kinematics& kin, Pose& to) {
+  const Pose from = test::random_feasible_pose(rng, kin);
+  to = test::random_feasible_pose(rng, kin);
+  const auto checked = p.validate_move({to, 0.0, 1}, from);
+  if (!checked.ok()) return false;
+  if (!p.reset(from)) {
+    ADD_FAILURE() << "a random feasible pose was refused by reset";
+    return false;
+  }
+  p.submit(checked.value);
+  return true;
+}
+
 TEST(JerkPlanner, AFiniteJerkLimitNeedsTheMovesOnlyOption) {
   test::JerkLimitedRig j = jerk_limited_rig(5.0);
   j.config.jerk_limited_moves = false;
@@ -122,13 +137,9 @@ TEST(JerkPlanner, RestToRestMovesStayWithinAllThreeLimits) {
     std::mt19937_64 rng(12);
     double worst_v = 0, worst_a = 0, worst_j = 0;
     for (int m = 0; m < 20; ++m) {
-      const Pose from = test::random_feasible_pose(rng, j.kinematics);
-      const Pose to = test::random_feasible_pose(rng, j.kinematics);
-      const auto checked = p.validate_move({to, 0.0, 1}, from);
-      if (!checked.ok()) continue;
-      ASSERT_TRUE(p.reset(from));
+      Pose to;
+      if (!submit_random_move_from_rest(p, rng, j.kinematics, to)) continue;
       test::MotionChecker check(p);
-      p.submit(checked.value);
       const RunResult r = run_until(p, check, Status::kFinished, 20000);
       ASSERT_EQ(r.why, "") << "J " << jerk << " move " << m;
       EXPECT_LT((r.last.pose - to).cwiseAbs().maxCoeff(), 1e-9) << "J " << jerk << " move " << m;
@@ -155,13 +166,9 @@ TEST(JerkPlanner, CruiseAtTheVelocityLimitIsSmooth) {
   std::mt19937_64 rng(12);
   int cruise_rows = 0, jerky_rows = 0;
   for (int m = 0; m < 20; ++m) {
-    const Pose from = test::random_feasible_pose(rng, j.kinematics);
-    const Pose to = test::random_feasible_pose(rng, j.kinematics);
-    const auto checked = p.validate_move({to, 0.0, 1}, from);
-    if (!checked.ok()) continue;
-    ASSERT_TRUE(p.reset(from));
+    Pose to;
+    if (!submit_random_move_from_rest(p, rng, j.kinematics, to)) continue;
     test::MotionChecker check(p);
-    p.submit(checked.value);
     std::vector<LegVector> lengths;
     PlannerOutput out;
     for (int k = 0; k < 20000 && out.status != Status::kFinished; ++k) {
