@@ -93,7 +93,7 @@ std::error_code VirtualBus::Endpoint::send(const CanFrame& frame) noexcept {
     tx_errors_.fetch_add(1, std::memory_order_relaxed);
     return std::make_error_code(std::errc::invalid_argument);
   }
-  if (refresh_state(now_ns()) == BusState::kBusOff) {
+  if (current_state() == BusState::kBusOff) {
     tx_errors_.fetch_add(1, std::memory_order_relaxed);
     return std::make_error_code(std::errc::network_down);
   }
@@ -183,6 +183,12 @@ bool VirtualBus::Endpoint::pop(CanFrame& frame, std::int64_t now, std::int64_t& 
 
 std::error_code VirtualBus::Endpoint::receive(CanFrame& frame,
                                               std::chrono::steady_clock::time_point deadline) noexcept {
+  // Fast path, without reading the clock: no timed recovery, no delayed frame, a frame in the ring.
+  if (recover_at_ns_.load(std::memory_order_acquire) == 0 &&
+      delayed_count_.load(std::memory_order_acquire) == 0 &&
+      state_.load(std::memory_order_acquire) != BusState::kBusOff && rx_.try_pop(frame)) {
+    return received();
+  }
   const std::int64_t deadline_ns = to_ns(deadline);
   for (;;) {
     const std::int64_t now = now_ns();
@@ -208,11 +214,21 @@ std::error_code VirtualBus::Endpoint::receive(CanFrame& frame,
       [[maybe_unused]] const auto n = ::read(event_fd_, &value, sizeof value);
     }
   }
+  return received();
+}
+
+std::error_code VirtualBus::Endpoint::received() noexcept {
   rx_frames_.fetch_add(1, std::memory_order_relaxed);
   // Another consumer of this endpoint may be asleep while frames remain (the eventfd read cleared all
   // signals at once): pass the wake-up on.
   if (rx_.size_approx() > 0) wake();
   return {};
+}
+
+BusState VirtualBus::Endpoint::current_state() noexcept {
+  // The clock matters only while a timed recovery is pending.
+  if (recover_at_ns_.load(std::memory_order_acquire) == 0) return state_.load(std::memory_order_acquire);
+  return refresh_state(now_ns());
 }
 
 BusState VirtualBus::Endpoint::refresh_state(std::int64_t now) noexcept {
@@ -250,7 +266,7 @@ void VirtualBus::Endpoint::inject_state(BusState state, std::chrono::millisecond
 BusState VirtualBus::Endpoint::state() const noexcept {
   // The endpoint object is never const itself (the bus owns it non-const); a timed recovery that is due
   // must take effect whoever asks first.
-  return const_cast<Endpoint*>(this)->refresh_state(now_ns());
+  return const_cast<Endpoint*>(this)->current_state();
 }
 
 BusCounters VirtualBus::Endpoint::counters() const noexcept {

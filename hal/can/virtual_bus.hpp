@@ -134,6 +134,8 @@ class VirtualBus::Endpoint final : public CanBus {
   void wake() noexcept;
   /// Applies a timed recovery; returns the current state.
   BusState refresh_state(std::int64_t now_ns) noexcept;
+  BusState current_state() noexcept;  ///< refresh_state() that reads the clock only when it matters
+  std::error_code received() noexcept;  ///< bookkeeping after a frame was taken
   void set_state(BusState state) noexcept;
 
   VirtualBus& bus_;

@@ -209,7 +209,10 @@ void SimulatedDrive::apply_velocity_cap() noexcept {
 }
 
 double SimulatedDrive::period_s() const noexcept {
-  return ip_value_ * std::pow(10.0, ip_exponent_);
+  // 0x60C2:2 only ever holds -6..-1 (writes outside are aborted): a table, not pow(), which a drive
+  // ticking at every SYNC would pay for each time.
+  static constexpr double kTenToThe[] = {1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1};
+  return ip_value_ * kTenToThe[ip_exponent_ + 6];
 }
 
 std::int32_t SimulatedDrive::actual_counts() const noexcept {
