@@ -1073,7 +1073,50 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
                                  .j_plus = bounds.j_plus,
                                  .infeasible_jerk = lvj});
   };
-  c.jerk_next = filter_with(jb).next;
+  const JerkFilterOutput f = filter_with(jb);
+  c.jerk_next = f.next;
+  // The second-order guarantee: the velocity and acceleration limits hold along a stop on the end of
+  // the path at a constant deceleration within the bounds, and below V+. When the jerk-limited motion
+  // is about to lose either (a stop that fell behind because the jerk bounds narrowed under it, a cap
+  // that fell faster than a jerk-limited speed can follow), the period is the second-order step: the
+  // velocity and acceleration limits hold, only the jerk limit is given up (and the row is flagged).
+  const double rest = path_.s_end() - x.s;
+  if (!b.feasible() || !(x.sdot > 0) || !(rest > 0)) return;
+  const double v_plus = planned_speed_bound(b);
+  const double a_land = -x.sdot * x.sdot / (2.0 * rest);
+  // (the deceleration bound narrows towards the end of a path, where T' is all that is left: the
+  // smaller of the bounds here and at the end at rest)
+  double decel = b.a_minus;
+  {
+    Eval end;
+    evaluate(path_.s_end(), end);
+    const LegLimits lim = planning_limits();
+    const PathBounds be = compute_bounds(end.dT, end.ddT, 0.0, lim.velocity, lim.acceleration);
+    if (be.feasible()) decel = std::max(decel, be.a_minus);
+  }
+  // (judged at the filter's next state, one period ahead: a landing can go wrong within one period)
+  const double rest_next = path_.s_end() - f.next.s;
+  const bool next_at_rest = f.next.sdot <= 0 && rest_next >= 0;
+  const double a_land_next = next_at_rest ? 0.0 : rest_next > 0 ? -f.next.sdot * f.next.sdot / (2.0 * rest_next) : -kNoVelocityBound;
+  // (once begun, the second-order landing goes on to the end: the jerk-limited stop cannot take over
+  // from its acceleration)
+  const bool late = !next_at_rest && rest_next <= 0;
+  const bool landing = relaxed_landing_path_ == path_id_ || late ||
+                       std::min(a_land, a_land_next) < kRelaxedLandingShare * decel;
+  if (landing) relaxed_landing_path_ = path_id_;
+  const bool over_cap = f.next.sdot > v_plus;
+  if (!landing && !over_cap) return;
+  double a2 = b.a_plus;
+  if (landing) a2 = std::min(a2, a_land);
+  if (over_cap) a2 = std::min(a2, (v_plus - x.sdot) / ts);
+  a2 = std::max({a2, b.a_minus, -x.sdot / ts});
+  c.jerk_relaxed = true;
+  c.v_filter = std::min(v_filter, v_plus);
+  if (landing && x.sdot / -a2 <= ts && a2 == a_land) {
+    c.jerk_next = {path_.s_end(), 0.0, 0.0};
+  } else {
+    c.jerk_next = {x.s + x.sdot * ts + 0.5 * a2 * ts * ts, std::max(x.sdot + a2 * ts, 0.0), a2};
+  }
 }
 
 double Planner::path_acceleration(const PathBounds& b, const Reference& ref, double v_scaled,
@@ -1211,6 +1254,11 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
     // (jerk limit: the filter goes on from the acceleration of the last two steps)
     if (jerk_limited_) next_sddot = next.sdot > 0 ? (ds - ds_before) / (ts * ts) : 0.0;
   }
+  if (c.jerk_relaxed) {
+    // (the second-order step: flagged when its jerk is above the limit)
+    const double j = (c.next.T - 3.0 * (cur_.T - l_prev_) - l_prev2_).cwiseAbs().maxCoeff();
+    if (j > kin_->limits().jerk * ts * ts * ts * (1.0 - kGuardMargin)) c.infeasible = true;
+  }
   if (jerk_limited_) {
     c.sddot = sddot_;
     c.sddot_next = next_sddot;
@@ -1229,8 +1277,8 @@ double Planner::commanded_length_guard(double s_try, double s_end, const LegLimi
   const double dv = lim.velocity * ts * (1.0 - kGuardMargin);
   const double da = lim.acceleration * ts * ts * (1.0 - kGuardMargin);
   // Jerk limit: l_k+1 within dj of 3 l_k - 3 l_k-1 + l_k-2 (zero third difference).
-  const bool jerk = jerk_limited_;
-  const bool blends = jerk_blends_;  // (the guard's searches below that the blends need)
+  const bool jerk = jerk_limited_ && !c.jerk_relaxed;  // (a relaxed period has the second-order guard)
+  const bool blends = jerk_blends_;  // (the window search on all three limits that the blends need)
   const double dj = jerk ? lim.jerk * ts * ts * ts * (1.0 - kGuardMargin) : 0.0;
   const LegVector c3 = 3.0 * (l1 - l_prev_) + l_prev2_;
   LegVector lo, hi, vlo, vhi;  // admissible l_k+1: all limits; velocity limit and stroke only
@@ -1281,81 +1329,130 @@ double Planner::commanded_length_guard(double s_try, double s_end, const LegLimi
   // No admissible length found by Newton: minimise the worst acceleration excess over the lengths the
   // velocity limit and the stroke allow (golden section; s_k itself is always allowed). Flagged
   // infeasible only if even the best one exceeds the acceleration limit.
+  // Jerk limit: the velocity and acceleration limits and the stroke are hard, the jerk is soft (an
+  // acceleration excess is a load on the rig, a jerk excess a matter of comfort): hard_excess is the
+  // excess over the first two windows and the stroke, jerk_excess the one over the jerk window, each in
+  // units of its own window.
+  double hard_excess = 0, jerk_excess = 0;
   auto excess = [&](double x) {
     evaluate(x, c.next);
     double acc = 0, vel = 0, jrk = 0;
     for (int i = 0; i < 6; ++i) {
       const double t = c.next.T[i];
       vel = std::max({vel, t - vhi[i], vlo[i] - t});
-      if (jerk) {  // acceleration and jerk excess, each in units of its own window
+      if (jerk) {
         acc = std::max({acc, t - c2[i] - da, c2[i] - da - t});
         jrk = std::max({jrk, t - c3[i] - dj, c3[i] - dj - t});
       } else {
         acc = std::max({acc, t - hi[i], lo[i] - t});
       }
     }
-    const double over = jerk ? std::max(std::max(acc, 0.0) / da, std::max(jrk, 0.0) / dj) : std::max(acc, 0.0) / da;
-    return over + kVelocityPenalty * std::max(vel, 0.0) / dv;
+    if (jerk) {
+      hard_excess = std::max(acc, 0.0) / da + std::max(vel, 0.0) / dv;
+      jerk_excess = std::max(jrk, 0.0) / dj;
+      return kHardPenalty * hard_excess + jerk_excess;
+    }
+    return std::max(acc, 0.0) / da + kVelocityPenalty * std::max(vel, 0.0) / dv;
   };
-  const double max_tangent = std::max(cur_.dT.cwiseAbs().maxCoeff(), kZeroTangent);
-  double x_lo = s0, x_hi = std::min(s_end, s0 + std::max(2.0 * (s_try - s0), 2.0 * dv / max_tangent));
-  if (blends) {
-    // Newton stops where two legs pull opposite ways; the admissible windows of all legs can still
-    // meet (the jerk window is J Ts^3 wide, nanometres at a low limit). Each leg's window, linearised
-    // in s at the current point, is an interval of s: step to the middle of their intersection.
-    double x = s;
+  // Newton stops where two legs pull opposite ways; the admissible windows [wlo, whi] of all legs can
+  // still meet (the jerk window is J Ts^3 wide, nanometres at a low limit). Each leg's window,
+  // linearised in s at the current point x (c.next evaluated there), is an interval of s: step to the
+  // middle of their intersection [from, to]. True when c.next is inside every window.
+  auto intersect_windows = [&](const LegVector& wlo, const LegVector& whi, double& x, double& from, double& to) {
     for (int iter = 0; iter < kJerkGuardScan; ++iter) {
-      double from = s0, to = s_end;
+      from = s0, to = s_end;
       bool inside = true;
       for (int i = 0; i < 6; ++i) {
         const double t = c.next.T[i], d = c.next.dT[i];
-        if (t < lo[i] || t > hi[i]) inside = false;
+        if (t < wlo[i] || t > whi[i]) inside = false;
         if (std::abs(d) <= kZeroTangent) {
-          if (t < lo[i] || t > hi[i]) from = s_end, to = s0;  // cannot be moved into its window
+          if (t < wlo[i] || t > whi[i]) from = s_end, to = s0;  // cannot be moved into its window
           continue;
         }
-        const double a1 = x + (lo[i] - t) / d, a2 = x + (hi[i] - t) / d;
+        const double a1 = x + (wlo[i] - t) / d, a2 = x + (whi[i] - t) / d;
         from = std::max(from, std::min(a1, a2));
         to = std::min(to, std::max(a1, a2));
       }
-      if (inside) return x;
-      if (!(from <= to)) break;
+      if (inside) return true;
+      if (!(from <= to)) return false;
       const double x_next = 0.5 * (from + to);
-      if (x_next == x) break;
+      if (x_next == x) return false;
       x = x_next;
       evaluate(x, c.next);
     }
-  }
+    return false;
+  };
   constexpr double kPhi = 0.6180339887498949;
-  double x1 = x_hi - kPhi * (x_hi - x_lo), x2 = x_lo + kPhi * (x_hi - x_lo);
-  double f1 = excess(x1), f2 = excess(x2);
-  for (int iter = 0; iter < kGoldenIterations; ++iter) {
-    if (f1 <= f2) {
-      x_hi = x2, x2 = x1, f2 = f1;
-      x1 = x_hi - kPhi * (x_hi - x_lo);
-      f1 = excess(x1);
-    } else {
-      x_lo = x1, x1 = x2, f1 = f2;
-      x2 = x_lo + kPhi * (x_hi - x_lo);
-      f2 = excess(x2);
+  auto golden = [&](double from_s, double to_s) {
+    double x1 = to_s - kPhi * (to_s - from_s), x2 = from_s + kPhi * (to_s - from_s);
+    double f1 = excess(x1), f2 = excess(x2);
+    for (int iter = 0; iter < kGoldenIterations; ++iter) {
+      if (f1 <= f2) {
+        to_s = x2, x2 = x1, f2 = f1;
+        x1 = to_s - kPhi * (to_s - from_s);
+        f1 = excess(x1);
+      } else {
+        from_s = x1, x1 = x2, f1 = f2;
+        x2 = from_s + kPhi * (to_s - from_s);
+        f2 = excess(x2);
+      }
     }
-  }
-  double best = f1 <= f2 ? x1 : x2;
-  if (blends) {
-    // Keep the velocity limit and the stroke hard (s_k always keeps them): towards s_k only while
-    // the velocity or the stroke is exceeded, not for the acceleration or jerk excess.
-    auto velocity_excess = [&](double x) {
-      evaluate(x, c.next);
+    return f1 <= f2 ? x1 : x2;
+  };
+  const double max_tangent = std::max(cur_.dT.cwiseAbs().maxCoeff(), kZeroTangent);
+  const double x_lo = s0, x_hi = std::min(s_end, s0 + std::max(2.0 * (s_try - s0), 2.0 * dv / max_tangent));
+  if (jerk) {
+    double x = s, from = s0, to = s_end;
+    if (blends && intersect_windows(lo, hi, x, from, to)) return x;
+    // Infeasible for the jerk: the length within the velocity and acceleration windows and the stroke
+    // (the second-order guarantee) with the least jerk excess, searched over the linearised
+    // intersection of those windows; the least excess over the wide range where that misses.
+    LegVector va_lo, va_hi;
+    for (int i = 0; i < 6; ++i) {
+      va_lo[i] = std::max(vlo[i], c2[i] - da);
+      va_hi[i] = std::min(vhi[i], c2[i] + da);
+    }
+    x = s;
+    evaluate(x, c.next);
+    const bool va_found = intersect_windows(va_lo, va_hi, x, from, to);
+    const double x_va = x;
+    // (candidates: the centre of the linearised intersection and the search over it, then the search
+    // over the wide range)
+    // (lexicographic: the velocity and acceleration excess first, then the jerk excess)
+    double best = x_va, best_hard = kNoVelocityBound, best_jerk = kNoVelocityBound;
+    auto consider = [&](double x_c) {
+      excess(x_c);
+      if (hard_excess < best_hard || (hard_excess == best_hard && jerk_excess < best_jerk))
+        best = x_c, best_hard = hard_excess, best_jerk = jerk_excess;
+    };
+    if (va_found) {
+      consider(x_va);
+      consider(golden(std::max(std::min(from, x_va), x_lo), std::min(std::max(to, x_va), std::max(x_hi, x_va))));
+    }
+    if (!va_found || best_jerk > kGuardMargin) consider(golden(x_lo, x_hi));
+    excess(best);
+    if (hard_excess > 0) {
+      // No length keeps both: the velocity limit and the stroke stay hard (s_k always keeps them), the
+      // least acceleration excess among the lengths that keep them.
+      for (int iter = 0; iter < kGoldenIterations && hard_excess > 0; ++iter) {
+        double vel = 0;
+        for (int i = 0; i < 6; ++i) vel = std::max({vel, c.next.T[i] - vhi[i], vlo[i] - c.next.T[i]});
+        if (vel <= 0) break;
+        best = s0 + 0.5 * (best - s0);
+        excess(best);
+      }
       double vel = 0;
       for (int i = 0; i < 6; ++i) vel = std::max({vel, c.next.T[i] - vhi[i], vlo[i] - c.next.T[i]});
-      return vel;
-    };
-    for (int iter = 0; iter < kGoldenIterations && velocity_excess(best) > 0.0; ++iter) best = s0 + 0.5 * (best - s0);
-    if (velocity_excess(best) > 0.0) best = s0;
-    const double e = excess(best);
-    c.infeasible = e > 0;
+      if (vel > 0) {
+        best = s0;
+        excess(best);
+      }
+    }
+    // (flagged when a limit itself is exceeded, not only the guard's margin inside it)
+    c.infeasible = hard_excess > kGuardMargin || jerk_excess > kGuardMargin;
     return best;
   }
+  double best = golden(x_lo, x_hi);
   // Keep the velocity limit and the stroke hard: move towards s_k (always admissible) until they hold.
   double e = excess(best);
   for (int iter = 0; iter < kGoldenIterations && e >= kVelocityPenalty * kGuardMargin; ++iter) {
@@ -1406,6 +1503,7 @@ void Planner::write_row(PlannerOutput& out, const Cycle& c) noexcept {
   out.length_guarded = c.length_guarded;
   out.acceleration_violation = out.acceleration_ratio > 1.0 + config_.violation_tolerance;
   out.jerk_violation = out.jerk_ratio > 1.0 + config_.violation_tolerance;
+  out.jerk_relaxed = c.jerk_relaxed;
   out.path_id = path_id_;
   out.target_id = mode_ == Mode::kMove && !follow_.active ? move_.id : 0;
   out.stream_mode = stream_mode_;
@@ -1421,6 +1519,7 @@ void Planner::write_row(PlannerOutput& out, const Cycle& c) noexcept {
   if (out.acceleration_violation) ++counters_.acceleration_violation_cycles;
   if (!c.jerk_bounds.feasible()) ++counters_.empty_jerk_bounds_cycles;
   if (out.jerk_violation) ++counters_.jerk_violation_cycles;
+  if (c.jerk_relaxed) ++counters_.jerk_relaxed_cycles;
   if (out.velocity_ratio > 1.0 + config_.violation_tolerance) ++counters_.velocity_violation_cycles;
 }
 

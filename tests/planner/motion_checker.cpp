@@ -103,12 +103,17 @@ std::string MotionChecker::add(const planner::PlannerOutput& row) {
   // A derivative of the previous row (now that its next length is known) against its limit: over it only
   // on a row flagged infeasible.
   auto judge = [&](const char* what, const char* unit, double value, double limit, double tolerance,
-                   std::uint64_t& flagged_over, double& worst, double& worst_unflagged) {
+                   bool hard_on_flagged, std::uint64_t& flagged_over, double& worst, double& worst_unflagged) {
     const double ratio = value / limit;
     worst = std::max(worst, ratio);
     const bool over = value > limit + tolerance;
     if (flag_cur_) {
       if (over) ++flagged_over;
+      // With a finite jerk limit, velocity and acceleration are hard even on a flagged row: only the
+      // jerk may exceed its limit there (a flag is a comfort matter, an acceleration excess is not).
+      if (over && hard_on_flagged)
+        why << "leg " << what << " " << value << " " << unit << " > limit " << limit << " (ratio " << ratio
+            << ") on the previous row, flagged infeasible, but with a jerk limit only the jerk may exceed; ";
     } else {
       worst_unflagged = std::max(worst_unflagged, ratio);
       if (over)
@@ -118,18 +123,21 @@ std::string MotionChecker::add(const planner::PlannerOutput& row) {
   };
   if (n_ >= 2) {
     judge("acceleration", "m/s^2", (l - 2.0 * l_cur_ + l_prev_).cwiseAbs().maxCoeff() / (ts * ts), lim.acceleration,
-          4.0 * kLengthRoundOff / (ts * ts), stats_.flagged_over, stats_.worst_acceleration_ratio,
+          4.0 * kLengthRoundOff / (ts * ts), std::isfinite(lim.jerk), stats_.flagged_over, stats_.worst_acceleration_ratio,
           stats_.worst_unflagged_acceleration_ratio);
   }
   if (std::isfinite(lim.jerk) && n_ >= 3) {
     judge("jerk", "m/s^3", (l - 3.0 * (l_cur_ - l_prev_) - l_prev2_).cwiseAbs().maxCoeff() / (ts * ts * ts),
-          lim.jerk, jerk_tolerance(ts), stats_.flagged_jerk_over, stats_.worst_jerk_ratio,
+          lim.jerk, jerk_tolerance(ts), false, stats_.flagged_jerk_over, stats_.worst_jerk_ratio,
           stats_.worst_unflagged_jerk_ratio);
   }
+  if (row.jerk_relaxed) ++stats_.relaxed;
   if (row.infeasible) {
     ++stats_.flagged;
-    // Legitimate only if no next length on the current path would have kept every leg within the limits.
-    if (n_ >= 1 && next_length_exists(row.s, row.s_end, l, l_cur_, n_ >= 2 ? l_prev_ : l_cur_)) {
+    // Legitimate only if no next length on the current path would have kept every leg within the limits
+    // (or, with a jerk limit, on the planner's second-order step, whose velocity and acceleration are
+    // judged as hard as on any row).
+    if (n_ >= 1 && !row.jerk_relaxed && next_length_exists(row.s, row.s_end, l, l_cur_, n_ >= 2 ? l_prev_ : l_cur_)) {
       why << "flagged infeasible at s = " << row.s
           << " although a next length within the limits and the stroke exists; ";
     }

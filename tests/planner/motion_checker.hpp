@@ -10,7 +10,10 @@
 //   j_k = (l_k+1 - 3 l_k + 3 l_k-1 - l_k-2) / Ts^3  with a finite jerk limit: within it, except on rows
 //                                     flagged infeasible (a flag then needs no next length within all
 //                                     three limits), and the plan ends with three equal lengths (at rest
-//                                     with zero acceleration);
+//                                     with zero acceleration); velocity and acceleration are then hard
+//                                     on flagged rows too (only the jerk may exceed its limit), and a
+//                                     flag on the planner's second-order step (jerk_relaxed) needs no
+//                                     more;
 // plus: no NaN, stroke never exceeded, sdot >= 0, s never decreasing on one path. It never reads the
 // planner's own derivative columns (velocities / accelerations) nor its bounds. To judge a flag it
 // evaluates the planner's current path with the kinematics (inverse kinematics only).
@@ -38,6 +41,7 @@ struct MotionStats {
   std::uint64_t flagged_jerk_over = 0;    ///< rows flagged infeasible with a jerk above the limit
   double worst_jerk_ratio = 0;            ///< max |j| / limit over all rows
   double worst_unflagged_jerk_ratio = 0;  ///< max |j| / limit over rows not flagged
+  std::uint64_t relaxed = 0;              ///< second-order steps of a jerk-limited planner (jerk_relaxed)
 };
 
 class MotionChecker {

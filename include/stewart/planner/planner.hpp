@@ -181,6 +181,7 @@ struct PlannerCounters {
   std::uint64_t velocity_violation_cycles = 0;  ///< commanded |v_i| above the limit (stays 0)
   std::uint64_t empty_jerk_bounds_cycles = 0;   ///< jerk limit: j+ < j- at (s, sdot, sddot) (least violation used)
   std::uint64_t jerk_violation_cycles = 0;  ///< jerk limit: commanded |j_i| above it (all on infeasible cycles)
+  std::uint64_t jerk_relaxed_cycles = 0;    ///< jerk limit: second-order steps (PlannerOutput::jerk_relaxed)
   std::uint64_t end_clamp_cycles = 0;  ///< s would have passed the end of the known path and was clamped
   std::uint64_t moves = 0;             ///< moves adopted
   std::uint64_t retargets = 0;         ///< moves adopted while moving (blend paths)
@@ -234,6 +235,10 @@ struct PlannerOutput {
   bool length_guarded = false;          ///< s_k+1 corrected by the commanded-length guard this cycle
   bool acceleration_violation = false;  ///< acceleration_ratio above 1 (+ tolerance) this cycle
   bool jerk_violation = false;          ///< jerk_ratio above 1 (+ tolerance) this cycle
+  /// Jerk limit: this period was the second-order step (the jerk-limited motion could no longer stop
+  /// on the end of the path, or stay below V+, within the acceleration limit); only the jerk may be
+  /// above its limit, and the row is flagged infeasible when it is.
+  bool jerk_relaxed = false;
   std::uint32_t path_id = 0;            ///< increments whenever a new local path is adopted
   std::uint64_t target_id = 0;          ///< MoveRequest::id of the current move (0 for streams / none)
   StreamMode stream_mode = StreamMode::kPath;  ///< mode of the current (or last) stream
@@ -324,6 +329,7 @@ class Planner {
     Eval next;          // the path and legs at s_k+1
     bool converted = false, velocity_guarded = false, length_guarded = false, infeasible = false;
     bool end_clamped = false;
+    bool jerk_relaxed = false;  // jerk limit: the second-order step (PlannerOutput::jerk_relaxed)
   };
   struct FollowState {
     bool active = false;      // a follow stream runs
@@ -370,6 +376,15 @@ class Planner {
   /// a larger one re-estimates sdot and sddot from the commanded steps.
   static constexpr double kSmallCorrection = 1e-3;
   static constexpr double kVelocityPenalty = 1e3;    // velocity excess weight in the least-excess search
+  /// Jerk limit: weight of the velocity and acceleration excess against the jerk excess (each in units
+  /// of its own window) in the least-excess search; above the ratio of their windows, a / (J Ts), at
+  /// any limits the rig files allow, so that no jerk is bought with acceleration.
+  static constexpr double kHardPenalty = 1e9;
+  /// Jerk limit: the period is the second-order step when the constant deceleration that stops on the
+  /// end of the path, sdot^2 / (2 (s_end - s)), exceeds this share of the deceleration bound (a
+  /// jerk-limited stop planned with the braking margin stays below it; a stop that fell behind, because
+  /// the jerk bounds narrowed under it, would soon need more than the acceleration limit).
+  static constexpr double kRelaxedLandingShare = 0.99;
   static constexpr double kArrivalTolerance = 1e-9;  // |s_end - s| and sdot below this: arrived [-], [1/s]
   static constexpr double kEndRoundOff = 1e-12;      // relative slack of the end-of-path landing test
   static constexpr double kMovingSpeed = 1e-12;      // pose speed below this counts as at rest [m/s]
@@ -503,6 +518,7 @@ class Planner {
   double stream_clock_offset_ = 0;  // stream time = planner time + offset
   std::int64_t stream_cursor_ = 0;  // control point whose time interval holds the reference
   std::uint32_t path_id_ = 0;
+  std::uint32_t relaxed_landing_path_ = 0;  // jerk limit: the path whose end is landed on second order
   LegVector l_prev_ = LegVector::Zero();  // commanded lengths of the previous row, l_k-1 [m]
   LegVector l_prev2_ = LegVector::Zero(); // l_k-2 [m]
   double s_prev_ = 0;                     // s_k-1 in the current path's parameter
