@@ -89,16 +89,9 @@ DeploymentConfig load_deployment_config(const std::string& path, const std::stri
 
 RigFile load_rig_file(const ConfigNode& rig_node, const std::string& path) {
   const ConfigNode rig_root = rig_node.load_named_file(path);
-  RigFile rig{load_rig_config(rig_root), {}};
-  // load_planner_config refuses a finite limits.jerk because a planner that limits jerk on moves only
-  // would run streams without it. The daemon takes streams only in the modes its planner accepts
-  // (stream_support.hpp: refused requests get the planner's reason, nothing moves), so it reads the
-  // planner section alone and runs a jerk-limited planner when the rig file has a finite limit
-  // (rig.geometry.limits.jerk, validated by load_rig_config: > 0, finite or .inf).
-  YAML::Node planner_only(YAML::NodeType::Map);
-  if (const auto section = rig_root.find("planner")) planner_only["planner"] = section->yaml();
-  rig.planner = planner::load_planner_config(ConfigNode(planner_only, rig_root.file(), rig_root.key_path()));
-  rig.planner.jerk_limited_moves = std::isfinite(rig.rig.geometry.limits.jerk);
+  // (a finite limits.jerk gives the jerk-limited planner: load_planner_config sets its options; the
+  // daemon takes streams only in the modes its planner accepts, stream_support.hpp)
+  RigFile rig{load_rig_config(rig_root), planner::load_planner_config(rig_root)};
   return rig;
 }
 

@@ -74,7 +74,8 @@ struct DeploymentConfig {
 };
 
 /// What a deployment config takes from the rig file it names. A finite limits.jerk gives a jerk-limited
-/// planner (PlannerConfig::jerk_limited_moves); absent or .inf, the second-order planner.
+/// planner (PlannerConfig::jerk_limited_moves and jerk_blends, set by load_planner_config); absent or
+/// .inf, the second-order planner.
 struct RigFile {
   RigConfig rig;
   planner::PlannerConfig planner;

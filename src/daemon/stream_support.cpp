@@ -15,8 +15,9 @@ std::string StreamSupport::refusal(planner::StreamMode mode) const {
   std::string text = fmt::format("the planner refuses {}-mode stream samples on this rig ({})",
                                  planner::to_string(mode), planner::to_string(why));
   if (why == planner::SampleResult::kJerkLimitNoStreams) {
-    text += fmt::format(": the rig file's limits.jerk = {} m/s^3 is enforced on moves, retargets and stops "
-                        "only; use moves, or set limits.jerk to .inf (or remove it) to stream",
+    text += fmt::format(": the rig file's limits.jerk = {} m/s^3 is enforced on moves, retargets, stops and "
+                        "follow-mode streams, not on path-mode streams; stream in follow mode, or set "
+                        "limits.jerk to .inf (or remove it) to stream in path mode",
                         jerk_limit);
   }
   return text;

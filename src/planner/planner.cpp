@@ -107,8 +107,8 @@ Planner::Planner(const Kinematics& kinematics, const WorkspaceMap* map, const Ve
   const LegLimits& lim = kinematics.limits();
   if (std::isfinite(lim.jerk) && !config.jerk_limited_moves) {
     throw std::invalid_argument(
-        "a finite leg jerk limit is enforced on moves only, not on streams (docs/jerk.md): set "
-        "PlannerConfig::jerk_limited_moves to plan moves with it, or leave LegLimits::jerk infinite");
+        "a finite leg jerk limit needs PlannerConfig::jerk_limited_moves (docs/jerk.md; load_planner_config "
+        "sets it for a finite limits.jerk), or leave LegLimits::jerk infinite");
   }
   if (!(lim.jerk > 0)) throw std::invalid_argument("the leg jerk limit must be > 0 (infinite: none)");
   jerk_limited_ = std::isfinite(lim.jerk);

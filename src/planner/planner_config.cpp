@@ -26,15 +26,10 @@ const char* to_string(StreamMode mode) noexcept {
 
 PlannerConfig load_planner_config(const ConfigNode& root) {
   PlannerConfig c;
-  // The rig file may carry limits.jerk (parsed with the geometry), but the planner limits jerk on moves
-  // only (PlannerConfig::jerk_limited_moves), not on streams, which the daemon takes: a limit that
-  // would not be enforced on everything the daemon runs is refused.
+  // A finite limits.jerk (parsed with the geometry too) makes the planner jerk-limited, with the
+  // jerk blends: moves, retargets, stops and follow-mode streams (path-mode samples are refused).
   if (const auto limits = root.find("limits"); limits && limits->is_map() && limits->has("jerk")) {
-    if (std::isfinite(parse_jerk_limit(*limits))) {
-      throw limits->error_at("jerk", "the planner limits jerk on moves only, not on streams (docs/jerk.md): "
-                                     "this limit would not be enforced; remove the key or set .inf "
-                                     "(stewart-plan --jerk-moves plans moves with it)");
-    }
+    c.jerk_limited_moves = std::isfinite(parse_jerk_limit(*limits));
   }
   const auto section = root.find("planner");
   if (!section) return c;

@@ -68,5 +68,5 @@ set_tests_properties(test_monitor PROPERTIES LABELS "daemon;no_sanitizer" TIMEOU
 stewart_add_daemon_test(test_recorder 300)
 
 # The real stewartd with a jerk limit (config/rigs/paper-rig-jerk.yaml): moves, a retarget, a stop and a
-# follow stream (skipped while the planner refuses jerk-limited streams) judged on the recording.
+# jerk-limited follow stream judged on the recording.
 stewart_add_daemon_test(test_daemon_jerk 300)

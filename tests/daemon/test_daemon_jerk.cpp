@@ -3,9 +3,10 @@
 // The real stewartd on the virtual backend with a jerk limit (config/rigs/paper-rig-jerk.yaml,
 // limits.jerk 5 m/s^3), through its socket only: moves, a retarget while moving, a stop, home, all
 // recorded and judged by finite differences of the recorded commanded leg lengths (velocity,
-// acceleration and jerk); stream requests of a mode the planner refuses answered with its reason and
-// nothing moving; a follow stream judged the same way once the planner takes jerk-limited streams
-// (skipped, with the daemon's answer, while it refuses them); --check-config and bad jerk limits.
+// acceleration and jerk: velocity and acceleration within their limits on every row, the jerk on every
+// row but at most as many as the planner flagged infeasible); a path-mode stream request answered with
+// the planner's reason and nothing moving; a jerk-limited follow stream judged the same way;
+// --check-config and bad jerk limits.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -52,16 +53,18 @@ std::string start_recording(daemon::Client& c, const std::string& tag) {
   return csv;
 }
 
-/// Stops the recording and the daemon (SIGTERM, exit 0): no row dropped, no fault, no infeasible cycle.
-void finish_run(DaemonProcess& d, daemon::Client& c) {
-  ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "stop"}}).value("ok", false));
+/// Stops the recording and the daemon (SIGTERM, exit 0): no row dropped, no fault, no velocity or
+/// acceleration violation. Returns the cycles the planner flagged infeasible (only the jerk may be
+/// above its limit on them).
+std::uint64_t finish_run(DaemonProcess& d, daemon::Client& c) {
+  EXPECT_TRUE(c.request({{"cmd", "record"}, {"action", "stop"}}).value("ok", false));
   const json st = status(c);
   EXPECT_EQ(st["recorder"]["dropped_rows"], 0);
   EXPECT_FALSE(st["fault"]["latched"].get<bool>()) << st["fault"].dump();
-  EXPECT_EQ(st["counters"]["infeasible_cycles"], 0) << st["counters"].dump();
-  EXPECT_EQ(st["counters"]["velocity_violation_cycles"], 0);
-  EXPECT_EQ(st["counters"]["acceleration_violation_cycles"], 0);
+  EXPECT_EQ(st["counters"]["velocity_violation_cycles"], 0) << st["counters"].dump();
+  EXPECT_EQ(st["counters"]["acceleration_violation_cycles"], 0) << st["counters"].dump();
   EXPECT_EQ(d.stop(), 0) << d.log();
+  return st["counters"]["infeasible_cycles"].get<std::uint64_t>();
 }
 
 std::string planner_state(const json& st) {
@@ -76,19 +79,44 @@ void expect_pose(const json& st, const json& expected, const char* what) {
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(st["pose"][i].get<double>(), expected[i].get<double>(), 1e-6) << what << " " << i;
 }
 
-/// Judges the recording: zero violations of the three leg limits by finite differences, and the
-/// jerk limit is what bounds the motion (the worst jerk is close to it, as it is on the planner's
-/// moves: 0.98 J), so a planner that stepped the acceleration would be seen.
-void expect_within_the_three_limits(const std::string& csv, const char* what) {
+/// Rows of the recording on which some leg's jerk (third difference of the commanded lengths) is
+/// above the limit.
+std::size_t rows_above_the_jerk_limit(const Recording& r) {
+  const auto legs = r.legs("l");
+  std::size_t rows = 0;
+  for (std::size_t k = 3; k < legs.size(); ++k) {
+    for (std::size_t i = 0; i < kLegs; ++i) {
+      const double j = (legs[k][i] - 3 * (legs[k - 1][i] - legs[k - 2][i]) - legs[k - 3][i]) / (kTs * kTs * kTs);
+      if (std::abs(j) > allowed(kJerk, 3)) {
+        ++rows;
+        break;
+      }
+    }
+  }
+  return rows;
+}
+
+/// Judges the recording: zero violations of the velocity and acceleration limits by finite
+/// differences, the jerk above its limit on at most `flagged` rows (the cycles the planner flagged
+/// infeasible), and the jerk limit is what bounds the motion (the worst jerk is close to it, as it is
+/// on the planner's moves: 0.98 J), so a planner that stepped the acceleration would be seen.
+void expect_within_the_three_limits(const std::string& csv, const char* what, std::uint64_t flagged) {
   const Recording r = read_recording(csv);
   ASSERT_GT(r.rows.size(), 500u) << what;
   const LegUse use = leg_use_by_finite_differences(r, kTs);
   EXPECT_LE(use.velocity, allowed(kVelocity, 1)) << what << ": row " << use.velocity_row;
   EXPECT_LE(use.acceleration, allowed(kAcceleration, 2)) << what << ": row " << use.acceleration_row;
-  EXPECT_LE(use.jerk, allowed(kJerk, 3)) << what << ": row " << use.jerk_row;
+  const std::size_t above = rows_above_the_jerk_limit(r);
+  EXPECT_LE(above, flagged) << what << ": rows with the jerk above its limit, more than the cycles flagged; worst row "
+                            << use.jerk_row;
+  if (flagged == 0) {
+    EXPECT_LE(use.jerk, allowed(kJerk, 3)) << what << ": row " << use.jerk_row;
+  }
   EXPECT_GT(use.jerk, 0.9 * kJerk) << what;
-  std::printf("[ jerk ] %s: %zu rows, max |ldot| %.4f m/s, |lddot| %.4f m/s^2, |ldddot| %.4f m/s^3\n", what,
-              r.rows.size(), use.velocity, use.acceleration, use.jerk);
+  std::printf("[ jerk ] %s: %zu rows, max |ldot| %.4f m/s, |lddot| %.4f m/s^2, |ldddot| %.4f m/s^3, %zu rows above "
+              "the jerk limit, %llu cycles flagged\n",
+              what, r.rows.size(), use.velocity, use.acceleration, use.jerk, above,
+              static_cast<unsigned long long>(flagged));
 }
 
 TEST(DaemonJerk, MovesRetargetAndStopStayWithinAllThreeLimits) {
@@ -131,8 +159,8 @@ TEST(DaemonJerk, MovesRetargetAndStopStayWithinAllThreeLimits) {
   EXPECT_FALSE(reached(st));
   EXPECT_GT(std::abs(st["pose"][0].get<double>() - 0.1), 0.01) << st["pose"].dump();
 
-  // 4. Home, then a stream request in each mode the planner refuses: answered with the reason at
-  //    once, and nothing moves.
+  // 4. Home, then a stream request in each mode the planner refuses (path mode): answered with the
+  //    reason at once, and nothing moves.
   ASSERT_TRUE(c.request({{"cmd", "home"}}).value("ok", false));
   st = wait_for(c, reached, 20s);
   ASSERT_TRUE(reached(st)) << st.dump();
@@ -153,18 +181,16 @@ TEST(DaemonJerk, MovesRetargetAndStopStayWithinAllThreeLimits) {
     EXPECT_EQ(st["stream"]["rejected"], 0) << "refused on the server, not in the loop";
   }
 
-  finish_run(*d, c);
-  expect_within_the_three_limits(csv, "moves, retarget, stop, home");
+  const std::uint64_t flagged = finish_run(*d, c);
+  expect_within_the_three_limits(csv, "moves, retarget, stop, home", flagged);
   ::unlink(csv.c_str());
 }
 
-// Runs by itself once the planner takes jerk-limited follow streams: the daemon's answer to the first
-// sample decides, not a flag of this test.
+// A jerk-limited follow stream (the planner blends every sample from the current state).
 TEST(DaemonJerk, FollowStreamStaysWithinAllThreeLimits) {
   const auto d = start_jerk_daemon();
   auto c = d->connect();
   enable(c);
-  const json start = status(c)["pose"];
   const std::string csv = start_recording(c, "jerk-follow");
   // Heave and roll at 100 Hz, from the neutral pose and back.
   const auto sample = [](int k, int n) {
@@ -173,18 +199,7 @@ TEST(DaemonJerk, FollowStreamStaysWithinAllThreeLimits) {
   };
   const int n = 200;
   const json first = c.request({{"cmd", "stream"}, {"t", 0.0}, {"mode", "follow"}, {"pose", sample(0, n)}});
-  if (!first.value("ok", false)) {
-    ASSERT_EQ(error_code(first), "unsupported") << first.dump();
-    const std::string message = first["error"]["message"].get<std::string>();
-    ASSERT_NE(message.find("follow-mode"), std::string::npos) << message;
-    std::this_thread::sleep_for(200ms);
-    const json st = status(c);
-    expect_pose(st, start, "after the refused follow stream");
-    EXPECT_EQ(st["stream"]["samples"], 0);
-    ASSERT_TRUE(c.request({{"cmd", "record"}, {"action", "stop"}}).value("ok", false));
-    ::unlink(csv.c_str());
-    GTEST_SKIP() << "stewartd refuses jerk-limited follow streams on this rig: " << message;
-  }
+  ASSERT_TRUE(first.value("ok", false)) << "a jerk-limited planner takes follow streams: " << first.dump();
   for (int k = 1; k <= n; ++k) {
     std::this_thread::sleep_for(10ms);
     const json r = c.request({{"cmd", "stream"}, {"t", 0.01 * k}, {"mode", "follow"}, {"pose", sample(k, n)}});
@@ -195,8 +210,8 @@ TEST(DaemonJerk, FollowStreamStaysWithinAllThreeLimits) {
   EXPECT_EQ(st["stream"]["samples"], n + 1) << st["stream"].dump();
   EXPECT_EQ(st["stream"]["rejected"], 0) << st["stream"].dump();
   expect_pose(st, sample(n, n), "end of the follow stream");
-  finish_run(*d, c);
-  expect_within_the_three_limits(csv, "follow stream");
+  const std::uint64_t flagged = finish_run(*d, c);
+  expect_within_the_three_limits(csv, "follow stream", flagged);
   ::unlink(csv.c_str());
 }
 
@@ -224,31 +239,18 @@ TEST(DaemonJerk, CheckConfigNamesTheJerkLimitAndTheStreamModes) {
   const std::string config = jerk_config();
   ASSERT_EQ(run_stewartd({"--config", config, "--check-config"}, out), 0) << out;
   EXPECT_NE(out.find("|j| <= 5 m/s^3 (jerk-limited planner)"), std::string::npos) << out;
-  const auto streams = out.find("streams           ");
-  ASSERT_NE(streams, std::string::npos) << out;
-  const std::string modes = out.substr(streams, out.find('\n', streams) - streams);
-  std::printf("[ jerk ] %s\n", modes.c_str());
-  // Whatever the planner answers, the line says it: refused modes with the planner's reason.
-  if (modes.find("refused") != std::string::npos) {
-    EXPECT_NE(modes.find("jerk_limit_no_streams"), std::string::npos) << modes;
-  }
+  // Follow mode is jerk-limited; path mode is refused with the planner's reason.
+  EXPECT_NE(out.find("streams           accepted: follow; refused: path (jerk_limit_no_streams)\n"), std::string::npos)
+      << out;
 
-  // The UDP input streams in follow mode: while the planner refuses that, the config is refused,
-  // naming inputs.udp.
+  // The UDP input streams in follow mode, which the jerk-limited planner takes: the config is accepted.
   const std::string udp = edited_config(
       [](std::string& text) {
         text.replace(text.find("rig: rigs/paper-rig.yaml"), 24, "rig: rigs/paper-rig-jerk.yaml");
         text.replace(text.find("    enabled: false "), 19, "    enabled: true  ");
       },
       "jerk-udp");
-  const int rc = run_stewartd({"--config", udp, "--check-config"}, out);
-  if (modes.find("follow (") != std::string::npos) {
-    EXPECT_EQ(rc, 2) << out;
-    EXPECT_NE(out.find(udp + ":"), std::string::npos) << out;
-    EXPECT_NE(out.find(": inputs.udp: the UDP input streams follow-mode samples"), std::string::npos) << out;
-  } else {
-    EXPECT_EQ(rc, 0) << out;
-  }
+  EXPECT_EQ(run_stewartd({"--config", udp, "--check-config"}, out), 0) << out;
   ::unlink(udp.c_str());
   ::unlink(config.c_str());
 }

@@ -30,7 +30,11 @@ namespace {
 // The paper rig with a leg jerk limit of 5 m/s^3 (moves, stops and retargets jerk-limited), built once
 // and kept in place (the planner keeps a pointer to its kinematics).
 const test::JerkLimitedRig& jerk_rig() {
-  static const test::JerkLimitedRig rig = test::jerk_limited_rig(5.0);
+  static const test::JerkLimitedRig rig = [] {
+    test::JerkLimitedRig r = test::jerk_limited_rig(5.0);
+    r.config.jerk_blends = false;  // (retargets stop first: the comparison without the blends)
+    return r;
+  }();
   return rig;
 }
 

@@ -38,16 +38,20 @@ TEST(PlannerConfig, ErrorsNameFileLineAndKey) {
   EXPECT_THROW(load_planner_config(ConfigNode::parse("planner:\n  path_check_samples: 1\n")), ConfigError);
 }
 
-TEST(PlannerConfig, AFiniteJerkLimitIsRefusedBecauseNothingWouldEnforceIt) {
-  const std::string rig = "limits:\n  velocity: 0.2\n  jerk: 5\n";
+// A finite limits.jerk makes the planner jerk-limited, with the blends (moves, retargets, stops and
+// follow-mode streams); absent or .inf, the second-order planner; a bad value names file:line:key.
+TEST(PlannerConfig, AFiniteJerkLimitTurnsOnTheJerkLimitedPlanner) {
+  const PlannerConfig j = load_planner_config(ConfigNode::parse("limits:\n  velocity: 0.2\n  jerk: 5\n", "rig.yaml"));
+  EXPECT_TRUE(j.jerk_limited_moves);
+  EXPECT_TRUE(j.jerk_blends);
+  EXPECT_FALSE(load_planner_config(ConfigNode::parse("limits:\n  jerk: .inf\n", "rig.yaml")).jerk_limited_moves);
+  EXPECT_FALSE(load_planner_config(ConfigNode::parse("limits:\n  velocity: 0.2\n", "rig.yaml")).jerk_limited_moves);
   try {
-    load_planner_config(ConfigNode::parse(rig, "rig.yaml"));
-    FAIL() << "a jerk limit the planner does not enforce was accepted";
+    load_planner_config(ConfigNode::parse("limits:\n  velocity: 0.2\n  jerk: -2\n", "rig.yaml"));
+    FAIL() << "a negative jerk limit was accepted";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("rig.yaml:3: limits.jerk"), std::string::npos) << e.what();
   }
-  EXPECT_NO_THROW(load_planner_config(ConfigNode::parse("limits:\n  jerk: .inf\n", "rig.yaml")));
-  EXPECT_NO_THROW(load_planner_config(ConfigNode::parse("limits:\n  velocity: 0.2\n", "rig.yaml")));
 }
 
 }  // namespace

@@ -13,10 +13,11 @@
 // cycles or every few hundred, durations 0 or 0.3-3 s; the last one runs to the end and must arrive
 // exactly. A share of the chains (kJerkShare) runs with a random leg jerk limit (log-uniform in
 // [kJerkMin, kJerkMax] m/s^3, PlannerConfig::jerk_limited_moves): the checker then also judges the
-// third differences of the commanded lengths and the end at rest with zero acceleration. With
-// PLANNER_JERK_BLENDS set, the jerk-limited chains blend their retargets (PlannerConfig::jerk_blends)
-// and the same share of the follow streams runs with a random jerk limit and the blends (path-mode
-// streams are refused by a jerk-limited planner). Each case draws from its own generator (seed, case), so a failure names both:
+// third differences of the commanded lengths, the velocity and acceleration on flagged rows too, and
+// the end at rest with zero acceleration. The same share of the follow streams runs with a random jerk
+// limit (path-mode streams are refused by a jerk-limited planner). Both blend (PlannerConfig::jerk_blends,
+// the default); with PLANNER_JERK_BLENDS=0 the jerk-limited chains run without the blends (retargets
+// stop first) and no stream has a jerk limit. Each case draws from its own generator (seed, case), so a failure names both:
 //   test_planner_property --count=N+1 --seed=S --gtest_filter=... with PLANNER_CASE=N replays case N.
 #include <gtest/gtest.h>
 
@@ -26,6 +27,7 @@
 #include <functional>
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "planner/motion_checker.hpp"
@@ -99,11 +101,11 @@ constexpr double kEnvelopeTolerance = 0.1;
 constexpr std::uint64_t kMaxFailedCases = 20;
 constexpr double kEnvelopeAngleRadius = 1.0;  // [m/rad]
 
-// PLANNER_JERK_BLENDS set: the jerk-limited chains run with PlannerConfig::jerk_blends, and a share of
-// the follow streams with a random jerk limit and the blends (not in ctest: the blends still have open
-// failures, docs/jerk.md "What is left").
+// PLANNER_JERK_BLENDS=0: the jerk-limited chains without PlannerConfig::jerk_blends, and no follow
+// stream with a jerk limit (the planner before the blends, for comparison).
 bool jerk_blends_requested() {
-  return std::getenv("PLANNER_JERK_BLENDS") != nullptr;
+  const char* v = std::getenv("PLANNER_JERK_BLENDS");
+  return v == nullptr || std::string(v) != "0";
 }
 
 // Cases to run: all, or only PLANNER_CASE.
@@ -172,7 +174,6 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
     std::unique_ptr<Planner> jerk_planner;
     if (jerk > 0) {
       jerk_rig = std::make_unique<test::JerkLimitedRig>(test::jerk_limited_rig(jerk));
-      jerk_rig->config.jerk_blends = true;
       jerk_planner = std::make_unique<Planner>(jerk_rig->kinematics, &rig.map, rig.regulation, jerk_rig->config);
     }
     Planner& p = jerk > 0 ? *jerk_planner : second_order;

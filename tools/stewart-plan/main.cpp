@@ -26,7 +26,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"path", "follow"}));
   double jerk = 0;
   app.add_option("--jerk-moves", jerk, "plan with a leg jerk limit [m/s^3] (third order, docs/jerk.md): moves, "
-                 "retargets and stops are jerk-limited; stream samples are refused")
+                 "retargets, stops and follow-mode streams are jerk-limited; path-mode stream samples are refused "
+                 "(as with a finite limits.jerk in the rig file)")
       ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
   try {

@@ -50,10 +50,12 @@
 // PlannerConfig::jerk_limited_moves) the path acceleration s'' is state: phase 2 adds the jerk bounds
 // (jerk_bounds.hpp), phase 5 runs the third-order filter (jerk_filter.hpp) under the speed cap seen
 // ahead over the distance of a jerk-limited stop, and phase 6 judges the third difference of the
-// commanded lengths too. Retargets while moving stop on the current path first and then move from
-// rest, and stream samples are refused; with PlannerConfig::jerk_blends as well, retargets and
-// follow-mode samples blend along a quintic that matches the current pose acceleration (path-mode
-// samples stay refused). With an infinite jerk limit none of this runs.
+// commanded lengths too. With PlannerConfig::jerk_blends (the default) retargets and follow-mode
+// samples blend along a quintic that matches the current pose acceleration; without it retargets stop
+// on the current path first and then move from rest, and follow samples are refused. Path-mode samples
+// are refused. Velocity and acceleration are hard, the jerk soft: where the jerk-limited motion would
+// lose them, the period is the second-order step (PlannerOutput::jerk_relaxed). With an infinite jerk
+// limit none of this runs.
 
 #include <array>
 #include <cstddef>
@@ -154,7 +156,7 @@ enum class SampleResult : std::uint8_t {
   kTooFarBehind,       ///< path mode: playback is more than stream_max_lag behind the sample
   kModeMismatch,       ///< the sample's mode differs from the running stream's
   /// The planner runs with a jerk limit, which it does not enforce on this stream: path mode always,
-  /// follow mode unless PlannerConfig::jerk_blends is set
+  /// follow mode when PlannerConfig::jerk_blends is off
   kJerkLimitNoStreams,
 };
 const char* to_string(SampleResult result) noexcept;

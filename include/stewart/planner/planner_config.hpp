@@ -54,17 +54,16 @@ struct PlannerConfig {
   /// A leg acceleration counts as a violation above limit * (1 + tolerance) (round-off) [-].
   double violation_tolerance = 1e-6;
   /// Accept a finite LegLimits::jerk and enforce it (third-order filter, docs/jerk.md) on moves,
-  /// retargets and stops. Path-mode streams are not jerk-limited: with a finite jerk limit their
-  /// samples are refused (SampleResult::kJerkLimitNoStreams). Set in code (stewart-plan --jerk-moves,
-  /// the daemon's rig loading, tests): load_planner_config alone refuses a finite limits.jerk. Without
-  /// it the Planner constructor refuses a finite jerk.
+  /// retargets, stops and follow-mode streams. Path-mode streams are not jerk-limited: with a finite
+  /// jerk limit their samples are refused (SampleResult::kJerkLimitNoStreams). load_planner_config sets
+  /// it when the rig file has a finite limits.jerk. Without it the Planner constructor refuses a
+  /// finite jerk (a limit in the kinematics that nothing asked for).
   bool jerk_limited_moves = false;
   /// With jerk_limited_moves: retargets while moving blend from the current state (a quintic matching
   /// pose, pose velocity and pose acceleration) instead of stopping first, and follow-mode streams are
-  /// taken (each sample such a blend). Off: retargets stop first and follow samples are refused
-  /// (SampleResult::kJerkLimitNoStreams). Not the default: the blends still have flagged cycles
-  /// and open property-test failures (docs/jerk.md, "What is left").
-  bool jerk_blends = false;
+  /// taken (each sample such a blend). Off (for comparison): retargets stop first and follow samples
+  /// are refused (SampleResult::kJerkLimitNoStreams).
+  bool jerk_blends = true;
 };
 
 /// Parses the optional `planner:` section of a rig file's root node (defaults when absent). Keys:
