@@ -1101,7 +1101,11 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // (once begun, the second-order landing goes on to the end: the jerk-limited stop cannot take over
   // from its acceleration)
   const bool late = !next_at_rest && rest_next <= 0;
-  const bool landing = relaxed_landing_path_ == path_id_ || late ||
+  // (or, earlier, when the jerk-limited stop with the full bounds no longer fits before the end while
+  // the constant deceleration still has room)
+  const BrakingRates full{std::max(-jb.j_minus, kTiny), std::max(jb.j_plus, kTiny), std::max(-decel, kTiny)};
+  const bool behind = a_land < kRelaxedBehindShare * decel && stopping_distance(x.sdot, x.sddot, full) > rest;
+  const bool landing = relaxed_landing_path_ == path_id_ || late || behind ||
                        std::min(a_land, a_land_next) < kRelaxedLandingShare * decel;
   if (landing) relaxed_landing_path_ = path_id_;
   const bool over_cap = f.next.sdot > v_plus;
@@ -1430,6 +1434,13 @@ double Planner::commanded_length_guard(double s_try, double s_end, const LegLimi
       consider(golden(std::max(std::min(from, x_va), x_lo), std::min(std::max(to, x_va), std::max(x_hi, x_va))));
     }
     if (!va_found || best_jerk > kGuardMargin) consider(golden(x_lo, x_hi));
+    if (best_jerk > kGuardMargin) consider(s0);  // (holding still: near rest it can keep all three)
+    if (best_jerk > kGuardMargin) {
+      // (the windows of all three limits, intersected again from the best point found)
+      double x3 = best;
+      evaluate(x3, c.next);
+      if (intersect_windows(lo, hi, x3, from, to)) consider(x3);
+    }
     excess(best);
     if (hard_excess > 0) {
       // No length keeps both: the velocity limit and the stroke stay hard (s_k always keeps them), the
@@ -1448,8 +1459,9 @@ double Planner::commanded_length_guard(double s_try, double s_end, const LegLimi
         excess(best);
       }
     }
-    // (flagged when a limit itself is exceeded, not only the guard's margin inside it)
-    c.infeasible = hard_excess > kGuardMargin || jerk_excess > kGuardMargin;
+    // (flagged when a limit itself is exceeded, not only the guard's margin inside it; the jerk window
+    // is nanometres wide at a low limit: beyond the round-off of the third difference)
+    c.infeasible = hard_excess > kGuardMargin || jerk_excess * dj > kJerkRoundOff;
     return best;
   }
   double best = golden(x_lo, x_hi);

@@ -382,11 +382,17 @@ class Planner {
   /// of its own window) in the least-excess search; above the ratio of their windows, a / (J Ts), at
   /// any limits the rig files allow, so that no jerk is bought with acceleration.
   static constexpr double kHardPenalty = 1e9;
+  /// Jerk limit: a third difference of the commanded lengths beyond the jerk window by at most this
+  /// much is round-off (eight round-offs of a ~2 m length), not flagged [m].
+  static constexpr double kJerkRoundOff = 8e-13;
   /// Jerk limit: the period is the second-order step when the constant deceleration that stops on the
   /// end of the path, sdot^2 / (2 (s_end - s)), exceeds this share of the deceleration bound (a
   /// jerk-limited stop planned with the braking margin stays below it; a stop that fell behind, because
   /// the jerk bounds narrowed under it, would soon need more than the acceleration limit).
   static constexpr double kRelaxedLandingShare = 0.99;
+  /// Jerk limit: ... and already when it exceeds this share while the jerk-limited stop with the full
+  /// bounds no longer fits before the end (the second-order stop still has room then).
+  static constexpr double kRelaxedBehindShare = 0.8;
   static constexpr double kArrivalTolerance = 1e-9;  // |s_end - s| and sdot below this: arrived [-], [1/s]
   static constexpr double kEndRoundOff = 1e-12;      // relative slack of the end-of-path landing test
   static constexpr double kMovingSpeed = 1e-12;      // pose speed below this counts as at rest [m/s]
