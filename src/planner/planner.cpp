@@ -1084,15 +1084,20 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   if (!b.feasible() || !(x.sdot > 0) || !(rest > 0)) return;
   const double v_plus = planned_speed_bound(b);
   const double a_land = -x.sdot * x.sdot / (2.0 * rest);
-  // (the deceleration bound narrows towards the end of a path, where T' is all that is left: the
-  // smaller of the bounds here and at the end at rest)
+  // (the deceleration bound changes along the way left, narrowest towards the end of a move, where T'
+  // is all that is left, or in between on a curved path: the smallest of the bounds here and at a
+  // quarter, half, three quarters and the end of the way, at the speeds of the constant deceleration
+  // there; looked at once that deceleration passes half the bound here)
   double decel = b.a_minus;
-  {
-    Eval end;
-    evaluate(path_.s_end(), end);
+  if (a_land < 0.5 * b.a_minus || relaxed_landing_path_ == path_id_) {
     const LegLimits lim = planning_limits();
-    const PathBounds be = compute_bounds(end.dT, end.ddT, 0.0, lim.velocity, lim.acceleration);
-    if (be.feasible()) decel = std::max(decel, be.a_minus);
+    for (int k = 1; k <= kRelaxedLandingPoints; ++k) {
+      const double u = static_cast<double>(k) / kRelaxedLandingPoints;
+      Eval e;
+      evaluate(x.s + u * rest, e);
+      const PathBounds bk = compute_bounds(e.dT, e.ddT, x.sdot * std::sqrt(1.0 - u), lim.velocity, lim.acceleration);
+      if (bk.feasible()) decel = std::max(decel, bk.a_minus);
+    }
   }
   // (judged at the filter's next state, one period ahead: a landing can go wrong within one period)
   const double rest_next = path_.s_end() - f.next.s;

@@ -390,6 +390,9 @@ class Planner {
   /// jerk-limited stop planned with the braking margin stays below it; a stop that fell behind, because
   /// the jerk bounds narrowed under it, would soon need more than the acceleration limit).
   static constexpr double kRelaxedLandingShare = 0.99;
+  /// Jerk limit: points along the way left (the last at the end) where the deceleration bound of that
+  /// stop is taken, once the constant deceleration passes half the bound here.
+  static constexpr int kRelaxedLandingPoints = 4;
   /// Jerk limit: ... and already when it exceeds this share while the jerk-limited stop with the full
   /// bounds no longer fits before the end (the second-order stop still has room then).
   static constexpr double kRelaxedBehindShare = 0.8;
