@@ -13,10 +13,11 @@
 // cycles or every few hundred, durations 0 or 0.3-3 s; the last one runs to the end and must arrive
 // exactly. A share of the chains (kJerkShare) runs with a random leg jerk limit (log-uniform in
 // [kJerkMin, kJerkMax] m/s^3, PlannerConfig::jerk_limited_moves): the checker then also judges the
-// third differences of the commanded lengths and the end at rest with zero acceleration. With
-// PLANNER_JERK_BLENDS set, the jerk-limited chains blend their retargets (PlannerConfig::jerk_blends)
-// and the same share of the follow streams runs with a random jerk limit and the blends (path-mode
-// streams are refused by a jerk-limited planner). Each case draws from its own generator (seed, case), so a failure names both:
+// third differences of the commanded lengths, the velocity and acceleration on flagged rows too, and
+// the end at rest with zero acceleration. The same share of the follow streams runs with a random jerk
+// limit (path-mode streams are refused by a jerk-limited planner). Both blend (PlannerConfig::jerk_blends,
+// the default); with PLANNER_JERK_BLENDS=0 the jerk-limited chains run without the blends (retargets
+// stop first) and no stream has a jerk limit. Each case draws from its own generator (seed, case), so a failure names both:
 //   test_planner_property --count=N+1 --seed=S --gtest_filter=... with PLANNER_CASE=N replays case N.
 #include <gtest/gtest.h>
 
@@ -26,6 +27,7 @@
 #include <functional>
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "planner/motion_checker.hpp"
@@ -43,7 +45,7 @@ constexpr double kJerkMax = 50.0;
 struct Totals {
   std::uint64_t cases = 0, cycles = 0, flagged = 0, flagged_over = 0, refused = 0, dropped = 0, clipped = 0;
   std::uint64_t retargets = 0, arrivals = 0, length_guarded = 0;
-  std::uint64_t deferred = 0, flagged_jerk_over = 0;
+  std::uint64_t deferred = 0, flagged_jerk_over = 0, relaxed = 0;
   std::uint64_t failed = 0;  // cases that broke the invariant (each reported as it fails)
   double worst_v = 0, worst_a = 0, worst_flagged_a = 0, worst_j = -1;
   double worst_outside = -1;  // streams: worst excess over the envelope of the poses asked for [m]
@@ -61,6 +63,7 @@ struct Totals {
     deferred += k.deferred_moves;
     length_guarded += k.length_guard_cycles;
     flagged_jerk_over += m.flagged_jerk_over;
+    relaxed += m.relaxed;
   }
   void add_jerk(const test::MotionStats& m) { worst_j = std::max(worst_j, m.worst_unflagged_jerk_ratio); }
   void print(const char* what) const {
@@ -76,9 +79,9 @@ struct Totals {
         static_cast<unsigned long long>(clipped), static_cast<unsigned long long>(failed));
     if (worst_j >= 0)
       std::printf("%s with a jerk limit: worst unflagged |j|/limit %.6f, %llu flagged rows above it, %llu retargets "
-                  "stopped first (all cases)\n",
+                  "stopped first (all cases), %llu second-order steps\n",
                   what, worst_j, static_cast<unsigned long long>(flagged_jerk_over),
-                  static_cast<unsigned long long>(deferred));
+                  static_cast<unsigned long long>(deferred), static_cast<unsigned long long>(relaxed));
     if (worst_outside >= 0)
       std::printf("%s: worst excess over the envelope of the poses asked for %.3g m\n", what, worst_outside);
   }
@@ -98,11 +101,11 @@ constexpr double kEnvelopeTolerance = 0.1;
 constexpr std::uint64_t kMaxFailedCases = 20;
 constexpr double kEnvelopeAngleRadius = 1.0;  // [m/rad]
 
-// PLANNER_JERK_BLENDS set: the jerk-limited chains run with PlannerConfig::jerk_blends, and a share of
-// the follow streams with a random jerk limit and the blends (not in ctest: the blends still have open
-// failures, docs/jerk.md "What is left").
+// PLANNER_JERK_BLENDS=0: the jerk-limited chains without PlannerConfig::jerk_blends, and no follow
+// stream with a jerk limit (the planner before the blends, for comparison).
 bool jerk_blends_requested() {
-  return std::getenv("PLANNER_JERK_BLENDS") != nullptr;
+  const char* v = std::getenv("PLANNER_JERK_BLENDS");
+  return v == nullptr || std::string(v) != "0";
 }
 
 // Cases to run: all, or only PLANNER_CASE.
@@ -171,7 +174,6 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
     std::unique_ptr<Planner> jerk_planner;
     if (jerk > 0) {
       jerk_rig = std::make_unique<test::JerkLimitedRig>(test::jerk_limited_rig(jerk));
-      jerk_rig->config.jerk_blends = true;
       jerk_planner = std::make_unique<Planner>(jerk_rig->kinematics, &rig.map, rig.regulation, jerk_rig->config);
     }
     Planner& p = jerk > 0 ? *jerk_planner : second_order;
