@@ -92,6 +92,21 @@ add_test(NAME test_planner_property_case_20261223_14783
          COMMAND test_planner_property --count=100000 --seed=20261223 --gtest_filter=*Chains*)
 set_tests_properties(test_planner_property_case_20261223_14783 PROPERTIES ENVIRONMENT PLANNER_CASE=14783
                      LABELS "property")
+# Known failures of the jerk-limited planner with blends (docs/jerk.md, "What is left"): a flagged row
+# whose acceleration is above its limit, which the checker refuses with a jerk limit. Labelled
+# known_failure, so the suite leaves them out; run them with `ctest -L known_failure`.
+#   seed 7 chain case 2663: V+ falls along a blend faster than the deceleration bound lets the speed
+#     follow (|a| 166.7 times the limit on one row);
+#   seed 7 stream case 2833: a follow stream at 46.6 Hz with a 26.4 m/s^3 jerk limit loses the
+#     second-order guarantee before the landing's look-out sees it (|a| 8.3 times the limit).
+add_test(NAME test_planner_property_case_7_2663
+         COMMAND test_planner_property --count=2664 --seed=7 --gtest_filter=*Chains*)
+set_tests_properties(test_planner_property_case_7_2663 PROPERTIES ENVIRONMENT PLANNER_CASE=2663
+                     LABELS "property;known_failure")
+add_test(NAME test_planner_property_case_7_2833
+         COMMAND test_planner_property --count=2834 --seed=7 --gtest_filter=*Streams*)
+set_tests_properties(test_planner_property_case_7_2833 PROPERTIES ENVIRONMENT PLANNER_CASE=2833
+                     LABELS "property;known_failure")
 set_tests_properties(test_planner_property_case_1_742 PROPERTIES ENVIRONMENT PLANNER_CASE=742 LABELS "property")
 set_tests_properties(test_planner_property_case_20261223_2254 PROPERTIES ENVIRONMENT PLANNER_CASE=2254
                      LABELS "property")
