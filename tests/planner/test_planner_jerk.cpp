@@ -460,8 +460,8 @@ TEST(JerkPlanner, DISABLED_TimeCostAgainstTheSlowestLegLowerBound) {
       flagged += check.stats().flagged;
     }
     const double n = static_cast<double>(moves.size());
-    std::printf("%s: arrival / slowest-leg lower bound mean %.3f max %.3f", jerk > 0 ? ("J " + std::to_string(static_cast<int>(jerk)) + " m/s^3").c_str() : "second order", sum_ratio / n, worst_ratio);
-    if (jerk > 0) std::printf("; / second order mean %.3f max %.3f", sum_vs_second / n, worst_vs_second);
+    std::printf("%s: arrival / slowest-leg lower bound mean %.3f max %.4f", jerk > 0 ? ("J " + std::to_string(static_cast<int>(jerk)) + " m/s^3").c_str() : "second order", sum_ratio / n, worst_ratio);
+    if (jerk > 0) std::printf("; / second order mean %.3f max %.4f", sum_vs_second / n, worst_vs_second);
     std::printf("; worst |v| %.4f |a| %.4f |j| %.4f of the limits; %llu flagged rows\n", worst_v, worst_a, worst_j,
                 static_cast<unsigned long long>(flagged));
   }
