@@ -66,8 +66,8 @@ stop_daemon() {
   tail -n 3 "$log"
   [ "$rc" -eq 0 ] || { echo "stewartd exited with $rc" >&2; exit 1; }
 }
-# The three moves and home (the retarget blends on the second-order rig; on the jerk-limited one the
-# first move stops on its path and the second starts from rest).
+# The three moves and home (the retarget blends on both rigs: a cubic on the second-order one, a
+# quintic from the current acceleration on the jerk-limited one).
 demo_moves() {
   echo "-- move: surge 8 cm, heave +5 cm, yaw 4 deg in 2 s"
   ctl move 0.08 0 1.63 0 0 4 --deg --duration 2 --wait
@@ -142,7 +142,7 @@ start_daemon "$jerk_config"
 ctl enable
 ctl record start "$out/run-jerk.csv"
 demo_moves
-echo "-- a stream sample: answered with the reason while the planner refuses jerk-limited streams"
+echo "-- a path-mode stream sample: answered with the reason (path-mode streams are not jerk-limited; follow mode is)"
 ctl raw '{"cmd": "stream", "t": 0, "pose": [0, 0, 1.58, 0, 0, 0]}' || true
 ctl record stop
 stop_daemon
