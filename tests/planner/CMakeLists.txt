@@ -78,20 +78,18 @@ endif()
 #     blend stays within the box of its start, the neutral pose and the sample now);
 #   seed 20261223 case 14783: a chain of 7 targets with a 12.5 m/s^3 jerk limit that never came to rest
 #     (the jerk-limited stop's ramp-down was planned at the wrong rate).
-add_test(NAME test_planner_property_case_1_742
-         COMMAND test_planner_property --count=1000 --seed=1 --gtest_filter=*Streams*)
-add_test(NAME test_planner_property_case_20261216_23027
-         COMMAND test_planner_property --count=100000 --seed=20261216 --gtest_filter=*Streams*)
-add_test(NAME test_planner_property_case_20261223_2254
-         COMMAND test_planner_property --count=100000 --seed=20261223 --gtest_filter=*Streams*)
-add_test(NAME test_planner_property_case_20261223_61617
-         COMMAND test_planner_property --count=100000 --seed=20261223 --gtest_filter=*Streams*)
-set_tests_properties(test_planner_property_case_20261223_61617 PROPERTIES ENVIRONMENT PLANNER_CASE=61617
-                     LABELS "property")
-add_test(NAME test_planner_property_case_20261223_14783
-         COMMAND test_planner_property --count=100000 --seed=20261223 --gtest_filter=*Chains*)
-set_tests_properties(test_planner_property_case_20261223_14783 PROPERTIES ENVIRONMENT PLANNER_CASE=14783
-                     LABELS "property")
+# One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
+function(stewart_add_property_case seed case count filter labels)
+  add_test(NAME test_planner_property_case_${seed}_${case}
+           COMMAND test_planner_property --count=${count} --seed=${seed} --gtest_filter=${filter})
+  set_tests_properties(test_planner_property_case_${seed}_${case} PROPERTIES ENVIRONMENT PLANNER_CASE=${case}
+                       LABELS "${labels}")
+endfunction()
+stewart_add_property_case(1 742 1000 *Streams* property)
+stewart_add_property_case(20261216 23027 100000 *Streams* property)
+stewart_add_property_case(20261223 2254 100000 *Streams* property)
+stewart_add_property_case(20261223 61617 100000 *Streams* property)
+stewart_add_property_case(20261223 14783 100000 *Chains* property)
 # Known failures of the jerk-limited planner with blends (docs/jerk.md, "What is left"): a flagged row
 # whose acceleration is above its limit, which the checker refuses with a jerk limit. Labelled
 # known_failure, so the suite leaves them out; run them with `ctest -L known_failure`.
@@ -99,16 +97,5 @@ set_tests_properties(test_planner_property_case_20261223_14783 PROPERTIES ENVIRO
 #     follow (|a| 166.7 times the limit on one row);
 #   seed 7 stream case 2833: a follow stream at 46.6 Hz with a 26.4 m/s^3 jerk limit loses the
 #     second-order guarantee before the landing's look-out sees it (|a| 8.3 times the limit).
-add_test(NAME test_planner_property_case_7_2663
-         COMMAND test_planner_property --count=2664 --seed=7 --gtest_filter=*Chains*)
-set_tests_properties(test_planner_property_case_7_2663 PROPERTIES ENVIRONMENT PLANNER_CASE=2663
-                     LABELS "property;known_failure")
-add_test(NAME test_planner_property_case_7_2833
-         COMMAND test_planner_property --count=2834 --seed=7 --gtest_filter=*Streams*)
-set_tests_properties(test_planner_property_case_7_2833 PROPERTIES ENVIRONMENT PLANNER_CASE=2833
-                     LABELS "property;known_failure")
-set_tests_properties(test_planner_property_case_1_742 PROPERTIES ENVIRONMENT PLANNER_CASE=742 LABELS "property")
-set_tests_properties(test_planner_property_case_20261223_2254 PROPERTIES ENVIRONMENT PLANNER_CASE=2254
-                     LABELS "property")
-set_tests_properties(test_planner_property_case_20261216_23027 PROPERTIES ENVIRONMENT PLANNER_CASE=23027
-                     LABELS "property")
+stewart_add_property_case(7 2663 2664 *Chains* "property;known_failure")
+stewart_add_property_case(7 2833 2834 *Streams* "property;known_failure")
