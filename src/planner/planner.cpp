@@ -1089,7 +1089,7 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // quarter, half, three quarters and the end of the way, at the speeds of the constant deceleration
   // there; looked at once that deceleration passes half the bound here)
   double decel = b.a_minus;
-  if (a_land < 0.5 * b.a_minus || relaxed_landing_path_ == path_id_) {
+  if (a_land < kRelaxedLookOutShare * b.a_minus || relaxed_landing_path_ == path_id_) {
     const LegLimits lim = planning_limits();
     for (int k = 1; k <= kRelaxedLandingPoints; ++k) {
       const double u = static_cast<double>(k) / kRelaxedLandingPoints;
@@ -1113,11 +1113,20 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   const bool landing = relaxed_landing_path_ == path_id_ || late || behind ||
                        std::min(a_land, a_land_next) < kRelaxedLandingShare * decel;
   if (landing) relaxed_landing_path_ = path_id_;
-  const bool over_cap = f.next.sdot > v_plus;
+  // (V+ ahead: a speed above the caps over its jerk-limited stop's reach, c.v_filter, may not come down
+  // at the jerk limit before V+ falls below it; the second-order guarantee then is the profile's
+  // braking curve, v^2 = 2 margin |a-| d onto the caps ahead, which the second-order step follows. The
+  // curve brakes onto the end of the path too: it is the criterion only while the stop onto the end is
+  // not looked at, a_land above half the deceleration bound, where the end's part of the curve is
+  // above the speed)
+  const bool over_curve = a_land >= kRelaxedLookOutShare * b.a_minus && f.next.sdot * kJerkModeShare > v_filter &&
+                          f.next.sdot > profile().limit(f.next.s);
+  const bool over_cap = f.next.sdot > v_plus || over_curve;
   if (!landing && !over_cap) return;
   double a2 = b.a_plus;
   if (landing) a2 = std::min(a2, a_land);
   if (over_cap) a2 = std::min(a2, (v_plus - x.sdot) / ts);
+  if (over_curve) a2 = std::min(a2, (filter_speed_bound(v_plus) - x.sdot) / ts);
   a2 = std::max({a2, b.a_minus, -x.sdot / ts});
   c.jerk_relaxed = true;
   c.v_filter = std::min(v_filter, v_plus);

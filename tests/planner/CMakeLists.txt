@@ -77,7 +77,13 @@ endif()
 #     a detour through the neutral pose, carried the platform 0.176 rad past the neutral pitch (a detour
 #     blend stays within the box of its start, the neutral pose and the sample now);
 #   seed 20261223 case 14783: a chain of 7 targets with a 12.5 m/s^3 jerk limit that never came to rest
-#     (the jerk-limited stop's ramp-down was planned at the wrong rate).
+#     (the jerk-limited stop's ramp-down was planned at the wrong rate);
+#   seed 7 chain case 2663 (8 targets, 4.06 m/s^3): the speed above a V+ that fell along a blend faster
+#     than the deceleration bound let it follow (|a| 166.7 times the limit on one row; the second-order
+#     step follows the braking curve onto the caps ahead now);
+#   seed 7 stream case 2833 (follow mode, 46.6 Hz, 26.4 m/s^3): a blend's speed-up that the jerk bounds
+#     could not bring down ran over the braking curve before V+ here was reached (|a| 8.3 times the
+#     limit; the same fix).
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
 function(stewart_add_property_case seed case count filter labels)
   add_test(NAME test_planner_property_case_${seed}_${case}
@@ -90,12 +96,5 @@ stewart_add_property_case(20261216 23027 100000 *Streams* property)
 stewart_add_property_case(20261223 2254 100000 *Streams* property)
 stewart_add_property_case(20261223 61617 100000 *Streams* property)
 stewart_add_property_case(20261223 14783 100000 *Chains* property)
-# Known failures of the jerk-limited planner with blends (docs/jerk.md, "What is left"): a flagged row
-# whose acceleration is above its limit, which the checker refuses with a jerk limit. Labelled
-# known_failure, so the suite leaves them out; run them with `ctest -L known_failure`.
-#   seed 7 chain case 2663: V+ falls along a blend faster than the deceleration bound lets the speed
-#     follow (|a| 166.7 times the limit on one row);
-#   seed 7 stream case 2833: a follow stream at 46.6 Hz with a 26.4 m/s^3 jerk limit loses the
-#     second-order guarantee before the landing's look-out sees it (|a| 8.3 times the limit).
-stewart_add_property_case(7 2663 2664 *Chains* "property;known_failure")
-stewart_add_property_case(7 2833 2834 *Streams* "property;known_failure")
+stewart_add_property_case(7 2663 2664 *Chains* property)
+stewart_add_property_case(7 2833 2834 *Streams* property)

@@ -123,6 +123,21 @@ double log_uniform(std::mt19937_64& rng, double lo, double hi) {
   return lo * std::pow(hi / lo, std::uniform_real_distribution<double>(0.0, 1.0)(rng));
 }
 
+// PLANNER_TRACE=a: every row printed (PLANNER_TRACE set to anything else: the flagged cases listed).
+bool trace_rows() {
+  const char* v = std::getenv("PLANNER_TRACE");
+  return v != nullptr && v[0] == 'a';
+}
+
+void trace_row(const char* where, int k, const PlannerOutput& out) {
+  std::printf("  %s row %d %s path %u s %.9f / %.9f sdot %.6g sddot %.6g o %.6f a- %.4g a+ %.4g V+ %.6g vf %.6g "
+              "j %.4g %.4g |v| %.4f |a| %.4f |j| %.4f guard %d relaxed %d infeasible %d\n",
+              where, k, to_string(out.status), out.path_id, out.s, out.s_end, out.sdot, out.sddot, out.o,
+              out.bounds.a_minus, out.bounds.a_plus, out.bounds.V_plus, out.v_filter, out.jerk_bounds.j_minus,
+              out.jerk_bounds.j_plus, out.velocity_ratio, out.acceleration_ratio, out.jerk_ratio,
+              out.length_guarded ? 1 : 0, out.jerk_relaxed ? 1 : 0, out.infeasible ? 1 : 0);
+}
+
 // Steps and judges until the planner is at rest in a resting status (or max_rows); two more rows must
 // hold still. Returns "" or the first violation.
 std::string run_to_rest(Planner& p, test::MotionChecker& check, int max_rows, PlannerOutput& out,
@@ -130,13 +145,7 @@ std::string run_to_rest(Planner& p, test::MotionChecker& check, int max_rows, Pl
   for (int k = 0; k < max_rows; ++k) {
     p.step(out);
     if (each) each(out);
-    if (std::getenv("PLANNER_TRACE") != nullptr && std::getenv("PLANNER_TRACE")[0] == 'a' && k < 3000) {
-      std::printf("  rest row %d %s s %.9f / %.9f sdot %.6g sddot %.6g o %.6f a- %.4g a+ %.4g V+ %.6g vf %.6g j %.4g %.4g guard %d "
-                  "infeasible %d legs %.6f .. %.6f m\n",
-                  k, to_string(out.status), out.s, out.s_end, out.sdot, out.sddot, out.o, out.bounds.a_minus,
-                  out.bounds.a_plus, out.bounds.V_plus, out.v_filter, out.jerk_bounds.j_minus, out.jerk_bounds.j_plus,
-                  out.length_guarded ? 1 : 0, out.infeasible ? 1 : 0, out.lengths.minCoeff(), out.lengths.maxCoeff());
-    }
+    if (trace_rows() && k < 3000) trace_row("rest", k, out);
     if (std::string why = check.add(out); !why.empty()) return "row " + std::to_string(k) + ": " + why;
     if (out.status == Status::kFinished || out.status == Status::kIdle ||
         out.status == Status::kStreamWaiting) {
@@ -158,7 +167,7 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
   const double v_leg = rig.kinematics.limits().velocity;
   Planner second_order(rig.kinematics, &rig.map, rig.regulation, rig.planner_config);
   const bool jerk_streams = jerk_blends_requested();
-  Totals tot;
+  Totals tot, second;  // all cases; those without a jerk limit
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (std::uint64_t c = 0; c < args.count; ++c) {
     if (!selected(c)) continue;
@@ -279,16 +288,7 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
       p.step(out);
       why = check.add(out);
       judge_envelope(out);
-      if (std::getenv("PLANNER_TRACE") != nullptr &&
-          (out.infeasible || std::getenv("PLANNER_TRACE")[0] == 'a')) {
-        std::printf(
-            "  row %d %s s %.6f / %.6f sdot %.5f sddot %.3f o %.4f a- %.3f a+ %.3f vf %.4f V+ %.4f acc %.4f "
-            "pacc %.4f end clamps %llu guard %d\n",
-            rows, to_string(out.status), out.s, out.s_end, out.sdot, out.sddot, out.o, out.bounds.a_minus,
-            out.bounds.a_plus, out.v_filter, out.bounds.V_plus, out.acceleration_ratio,
-            out.path_accelerations.cwiseAbs().maxCoeff() / rig.kinematics.limits().acceleration,
-            static_cast<unsigned long long>(p.counters().end_clamp_cycles), out.length_guarded ? 1 : 0);
-      }
+      if (trace_rows() || (out.infeasible && std::getenv("PLANNER_TRACE") != nullptr)) trace_row("stream", rows, out);
     }
     if (why.empty() && ending == 0) p.end_stream();
     if (why.empty() && ending == 2 && !stopped) p.request_stop();
@@ -320,6 +320,10 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
     if (!why.empty() && ++tot.failed >= kMaxFailedCases) break;
     tot.add(check.stats(), p.counters());
     if (jerk > 0) tot.add_jerk(check.stats());
+    if (jerk == 0) {
+      ++second.cases;
+      second.add(check.stats(), p.counters());
+    }
     if (std::getenv("PLANNER_TRACE") != nullptr && check.stats().flagged > 0) {
       std::printf("case %llu: %s %.0f Hz %.2fx ending %d%s, jerk limit %g: %llu flagged, worst %.3f\n",
                   static_cast<unsigned long long>(c), to_string(mode), rate, factor, ending,
@@ -329,6 +333,7 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
     }
   }
   tot.print("streams");
+  second.print("streams without a jerk limit");
   if (std::getenv("PLANNER_CASE") != nullptr) {
     EXPECT_EQ(tot.cases, 1u) << "PLANNER_CASE names no case below --count";
   }
@@ -339,7 +344,7 @@ TEST(PlannerProperty, RandomMoveChainsStayWithinTheLimits) {
   const auto& rig = test::planner_rig();
   const Pose home = rig.kinematics.geometry().neutral_pose;
   Planner second_order(rig.kinematics, &rig.map, rig.regulation, rig.planner_config);
-  Totals tot;
+  Totals tot, second;  // all cases; those without a jerk limit
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   for (std::uint64_t c = 0; c < args.count; ++c) {
     if (!selected(c)) continue;
@@ -383,11 +388,7 @@ TEST(PlannerProperty, RandomMoveChainsStayWithinTheLimits) {
       const int gap = rapid ? 1 + static_cast<int>(5 * u01(rng)) : 1 + static_cast<int>(600 * u01(rng));
       for (int k = 0; k < gap && why.empty(); ++k) {
         p.step(out);
-        if (std::getenv("PLANNER_TRACE") != nullptr && std::getenv("PLANNER_TRACE")[0] == 'a') {
-          std::printf("  gap row %s s %.9f / %.9f sdot %.6g sddot %.6g V+ %.6g vf %.6g j %.4g %.4g guard %d infeasible %d\n",
-                      to_string(out.status), out.s, out.s_end, out.sdot, out.sddot, out.bounds.V_plus, out.v_filter,
-                      out.jerk_bounds.j_minus, out.jerk_bounds.j_plus, out.length_guarded ? 1 : 0, out.infeasible ? 1 : 0);
-        }
+        if (trace_rows()) trace_row("gap", k, out);
         why = check.add(out);
       }
     }
@@ -407,6 +408,10 @@ TEST(PlannerProperty, RandomMoveChainsStayWithinTheLimits) {
     if (out.status == Status::kFinished) ++tot.arrivals;
     tot.add(check.stats(), p.counters());
     if (jerk > 0) tot.add_jerk(check.stats());
+    if (jerk == 0) {
+      ++second.cases;
+      second.add(check.stats(), p.counters());
+    }
     if (std::getenv("PLANNER_TRACE") != nullptr && check.stats().flagged > 0) {
       std::printf("case %llu: chain of %d%s, jerk limit %g: %llu flagged, worst |a| %.3f, |j| %.3f\n",
                   static_cast<unsigned long long>(c), targets, rapid ? " rapid" : "", jerk,
@@ -415,6 +420,7 @@ TEST(PlannerProperty, RandomMoveChainsStayWithinTheLimits) {
     }
   }
   tot.print("move chains");
+  second.print("move chains without a jerk limit");
   if (std::getenv("PLANNER_CASE") != nullptr) {
     EXPECT_EQ(tot.cases, 1u) << "PLANNER_CASE names no case below --count";
   }

@@ -393,6 +393,10 @@ class Planner {
   /// Jerk limit: points along the way left (the last at the end) where the deceleration bound of that
   /// stop is taken, once the constant deceleration passes half the bound here.
   static constexpr int kRelaxedLandingPoints = 4;
+  /// Jerk limit: the stop onto the end is looked at (the points above) once the constant deceleration
+  /// onto it passes this share of the deceleration bound here; before, the braking profile's curve
+  /// onto the caps ahead is the criterion of the second-order step.
+  static constexpr double kRelaxedLookOutShare = 0.5;
   /// Jerk limit: ... and already when it exceeds this share while the jerk-limited stop with the full
   /// bounds no longer fits before the end (the second-order stop still has room then).
   static constexpr double kRelaxedBehindShare = 0.8;
