@@ -1005,6 +1005,30 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
   return result;
 }
 
+namespace {
+
+/// Jerk limit: intervals of the lower speed over which slow_down_reach bounds the travel.
+constexpr int kSlowDownSteps = 8;
+
+// The longest distance [-] a time-optimal jerk-limited slow-down from (v, a), a >= 0, to a lower speed w
+// in [0, v] (ending with zero acceleration) travels: w T(v - w) plus the stop of the difference. It is
+// longest for a w in between, a little longer than the stop to rest (1.09 times it with no hold), and
+// half the duration of that stop at v: over each of kSlowDownSteps intervals of w the travel is at
+// most the interval's top speed times the duration, plus the stop, of the largest difference in it.
+// RT-safe.
+double slow_down_reach(double v, double a, const BrakingRates& rates) noexcept {
+  double reach = 0;
+  for (int k = 0; k < kSlowDownSteps; ++k) {
+    const double w_hi = v * (kSlowDownSteps - k) / kSlowDownSteps;
+    const double w_lo = v * (kSlowDownSteps - k - 1) / kSlowDownSteps;
+    const Stop slow = stop_profile(v - w_lo, a, rates);
+    reach = std::max(reach, w_hi * slow.duration + slow.distance);
+  }
+  return reach;
+}
+
+}  // namespace
+
 void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept {
   const JerkFilterState x{state_.s, state_.sdot, sddot_};
   if (mode_ != Mode::kMove && mode_ != Mode::kStopping) {  // at rest, holding (path-mode streams are refused)
@@ -1042,8 +1066,8 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
     }
   }
   // A jerk-limited speed cannot follow a falling cap at once: the speed given to the filter is below
-  // the cap all the way over the distance a jerk-limited stop from here (with the braking margin)
-  // travels, plus a period. Slowing to any lower speed takes at most that long and that far. (The
+  // the cap all the way over the longest distance a jerk-limited slow-down from here (with the braking
+  // margin) to any lower speed travels, plus a period (slow_down_reach). (The
   // braking part of the profile is second order, v^2 = 2 D d, which a jerk-limited speed cannot follow
   // into the end; the filter's own third-order stop, planned with the braking margin and made firmer
   // up to the full bounds when they tighten, lands on the end.)
@@ -1054,8 +1078,7 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // (from the highest state the speed-up can reach, so that the window does not grow under a speed-up
   // and drop the cap below the speed)
   const double v_high = std::max(x.sdot, v_scaled), a_high = std::max(x.sddot, 0.0);
-  const Stop stop = stop_profile(v_high, a_high, rates);
-  const double reach = speed_after_ramp_down(v_high, a_high, rates.jerk_down) * (stop.duration + ts);
+  const double reach = slow_down_reach(v_high, a_high, rates) + speed_after_ramp_down(v_high, a_high, rates.jerk_down) * ts;
   const double v_filter = kJerkModeShare * std::min(v_scaled, c.lambda * profile().min_cap(x.s, x.s + reach));
   c.v_filter = v_filter;
   // A stop (request_stop, or before a retarget) is the fastest jerk-limited stop on the path; so is the

@@ -410,6 +410,7 @@ TEST(PlannerProperty, RandomMoveChainsStayWithinTheLimits) {
     if (jerk > 0) tot.add_jerk(check.stats());
     if (jerk == 0) {
       ++second.cases;
+      if (out.status == Status::kFinished) ++second.arrivals;
       second.add(check.stats(), p.counters());
     }
     if (std::getenv("PLANNER_TRACE") != nullptr && check.stats().flagged > 0) {
