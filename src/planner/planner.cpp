@@ -1125,7 +1125,8 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // (judged at the filter's next state, one period ahead: a landing can go wrong within one period)
   const double rest_next = path_.s_end() - f.next.s;
   const bool next_at_rest = f.next.sdot <= 0 && rest_next >= 0;
-  const double a_land_next = next_at_rest ? 0.0 : rest_next > 0 ? -f.next.sdot * f.next.sdot / (2.0 * rest_next) : -kNoVelocityBound;
+  // (a next state past the end, or on it still moving, is `late` below)
+  const double a_land_next = !next_at_rest && rest_next > 0 ? -f.next.sdot * f.next.sdot / (2.0 * rest_next) : 0.0;
   // (once begun, the second-order landing goes on to the end: the jerk-limited stop cannot take over
   // from its acceleration)
   const bool late = !next_at_rest && rest_next <= 0;
@@ -1310,44 +1311,48 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
   c.state = next;
 }
 
-double Planner::commanded_length_guard(double s_try, double s_end, const LegLimits& lim, Cycle& c) noexcept {
+namespace {
+
+constexpr int kLegCount = static_cast<int>(kLegs);
+constexpr double kGoldenRatio = 0.6180339887498949;  // (sqrt(5) - 1) / 2
+
+}  // namespace
+
+Planner::LengthWindows Planner::length_windows(const LegLimits& lim, bool jerk) const noexcept {
   const double ts = config_.ts;
-  const double s0 = state_.s;
-  const LegVector& l1 = cur_.T;             // l_k
-  const LegVector c2 = 2.0 * l1 - l_prev_;  // l_k+1 with zero second difference
-  const double dv = lim.velocity * ts * (1.0 - kGuardMargin);
-  const double da = lim.acceleration * ts * ts * (1.0 - kGuardMargin);
-  // Jerk limit: l_k+1 within dj of 3 l_k - 3 l_k-1 + l_k-2 (zero third difference).
-  const bool jerk = jerk_limited_ && !c.jerk_relaxed;  // (a relaxed period has the second-order guard)
-  const bool blends = jerk_blends_;  // (the window search on all three limits that the blends need)
-  const double dj = jerk ? lim.jerk * ts * ts * ts * (1.0 - kGuardMargin) : 0.0;
-  const LegVector c3 = 3.0 * (l1 - l_prev_) + l_prev2_;
-  LegVector lo, hi, vlo, vhi;  // admissible l_k+1: all limits; velocity limit and stroke only
-  for (int i = 0; i < 6; ++i) {
-    vlo[i] = std::max(l1[i] - dv, lim.stroke_min);
-    vhi[i] = std::min(l1[i] + dv, lim.stroke_max);
-    lo[i] = std::max(vlo[i], c2[i] - da);
-    hi[i] = std::min(vhi[i], c2[i] + da);
-    if (jerk) {
-      lo[i] = std::max(lo[i], c3[i] - dj);
-      hi[i] = std::min(hi[i], c3[i] + dj);
-    }
+  const LegVector& l1 = cur_.T;  // l_k
+  LengthWindows w;
+  w.jerk = jerk;
+  w.zero_acceleration = 2.0 * l1 - l_prev_;
+  w.zero_jerk = 3.0 * (l1 - l_prev_) + l_prev2_;
+  w.dv = lim.velocity * ts * (1.0 - kGuardMargin);
+  w.da = lim.acceleration * ts * ts * (1.0 - kGuardMargin);
+  w.dj = jerk ? lim.jerk * ts * ts * ts * (1.0 - kGuardMargin) : 0.0;
+  for (int i = 0; i < kLegCount; ++i) {
+    w.vel_lo[i] = std::max(l1[i] - w.dv, lim.stroke_min);
+    w.vel_hi[i] = std::min(l1[i] + w.dv, lim.stroke_max);
+    w.va_lo[i] = std::max(w.vel_lo[i], w.zero_acceleration[i] - w.da);
+    w.va_hi[i] = std::min(w.vel_hi[i], w.zero_acceleration[i] + w.da);
+    w.lo[i] = jerk ? std::max(w.va_lo[i], w.zero_jerk[i] - w.dj) : w.va_lo[i];
+    w.hi[i] = jerk ? std::min(w.va_hi[i], w.zero_jerk[i] + w.dj) : w.va_hi[i];
   }
+  return w;
+}
+
+bool Planner::newton_into_windows(const LengthWindows& w, double s_end, double& s, Cycle& c) noexcept {
   // Newton steps on the most violated bound (T is monotonic in s over the few micrometres involved),
   // aiming a little inside the admissible window.
-  const double aim = kGuardAim * (jerk ? std::min(da, dj) : da);
-  double s = std::clamp(s_try, s0, s_end);
-  if (s != s_try) evaluate(s, c.next);
+  const double aim = kGuardAim * (w.jerk ? std::min(w.da, w.dj) : w.da);
   for (int iter = 0; iter < kGuardIterations; ++iter) {
     double up = 0, down = 0;
     bool stuck = false, violated = false;
-    for (int i = 0; i < 6; ++i) {
+    for (int i = 0; i < kLegCount; ++i) {
       const double t = c.next.T[i];
       double want = 0;
-      if (t > hi[i]) {
-        want = std::max(hi[i] - aim, lo[i]) - t;
-      } else if (t < lo[i]) {
-        want = std::min(lo[i] + aim, hi[i]) - t;
+      if (t > w.hi[i]) {
+        want = std::max(w.hi[i] - aim, w.lo[i]) - t;
+      } else if (t < w.lo[i]) {
+        want = std::min(w.lo[i] + aim, w.hi[i]) - t;
       } else {
         continue;
       }
@@ -1360,160 +1365,180 @@ double Planner::commanded_length_guard(double s_try, double s_end, const LegLimi
       const double step = want / d;
       (step > 0 ? up : down) = std::max(step > 0 ? up : down, std::abs(step));
     }
-    if (!violated) return s;
-    if (stuck || (up > 0 && down > 0)) break;
-    const double s_next = std::clamp(s + up - down, s0, s_end);
-    if (s_next == s) break;
+    if (!violated) return true;
+    if (stuck || (up > 0 && down > 0)) return false;
+    const double s_next = std::clamp(s + up - down, state_.s, s_end);
+    if (s_next == s) return false;
     s = s_next;
     evaluate(s, c.next);
   }
-  // No admissible length found by Newton: minimise the worst acceleration excess over the lengths the
-  // velocity limit and the stroke allow (golden section; s_k itself is always allowed). Flagged
-  // infeasible only if even the best one exceeds the acceleration limit.
-  // Jerk limit: the velocity and acceleration limits and the stroke are hard, the jerk is soft (an
-  // acceleration excess is a load on the rig, a jerk excess a matter of comfort): hard_excess is the
-  // excess over the first two windows and the stroke, jerk_excess the one over the jerk window, each in
-  // units of its own window.
-  double hard_excess = 0, jerk_excess = 0;
-  auto excess = [&](double x) {
-    evaluate(x, c.next);
-    double acc = 0, vel = 0, jrk = 0;
-    for (int i = 0; i < 6; ++i) {
-      const double t = c.next.T[i];
-      vel = std::max({vel, t - vhi[i], vlo[i] - t});
-      if (jerk) {
-        acc = std::max({acc, t - c2[i] - da, c2[i] - da - t});
-        jrk = std::max({jrk, t - c3[i] - dj, c3[i] - dj - t});
-      } else {
-        acc = std::max({acc, t - hi[i], lo[i] - t});
-      }
+  return false;
+}
+
+Planner::LengthExcess Planner::length_excess(const LengthWindows& w, double x, Cycle& c) noexcept {
+  evaluate(x, c.next);
+  double acc = 0, vel = 0, jrk = 0;
+  for (int i = 0; i < kLegCount; ++i) {
+    const double t = c.next.T[i];
+    vel = std::max({vel, t - w.vel_hi[i], w.vel_lo[i] - t});
+    if (w.jerk) {
+      acc = std::max({acc, t - w.zero_acceleration[i] - w.da, w.zero_acceleration[i] - w.da - t});
+      jrk = std::max({jrk, t - w.zero_jerk[i] - w.dj, w.zero_jerk[i] - w.dj - t});
+    } else {
+      acc = std::max({acc, t - w.hi[i], w.lo[i] - t});
     }
-    if (jerk) {
-      hard_excess = std::max(acc, 0.0) / da + std::max(vel, 0.0) / dv;
-      jerk_excess = std::max(jrk, 0.0) / dj;
-      return kHardPenalty * hard_excess + jerk_excess;
-    }
-    return std::max(acc, 0.0) / da + kVelocityPenalty * std::max(vel, 0.0) / dv;
-  };
-  // Newton stops where two legs pull opposite ways; the admissible windows [wlo, whi] of all legs can
-  // still meet (the jerk window is J Ts^3 wide, nanometres at a low limit). Each leg's window,
-  // linearised in s at the current point x (c.next evaluated there), is an interval of s: step to the
-  // middle of their intersection [from, to]. True when c.next is inside every window.
-  auto intersect_windows = [&](const LegVector& wlo, const LegVector& whi, double& x, double& from, double& to) {
-    for (int iter = 0; iter < kJerkGuardScan; ++iter) {
-      from = s0, to = s_end;
-      bool inside = true;
-      for (int i = 0; i < 6; ++i) {
-        const double t = c.next.T[i], d = c.next.dT[i];
-        if (t < wlo[i] || t > whi[i]) inside = false;
-        if (std::abs(d) <= kZeroTangent) {
-          if (t < wlo[i] || t > whi[i]) from = s_end, to = s0;  // cannot be moved into its window
-          continue;
-        }
-        const double a1 = x + (wlo[i] - t) / d, a2 = x + (whi[i] - t) / d;
-        from = std::max(from, std::min(a1, a2));
-        to = std::min(to, std::max(a1, a2));
-      }
-      if (inside) return true;
-      if (!(from <= to)) return false;
-      const double x_next = 0.5 * (from + to);
-      if (x_next == x) return false;
-      x = x_next;
-      evaluate(x, c.next);
-    }
-    return false;
-  };
-  constexpr double kPhi = 0.6180339887498949;
-  auto golden = [&](double from_s, double to_s) {
-    double x1 = to_s - kPhi * (to_s - from_s), x2 = from_s + kPhi * (to_s - from_s);
-    double f1 = excess(x1), f2 = excess(x2);
-    for (int iter = 0; iter < kGoldenIterations; ++iter) {
-      if (f1 <= f2) {
-        to_s = x2, x2 = x1, f2 = f1;
-        x1 = to_s - kPhi * (to_s - from_s);
-        f1 = excess(x1);
-      } else {
-        from_s = x1, x1 = x2, f1 = f2;
-        x2 = from_s + kPhi * (to_s - from_s);
-        f2 = excess(x2);
-      }
-    }
-    return f1 <= f2 ? x1 : x2;
-  };
-  const double max_tangent = std::max(cur_.dT.cwiseAbs().maxCoeff(), kZeroTangent);
-  const double x_lo = s0, x_hi = std::min(s_end, s0 + std::max(2.0 * (s_try - s0), 2.0 * dv / max_tangent));
-  if (jerk) {
-    double x = s, from = s0, to = s_end;
-    if (blends && intersect_windows(lo, hi, x, from, to)) return x;
-    // Infeasible for the jerk: the length within the velocity and acceleration windows and the stroke
-    // (the second-order guarantee) with the least jerk excess, searched over the linearised
-    // intersection of those windows; the least excess over the wide range where that misses.
-    LegVector va_lo, va_hi;
-    for (int i = 0; i < 6; ++i) {
-      va_lo[i] = std::max(vlo[i], c2[i] - da);
-      va_hi[i] = std::min(vhi[i], c2[i] + da);
-    }
-    x = s;
-    evaluate(x, c.next);
-    const bool va_found = intersect_windows(va_lo, va_hi, x, from, to);
-    const double x_va = x;
-    // (candidates: the centre of the linearised intersection and the search over it, then the search
-    // over the wide range)
-    // (lexicographic: the velocity and acceleration excess first, then the jerk excess)
-    double best = x_va, best_hard = kNoVelocityBound, best_jerk = kNoVelocityBound;
-    auto consider = [&](double x_c) {
-      excess(x_c);
-      if (hard_excess < best_hard || (hard_excess == best_hard && jerk_excess < best_jerk))
-        best = x_c, best_hard = hard_excess, best_jerk = jerk_excess;
-    };
-    if (va_found) {
-      consider(x_va);
-      consider(golden(std::max(std::min(from, x_va), x_lo), std::min(std::max(to, x_va), std::max(x_hi, x_va))));
-    }
-    if (!va_found || best_jerk > kGuardMargin) consider(golden(x_lo, x_hi));
-    if (best_jerk > kGuardMargin) consider(s0);  // (holding still: near rest it can keep all three)
-    if (best_jerk > kGuardMargin) {
-      // (the windows of all three limits, intersected again from the best point found)
-      double x3 = best;
-      evaluate(x3, c.next);
-      if (intersect_windows(lo, hi, x3, from, to)) consider(x3);
-    }
-    excess(best);
-    if (hard_excess > 0) {
-      // No length keeps both: the velocity limit and the stroke stay hard (s_k always keeps them), the
-      // least acceleration excess among the lengths that keep them.
-      for (int iter = 0; iter < kGoldenIterations && hard_excess > 0; ++iter) {
-        double vel = 0;
-        for (int i = 0; i < 6; ++i) vel = std::max({vel, c.next.T[i] - vhi[i], vlo[i] - c.next.T[i]});
-        if (vel <= 0) break;
-        best = s0 + 0.5 * (best - s0);
-        excess(best);
-      }
-      double vel = 0;
-      for (int i = 0; i < 6; ++i) vel = std::max({vel, c.next.T[i] - vhi[i], vlo[i] - c.next.T[i]});
-      if (vel > 0) {
-        best = s0;
-        excess(best);
-      }
-    }
-    // (flagged when a limit itself is exceeded, not only the guard's margin inside it; the jerk window
-    // is nanometres wide at a low limit: beyond the round-off of the third difference)
-    c.infeasible = hard_excess > kGuardMargin || jerk_excess * dj > kJerkRoundOff;
-    return best;
   }
-  double best = golden(x_lo, x_hi);
-  // Keep the velocity limit and the stroke hard: move towards s_k (always admissible) until they hold.
-  double e = excess(best);
-  for (int iter = 0; iter < kGoldenIterations && e >= kVelocityPenalty * kGuardMargin; ++iter) {
+  LengthExcess e;
+  e.velocity = vel;
+  if (w.jerk) {
+    e.hard = std::max(acc, 0.0) / w.da + std::max(vel, 0.0) / w.dv;
+    e.jerk = std::max(jrk, 0.0) / w.dj;
+    e.weighted = kHardPenalty * e.hard + e.jerk;
+  } else {
+    e.weighted = std::max(acc, 0.0) / w.da + kVelocityPenalty * std::max(vel, 0.0) / w.dv;
+  }
+  return e;
+}
+
+bool Planner::step_into_windows(const LegVector& lo, const LegVector& hi, double s_end, double& x, double& from,
+                                double& to, Cycle& c) noexcept {
+  // Each leg's window, linearised in s at x (c.next evaluated there), is an interval of s: step to the
+  // middle of their intersection [from, to].
+  const double s0 = state_.s;
+  for (int iter = 0; iter < kJerkGuardScan; ++iter) {
+    from = s0, to = s_end;
+    bool inside = true;
+    for (int i = 0; i < kLegCount; ++i) {
+      const double t = c.next.T[i], d = c.next.dT[i];
+      if (t < lo[i] || t > hi[i]) inside = false;
+      if (std::abs(d) <= kZeroTangent) {
+        if (t < lo[i] || t > hi[i]) from = s_end, to = s0;  // cannot be moved into its window
+        continue;
+      }
+      const double a1 = x + (lo[i] - t) / d, a2 = x + (hi[i] - t) / d;
+      from = std::max(from, std::min(a1, a2));
+      to = std::min(to, std::max(a1, a2));
+    }
+    if (inside) return true;
+    if (!(from <= to)) return false;
+    const double x_next = 0.5 * (from + to);
+    if (x_next == x) return false;
+    x = x_next;
+    evaluate(x, c.next);
+  }
+  return false;
+}
+
+double Planner::golden_least_excess(const LengthWindows& w, double from, double to, Cycle& c) noexcept {
+  double x1 = to - kGoldenRatio * (to - from), x2 = from + kGoldenRatio * (to - from);
+  double f1 = length_excess(w, x1, c).weighted, f2 = length_excess(w, x2, c).weighted;
+  for (int iter = 0; iter < kGoldenIterations; ++iter) {
+    if (f1 <= f2) {
+      to = x2, x2 = x1, f2 = f1;
+      x1 = to - kGoldenRatio * (to - from);
+      f1 = length_excess(w, x1, c).weighted;
+    } else {
+      from = x1, x1 = x2, f1 = f2;
+      x2 = from + kGoldenRatio * (to - from);
+      f2 = length_excess(w, x2, c).weighted;
+    }
+  }
+  return f1 <= f2 ? x1 : x2;
+}
+
+double Planner::back_off_towards_rest(const LengthWindows& w, double best, LengthExcess& e, Cycle& c) noexcept {
+  // The velocity limit and the stroke are hard: s_k always keeps them (holding the last length).
+  // (with the jerk window: while a hard excess includes a velocity excess; without: while the
+  // velocity's weight shows in the excess)
+  const double s0 = state_.s;
+  auto violated = [&] {
+    return w.jerk ? e.hard > 0 && e.velocity > 0 : e.weighted >= kVelocityPenalty * kGuardMargin;
+  };
+  for (int iter = 0; iter < kGoldenIterations && violated(); ++iter) {
     best = s0 + 0.5 * (best - s0);
-    e = excess(best);
+    e = length_excess(w, best, c);
   }
-  if (e >= kVelocityPenalty * kGuardMargin) {
+  if (violated()) {
     best = s0;
-    e = excess(best);
+    e = length_excess(w, best, c);
   }
-  c.infeasible = e > 0;
   return best;
+}
+
+double Planner::least_jerk_excess(const LengthWindows& w, double s, double x_hi, double s_end, Cycle& c) noexcept {
+  const double s0 = state_.s;
+  double x = s, from = s0, to = s_end;
+  // (the windows of all three limits can still meet where Newton stops because two legs pull opposite
+  // ways: the jerk window is J Ts^3 wide, nanometres at a low limit)
+  if (jerk_blends_ && step_into_windows(w.lo, w.hi, s_end, x, from, to, c)) return x;
+  // Infeasible for the jerk: the length within the velocity and acceleration windows and the stroke
+  // (the second-order guarantee) with the least jerk excess, searched over the linearised
+  // intersection of those windows; the least excess over the wide range where that misses.
+  x = s;
+  evaluate(x, c.next);
+  const bool va_found = step_into_windows(w.va_lo, w.va_hi, s_end, x, from, to, c);
+  const double x_va = x;
+  // (lexicographic: the velocity and acceleration excess first, then the jerk excess)
+  double best = x_va;
+  LengthExcess best_e;
+  bool any = false;
+  auto consider = [&](double x_c) {
+    const LengthExcess e = length_excess(w, x_c, c);
+    if (!any || e.hard < best_e.hard || (e.hard == best_e.hard && e.jerk < best_e.jerk)) {
+      best = x_c, best_e = e, any = true;
+    }
+  };
+  // (candidates: the centre of the linearised intersection and the search over it, then the search
+  // over the wide range, holding still (near rest it can keep all three), and the windows of all
+  // three limits intersected again from the best point found)
+  if (va_found) {
+    consider(x_va);
+    consider(golden_least_excess(w, std::max(std::min(from, x_va), s0),
+                                 std::min(std::max(to, x_va), std::max(x_hi, x_va)), c));
+  }
+  if (!va_found || best_e.jerk > kGuardMargin) consider(golden_least_excess(w, s0, x_hi, c));
+  if (best_e.jerk > kGuardMargin) consider(s0);
+  if (best_e.jerk > kGuardMargin) {
+    double x3 = best;
+    evaluate(x3, c.next);
+    if (step_into_windows(w.lo, w.hi, s_end, x3, from, to, c)) consider(x3);
+  }
+  // No length keeps both velocity and acceleration (the state lost the second-order guarantee): the
+  // velocity limit and the stroke stay hard, the least acceleration excess among the lengths that
+  // keep them.
+  LengthExcess e = length_excess(w, best, c);
+  best = back_off_towards_rest(w, best, e, c);
+  // (flagged when a limit itself is exceeded, not only the guard's margin inside it; the jerk window
+  // is nanometres wide at a low limit: beyond the round-off of the third difference)
+  c.infeasible = e.hard > kGuardMargin || e.jerk * w.dj > kJerkRoundOff;
+  return best;
+}
+
+double Planner::least_acceleration_excess(const LengthWindows& w, double x_hi, Cycle& c) noexcept {
+  // The least acceleration excess over the lengths the velocity limit and the stroke allow (golden
+  // section; s_k itself is always allowed); flagged infeasible only if even the best one exceeds the
+  // acceleration limit.
+  double best = golden_least_excess(w, state_.s, x_hi, c);
+  LengthExcess e = length_excess(w, best, c);
+  best = back_off_towards_rest(w, best, e, c);
+  c.infeasible = e.weighted > 0;
+  return best;
+}
+
+double Planner::commanded_length_guard(double s_try, double s_end, const LegLimits& lim, Cycle& c) noexcept {
+  // Jerk limit: the third difference is judged too (a second-order step has the second-order guard).
+  const LengthWindows w = length_windows(lim, jerk_limited_ && !c.jerk_relaxed);
+  const double s0 = state_.s;
+  double s = std::clamp(s_try, s0, s_end);
+  if (s != s_try) evaluate(s, c.next);
+  if (newton_into_windows(w, s_end, s, c)) return s;
+  // No admissible length found by Newton: the least excess, searched from s_k over twice the step
+  // tried (or two velocity windows). Jerk limit: the velocity and acceleration limits and the stroke
+  // are hard, the jerk is soft (an acceleration excess is a load on the rig, a jerk excess a matter of
+  // comfort).
+  const double max_tangent = std::max(cur_.dT.cwiseAbs().maxCoeff(), kZeroTangent);
+  const double x_hi = std::min(s_end, s0 + std::max(2.0 * (s_try - s0), 2.0 * w.dv / max_tangent));
+  return w.jerk ? least_jerk_excess(w, s, x_hi, s_end, c) : least_acceleration_excess(w, x_hi, c);
 }
 
 void Planner::write_row(PlannerOutput& out, const Cycle& c) noexcept {

@@ -134,10 +134,15 @@ std::string MotionChecker::add(const planner::PlannerOutput& row) {
   if (row.jerk_relaxed) ++stats_.relaxed;
   if (row.infeasible) {
     ++stats_.flagged;
-    // Legitimate only if no next length on the current path would have kept every leg within the limits
-    // (or, with a jerk limit, on the planner's second-order step, whose velocity and acceleration are
-    // judged as hard as on any row).
-    if (n_ >= 1 && !row.jerk_relaxed && next_length_exists(row.s, row.s_end, l, l_cur_, n_ >= 2 ? l_prev_ : l_cur_)) {
+    // Legitimate only if no next length on the current path would have kept every leg within the limits.
+    // On the planner's second-order step (a jerk limit), velocity and acceleration are judged as hard as
+    // on any row and the jerk excess is accepted: a next length within all three limits there is counted,
+    // since one that keeps the jerk can lead into a state no acceleration within the limit can stop.
+    const bool exists = n_ >= 1 && next_length_exists(row.s, row.s_end, l, l_cur_, n_ >= 2 ? l_prev_ : l_cur_);
+    if (row.jerk_relaxed) {
+      ++stats_.relaxed_flagged;
+      if (exists) ++stats_.relaxed_avoidable;
+    } else if (exists) {
       why << "flagged infeasible at s = " << row.s
           << " although a next length within the limits and the stroke exists; ";
     }

@@ -12,8 +12,10 @@
 //                                     three limits), and the plan ends with three equal lengths (at rest
 //                                     with zero acceleration); velocity and acceleration are then hard
 //                                     on flagged rows too (only the jerk may exceed its limit), and a
-//                                     flag on the planner's second-order step (jerk_relaxed) needs no
-//                                     more;
+//                                     flag on the planner's second-order step (jerk_relaxed) is
+//                                     accepted on those alone: whether a next length within all three
+//                                     limits existed there is counted (an avoidable jerk excess, one
+//                                     period ahead), not failed (docs/jerk.md, "What holds");
 // plus: no NaN, stroke never exceeded, sdot >= 0, s never decreasing on one path. It never reads the
 // planner's own derivative columns (velocities / accelerations) nor its bounds. To judge a flag it
 // evaluates the planner's current path with the kinematics (inverse kinematics only).
@@ -42,6 +44,10 @@ struct MotionStats {
   double worst_jerk_ratio = 0;            ///< max |j| / limit over all rows
   double worst_unflagged_jerk_ratio = 0;  ///< max |j| / limit over rows not flagged
   std::uint64_t relaxed = 0;              ///< second-order steps of a jerk-limited planner (jerk_relaxed)
+  std::uint64_t relaxed_flagged = 0;      ///< of those, flagged infeasible (a jerk above the limit)
+  /// of those, where a next length within all three limits and the stroke existed (a jerk excess that
+  /// one period's look did not need)
+  std::uint64_t relaxed_avoidable = 0;
 };
 
 class MotionChecker {

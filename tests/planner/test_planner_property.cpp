@@ -45,7 +45,7 @@ constexpr double kJerkMax = 50.0;
 struct Totals {
   std::uint64_t cases = 0, cycles = 0, flagged = 0, flagged_over = 0, refused = 0, dropped = 0, clipped = 0;
   std::uint64_t retargets = 0, arrivals = 0, length_guarded = 0;
-  std::uint64_t deferred = 0, flagged_jerk_over = 0, relaxed = 0;
+  std::uint64_t deferred = 0, flagged_jerk_over = 0, relaxed = 0, relaxed_flagged = 0, relaxed_avoidable = 0;
   std::uint64_t failed = 0;  // cases that broke the invariant (each reported as it fails)
   double worst_v = 0, worst_a = 0, worst_flagged_a = 0, worst_j = -1;
   double worst_outside = -1;  // streams: worst excess over the envelope of the poses asked for [m]
@@ -64,6 +64,8 @@ struct Totals {
     length_guarded += k.length_guard_cycles;
     flagged_jerk_over += m.flagged_jerk_over;
     relaxed += m.relaxed;
+    relaxed_flagged += m.relaxed_flagged;
+    relaxed_avoidable += m.relaxed_avoidable;
   }
   void add_jerk(const test::MotionStats& m) { worst_j = std::max(worst_j, m.worst_unflagged_jerk_ratio); }
   void print(const char* what) const {
@@ -79,9 +81,11 @@ struct Totals {
         static_cast<unsigned long long>(clipped), static_cast<unsigned long long>(failed));
     if (worst_j >= 0)
       std::printf("%s with a jerk limit: worst unflagged |j|/limit %.6f, %llu flagged rows above it, %llu retargets "
-                  "stopped first (all cases), %llu second-order steps\n",
+                  "stopped first (all cases), %llu second-order steps (%llu flagged, %llu of them with a next "
+                  "length within all three limits)\n",
                   what, worst_j, static_cast<unsigned long long>(flagged_jerk_over),
-                  static_cast<unsigned long long>(deferred), static_cast<unsigned long long>(relaxed));
+                  static_cast<unsigned long long>(deferred), static_cast<unsigned long long>(relaxed),
+                  static_cast<unsigned long long>(relaxed_flagged), static_cast<unsigned long long>(relaxed_avoidable));
     if (worst_outside >= 0)
       std::printf("%s: worst excess over the envelope of the poses asked for %.3g m\n", what, worst_outside);
   }

@@ -494,6 +494,43 @@ class Planner {
   void commit_next(double a, Cycle& c) noexcept;
   /// s_k+1 near s_try whose T(s_k+1) has finite differences within `lim` (c.next evaluated there).
   double commanded_length_guard(double s_try, double s_end, const LegLimits& lim, Cycle& c) noexcept;
+  // The steps of the commanded-length guard.
+  /// Windows of the next commanded length l_k+1 of each leg [m], from the lengths commanded before it.
+  struct LengthWindows {
+    LegVector vel_lo, vel_hi;  // the velocity limit and the stroke
+    LegVector va_lo, va_hi;    // ... and the acceleration limit
+    LegVector lo, hi;          // every limit the guard keeps (with `jerk`, the jerk limit too)
+    LegVector zero_acceleration;  // 2 l_k - l_k-1: zero second difference
+    LegVector zero_jerk;          // 3 (l_k - l_k-1) + l_k-2: zero third difference
+    double dv = 0, da = 0, dj = 0;  // half-widths of the velocity, acceleration and jerk windows [m]
+    bool jerk = false;              // the jerk window applies (a jerk limit, not a second-order step)
+  };
+  /// Excess of a next length over the windows, in units of each window's half-width.
+  struct LengthExcess {
+    double velocity = 0;  // over the velocity window and the stroke [m]
+    double hard = 0;      // jerk window: velocity and acceleration excess
+    double jerk = 0;      // jerk window: jerk excess
+    double weighted = 0;  // what the least-excess search minimises (the hard part weighted first)
+  };
+  LengthWindows length_windows(const LegLimits& lim, bool jerk) const noexcept;
+  /// Newton steps from s (c.next evaluated there) into w.lo..w.hi; true when found (c.next at s).
+  bool newton_into_windows(const LengthWindows& w, double s_end, double& s, Cycle& c) noexcept;
+  /// The excess at s = x (c.next evaluated there).
+  LengthExcess length_excess(const LengthWindows& w, double x, Cycle& c) noexcept;
+  /// Steps x (c.next evaluated there) to the middle of the linearised intersection [from, to] of the
+  /// windows lo..hi; true when c.next is inside every window.
+  bool step_into_windows(const LegVector& lo, const LegVector& hi, double s_end, double& x, double& from,
+                         double& to, Cycle& c) noexcept;
+  /// Golden-section search of the least weighted excess over [from, to].
+  double golden_least_excess(const LengthWindows& w, double from, double to, Cycle& c) noexcept;
+  /// Halves the step from s_k until the velocity limit and the stroke hold (s_k as the last resort); e
+  /// is the excess at best on entry and on return.
+  double back_off_towards_rest(const LengthWindows& w, double best, LengthExcess& e, Cycle& c) noexcept;
+  /// Where Newton failed with the jerk window: all three windows, else the least jerk excess that keeps
+  /// velocity and acceleration, else the least acceleration excess that keeps the velocity; flags c.
+  double least_jerk_excess(const LengthWindows& w, double s, double x_hi, double s_end, Cycle& c) noexcept;
+  /// Where Newton failed without it: the least acceleration excess that keeps the velocity; flags c.
+  double least_acceleration_excess(const LengthWindows& w, double x_hi, Cycle& c) noexcept;
   void write_row(PlannerOutput& out, const Cycle& c) noexcept;
   Status advance(const Cycle& c) noexcept;
 
