@@ -80,10 +80,11 @@ endif()
 #     (the jerk-limited stop's ramp-down was planned at the wrong rate);
 #   seed 7 chain case 2663 (8 targets, 4.06 m/s^3): the speed above a V+ that fell along a blend faster
 #     than the deceleration bound let it follow (|a| 166.7 times the limit on one row; the second-order
-#     step follows the braking curve onto the caps ahead now);
+#     step follows the braking curve onto the caps ahead now, and since the cap window is the longest
+#     slow-down's reach the case needs no second-order step at all);
 #   seed 7 stream case 2833 (follow mode, 46.6 Hz, 26.4 m/s^3): a blend's speed-up that the jerk bounds
 #     could not bring down ran over the braking curve before V+ here was reached (|a| 8.3 times the
-#     limit; the same fix).
+#     limit; fails again without the second-order step onto the braking curve).
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
 function(stewart_add_property_case seed case count filter labels)
   add_test(NAME test_planner_property_case_${seed}_${case}
