@@ -129,7 +129,7 @@ void BrakingProfile::apply_jerk_caps(const LocalPath& path, const Kinematics& ki
   // brought up or down from any speed below the cap.
   double cap_before = kNoVelocityBound;
   for (int i = 0; i < n_; ++i) {
-    const double m = path_third_derivative(path, kin, s_[i]).cwiseAbs().maxCoeff();
+    const double m = path_third_derivative_from(path, kin, s_[i], ddT_[i]).cwiseAbs().maxCoeff();
     double cap = m > 0 ? std::cbrt(share * j_limit / m) : kNoVelocityBound;
     // Braking room: a leg whose T'' sdot^2 works against braking (g = -T'' sign T' > 0) leaves A - g
     // sdot^2 of its acceleration limit for it; keep at least (1 - share) A.

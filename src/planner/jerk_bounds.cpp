@@ -41,6 +41,13 @@ LegVector path_third_derivative(const LocalPath& path, const Kinematics& kin, do
   return (second_derivative_at(path, kin, s + h) - second_derivative_at(path, kin, s - h)) / (2.0 * h);
 }
 
+LegVector path_third_derivative_from(const LocalPath& path, const Kinematics& kin, double s,
+                                     const LegVector& ddT_at_s, double h) noexcept {
+  if (!(path.s_end() - path.s_begin() > h)) return LegVector::Zero();  // a hold (or shorter than the step)
+  if (s + h <= path.s_end()) return (second_derivative_at(path, kin, s + h) - ddT_at_s) / h;
+  return (ddT_at_s - second_derivative_at(path, kin, s - h)) / h;
+}
+
 JerkBounds compute_jerk_bounds(const LegVector& dT, const LegVector& ddT, const LegVector& dddT, double sdot,
                                double sddot, double j_limit) noexcept {
   JerkBounds b;

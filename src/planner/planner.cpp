@@ -572,12 +572,16 @@ Planner::Adoption Planner::adopt_target(const Pose& target, double duration, std
       const LegVector ddT = jerk_limited_ ? LegVector((q_xd0 + j_across) / (u * u))
                                           : LegVector(q_xd0 / (u * u) + 4.0 * j_chord - 4.0 * dT);
       const PathBounds b = compute_bounds(dT, ddT, u, lim.velocity, lim.acceleration);
+      BlendStart start;
       if (jerk_limited_) {
         // (the start state is the current one in the new parameter: the filter returns a state a
         // little outside its bounds into them at the jerk bound, as on the current path; the detour
         // box of the cubic blends is not checked for the quintic)
         if (!(b.feasible() && u <= planned_speed_bound(b) * (1 + kJerkStartSlack))) continue;
         probe_.set_quintic(x0, xd0 / u, across / (u * u), target, chord, Vec6::Zero());
+        // (the start's checks need no braking profile: cheap, so before the costly ones)
+        start = jerk_blend_start(dT, ddT, b, u, u_acc, lim.jerk);
+        if (!start.regular) continue;
       } else {
         if (!(b.a_minus <= 0 && b.a_plus >= 0 && u <= planned_speed_bound(b) * (1 + kRegularStartSlack)))
           continue;
@@ -594,7 +598,7 @@ Planner::Adoption Planner::adopt_target(const Pose& target, double duration, std
       if (u > spare_profile()->limit(0.0)) continue;
       if (jerk_limited_) {
         spare_profile()->apply_jerk_caps(probe_, *kin_, lim.jerk, lim.acceleration, kJerkCapShare);
-        if (!jerk_blend_stops(dT, ddT, b, u, u_acc, lim.jerk)) continue;
+        if (!jerk_blend_stops(start, u, u_acc, lim.jerk)) continue;
       }
       u0dot = u;
       m0 = xd0 / u;
@@ -653,51 +657,56 @@ Planner::Adoption Planner::adopt_target(const Pose& target, double duration, std
   return Adoption::kAdopted;
 }
 
-bool Planner::jerk_blend_stops(const LegVector& dT, const LegVector& ddT, const PathBounds& b, double u,
-                               double u_acc, double j_limit) noexcept {
-  // The jerk bounds at the start (at the current s'' and at zero, between which a stop begins), from
-  // T''' of the candidate (probe_).
+Planner::BlendStart Planner::jerk_blend_start(const LegVector& dT, const LegVector& ddT, const PathBounds& b,
+                                             double u, double u_acc, double j_limit) const noexcept {
+  BlendStart start;
   // A quintic bent by a large start curvature can nearly stop in s on the way (|P'| -> 0): T' -> 0
   // there, the bounds in s grow without limit and T(s) is far from linear over one step, which the
   // commanded-length guard's steps assume. Such a candidate is not taken (a longer tangent is tried).
   {
     PathPoint q;
     probe_.eval(0.0, q);
-    const double start = weighted_norm(q.d1, angle_radius_);
+    const double begin = weighted_norm(q.d1, angle_radius_);
     probe_.eval(1.0, q);
-    const double least = kJerkBlendTangentShare * std::min(start, weighted_norm(q.d1, angle_radius_));
+    const double least = kJerkBlendTangentShare * std::min(begin, weighted_norm(q.d1, angle_radius_));
     for (int k = 1; k < kJerkBlendTangentChecks; ++k) {
       probe_.eval(static_cast<double>(k) / kJerkBlendTangentChecks, q);
-      if (weighted_norm(q.d1, angle_radius_) < least) return false;
+      if (weighted_norm(q.d1, angle_radius_) < least) return start;
     }
   }
+  // The jerk bounds at the start (at the current s'' and at zero, between which a stop begins), from
+  // T''' of the candidate.
   const double jl = kJerkPlanningShare * j_limit;
-  const LegVector dddT = path_third_derivative(probe_, *kin_, 0.0);
-  JerkBounds jb = compute_jerk_bounds(dT, ddT, dddT, u, u_acc, jl);
-  const JerkBounds at_zero = compute_jerk_bounds(dT, ddT, dddT, u, 0.0, jl);
+  start.dddT = path_third_derivative(probe_, *kin_, 0.0);
+  JerkBounds jb = compute_jerk_bounds(dT, ddT, start.dddT, u, u_acc, jl);
+  const JerkBounds at_zero = compute_jerk_bounds(dT, ddT, start.dddT, u, 0.0, jl);
   jb.j_minus = std::max(jb.j_minus, at_zero.j_minus);
   jb.j_plus = std::min(jb.j_plus, at_zero.j_plus);
-  if (!(jb.j_minus < 0 && jb.j_plus > 0 && b.a_minus < 0)) return false;
+  if (!(jb.j_minus < 0 && jb.j_plus > 0 && b.a_minus < 0)) return start;
   const double m = config_.braking_margin;
-  const BrakingRates rates{-m * jb.j_minus, m * jb.j_plus, -m * b.a_minus};
-  const Stop stop = stop_profile(u, u_acc, rates);
-  const double reach = stop.distance;
+  start.rates = {-m * jb.j_minus, m * jb.j_plus, -m * b.a_minus};
+  const Stop stop = stop_profile(u, u_acc, start.rates);
+  start.reach = stop.distance;
   // (a state braking so hard that its speed would reach zero before its acceleration is no start: the
-  // current path's stop was planned with its own bounds, which the blend's do not keep; and the speed
-  // is within the jerk caps over the stop's distance: a stop cannot begin at once)
-  if (!(stop.reaches_rest && reach <= kJerkBlendStopShare * probe_.s_end() &&
-        u <= spare_profile()->min_cap(0.0, reach) * (1 + kJerkStartSlack)))
-    return false;
+  // current path's stop was planned with its own bounds, which the blend's do not keep)
+  start.regular = stop.reaches_rest && start.reach <= kJerkBlendStopShare * probe_.s_end();
+  return start;
+}
+
+bool Planner::jerk_blend_stops(const BlendStart& start, double u, double u_acc, double j_limit) noexcept {
+  // The speed is within the jerk caps over the stop's distance: a stop cannot begin at once.
+  if (!(u <= spare_profile()->min_cap(0.0, start.reach) * (1 + kJerkStartSlack))) return false;
   // Over the first part of the blend (where a stop from the start would end) the jerk bounds must keep
   // room both ways at the states the motion passes (the speed a ramp-down of s'' reaches, s'' from the
   // current one to 0): a blend whose curvature changes fast there would leave the leg jerk no room to
   // bring s'' down (the bounds turn same-signed, then empty, and the guard flags the cycle).
-  const double u_top = speed_after_ramp_down(u, u_acc, rates.jerk_down);
-  for (const double at : {0.0, 0.5 * reach, reach}) {
+  const double jl = kJerkPlanningShare * j_limit;
+  const double u_top = speed_after_ramp_down(u, u_acc, start.rates.jerk_down);
+  for (const double at : {0.0, 0.5 * start.reach, start.reach}) {
     Eval e;
     probe_.eval(at, e.p);
     kin_->path_derivatives(e.p.pose, e.p.d1, e.p.d2, e.T, e.dT, e.ddT);
-    const LegVector d3 = at == 0.0 ? dddT : path_third_derivative(probe_, *kin_, at);
+    const LegVector d3 = at == 0.0 ? start.dddT : path_third_derivative(probe_, *kin_, at);
     const double room = kJerkBlendRoom * jl / std::max(e.dT.cwiseAbs().maxCoeff(), kZeroTangent);
     for (const double v : {u, u_top}) {
       for (const double a : {u_acc, 0.0}) {

@@ -27,8 +27,18 @@ LegVector lengths_at(const LocalPath& path, const Kinematics& kin, double s) {
   return l;
 }
 
-// T''' from central differences of the analytic T'' against a five-point difference of T itself
-// (independent: only inverse kinematics), on random cubic Hermite paths of the paper's rig.
+LegVector second_derivative_at(const LocalPath& path, const Kinematics& kin, double s) {
+  PathPoint p;
+  path.eval(s, p);
+  LegVector T, dT, ddT;
+  kin.path_derivatives(p.pose, p.d1, p.d2, T, dT, ddT);
+  return ddT;
+}
+
+// T''' from central differences of the analytic T'' (and the one-sided difference the braking
+// profile's nodes use, path_third_derivative_from, to its first-order tolerance) against a five-point
+// difference of T itself (independent: only inverse kinematics), on random cubic Hermite paths of the
+// paper's rig.
 TEST(JerkBounds, ThirdDerivativeMatchesFiniteDifferencesOfTheLegLengths) {
   const Kinematics kin(test::paper_rig().geometry);
   std::mt19937_64 rng(test::property_args().seed);
@@ -53,6 +63,8 @@ TEST(JerkBounds, ThirdDerivativeMatchesFiniteDifferencesOfTheLegLengths) {
       const double scale = 1 + fd.cwiseAbs().maxCoeff();
       worst = std::max(worst, err / scale);
       ASSERT_LT(err, 1e-4 * scale) << "case " << n << " s " << c << "\nT''' " << fd_c.transpose() << "\nFD   " << fd.transpose();
+      const LegVector from_c = path_third_derivative_from(path, kin, c, second_derivative_at(path, kin, c));
+      ASSERT_LT((from_c - fd).cwiseAbs().maxCoeff(), 1e-3 * scale) << "case " << n << " one-sided s " << c;
       if (s == 0.0 || s == 1.0) {
         // At the ends T''' is one-sided: against the second-order one-sided difference of T,
         // (-5 T0 + 18 T1 - 24 T2 + 14 T3 - 3 T4) / (2 g^3) stepping into the path, Richardson-
@@ -68,6 +80,8 @@ TEST(JerkBounds, ThirdDerivativeMatchesFiniteDifferencesOfTheLegLengths) {
         const double end_err = (dddT - one_sided).cwiseAbs().maxCoeff();
         worst = std::max(worst, end_err / scale);
         ASSERT_LT(end_err, 1e-4 * scale) << "case " << n << " end s " << s;
+        const LegVector from = path_third_derivative_from(path, kin, s, second_derivative_at(path, kin, s));
+        ASSERT_LT((from - one_sided).cwiseAbs().maxCoeff(), 1e-3 * scale) << "case " << n << " one-sided end s " << s;
       }
     }
   }

@@ -48,7 +48,7 @@ class BrakingProfile {
   void extend_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
                        double leg_step) noexcept;
   /// Jerk limit: lowers the speed caps (min_cap) to the speed up to which the path's own leg jerks at
-  /// constant speed, |T'''_i| s'^3 (T''' from path_third_derivative at the nodes), stay within `share`
+  /// constant speed, |T'''_i| s'^3 (T''' by path_third_derivative_from, from the nodes' T''), stay within `share`
   /// of `j_limit` [m/s^3]. A curved path (a blend) asks a leg jerk that grows with s'^3; the rest of
   /// the limit is left for changing s' and s'' (both ways). The braking speeds
   /// (limit) are not changed. The caps also keep, on every leg whose T'' sdot^2 works against braking,

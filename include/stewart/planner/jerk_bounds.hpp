@@ -35,6 +35,13 @@ struct JerkBounds {
 LegVector path_third_derivative(const LocalPath& path, const Kinematics& kin, double s,
                                 double h = kThirdDerivativeStep) noexcept;
 
+/// T'''(s) [m] by the one-sided difference (T''(s + h) - T''(s)) / h from a T''(s) already known
+/// (backward within h of the end of the path): one extra path and kinematics evaluation instead of
+/// two, at a truncation error of h / 2 |T''''|, about 1e-4 relative. For the many nodes of a braking
+/// profile, whose T'' the profile holds; a single state uses path_third_derivative. RT-safe.
+LegVector path_third_derivative_from(const LocalPath& path, const Kinematics& kin, double s,
+                                     const LegVector& ddT_at_s, double h = kThirdDerivativeStep) noexcept;
+
 /// Leg jerks l''' = T' s''' + 3 T'' s' s'' + T''' s'^3 [m/s^3]. RT-safe.
 inline LegVector leg_jerks(const LegVector& dT, const LegVector& ddT, const LegVector& dddT, double sdot,
                            double sddot, double sdddot) noexcept {

@@ -67,6 +67,7 @@
 #include "stewart/planner/bounds.hpp"
 #include "stewart/planner/braking_profile.hpp"
 #include "stewart/planner/jerk_bounds.hpp"
+#include "stewart/planner/jerk_braking.hpp"
 #include "stewart/planner/jerk_filter.hpp"
 #include "stewart/planner/path.hpp"
 #include "stewart/planner/planner_config.hpp"
@@ -453,10 +454,23 @@ class Planner {
   /// candidate from this cycle's state, so a blend adopted after waiting still starts exactly there.
   Adoption adopt_target(const Pose& target, double duration, std::uint64_t id, double limit_scale,
                         int stroke_checks, int profile_nodes) noexcept;
-  /// Jerk limit: the jerk-limited stop from the start (u, u_acc) of the blend candidate in probe_, with
-  /// start derivatives dT, ddT and bounds b, fits within kJerkBlendStopShare of it.
-  bool jerk_blend_stops(const LegVector& dT, const LegVector& ddT, const PathBounds& b, double u, double u_acc,
-                        double j_limit) noexcept;
+  /// Jerk limit: the start of a blend candidate and the jerk-limited stop from it.
+  struct BlendStart {
+    bool regular = false;  ///< no near-stop of |P'|, jerk room at the start, the stop fits the blend
+    BrakingRates rates;    ///< the stop's rates (with the braking margin)
+    double reach = 0;      ///< the stop's distance [-]
+    LegVector dddT = LegVector::Zero();  ///< T'''(0) [m]
+  };
+  /// Jerk limit: the start (u, u_acc) of the blend candidate in probe_, with start derivatives dT, ddT
+  /// and bounds b: |P'| does not nearly vanish on the way, the jerk bounds keep room both ways at the
+  /// start, and the jerk-limited stop from it reaches rest within kJerkBlendStopShare of the blend.
+  /// Needs no braking profile (a few path and kinematics evaluations), so it runs before the costly
+  /// checks.
+  BlendStart jerk_blend_start(const LegVector& dT, const LegVector& ddT, const PathBounds& b, double u,
+                              double u_acc, double j_limit) const noexcept;
+  /// Jerk limit: over the stop of a regular `start`, the speed u within the spare profile's jerk caps
+  /// and the jerk bounds with room at the states the stop passes. After the profile's build and caps.
+  bool jerk_blend_stops(const BlendStart& start, double u, double u_acc, double j_limit) noexcept;
   /// Continues the adoption of adopting_ (a move handed over by submit()).
   void adopt_move() noexcept;
   BrakingProfile& profile() noexcept { return profiles_[static_cast<std::size_t>(active_profile_)]; }
