@@ -601,6 +601,7 @@ void Controller::publish(std::int64_t now_ns, const LoopTiming& timing) noexcept
     r.lambda_v = plan_.lambda_v;
     r.kappa = plan_.kappa;
     r.v_bound = plan_.v_filter;
+    r.v_plus = plan_.bounds.V_plus;
     r.a_minus = plan_.bounds.a_minus;
     r.a_plus = plan_.bounds.a_plus;
     r.pose = out_.pose;

@@ -30,7 +30,7 @@ void Recorder::start(const std::string& path) {
   if (file == nullptr) {
     throw std::runtime_error(fmt::format("record: cannot open '{}' for writing: {}", path, std::strerror(errno)));
   }
-  std::fputs("t,power,planner_status,fault,level,s,sdot,sddot,lambda_v,kappa,v_bound,a_minus,a_plus,"
+  std::fputs("t,power,planner_status,fault,level,s,sdot,sddot,lambda_v,kappa,v_bound,v_plus,a_minus,a_plus,"
              "x,y,z,roll,pitch,yaw",
              file);
   for (const char* group : {"l", "ldot", "lddot", "ldddot", "actual", "sent"}) {
@@ -76,8 +76,8 @@ std::string Recorder::path() const {
 }
 
 void Recorder::write_locked(const RecordSample& r) {
-  std::fprintf(file_, "%.4f,%u,%d,%d,%u,%.9g,%.9g,%.9g,%.6g,%.6g,%.9g,%.9g,%.9g", r.t, r.power, r.planner_status,
-               r.fault ? 1 : 0, r.level, r.s, r.sdot, r.sddot, r.lambda_v, r.kappa, r.v_bound, r.a_minus, r.a_plus);
+  std::fprintf(file_, "%.4f,%u,%d,%d,%u,%.9g,%.9g,%.9g,%.6g,%.6g,%.9g,%.9g,%.9g,%.9g", r.t, r.power, r.planner_status,
+               r.fault ? 1 : 0, r.level, r.s, r.sdot, r.sddot, r.lambda_v, r.kappa, r.v_bound, r.v_plus, r.a_minus, r.a_plus);
   // The commanded lengths exactly (17 digits): their finite differences over 2 ms are the ones the drives
   // get; 9 digits would round a ~2 m length to 1e-9 m, 1e-3 m/s^2 in a second difference.
   for (const auto* group : {&r.pose, &r.velocities, &r.accelerations, &r.jerks, &r.actual}) {

@@ -25,7 +25,12 @@ struct RecordSample {
   std::uint8_t level = 0;
   bool fault = false;
   double s = 0, sdot = 0, sddot = 0, lambda_v = 1, kappa = 0;
-  double v_bound = 0, a_minus = 0, a_plus = 0;  ///< V+ scaled, a-, a+ of the path [1/s, 1/s^2]
+  /// The filter's speed bound (V+ scaled by lambda_v, the braking profile and, with a jerk limit, the
+  /// look-ahead over a stop), V+ of the leg limits at this state (eq 60), a-, a+ [1/s, 1/s^2]. A
+  /// jerk-limited speed may run above v_bound (it cannot follow a falling bound at once). The limits
+  /// are judged on the leg lengths: a one-cycle landing of a tiny move can pass va+ with every leg
+  /// within its limits.
+  double v_bound = 0, v_plus = 0, a_minus = 0, a_plus = 0;
   std::array<double, 6> pose{};        ///< commanded [m, rad]
   std::array<double, kLegs> legs{};    ///< commanded [m]: the planner's lengths, or the actual ones while not following
   std::array<double, kLegs> velocities{};  ///< (l_k - l_k-1) / Ts of the commanded lengths [m/s]

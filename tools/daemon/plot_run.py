@@ -49,14 +49,19 @@ def main():
     ax[0].set_ylabel("pose [m]")
     ax[0].legend(ncol=6, fontsize=8)
     ax[0].set_title(f"stewartd run: {args.csv}")
-    # s counts 0..1 on a move and samples on a stream, so show dimensionless figures: how much of the
-    # velocity bound the filter uses, and the regulation's lambda_v.
+    # s counts 0..1 on a move and samples on a stream, so show dimensionless figures: how much of V+
+    # (the leg limits at this state) and of the filter's speed bound the speed uses, and the
+    # regulation's lambda_v. A jerk-limited speed follows a falling filter bound with a delay (above 1
+    # there). The limits themselves are judged on the leg panels below.
     with np.errstate(divide="ignore", invalid="ignore"):
+        if "v_plus" in col:
+            of_v_plus = np.where(col["v_plus"] > 0, col["sdot"] / col["v_plus"], 0.0)
+            ax[1].plot(t, np.clip(of_v_plus, 0, 1.5), label="sdot / V+ (leg limits)")
         use = np.where(col["v_bound"] > 0, col["sdot"] / col["v_bound"], 0.0)
-    ax[1].plot(t, np.clip(use, 0, 1.5), label="sdot / velocity bound")
+    ax[1].plot(t, np.clip(use, 0, 1.5), ":", lw=0.8, label="sdot / filter's speed bound")
     ax[1].plot(t, col["lambda_v"], label="lambda_v")
-    ax[1].set_ylim(-0.05, 1.3)
-    ax[1].legend(ncol=2, fontsize=8)
+    ax[1].set_ylim(-0.05, 1.5)
+    ax[1].legend(ncol=3, fontsize=8)
     ax[1].set_ylabel("path")
     for i in range(6):
         ax[2].plot(t, legs[:, i], label=f"leg {i}")
