@@ -1146,14 +1146,15 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   const bool landing = relaxed_landing_path_ == path_id_ || late || behind ||
                        std::min(a_land, a_land_next) < kRelaxedLandingShare * decel;
   if (landing) relaxed_landing_path_ = path_id_;
-  // (V+ ahead: a speed above the caps over its jerk-limited stop's reach, c.v_filter, may not come down
-  // at the jerk limit before V+ falls below it; the second-order guarantee then is the profile's
-  // braking curve, v^2 = 2 margin |a-| d onto the caps ahead, which the second-order step follows. The
-  // curve brakes onto the end of the path too: it is the criterion only while the stop onto the end is
-  // not looked at, a_land above half the deceleration bound, where the end's part of the curve is
+  // (V+ ahead: a speed above the caps over its jerk-limited slow-down's reach, c.v_filter, may not come
+  // down at the jerk limit before V+ falls below it; the second-order guarantee then is the profile's
+  // braking curve, v^2 = 2 margin |a-| d onto the caps ahead, which the second-order step follows once
+  // the speed is above it now and next (the margin leaves room: one period above it is not taken over).
+  // The curve brakes onto the end of the path too: it is the criterion only while the stop onto the end
+  // is not looked at, a_land above half the deceleration bound, where the end's part of the curve is
   // above the speed)
   const bool over_curve = a_land >= kRelaxedLookOutShare * b.a_minus && f.next.sdot * kJerkModeShare > v_filter &&
-                          f.next.sdot > profile().limit(f.next.s);
+                          f.next.sdot > profile().limit(f.next.s) && x.sdot > profile().limit(x.s);
   const bool over_cap = f.next.sdot > v_plus || over_curve;
   if (!landing && !over_cap) return;
   double a2 = b.a_plus;
