@@ -79,12 +79,13 @@ endif()
 #   seed 20261223 case 14783: a chain of 7 targets with a 12.5 m/s^3 jerk limit that never came to rest
 #     (the jerk-limited stop's ramp-down was planned at the wrong rate);
 #   seed 7 chain case 2663 (8 targets, 4.06 m/s^3): the speed above a V+ that fell along a blend faster
-#     than the deceleration bound let it follow (|a| 166.7 times the limit on one row; the second-order
-#     step follows the braking curve onto the caps ahead now, and since the cap window is the longest
-#     slow-down's reach the case needs no second-order step at all);
+#     than the deceleration bound let it follow (|a| 166.7 times the limit on one row; with the cap
+#     window of the longest slow-down's reach the case needs no second-order step now);
 #   seed 7 stream case 2833 (follow mode, 46.6 Hz, 26.4 m/s^3): a blend's speed-up that the jerk bounds
 #     could not bring down ran over the braking curve before V+ here was reached (|a| 8.3 times the
-#     limit; fails again without the second-order step onto the braking curve).
+#     limit; the blend is not taken now);
+#   seed 20261213 chain case 5723 (5 targets, 7.52 m/s^3): the same over a falling V+ (|a| 126 times
+#     the limit without the second-order step onto the braking curve of the caps ahead).
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
 function(stewart_add_property_case seed case count filter labels)
   add_test(NAME test_planner_property_case_${seed}_${case}
@@ -99,3 +100,4 @@ stewart_add_property_case(20261223 61617 100000 *Streams* property)
 stewart_add_property_case(20261223 14783 100000 *Chains* property)
 stewart_add_property_case(7 2663 2664 *Chains* property)
 stewart_add_property_case(7 2833 2834 *Streams* property)
+stewart_add_property_case(20261213 5723 5724 *Chains* property)
