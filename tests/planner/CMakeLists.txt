@@ -83,7 +83,7 @@ endif()
 #     window of the longest slow-down's reach the case needs no second-order step now);
 #   seed 7 stream case 2833 (follow mode, 46.6 Hz, 26.4 m/s^3): a blend's speed-up that the jerk bounds
 #     could not bring down ran over the braking curve before V+ here was reached (|a| 8.3 times the
-#     limit; the blend is not taken now);
+#     limit; the blend start checks keep it off that state now);
 #   seed 20261213 chain case 5723 (5 targets, 7.52 m/s^3): the same over a falling V+ (|a| 126 times
 #     the limit without the second-order step onto the braking curve of the caps ahead).
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
