@@ -13,6 +13,7 @@ namespace stewart::planner {
 void BrakingProfile::build(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
                            int nodes, double limit_scale) noexcept {
   n_ = std::clamp(nodes, 2, kMaxNodes);
+  jerk_capped_ = false;
   s_a_ = s_a;
   s_b_ = std::max(s_b, s_a);
   const double h = (s_b_ - s_a_) / (n_ - 1);
@@ -33,11 +34,13 @@ void BrakingProfile::build_adaptive(const LocalPath& path, const Kinematics& kin
 }
 
 void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b,
-                                     double margin, double leg_step) noexcept {
+                                     double margin, double leg_step, const JerkCaps& jerk, double max_step) noexcept {
   s_b = std::max(s_b, s_a);
+  const bool capped = jerk.j_limit < kNoVelocityBound;
   // Not an extension of the last build, or that build covered no length (a stream path of fewer than
-  // four points holds its start, with no derivatives yet): from scratch.
-  if (n_ < 2 || s_b_ <= s_[0] || s_a < s_[0] || s_b < s_b_) n_ = 0;
+  // four points holds its start, with no derivatives yet), or its jerk caps differ: from scratch.
+  if (n_ < 2 || s_b_ <= s_[0] || s_a < s_[0] || s_b < s_b_ || capped != jerk_capped_) n_ = 0;
+  jerk_capped_ = capped;
   // Nodes wholly behind s_a are dropped (the last node at or before s_a stays, for interpolation).
   int behind = 0;
   while (behind + 1 < n_ && s_[behind + 1] <= s_a) ++behind;
@@ -47,6 +50,7 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     std::copy(cap_.begin() + behind, cap_.begin() + n_, cap_.begin());
     std::copy(dT_.begin() + behind, dT_.begin() + n_, dT_.begin());
     std::copy(ddT_.begin() + behind, ddT_.begin() + n_, ddT_.begin());
+    std::copy(node_jerk_cap_.begin() + behind, node_jerk_cap_.begin() + n_, node_jerk_cap_.begin());
     n_ -= behind;
   }
   s_a_ = n_ > 0 ? std::max(s_a, s_[0]) : s_a;
@@ -62,11 +66,12 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     if (n_ > 0) {
       if (s >= s_b) break;
       const double tangent = std::max(dT_[n_ - 1].cwiseAbs().maxCoeff(), kZeroTangent);
-      s = std::min(s_b, s + std::min(leg_step / tangent, kMaxAdaptiveStep));
+      s = std::min(s_b, s + std::min(leg_step / tangent, max_step));
     }
     s_[n_] = s;
     path.eval(s, p);
     kin.path_derivatives(p.pose, p.d1, p.d2, T, dT_[n_], ddT_[n_]);
+    if (capped) node_jerk_cap_[n_] = jerk_node_cap(path, kin, n_, jerk);
     ++n_;
   }
   // Out of nodes before the end of the known path: the last node is treated as the end (at rest),
@@ -76,6 +81,7 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     s_[1] = s_[0];
     dT_[1] = dT_[0];
     ddT_[1] = ddT_[0];
+    node_jerk_cap_[1] = node_jerk_cap_[0];
     n_ = 2;
   }
   // The speeds of the kept nodes (but the last, which braked onto the old end) are still valid where
@@ -114,30 +120,39 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     // nodes is then seen from the node before it).
     const PathBounds next_rest = compute_bounds(dT_[i + 1], ddT_[i + 1], 0.0, lim.velocity, lim.acceleration);
     const double cap = std::min(planned_speed_bound(slow), planned_speed_bound(next_rest));
-    cap_[i] = cap;
-    if (i + 2 == n_) cap_[i + 1] = cap;
+    // (the jerk caps lower the interval's cap, not the braking speeds)
+    const double capped =
+        jerk_capped_ ? std::min(cap, std::min(node_jerk_cap_[i], node_jerk_cap_[i + 1])) : cap;
+    cap_[i] = capped;
+    if (i + 2 == n_) cap_[i + 1] = capped;
     const double v2 = std::min(x_max, cap * cap);
     if (i < unchanged_below && v2 == v2_[i]) break;  // the same recursion from here on (caps too)
     v2_[i] = v2;
   }
 }
 
-void BrakingProfile::apply_jerk_caps(const LocalPath& path, const Kinematics& kin, double j_limit,
-                                     double acceleration, double share) noexcept {
+double BrakingProfile::jerk_node_cap(const LocalPath& path, const Kinematics& kin, int i,
+                                     const JerkCaps& jerk) const noexcept {
   // At s'' = 0 the leg jerks are T' s''' + T''' s'^3: with |T'''_i| s'^3 <= share J on every leg, s'''
   // keeps room both ways (the jerk bounds contain +-(1 - share) J / |T'_i|), so that s'' can be
   // brought up or down from any speed below the cap.
+  const double m = path_third_derivative(path, kin, s_[i]).cwiseAbs().maxCoeff();
+  double cap = m > 0 ? std::cbrt(jerk.share * jerk.j_limit / m) : kNoVelocityBound;
+  // Braking room: a leg whose T'' sdot^2 works against braking (g = -T'' sign T' > 0) leaves A - g
+  // sdot^2 of its acceleration limit for it; keep at least (1 - share) A.
+  for (int k = 0; k < 6; ++k) {
+    if (std::abs(dT_[i][k]) <= kZeroTangent) continue;
+    const double g = dT_[i][k] > 0 ? -ddT_[i][k] : ddT_[i][k];
+    if (g > 0) cap = std::min(cap, std::sqrt(jerk.share * jerk.acceleration / g));
+  }
+  return cap;
+}
+
+void BrakingProfile::apply_jerk_caps(const LocalPath& path, const Kinematics& kin, double j_limit,
+                                     double acceleration, double share) noexcept {
   double cap_before = kNoVelocityBound;
   for (int i = 0; i < n_; ++i) {
-    const double m = path_third_derivative(path, kin, s_[i]).cwiseAbs().maxCoeff();
-    double cap = m > 0 ? std::cbrt(share * j_limit / m) : kNoVelocityBound;
-    // Braking room: a leg whose T'' sdot^2 works against braking (g = -T'' sign T' > 0) leaves A - g
-    // sdot^2 of its acceleration limit for it; keep at least (1 - share) A.
-    for (int k = 0; k < 6; ++k) {
-      if (std::abs(dT_[i][k]) <= kZeroTangent) continue;
-      const double g = dT_[i][k] > 0 ? -ddT_[i][k] : ddT_[i][k];
-      if (g > 0) cap = std::min(cap, std::sqrt(share * acceleration / g));
-    }
+    const double cap = jerk_node_cap(path, kin, i, {j_limit, acceleration, share});
     // (an interval's cap is the smaller of its two ends')
     if (i > 0) cap_[i - 1] = std::min(cap_[i - 1], std::min(cap_before, cap));
     if (i + 1 == n_) cap_[i] = std::min(cap_[i], cap);

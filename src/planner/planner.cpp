@@ -376,8 +376,9 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
   if (!prepared.valid() || mode_ == Mode::kUninitialised || mode_ == Mode::kFault) {
     return refuse(SampleResult::kInvalid);
   }
-  // (path mode is not jerk-limited; follow mode needs the jerk blends)
-  if (jerk_limited_ && (prepared.mode() == StreamMode::kPath || !jerk_blends_))
+  // (a jerk-limited follow stream blends into every sample, which needs the jerk blends; a path-mode
+  // stream starts from rest on its own C2 spline and does not)
+  if (jerk_limited_ && prepared.mode() == StreamMode::kFollow && !jerk_blends_)
     return refuse(SampleResult::kJerkLimitNoStreams);
   const bool path_streaming = mode_ == Mode::kStream && !path_.stream_closed();
   if (prepared.mode() == StreamMode::kFollow) {
@@ -424,6 +425,7 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
     stream_clock_offset_ = t0 - time_;  // the reference at the next row is at stream time t0
     stream_cursor_ = 1;
     state_ = {};
+    sddot_ = 0;
     s_prev_ = 0;
     mode_ = Mode::kStream;
     stream_mode_ = StreamMode::kPath;
@@ -832,6 +834,14 @@ Reference Planner::stream_reference() noexcept {
   return r;
 }
 
+double Planner::stream_rate_ahead() const noexcept {
+  const std::int64_t c = std::max(stream_cursor_, path_.first_point());
+  const std::int64_t last = std::min(path_.end_point() - 1, c + kStreamRatePoints);
+  if (last <= c) return 0.0;
+  const double dt = path_.point_time(last) - path_.point_time(c);
+  return dt > 0 ? static_cast<double>(last - c) / dt : 0.0;
+}
+
 double Planner::stream_time_at(double s) const noexcept {
   // Control point c sits near s = c - 1: interpolate the sample times of the points around s + 1.
   const auto j = static_cast<std::int64_t>(std::floor(s)) + 1;
@@ -962,6 +972,24 @@ double Planner::filter_speed_bound(double v_scaled) const noexcept {
   return v_filter;
 }
 
+void Planner::extend_stream_profile() noexcept {
+  // A stream's spline only grows at its end (and is discarded behind s), so its profile is extended,
+  // not rebuilt. With a jerk limit the new nodes get the jerk caps (apply_jerk_caps), which the
+  // third-order filter's cap look-ahead (min_cap) sees.
+  const double s_end = path_.s_end();
+  if (s_end == profile().s_b() && path_.s_begin() <= profile().s_a()) return;
+  const double from = std::max(path_.s_begin(), state_.s);
+  JerkCaps caps;
+  double max_step = BrakingProfile::kMaxAdaptiveStep;
+  if (jerk_limited_) {
+    const LegLimits lim = planning_limits();
+    caps = {lim.jerk, lim.acceleration, kJerkStreamCapShare};
+    max_step = kJerkStreamProfileStep;
+  }
+  profile().extend_adaptive(path_, *kin_, from, s_end, config_.braking_margin, kStreamProfileLegStep, caps,
+                            max_step);
+}
+
 JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, const LegVector& dddT,
                                          double j_limit) const noexcept {
   // The leg jerk offsets 3 T'' s' s'' + T''' s'^3 are linear in s'' and monotonic in s' term by term:
@@ -1007,7 +1035,13 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
 
 void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept {
   const JerkFilterState x{state_.s, state_.sdot, sddot_};
-  if (mode_ != Mode::kMove && mode_ != Mode::kStopping) {  // at rest, holding (path-mode streams are refused)
+  // A path-mode stream: the profile follows the known end; the filter heads for the reference, the
+  // sample time law, and never passes the end, which it treats as an end at rest until it moves on.
+  // The end is where the profile ends, if that is before the end of the known path (out of nodes):
+  // the caps beyond it have not been looked at.
+  if (mode_ == Mode::kStream) extend_stream_profile();
+  const double s_end = mode_ == Mode::kStream ? std::min(path_.s_end(), profile().s_b()) : path_.s_end();
+  if (mode_ != Mode::kMove && mode_ != Mode::kStopping && mode_ != Mode::kStream) {  // at rest, holding
     c.v_filter = 0;
     c.jerk_next = {x.s, 0.0, 0.0};
     return;
@@ -1061,11 +1095,20 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // A stop (request_stop, or before a retarget) is the fastest jerk-limited stop on the path; so is the
   // follow-mode braking for a target the platform would otherwise run past (see path_acceleration).
   const bool brake = mode_ == Mode::kStopping || (follow_.active && must_brake_for_target());
-  const double target = brake ? x.s : ref.o;
+  double target = brake ? x.s : ref.o;
+  if (mode_ == Mode::kStream && ref.odot > 0) {
+    // A path-mode stream's reference moves on: heading for it as for a point at rest would trail it by
+    // a stopping distance. The target leads it by the stop from the reference's speed (the smaller of
+    // its speed now and its mean speed ahead: sample times jitter; at the margin rates, from zero
+    // acceleration), so that riding the braking curve at that speed keeps s on the reference; it never
+    // passes the known end.
+    const double u = std::min({ref.odot, stream_rate_ahead(), v_filter});
+    target = std::min(ref.o + stopping_distance(u, 0.0, rates), s_end);
+  }
   const double lvj = jb.feasible() ? 0.0 : least_violation_jerk(cur_.dT, cur_.ddT, c.dddT, x.sdot, x.sddot);
   auto filter_with = [&](const JerkBounds& bounds) {
     return jerk_filter_.step(x, {.o = target,
-                                 .s_end = path_.s_end(),
+                                 .s_end = s_end,
                                  .v_max = v_filter,
                                  .a_minus = a_minus,
                                  .a_plus = a_plus,
@@ -1080,7 +1123,7 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // is about to lose either (a stop that fell behind because the jerk bounds narrowed under it, a cap
   // that fell faster than a jerk-limited speed can follow), the period is the second-order step: the
   // velocity and acceleration limits hold, only the jerk limit is given up (and the row is flagged).
-  const double rest = path_.s_end() - x.s;
+  const double rest = s_end - x.s;
   if (!b.feasible() || !(x.sdot > 0) || !(rest > 0)) return;
   const double v_plus = planned_speed_bound(b);
   const double a_land = -x.sdot * x.sdot / (2.0 * rest);
@@ -1089,7 +1132,9 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // quarter, half, three quarters and the end of the way, at the speeds of the constant deceleration
   // there; looked at once that deceleration passes half the bound here)
   double decel = b.a_minus;
-  if (a_land < 0.5 * b.a_minus || relaxed_landing_path_ == path_id_) {
+  // (a landing is on this path's end as it was: a stream's known end that moved on releases it)
+  const bool landing_on = relaxed_landing_path_ == path_id_ && relaxed_landing_end_ == s_end;
+  if (a_land < 0.5 * b.a_minus || landing_on) {
     const LegLimits lim = planning_limits();
     for (int k = 1; k <= kRelaxedLandingPoints; ++k) {
       const double u = static_cast<double>(k) / kRelaxedLandingPoints;
@@ -1100,7 +1145,7 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
     }
   }
   // (judged at the filter's next state, one period ahead: a landing can go wrong within one period)
-  const double rest_next = path_.s_end() - f.next.s;
+  const double rest_next = s_end - f.next.s;
   const bool next_at_rest = f.next.sdot <= 0 && rest_next >= 0;
   const double a_land_next = next_at_rest ? 0.0 : rest_next > 0 ? -f.next.sdot * f.next.sdot / (2.0 * rest_next) : -kNoVelocityBound;
   // (once begun, the second-order landing goes on to the end: the jerk-limited stop cannot take over
@@ -1110,9 +1155,12 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // the constant deceleration still has room)
   const BrakingRates full{std::max(-jb.j_minus, kTiny), std::max(jb.j_plus, kTiny), std::max(-decel, kTiny)};
   const bool behind = a_land < kRelaxedBehindShare * decel && stopping_distance(x.sdot, x.sddot, full) > rest;
-  const bool landing = relaxed_landing_path_ == path_id_ || late || behind ||
+  const bool landing = landing_on || late || behind ||
                        std::min(a_land, a_land_next) < kRelaxedLandingShare * decel;
-  if (landing) relaxed_landing_path_ = path_id_;
+  if (landing) {
+    relaxed_landing_path_ = path_id_;
+    relaxed_landing_end_ = s_end;
+  }
   const bool over_cap = f.next.sdot > v_plus;
   if (!landing && !over_cap) return;
   double a2 = b.a_plus;
@@ -1122,7 +1170,7 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   c.jerk_relaxed = true;
   c.v_filter = std::min(v_filter, v_plus);
   if (landing && x.sdot / -a2 <= ts && a2 == a_land) {
-    c.jerk_next = {path_.s_end(), 0.0, 0.0};
+    c.jerk_next = {s_end, 0.0, 0.0};
   } else {
     c.jerk_next = {x.s + x.sdot * ts + 0.5 * a2 * ts * ts, std::max(x.sdot + a2 * ts, 0.0), a2};
   }
@@ -1134,12 +1182,8 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
   const double sdot = state_.sdot;
   const double s_end = path_.s_end();
   // The braking profile bounds the speed at the end of this period (where s will be), so that the
-  // platform can always come to rest at the end of the known path within the bounds ahead. A stream's
-  // spline only grows at its end (and is discarded behind s), so its profile is extended, not rebuilt.
-  if (mode_ == Mode::kStream && (s_end != profile().s_b() || path_.s_begin() > profile().s_a())) {
-    const double from = std::max(path_.s_begin(), state_.s);
-    profile().extend_adaptive(path_, *kin_, from, s_end, config_.braking_margin, kStreamProfileLegStep);
-  }
+  // platform can always come to rest at the end of the known path within the bounds ahead.
+  if (mode_ == Mode::kStream) extend_stream_profile();
   const double v_filter = filter_speed_bound(v_scaled);
   c.v_filter = v_filter;
   const double lv = b.feasible() ? 0.0 : least_violation_acceleration(cur_.dT, cur_.ddT, sdot);

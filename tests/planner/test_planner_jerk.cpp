@@ -1,8 +1,8 @@
 // Copyright 2026 The stewartd Authors
 // SPDX-License-Identifier: Apache-2.0
 // The planner with a leg jerk limit (docs/jerk.md) on the paper's rig: moves from rest, retargets,
-// stops, judged by test::MotionChecker on the commanded leg lengths alone (velocity, acceleration and
-// jerk by finite differences on every cycle); streams refused; no allocation in step().
+// stops, follow- and path-mode streams, judged by test::MotionChecker on the commanded leg lengths
+// alone (velocity, acceleration and jerk by finite differences on every cycle); no allocation in step().
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -304,21 +304,204 @@ TEST(JerkPlanner, StopRequestBrakesWithinTheJerkLimit) {
   EXPECT_EQ(check.stats().flagged, 0u);
 }
 
-// Path-mode samples are refused with the reason; follow-mode samples are taken.
-TEST(JerkPlanner, PathModeStreamSamplesAreRefused) {
-  AtHome at(5.0, true);
-  Planner& p = at.p;
-  const Pose home = at.home;
-  const auto path_sample = p.validate_sample({0.0, home}, StreamMode::kPath);
-  ASSERT_TRUE(path_sample.ok()) << path_sample.reason;
-  EXPECT_EQ(p.push_sample(path_sample.value), SampleResult::kJerkLimitNoStreams);
-  EXPECT_STREQ(to_string(SampleResult::kJerkLimitNoStreams), "jerk_limit_no_streams");
-  EXPECT_EQ(p.counters().rejected_samples, 1u);
-  const auto follow_sample = p.validate_sample({0.0, translated(home, 0.01, 0.0, 0.0)}, StreamMode::kFollow);
-  ASSERT_TRUE(follow_sample.ok()) << follow_sample.reason;
-  EXPECT_EQ(p.push_sample(follow_sample.value), SampleResult::kAccepted);
-  AtHome without(5.0);  // follow samples need the jerk blends
+// A path-mode stream on a jerk-limited planner: samples handed over in their arrival cycles, every
+// row judged; then closed (end_stream: the plan must end exactly on the last accepted sample) or left
+// silent (it must wait at rest at the end of the known path).
+struct PathStream {
+  struct Arrival {
+    int row;  // the cycle the sample is handed over in
+    StreamSample sample;
+  };
+  std::vector<Arrival> arrivals;
+  bool close = true;
+};
+struct PathStreamResult {
+  std::string why;
+  PlannerOutput last;
+  Pose last_accepted = Pose::Zero();
+  std::uint64_t accepted = 0, too_far = 0, other_refusals = 0;
+  int waiting_rows = 0;   // rows at rest at the end of the known path while samples were due
+  double worst_lag = 0;   // PlannerOutput::lag_time [s]
+};
+
+PathStreamResult run_path_stream(Planner& p, test::MotionChecker& check, const PathStream& stream) {
+  PathStreamResult r;
+  const int last_row = stream.arrivals.empty() ? 0 : stream.arrivals.back().row;
+  std::size_t next = 0;
+  for (int row = 0; row <= last_row; ++row) {
+    for (; next < stream.arrivals.size() && stream.arrivals[next].row <= row; ++next) {
+      const auto c = p.validate_sample(stream.arrivals[next].sample, StreamMode::kPath);
+      if (!c.ok()) {
+        r.why = "sample " + std::to_string(next) + " invalid: " + c.reason;
+        return r;
+      }
+      const SampleResult res = p.push_sample(c.value);
+      if (res == SampleResult::kAccepted) {
+        ++r.accepted;
+        r.last_accepted = c.value.sample().pose;
+      } else if (res == SampleResult::kTooFarBehind) {
+        ++r.too_far;
+      } else {
+        ++r.other_refusals;
+      }
+    }
+    p.step(r.last);
+    trace_row(row, r.last);
+    if (r.last.status == Status::kStreamWaiting) ++r.waiting_rows;
+    r.worst_lag = std::max(r.worst_lag, r.last.lag_time);
+    if (std::string why = check.add(r.last); !why.empty()) {
+      r.why = "row " + std::to_string(row) + ": " + why;
+      return r;
+    }
+  }
+  if (stream.close) p.end_stream();
+  const RunResult end = run_until(p, check, stream.close ? Status::kFinished : Status::kStreamWaiting, 50000);
+  r.last = end.last;
+  if (!end.why.empty()) {
+    r.why = (stream.close ? "closed: " : "silent: ") + end.why;
+  } else if (stream.close && (end.last.pose - r.last_accepted).cwiseAbs().maxCoeff() > 1e-9) {
+    r.why = "ended " + std::to_string((end.last.pose - r.last_accepted).cwiseAbs().maxCoeff()) +
+            " away from the last accepted sample";
+  } else if (!stream.close && end.last.s != end.last.s_end) {
+    r.why = "silent: waits short of the end of the known path";
+  }
+  return r;
+}
+
+// Samples of pose_at(t) every `every` cycles (arrival in the cycle of the sample's time) for `seconds`.
+template <class PoseAt>
+PathStream sampled(const Planner& p, PoseAt pose_at, int every, double seconds) {
+  PathStream st;
+  const double ts = p.config().ts;
+  for (int row = 0; row * ts <= seconds; row += every) st.arrivals.push_back({row, {row * ts, pose_at(row * ts)}});
+  return st;
+}
+
+void print_path_stream(const char* what, double jerk, const Planner& p, const test::MotionChecker& check,
+                       const PathStreamResult& r) {
+  const test::MotionStats& m = check.stats();
+  std::printf("J %.0f m/s^3 path stream, %s: %llu rows, %llu accepted, %llu too far behind, worst lag %.3f s, "
+              "%llu flagged (%llu second-order steps); worst |v| %.4f |a| %.4f |j| %.4f of the limits "
+              "(unflagged |j| %.4f)\n",
+              jerk, what, static_cast<unsigned long long>(m.rows), static_cast<unsigned long long>(r.accepted),
+              static_cast<unsigned long long>(r.too_far), r.worst_lag, static_cast<unsigned long long>(m.flagged),
+              static_cast<unsigned long long>(p.counters().jerk_relaxed_cycles), m.worst_velocity_ratio,
+              m.worst_acceleration_ratio, m.worst_jerk_ratio, m.worst_unflagged_jerk_ratio);
+}
+
+// Path-mode samples are taken by a jerk-limited planner, with or without the blends (the stream starts
+// from rest on its own C2 spline); follow-mode samples need the blends.
+TEST(JerkPlanner, PathModeSamplesAreTakenFollowModeNeedsTheBlends) {
+  for (const bool blends : {true, false}) {
+    AtHome at(5.0, blends);
+    Planner& p = at.p;
+    const auto path_sample = p.validate_sample({0.0, translated(at.home, 0.01, 0.0, 0.0)}, StreamMode::kPath);
+    ASSERT_TRUE(path_sample.ok()) << path_sample.reason;
+    EXPECT_EQ(p.push_sample(path_sample.value), SampleResult::kAccepted) << "blends " << blends;
+    // (the stream's time must increase; a follow sample does not mix into a path-mode stream)
+    EXPECT_EQ(p.push_sample(path_sample.value), SampleResult::kTimeNotIncreasing);
+    const auto follow_sample = p.validate_sample({0.1, translated(at.home, 0.01, 0.0, 0.0)}, StreamMode::kFollow);
+    ASSERT_TRUE(follow_sample.ok()) << follow_sample.reason;
+    EXPECT_EQ(p.push_sample(follow_sample.value),
+              blends ? SampleResult::kModeMismatch : SampleResult::kJerkLimitNoStreams);
+  }
+  AtHome without(5.0);
+  const auto follow_sample = without.p.validate_sample({0.0, without.home}, StreamMode::kFollow);
   EXPECT_EQ(without.p.push_sample(follow_sample.value), SampleResult::kJerkLimitNoStreams);
+  EXPECT_STREQ(to_string(SampleResult::kJerkLimitNoStreams), "jerk_limit_no_streams");
+}
+
+// A feasible path-mode stream (100 Hz, surge and heave sines well within the leg limits, 3 s, then
+// closed) at 2, 5 and 20 m/s^3: every sample taken, no row flagged, every row within all three limits
+// by finite differences, playback keeps up (the lag stays below half of stream_max_lag), the plan ends
+// exactly on the last sample at rest with zero acceleration.
+TEST(JerkPlanner, FeasiblePathStreamStaysWithinAllThreeLimits) {
+  for (const double jerk : {2.0, 5.0, 20.0}) {
+    AtHome at(jerk, true);
+    Planner& p = at.p;
+    const Pose home = at.home;
+    test::MotionChecker check(p);
+    const PathStream st = sampled(
+        p, [&](double t) { return translated(home, 0.02 * std::sin(3.0 * t), 0.0, 0.015 * (1.0 - std::cos(4.0 * t))); },
+        5, 3.0);
+    const PathStreamResult r = run_path_stream(p, check, st);
+    ASSERT_EQ(r.why, "") << "J " << jerk;
+    print_path_stream("feasible", jerk, p, check, r);
+    EXPECT_EQ(r.accepted, st.arrivals.size()) << "J " << jerk;
+    EXPECT_EQ(check.stats().flagged, 0u) << "J " << jerk;
+    EXPECT_LE(check.stats().worst_jerk_ratio, 1.0 + 1e-6) << "J " << jerk;
+    EXPECT_LT(r.worst_lag, 0.5 * p.config().stream_max_lag) << "J " << jerk;
+    EXPECT_GT(check.stats().worst_velocity_ratio, 0.1) << "J " << jerk << ": the stream moves the legs";
+  }
+}
+
+// A stream faster than the rig (100 Hz, surge and heave sines asking about 3x the leg velocity limit,
+// a reversal every half period), 3 s, closed: playback falls behind (samples refused kTooFarBehind),
+// velocity and acceleration within their limits on every row, the jerk within its limit or flagged,
+// the plan ends exactly on the last accepted sample at rest.
+TEST(JerkPlanner, OverLimitPathStreamStaysWithinTheLimits) {
+  for (const double jerk : {2.0, 5.0, 20.0}) {
+    AtHome at(jerk, true);
+    Planner& p = at.p;
+    const Pose home = at.home;
+    test::MotionChecker check(p);
+    const PathStream st = sampled(
+        p, [&](double t) { return translated(home, 0.08 * std::sin(7.0 * t), 0.0, 0.05 * std::sin(11.0 * t)); }, 5,
+        3.0);
+    const PathStreamResult r = run_path_stream(p, check, st);
+    ASSERT_EQ(r.why, "") << "J " << jerk;
+    print_path_stream("3x the velocity limit", jerk, p, check, r);
+    EXPECT_LE(check.stats().worst_velocity_ratio, 1.0 + 1e-6) << "J " << jerk;
+    EXPECT_LE(check.stats().worst_acceleration_ratio, 1.0 + 1e-6) << "J " << jerk;
+    EXPECT_GT(r.too_far, 0u) << "J " << jerk << ": playback cannot keep up with this stream";
+    EXPECT_GT(check.stats().worst_velocity_ratio, 0.5) << "J " << jerk;
+  }
+}
+
+// Reversals: a triangle wave in surge (0.06 m at 0.08 m/s, a sharp turn every 0.75 s) sampled at
+// 50 Hz, 4 s, closed; and the same with a gap (no sample for 0.6 s: the plan waits at rest at the end
+// of the known path, then goes on), a burst (0.2 s of samples held back, then handed over in one cycle)
+// and silent at the end (no end_stream: it waits at rest at the end of the known path).
+TEST(JerkPlanner, PathStreamReversalsGapsBurstsAndEnds) {
+  for (const double jerk : {2.0, 5.0, 20.0}) {
+    for (const char* kind : {"reversals", "gap", "burst", "silent"}) {
+      AtHome at(jerk, true);
+      Planner& p = at.p;
+      const Pose home = at.home;
+      test::MotionChecker check(p);
+      auto triangle = [&](double t) {
+        const double phase = std::fmod(t, 1.5) / 0.75;  // 0..2
+        return translated(home, 0.06 * (phase < 1.0 ? phase : 2.0 - phase), 0.0, 0.0);
+      };
+      PathStream st = sampled(p, triangle, 10, 4.0);
+      const std::string k = kind;
+      if (k == "gap") {  // the samples after 1.2 s arrive from 1.8 s on (their times unchanged)
+        std::vector<PathStream::Arrival> kept;
+        for (auto a : st.arrivals) {
+          if (a.sample.time > 1.2 && a.sample.time < 1.8) continue;
+          kept.push_back(a);
+        }
+        st.arrivals = kept;
+      } else if (k == "burst") {  // the samples of [1.0, 1.2) s arrive together at 1.2 s
+        for (auto& a : st.arrivals)
+          if (a.sample.time >= 1.0 && a.sample.time < 1.2) a.row = static_cast<int>(std::lround(1.2 / p.config().ts));
+      } else if (k == "silent") {
+        st.close = false;
+      }
+      const PathStreamResult r = run_path_stream(p, check, st);
+      ASSERT_EQ(r.why, "") << "J " << jerk << " " << kind;
+      print_path_stream(kind, jerk, p, check, r);
+      EXPECT_EQ(r.accepted, st.arrivals.size()) << "J " << jerk << " " << kind;
+      EXPECT_LE(check.stats().worst_velocity_ratio, 1.0 + 1e-6) << "J " << jerk << " " << kind;
+      EXPECT_LE(check.stats().worst_acceleration_ratio, 1.0 + 1e-6) << "J " << jerk << " " << kind;
+      if (k == "gap") {
+        EXPECT_GT(r.waiting_rows, 0) << "J " << jerk << ": waits at the end of the known path";
+      }
+      if (k == "silent") {
+        EXPECT_EQ(r.last.status, Status::kStreamWaiting);
+      }
+    }
+  }
 }
 
 // An over-limit cueing-like follow stream (100 Hz, surge and heave sines asking about 3x the leg

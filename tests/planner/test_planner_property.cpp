@@ -14,8 +14,8 @@
 // exactly. A share of the chains (kJerkShare) runs with a random leg jerk limit (log-uniform in
 // [kJerkMin, kJerkMax] m/s^3, PlannerConfig::jerk_limited_moves): the checker then also judges the
 // third differences of the commanded lengths, the velocity and acceleration on flagged rows too, and
-// the end at rest with zero acceleration. The same share of the follow streams runs with a random jerk
-// limit (path-mode streams are refused by a jerk-limited planner). Both blend (PlannerConfig::jerk_blends,
+// the end at rest with zero acceleration. The same share of the streams (both modes) runs with a random
+// jerk limit. Both blend (PlannerConfig::jerk_blends,
 // the default); with PLANNER_JERK_BLENDS=0 the jerk-limited chains run without the blends (retargets
 // stop first) and no stream has a jerk limit. Each case draws from its own generator (seed, case), so a failure names both:
 //   test_planner_property --count=N+1 --seed=S --gtest_filter=... with PLANNER_CASE=N replays case N.
@@ -164,10 +164,10 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
     if (!selected(c)) continue;
     std::mt19937_64 rng = case_rng(args.seed, c, 1);
     const StreamMode mode = u01(rng) < 0.5 ? StreamMode::kPath : StreamMode::kFollow;
-    // A share of the follow streams with a random jerk limit (its own generator: the other cases stay
-    // those of the seed). Path-mode streams are refused by a jerk-limited planner.
+    // A share of the streams, both modes, with a random jerk limit (its own generator: the other cases
+    // stay those of the seed).
     std::mt19937_64 jerk_rng = case_rng(args.seed, c, 4);
-    const double jerk = jerk_streams && mode == StreamMode::kFollow && u01(jerk_rng) < kJerkShare
+    const double jerk = jerk_streams && u01(jerk_rng) < kJerkShare
                             ? log_uniform(jerk_rng, kJerkMin, kJerkMax)
                             : 0.0;
     std::unique_ptr<test::JerkLimitedRig> jerk_rig;

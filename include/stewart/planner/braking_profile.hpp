@@ -21,9 +21,18 @@
 #include "stewart/types.hpp"
 
 #include "stewart/kinematics/kinematics.hpp"
+#include "stewart/planner/bounds.hpp"
 #include "stewart/planner/path.hpp"
 
 namespace stewart::planner {
+
+/// Jerk limit: the caps of BrakingProfile::apply_jerk_caps (j_limit [m/s^3], acceleration [m/s^2],
+/// share); j_limit at kNoVelocityBound or above applies none.
+struct JerkCaps {
+  double j_limit = kNoVelocityBound;
+  double acceleration = 0;
+  double share = 1;
+};
 
 class BrakingProfile {
  public:
@@ -45,8 +54,11 @@ class BrakingProfile {
   /// only nodes beyond them are evaluated, and the backward pass stops where it meets its old values. The caller guarantees that the path over
   /// the old nodes is unchanged since then (a stream spline that only grew at its end or was discarded
   /// behind s_a). Falls back to a full build when s_a or s_b moved backwards or nothing was built.
+  /// With finite `jerk` caps, the nodes it evaluates get the caps of apply_jerk_caps (kept through
+  /// every later extension; the braking speeds are not changed by them); max_step [-] replaces
+  /// kMaxAdaptiveStep as the largest node spacing.
   void extend_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
-                       double leg_step) noexcept;
+                       double leg_step, const JerkCaps& jerk = {}, double max_step = kMaxAdaptiveStep) noexcept;
   /// Jerk limit: lowers the speed caps (min_cap) to the speed up to which the path's own leg jerks at
   /// constant speed, |T'''_i| s'^3 (T''' from path_third_derivative at the nodes), stay within `share`
   /// of `j_limit` [m/s^3]. A curved path (a blend) asks a leg jerk that grows with s'^3; the rest of
@@ -76,11 +88,17 @@ class BrakingProfile {
   /// Speeds from the last node back; stops at a node below `unchanged_below` whose old speed it
   /// reproduces exactly (0: the whole profile).
   void backward_pass(const Kinematics& kin, double margin, double limit_scale, int unchanged_below = 0) noexcept;
+  /// The jerk cap of node i (apply_jerk_caps). RT-safe.
+  double jerk_node_cap(const LocalPath& path, const Kinematics& kin, int i, const JerkCaps& jerk) const noexcept;
 
   std::array<double, kMaxNodes> s_{};              // node positions (increasing)
   std::array<double, kMaxNodes> v2_{};             // limit^2 at the nodes
   std::array<double, kMaxNodes> cap_{};            // speed cap over [s_i, s_i+1] (the last: its interval's)
   std::array<LegVector, kMaxNodes> dT_{}, ddT_{};  // T', T'' at the nodes
+  // jerk caps at the nodes of an adaptive profile (kNoVelocityBound: none), folded into cap_ by the
+  // backward pass
+  std::array<double, kMaxNodes> node_jerk_cap_{};
+  bool jerk_capped_ = false;  // node_jerk_cap_ holds caps (the last adaptive build had finite jerk caps)
   double s_a_ = 0, s_b_ = 0;
   int n_ = 0;
 };

@@ -350,6 +350,9 @@ class Planner {
   /// ahead, several stopping distances).
   static constexpr double kStreamProfileLegStep = 0.003;
   static constexpr int kSegmentStrokeChecks = 4;  // points checked on each new stream segment
+  /// Jerk limit, path-mode stream: control point intervals the reference's speed ahead is averaged
+  /// over (sample times jitter: one interval's rate can be several times the next one's).
+  static constexpr int kStreamRatePoints = 8;
   // A follow target is adopted every few cycles, so its blend is checked more coarsely (the
   // commanded-length guard keeps the stroke hard on every cycle anyway).
   static constexpr int kFollowStrokeChecks = 8;  // points checked on a follow blend
@@ -412,6 +415,14 @@ class Planner {
   /// Jerk limit: a blend's speed caps keep the leg jerk of its own curvature at constant speed within
   /// this share of the limit (BrakingProfile::apply_jerk_caps).
   static constexpr double kJerkCapShare = 0.35;
+  /// Jerk limit: the same on a path-mode stream's profile nodes. A stream is played back near a steady
+  /// speed (the sample rate), where the path's own jerk and acceleration at that speed are most of what
+  /// the legs do: a blend's share would hold a stream that the limits allow below its sample rate.
+  static constexpr double kJerkStreamCapShare = 0.7;
+  /// Jerk limit: the largest node spacing of a path-mode stream's profile [-] (control points). The
+  /// cap look-ahead needs the profile over a jerk-limited stop's reach, hundreds of samples at a high
+  /// sample rate; the leg-travel rule (kStreamProfileLegStep) still places the nodes where legs move.
+  static constexpr double kJerkStreamProfileStep = 1.0;
   /// Jerk limit: over the first part of a blend, the jerk bounds keep at least this share of the s'''
   /// that moves the fastest leg's jerk by the whole limit on both sides of zero.
   static constexpr double kJerkBlendRoom = 0.25;
@@ -473,6 +484,9 @@ class Planner {
   SampleResult refuse(SampleResult why) noexcept;
   Reference stream_reference() noexcept;
   double stream_time_at(double s) const noexcept;
+  /// Path-mode stream: the reference's mean speed [1/s] over the next kStreamRatePoints control point
+  /// intervals known from the cursor (0 when none is known). RT-safe.
+  double stream_rate_ahead() const noexcept;
   void update_lag(const Pose& pose) noexcept;
   Status fail_numerical(PlannerOutput& out) noexcept;
   // the phases of step()
@@ -481,6 +495,9 @@ class Planner {
   Reference reference() noexcept;
   /// The speed bound given to the filter: min(v_scaled, braking profile at s_k+1). Both filters.
   double filter_speed_bound(double v_scaled) const noexcept;
+  /// Path-mode stream: the braking profile extended to the known end (with the jerk caps when
+  /// jerk-limited). Both filters.
+  void extend_stream_profile() noexcept;
   double path_acceleration(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept;
   /// Jerk bounds at s that hold for s' in [sdot, v_high] and s'' in [a-, a+] (corners; phase 2).
   JerkBounds planning_jerk_bounds(const PathBounds& b, double v_high, const LegVector& dddT,
@@ -530,6 +547,7 @@ class Planner {
   std::int64_t stream_cursor_ = 0;  // control point whose time interval holds the reference
   std::uint32_t path_id_ = 0;
   std::uint32_t relaxed_landing_path_ = 0;  // jerk limit: the path whose end is landed on second order
+  double relaxed_landing_end_ = 0;          // and that end (a stream's known end moves on)
   LegVector l_prev_ = LegVector::Zero();  // commanded lengths of the previous row, l_k-1 [m]
   LegVector l_prev2_ = LegVector::Zero(); // l_k-2 [m]
   double s_prev_ = 0;                     // s_k-1 in the current path's parameter
