@@ -181,6 +181,25 @@ double BrakingProfile::min_cap(double a, double b) const noexcept {
   return cap;
 }
 
+double BrakingProfile::min_deceleration(double a, double b, double v, double acceleration) const noexcept {
+  double least = kNoVelocityBound;
+  if (n_ == 0) return least;
+  const double x = v * v;
+  const int first = static_cast<int>(std::lower_bound(s_.data(), s_.data() + n_, a) - s_.data());
+  const int last = std::min(static_cast<int>(std::upper_bound(s_.data(), s_.data() + n_, b) - s_.data()), n_) - 1;
+  for (int i = std::min(first, last); i <= last; ++i) {
+    double at_rest = kNoVelocityBound, at_speed = kNoVelocityBound;
+    for (int j = 0; j < 6; ++j) {
+      if (std::abs(dT_[i][j]) <= kZeroTangent) continue;
+      const double rest = acceleration / std::abs(dT_[i][j]);
+      at_rest = std::min(at_rest, rest);
+      at_speed = std::min(at_speed, rest + ddT_[i][j] / dT_[i][j] * x);
+    }
+    least = std::min(least, std::max(0.0, std::min(at_rest, at_speed)));
+  }
+  return least;
+}
+
 double BrakingProfile::limit(double s) const noexcept {
   if (n_ == 0 || s < s_a_) return kNoVelocityBound;
   if (s >= s_b_) return 0.0;

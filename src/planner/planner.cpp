@@ -1083,6 +1083,20 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // up to the full bounds when they tighten, lands on the end.)
   constexpr double kTiny = 1e-9;
   const double margin = config_.braking_margin;
+  double decel_ahead = b.a_minus;  // the deceleration bound over the way of a stop from here
+  if (mode_ == Mode::kStream && x.sdot > 0 && a_minus < 0) {
+    // A path-mode stream: the stop plans with the smallest deceleration bound over the way it would
+    // take (the profile's nodes from here to the end of the stop from this state, plus a period), so
+    // that it does not fall behind where the bounds narrow towards the end of the known path. At
+    // least a quarter of the bound here is kept (a node whose speed already forbids braking would
+    // forbid the stop itself).
+    const BrakingRates here{std::max(-jb.j_minus * margin, kTiny), std::max(jb.j_plus * margin, kTiny),
+                            -a_minus * margin};
+    const double way = stopping_distance(x.sdot, std::max(x.sddot, 0.0), here) + x.sdot * ts;
+    const double ahead = profile().min_deceleration(x.s, x.s + way, x.sdot, planning_limits().acceleration);
+    a_minus = std::min(std::max(a_minus, -kJerkModeShare * ahead), kStreamDecelerationFloor * a_minus);
+    decel_ahead = std::max(decel_ahead, -ahead);
+  }
   const BrakingRates rates{std::max(-jb.j_minus * margin, kTiny), std::max(jb.j_plus * margin, kTiny),
                            std::max(-a_minus * margin, kTiny)};
   // (from the highest state the speed-up can reach, so that the window does not grow under a speed-up
@@ -1090,7 +1104,10 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   const double v_high = std::max(x.sdot, v_scaled), a_high = std::max(x.sddot, 0.0);
   const Stop stop = stop_profile(v_high, a_high, rates);
   const double reach = speed_after_ramp_down(v_high, a_high, rates.jerk_down) * (stop.duration + ts);
-  const double v_filter = kJerkModeShare * std::min(v_scaled, c.lambda * profile().min_cap(x.s, x.s + reach));
+  double v_filter = kJerkModeShare * std::min(v_scaled, c.lambda * profile().min_cap(x.s, x.s + reach));
+  // (a path-mode stream: and below the second-order braking curve onto the end, v^2 = 2 margin D d with
+  // D along the path, so that the second-order landing always has room)
+  if (mode_ == Mode::kStream) v_filter = std::min(v_filter, profile().limit(x.s + x.sdot * ts));
   c.v_filter = v_filter;
   // A stop (request_stop, or before a retarget) is the fastest jerk-limited stop on the path; so is the
   // follow-mode braking for a target the platform would otherwise run past (see path_acceleration).
@@ -1134,7 +1151,7 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   double decel = b.a_minus;
   // (a landing is on this path's end as it was: a stream's known end that moved on releases it)
   const bool landing_on = relaxed_landing_path_ == path_id_ && relaxed_landing_end_ == s_end;
-  if (a_land < 0.5 * b.a_minus || landing_on) {
+  if (a_land < 0.5 * decel_ahead || landing_on) {
     const LegLimits lim = planning_limits();
     for (int k = 1; k <= kRelaxedLandingPoints; ++k) {
       const double u = static_cast<double>(k) / kRelaxedLandingPoints;
@@ -1161,11 +1178,15 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
     relaxed_landing_path_ = path_id_;
     relaxed_landing_end_ = s_end;
   }
-  const bool over_cap = f.next.sdot > v_plus;
+  // (a path-mode stream: also when the jerk bounds force the speed up, j- > 0, while it is above the
+  // filter's cap: near a reversal of the stream's path, where T''' s'^3 outgrows the limit, the speed
+  // would run away above V+)
+  const bool forced_up = mode_ == Mode::kStream && jb.j_minus > 0 && f.next.sdot > v_filter;
+  const bool over_cap = f.next.sdot > v_plus || forced_up;
   if (!landing && !over_cap) return;
   double a2 = b.a_plus;
   if (landing) a2 = std::min(a2, a_land);
-  if (over_cap) a2 = std::min(a2, (v_plus - x.sdot) / ts);
+  if (over_cap) a2 = std::min(a2, (std::min(v_plus, forced_up ? v_filter : v_plus) - x.sdot) / ts);
   a2 = std::max({a2, b.a_minus, -x.sdot / ts});
   c.jerk_relaxed = true;
   c.v_filter = std::min(v_filter, v_plus);

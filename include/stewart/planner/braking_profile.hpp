@@ -81,6 +81,12 @@ class BrakingProfile {
   /// higher next one as a crosses it. kNoVelocityBound when not built. RT-safe.
   double min_cap(double a, double b) const noexcept;
 
+  /// Smallest deceleration [1/s^2] available at the nodes in [a, b] (and the last node before b, when
+  /// b is beyond the profile's end) for any speed up to v [1/s], max(0, min_j (A / |T'_j| + (T''_j /
+  /// T'_j) x)) at x = 0 and x = v^2 (concave in x: its smallest value on [0, v^2] is at an end), with
+  /// `acceleration` A [m/s^2]. kNoVelocityBound when no node is in the window. RT-safe.
+  double min_deceleration(double a, double b, double v, double acceleration) const noexcept;
+
   double s_a() const noexcept { return s_a_; }
   double s_b() const noexcept { return s_b_; }
 

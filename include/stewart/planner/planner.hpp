@@ -423,6 +423,9 @@ class Planner {
   /// cap look-ahead needs the profile over a jerk-limited stop's reach, hundreds of samples at a high
   /// sample rate; the leg-travel rule (kStreamProfileLegStep) still places the nodes where legs move.
   static constexpr double kJerkStreamProfileStep = 1.0;
+  /// Jerk limit, path-mode stream: the deceleration bound a stop plans with (the smallest over its
+  /// way) keeps at least this share of the bound here.
+  static constexpr double kStreamDecelerationFloor = 0.25;
   /// Jerk limit: over the first part of a blend, the jerk bounds keep at least this share of the s'''
   /// that moves the fastest leg's jerk by the whole limit on both sides of zero.
   static constexpr double kJerkBlendRoom = 0.25;
