@@ -377,8 +377,8 @@ SampleResult Planner::push_sample(const PreparedSample& prepared) noexcept {
     return refuse(SampleResult::kInvalid);
   }
   // (a jerk-limited follow stream blends into every sample, which needs the jerk blends; a path-mode
-  // stream starts from rest on its own C2 spline and does not)
-  if (jerk_limited_ && prepared.mode() == StreamMode::kFollow && !jerk_blends_)
+  // stream starts from rest on its own C2 spline and does not, but is taken only when asked for)
+  if (jerk_limited_ && (prepared.mode() == StreamMode::kFollow ? !jerk_blends_ : !config_.jerk_path_streams))
     return refuse(SampleResult::kJerkLimitNoStreams);
   const bool path_streaming = mode_ == Mode::kStream && !path_.stream_closed();
   if (prepared.mode() == StreamMode::kFollow) {

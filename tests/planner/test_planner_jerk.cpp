@@ -69,14 +69,15 @@ RunResult run_until(Planner& p, test::MotionChecker& check, Status until, int ma
 // A jerk-limited planner on the paper's rig at rest at the neutral pose (`p` keeps a pointer to the
 // rig's kinematics: the object stays in place).
 struct AtHome {
-  explicit AtHome(double jerk, bool blends = false)
-      : rig(with_blends(jerk_limited_rig(jerk), blends)),
+  explicit AtHome(double jerk, bool blends = false, bool path_streams = false)
+      : rig(with_blends(jerk_limited_rig(jerk), blends, path_streams)),
         p(rig.kinematics, &planner_rig().map, planner_rig().regulation, rig.config),
         home(rig.kinematics.geometry().neutral_pose) {
     EXPECT_TRUE(p.reset(home));
   }
-  static test::JerkLimitedRig with_blends(test::JerkLimitedRig r, bool blends) {
+  static test::JerkLimitedRig with_blends(test::JerkLimitedRig r, bool blends, bool path_streams) {
     r.config.jerk_blends = blends;
+    r.config.jerk_path_streams = path_streams;
     return r;
   }
   test::JerkLimitedRig rig;
@@ -304,7 +305,7 @@ TEST(JerkPlanner, StopRequestBrakesWithinTheJerkLimit) {
   EXPECT_EQ(check.stats().flagged, 0u);
 }
 
-// A path-mode stream on a jerk-limited planner: samples handed over in their arrival cycles, every
+// A path-mode stream on a jerk-limited planner (PlannerConfig::jerk_path_streams): samples handed over in their arrival cycles, every
 // row judged; then closed (end_stream: the plan must end exactly on the last accepted sample) or left
 // silent (it must wait at rest at the end of the known path).
 struct PathStream {
@@ -389,11 +390,20 @@ void print_path_stream(const char* what, double jerk, const Planner& p, const te
               m.worst_acceleration_ratio, m.worst_jerk_ratio, m.worst_unflagged_jerk_ratio);
 }
 
-// Path-mode samples are taken by a jerk-limited planner, with or without the blends (the stream starts
-// from rest on its own C2 spline); follow-mode samples need the blends.
-TEST(JerkPlanner, PathModeSamplesAreTakenFollowModeNeedsTheBlends) {
+// Path-mode samples are refused by default (jerk_limit_no_streams) and taken with
+// PlannerConfig::jerk_path_streams, with or without the blends (the stream starts from rest on its own
+// C2 spline); follow-mode samples need the blends.
+TEST(JerkPlanner, PathModeSamplesNeedThePathStreamOption) {
+  {
+    AtHome at(5.0, true);
+    const auto path_sample = at.p.validate_sample({0.0, at.home}, StreamMode::kPath);
+    ASSERT_TRUE(path_sample.ok()) << path_sample.reason;
+    EXPECT_EQ(at.p.push_sample(path_sample.value), SampleResult::kJerkLimitNoStreams);
+    EXPECT_STREQ(to_string(SampleResult::kJerkLimitNoStreams), "jerk_limit_no_streams");
+    EXPECT_EQ(at.p.counters().rejected_samples, 1u);
+  }
   for (const bool blends : {true, false}) {
-    AtHome at(5.0, blends);
+    AtHome at(5.0, blends, true);
     Planner& p = at.p;
     const auto path_sample = p.validate_sample({0.0, translated(at.home, 0.01, 0.0, 0.0)}, StreamMode::kPath);
     ASSERT_TRUE(path_sample.ok()) << path_sample.reason;
@@ -408,7 +418,6 @@ TEST(JerkPlanner, PathModeSamplesAreTakenFollowModeNeedsTheBlends) {
   AtHome without(5.0);
   const auto follow_sample = without.p.validate_sample({0.0, without.home}, StreamMode::kFollow);
   EXPECT_EQ(without.p.push_sample(follow_sample.value), SampleResult::kJerkLimitNoStreams);
-  EXPECT_STREQ(to_string(SampleResult::kJerkLimitNoStreams), "jerk_limit_no_streams");
 }
 
 // A feasible path-mode stream (100 Hz, surge and heave sines well within the leg limits, 3 s, then
@@ -419,7 +428,7 @@ TEST(JerkPlanner, PathModeSamplesAreTakenFollowModeNeedsTheBlends) {
 // closing segment).
 TEST(JerkPlanner, FeasiblePathStreamStaysWithinAllThreeLimits) {
   for (const double jerk : {2.0, 5.0, 20.0}) {
-    AtHome at(jerk, true);
+    AtHome at(jerk, true, true);
     Planner& p = at.p;
     const Pose home = at.home;
     test::MotionChecker check(p);
@@ -449,7 +458,7 @@ TEST(JerkPlanner, FeasiblePathStreamStaysWithinAllThreeLimits) {
 // the plan ends exactly on the last accepted sample at rest.
 TEST(JerkPlanner, OverLimitPathStreamStaysWithinTheLimits) {
   for (const double jerk : {2.0, 5.0, 20.0}) {
-    AtHome at(jerk, true);
+    AtHome at(jerk, true, true);
     Planner& p = at.p;
     const Pose home = at.home;
     test::MotionChecker check(p);
@@ -475,7 +484,7 @@ TEST(JerkPlanner, OverLimitPathStreamStaysWithinTheLimits) {
 TEST(JerkPlanner, PathStreamReversalsGapsBurstsAndEnds) {
   for (const double jerk : {2.0, 5.0, 20.0}) {
     for (const char* kind : {"reversals", "gap", "burst", "silent"}) {
-      AtHome at(jerk, true);
+      AtHome at(jerk, true, true);
       Planner& p = at.p;
       const Pose home = at.home;
       test::MotionChecker check(p);
@@ -560,7 +569,7 @@ TEST(JerkPlanner, OverLimitFollowStreamStaysWithinAllThreeLimits) {
 }
 
 TEST(JerkPlanner, StepDoesNotAllocate) {
-  AtHome at(5.0, true);
+  AtHome at(5.0, true, true);
   Planner& p = at.p;
   const Pose home = at.home;
   const Pose t1 = translated(home, 0.2, 0.0, 0.0), t2 = translated(home, 0.0, 0.0, -0.1);

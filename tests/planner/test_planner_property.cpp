@@ -14,9 +14,10 @@
 // exactly. A share of the chains (kJerkShare) runs with a random leg jerk limit (log-uniform in
 // [kJerkMin, kJerkMax] m/s^3, PlannerConfig::jerk_limited_moves): the checker then also judges the
 // third differences of the commanded lengths, the velocity and acceleration on flagged rows too, and
-// the end at rest with zero acceleration. The same share of the streams (both modes) runs with a random
-// jerk limit. Both blend (PlannerConfig::jerk_blends,
-// the default); with PLANNER_JERK_BLENDS=0 the jerk-limited chains run without the blends (retargets
+// the end at rest with zero acceleration. The same share of the follow streams runs with a random jerk
+// limit, and with PLANNER_JERK_PATH_STREAMS=1 of the path-mode streams too
+// (PlannerConfig::jerk_path_streams; without it a jerk-limited planner refuses them). Both blend
+// (PlannerConfig::jerk_blends, the default); with PLANNER_JERK_BLENDS=0 the jerk-limited chains run without the blends (retargets
 // stop first) and no stream has a jerk limit. Each case draws from its own generator (seed, case), so a failure names both:
 //   test_planner_property --count=N+1 --seed=S --gtest_filter=... with PLANNER_CASE=N replays case N.
 #include <gtest/gtest.h>
@@ -108,6 +109,12 @@ bool jerk_blends_requested() {
   return v == nullptr || std::string(v) != "0";
 }
 
+// PLANNER_JERK_PATH_STREAMS=1: path-mode streams with a random jerk limit too.
+bool jerk_path_streams_requested() {
+  const char* v = std::getenv("PLANNER_JERK_PATH_STREAMS");
+  return v != nullptr && std::string(v) == "1";
+}
+
 // Cases to run: all, or only PLANNER_CASE.
 bool selected(std::uint64_t c) {
   const char* only = std::getenv("PLANNER_CASE");
@@ -164,16 +171,18 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
     if (!selected(c)) continue;
     std::mt19937_64 rng = case_rng(args.seed, c, 1);
     const StreamMode mode = u01(rng) < 0.5 ? StreamMode::kPath : StreamMode::kFollow;
-    // A share of the streams, both modes, with a random jerk limit (its own generator: the other cases
-    // stay those of the seed).
+    // A share of the follow streams (and of the path-mode ones when asked for) with a random jerk limit
+    // (its own generator: the other cases stay those of the seed).
     std::mt19937_64 jerk_rng = case_rng(args.seed, c, 4);
-    const double jerk = jerk_streams && u01(jerk_rng) < kJerkShare
+    const bool jerk_mode = mode == StreamMode::kFollow || jerk_path_streams_requested();
+    const double jerk = jerk_streams && jerk_mode && u01(jerk_rng) < kJerkShare
                             ? log_uniform(jerk_rng, kJerkMin, kJerkMax)
                             : 0.0;
     std::unique_ptr<test::JerkLimitedRig> jerk_rig;
     std::unique_ptr<Planner> jerk_planner;
     if (jerk > 0) {
       jerk_rig = std::make_unique<test::JerkLimitedRig>(test::jerk_limited_rig(jerk));
+      jerk_rig->config.jerk_path_streams = mode == StreamMode::kPath;
       jerk_planner = std::make_unique<Planner>(jerk_rig->kinematics, &rig.map, rig.regulation, jerk_rig->config);
     }
     Planner& p = jerk > 0 ? *jerk_planner : second_order;
