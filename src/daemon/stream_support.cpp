@@ -16,8 +16,9 @@ std::string StreamSupport::refusal(planner::StreamMode mode) const {
                                  planner::to_string(mode), planner::to_string(why));
   if (why == planner::SampleResult::kJerkLimitNoStreams) {
     text += fmt::format(": the rig file's limits.jerk = {} m/s^3 is enforced on moves, retargets, stops and "
-                        "follow-mode streams, not on path-mode streams; stream in follow mode, or set "
-                        "limits.jerk to .inf (or remove it) to stream in path mode",
+                        "follow-mode streams, and on path-mode streams only with planner.jerk_path_streams: "
+                        "true in the rig file; stream in follow mode, set that option, or set limits.jerk to "
+                        ".inf (or remove it) to stream in path mode",
                         jerk_limit);
   }
   return text;

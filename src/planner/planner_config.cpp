@@ -27,7 +27,8 @@ const char* to_string(StreamMode mode) noexcept {
 PlannerConfig load_planner_config(const ConfigNode& root) {
   PlannerConfig c;
   // A finite limits.jerk (parsed with the geometry too) makes the planner jerk-limited, with the
-  // jerk blends: moves, retargets, stops and follow-mode streams (path-mode samples are refused).
+  // jerk blends: moves, retargets, stops and follow-mode streams (path-mode samples are refused unless
+  // planner.jerk_path_streams).
   if (const auto limits = root.find("limits"); limits && limits->is_map() && limits->has("jerk")) {
     c.jerk_limited_moves = std::isfinite(parse_jerk_limit(*limits));
   }
@@ -36,7 +37,8 @@ PlannerConfig load_planner_config(const ConfigNode& root) {
   const ConfigNode& n = *section;
   if (!n.is_map()) throw n.error("expected a map");
   n.expect_only({"ts", "velocity_scaling", "braking_margin", "stream_delay", "stroke_margin",
-                 "path_check_samples", "violation_tolerance", "stream_mode", "stream_max_lag", "follow_end_after"});
+                 "path_check_samples", "violation_tolerance", "stream_mode", "stream_max_lag", "follow_end_after",
+                 "jerk_path_streams"});
   c.ts = n.get_double_in("ts", 1e-4, 0.1, c.ts);
   if (const auto v = n.find("velocity_scaling")) {
     const std::string s = v->as_string();
@@ -68,6 +70,7 @@ PlannerConfig load_planner_config(const ConfigNode& root) {
   c.stream_max_lag = n.get_double_in("stream_max_lag", 0.01, 60.0, c.stream_max_lag);
   c.follow_end_after = n.get_double_in("follow_end_after", 0.01, 3600.0, c.follow_end_after);
   c.violation_tolerance = n.get_double_in("violation_tolerance", 0.0, 0.1, c.violation_tolerance);
+  c.jerk_path_streams = n.get_bool("jerk_path_streams", c.jerk_path_streams);
   return c;
 }
 

@@ -5,8 +5,9 @@
 // recorded and judged by finite differences of the recorded commanded leg lengths (velocity,
 // acceleration and jerk: velocity and acceleration within their limits on every row, the jerk on every
 // row but at most as many as the planner flagged infeasible); a path-mode stream request answered with
-// the planner's reason and nothing moving; a jerk-limited follow stream judged the same way;
-// --check-config and bad jerk limits.
+// the planner's reason and nothing moving (path mode is refused unless planner.jerk_path_streams); a
+// jerk-limited follow stream and, with planner.jerk_path_streams, a path-mode stream judged the same
+// way; --check-config and bad jerk limits.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -213,6 +214,57 @@ TEST(DaemonJerk, FollowStreamStaysWithinAllThreeLimits) {
   const std::uint64_t flagged = finish_run(*d, c);
   expect_within_the_three_limits(csv, "follow stream", flagged);
   ::unlink(csv.c_str());
+}
+
+/// paper-rig-jerk.yaml with planner.jerk_path_streams: true, written to /tmp (`rig_path`), and a
+/// deployment config naming it.
+std::string config_with_jerk_path_streams(std::string& rig_path) {
+  std::ifstream in(DaemonProcess::source_dir() + "/config/rigs/paper-rig-jerk.yaml");
+  std::stringstream s;
+  s << in.rdbuf();
+  std::string rig = s.str();
+  const std::string section = "planner:\n";
+  const auto at = rig.find(section);
+  EXPECT_NE(at, std::string::npos);
+  if (at != std::string::npos) rig.insert(at + section.size(), "  jerk_path_streams: true\n");
+  rig_path = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-jerk-path-rig.yaml";
+  std::ofstream(rig_path) << rig;
+  return modified_config("rig: rigs/paper-rig.yaml", "rig: " + rig_path);
+}
+
+// A jerk-limited path-mode stream (planner.jerk_path_streams in the rig file): heave and roll at
+// 100 Hz through the socket, ended by the stream time-out; every sample taken, the platform ends on the
+// last one at rest, and the recording is judged as the follow stream's.
+TEST(DaemonJerk, PathStreamWithTheOptionStaysWithinAllThreeLimits) {
+  std::string rig;
+  const std::string config = config_with_jerk_path_streams(rig);
+  std::string out;
+  ASSERT_EQ(run_stewartd({"--config", config, "--check-config"}, out), 0) << out;
+  EXPECT_NE(out.find("streams           accepted: path, follow\n"), std::string::npos) << out;
+  auto d = std::make_unique<DaemonProcess>(config);
+  ::unlink(config.c_str());
+  auto c = d->connect();
+  enable(c);
+  const std::string csv = start_recording(c, "jerk-path");
+  const auto sample = [](int k, int n) {
+    const double a = std::sin(kPi * k / n);
+    return pose(0, 0, 1.58 + 0.03 * a * a, 3 * kPi / 180 * a, 0, 0);
+  };
+  const int n = 200;
+  for (int k = 0; k <= n; ++k) {
+    if (k > 0) std::this_thread::sleep_for(10ms);
+    const json r = c.request({{"cmd", "stream"}, {"t", 0.01 * k}, {"mode", "path"}, {"pose", sample(k, n)}});
+    ASSERT_TRUE(r.value("ok", false)) << "sample " << k << ": " << r.dump();
+  }
+  json st = wait_for(c, [](const json& s) { return planner_state(s) == "finished" || planner_state(s) == "idle"; }, 20s);
+  ASSERT_NE(planner_state(st), "streaming") << st.dump();
+  EXPECT_EQ(st["stream"]["samples"], n + 1) << st["stream"].dump();
+  EXPECT_EQ(st["stream"]["rejected"], 0) << st["stream"].dump();
+  expect_pose(st, sample(n, n), "end of the path-mode stream");
+  const std::uint64_t flagged = finish_run(*d, c);
+  expect_within_the_three_limits(csv, "path-mode stream", flagged);
+  ::unlink(csv.c_str());
+  ::unlink(rig.c_str());
 }
 
 /// paper-rig-jerk.yaml with its jerk line replaced, written to /tmp, and a deployment config naming it.

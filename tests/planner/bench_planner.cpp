@@ -278,6 +278,21 @@ void BM_PathStream100HzDistribution(benchmark::State& state) {
 }
 BENCHMARK(BM_PathStream100HzDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
 
+// A path-mode stream on the jerk-limited rig (PlannerConfig::jerk_path_streams), at 0.25x the follow
+// streams' amplitude: at 0.5x the samples ask a pose jerk of up to 4.6 m/s^3, more than the rig's
+// 5 m/s^3 leaves at playback speed, playback falls more than stream_max_lag behind and most samples
+// are refused (kTooFarBehind).
+void BM_JerkPathStream100HzDistribution(benchmark::State& state) {
+  static const PlannerConfig config = [] {
+    PlannerConfig c = jerk_blend_config();
+    c.jerk_path_streams = true;
+    return c;
+  }();
+  StreamScenario sc(5, StreamMode::kPath, 0.25, jerk_rig().kinematics, config);
+  step_distribution(state, sc);
+}
+BENCHMARK(BM_JerkPathStream100HzDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
+
 void BM_FixedWorkDistribution(benchmark::State& state) {
   FixedWorkScenario sc;
   step_distribution(state, sc);

@@ -73,7 +73,7 @@ struct PlannerConfig {
 /// Parses the optional `planner:` section of a rig file's root node (defaults when absent). Keys:
 /// ts, velocity_scaling (paper | none), braking_margin, stream_delay, stroke_margin,
 /// path_check_samples, violation_tolerance, stream_mode (path | follow), stream_max_lag,
-/// follow_end_after. Unknown keys and out-of-range values are errors.
+/// follow_end_after, jerk_path_streams (bool). Unknown keys and out-of-range values are errors.
 PlannerConfig load_planner_config(const ConfigNode& root);
 
 const char* to_string(VelocityScaling scaling) noexcept;
