@@ -187,49 +187,65 @@ TEST(DaemonJerk, MovesRetargetAndStopStayWithinAllThreeLimits) {
   ::unlink(csv.c_str());
 }
 
+/// Heave and roll, sample k of n, from the neutral pose and back.
+json heave_and_roll(int k, int n) {
+  const double a = std::sin(kPi * k / n);
+  return pose(0, 0, 1.58 + 0.03 * a * a, 3 * kPi / 180 * a, 0, 0);
+}
+
+/// Streams heave_and_roll at 100 Hz in `mode` (201 samples, every one taken; the stream time-out ends
+/// it), waits until the planner has finished on the last sample, stops the daemon and judges the
+/// recording `csv` (then removed).
+void stream_and_judge(DaemonProcess& d, daemon::Client& c, const std::string& mode, const std::string& csv) {
+  const int n = 200;
+  for (int k = 0; k <= n; ++k) {
+    if (k > 0) std::this_thread::sleep_for(10ms);
+    const json r = c.request({{"cmd", "stream"}, {"t", 0.01 * k}, {"mode", mode}, {"pose", heave_and_roll(k, n)}});
+    ASSERT_TRUE(r.value("ok", false)) << "a jerk-limited planner takes " << mode << "-mode sample " << k << ": "
+                                      << r.dump();
+  }
+  json st = wait_for(c, [](const json& s) { return planner_state(s) == "finished" || planner_state(s) == "idle"; }, 20s);
+  ASSERT_NE(planner_state(st), "streaming") << st.dump();
+  EXPECT_EQ(st["stream"]["samples"], n + 1) << st["stream"].dump();
+  EXPECT_EQ(st["stream"]["rejected"], 0) << st["stream"].dump();
+  expect_pose(st, heave_and_roll(n, n), ("end of the " + mode + "-mode stream").c_str());
+  const std::uint64_t flagged = finish_run(d, c);
+  expect_within_the_three_limits(csv, (mode + "-mode stream").c_str(), flagged);
+  ::unlink(csv.c_str());
+}
+
 // A jerk-limited follow stream (the planner blends every sample from the current state).
 TEST(DaemonJerk, FollowStreamStaysWithinAllThreeLimits) {
   const auto d = start_jerk_daemon();
   auto c = d->connect();
   enable(c);
   const std::string csv = start_recording(c, "jerk-follow");
-  // Heave and roll at 100 Hz, from the neutral pose and back.
-  const auto sample = [](int k, int n) {
-    const double a = std::sin(kPi * k / n);
-    return pose(0, 0, 1.58 + 0.03 * a * a, 3 * kPi / 180 * a, 0, 0);
-  };
-  const int n = 200;
-  const json first = c.request({{"cmd", "stream"}, {"t", 0.0}, {"mode", "follow"}, {"pose", sample(0, n)}});
-  ASSERT_TRUE(first.value("ok", false)) << "a jerk-limited planner takes follow streams: " << first.dump();
-  for (int k = 1; k <= n; ++k) {
-    std::this_thread::sleep_for(10ms);
-    const json r = c.request({{"cmd", "stream"}, {"t", 0.01 * k}, {"mode", "follow"}, {"pose", sample(k, n)}});
-    ASSERT_TRUE(r.value("ok", false)) << r.dump();
-  }
-  json st = wait_for(c, [](const json& s) { return planner_state(s) == "finished" || planner_state(s) == "idle"; }, 20s);
-  ASSERT_NE(planner_state(st), "streaming") << st.dump();
-  EXPECT_EQ(st["stream"]["samples"], n + 1) << st["stream"].dump();
-  EXPECT_EQ(st["stream"]["rejected"], 0) << st["stream"].dump();
-  expect_pose(st, sample(n, n), "end of the follow stream");
-  const std::uint64_t flagged = finish_run(*d, c);
-  expect_within_the_three_limits(csv, "follow stream", flagged);
-  ::unlink(csv.c_str());
+  stream_and_judge(*d, c, "follow", csv);
 }
 
-/// paper-rig-jerk.yaml with planner.jerk_path_streams: true, written to /tmp (`rig_path`), and a
+/// paper-rig-jerk.yaml with `edit` applied, written to /tmp (`rig_path`, named by `tag`), and a
 /// deployment config naming it.
-std::string config_with_jerk_path_streams(std::string& rig_path) {
+template <class Edit>
+std::string config_with_edited_jerk_rig(const std::string& tag, Edit edit, std::string& rig_path) {
   std::ifstream in(DaemonProcess::source_dir() + "/config/rigs/paper-rig-jerk.yaml");
   std::stringstream s;
   s << in.rdbuf();
   std::string rig = s.str();
-  const std::string section = "planner:\n";
-  const auto at = rig.find(section);
-  EXPECT_NE(at, std::string::npos);
-  if (at != std::string::npos) rig.insert(at + section.size(), "  jerk_path_streams: true\n");
-  rig_path = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-jerk-path-rig.yaml";
+  edit(rig);
+  rig_path = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-" + tag + ".yaml";
   std::ofstream(rig_path) << rig;
   return modified_config("rig: rigs/paper-rig.yaml", "rig: " + rig_path);
+}
+
+/// paper-rig-jerk.yaml with planner.jerk_path_streams: true (see config_with_edited_jerk_rig).
+std::string config_with_jerk_path_streams(std::string& rig_path) {
+  const auto edit = [](std::string& rig) {
+    const std::string section = "planner:\n";
+    const auto at = rig.find(section);
+    EXPECT_NE(at, std::string::npos);
+    if (at != std::string::npos) rig.insert(at + section.size(), "  jerk_path_streams: true\n");
+  };
+  return config_with_edited_jerk_rig("jerk-path-rig", edit, rig_path);
 }
 
 // A jerk-limited path-mode stream (planner.jerk_path_streams in the rig file): heave and roll at
@@ -246,40 +262,19 @@ TEST(DaemonJerk, PathStreamWithTheOptionStaysWithinAllThreeLimits) {
   auto c = d->connect();
   enable(c);
   const std::string csv = start_recording(c, "jerk-path");
-  const auto sample = [](int k, int n) {
-    const double a = std::sin(kPi * k / n);
-    return pose(0, 0, 1.58 + 0.03 * a * a, 3 * kPi / 180 * a, 0, 0);
-  };
-  const int n = 200;
-  for (int k = 0; k <= n; ++k) {
-    if (k > 0) std::this_thread::sleep_for(10ms);
-    const json r = c.request({{"cmd", "stream"}, {"t", 0.01 * k}, {"mode", "path"}, {"pose", sample(k, n)}});
-    ASSERT_TRUE(r.value("ok", false)) << "sample " << k << ": " << r.dump();
-  }
-  json st = wait_for(c, [](const json& s) { return planner_state(s) == "finished" || planner_state(s) == "idle"; }, 20s);
-  ASSERT_NE(planner_state(st), "streaming") << st.dump();
-  EXPECT_EQ(st["stream"]["samples"], n + 1) << st["stream"].dump();
-  EXPECT_EQ(st["stream"]["rejected"], 0) << st["stream"].dump();
-  expect_pose(st, sample(n, n), "end of the path-mode stream");
-  const std::uint64_t flagged = finish_run(*d, c);
-  expect_within_the_three_limits(csv, "path-mode stream", flagged);
-  ::unlink(csv.c_str());
+  stream_and_judge(*d, c, "path", csv);
   ::unlink(rig.c_str());
 }
 
-/// paper-rig-jerk.yaml with its jerk line replaced, written to /tmp, and a deployment config naming it.
+/// paper-rig-jerk.yaml with its jerk line replaced (see config_with_edited_jerk_rig).
 std::string config_with_jerk_line(const std::string& jerk_line, std::string& rig_path) {
-  std::ifstream in(DaemonProcess::source_dir() + "/config/rigs/paper-rig-jerk.yaml");
-  std::stringstream s;
-  s << in.rdbuf();
-  std::string rig = s.str();
-  const std::string line = "  jerk: 5.0 ";
-  const auto at = rig.find(line);
-  EXPECT_NE(at, std::string::npos);
-  if (at != std::string::npos) rig.replace(at, line.size(), "  " + jerk_line + " ");
-  rig_path = "/tmp/stewartd-test-" + std::to_string(getpid()) + "-jerk-rig.yaml";
-  std::ofstream(rig_path) << rig;
-  return modified_config("rig: rigs/paper-rig.yaml", "rig: " + rig_path);
+  const auto edit = [&](std::string& rig) {
+    const std::string line = "  jerk: 5.0 ";
+    const auto at = rig.find(line);
+    EXPECT_NE(at, std::string::npos);
+    if (at != std::string::npos) rig.replace(at, line.size(), "  " + jerk_line + " ");
+  };
+  return config_with_edited_jerk_rig("jerk-rig", edit, rig_path);
 }
 
 TEST(DaemonJerk, CheckConfigNamesTheJerkLimitAndTheStreamModes) {

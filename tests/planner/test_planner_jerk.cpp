@@ -390,6 +390,22 @@ void print_path_stream(const char* what, double jerk, const Planner& p, const te
               m.worst_acceleration_ratio, m.worst_jerk_ratio, m.worst_unflagged_jerk_ratio);
 }
 
+// A path-mode stream of pose_at(home, t), sampled every 5 cycles for 3 s and closed, on a jerk-limited
+// planner with PlannerConfig::jerk_path_streams at rest at home, judged by its checker (printed when
+// it passed).
+struct PathStreamCase {
+  template <class PoseAt>
+  PathStreamCase(double jerk, PoseAt pose_at, const char* what) : at(jerk, true, true), check(at.p) {
+    stream = sampled(at.p, [&](double t) { return pose_at(at.home, t); }, 5, 3.0);
+    result = run_path_stream(at.p, check, stream);
+    if (result.why.empty()) print_path_stream(what, jerk, at.p, check, result);
+  }
+  AtHome at;  // (the planner keeps a pointer to its rig: in place)
+  test::MotionChecker check;
+  PathStream stream;
+  PathStreamResult result;
+};
+
 // Path-mode samples are refused by default (jerk_limit_no_streams) and taken with
 // PlannerConfig::jerk_path_streams, with or without the blends (the stream starts from rest on its own
 // C2 spline); follow-mode samples need the blends.
@@ -428,16 +444,17 @@ TEST(JerkPlanner, PathModeSamplesNeedThePathStreamOption) {
 // closing segment).
 TEST(JerkPlanner, FeasiblePathStreamStaysWithinAllThreeLimits) {
   for (const double jerk : {2.0, 5.0, 20.0}) {
-    AtHome at(jerk, true, true);
-    Planner& p = at.p;
-    const Pose home = at.home;
-    test::MotionChecker check(p);
-    const PathStream st = sampled(
-        p, [&](double t) { return translated(home, 0.03 * std::sin(2.0 * t), 0.0, 0.02 * (1.0 - std::cos(2.5 * t))); },
-        5, 3.0);
-    const PathStreamResult r = run_path_stream(p, check, st);
+    const PathStreamCase run(
+        jerk,
+        [](const Pose& home, double t) {
+          return translated(home, 0.03 * std::sin(2.0 * t), 0.0, 0.02 * (1.0 - std::cos(2.5 * t)));
+        },
+        "feasible");
+    const PathStreamResult& r = run.result;
+    const PathStream& st = run.stream;
+    const Planner& p = run.at.p;
+    const test::MotionChecker& check = run.check;
     ASSERT_EQ(r.why, "") << "J " << jerk;
-    print_path_stream("feasible", jerk, p, check, r);
     EXPECT_EQ(r.accepted, st.arrivals.size()) << "J " << jerk;
     EXPECT_LE(check.stats().worst_velocity_ratio, 1.0 + 1e-6) << "J " << jerk;
     EXPECT_LE(check.stats().worst_acceleration_ratio, 1.0 + 1e-6) << "J " << jerk;
@@ -458,16 +475,15 @@ TEST(JerkPlanner, FeasiblePathStreamStaysWithinAllThreeLimits) {
 // the plan ends exactly on the last accepted sample at rest.
 TEST(JerkPlanner, OverLimitPathStreamStaysWithinTheLimits) {
   for (const double jerk : {2.0, 5.0, 20.0}) {
-    AtHome at(jerk, true, true);
-    Planner& p = at.p;
-    const Pose home = at.home;
-    test::MotionChecker check(p);
-    const PathStream st = sampled(
-        p, [&](double t) { return translated(home, 0.08 * std::sin(7.0 * t), 0.0, 0.05 * std::sin(11.0 * t)); }, 5,
-        3.0);
-    const PathStreamResult r = run_path_stream(p, check, st);
+    const PathStreamCase run(
+        jerk,
+        [](const Pose& home, double t) {
+          return translated(home, 0.08 * std::sin(7.0 * t), 0.0, 0.05 * std::sin(11.0 * t));
+        },
+        "3x the velocity limit");
+    const PathStreamResult& r = run.result;
+    const test::MotionChecker& check = run.check;
     ASSERT_EQ(r.why, "") << "J " << jerk;
-    print_path_stream("3x the velocity limit", jerk, p, check, r);
     EXPECT_LE(check.stats().worst_velocity_ratio, 1.0 + 1e-6) << "J " << jerk;
     EXPECT_LE(check.stats().worst_acceleration_ratio, 1.0 + 1e-6) << "J " << jerk;
     EXPECT_GT(r.too_far, 0u) << "J " << jerk << ": playback cannot keep up with this stream";
