@@ -28,9 +28,9 @@ void BrakingProfile::build(const LocalPath& path, const Kinematics& kin, double 
 }
 
 void BrakingProfile::build_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b,
-                                    double margin, double leg_step) noexcept {
+                                    double margin, double leg_step, const JerkCaps& jerk, double max_step) noexcept {
   n_ = 0;
-  extend_adaptive(path, kin, s_a, s_b, margin, leg_step);
+  extend_adaptive(path, kin, s_a, s_b, margin, leg_step, jerk, max_step);
 }
 
 void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b,

@@ -1186,7 +1186,8 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   if (!landing && !over_cap) return;
   double a2 = b.a_plus;
   if (landing) a2 = std::min(a2, a_land);
-  if (over_cap) a2 = std::min(a2, (std::min(v_plus, forced_up ? v_filter : v_plus) - x.sdot) / ts);
+  const double cap = forced_up ? std::min(v_plus, v_filter) : v_plus;
+  if (over_cap) a2 = std::min(a2, (cap - x.sdot) / ts);
   a2 = std::max({a2, b.a_minus, -x.sdot / ts});
   c.jerk_relaxed = true;
   c.v_filter = std::min(v_filter, v_plus);

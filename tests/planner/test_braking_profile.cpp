@@ -93,32 +93,50 @@ TEST(BrakingProfile, EveryNodeIsTheFastestSpeedThatStillStopsAtTheEnd) {
 // A stream spline grown sample by sample (a random walk around the neutral pose, steps up to 6 mm, about one node each): the
 // profile extended after each sample is the profile built from scratch over the same path, at 64
 // points of it. (With s_a fixed the two place their nodes alike, so they must agree exactly.)
+// Also with the jerk caps of a jerk-limited path-mode stream (5 m/s^3, 0.6 m/s^2, share 0.7, nodes up to
+// one control point apart): the speed caps (min_cap) of the extended profile equal a fresh build's.
 TEST(BrakingProfile, AStreamProfileExtendedSampleBySampleEqualsAFreshBuild) {
   const Kinematics& kin = test::planner_rig().kinematics;
   const Pose home = kin.geometry().neutral_pose;
-  std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> step(-0.006, 0.006);
   constexpr double kMargin = 0.9, kLegStep = 0.003;
-  LocalPath path;
-  Pose x = home;
-  path.set_stream(home, x, 0.0);
-  BrakingProfile extended, fresh;
-  int compared = 0;
-  for (int k = 1; k <= 60; ++k) {
-    for (int i = 0; i < 3; ++i) x[i] = std::clamp(x[i] + step(rng), home[i] - 0.1, home[i] + 0.1);
-    ASSERT_TRUE(path.append(x, 0.1 * k));
-    if (k == 50) path.close_stream();
-    extended.extend_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep);
-    fresh.build_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep);
-    ASSERT_EQ(extended.s_b(), fresh.s_b()) << "sample " << k;
-    for (int j = 0; j <= 64; ++j) {
-      const double s = path.s_end() * j / 64.0;
-      ASSERT_EQ(extended.limit(s), fresh.limit(s)) << "sample " << k << " s " << s;
-      ++compared;
+  for (const bool jerk : {false, true}) {
+    const JerkCaps caps = jerk ? JerkCaps{5.0, 0.6, 0.7} : JerkCaps{};
+    const double max_step = jerk ? 1.0 : BrakingProfile::kMaxAdaptiveStep;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> step(-0.006, 0.006);
+    LocalPath path;
+    Pose x = home;
+    path.set_stream(home, x, 0.0);
+    BrakingProfile extended, fresh;
+    int compared = 0;
+    bool capped = false;  // some jerk cap below the second-order caps
+    for (int k = 1; k <= 60; ++k) {
+      for (int i = 0; i < 3; ++i) x[i] = std::clamp(x[i] + step(rng), home[i] - 0.1, home[i] + 0.1);
+      ASSERT_TRUE(path.append(x, 0.1 * k));
+      if (k == 50) path.close_stream();
+      extended.extend_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep, caps, max_step);
+      fresh.build_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep, caps, max_step);
+      ASSERT_EQ(extended.s_b(), fresh.s_b()) << "sample " << k;
+      BrakingProfile second_order;
+      if (jerk) second_order.build_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep, {}, max_step);
+      for (int j = 0; j <= 64; ++j) {
+        const double s = path.s_end() * j / 64.0;
+        ASSERT_EQ(extended.limit(s), fresh.limit(s)) << "jerk " << jerk << " sample " << k << " s " << s;
+        ASSERT_EQ(extended.min_cap(s, s + 0.5), fresh.min_cap(s, s + 0.5))
+            << "jerk " << jerk << " sample " << k << " s " << s;
+        if (jerk) {
+          ASSERT_LE(fresh.min_cap(s, s + 0.5), second_order.min_cap(s, s + 0.5));
+          capped = capped || fresh.min_cap(s, s + 0.5) < second_order.min_cap(s, s + 0.5);
+        }
+        ++compared;
+      }
+      if (k == 50) break;
     }
-    if (k == 50) break;
+    EXPECT_EQ(compared, 50 * 65);
+    if (jerk) {
+      EXPECT_TRUE(capped) << "the jerk caps lower the speed caps somewhere";
+    }
   }
-  EXPECT_EQ(compared, 50 * 65);
 }
 
 }  // namespace

@@ -48,7 +48,7 @@ class BrakingProfile {
   /// previous, up to s_b or kMaxNodes (then the last node counts as the end of the path). Full leg
   /// limits (streams).
   void build_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
-                      double leg_step) noexcept;
+                      double leg_step, const JerkCaps& jerk = {}, double max_step = kMaxAdaptiveStep) noexcept;
   /// build_adaptive(path, kin, s_a, s_b, ...) reusing the nodes of the last build_adaptive() or
   /// extend_adaptive() over [s_a, old s_b] (nodes keep the spacing rule, counted from the old start):
   /// only nodes beyond them are evaluated, and the backward pass stops where it meets its old values. The caller guarantees that the path over
