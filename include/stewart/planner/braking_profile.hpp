@@ -14,7 +14,7 @@
 // bounds change within a fraction of a segment). build() and a full build_adaptive() take a few tens
 // of microseconds; the planner builds when it adopts a path, and for streams extends the profile when
 // the known end moves (extend_adaptive: only the new nodes and the part of the backward pass that
-// changes). noexcept, no allocation (RT-safe).
+// changes; with a jerk limit the new nodes also get the jerk caps). noexcept, no allocation (RT-safe).
 
 #include <array>
 
