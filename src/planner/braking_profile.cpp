@@ -71,7 +71,9 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     s_[n_] = s;
     path.eval(s, p);
     kin.path_derivatives(p.pose, p.d1, p.d2, T, dT_[n_], ddT_[n_]);
-    if (capped) node_jerk_cap_[n_] = jerk_node_cap(path, kin, n_, jerk);
+    // (the central difference: a stream's T''' jumps at the spline's joins, where nodes can sit; the
+    // one-sided difference of apply_jerk_caps took one side only there, and flagged more rows)
+    if (capped) node_jerk_cap_[n_] = jerk_node_cap(n_, path_third_derivative(path, kin, s_[n_]), jerk);
     ++n_;
   }
   // Out of nodes before the end of the known path: the last node is treated as the end (at rest),
@@ -131,12 +133,11 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
   }
 }
 
-double BrakingProfile::jerk_node_cap(const LocalPath& path, const Kinematics& kin, int i,
-                                     const JerkCaps& jerk) const noexcept {
+double BrakingProfile::jerk_node_cap(int i, const LegVector& dddT, const JerkCaps& jerk) const noexcept {
   // At s'' = 0 the leg jerks are T' s''' + T''' s'^3: with |T'''_i| s'^3 <= share J on every leg, s'''
   // keeps room both ways (the jerk bounds contain +-(1 - share) J / |T'_i|), so that s'' can be
   // brought up or down from any speed below the cap.
-  const double m = path_third_derivative_from(path, kin, s_[i], ddT_[i]).cwiseAbs().maxCoeff();
+  const double m = dddT.cwiseAbs().maxCoeff();
   double cap = m > 0 ? std::cbrt(jerk.share * jerk.j_limit / m) : kNoVelocityBound;
   // Braking room: a leg whose T'' sdot^2 works against braking (g = -T'' sign T' > 0) leaves A - g
   // sdot^2 of its acceleration limit for it; keep at least (1 - share) A.
@@ -152,7 +153,7 @@ void BrakingProfile::apply_jerk_caps(const LocalPath& path, const Kinematics& ki
                                      double acceleration, double share) noexcept {
   double cap_before = kNoVelocityBound;
   for (int i = 0; i < n_; ++i) {
-    const double cap = jerk_node_cap(path, kin, i, {j_limit, acceleration, share});
+    const double cap = jerk_node_cap(i, path_third_derivative_from(path, kin, s_[i], ddT_[i]), {j_limit, acceleration, share});
     // (an interval's cap is the smaller of its two ends')
     if (i > 0) cap_[i - 1] = std::min(cap_[i - 1], std::min(cap_before, cap));
     if (i + 1 == n_) cap_[i] = std::min(cap_[i], cap);

@@ -60,8 +60,8 @@ class BrakingProfile {
   void extend_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
                        double leg_step, const JerkCaps& jerk = {}, double max_step = kMaxAdaptiveStep) noexcept;
   /// Jerk limit: lowers the speed caps (min_cap) to the speed up to which the path's own leg jerks at
-  /// constant speed, |T'''_i| s'^3 (T''' by path_third_derivative_from, from the nodes' T''), stay within `share`
-  /// of `j_limit` [m/s^3]. A curved path (a blend) asks a leg jerk that grows with s'^3; the rest of
+  /// constant speed, |T'''_i| s'^3, stay within `share` of `j_limit` [m/s^3] (T''' by
+  /// path_third_derivative_from, from the nodes' T'': for a path without joins, such as a blend). A curved path (a blend) asks a leg jerk that grows with s'^3; the rest of
   /// the limit is left for changing s' and s'' (both ways). The braking speeds
   /// (limit) are not changed. The caps also keep, on every leg whose T'' sdot^2 works against braking,
   /// (1 - share) of `acceleration` [m/s^2] for braking. Call after build(). RT-safe.
@@ -94,8 +94,8 @@ class BrakingProfile {
   /// Speeds from the last node back; stops at a node below `unchanged_below` whose old speed it
   /// reproduces exactly (0: the whole profile).
   void backward_pass(const Kinematics& kin, double margin, double limit_scale, int unchanged_below = 0) noexcept;
-  /// The jerk cap of node i (apply_jerk_caps). RT-safe.
-  double jerk_node_cap(const LocalPath& path, const Kinematics& kin, int i, const JerkCaps& jerk) const noexcept;
+  /// The jerk cap of node i (apply_jerk_caps) from T''' [m] there. RT-safe.
+  double jerk_node_cap(int i, const LegVector& dddT, const JerkCaps& jerk) const noexcept;
 
   std::array<double, kMaxNodes> s_{};              // node positions (increasing)
   std::array<double, kMaxNodes> v2_{};             // limit^2 at the nodes
