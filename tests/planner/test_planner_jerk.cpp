@@ -1,8 +1,8 @@
 // Copyright 2026 The stewartd Authors
 // SPDX-License-Identifier: Apache-2.0
 // The planner with a leg jerk limit (docs/jerk.md) on the paper's rig: moves from rest, retargets,
-// stops, judged by test::MotionChecker on the commanded leg lengths alone (velocity, acceleration and
-// jerk by finite differences on every cycle); streams refused; no allocation in step().
+// stops, follow- and path-mode streams, judged by test::MotionChecker on the commanded leg lengths
+// alone (velocity, acceleration and jerk by finite differences on every cycle); no allocation in step().
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -69,14 +69,15 @@ RunResult run_until(Planner& p, test::MotionChecker& check, Status until, int ma
 // A jerk-limited planner on the paper's rig at rest at the neutral pose (`p` keeps a pointer to the
 // rig's kinematics: the object stays in place).
 struct AtHome {
-  explicit AtHome(double jerk, bool blends = false)
-      : rig(with_blends(jerk_limited_rig(jerk), blends)),
+  explicit AtHome(double jerk, bool blends = false, bool path_streams = false)
+      : rig(with_blends(jerk_limited_rig(jerk), blends, path_streams)),
         p(rig.kinematics, &planner_rig().map, planner_rig().regulation, rig.config),
         home(rig.kinematics.geometry().neutral_pose) {
     EXPECT_TRUE(p.reset(home));
   }
-  static test::JerkLimitedRig with_blends(test::JerkLimitedRig r, bool blends) {
+  static test::JerkLimitedRig with_blends(test::JerkLimitedRig r, bool blends, bool path_streams) {
     r.config.jerk_blends = blends;
+    r.config.jerk_path_streams = path_streams;
     return r;
   }
   test::JerkLimitedRig rig;
@@ -304,21 +305,241 @@ TEST(JerkPlanner, StopRequestBrakesWithinTheJerkLimit) {
   EXPECT_EQ(check.stats().flagged, 0u);
 }
 
-// Path-mode samples are refused with the reason; follow-mode samples are taken.
-TEST(JerkPlanner, PathModeStreamSamplesAreRefused) {
-  AtHome at(5.0, true);
-  Planner& p = at.p;
-  const Pose home = at.home;
-  const auto path_sample = p.validate_sample({0.0, home}, StreamMode::kPath);
-  ASSERT_TRUE(path_sample.ok()) << path_sample.reason;
-  EXPECT_EQ(p.push_sample(path_sample.value), SampleResult::kJerkLimitNoStreams);
-  EXPECT_STREQ(to_string(SampleResult::kJerkLimitNoStreams), "jerk_limit_no_streams");
-  EXPECT_EQ(p.counters().rejected_samples, 1u);
-  const auto follow_sample = p.validate_sample({0.0, translated(home, 0.01, 0.0, 0.0)}, StreamMode::kFollow);
-  ASSERT_TRUE(follow_sample.ok()) << follow_sample.reason;
-  EXPECT_EQ(p.push_sample(follow_sample.value), SampleResult::kAccepted);
-  AtHome without(5.0);  // follow samples need the jerk blends
+// A path-mode stream on a jerk-limited planner (PlannerConfig::jerk_path_streams): samples handed over in their arrival cycles, every
+// row judged; then closed (end_stream: the plan must end exactly on the last accepted sample) or left
+// silent (it must wait at rest at the end of the known path).
+struct PathStream {
+  struct Arrival {
+    int row;  // the cycle the sample is handed over in
+    StreamSample sample;
+  };
+  std::vector<Arrival> arrivals;
+  bool close = true;
+};
+struct PathStreamResult {
+  std::string why;
+  PlannerOutput last;
+  Pose last_accepted = Pose::Zero();
+  std::uint64_t accepted = 0, too_far = 0, other_refusals = 0;
+  int waiting_rows = 0;   // rows at rest at the end of the known path while samples were due
+  double worst_lag = 0;   // PlannerOutput::lag_time [s]
+};
+
+PathStreamResult run_path_stream(Planner& p, test::MotionChecker& check, const PathStream& stream) {
+  PathStreamResult r;
+  const int last_row = stream.arrivals.empty() ? 0 : stream.arrivals.back().row;
+  std::size_t next = 0;
+  for (int row = 0; row <= last_row; ++row) {
+    for (; next < stream.arrivals.size() && stream.arrivals[next].row <= row; ++next) {
+      const auto c = p.validate_sample(stream.arrivals[next].sample, StreamMode::kPath);
+      if (!c.ok()) {
+        r.why = "sample " + std::to_string(next) + " invalid: " + c.reason;
+        return r;
+      }
+      const SampleResult res = p.push_sample(c.value);
+      if (res == SampleResult::kAccepted) {
+        ++r.accepted;
+        r.last_accepted = c.value.sample().pose;
+      } else if (res == SampleResult::kTooFarBehind) {
+        ++r.too_far;
+      } else {
+        ++r.other_refusals;
+      }
+    }
+    p.step(r.last);
+    trace_row(row, r.last);
+    if (r.last.status == Status::kStreamWaiting) ++r.waiting_rows;
+    r.worst_lag = std::max(r.worst_lag, r.last.lag_time);
+    if (std::string why = check.add(r.last); !why.empty()) {
+      r.why = "row " + std::to_string(row) + ": " + why;
+      return r;
+    }
+  }
+  if (stream.close) p.end_stream();
+  const RunResult end = run_until(p, check, stream.close ? Status::kFinished : Status::kStreamWaiting, 50000);
+  r.last = end.last;
+  if (!end.why.empty()) {
+    r.why = (stream.close ? "closed: " : "silent: ") + end.why;
+  } else if (stream.close && (end.last.pose - r.last_accepted).cwiseAbs().maxCoeff() > 1e-9) {
+    r.why = "ended " + std::to_string((end.last.pose - r.last_accepted).cwiseAbs().maxCoeff()) +
+            " away from the last accepted sample";
+  } else if (!stream.close && end.last.s != end.last.s_end) {
+    r.why = "silent: waits short of the end of the known path";
+  }
+  return r;
+}
+
+// Samples of pose_at(t) every `every` cycles (arrival in the cycle of the sample's time) for `seconds`.
+template <class PoseAt>
+PathStream sampled(const Planner& p, PoseAt pose_at, int every, double seconds) {
+  PathStream st;
+  const double ts = p.config().ts;
+  for (int row = 0; row * ts <= seconds; row += every) st.arrivals.push_back({row, {row * ts, pose_at(row * ts)}});
+  return st;
+}
+
+void print_path_stream(const char* what, double jerk, const Planner& p, const test::MotionChecker& check,
+                       const PathStreamResult& r) {
+  const test::MotionStats& m = check.stats();
+  std::printf("J %.0f m/s^3 path stream, %s: %llu rows, %llu accepted, %llu too far behind, worst lag %.3f s, "
+              "%llu flagged (%llu second-order steps); worst |v| %.4f |a| %.4f |j| %.4f of the limits "
+              "(unflagged |j| %.4f)\n",
+              jerk, what, static_cast<unsigned long long>(m.rows), static_cast<unsigned long long>(r.accepted),
+              static_cast<unsigned long long>(r.too_far), r.worst_lag, static_cast<unsigned long long>(m.flagged),
+              static_cast<unsigned long long>(p.counters().jerk_relaxed_cycles), m.worst_velocity_ratio,
+              m.worst_acceleration_ratio, m.worst_jerk_ratio, m.worst_unflagged_jerk_ratio);
+}
+
+// A path-mode stream of pose_at(home, t), sampled every 5 cycles for 3 s and closed, on a jerk-limited
+// planner with PlannerConfig::jerk_path_streams at rest at home, judged by its checker (printed when
+// it passed).
+struct PathStreamCase {
+  template <class PoseAt>
+  PathStreamCase(double jerk, PoseAt pose_at, const char* what) : at(jerk, true, true), check(at.p) {
+    stream = sampled(at.p, [&](double t) { return pose_at(at.home, t); }, 5, 3.0);
+    result = run_path_stream(at.p, check, stream);
+    if (result.why.empty()) print_path_stream(what, jerk, at.p, check, result);
+  }
+  AtHome at;  // (the planner keeps a pointer to its rig: in place)
+  test::MotionChecker check;
+  PathStream stream;
+  PathStreamResult result;
+};
+
+// Path-mode samples are refused by default (jerk_limit_no_streams) and taken with
+// PlannerConfig::jerk_path_streams, with or without the blends (the stream starts from rest on its own
+// C2 spline); follow-mode samples need the blends.
+TEST(JerkPlanner, PathModeSamplesNeedThePathStreamOption) {
+  {
+    AtHome at(5.0, true);
+    const auto path_sample = at.p.validate_sample({0.0, at.home}, StreamMode::kPath);
+    ASSERT_TRUE(path_sample.ok()) << path_sample.reason;
+    EXPECT_EQ(at.p.push_sample(path_sample.value), SampleResult::kJerkLimitNoStreams);
+    EXPECT_STREQ(to_string(SampleResult::kJerkLimitNoStreams), "jerk_limit_no_streams");
+    EXPECT_EQ(at.p.counters().rejected_samples, 1u);
+  }
+  for (const bool blends : {true, false}) {
+    AtHome at(5.0, blends, true);
+    Planner& p = at.p;
+    const auto path_sample = p.validate_sample({0.0, translated(at.home, 0.01, 0.0, 0.0)}, StreamMode::kPath);
+    ASSERT_TRUE(path_sample.ok()) << path_sample.reason;
+    EXPECT_EQ(p.push_sample(path_sample.value), SampleResult::kAccepted) << "blends " << blends;
+    // (the stream's time must increase; a follow sample does not mix into a path-mode stream)
+    EXPECT_EQ(p.push_sample(path_sample.value), SampleResult::kTimeNotIncreasing);
+    const auto follow_sample = p.validate_sample({0.1, translated(at.home, 0.01, 0.0, 0.0)}, StreamMode::kFollow);
+    ASSERT_TRUE(follow_sample.ok()) << follow_sample.reason;
+    EXPECT_EQ(p.push_sample(follow_sample.value),
+              blends ? SampleResult::kModeMismatch : SampleResult::kJerkLimitNoStreams);
+  }
+  AtHome without(5.0);
+  const auto follow_sample = without.p.validate_sample({0.0, without.home}, StreamMode::kFollow);
   EXPECT_EQ(without.p.push_sample(follow_sample.value), SampleResult::kJerkLimitNoStreams);
+}
+
+// A feasible path-mode stream (100 Hz, surge and heave sines well within the leg limits, 3 s, then
+// closed) at 2, 5 and 20 m/s^3: every sample taken, velocity and acceleration within their limits on
+// every row by finite differences, playback keeps up (the lag stays below half of stream_max_lag), the
+// plan ends exactly on the last sample at rest with zero acceleration; at 5 and 20 m/s^3 no row is
+// flagged (every row within all three limits); at 2 m/s^3 a few are (jerk only: the start and the
+// closing segment).
+TEST(JerkPlanner, FeasiblePathStreamStaysWithinAllThreeLimits) {
+  for (const double jerk : {2.0, 5.0, 20.0}) {
+    const PathStreamCase run(
+        jerk,
+        [](const Pose& home, double t) {
+          return translated(home, 0.03 * std::sin(2.0 * t), 0.0, 0.02 * (1.0 - std::cos(2.5 * t)));
+        },
+        "feasible");
+    const PathStreamResult& r = run.result;
+    const PathStream& st = run.stream;
+    const Planner& p = run.at.p;
+    const test::MotionChecker& check = run.check;
+    ASSERT_EQ(r.why, "") << "J " << jerk;
+    EXPECT_EQ(r.accepted, st.arrivals.size()) << "J " << jerk;
+    EXPECT_LE(check.stats().worst_velocity_ratio, 1.0 + 1e-6) << "J " << jerk;
+    EXPECT_LE(check.stats().worst_acceleration_ratio, 1.0 + 1e-6) << "J " << jerk;
+    if (jerk >= 5.0) {
+      EXPECT_EQ(check.stats().flagged, 0u) << "J " << jerk;
+      EXPECT_LE(check.stats().worst_jerk_ratio, 1.0 + 1e-6) << "J " << jerk;
+    } else {
+      EXPECT_LE(check.stats().flagged, check.stats().rows / 100) << "J " << jerk;
+    }
+    EXPECT_LT(r.worst_lag, 0.5 * p.config().stream_max_lag) << "J " << jerk;
+    EXPECT_GT(check.stats().worst_velocity_ratio, 0.1) << "J " << jerk << ": the stream moves the legs";
+  }
+}
+
+// A stream faster than the rig (100 Hz, surge and heave sines asking about 3x the leg velocity limit,
+// a reversal every half period), 3 s, closed: playback falls behind (samples refused kTooFarBehind),
+// velocity and acceleration within their limits on every row, the jerk within its limit or flagged,
+// the plan ends exactly on the last accepted sample at rest.
+TEST(JerkPlanner, OverLimitPathStreamStaysWithinTheLimits) {
+  for (const double jerk : {2.0, 5.0, 20.0}) {
+    const PathStreamCase run(
+        jerk,
+        [](const Pose& home, double t) {
+          return translated(home, 0.08 * std::sin(7.0 * t), 0.0, 0.05 * std::sin(11.0 * t));
+        },
+        "3x the velocity limit");
+    const PathStreamResult& r = run.result;
+    const test::MotionChecker& check = run.check;
+    ASSERT_EQ(r.why, "") << "J " << jerk;
+    EXPECT_LE(check.stats().worst_velocity_ratio, 1.0 + 1e-6) << "J " << jerk;
+    EXPECT_LE(check.stats().worst_acceleration_ratio, 1.0 + 1e-6) << "J " << jerk;
+    EXPECT_GT(r.too_far, 0u) << "J " << jerk << ": playback cannot keep up with this stream";
+    EXPECT_GT(check.stats().worst_velocity_ratio, 0.5) << "J " << jerk;
+  }
+}
+
+// Reversals: surge back and forth (0.06 m at up to 0.16 m/s, a reversal every 0.6 s) sampled at
+// 50 Hz, 4 s, closed; and the same with a gap (no sample for 0.6 s: the plan waits at rest at the end
+// of the known path, then goes on; samples may then be refused kTooFarBehind, nothing else), a burst
+// (0.2 s of samples held back, then handed over in one cycle) and silent at the end (no end_stream: it
+// waits at rest at the end of the known path). Velocity and acceleration within their limits on every
+// row, the jerk within its limit or flagged.
+TEST(JerkPlanner, PathStreamReversalsGapsBurstsAndEnds) {
+  for (const double jerk : {2.0, 5.0, 20.0}) {
+    for (const char* kind : {"reversals", "gap", "burst", "silent"}) {
+      AtHome at(jerk, true, true);
+      Planner& p = at.p;
+      const Pose home = at.home;
+      test::MotionChecker check(p);
+      // (surge back and forth, 0.06 m at up to 0.15 m/s, a reversal every 0.6 s)
+      auto reversing = [&](double t) { return translated(home, 0.03 * (1.0 - std::cos(5.236 * t)), 0.0, 0.0); };
+      PathStream st = sampled(p, reversing, 10, 4.0);
+      const std::string k = kind;
+      if (k == "gap") {  // the samples after 1.2 s arrive from 1.8 s on (their times unchanged)
+        std::vector<PathStream::Arrival> kept;
+        for (auto a : st.arrivals) {
+          if (a.sample.time > 1.2 && a.sample.time < 1.8) continue;
+          kept.push_back(a);
+        }
+        st.arrivals = kept;
+      } else if (k == "burst") {  // the samples of [1.0, 1.2) s arrive together at 1.2 s
+        for (auto& a : st.arrivals)
+          if (a.sample.time >= 1.0 && a.sample.time < 1.2) a.row = static_cast<int>(std::lround(1.2 / p.config().ts));
+      } else if (k == "silent") {
+        st.close = false;
+      }
+      const PathStreamResult r = run_path_stream(p, check, st);
+      ASSERT_EQ(r.why, "") << "J " << jerk << " " << kind;
+      print_path_stream(kind, jerk, p, check, r);
+      EXPECT_EQ(r.other_refusals, 0u) << "J " << jerk << " " << kind;
+      if (k == "gap") {  // (after the gap playback may be more than stream_max_lag behind: refused)
+        EXPECT_GT(r.accepted, st.arrivals.size() / 2) << "J " << jerk;
+      } else {
+        EXPECT_EQ(r.accepted, st.arrivals.size()) << "J " << jerk << " " << kind;
+      }
+      EXPECT_LE(check.stats().worst_velocity_ratio, 1.0 + 1e-6) << "J " << jerk << " " << kind;
+      EXPECT_LE(check.stats().worst_acceleration_ratio, 1.0 + 1e-6) << "J " << jerk << " " << kind;
+      if (k == "gap") {
+        EXPECT_GT(r.waiting_rows, 0) << "J " << jerk << ": waits at the end of the known path";
+      }
+      if (k == "silent") {
+        EXPECT_EQ(r.last.status, Status::kStreamWaiting);
+      }
+    }
+  }
 }
 
 // An over-limit cueing-like follow stream (100 Hz, surge and heave sines asking about 3x the leg
@@ -364,12 +585,19 @@ TEST(JerkPlanner, OverLimitFollowStreamStaysWithinAllThreeLimits) {
 }
 
 TEST(JerkPlanner, StepDoesNotAllocate) {
-  AtHome at(5.0, true);
+  AtHome at(5.0, true, true);
   Planner& p = at.p;
   const Pose home = at.home;
   const Pose t1 = translated(home, 0.2, 0.0, 0.0), t2 = translated(home, 0.0, 0.0, -0.1);
   const PreparedMove m1 = test::prepared_move(p, home, t1), m2 = test::prepared_move(p, t1, t2);
-  const PreparedSample sample = p.validate_sample({0.0, home}, StreamMode::kPath).value;
+  int refused = 0;
+  std::vector<PreparedSample> path;  // a path-mode stream at 100 Hz, 1.5 s, back to home
+  for (int i = 0; i <= 150; ++i) {
+    const double t = 0.01 * i;
+    path.push_back(p.validate_sample({t, translated(home, 0.03 * std::sin(4.18879 * t), 0.0, 0.02 * std::sin(8.37758 * t))},
+                                     StreamMode::kPath)
+                       .value);
+  }
   std::vector<PreparedSample> follow;  // a follow stream at 100 Hz (every 5 cycles), 2 s
   for (int i = 0; i < 200; ++i) {
     const double t = 0.01 * i;
@@ -379,6 +607,13 @@ TEST(JerkPlanner, StepDoesNotAllocate) {
   }
   PlannerOutput out;
   test::AllocationGuard guard;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    if (p.push_sample(path[i]) != SampleResult::kAccepted) ++refused;
+    for (int k = 0; k < 5; ++k) p.step(out);
+  }
+  p.end_stream();
+  for (int k = 0; k < 6000 && out.status != Status::kFinished; ++k) p.step(out);
+  const bool path_finished = out.status == Status::kFinished;
   p.submit(m1);
   for (int k = 0; k < 300; ++k) p.step(out);
   p.submit(m2);  // retarget while moving: a quintic blend
@@ -387,8 +622,6 @@ TEST(JerkPlanner, StepDoesNotAllocate) {
   for (int k = 0; k < 200; ++k) p.step(out);
   p.request_stop();
   for (int k = 0; k < 2000; ++k) p.step(out);
-  p.push_sample(sample);  // refused (path mode)
-  p.step(out);
   p.submit(m2);
   for (int k = 0; k < 150; ++k) p.step(out);
   for (std::size_t i = 0; i < follow.size(); ++i) {  // starts while the move runs
@@ -398,6 +631,8 @@ TEST(JerkPlanner, StepDoesNotAllocate) {
   p.end_stream();
   for (int k = 0; k < 6000 && out.status != Status::kFinished; ++k) p.step(out);
   EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_EQ(refused, 0);
+  EXPECT_TRUE(path_finished) << "the path-mode stream ends at rest on its last sample";
   EXPECT_GE(p.counters().retargets, 50u);
   EXPECT_EQ(out.status, Status::kFinished);
   EXPECT_GT(p.counters().cycles, 1000u);

@@ -14,16 +14,25 @@
 // bounds change within a fraction of a segment). build() and a full build_adaptive() take a few tens
 // of microseconds; the planner builds when it adopts a path, and for streams extends the profile when
 // the known end moves (extend_adaptive: only the new nodes and the part of the backward pass that
-// changes). noexcept, no allocation (RT-safe).
+// changes; with a jerk limit the new nodes also get the jerk caps). noexcept, no allocation (RT-safe).
 
 #include <array>
 
 #include "stewart/types.hpp"
 
 #include "stewart/kinematics/kinematics.hpp"
+#include "stewart/planner/bounds.hpp"
 #include "stewart/planner/path.hpp"
 
 namespace stewart::planner {
+
+/// Jerk limit: the caps of BrakingProfile::apply_jerk_caps (j_limit [m/s^3], acceleration [m/s^2],
+/// share); j_limit at kNoVelocityBound or above applies none.
+struct JerkCaps {
+  double j_limit = kNoVelocityBound;
+  double acceleration = 0;
+  double share = 1;
+};
 
 class BrakingProfile {
  public:
@@ -39,17 +48,20 @@ class BrakingProfile {
   /// previous, up to s_b or kMaxNodes (then the last node counts as the end of the path). Full leg
   /// limits (streams).
   void build_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
-                      double leg_step) noexcept;
+                      double leg_step, const JerkCaps& jerk = {}, double max_step = kMaxAdaptiveStep) noexcept;
   /// build_adaptive(path, kin, s_a, s_b, ...) reusing the nodes of the last build_adaptive() or
   /// extend_adaptive() over [s_a, old s_b] (nodes keep the spacing rule, counted from the old start):
   /// only nodes beyond them are evaluated, and the backward pass stops where it meets its old values. The caller guarantees that the path over
   /// the old nodes is unchanged since then (a stream spline that only grew at its end or was discarded
   /// behind s_a). Falls back to a full build when s_a or s_b moved backwards or nothing was built.
+  /// With finite `jerk` caps, the nodes it evaluates get the caps of apply_jerk_caps (kept through
+  /// every later extension; the braking speeds are not changed by them); max_step [-] replaces
+  /// kMaxAdaptiveStep as the largest node spacing.
   void extend_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
-                       double leg_step) noexcept;
+                       double leg_step, const JerkCaps& jerk = {}, double max_step = kMaxAdaptiveStep) noexcept;
   /// Jerk limit: lowers the speed caps (min_cap) to the speed up to which the path's own leg jerks at
-  /// constant speed, |T'''_i| s'^3 (T''' by path_third_derivative_from, from the nodes' T''), stay within `share`
-  /// of `j_limit` [m/s^3]. A curved path (a blend) asks a leg jerk that grows with s'^3; the rest of
+  /// constant speed, |T'''_i| s'^3, stay within `share` of `j_limit` [m/s^3] (T''' by
+  /// path_third_derivative_from, from the nodes' T'': for a path without joins, such as a blend). A curved path (a blend) asks a leg jerk that grows with s'^3; the rest of
   /// the limit is left for changing s' and s'' (both ways). The braking speeds
   /// (limit) are not changed. The caps also keep, on every leg whose T'' sdot^2 works against braking,
   /// (1 - share) of `acceleration` [m/s^2] for braking. Call after build(). RT-safe.
@@ -69,6 +81,12 @@ class BrakingProfile {
   /// higher next one as a crosses it. kNoVelocityBound when not built. RT-safe.
   double min_cap(double a, double b) const noexcept;
 
+  /// Smallest deceleration [1/s^2] available at the nodes in [a, b] (and the last node before b, when
+  /// b is beyond the profile's end) for any speed up to v [1/s], max(0, min_j (A / |T'_j| + (T''_j /
+  /// T'_j) x)) at x = 0 and x = v^2 (concave in x: its smallest value on [0, v^2] is at an end), with
+  /// `acceleration` A [m/s^2]. kNoVelocityBound when no node is in the window. RT-safe.
+  double min_deceleration(double a, double b, double v, double acceleration) const noexcept;
+
   double s_a() const noexcept { return s_a_; }
   double s_b() const noexcept { return s_b_; }
 
@@ -76,11 +94,17 @@ class BrakingProfile {
   /// Speeds from the last node back; stops at a node below `unchanged_below` whose old speed it
   /// reproduces exactly (0: the whole profile).
   void backward_pass(const Kinematics& kin, double margin, double limit_scale, int unchanged_below = 0) noexcept;
+  /// The jerk cap of node i (apply_jerk_caps) from T''' [m] there. RT-safe.
+  double jerk_node_cap(int i, const LegVector& dddT, const JerkCaps& jerk) const noexcept;
 
   std::array<double, kMaxNodes> s_{};              // node positions (increasing)
   std::array<double, kMaxNodes> v2_{};             // limit^2 at the nodes
   std::array<double, kMaxNodes> cap_{};            // speed cap over [s_i, s_i+1] (the last: its interval's)
   std::array<LegVector, kMaxNodes> dT_{}, ddT_{};  // T', T'' at the nodes
+  // jerk caps at the nodes of an adaptive profile (kNoVelocityBound: none), folded into cap_ by the
+  // backward pass
+  std::array<double, kMaxNodes> node_jerk_cap_{};
+  bool jerk_capped_ = false;  // node_jerk_cap_ holds caps (the last adaptive build had finite jerk caps)
   double s_a_ = 0, s_b_ = 0;
   int n_ = 0;
 };

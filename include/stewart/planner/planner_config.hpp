@@ -64,12 +64,16 @@ struct PlannerConfig {
   /// taken (each sample such a blend). Off (for comparison): retargets stop first and follow samples
   /// are refused (SampleResult::kJerkLimitNoStreams).
   bool jerk_blends = true;
+  /// With jerk_limited_moves: path-mode streams are taken and jerk-limited (docs/jerk.md, "Path-mode
+  /// streams"). Off (the default): their samples are refused (SampleResult::kJerkLimitNoStreams),
+  /// since a share of hostile random path streams still loses the acceleration limit (docs/jerk.md).
+  bool jerk_path_streams = false;
 };
 
 /// Parses the optional `planner:` section of a rig file's root node (defaults when absent). Keys:
 /// ts, velocity_scaling (paper | none), braking_margin, stream_delay, stroke_margin,
 /// path_check_samples, violation_tolerance, stream_mode (path | follow), stream_max_lag,
-/// follow_end_after. Unknown keys and out-of-range values are errors.
+/// follow_end_after, jerk_path_streams (bool). Unknown keys and out-of-range values are errors.
 PlannerConfig load_planner_config(const ConfigNode& root);
 
 const char* to_string(VelocityScaling scaling) noexcept;
