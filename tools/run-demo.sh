@@ -8,7 +8,8 @@
 # writes a PNG plot, prints a summary and shuts the daemon down with SIGTERM (stop on the path, disable,
 # exit 0). Then the same moves on the jerk-limited virtual rig (config/rigs/paper-rig-jerk.yaml,
 # limits.jerk 5 m/s^3): a second daemon, its own recording and plot with the jerk panel against the
-# limit, a stream request answered with the reason the planner refuses it, SIGTERM.
+# limit, a path-mode stream request answered with the reason the planner refuses it (the rig file does
+# not set planner.jerk_path_streams), SIGTERM.
 #   tools/run-demo.sh            outputs in build/demo/ (STEWART_BUILD_DIR, STEWART_DEMO_DIR override)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -142,7 +143,7 @@ start_daemon "$jerk_config"
 ctl enable
 ctl record start "$out/run-jerk.csv"
 demo_moves
-echo "-- a path-mode stream sample: answered with the reason (path-mode streams are not jerk-limited; follow mode is)"
+echo "-- a path-mode stream sample: answered with the reason (on a jerk rig path-mode streams need planner.jerk_path_streams; follow mode is jerk-limited)"
 ctl raw '{"cmd": "stream", "t": 0, "pose": [0, 0, 1.58, 0, 0, 0]}' || true
 ctl record stop
 stop_daemon
