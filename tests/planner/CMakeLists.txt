@@ -86,6 +86,12 @@ endif()
 #     limit; the blend start checks keep it off that state now);
 #   seed 20261213 chain case 5723 (5 targets, 7.52 m/s^3): the same over a falling V+ (|a| 126 times
 #     the limit without the second-order step onto the braking curve of the caps ahead).
+# Known failure (label known_failure, left out of the test command until it is fixed):
+#   seed 20261223 stream case 3595 (follow mode, 11.8 Hz, 7.13 m/s^3, started while moving): the
+#     follow braking's jerk-limited stop raises s'' too slowly and the speed reaches zero at s'' = -20
+#     (|j| 4.95 times the limit on the last row); the row is flagged, but the checker finds a next
+#     length within all three limits that the guard's search misses (a jerk window of nanometres).
+#     |v| and |a| stay within their limits.
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
 function(stewart_add_property_case seed case count filter labels)
   add_test(NAME test_planner_property_case_${seed}_${case}
@@ -101,3 +107,4 @@ stewart_add_property_case(20261223 14783 100000 *Chains* property)
 stewart_add_property_case(7 2663 2664 *Chains* property)
 stewart_add_property_case(7 2833 2834 *Streams* property)
 stewart_add_property_case(20261213 5723 5724 *Chains* property)
+stewart_add_property_case(20261223 3595 3596 *Streams* "property;known_failure")
