@@ -1066,6 +1066,20 @@ double slow_down_reach(double v, double a, const BrakingRates& rates) noexcept {
 
 }  // namespace
 
+double Planner::end_rest_deceleration() noexcept {
+  const double s_end = path_.s_end();
+  if (end_rest_bound_path_ != path_id_ || end_rest_bound_end_ != s_end) {
+    Eval e;
+    evaluate(s_end, e);
+    const LegLimits lim = planning_limits();
+    const PathBounds at_rest = compute_bounds(e.dT, e.ddT, 0.0, lim.velocity, lim.acceleration);
+    end_rest_bound_ = at_rest.a_minus;
+    end_rest_bound_path_ = path_id_;
+    end_rest_bound_end_ = s_end;
+  }
+  return end_rest_bound_;
+}
+
 void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept {
   const JerkFilterState x{state_.s, state_.sdot, sddot_};
   // A path-mode stream: the profile follows the known end; the filter heads for the reference, the
@@ -1116,7 +1130,11 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // up to the full bounds when they tighten, lands on the end.)
   constexpr double kTiny = 1e-9;
   const double margin = config_.braking_margin;
-  double decel_ahead = b.a_minus;  // the deceleration bound over the way of a stop from here
+  // (the deceleration bound over the way of a stop from here; on a move's or blend's path at least the
+  // one at rest at its end, so that the landing's look-out below is not begun too late where the bound
+  // narrows towards the end by more than its share: seed 20261223 chain case 17683 had |a| 6.4 times
+  // the limit. A path-mode stream's end moves on; its stop looks ahead along the profile below.)
+  double decel_ahead = mode_ == Mode::kStream ? b.a_minus : std::max(b.a_minus, end_rest_deceleration());
   if (mode_ == Mode::kStream && x.sdot > 0 && a_minus < 0) {
     // A path-mode stream: the stop plans with the smallest deceleration bound over the way it would
     // take (the profile's nodes from here to the end of the stop from this state, plus a period), so

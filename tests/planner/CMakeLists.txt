@@ -86,6 +86,10 @@ endif()
 #     limit; the blend start checks keep it off that state now);
 #   seed 20261213 chain case 5723 (5 targets, 7.52 m/s^3): the same over a falling V+ (|a| 126 times
 #     the limit without the second-order step onto the braking curve of the caps ahead).
+#   seed 20261223 chain cases 17683 (4 targets, 22.7 m/s^3) and 33301 (5 targets, 41.1 m/s^3): the
+#     second-order landing onto the end of a move begun too late, where the deceleration bound
+#     narrowed towards the end by more than the look-out's share of the bound here (|a| 6.4 and 9.8
+#     times the limit; the look-out starts from the bound at rest at the end of the path now).
 # Known failure (label known_failure, left out of the test command until it is fixed):
 #   seed 20261223 stream case 3595 (follow mode, 11.8 Hz, 7.13 m/s^3, started while moving): the
 #     follow braking's jerk-limited stop raises s'' too slowly and the speed reaches zero at s'' = -20
@@ -107,4 +111,6 @@ stewart_add_property_case(20261223 14783 100000 *Chains* property)
 stewart_add_property_case(7 2663 2664 *Chains* property)
 stewart_add_property_case(7 2833 2834 *Streams* property)
 stewart_add_property_case(20261213 5723 5724 *Chains* property)
+stewart_add_property_case(20261223 17683 17684 *Chains* property)
+stewart_add_property_case(20261223 33301 33302 *Chains* property)
 stewart_add_property_case(20261223 3595 3596 *Streams* "property;known_failure")

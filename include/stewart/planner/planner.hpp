@@ -473,6 +473,9 @@ class Planner {
   /// candidate from this cycle's state, so a blend adopted after waiting still starts exactly there.
   Adoption adopt_target(const Pose& target, double duration, std::uint64_t id, double limit_scale,
                         int stroke_checks, int profile_nodes) noexcept;
+  /// Jerk limit: the deceleration bound a- at rest at the end of the path [1/s^2], where T' is all that
+  /// is left (the narrowest towards the end of a move); evaluated once per path and end. RT-safe.
+  double end_rest_deceleration() noexcept;
   /// Jerk limit: the start of a blend candidate and the jerk-limited stop from it.
   struct BlendStart {
     bool regular = false;  ///< no near-stop of |P'|, jerk room at the start, the stop fits the blend
@@ -607,6 +610,9 @@ class Planner {
   std::uint32_t path_id_ = 0;
   std::uint32_t relaxed_landing_path_ = 0;  // jerk limit: the path whose end is landed on second order
   double relaxed_landing_end_ = 0;          // and that end (a stream's known end moves on)
+  std::uint32_t end_rest_bound_path_ = 0;   // jerk limit: the path and end end_rest_bound_ was taken at
+  double end_rest_bound_end_ = -1;
+  double end_rest_bound_ = 0;               // a- at rest at the end of the path [1/s^2] (end_rest_deceleration)
   LegVector l_prev_ = LegVector::Zero();  // commanded lengths of the previous row, l_k-1 [m]
   LegVector l_prev2_ = LegVector::Zero(); // l_k-2 [m]
   double s_prev_ = 0;                     // s_k-1 in the current path's parameter
