@@ -96,6 +96,13 @@ endif()
 #     (|j| 4.95 times the limit on the last row); the row is flagged, but the checker finds a next
 #     length within all three limits that the guard's search misses (a jerk window of nanometres).
 #     |v| and |a| stay within their limits.
+#   seed 20261223 stream cases 18294, 26997, 30193, 61593, 68433, 68576 and 90485: jerk-limited
+#     follow streams flagged on the jerk alone where the checker finds a next length within all
+#     three limits (the same kind as 3595).
+#   seed 20261223 stream case 76106 (follow mode, 7.7 times the limits, 0.65 m/s^3): leaves the
+#     envelope of its samples by 0.108 m, 0.1 m allowed.
+#   seed 20261223 chain case 80066 (4 rapid targets, 2.95 m/s^3): a flagged row with |a| 166.7
+#     times the limit.
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
 function(stewart_add_property_case seed case count filter labels)
   add_test(NAME test_planner_property_case_${seed}_${case}
@@ -114,3 +121,12 @@ stewart_add_property_case(20261213 5723 5724 *Chains* property)
 stewart_add_property_case(20261223 17683 17684 *Chains* property)
 stewart_add_property_case(20261223 33301 33302 *Chains* property)
 stewart_add_property_case(20261223 3595 3596 *Streams* "property;known_failure")
+stewart_add_property_case(20261223 18294 18295 *Streams* "property;known_failure")
+stewart_add_property_case(20261223 26997 26998 *Streams* "property;known_failure")
+stewart_add_property_case(20261223 30193 30194 *Streams* "property;known_failure")
+stewart_add_property_case(20261223 61593 61594 *Streams* "property;known_failure")
+stewart_add_property_case(20261223 68433 68434 *Streams* "property;known_failure")
+stewart_add_property_case(20261223 68576 68577 *Streams* "property;known_failure")
+stewart_add_property_case(20261223 90485 90486 *Streams* "property;known_failure")
+stewart_add_property_case(20261223 76106 76107 *Streams* "property;known_failure")
+stewart_add_property_case(20261223 80066 80067 *Chains* "property;known_failure")
