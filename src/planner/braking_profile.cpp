@@ -98,6 +98,7 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
   lim.velocity *= limit_scale;
   lim.acceleration *= limit_scale;
   v2_[n_ - 1] = 0.0;
+  int first_changed = n_ - 1;  // the lowest node whose interval cap was set
   for (int i = n_ - 2; i >= 0; --i) {
     const double h = s_[i + 1] - s_[i];
     const LegVector& dT = dT_[i];
@@ -122,15 +123,22 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     // nodes is then seen from the node before it).
     const PathBounds next_rest = compute_bounds(dT_[i + 1], ddT_[i + 1], 0.0, lim.velocity, lim.acceleration);
     const double cap = std::min(planned_speed_bound(slow), planned_speed_bound(next_rest));
-    // (the jerk caps lower the interval's cap, not the braking speeds)
-    const double capped =
-        jerk_capped_ ? std::min(cap, std::min(node_jerk_cap_[i], node_jerk_cap_[i + 1])) : cap;
-    cap_[i] = capped;
-    if (i + 2 == n_) cap_[i + 1] = capped;
+    cap_[i] = cap;
+    if (i + 2 == n_) cap_[i + 1] = cap;
     const double v2 = std::min(x_max, cap * cap);
+    first_changed = i;
     if (i < unchanged_below && v2 == v2_[i]) break;  // the same recursion from here on (caps too)
     v2_[i] = v2;
   }
+  // (the jerk caps lower the caps of the intervals, not the braking speeds)
+  if (jerk_capped_) fold_jerk_caps(first_changed);
+}
+
+void BrakingProfile::fold_jerk_caps(int from) noexcept {
+  // An interval's cap is the smaller of its two ends' (a node's cap then counts on both sides of it);
+  // the last interval's, that of the end node.
+  for (int i = from; i + 1 < n_; ++i) cap_[i] = std::min(cap_[i], std::min(node_jerk_cap_[i], node_jerk_cap_[i + 1]));
+  cap_[n_ - 1] = std::min(cap_[n_ - 1], node_jerk_cap_[n_ - 1]);
 }
 
 double BrakingProfile::jerk_node_cap(int i, const LegVector& dddT, const JerkCaps& jerk) const noexcept {
@@ -151,14 +159,11 @@ double BrakingProfile::jerk_node_cap(int i, const LegVector& dddT, const JerkCap
 
 void BrakingProfile::apply_jerk_caps(const LocalPath& path, const Kinematics& kin, double j_limit,
                                      double acceleration, double share) noexcept {
-  double cap_before = kNoVelocityBound;
-  for (int i = 0; i < n_; ++i) {
-    const double cap = jerk_node_cap(i, path_third_derivative_from(path, kin, s_[i], ddT_[i]), {j_limit, acceleration, share});
-    // (an interval's cap is the smaller of its two ends')
-    if (i > 0) cap_[i - 1] = std::min(cap_[i - 1], std::min(cap_before, cap));
-    if (i + 1 == n_) cap_[i] = std::min(cap_[i], cap);
-    cap_before = cap;
-  }
+  const JerkCaps jerk{j_limit, acceleration, share};
+  for (int i = 0; i < n_; ++i)
+    node_jerk_cap_[i] = jerk_node_cap(i, path_third_derivative_from(path, kin, s_[i], ddT_[i]), jerk);
+  jerk_capped_ = true;
+  fold_jerk_caps(0);
 }
 
 double BrakingProfile::min_cap(double a, double b) const noexcept {
@@ -174,21 +179,28 @@ double BrakingProfile::min_cap(double a, double b) const noexcept {
   // interval's cap where that is higher (which then counts anyway). (The exact bound at s applies
   // through v_scaled. The far end keeps its step: entering a lower interval linearly before b reaches
   // it smoothed a falling cap too, but made the slowest of the time-cost moves 0.4 % slower.)
-  const double h = i0 + 1 < n_ ? s_[i0 + 1] - s_[i0] : 0.0;
-  const double f = h > 0 ? std::clamp((a - s_[i0]) / h, 0.0, 1.0) : 0.0;
-  const double first_cap = i0 + 1 < n_ ? cap_[i0] + f * std::max(0.0, cap_[i0 + 1] - cap_[i0]) : cap_[i0];
-  cap = std::min(cap, first_cap);
-
-  return cap;
+  double first_cap = cap_[i0];
+  if (i0 + 1 < n_) {
+    const double h = s_[i0 + 1] - s_[i0];
+    const double f = h > 0 ? std::clamp((a - s_[i0]) / h, 0.0, 1.0) : 0.0;
+    first_cap += f * std::max(0.0, cap_[i0 + 1] - cap_[i0]);
+  }
+  return std::min(cap, first_cap);
 }
 
-double BrakingProfile::min_deceleration(double a, double b, double v, double acceleration) const noexcept {
+double BrakingProfile::min_deceleration(double a, double b, double v, double acceleration,
+                                        double cap_floor) const noexcept {
   double least = kNoVelocityBound;
   if (n_ == 0) return least;
   const double x = v * v;
   const int first = static_cast<int>(std::lower_bound(s_.data(), s_.data() + n_, a) - s_.data());
   const int last = std::min(static_cast<int>(std::upper_bound(s_.data(), s_.data() + n_, b) - s_.data()), n_) - 1;
   for (int i = std::min(first, last); i <= last; ++i) {
+    // (a stop from v reaches a node the speed caps hold far below v, a wall of V+, slowly: bringing the
+    // speed down to that cap is the braking curve's part, and the bounds from there on, tiny where T'
+    // is large, say nothing of the stop from v)
+    const double node_cap = std::max(cap_[i], i > 0 ? cap_[i - 1] : 0.0);
+    if (node_cap < cap_floor) break;
     double at_rest = kNoVelocityBound, at_speed = kNoVelocityBound;
     for (int j = 0; j < 6; ++j) {
       if (std::abs(dT_[i][j]) <= kZeroTangent) continue;

@@ -1144,7 +1144,8 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
     const BrakingRates here{std::max(-jb.j_minus * margin, kTiny), std::max(jb.j_plus * margin, kTiny),
                             -a_minus * margin};
     const double way = stopping_distance(x.sdot, std::max(x.sddot, 0.0), here) + x.sdot * ts;
-    const double ahead = profile().min_deceleration(x.s, x.s + way, x.sdot, planning_limits().acceleration);
+    const double ahead = profile().min_deceleration(x.s, x.s + way, x.sdot, planning_limits().acceleration,
+                                                   kStreamStopCapShare * x.sdot);
     a_minus = std::min(std::max(a_minus, -kJerkModeShare * ahead), kStreamDecelerationFloor * a_minus);
     decel_ahead = std::max(decel_ahead, -ahead);
   }

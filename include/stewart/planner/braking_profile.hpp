@@ -85,7 +85,9 @@ class BrakingProfile {
   /// b is beyond the profile's end) for any speed up to v [1/s], max(0, min_j (A / |T'_j| + (T''_j /
   /// T'_j) x)) at x = 0 and x = v^2 (concave in x: its smallest value on [0, v^2] is at an end), with
   /// `acceleration` A [m/s^2]. kNoVelocityBound when no node is in the window. RT-safe.
-  double min_deceleration(double a, double b, double v, double acceleration) const noexcept;
+  /// The window ends before the first node whose speed cap (the larger of its two intervals' caps) is
+  /// below cap_floor [1/s]: a wall of V+ the speed has to come down to anyway.
+  double min_deceleration(double a, double b, double v, double acceleration, double cap_floor = 0) const noexcept;
 
   double s_a() const noexcept { return s_a_; }
   double s_b() const noexcept { return s_b_; }
@@ -94,6 +96,8 @@ class BrakingProfile {
   /// Speeds from the last node back; stops at a node below `unchanged_below` whose old speed it
   /// reproduces exactly (0: the whole profile).
   void backward_pass(const Kinematics& kin, double margin, double limit_scale, int unchanged_below = 0) noexcept;
+  /// Lowers the interval caps from interval `from` on by the nodes' jerk caps (node_jerk_cap_). RT-safe.
+  void fold_jerk_caps(int from) noexcept;
   /// The jerk cap of node i (apply_jerk_caps) from T''' [m] there. RT-safe.
   double jerk_node_cap(int i, const LegVector& dddT, const JerkCaps& jerk) const noexcept;
 
@@ -101,10 +105,10 @@ class BrakingProfile {
   std::array<double, kMaxNodes> v2_{};             // limit^2 at the nodes
   std::array<double, kMaxNodes> cap_{};            // speed cap over [s_i, s_i+1] (the last: its interval's)
   std::array<LegVector, kMaxNodes> dT_{}, ddT_{};  // T', T'' at the nodes
-  // jerk caps at the nodes of an adaptive profile (kNoVelocityBound: none), folded into cap_ by the
-  // backward pass
+  // jerk caps at the nodes (apply_jerk_caps, or an adaptive build with finite jerk caps), folded into
+  // cap_ by fold_jerk_caps
   std::array<double, kMaxNodes> node_jerk_cap_{};
-  bool jerk_capped_ = false;  // node_jerk_cap_ holds caps (the last adaptive build had finite jerk caps)
+  bool jerk_capped_ = false;  // node_jerk_cap_ holds the caps of the nodes
   double s_a_ = 0, s_b_ = 0;
   int n_ = 0;
 };

@@ -432,6 +432,10 @@ class Planner {
   /// Jerk limit, path-mode stream: the deceleration bound a stop plans with (the smallest over its
   /// way) keeps at least this share of the bound here.
   static constexpr double kStreamDecelerationFloor = 0.25;
+  /// Jerk limit, path-mode stream: that way ends at the first node whose speed cap is below this share
+  /// of the current speed (behind such a wall of V+ the bounds at rest are tiny where T' is large; the
+  /// braking curve brings the speed down to the wall; seed 7 case 625 had |a| 1.78 times the limit).
+  static constexpr double kStreamStopCapShare = 0.25;
   /// Jerk limit: over the first part of a blend, the jerk bounds keep at least this share of the s'''
   /// that moves the fastest leg's jerk by the whole limit on both sides of zero.
   static constexpr double kJerkBlendRoom = 0.25;
