@@ -542,6 +542,40 @@ TEST(JerkPlanner, PathStreamReversalsGapsBurstsAndEnds) {
   }
 }
 
+// A path-mode stream at the highest rate (a sample every cycle) that turns sharply between two samples:
+// surge at 0.12 m/s (0.24 mm a sample) for 0.5 s, then round a 3 cm circle in sway and heave at a
+// radian a sample, closed after 1 s. The stream's parameter counts samples, so V+ falls by two orders
+// of magnitude within one control point (a wall of V+: T' grows about 100 times) while the platform
+// plays back at hundreds of control points per second; beyond the wall the bounds at rest are tiny.
+// A stop planned with the smallest deceleration bound over its way took the bound behind the wall
+// and braked at a quarter of the bound here, too late for the wall: |a| 23 times the limit on a
+// flagged row at 5 m/s^3. Velocity and acceleration within their limits on every row, the jerk within
+// its limit or flagged, the plan ends exactly on the last accepted sample (samples the full stream
+// ring refuses are not).
+TEST(JerkPlanner, HighRatePathStreamTurningSharplyBetweenTwoSamplesKeepsTheLimits) {
+  for (const double jerk : {5.0, 20.0}) {
+    AtHome at(jerk, true, true);
+    Planner& p = at.p;
+    test::MotionChecker check(p);
+    const double ts = p.config().ts;
+    constexpr int kTurnRow = 250, kRows = 500;
+    PathStream st;
+    for (int row = 0; row <= kRows; ++row) {
+      const double t = row * ts;
+      const double surge = 0.12 * std::min(row, kTurnRow) * ts;
+      const double turn = std::max(row - kTurnRow, 0);  // [rad]
+      st.arrivals.push_back(
+          {row, {t, translated(at.home, surge, 0.03 * std::sin(turn), 0.03 * (1.0 - std::cos(turn)))}});
+    }
+    const PathStreamResult r = run_path_stream(p, check, st);
+    ASSERT_EQ(r.why, "") << "J " << jerk;
+    print_path_stream("sharp turn at 500 Hz", jerk, p, check, r);
+    EXPECT_LE(check.stats().worst_velocity_ratio, 1.0 + 1e-6) << "J " << jerk;
+    EXPECT_LE(check.stats().worst_acceleration_ratio, 1.0 + 1e-6) << "J " << jerk;
+    EXPECT_GT(check.stats().worst_velocity_ratio, 0.3) << "J " << jerk << ": fast before the turn";
+  }
+}
+
 // An over-limit cueing-like follow stream (100 Hz, surge and heave sines asking about 3x the leg
 // velocity limit, with a reversal every half period) at each of 2, 5 and 20 m/s^3, then closed: every
 // row within all three limits by finite differences (flags only where no next length keeps them), the
