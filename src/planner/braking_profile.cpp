@@ -192,7 +192,6 @@ double BrakingProfile::min_deceleration(double a, double b, double v, double acc
                                         double cap_floor) const noexcept {
   double least = kNoVelocityBound;
   if (n_ == 0) return least;
-  const double x = v * v;
   const int first = static_cast<int>(std::lower_bound(s_.data(), s_.data() + n_, a) - s_.data());
   const int last = std::min(static_cast<int>(std::upper_bound(s_.data(), s_.data() + n_, b) - s_.data()), n_) - 1;
   for (int i = std::min(first, last); i <= last; ++i) {
@@ -201,6 +200,10 @@ double BrakingProfile::min_deceleration(double a, double b, double v, double acc
     // is large, say nothing of the stop from v)
     const double node_cap = std::max(cap_[i], i > 0 ? cap_[i - 1] : 0.0);
     if (node_cap < cap_floor) break;
+    // (and a stop from v passes a node at most at its cap, which the second-order step holds the
+    // speed under: at v itself, a node whose V+ is below v had no deceleration left, and the stop
+    // planned with none)
+    const double x = std::min(v * v, node_cap * node_cap);
     double at_rest = kNoVelocityBound, at_speed = kNoVelocityBound;
     for (int j = 0; j < 6; ++j) {
       if (std::abs(dT_[i][j]) <= kZeroTangent) continue;

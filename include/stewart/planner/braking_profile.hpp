@@ -82,9 +82,10 @@ class BrakingProfile {
   double min_cap(double a, double b) const noexcept;
 
   /// Smallest deceleration [1/s^2] available at the nodes in [a, b] (and the last node before b, when
-  /// b is beyond the profile's end) for any speed up to v [1/s], max(0, min_j (A / |T'_j| + (T''_j /
-  /// T'_j) x)) at x = 0 and x = v^2 (concave in x: its smallest value on [0, v^2] is at an end), with
-  /// `acceleration` A [m/s^2]. kNoVelocityBound when no node is in the window. RT-safe.
+  /// b is beyond the profile's end) for any speed up to min(v, the node's cap) [1/s], max(0, min_j (A /
+  /// |T'_j| + (T''_j / T'_j) x)) at x = 0 and x = that speed squared (concave in x: its smallest value
+  /// on [0, x] is at an end), with `acceleration` A [m/s^2]. kNoVelocityBound when no node is in the
+  /// window. RT-safe.
   /// The window ends before the first node whose speed cap (the larger of its two intervals' caps) is
   /// below cap_floor [1/s]: a wall of V+ the speed has to come down to anyway.
   double min_deceleration(double a, double b, double v, double acceleration, double cap_floor = 0) const noexcept;
