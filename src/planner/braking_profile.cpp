@@ -201,6 +201,16 @@ double BrakingProfile::min_deceleration(double a, double b, double v, double acc
   return least;
 }
 
+double BrakingProfile::max_curvature(double a, double b) const noexcept {
+  double most = 0;
+  if (n_ == 0) return most;
+  // (from the node at or before a to the node at or after b: T'' between nodes is between theirs, near enough)
+  const int first = std::max(static_cast<int>(std::upper_bound(s_.data(), s_.data() + n_, a) - s_.data()) - 1, 0);
+  const int last = std::min(static_cast<int>(std::lower_bound(s_.data(), s_.data() + n_, b) - s_.data()), n_ - 1);
+  for (int i = first; i <= last; ++i) most = std::max(most, ddT_[i].cwiseAbs().maxCoeff());
+  return most;
+}
+
 double BrakingProfile::limit(double s) const noexcept {
   if (n_ == 0 || s < s_a_) return kNoVelocityBound;
   if (s >= s_b_) return 0.0;

@@ -1102,8 +1102,15 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   if (jerk_blends_ && x.sdot > 0) {
     // The leg jerk offset 3 T'' s' s'' grows with the acceleration as well as the speed: a speed-up
     // at a+ on a curved blend left the jerk bounds same-signed (s'' could no longer come down) before
-    // the speed cap was reached. Speeding up is held to a quarter of the jerk limit in that term.
-    const double curvature = cur_.ddT.cwiseAbs().maxCoeff();
+    // the speed cap was reached. Speeding up is held to a share of the jerk limit in that term, with
+    // the largest curvature over the way a slow-down from the top speed takes (where the path curves
+    // more ahead, an s'' taken up at the curvature here left the bounds same-signed further on: seed
+    // 20261223 chain case 80066, |a| 166.7 times the limit where the speed ran past V+).
+    const BrakingRates here{std::max(-jb.j_minus * config_.braking_margin, 1e-9),
+                            std::max(jb.j_plus * config_.braking_margin, 1e-9),
+                            std::max(-a_minus * config_.braking_margin, 1e-9)};
+    const double way = slow_down_reach(std::max(x.sdot, v_scaled), std::max(x.sddot, 0.0), here);
+    const double curvature = std::max(cur_.ddT.cwiseAbs().maxCoeff(), profile().max_curvature(x.s, x.s + way));
     if (curvature > 0) {
       const double a_jerk = kJerkAccelerationShare * planning_limits().jerk / (3.0 * curvature * x.sdot);
       a_plus = std::max(std::min(a_plus, a_jerk), std::min(a_minus, 0.0));

@@ -90,6 +90,10 @@ endif()
 #     second-order landing onto the end of a move begun too late, where the deceleration bound
 #     narrowed towards the end by more than the look-out's share of the bound here (|a| 6.4 and 9.8
 #     times the limit; the look-out starts from the bound at rest at the end of the path now).
+#   seed 20261223 chain case 80066 (4 rapid targets, 2.95 m/s^3): a speed-up whose s'' was held by
+#     the curvature here only, on a path curving eightfold ahead: the bounds in s''' closed, the speed
+#     ran past V+ and the guard held the length still (|a| 166.7 times the limit; the speed-up's
+#     curvature is the largest over the way a slow-down takes now).
 # Known failure (label known_failure, left out of the test command until it is fixed):
 #   seed 20261223 stream case 3595 (follow mode, 11.8 Hz, 7.13 m/s^3, started while moving): the
 #     follow braking's jerk-limited stop raises s'' too slowly and the speed reaches zero at s'' = -20
@@ -101,8 +105,6 @@ endif()
 #     three limits (the same kind as 3595).
 #   seed 20261223 stream case 76106 (follow mode, 7.7 times the limits, 0.65 m/s^3): leaves the
 #     envelope of its samples by 0.108 m, 0.1 m allowed.
-#   seed 20261223 chain case 80066 (4 rapid targets, 2.95 m/s^3): a flagged row with |a| 166.7
-#     times the limit.
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
 function(stewart_add_property_case seed case count filter labels)
   add_test(NAME test_planner_property_case_${seed}_${case}
@@ -129,4 +131,4 @@ stewart_add_property_case(20261223 68433 68434 *Streams* "property;known_failure
 stewart_add_property_case(20261223 68576 68577 *Streams* "property;known_failure")
 stewart_add_property_case(20261223 90485 90486 *Streams* "property;known_failure")
 stewart_add_property_case(20261223 76106 76107 *Streams* "property;known_failure")
-stewart_add_property_case(20261223 80066 80067 *Chains* "property;known_failure")
+stewart_add_property_case(20261223 80066 80067 *Chains* property)

@@ -87,6 +87,10 @@ class BrakingProfile {
   /// `acceleration` A [m/s^2]. kNoVelocityBound when no node is in the window. RT-safe.
   double min_deceleration(double a, double b, double v, double acceleration) const noexcept;
 
+  /// Largest |T''_j| [m] at the nodes of the intervals that meet [a, b]: how much curvature a speed-up
+  /// from a meets before it can have come down again. 0 when not built. RT-safe.
+  double max_curvature(double a, double b) const noexcept;
+
   double s_a() const noexcept { return s_a_; }
   double s_b() const noexcept { return s_b_; }
 
