@@ -90,6 +90,10 @@ class BrakingProfile {
   /// below cap_floor [1/s]: a wall of V+ the speed has to come down to anyway.
   double min_deceleration(double a, double b, double v, double acceleration, double cap_floor = 0) const noexcept;
 
+  /// Largest |T''_j| [m] at the nodes of the intervals that meet [a, b]: how much curvature a speed-up
+  /// from a meets before it can have come down again. 0 when not built. RT-safe.
+  double max_curvature(double a, double b) const noexcept;
+
   double s_a() const noexcept { return s_a_; }
   double s_b() const noexcept { return s_b_; }
 
