@@ -1086,8 +1086,12 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // sample time law, and never passes the end, which it treats as an end at rest until it moves on.
   // The end is where the profile ends, if that is before the end of the known path (out of nodes):
   // the caps beyond it have not been looked at.
-  if (mode_ == Mode::kStream) extend_stream_profile();
-  const double s_end = mode_ == Mode::kStream ? std::min(path_.s_end(), profile().s_b()) : path_.s_end();
+  // (a stop on a stream's path, request_stop, keeps the stream's profile and its look-ahead: a wall of
+  // V+ ahead is met by the stop as by the stream)
+  const bool on_stream =
+      path_.kind() == LocalPath::Kind::kStream && (mode_ == Mode::kStream || mode_ == Mode::kStopping);
+  if (on_stream) extend_stream_profile();
+  const double s_end = on_stream ? std::min(path_.s_end(), profile().s_b()) : path_.s_end();
   if (mode_ != Mode::kMove && mode_ != Mode::kStopping && mode_ != Mode::kStream) {  // at rest, holding
     c.v_filter = 0;
     c.jerk_next = {x.s, 0.0, 0.0};
@@ -1141,8 +1145,8 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // one at rest at its end, so that the landing's look-out below is not begun too late where the bound
   // narrows towards the end by more than its share: seed 20261223 chain case 17683 had |a| 6.4 times
   // the limit. A path-mode stream's end moves on; its stop looks ahead along the profile below.)
-  double decel_ahead = mode_ == Mode::kStream ? b.a_minus : std::max(b.a_minus, end_rest_deceleration());
-  if (mode_ == Mode::kStream && x.sdot > 0 && a_minus < 0) {
+  double decel_ahead = on_stream ? b.a_minus : std::max(b.a_minus, end_rest_deceleration());
+  if (on_stream && x.sdot > 0 && a_minus < 0) {
     // A path-mode stream: the stop plans with the smallest deceleration bound over the way it would
     // take (the profile's nodes from here to the end of the stop from this state, plus a period), so
     // that it does not fall behind where the bounds narrow towards the end of the known path. At
@@ -1165,7 +1169,7 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   double v_filter = kJerkModeShare * std::min(v_scaled, c.lambda * profile().min_cap(x.s, x.s + reach));
   // (a path-mode stream: and below the second-order braking curve onto the end, v^2 = 2 margin D d with
   // D along the path, so that the second-order landing always has room)
-  if (mode_ == Mode::kStream) v_filter = std::min(v_filter, profile().limit(x.s + x.sdot * ts));
+  if (on_stream) v_filter = std::min(v_filter, profile().limit(x.s + x.sdot * ts));
   c.v_filter = v_filter;
   // A stop (request_stop, or before a retarget) is the fastest jerk-limited stop on the path; so is the
   // follow-mode braking for a target the platform would otherwise run past (see path_acceleration).
