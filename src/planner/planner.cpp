@@ -1086,8 +1086,9 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // sample time law, and never passes the end, which it treats as an end at rest until it moves on.
   // The end is where the profile ends, if that is before the end of the known path (out of nodes):
   // the caps beyond it have not been looked at.
-  // (a stop on a stream's path, request_stop, keeps the stream's profile and its look-ahead: a wall of
-  // V+ ahead is met by the stop as by the stream)
+  // (a stop on a stream's path, request_stop, keeps the stream's profile, so that its caps and braking
+  // curve see a wall of V+ ahead as the stream's do; the deceleration look-ahead below stays the
+  // stream's own: with it a stop at seed 20261213 case 222 ran into a wall at 1.01 times the limit)
   const bool on_stream =
       path_.kind() == LocalPath::Kind::kStream && (mode_ == Mode::kStream || mode_ == Mode::kStopping);
   if (on_stream) extend_stream_profile();
@@ -1145,8 +1146,8 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // one at rest at its end, so that the landing's look-out below is not begun too late where the bound
   // narrows towards the end by more than its share: seed 20261223 chain case 17683 had |a| 6.4 times
   // the limit. A path-mode stream's end moves on; its stop looks ahead along the profile below.)
-  double decel_ahead = on_stream ? b.a_minus : std::max(b.a_minus, end_rest_deceleration());
-  if (on_stream && x.sdot > 0 && a_minus < 0) {
+  double decel_ahead = mode_ == Mode::kStream ? b.a_minus : std::max(b.a_minus, end_rest_deceleration());
+  if (mode_ == Mode::kStream && x.sdot > 0 && a_minus < 0) {
     // A path-mode stream: the stop plans with the smallest deceleration bound over the way it would
     // take (the profile's nodes from here to the end of the stop from this state, plus a period), so
     // that it does not fall behind where the bounds narrow towards the end of the known path. At
