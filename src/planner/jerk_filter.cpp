@@ -123,6 +123,14 @@ JerkFilterOutput JerkFilter::step(const JerkFilterState& x, const JerkFilterInpu
           // Below the margin's rise curve (the bounds moved): rise as fast as the full bound allows.
           rates.jerk_up = ju;
           p = stop_profile(v, a, rates);
+          if (p.reaches_rest && a < -kTolA && y.s >= target - tol_s) {
+            // A stop with no distance to keep (its target is here or behind: a stop request, the
+            // follow braking): rise now. The time-optimal stop at the full rates would fall deeper
+            // first and then ride the full rise curve with no reserve left, so that a rise bound
+            // narrowing on the way left the speed at zero before the acceleration.
+            p = Stop{};
+            p.t_rise = -a / ju;
+          }
         }
         next_stop_piece(p, rates.jerk_down, rates.jerk_up, j, t);
         if (t == 0) {

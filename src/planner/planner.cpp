@@ -1019,6 +1019,14 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
   for (int pass = 0; pass < kJerkRangePasses; ++pass) {
     const double v_top = std::min(v_high, speed_after_ramp_down(sdot, sddot_, std::max(fall_rate, 1e-9)));
     JerkBounds over = jb;
+    // (a stop falls no lower than its peak deceleration, planned with the last range's rates as the
+    // filter brakes: the full fall rate and deceleration, the rise at the margin; a stop already rising
+    // stays between s'' and 0. The a- corner took the rise rate at a deceleration the stop never
+    // reaches: at speed on a curved path j+ there was 4 % of the rate at s'', and the stop, rising at
+    // it, reached zero speed at s'' = -20, seed 20261223 follow stream case 3595)
+    const BrakingRates stop_rates{std::max(-result.j_minus, 1e-9), std::max(margin * result.j_plus, 1e-9),
+                                  std::max(-b.a_minus, 1e-9)};
+    const double a_low = stopping ? std::min(sddot_, -stop_profile(sdot, sddot_, stop_rates).peak) : b.a_minus;
     // (jerk blends: the forward law raises s'' no higher than the fall onto the speed bound allows,
     // sqrt(2 |j-| (v_high - s')), which near the bound is far below a+; the a+ corner at speed on a
     // curved path would leave a stop almost no fall rate)
@@ -1028,7 +1036,7 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
                                        : std::clamp(std::sqrt(2.0 * fall_rate * std::max(v_high - sdot, 0.0)),
                                                     std::max(sddot_, 0.0), std::max(b.a_plus, 0.0));
     for (const double v : {sdot, std::max(sdot, v_top)}) {
-      for (const double a : {sddot_, 0.0, b.a_minus, a_top}) {
+      for (const double a : {sddot_, 0.0, a_low, a_top}) {
         const JerkBounds at = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, v, a, j_limit);
         over.j_minus = std::max(over.j_minus, at.j_minus);
         over.j_plus = std::min(over.j_plus, at.j_plus);
