@@ -371,6 +371,31 @@ TEST(JerkFilter, RandomlyJumpingBounds) {
               static_cast<unsigned long long>(cases), passed_end, clamped);
 }
 
+// A stop with no distance to keep (its target the current s every period, as the planner's follow
+// braking and stop requests give it), from a state below the margin's rise curve (v < a^2 / (2 margin
+// j+): the bounds moved under the stop), while the rise bound narrows by 0.2 % a period down to 0.8 of
+// its start: it comes to rest with zero acceleration, the speed never clamped at zero, the jerk within
+// the bounds of its period. (The time-optimal stop at the full rates falls deeper first and then rides
+// the full rise curve: the narrowing bound leaves its speed at zero before its acceleration.)
+TEST(JerkFilter, StopWithNoDistanceToKeepRisesInTimeUnderANarrowingRiseBound) {
+  const JerkFilter f(kTs, JerkFilterOptions{0.85});
+  const double j_start = 440.0;
+  JerkFilterState x{0.0, 0.394, -17.24};  // a^2 / (2 v) = 377 1/s^3, above 0.85 j+ = 374
+  ASSERT_LT(x.sdot, x.sddot * x.sddot / (2.0 * 0.85 * j_start));
+  bool at_rest = false;
+  for (int k = 0; k < 500 && !at_rest; ++k) {
+    const double j_plus = j_start * std::max(0.8, 1.0 - 0.002 * k);
+    const JerkFilterOutput out = f.step(x, JerkFilterInput{x.s, 10.0, 2.0, -370.0, 370.0, -437.0, j_plus, 0.0});
+    ASSERT_FALSE(out.speed_floor) << "period " << k << ": the speed reached zero at s'' = " << x.sddot;
+    ASSERT_LE(out.mean_jerk, j_plus * (1 + 1e-12)) << "period " << k;
+    ASSERT_GE(out.mean_jerk, -437.0 * (1 + 1e-12)) << "period " << k;
+    ASSERT_GE(out.next.s, x.s);
+    x = out.next;
+    at_rest = x.sdot == 0.0 && x.sddot == 0.0;
+  }
+  EXPECT_TRUE(at_rest) << "s' " << x.sdot << " s'' " << x.sddot;
+}
+
 // The end of the known path moves forwards (a stream's samples arriving): it is never passed, and
 // the move ends at rest on the final end.
 TEST(JerkFilter, NeverPassesAMovingEndOfPath) {
