@@ -90,17 +90,20 @@ endif()
 #     second-order landing onto the end of a move begun too late, where the deceleration bound
 #     narrowed towards the end by more than the look-out's share of the bound here (|a| 6.4 and 9.8
 #     times the limit; the look-out starts from the bound at rest at the end of the path now).
+#   seed 20261223 stream cases 3595 (11.8 Hz, 7.13 m/s^3), 18294, 26997, 30193, 61593, 68433, 68576
+#     and 90485: jerk-limited follow streams whose follow braking reached zero speed before zero
+#     acceleration (3595: at s'' = -20, |j| 4.95 times the limit on the flagged row), where the checker
+#     finds a next length within all three limits (far ahead on the blend, where it comes back within
+#     the jerk window: s 0.44-0.58 against the guard's range of two velocity windows). The stop planned
+#     its rise rate at s'' = a-, which it never reaches (j+ there was 4 % of the rate at s''), and, once
+#     below the margin's rise curve, fell deeper first and rode the full rise curve with no reserve
+#     (the stop's s'' range ends at its peak deceleration now, and such a stop rises at once);
+#   seed 20261223 stream case 76106 (follow mode, 7.7 times the limits, 0.65 m/s^3): the blend after
+#     the stream leads 0.055 m out of the envelope of the samples before the follow braking begins
+#     (at s'' = +0.07), and the stop, taking its fall rate at s'' = a- (0.034 against 0.35 1/s^3 over
+#     its own s'' range), sped up on from s' 0.055 to 0.072 and ran 0.108 m out (0.1 m allowed; 0.089 m
+#     now).
 # Known failure (label known_failure, left out of the test command until it is fixed):
-#   seed 20261223 stream case 3595 (follow mode, 11.8 Hz, 7.13 m/s^3, started while moving): the
-#     follow braking's jerk-limited stop raises s'' too slowly and the speed reaches zero at s'' = -20
-#     (|j| 4.95 times the limit on the last row); the row is flagged, but the checker finds a next
-#     length within all three limits that the guard's search misses (a jerk window of nanometres).
-#     |v| and |a| stay within their limits.
-#   seed 20261223 stream cases 18294, 26997, 30193, 61593, 68433, 68576 and 90485: jerk-limited
-#     follow streams flagged on the jerk alone where the checker finds a next length within all
-#     three limits (the same kind as 3595).
-#   seed 20261223 stream case 76106 (follow mode, 7.7 times the limits, 0.65 m/s^3): leaves the
-#     envelope of its samples by 0.108 m, 0.1 m allowed.
 #   seed 20261223 chain case 80066 (4 rapid targets, 2.95 m/s^3): a flagged row with |a| 166.7
 #     times the limit.
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
@@ -120,13 +123,13 @@ stewart_add_property_case(7 2833 2834 *Streams* property)
 stewart_add_property_case(20261213 5723 5724 *Chains* property)
 stewart_add_property_case(20261223 17683 17684 *Chains* property)
 stewart_add_property_case(20261223 33301 33302 *Chains* property)
-stewart_add_property_case(20261223 3595 3596 *Streams* "property;known_failure")
-stewart_add_property_case(20261223 18294 18295 *Streams* "property;known_failure")
-stewart_add_property_case(20261223 26997 26998 *Streams* "property;known_failure")
-stewart_add_property_case(20261223 30193 30194 *Streams* "property;known_failure")
-stewart_add_property_case(20261223 61593 61594 *Streams* "property;known_failure")
-stewart_add_property_case(20261223 68433 68434 *Streams* "property;known_failure")
-stewart_add_property_case(20261223 68576 68577 *Streams* "property;known_failure")
-stewart_add_property_case(20261223 90485 90486 *Streams* "property;known_failure")
-stewart_add_property_case(20261223 76106 76107 *Streams* "property;known_failure")
+stewart_add_property_case(20261223 3595 3596 *Streams* property)
+stewart_add_property_case(20261223 18294 18295 *Streams* property)
+stewart_add_property_case(20261223 26997 26998 *Streams* property)
+stewart_add_property_case(20261223 30193 30194 *Streams* property)
+stewart_add_property_case(20261223 61593 61594 *Streams* property)
+stewart_add_property_case(20261223 68433 68434 *Streams* property)
+stewart_add_property_case(20261223 68576 68577 *Streams* property)
+stewart_add_property_case(20261223 90485 90486 *Streams* property)
+stewart_add_property_case(20261223 76106 76107 *Streams* property)
 stewart_add_property_case(20261223 80066 80067 *Chains* "property;known_failure")
