@@ -1002,10 +1002,11 @@ void Planner::extend_stream_profile() noexcept {
 JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, const LegVector& dddT,
                                          double j_limit) const noexcept {
   // The leg jerk offsets 3 T'' s' s'' + T''' s'^3 are linear in s'' and monotonic in s' term by term:
-  // the bounds at the corners (s' in {sdot, v_high}, s'' in {sddot, 0, a-, a+}) hold, near enough,
-  // over the states the motion passes through next. The filter plans its speed-up and its stops with
-  // them, so that a stop planned at one state still has its rates at the states it passes later (the
-  // bounds at the current state alone shrink as the speed grows, and the speed then overshoots).
+  // the bounds at the corners (s' in {sdot, v_high}, s'' in {sddot, 0, a-, a+}; a stop's own s'' range
+  // below) hold, near enough, over the states the motion passes through next. The filter plans its
+  // speed-up and its stops with them, so that a stop planned at one state still has its rates at the
+  // states it passes later (the bounds at the current state alone shrink as the speed grows, and the
+  // speed then overshoots).
   const double sdot = state_.sdot;
   JerkBounds jb = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, sdot, sddot_, j_limit);
   if (!jb.feasible()) return jb;
@@ -1021,9 +1022,10 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
     JerkBounds over = jb;
     // (a stop falls no lower than its peak deceleration, planned with the last range's rates as the
     // filter brakes: the full fall rate and deceleration, the rise at the margin; a stop already rising
-    // stays between s'' and 0. The a- corner took the rise rate at a deceleration the stop never
-    // reaches: at speed on a curved path j+ there was 4 % of the rate at s'', and the stop, rising at
-    // it, reached zero speed at s'' = -20, seed 20261223 follow stream case 3595)
+    // stays between s'' and 0. The a- corner took the rates at a deceleration the stop never reaches,
+    // far narrower at speed on a curved path: seed 20261223 follow stream case 3595 rose at j+ 32
+    // instead of 834 1/s^3 and reached zero speed at s'' = -20; case 76106 fell from s'' > 0 at
+    // 0.034 instead of 0.35 1/s^3 and ran on out of the envelope of its samples)
     const BrakingRates stop_rates{std::max(-result.j_minus, 1e-9), std::max(margin * result.j_plus, 1e-9),
                                   std::max(-b.a_minus, 1e-9)};
     const double a_low = stopping ? std::min(sddot_, -stop_profile(sdot, sddot_, stop_rates).peak) : b.a_minus;
