@@ -1014,7 +1014,16 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
   // braking margin of the bounds over the range), and the range on that speed: a few fixed-point
   // steps, each raising the top speed (a lower rate, a higher speed), from the current bounds' rate.
   const double margin = config_.braking_margin;
-  const bool stopping = jerk_blends_ && (mode_ == Mode::kStopping || (follow_.active && must_brake_for_target()));
+  // (a stop: requested, the follow braking, or the filter's stop onto the end of a move's path once
+  // begun: its s'' stays between its peak deceleration and max(s'', 0). The a- corner narrowed j+ of
+  // a move's stop onto its end to a fiftieth of the rate at s'': the stop fell deeper than it
+  // planned, rode the full rise curve and ran into the end, seed 7 chain case 7, |j| 89 times the
+  // limit. It stays a stop until the path changes: taken cycle by cycle, the wider bounds of the stop
+  // put the state below its braking curve, the next cycle sped up with the narrower ones, and the
+  // two alternated up to the end.)
+  const bool end_braking = mode_ == Mode::kMove && !follow_.active && end_braking_path_ == path_id_;
+  const bool stopping =
+      jerk_blends_ && (mode_ == Mode::kStopping || (follow_.active && must_brake_for_target()) || end_braking);
   JerkBounds result = jb;
   double fall_rate = -jb.j_minus;
   for (int pass = 0; pass < kJerkRangePasses; ++pass) {
@@ -1202,6 +1211,7 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   };
   const JerkFilterOutput f = filter_with(jb);
   c.jerk_next = f.next;
+  if (f.braking && target >= s_end) end_braking_path_ = path_id_;
   // The second-order guarantee: the velocity and acceleration limits hold along a stop on the end of
   // the path at a constant deceleration within the bounds, and below V+. When the jerk-limited motion
   // is about to lose either (a stop that fell behind because the jerk bounds narrowed under it, a cap

@@ -107,11 +107,20 @@ endif()
 #     (at s'' = +0.07), and the stop, taking its fall rate at s'' = a- (0.034 against 0.35 1/s^3 over
 #     its own s'' range), sped up on from s' 0.055 to 0.072 and ran 0.108 m out (0.1 m allowed; 0.089 m
 #     now).
-# One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
+#   seed 7 chain case 7 (4 rapid targets, 1.56 m/s^3): a move's stop onto its end planned its rise
+#     rate at s'' = a-, which it never reaches (j+ there a fiftieth of the rate at s''): it fell deeper
+#     than planned, rode the full rise curve and ran into the end (5 flagged rows, |j| 89 times the
+#     limit; replayed with no flagged row allowed).
+# One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>; an
+# optional last argument caps its flagged rows (PLANNER_MAX_FLAGGED).
 function(stewart_add_property_case seed case count filter labels)
   add_test(NAME test_planner_property_case_${seed}_${case}
            COMMAND test_planner_property --count=${count} --seed=${seed} --gtest_filter=${filter})
-  set_tests_properties(test_planner_property_case_${seed}_${case} PROPERTIES ENVIRONMENT PLANNER_CASE=${case}
+  set(env PLANNER_CASE=${case})
+  if(ARGC GREATER 5)
+    list(APPEND env PLANNER_MAX_FLAGGED=${ARGV5})
+  endif()
+  set_tests_properties(test_planner_property_case_${seed}_${case} PROPERTIES ENVIRONMENT "${env}"
                        LABELS "${labels}")
 endfunction()
 stewart_add_property_case(1 742 1000 *Streams* property)
@@ -134,3 +143,4 @@ stewart_add_property_case(20261223 68576 68577 *Streams* property)
 stewart_add_property_case(20261223 90485 90486 *Streams* property)
 stewart_add_property_case(20261223 76106 76107 *Streams* property)
 stewart_add_property_case(20261223 80066 80067 *Chains* property)
+stewart_add_property_case(7 7 8 *Chains* property 0)

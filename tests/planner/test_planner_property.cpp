@@ -134,6 +134,14 @@ double log_uniform(std::mt19937_64& rng, double lo, double hi) {
   return lo * std::pow(hi / lo, std::uniform_real_distribution<double>(0.0, 1.0)(rng));
 }
 
+// PLANNER_MAX_FLAGGED=N (replaying one case): the case fails with more than N rows flagged infeasible,
+// so that a case whose flags a fix removed keeps them removed (flagged rows are allowed otherwise).
+std::string flagged_over_cap(std::uint64_t flagged) {
+  const char* cap = std::getenv("PLANNER_MAX_FLAGGED");
+  if (cap == nullptr || flagged <= std::strtoull(cap, nullptr, 10)) return "";
+  return std::to_string(flagged) + " rows flagged infeasible, PLANNER_MAX_FLAGGED=" + cap;
+}
+
 // PLANNER_TRACE=a: every row printed (PLANNER_TRACE set to anything else: the flagged cases listed).
 bool trace_rows() {
   const char* v = std::getenv("PLANNER_TRACE");
@@ -325,6 +333,7 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
       why = "the commanded pose left the envelope of the poses asked for by " + std::to_string(worst_outside);
     }
     tot.worst_outside = std::max(tot.worst_outside, worst_outside);
+    if (why.empty()) why = flagged_over_cap(check.stats().flagged);
     EXPECT_EQ(why, "") << "seed " << args.seed << " case " << c << ": " << to_string(mode) << " stream, "
                        << rate << " Hz, " << factor << "x, " << seconds << " s, jitter " << jitter
                        << " s, ending " << ending << (start_moving ? ", started while moving" : "")
@@ -413,6 +422,7 @@ TEST(PlannerProperty, RandomMoveChainsStayWithinTheLimits) {
     }
     if (why.empty() && out.status != Status::kFinished && out.status != Status::kIdle)
       why = "ended " + std::string(to_string(out.status));
+    if (why.empty()) why = flagged_over_cap(check.stats().flagged);
     EXPECT_EQ(why, "") << "seed " << args.seed << " case " << c << ": chain of " << targets
                        << (rapid ? " rapid" : "") << " targets"
                        << (jerk > 0 ? ", jerk limit " + std::to_string(jerk) + " m/s^3" : std::string());
