@@ -1412,6 +1412,14 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
     // (sdot, sddot) stay; an estimate from the corrected steps would be worse than the filter's state.
     c.length_guarded = true;
     next.s = s_new;
+  } else if (s_new != next.s && c.path_return) {
+    // Past a turn of the path the steps in s say nothing of the motion: the speed is the legs' step along
+    // the tangent there, and the filter starts that part at zero s''.
+    c.length_guarded = true;
+    next.s = s_new;
+    const double tangent2 = c.next.dT.squaredNorm();
+    next.sdot = tangent2 > 0 ? std::max(0.0, (c.next.T - cur_.T).dot(c.next.dT) / (tangent2 * ts)) : 0.0;
+    next_sddot = 0;
   } else if (s_new != next.s) {
     c.length_guarded = true;
     next.s = s_new;
@@ -1556,6 +1564,75 @@ bool Planner::step_into_windows(const LegVector& lo, const LegVector& hi, double
   return false;
 }
 
+bool Planner::return_into_windows(const LengthWindows& w, double s_end, double& x, Cycle& c) noexcept {
+  // March on in steps of kReturnStepShare of the largest one over which some leg cannot reach its
+  // window (the leg's length moves by at most |T'| h + |T''| h^2 / 2 over h, T' and T'' taken at the
+  // step's start). Where every leg's length has crossed the middle of its window between two steps (or
+  // is within the window at one of them), a return lies between them: regula falsi on the leg with the
+  // largest change, each point tried by the windows' linearised intersection.
+  LegVector mid, half, off_a, off_b;
+  for (int i = 0; i < kLegCount; ++i) {
+    if (w.lo[i] > w.hi[i]) return false;  // the windows of this leg do not meet: nothing to find
+    mid[i] = 0.5 * (w.lo[i] + w.hi[i]);
+    half[i] = 0.5 * (w.hi[i] - w.lo[i]);
+  }
+  auto try_at = [&](double x_try) {
+    double from = x_try, to = s_end;
+    x = x_try;
+    evaluate(x, c.next);
+    return step_into_windows(w.lo, w.hi, s_end, x, from, to, c);
+  };
+  double a = state_.s;
+  evaluate(a, c.next);
+  off_a = c.next.T - mid;
+  for (int iter = 0; iter < kReturnScan && a < s_end; ++iter) {
+    double h = 0;
+    for (int i = 0; i < kLegCount; ++i) {
+      const double gap = std::abs(off_a[i]) - half[i];
+      if (gap <= 0) continue;
+      const double slope = std::abs(c.next.dT[i]), curve = std::abs(c.next.ddT[i]);
+      h = std::max(h, 2.0 * gap / (slope + std::sqrt(slope * slope + 2.0 * curve * gap)));
+    }
+    if (!std::isfinite(h)) return false;
+    const double b = std::min(s_end, a + kReturnStepShare * h);
+    if (b <= a) return false;
+    evaluate(b, c.next);
+    off_b = c.next.T - mid;
+    bool crossed = true;
+    int widest = 0;
+    for (int i = 0; i < kLegCount; ++i) {
+      const bool within = std::abs(off_a[i]) <= half[i] || std::abs(off_b[i]) <= half[i];
+      if (!within && off_a[i] * off_b[i] > 0) crossed = false;
+      if (std::abs(off_b[i] - off_a[i]) > std::abs(off_b[widest] - off_a[widest])) widest = i;
+    }
+    if (crossed) {
+      double lo = a, hi = b, f_lo = off_a[widest], f_hi = off_b[widest];
+      int side = 0;
+      for (int k = 0; k < kReturnRefine; ++k) {
+        const double x_try =
+            f_hi != f_lo ? std::clamp(lo - f_lo * (hi - lo) / (f_hi - f_lo), lo, hi) : 0.5 * (lo + hi);
+        if (try_at(x_try)) return true;
+        evaluate(x_try, c.next);
+        const double f = c.next.T[widest] - mid[widest];
+        // (Illinois: the end kept twice in a row has its value halved, so that the bracket closes)
+        if ((f > 0) == (f_lo > 0)) {
+          lo = x_try, f_lo = f;
+          if (side == -1) f_hi *= 0.5;
+          side = -1;
+        } else {
+          hi = x_try, f_hi = f;
+          if (side == 1) f_lo *= 0.5;
+          side = 1;
+        }
+      }
+    }
+    a = b;
+    off_a = off_b;
+    if (crossed) evaluate(a, c.next);  // (the refinement moved c.next)
+  }
+  return false;
+}
+
 double Planner::golden_least_excess(const LengthWindows& w, double from, double to, Cycle& c) noexcept {
   double x1 = to - kGoldenRatio * (to - from), x2 = from + kGoldenRatio * (to - from);
   double f1 = length_excess(w, x1, c).weighted, f2 = length_excess(w, x2, c).weighted;
@@ -1594,6 +1671,7 @@ double Planner::back_off_towards_rest(const LengthWindows& w, double best, Lengt
 
 double Planner::least_jerk_excess(const LengthWindows& w, double s, double x_hi, double s_end, Cycle& c) noexcept {
   const double s0 = state_.s;
+  c.path_return = false;
   double x = s, from = s0, to = s_end;
   // (the windows of all three limits can still meet where Newton stops because two legs pull opposite
   // ways: the jerk window is J Ts^3 wide, nanometres at a low limit)
@@ -1629,6 +1707,13 @@ double Planner::least_jerk_excess(const LengthWindows& w, double s, double x_hi,
     double x3 = best;
     evaluate(x3, c.next);
     if (step_into_windows(w.lo, w.hi, s_end, x3, from, to, c)) consider(x3);
+  }
+  // (the path can come back into all three windows further on, past a turn back along itself: a state
+  // at rest whose leg accelerations are not zero keeps the jerk only by a length there)
+  if (best_e.jerk > kGuardMargin) {
+    double x4 = s0;
+    if (return_into_windows(w, s_end, x4, c)) consider(x4);
+    c.path_return = best == x4 && best_e.jerk <= kGuardMargin;
   }
   // No length keeps both velocity and acceleration (the state lost the second-order guarantee): the
   // velocity limit and the stroke stay hard, the least acceleration excess among the lengths that

@@ -334,6 +334,7 @@ class Planner {
     bool converted = false, velocity_guarded = false, length_guarded = false, infeasible = false;
     bool end_clamped = false;
     bool jerk_relaxed = false;  // jerk limit: the second-order step (PlannerOutput::jerk_relaxed)
+    bool path_return = false;   // jerk limit: the guard's length lies past a turn of the path
   };
   struct FollowState {
     bool active = false;      // a follow stream runs
@@ -365,6 +366,11 @@ class Planner {
   static constexpr int kGuardIterations = 8;    // Newton steps of the commanded-length guard
   static constexpr int kGoldenIterations = 40;  // least-excess search when none is admissible
   static constexpr int kJerkGuardScan = 8;  // jerk limit: window-intersection steps before the least-excess search
+  /// Jerk limit: steps of the march along the path for a return into the windows (return_into_windows).
+  static constexpr int kReturnScan = 64;
+  /// ... each this share of the step over which the leg furthest from its window cannot reach it.
+  static constexpr double kReturnStepShare = 0.5;
+  static constexpr int kReturnRefine = 16;  // regula-falsi (Illinois) steps on a bracketed return
   /// The guard aims this far inside the limits (relative), so that round-off never crosses them.
   static constexpr double kGuardMargin = 1e-7;
   /// Newton aims this fraction of one cycle's acceleration window inside the violated bound.
@@ -563,6 +569,10 @@ class Planner {
   /// windows lo..hi; true when c.next is inside every window.
   bool step_into_windows(const LegVector& lo, const LegVector& hi, double s_end, double& x, double& from,
                          double& to, Cycle& c) noexcept;
+  /// Marches from s_k to s_end for where the path comes back into the windows lo..hi (it turns back
+  /// along itself: the only next lengths near a state at rest whose leg accelerations are not zero can
+  /// lie past such a turn); true when found (x, c.next there). At most kReturnScan steps.
+  bool return_into_windows(const LengthWindows& w, double s_end, double& x, Cycle& c) noexcept;
   /// Golden-section search of the least weighted excess over [from, to].
   double golden_least_excess(const LengthWindows& w, double from, double to, Cycle& c) noexcept;
   /// Halves the step from s_k until the velocity limit and the stroke hold (s_k as the last resort); e
