@@ -111,14 +111,25 @@ endif()
 #     rate at s'' = a-, which it never reaches (j+ there a fiftieth of the rate at s''): it fell deeper
 #     than planned, rode the full rise curve and ran into the end (5 flagged rows, |j| 89 times the
 #     limit; replayed with no flagged row allowed).
-# One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>; an
-# optional last argument caps its flagged rows (PLANNER_MAX_FLAGGED).
+#   seed 7 stream case 424 (path mode, 946 Hz, 10.6 m/s^3, cut off) and seed 20261213 stream case 2822
+#     (path mode, 792 Hz, 2.27 m/s^3, stopped), with jerk-limited path streams: a stop reached zero speed
+#     with the leg accelerations not zero, where no next length near s_k keeps the jerk; the checker's
+#     lies past a turn of the path back along itself (16 and 4.4 in s ahead, where the path comes back
+#     through the pose the platform is at; the guard searched 3.5 ahead and looked no further). The
+#     guard marches along the path for such a return now.
+# One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
+# MAX_FLAGGED <n> caps its flagged rows (PLANNER_MAX_FLAGGED); JERK_PATH_STREAMS draws the path-mode
+# streams jerk-limited too (PLANNER_JERK_PATH_STREAMS=1).
 function(stewart_add_property_case seed case count filter labels)
+  cmake_parse_arguments(PARSE_ARGV 5 arg "JERK_PATH_STREAMS" "MAX_FLAGGED" "")
   add_test(NAME test_planner_property_case_${seed}_${case}
            COMMAND test_planner_property --count=${count} --seed=${seed} --gtest_filter=${filter})
   set(env PLANNER_CASE=${case})
-  if(ARGC GREATER 5)
-    list(APPEND env PLANNER_MAX_FLAGGED=${ARGV5})
+  if(DEFINED arg_MAX_FLAGGED)
+    list(APPEND env PLANNER_MAX_FLAGGED=${arg_MAX_FLAGGED})
+  endif()
+  if(arg_JERK_PATH_STREAMS)
+    list(APPEND env PLANNER_JERK_PATH_STREAMS=1)
   endif()
   set_tests_properties(test_planner_property_case_${seed}_${case} PROPERTIES ENVIRONMENT "${env}"
                        LABELS "${labels}")
@@ -143,4 +154,6 @@ stewart_add_property_case(20261223 68576 68577 *Streams* property)
 stewart_add_property_case(20261223 90485 90486 *Streams* property)
 stewart_add_property_case(20261223 76106 76107 *Streams* property)
 stewart_add_property_case(20261223 80066 80067 *Chains* property)
-stewart_add_property_case(7 7 8 *Chains* property 0)
+stewart_add_property_case(7 7 8 *Chains* property MAX_FLAGGED 0)
+stewart_add_property_case(7 424 425 *Streams* property JERK_PATH_STREAMS)
+stewart_add_property_case(20261213 2822 2823 *Streams* property JERK_PATH_STREAMS)
