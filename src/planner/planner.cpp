@@ -1597,6 +1597,7 @@ bool Planner::return_into_windows(const LengthWindows& w, double s_end, double& 
     const double b = std::min(s_end, a + kReturnStepShare * h);
     if (b <= a) return false;
     evaluate(b, c.next);
+    const bool out_of_reach = (c.next.T - cur_.T).cwiseAbs().maxCoeff() > kReturnReach * w.dv;
     off_b = c.next.T - mid;
     bool crossed = true;
     int widest = 0;
@@ -1626,6 +1627,9 @@ bool Planner::return_into_windows(const LengthWindows& w, double s_end, double& 
         }
       }
     }
+    // (further out a return would skip more of the path than the legs travel in kReturnReach periods
+    // at the velocity limit)
+    if (out_of_reach) return false;
     a = b;
     off_a = off_b;
     if (crossed) evaluate(a, c.next);  // (the refinement moved c.next)

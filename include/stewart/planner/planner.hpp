@@ -371,6 +371,9 @@ class Planner {
   /// ... each this share of the step over which the leg furthest from its window cannot reach it.
   static constexpr double kReturnStepShare = 0.5;
   static constexpr int kReturnRefine = 16;  // regula-falsi (Illinois) steps on a bracketed return
+  /// ... and a return counts only while the path stays within this many velocity windows of l_k (what
+  /// it skips is no more than the legs travel in that many periods at the velocity limit).
+  static constexpr double kReturnReach = 2.0;
   /// The guard aims this far inside the limits (relative), so that round-off never crosses them.
   static constexpr double kGuardMargin = 1e-7;
   /// Newton aims this fraction of one cycle's acceleration window inside the violated bound.
@@ -569,9 +572,10 @@ class Planner {
   /// windows lo..hi; true when c.next is inside every window.
   bool step_into_windows(const LegVector& lo, const LegVector& hi, double s_end, double& x, double& from,
                          double& to, Cycle& c) noexcept;
-  /// Marches from s_k to s_end for where the path comes back into the windows lo..hi (it turns back
-  /// along itself: the only next lengths near a state at rest whose leg accelerations are not zero can
-  /// lie past such a turn); true when found (x, c.next there). At most kReturnScan steps.
+  /// Marches from s_k towards s_end for where the path comes back into the windows lo..hi (it turns
+  /// back along itself: the only next lengths near a state at rest whose leg accelerations are not zero
+  /// can lie past such a turn), while it stays within kReturnReach velocity windows of l_k; true when
+  /// found (x, c.next there). At most kReturnScan steps of kReturnRefine tries each.
   bool return_into_windows(const LengthWindows& w, double s_end, double& x, Cycle& c) noexcept;
   /// Golden-section search of the least weighted excess over [from, to].
   double golden_least_excess(const LengthWindows& w, double from, double to, Cycle& c) noexcept;
