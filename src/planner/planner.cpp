@@ -1585,6 +1585,7 @@ bool Planner::return_into_windows(const LengthWindows& w, double s_end, double& 
   double a = state_.s;
   evaluate(a, c.next);
   off_a = c.next.T - mid;
+  int tries = kReturnRefine;  // (over all brackets: the march's cost stays bounded)
   for (int iter = 0; iter < kReturnScan && a < s_end; ++iter) {
     double h = 0;
     for (int i = 0; i < kLegCount; ++i) {
@@ -1609,7 +1610,7 @@ bool Planner::return_into_windows(const LengthWindows& w, double s_end, double& 
     if (crossed) {
       double lo = a, hi = b, f_lo = off_a[widest], f_hi = off_b[widest];
       int side = 0;
-      for (int k = 0; k < kReturnRefine; ++k) {
+      for (; tries > 0; --tries) {
         const double x_try =
             f_hi != f_lo ? std::clamp(lo - f_lo * (hi - lo) / (f_hi - f_lo), lo, hi) : 0.5 * (lo + hi);
         if (try_at(x_try)) return true;
@@ -1629,7 +1630,7 @@ bool Planner::return_into_windows(const LengthWindows& w, double s_end, double& 
     }
     // (further out a return would skip more of the path than the legs travel in kReturnReach periods
     // at the velocity limit)
-    if (out_of_reach) return false;
+    if (out_of_reach || tries == 0) return false;
     a = b;
     off_a = off_b;
     if (crossed) evaluate(a, c.next);  // (the refinement moved c.next)

@@ -370,7 +370,7 @@ class Planner {
   static constexpr int kReturnScan = 64;
   /// ... each this share of the step over which the leg furthest from its window cannot reach it.
   static constexpr double kReturnStepShare = 0.5;
-  static constexpr int kReturnRefine = 16;  // regula-falsi (Illinois) steps on a bracketed return
+  static constexpr int kReturnRefine = 16;  // regula-falsi (Illinois) tries on the brackets of one march
   /// ... and a return counts only while the path stays within this many velocity windows of l_k (what
   /// it skips is no more than the legs travel in that many periods at the velocity limit).
   static constexpr double kReturnReach = 2.0;
@@ -575,7 +575,7 @@ class Planner {
   /// Marches from s_k towards s_end for where the path comes back into the windows lo..hi (it turns
   /// back along itself: the only next lengths near a state at rest whose leg accelerations are not zero
   /// can lie past such a turn), while it stays within kReturnReach velocity windows of l_k; true when
-  /// found (x, c.next there). At most kReturnScan steps of kReturnRefine tries each.
+  /// found (x, c.next there). At most kReturnScan steps and kReturnRefine tries in all.
   bool return_into_windows(const LengthWindows& w, double s_end, double& x, Cycle& c) noexcept;
   /// Golden-section search of the least weighted excess over [from, to].
   double golden_least_excess(const LengthWindows& w, double from, double to, Cycle& c) noexcept;
