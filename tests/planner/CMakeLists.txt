@@ -117,6 +117,9 @@ endif()
 #     lies past a turn of the path back along itself (16 and 4.4 in s ahead, where the path comes back
 #     through the pose the platform is at; the guard searched 3.5 ahead and looked no further). The
 #     guard marches along the path for such a return now.
+#   seed 20261223 stream cases 48427 (follow mode, 786 Hz, 6.0 m/s^3) and 61684 (follow mode, 12.3 Hz,
+#     16.5 m/s^3): flagged on the jerk where the checker finds a next length within all three limits,
+#     found by the 10^5 run; the guard's march finds it (no flagged row left in either).
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
 # MAX_FLAGGED <n> caps its flagged rows (PLANNER_MAX_FLAGGED); JERK_PATH_STREAMS draws the path-mode
 # streams jerk-limited too (PLANNER_JERK_PATH_STREAMS=1).
@@ -157,3 +160,5 @@ stewart_add_property_case(20261223 80066 80067 *Chains* property)
 stewart_add_property_case(7 7 8 *Chains* property MAX_FLAGGED 0)
 stewart_add_property_case(7 424 425 *Streams* property JERK_PATH_STREAMS)
 stewart_add_property_case(20261213 2822 2823 *Streams* property JERK_PATH_STREAMS)
+stewart_add_property_case(20261223 48427 48428 *Streams* property MAX_FLAGGED 0)
+stewart_add_property_case(20261223 61684 61685 *Streams* property MAX_FLAGGED 0)
