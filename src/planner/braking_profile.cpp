@@ -73,7 +73,11 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     kin.path_derivatives(p.pose, p.d1, p.d2, T, dT_[n_], ddT_[n_]);
     // (the central difference: a stream's T''' jumps at the spline's joins, where nodes can sit; the
     // one-sided difference of apply_jerk_caps took one side only there, and flagged more rows)
-    if (capped) node_jerk_cap_[n_] = jerk_node_cap(n_, path_third_derivative(path, kin, s_[n_]), jerk);
+    if (capped) {
+      node_jerk_cap_[n_] = jerk_node_cap(n_, path_third_derivative(path, kin, s_[n_]), jerk);
+      if (n_ > 0)
+        node_jerk_cap_[n_] = std::min(node_jerk_cap_[n_], speed_cap_between(path, kin, s_[n_ - 1], s));
+    }
     ++n_;
   }
   // Out of nodes before the end of the known path: the last node is treated as the end (at rest),
@@ -139,6 +143,23 @@ void BrakingProfile::fold_jerk_caps(int from) noexcept {
   // the last interval's, that of the end node.
   for (int i = from; i + 1 < n_; ++i) cap_[i] = std::min(cap_[i], std::min(node_jerk_cap_[i], node_jerk_cap_[i + 1]));
   cap_[n_ - 1] = std::min(cap_[n_ - 1], node_jerk_cap_[n_ - 1]);
+}
+
+double BrakingProfile::speed_cap_between(const LocalPath& path, const Kinematics& kin, double a,
+                                         double b) noexcept {
+  // (a path-mode stream's nodes are up to a control point apart with a jerk limit, and V+ can dip
+  // between two by a factor of four where the legs turn: seed 20261213 case 7150 cruised at the caps of
+  // the nodes, 15.1, into a V+ of 13.7 between them, where the acceleration bounds turned same-signed)
+  const LegLimits& lim = kin.limits();
+  double cap = kNoVelocityBound;
+  PathPoint p;
+  LegVector T, dT, ddT;
+  for (int k = 1; k <= kJerkCapInnerPoints; ++k) {
+    path.eval(a + (b - a) * k / (kJerkCapInnerPoints + 1), p);
+    kin.path_derivatives(p.pose, p.d1, p.d2, T, dT, ddT);
+    cap = std::min(cap, planned_speed_bound(compute_bounds(dT, ddT, 0.0, lim.velocity, lim.acceleration)));
+  }
+  return cap;
 }
 
 double BrakingProfile::jerk_node_cap(int i, const LegVector& dddT, const JerkCaps& jerk) const noexcept {

@@ -1024,8 +1024,15 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
   const bool end_braking = mode_ == Mode::kMove && !follow_.active && end_braking_path_ == path_id_;
   const bool stopping =
       jerk_blends_ && (mode_ == Mode::kStopping || (follow_.active && must_brake_for_target()) || end_braking);
+  // (a path-mode stream above the filter's cap of the last period slows down to it: its s'' stays
+  // between that slow-down's peak and max(s'', 0) too; seed 20261213 case 8755 planned a slow-down
+  // from s' 92 to a cap of 12 with the a- corner at -4.6e4 against its s'' of -6000, its j+ fell to a
+  // tenth, and the speed reached zero with s'' at -3500)
+  const double v_cap = last_good_.v_filter;
+  const bool slowing = jerk_blends_ && !stopping && mode_ == Mode::kStream && v_cap > 0 && sdot > v_cap;
   JerkBounds result = jb;
   double fall_rate = -jb.j_minus;
+  const double curvature = cur_.ddT.cwiseAbs().maxCoeff();
   for (int pass = 0; pass < kJerkRangePasses; ++pass) {
     const double v_top = std::min(v_high, speed_after_ramp_down(sdot, sddot_, std::max(fall_rate, 1e-9)));
     JerkBounds over = jb;
@@ -1037,15 +1044,27 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
     // 0.034 instead of 0.35 1/s^3 and ran on out of the envelope of its samples)
     const BrakingRates stop_rates{std::max(-result.j_minus, 1e-9), std::max(margin * result.j_plus, 1e-9),
                                   std::max(-b.a_minus, 1e-9)};
-    const double a_low = stopping ? std::min(sddot_, -stop_profile(sdot, sddot_, stop_rates).peak) : b.a_minus;
+    const double a_low = stopping  ? std::min(sddot_, -stop_profile(sdot, sddot_, stop_rates).peak)
+                         : slowing ? std::min(sddot_, -stop_profile(sdot - v_cap, sddot_, stop_rates).peak)
+                                   : b.a_minus;
     // (jerk blends: the forward law raises s'' no higher than the fall onto the speed bound allows,
     // sqrt(2 |j-| (v_high - s')), which near the bound is far below a+; the a+ corner at speed on a
     // curved path would leave a stop almost no fall rate)
     // (a stop, requested or the follow braking, never rises: its s'' stays at or below max(s'', 0))
-    const double a_top = !jerk_blends_ ? b.a_plus
-                         : stopping    ? std::max(sddot_, 0.0)
-                                       : std::clamp(std::sqrt(2.0 * fall_rate * std::max(v_high - sdot, 0.0)),
-                                                    std::max(sddot_, 0.0), std::max(b.a_plus, 0.0));
+    double a_top = !jerk_blends_ ? b.a_plus
+                   : stopping || slowing
+                       ? std::max(sddot_, 0.0)
+                       : std::clamp(std::sqrt(2.0 * fall_rate * std::max(v_high - sdot, 0.0)),
+                                    std::max(sddot_, 0.0), std::max(b.a_plus, 0.0));
+    if (jerk_blends_ && !stopping && mode_ == Mode::kStream && sdot > 0 && curvature > 0) {
+      // (a path-mode stream: nor higher than path_jerk lets a speed-up take s'' at the curvature here,
+      // 3 |T''| s' s'' within kJerkAccelerationShare of the limit; seed 20261213 case 8755 planned with
+      // a corner at s'' 2.7e4 against the filter's a+ of 1, its j+ fell to a tenth under a slow-down
+      // from s' 303 to a cap of 12, and the speed reached zero with s'' at -3500)
+      a_top =
+          std::min(a_top, std::max(kJerkAccelerationShare * planning_limits().jerk / (3.0 * curvature * sdot),
+                                   std::max(sddot_, 0.0)));
+    }
     for (const double v : {sdot, std::max(sdot, v_top)}) {
       for (const double a : {sddot_, 0.0, a_low, a_top}) {
         const JerkBounds at = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, v, a, j_limit);
@@ -1184,8 +1203,35 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
                            std::max(-a_minus * margin, kTiny)};
   // (from the highest state the speed-up can reach, so that the window does not grow under a speed-up
   // and drop the cap below the speed)
-  const double v_high = std::max(x.sdot, v_scaled), a_high = std::max(x.sddot, 0.0);
-  const double reach = slow_down_reach(v_high, a_high, rates) + speed_after_ramp_down(v_high, a_high, rates.jerk_down) * ts;
+  const double a_high = std::max(x.sddot, 0.0);
+  double v_high = std::max(x.sdot, v_scaled);
+  // (a path-mode stream: with the rates floored by a share of the rates at rest here; seed 20261213
+  // case 3989: j- -564 against -7.2e4 at rest, a reach of 106 control points, and the cap 5.7 found
+  // there brought the speed of 31.8 down by a second-order step at the full deceleration, |j| 31.6
+  // times the limit, ending at rest with the leg accelerations at the limit)
+  BrakingRates reach_rates = rates;
+  if (on_stream) {
+    const JerkBounds at_rest =
+        compute_jerk_bounds(cur_.dT, cur_.ddT, c.dddT, 0.0, 0.0, kJerkPlanningShare * planning_limits().jerk);
+    const double floor = kStreamReachRateFloor * margin * std::min(-at_rest.j_minus, at_rest.j_plus);
+    if (floor > 0) {
+      reach_rates.jerk_down = std::max(reach_rates.jerk_down, floor);
+      reach_rates.jerk_up = std::max(reach_rates.jerk_up, floor);
+    }
+  }
+  auto reach_from = [&](double v) {
+    return slow_down_reach(v, a_high, reach_rates) +
+           speed_after_ramp_down(v, a_high, reach_rates.jerk_down) * ts;
+  };
+  if (on_stream) {
+    // (a path-mode stream: the speed-up reaches no higher than the caps over the reach from the speed
+    // here, which the filter's speed bound holds it below; V+ alone jumps by orders of magnitude where
+    // T' nearly vanishes, a reversal of the legs: seed 20261213 case 3989 took the reach from V+ 307 at
+    // the speed 41.7, found the cap 34.7 87 control points on, and braked by a second-order step to
+    // s'' -3532, which the narrowing j+ could not bring back before the speed was zero)
+    v_high = std::max(x.sdot, std::min(v_high, profile().min_cap(x.s, x.s + reach_from(x.sdot))));
+  }
+  const double reach = reach_from(v_high);
   double v_filter = kJerkModeShare * std::min(v_scaled, c.lambda * profile().min_cap(x.s, x.s + reach));
   // (a path-mode stream: and below the second-order braking curve onto the end, v^2 = 2 margin D d with
   // D along the path, so that the second-order landing always has room)
@@ -1234,16 +1280,26 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   double decel = b.a_minus;
   // (a landing is on this path's end as it was: a stream's known end that moved on releases it)
   const bool landing_on = relaxed_landing_path_ == path_id_ && relaxed_landing_end_ == s_end;
+  // (a path-mode stream: the constant deceleration onto the end is the second-order guarantee only where
+  // it fits the bounds on its way; a wall of V+ before the end, where the bounds are narrow or empty at
+  // the landing's speed, or that speed is above V+, leaves the profile's braking curve as the guarantee,
+  // which brakes onto the wall: seed 20261213 case 3530 began a landing at -413 1/s^2 through a wall
+  // whose bound was -87 and reached the wall with |a| 1.003 times the limit)
+  bool land_fits = true;
   if (a_land < kRelaxedLookOutShare * decel_ahead || landing_on) {
     const LegLimits lim = planning_limits();
     for (int k = 1; k <= kRelaxedLandingPoints; ++k) {
       const double u = static_cast<double>(k) / kRelaxedLandingPoints;
       Eval e;
       evaluate(x.s + u * rest, e);
-      const PathBounds bk = compute_bounds(e.dT, e.ddT, x.sdot * std::sqrt(1.0 - u), lim.velocity, lim.acceleration);
+      const double v_land = x.sdot * std::sqrt(1.0 - u);
+      const PathBounds bk = compute_bounds(e.dT, e.ddT, v_land, lim.velocity, lim.acceleration);
       if (bk.feasible()) decel = std::max(decel, bk.a_minus);
+      if (!bk.feasible() || v_land > planned_speed_bound(bk)) land_fits = false;
     }
+    land_fits = land_fits && a_land >= decel;
   }
+  land_fits = land_fits || !on_stream || landing_on;
   // (judged at the filter's next state, one period ahead: a landing can go wrong within one period)
   const double rest_next = s_end - f.next.s;
   const bool next_at_rest = f.next.sdot <= 0 && rest_next >= 0;
@@ -1256,8 +1312,9 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // the constant deceleration still has room)
   const BrakingRates full{std::max(-jb.j_minus, kTiny), std::max(jb.j_plus, kTiny), std::max(-decel, kTiny)};
   const bool behind = a_land < kRelaxedBehindShare * decel && stopping_distance(x.sdot, x.sddot, full) > rest;
-  const bool landing = landing_on || late || behind ||
-                       std::min(a_land, a_land_next) < kRelaxedLandingShare * decel;
+  const bool landing =
+      landing_on || late ||
+      (land_fits && (behind || std::min(a_land, a_land_next) < kRelaxedLandingShare * decel));
   if (landing) {
     relaxed_landing_path_ = path_id_;
     relaxed_landing_end_ = s_end;
@@ -1269,7 +1326,8 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // The curve brakes onto the end of the path too: it is the criterion only while the stop onto the end
   // is not looked at, a_land above half the deceleration bound, where the end's part of the curve is
   // above the speed)
-  const bool over_curve = a_land >= kRelaxedLookOutShare * decel_ahead && f.next.sdot * kJerkModeShare > v_filter &&
+  const bool over_curve = (a_land >= kRelaxedLookOutShare * decel_ahead || !land_fits) &&
+                          f.next.sdot * kJerkModeShare > v_filter &&
                           f.next.sdot > profile().limit(f.next.s) && x.sdot > profile().limit(x.s);
   // (a path-mode stream: also when the jerk bounds force the speed up, j- > 0, while it is above the
   // filter's cap: near a reversal of the stream's path, where T''' s'^3 outgrows the limit, the speed
@@ -1288,7 +1346,11 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   if (landing && x.sdot / -a2 <= ts && a2 == a_land) {
     c.jerk_next = {s_end, 0.0, 0.0};
   } else {
-    c.jerk_next = {x.s + x.sdot * ts + 0.5 * a2 * ts * ts, std::max(x.sdot + a2 * ts, 0.0), a2};
+    // (a2 = -s' / Ts stops the speed within the period: exactly zero, not the round-off of s' + a2 Ts,
+    // 1.4e-17 at seed 20261213 case 2784, from which a landing latched onto an end 4.8e-6 ahead took
+    // the constant deceleration s'^2 / (2 (s_end - s)) = 2e-29 and never arrived)
+    const double v_next = a2 == -x.sdot / ts ? 0.0 : std::max(x.sdot + a2 * ts, 0.0);
+    c.jerk_next = {x.s + x.sdot * ts + 0.5 * a2 * ts * ts, v_next, a2};
   }
 }
 

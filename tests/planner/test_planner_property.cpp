@@ -164,7 +164,7 @@ std::string run_to_rest(Planner& p, test::MotionChecker& check, int max_rows, Pl
   for (int k = 0; k < max_rows; ++k) {
     p.step(out);
     if (each) each(out);
-    if (trace_rows() && k < 3000) trace_row("rest", k, out);
+    if (trace_rows() && k < 200000) trace_row("rest", k, out);
     if (std::string why = check.add(out); !why.empty()) return "row " + std::to_string(k) + ": " + why;
     if (out.status == Status::kFinished || out.status == Status::kIdle ||
         out.status == Status::kStreamWaiting) {

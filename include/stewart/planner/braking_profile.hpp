@@ -103,6 +103,11 @@ class BrakingProfile {
   void backward_pass(const Kinematics& kin, double margin, double limit_scale, int unchanged_below = 0) noexcept;
   /// Lowers the interval caps from interval `from` on by the nodes' jerk caps (node_jerk_cap_). RT-safe.
   void fold_jerk_caps(int from) noexcept;
+  /// Jerk caps of a stream's profile: the smallest speed cap planned_speed_bound [1/s] at
+  /// kJerkCapInnerPoints points evenly inside (a, b) (the nodes of a jerk-capped profile are up to a
+  /// control point apart, and V+ can dip between two). RT-safe.
+  static double speed_cap_between(const LocalPath& path, const Kinematics& kin, double a, double b) noexcept;
+  static constexpr int kJerkCapInnerPoints = 3;
   /// The jerk cap of node i (apply_jerk_caps) from T''' [m] there. RT-safe.
   double jerk_node_cap(int i, const LegVector& dddT, const JerkCaps& jerk) const noexcept;
 

@@ -445,6 +445,11 @@ class Planner {
   /// of the current speed (behind such a wall of V+ the bounds at rest are tiny where T' is large; the
   /// braking curve brings the speed down to the wall; seed 7 case 625 had |a| 1.78 times the limit).
   static constexpr double kStreamStopCapShare = 0.25;
+  /// Jerk limit, path-mode stream: the rates the cap look-ahead's reach is taken with keep at least
+  /// this share of the jerk bounds at rest here (s' = s'' = 0, J / |T'|): where the offsets nearly
+  /// close the bounds (j- -> 0 near a reversal), the reach of a slow-down at those momentary rates
+  /// spans the stream far ahead, and the cap there pulled the speed down at full deceleration.
+  static constexpr double kStreamReachRateFloor = 0.25;
   /// Jerk limit: over the first part of a blend, the jerk bounds keep at least this share of the s'''
   /// that moves the fastest leg's jerk by the whole limit on both sides of zero.
   static constexpr double kJerkBlendRoom = 0.25;
