@@ -1203,8 +1203,7 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
                            std::max(-a_minus * margin, kTiny)};
   // (from the highest state the speed-up can reach, so that the window does not grow under a speed-up
   // and drop the cap below the speed)
-  const double a_high = std::max(x.sddot, 0.0);
-  double v_high = std::max(x.sdot, v_scaled);
+  const double v_high = std::max(x.sdot, v_scaled), a_high = std::max(x.sddot, 0.0);
   // (a path-mode stream: with the rates floored by a share of the rates at rest here; seed 20261213
   // case 3989: j- -564 against -7.2e4 at rest, a reach of 106 control points, and the cap 5.7 found
   // there brought the speed of 31.8 down by a second-order step at the full deceleration, |j| 31.6
@@ -1223,14 +1222,6 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
     return slow_down_reach(v, a_high, reach_rates) +
            speed_after_ramp_down(v, a_high, reach_rates.jerk_down) * ts;
   };
-  if (on_stream) {
-    // (a path-mode stream: the speed-up reaches no higher than the caps over the reach from the speed
-    // here, which the filter's speed bound holds it below; V+ alone jumps by orders of magnitude where
-    // T' nearly vanishes, a reversal of the legs: seed 20261213 case 3989 took the reach from V+ 307 at
-    // the speed 41.7, found the cap 34.7 87 control points on, and braked by a second-order step to
-    // s'' -3532, which the narrowing j+ could not bring back before the speed was zero)
-    v_high = std::max(x.sdot, std::min(v_high, profile().min_cap(x.s, x.s + reach_from(x.sdot))));
-  }
   const double reach = reach_from(v_high);
   double v_filter = kJerkModeShare * std::min(v_scaled, c.lambda * profile().min_cap(x.s, x.s + reach));
   // (a path-mode stream: and below the second-order braking curve onto the end, v^2 = 2 margin D d with
