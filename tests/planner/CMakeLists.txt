@@ -171,3 +171,4 @@ stewart_add_property_case(20261213 8570 8571 *Streams* property JERK_PATH_STREAM
 stewart_add_property_case(20261213 2784 2785 *Streams* property JERK_PATH_STREAMS)
 stewart_add_property_case(20261213 7150 7151 *Streams* property JERK_PATH_STREAMS)
 stewart_add_property_case(20261213 8755 8756 *Streams* property JERK_PATH_STREAMS)
+stewart_add_property_case(20261213 3643 3644 *Streams* property JERK_PATH_STREAMS)
