@@ -1032,7 +1032,6 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
   const bool slowing = jerk_blends_ && !stopping && mode_ == Mode::kStream && v_cap > 0 && sdot > v_cap;
   JerkBounds result = jb;
   double fall_rate = -jb.j_minus;
-  const double curvature = cur_.ddT.cwiseAbs().maxCoeff();
   for (int pass = 0; pass < kJerkRangePasses; ++pass) {
     const double v_top = std::min(v_high, speed_after_ramp_down(sdot, sddot_, std::max(fall_rate, 1e-9)));
     JerkBounds over = jb;
@@ -1051,20 +1050,11 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
     // sqrt(2 |j-| (v_high - s')), which near the bound is far below a+; the a+ corner at speed on a
     // curved path would leave a stop almost no fall rate)
     // (a stop, requested or the follow braking, never rises: its s'' stays at or below max(s'', 0))
-    double a_top = !jerk_blends_ ? b.a_plus
-                   : stopping || slowing
-                       ? std::max(sddot_, 0.0)
-                       : std::clamp(std::sqrt(2.0 * fall_rate * std::max(v_high - sdot, 0.0)),
-                                    std::max(sddot_, 0.0), std::max(b.a_plus, 0.0));
-    if (jerk_blends_ && !stopping && mode_ == Mode::kStream && sdot > 0 && curvature > 0) {
-      // (a path-mode stream: nor higher than path_jerk lets a speed-up take s'' at the curvature here,
-      // 3 |T''| s' s'' within kJerkAccelerationShare of the limit; seed 20261213 case 8755 planned with
-      // a corner at s'' 2.7e4 against the filter's a+ of 1, its j+ fell to a tenth under a slow-down
-      // from s' 303 to a cap of 12, and the speed reached zero with s'' at -3500)
-      a_top =
-          std::min(a_top, std::max(kJerkAccelerationShare * planning_limits().jerk / (3.0 * curvature * sdot),
-                                   std::max(sddot_, 0.0)));
-    }
+    const double a_top = !jerk_blends_ ? b.a_plus
+                         : stopping || slowing
+                             ? std::max(sddot_, 0.0)
+                             : std::clamp(std::sqrt(2.0 * fall_rate * std::max(v_high - sdot, 0.0)),
+                                          std::max(sddot_, 0.0), std::max(b.a_plus, 0.0));
     for (const double v : {sdot, std::max(sdot, v_top)}) {
       for (const double a : {sddot_, 0.0, a_low, a_top}) {
         const JerkBounds at = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, v, a, j_limit);
