@@ -7,9 +7,8 @@
 # UDP (stewart-udp-send: 16-bit axis string at 200 Hz with jitter, loss and reordering), records the run,
 # writes a PNG plot, prints a summary and shuts the daemon down with SIGTERM (stop on the path, disable,
 # exit 0). Then the same moves on the jerk-limited virtual rig (config/rigs/paper-rig-jerk.yaml,
-# limits.jerk 5 m/s^3): a second daemon, its own recording and plot with the jerk panel against the
-# limit, a path-mode stream request answered with the reason the planner refuses it (the rig file does
-# not set planner.jerk_path_streams), SIGTERM.
+# limits.jerk 5 m/s^3): a second daemon, the same moves and the same 6 s path-mode pose stream
+# (jerk-limited too), its own recording and plot with the jerk panel against the limit, SIGTERM.
 #   tools/run-demo.sh            outputs in build/demo/ (STEWART_BUILD_DIR, STEWART_DEMO_DIR override)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -143,8 +142,10 @@ start_daemon "$jerk_config"
 ctl enable
 ctl record start "$out/run-jerk.csv"
 demo_moves
-echo "-- a path-mode stream sample: answered with the reason (on a jerk rig path-mode streams need planner.jerk_path_streams; follow mode is jerk-limited)"
-ctl raw '{"cmd": "stream", "t": 0, "pose": [0, 0, 1.58, 0, 0, 0]}' || true
+echo "-- stream: the same 6 s of heave and roll at 100 Hz, jerk-limited (a path-mode stream)"
+ctl stream "$out/stream.csv" --deg
+sleep 0.5
+ctl home --wait
 ctl record stop
 stop_daemon
 

@@ -16,9 +16,9 @@ std::string StreamSupport::refusal(planner::StreamMode mode) const {
                                  planner::to_string(mode), planner::to_string(why));
   if (why == planner::SampleResult::kJerkLimitNoStreams) {
     text += fmt::format(": the rig file's limits.jerk = {} m/s^3 is enforced on moves, retargets, stops and "
-                        "follow-mode streams, and on path-mode streams only with planner.jerk_path_streams: "
-                        "true in the rig file; stream in follow mode, set that option, or set limits.jerk to "
-                        ".inf (or remove it) to stream in path mode",
+                        "follow-mode streams, and the rig file's planner.jerk_path_streams: false turns "
+                        "jerk-limited path-mode streams off; stream in follow mode, remove that option (or set "
+                        "it true), or set limits.jerk to .inf (or remove it) to stream in path mode",
                         jerk_limit);
   }
   return text;

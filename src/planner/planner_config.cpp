@@ -27,8 +27,8 @@ const char* to_string(StreamMode mode) noexcept {
 PlannerConfig load_planner_config(const ConfigNode& root) {
   PlannerConfig c;
   // A finite limits.jerk (parsed with the geometry too) makes the planner jerk-limited, with the
-  // jerk blends: moves, retargets, stops and follow-mode streams (path-mode samples are refused unless
-  // planner.jerk_path_streams).
+  // jerk blends: moves, retargets, stops and both stream modes (path-mode samples are refused with
+  // planner.jerk_path_streams: false).
   if (const auto limits = root.find("limits"); limits && limits->is_map() && limits->has("jerk")) {
     c.jerk_limited_moves = std::isfinite(parse_jerk_limit(*limits));
   }

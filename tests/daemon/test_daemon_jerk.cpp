@@ -4,10 +4,10 @@
 // limits.jerk 5 m/s^3), through its socket only: moves, a retarget while moving, a stop, home, all
 // recorded and judged by finite differences of the recorded commanded leg lengths (velocity,
 // acceleration and jerk: velocity and acceleration within their limits on every row, the jerk on every
-// row but at most as many as the planner flagged infeasible); a path-mode stream request answered with
-// the planner's reason and nothing moving (path mode is refused unless planner.jerk_path_streams); a
-// jerk-limited follow stream and, with planner.jerk_path_streams, a path-mode stream judged the same
-// way; --check-config and bad jerk limits.
+// row but at most as many as the planner flagged infeasible); a jerk-limited follow stream and a
+// jerk-limited path-mode stream judged the same way; with planner.jerk_path_streams: false a path-mode
+// stream request answered with the planner's reason and nothing moving; --check-config and bad jerk
+// limits.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -160,27 +160,10 @@ TEST(DaemonJerk, MovesRetargetAndStopStayWithinAllThreeLimits) {
   EXPECT_FALSE(reached(st));
   EXPECT_GT(std::abs(st["pose"][0].get<double>() - 0.1), 0.01) << st["pose"].dump();
 
-  // 4. Home, then a stream request in each mode the planner refuses (path mode): answered with the
-  //    reason at once, and nothing moves.
+  // 4. Home.
   ASSERT_TRUE(c.request({{"cmd", "home"}}).value("ok", false));
   st = wait_for(c, reached, 20s);
   ASSERT_TRUE(reached(st)) << st.dump();
-  const json home = st["pose"];
-  for (const char* mode : {"path", "follow"}) {
-    const json r = c.request({{"cmd", "stream"}, {"t", 0.0}, {"mode", mode}, {"pose", pose(0, 0, 1.60, 0, 0, 0)}});
-    if (r.value("ok", false)) continue;  // this mode is jerk-limited: the follow test judges it
-    EXPECT_EQ(error_code(r), "unsupported") << r.dump();
-    const std::string message = r["error"]["message"].get<std::string>();
-    EXPECT_NE(message.find(std::string(mode) + "-mode"), std::string::npos) << message;
-    EXPECT_NE(message.find("jerk_limit_no_streams"), std::string::npos) << message;
-    EXPECT_NE(message.find("limits.jerk = 5"), std::string::npos) << message;
-  }
-  std::this_thread::sleep_for(300ms);
-  st = status(c);
-  if (st["stream"]["samples"] == 0) {
-    expect_pose(st, home, "after the refused streams");
-    EXPECT_EQ(st["stream"]["rejected"], 0) << "refused on the server, not in the loop";
-  }
 
   const std::uint64_t flagged = finish_run(*d, c);
   expect_within_the_three_limits(csv, "moves, retarget, stop, home", flagged);
@@ -214,14 +197,17 @@ void stream_and_judge(DaemonProcess& d, daemon::Client& c, const std::string& mo
   ::unlink(csv.c_str());
 }
 
-// A jerk-limited follow stream (the planner blends every sample from the current state).
-TEST(DaemonJerk, FollowStreamStaysWithinAllThreeLimits) {
+/// stream_and_judge in `mode` on a fresh stewartd on the jerk-limited virtual rig.
+void stream_on_the_jerk_rig(const std::string& mode) {
   const auto d = start_jerk_daemon();
   auto c = d->connect();
   enable(c);
-  const std::string csv = start_recording(c, "jerk-follow");
-  stream_and_judge(*d, c, "follow", csv);
+  const std::string csv = start_recording(c, "jerk-" + mode);
+  stream_and_judge(*d, c, mode, csv);
 }
+
+// A jerk-limited follow stream (the planner blends every sample from the current state).
+TEST(DaemonJerk, FollowStreamStaysWithinAllThreeLimits) { stream_on_the_jerk_rig("follow"); }
 
 /// paper-rig-jerk.yaml with `edit` applied, written to /tmp (`rig_path`, named by `tag`), and a
 /// deployment config naming it.
@@ -237,32 +223,50 @@ std::string config_with_edited_jerk_rig(const std::string& tag, Edit edit, std::
   return modified_config("rig: rigs/paper-rig.yaml", "rig: " + rig_path);
 }
 
-/// paper-rig-jerk.yaml with planner.jerk_path_streams: true (see config_with_edited_jerk_rig).
-std::string config_with_jerk_path_streams(std::string& rig_path) {
+// A jerk-limited path-mode stream (planner.jerk_path_streams, the default): heave and roll at 100 Hz
+// through the socket, ended by the stream time-out; every sample taken, the platform ends on the last
+// one at rest, and the recording is judged as the follow stream's.
+TEST(DaemonJerk, PathStreamStaysWithinAllThreeLimits) { stream_on_the_jerk_rig("path"); }
+
+/// paper-rig-jerk.yaml with planner.jerk_path_streams: false (see config_with_edited_jerk_rig).
+std::string config_without_jerk_path_streams(std::string& rig_path) {
   const auto edit = [](std::string& rig) {
     const std::string section = "planner:\n";
     const auto at = rig.find(section);
     EXPECT_NE(at, std::string::npos);
-    if (at != std::string::npos) rig.insert(at + section.size(), "  jerk_path_streams: true\n");
+    if (at != std::string::npos) rig.insert(at + section.size(), "  jerk_path_streams: false\n");
   };
-  return config_with_edited_jerk_rig("jerk-path-rig", edit, rig_path);
+  return config_with_edited_jerk_rig("jerk-no-path-rig", edit, rig_path);
 }
 
-// A jerk-limited path-mode stream (planner.jerk_path_streams in the rig file): heave and roll at
-// 100 Hz through the socket, ended by the stream time-out; every sample taken, the platform ends on the
-// last one at rest, and the recording is judged as the follow stream's.
-TEST(DaemonJerk, PathStreamWithTheOptionStaysWithinAllThreeLimits) {
+// With planner.jerk_path_streams: false in the rig file, --check-config names path mode refused, and a
+// path-mode stream request is answered with the planner's reason at once: nothing moves.
+TEST(DaemonJerk, PathModeIsRefusedWithThePathStreamOptionOff) {
   std::string rig;
-  const std::string config = config_with_jerk_path_streams(rig);
+  const std::string config = config_without_jerk_path_streams(rig);
   std::string out;
   ASSERT_EQ(run_stewartd({"--config", config, "--check-config"}, out), 0) << out;
-  EXPECT_NE(out.find("streams           accepted: path, follow\n"), std::string::npos) << out;
+  EXPECT_NE(out.find("streams           accepted: follow; refused: path (jerk_limit_no_streams)\n"), std::string::npos)
+      << out;
   auto d = std::make_unique<DaemonProcess>(config);
   ::unlink(config.c_str());
   auto c = d->connect();
   enable(c);
-  const std::string csv = start_recording(c, "jerk-path");
-  stream_and_judge(*d, c, "path", csv);
+  const json home = status(c)["pose"];
+  const json r = c.request({{"cmd", "stream"}, {"t", 0.0}, {"mode", "path"}, {"pose", pose(0, 0, 1.60, 0, 0, 0)}});
+  EXPECT_FALSE(r.value("ok", false)) << r.dump();
+  EXPECT_EQ(error_code(r), "unsupported") << r.dump();
+  const std::string message = r.value("error", json::object()).value("message", std::string());
+  EXPECT_NE(message.find("path-mode"), std::string::npos) << message;
+  EXPECT_NE(message.find("jerk_limit_no_streams"), std::string::npos) << message;
+  EXPECT_NE(message.find("limits.jerk = 5"), std::string::npos) << message;
+  EXPECT_NE(message.find("planner.jerk_path_streams: false"), std::string::npos) << message;
+  std::this_thread::sleep_for(300ms);
+  const json st = status(c);
+  EXPECT_EQ(st["stream"]["samples"], 0) << st["stream"].dump();
+  EXPECT_EQ(st["stream"]["rejected"], 0) << "refused on the server, not in the loop";
+  expect_pose(st, home, "after the refused stream");
+  d.reset();
   ::unlink(rig.c_str());
 }
 
@@ -286,9 +290,8 @@ TEST(DaemonJerk, CheckConfigNamesTheJerkLimitAndTheStreamModes) {
   const std::string config = jerk_config();
   ASSERT_EQ(run_stewartd({"--config", config, "--check-config"}, out), 0) << out;
   EXPECT_NE(out.find("|j| <= 5 m/s^3 (jerk-limited planner)"), std::string::npos) << out;
-  // Follow mode is jerk-limited; path mode is refused with the planner's reason.
-  EXPECT_NE(out.find("streams           accepted: follow; refused: path (jerk_limit_no_streams)\n"), std::string::npos)
-      << out;
+  // Both stream modes are jerk-limited.
+  EXPECT_NE(out.find("streams           accepted: path, follow\n"), std::string::npos) << out;
 
   // The UDP input streams in follow mode, which the jerk-limited planner takes: the config is accepted.
   const std::string udp = edited_config(

@@ -122,7 +122,7 @@ endif()
 #     found by the 10^5 run; the guard's march finds it (no flagged row left in either).
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
 # MAX_FLAGGED <n> caps its flagged rows (PLANNER_MAX_FLAGGED); JERK_PATH_STREAMS draws the path-mode
-# streams jerk-limited too (PLANNER_JERK_PATH_STREAMS=1).
+# streams jerk-limited too (PLANNER_JERK_PATH_STREAMS=1; the property test's default).
 function(stewart_add_property_case seed case count filter labels)
   cmake_parse_arguments(PARSE_ARGV 5 arg "JERK_PATH_STREAMS" "MAX_FLAGGED" "")
   add_test(NAME test_planner_property_case_${seed}_${case}

@@ -13,6 +13,9 @@
 #include <stdexcept>
 #include <vector>
 
+#include "stewart/config/config_node.hpp"
+#include "stewart/planner/planner_config.hpp"
+
 #include "planner/double_s.hpp"
 #include "planner/motion_checker.hpp"
 #include "planner/planner_fixture.hpp"
@@ -69,7 +72,7 @@ RunResult run_until(Planner& p, test::MotionChecker& check, Status until, int ma
 // A jerk-limited planner on the paper's rig at rest at the neutral pose (`p` keeps a pointer to the
 // rig's kinematics: the object stays in place).
 struct AtHome {
-  explicit AtHome(double jerk, bool blends = false, bool path_streams = false)
+  explicit AtHome(double jerk, bool blends = false, bool path_streams = true)
       : rig(with_blends(jerk_limited_rig(jerk), blends, path_streams)),
         p(rig.kinematics, &planner_rig().map, planner_rig().regulation, rig.config),
         home(rig.kinematics.geometry().neutral_pose) {
@@ -406,12 +409,21 @@ struct PathStreamCase {
   PathStreamResult result;
 };
 
-// Path-mode samples are refused by default (jerk_limit_no_streams) and taken with
-// PlannerConfig::jerk_path_streams, with or without the blends (the stream starts from rest on its own
-// C2 spline); follow-mode samples need the blends.
-TEST(JerkPlanner, PathModeSamplesNeedThePathStreamOption) {
+// Path-mode samples are taken by default (PlannerConfig::jerk_path_streams, also as a rig file with a
+// jerk limit loads), with or without the blends (the stream starts from rest on its own C2 spline), and
+// refused (jerk_limit_no_streams) with jerk_path_streams: false; follow-mode samples need the blends.
+TEST(JerkPlanner, PathModeSamplesAreTakenUnlessThePathStreamOptionIsOff) {
+  EXPECT_TRUE(PlannerConfig{}.jerk_path_streams);
+  EXPECT_TRUE(jerk_limited_rig(5.0).config.jerk_path_streams);
+  const auto loaded = load_planner_config(ConfigNode::parse("limits:\n  jerk: 5\n", "rig.yaml"));
+  EXPECT_TRUE(loaded.jerk_limited_moves);
+  EXPECT_TRUE(loaded.jerk_path_streams);
+  EXPECT_FALSE(
+      load_planner_config(
+          ConfigNode::parse("limits:\n  jerk: 5\nplanner:\n  jerk_path_streams: false\n", "rig.yaml"))
+          .jerk_path_streams);
   {
-    AtHome at(5.0, true);
+    AtHome at(5.0, true, false);
     const auto path_sample = at.p.validate_sample({0.0, at.home}, StreamMode::kPath);
     ASSERT_TRUE(path_sample.ok()) << path_sample.reason;
     EXPECT_EQ(at.p.push_sample(path_sample.value), SampleResult::kJerkLimitNoStreams);
@@ -426,12 +438,13 @@ TEST(JerkPlanner, PathModeSamplesNeedThePathStreamOption) {
     EXPECT_EQ(p.push_sample(path_sample.value), SampleResult::kAccepted) << "blends " << blends;
     // (the stream's time must increase; a follow sample does not mix into a path-mode stream)
     EXPECT_EQ(p.push_sample(path_sample.value), SampleResult::kTimeNotIncreasing);
-    const auto follow_sample = p.validate_sample({0.1, translated(at.home, 0.01, 0.0, 0.0)}, StreamMode::kFollow);
+    const auto follow_sample =
+        p.validate_sample({0.1, translated(at.home, 0.01, 0.0, 0.0)}, StreamMode::kFollow);
     ASSERT_TRUE(follow_sample.ok()) << follow_sample.reason;
     EXPECT_EQ(p.push_sample(follow_sample.value),
               blends ? SampleResult::kModeMismatch : SampleResult::kJerkLimitNoStreams);
   }
-  AtHome without(5.0);
+  AtHome without(5.0, false);
   const auto follow_sample = without.p.validate_sample({0.0, without.home}, StreamMode::kFollow);
   EXPECT_EQ(without.p.push_sample(follow_sample.value), SampleResult::kJerkLimitNoStreams);
 }

@@ -14,9 +14,9 @@
 // exactly. A share of the chains (kJerkShare) runs with a random leg jerk limit (log-uniform in
 // [kJerkMin, kJerkMax] m/s^3, PlannerConfig::jerk_limited_moves): the checker then also judges the
 // third differences of the commanded lengths, the velocity and acceleration on flagged rows too, and
-// the end at rest with zero acceleration. The same share of the follow streams runs with a random jerk
-// limit, and with PLANNER_JERK_PATH_STREAMS=1 of the path-mode streams too
-// (PlannerConfig::jerk_path_streams; without it a jerk-limited planner refuses them). Both blend
+// the end at rest with zero acceleration. The same share of the follow and of the path-mode streams
+// runs with a random jerk limit (PlannerConfig::jerk_path_streams, the default; with
+// PLANNER_JERK_PATH_STREAMS=0 the path-mode streams have none, as a planner without the option). Both blend
 // (PlannerConfig::jerk_blends, the default); with PLANNER_JERK_BLENDS=0 the jerk-limited chains run without the blends (retargets
 // stop first) and no stream has a jerk limit. Each case draws from its own generator (seed, case), so a failure names both:
 //   test_planner_property --count=N+1 --seed=S --gtest_filter=... with PLANNER_CASE=N replays case N.
@@ -113,10 +113,10 @@ bool jerk_blends_requested() {
   return v == nullptr || std::string(v) != "0";
 }
 
-// PLANNER_JERK_PATH_STREAMS=1: path-mode streams with a random jerk limit too.
+// Path-mode streams with a random jerk limit too, unless PLANNER_JERK_PATH_STREAMS=0.
 bool jerk_path_streams_requested() {
   const char* v = std::getenv("PLANNER_JERK_PATH_STREAMS");
-  return v != nullptr && std::string(v) == "1";
+  return v == nullptr || std::string(v) != "0";
 }
 
 // Cases to run: all, or only PLANNER_CASE.

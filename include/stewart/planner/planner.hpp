@@ -52,9 +52,9 @@
 // ahead over the distance of a jerk-limited stop, and phase 6 judges the third difference of the
 // commanded lengths too. With PlannerConfig::jerk_blends (the default) retargets and follow-mode
 // samples blend along a quintic that matches the current pose acceleration; without it retargets stop
-// on the current path first and then move from rest, and follow samples are refused. Path-mode samples
-// are refused unless PlannerConfig::jerk_path_streams (then the stream's profile carries the jerk caps
-// and the filter follows the sample time law onto an end of the known path that moves). Velocity and acceleration are hard, the jerk soft: where the jerk-limited motion would
+// on the current path first and then move from rest, and follow samples are refused. Path-mode streams
+// (PlannerConfig::jerk_path_streams, the default; refused when it is off) carry the jerk caps in the
+// stream's profile, and the filter follows the sample time law onto an end of the known path that moves. Velocity and acceleration are hard, the jerk soft: where the jerk-limited motion would
 // lose them, the period is the second-order step (PlannerOutput::jerk_relaxed). With an infinite jerk
 // limit none of this runs.
 
@@ -157,8 +157,8 @@ enum class SampleResult : std::uint8_t {
   kLeavesStroke,       ///< path mode: the path segment through the sample leaves the stroke
   kTooFarBehind,       ///< path mode: playback is more than stream_max_lag behind the sample
   kModeMismatch,       ///< the sample's mode differs from the running stream's
-  /// The planner runs with a jerk limit, which it does not enforce on this stream: path mode unless
-  /// PlannerConfig::jerk_path_streams, follow mode when PlannerConfig::jerk_blends is off
+  /// The planner runs with a jerk limit, which it does not enforce on this stream: path mode when
+  /// PlannerConfig::jerk_path_streams is off, follow mode when PlannerConfig::jerk_blends is off
   kJerkLimitNoStreams,
 };
 const char* to_string(SampleResult result) noexcept;

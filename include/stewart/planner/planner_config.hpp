@@ -65,9 +65,8 @@ struct PlannerConfig {
   /// are refused (SampleResult::kJerkLimitNoStreams).
   bool jerk_blends = true;
   /// With jerk_limited_moves: path-mode streams are taken and jerk-limited (docs/jerk.md, "Path-mode
-  /// streams"). Off (the default): their samples are refused (SampleResult::kJerkLimitNoStreams),
-  /// since a share of hostile random path streams still loses the acceleration limit (docs/jerk.md).
-  bool jerk_path_streams = false;
+  /// streams"), the default. Off: their samples are refused (SampleResult::kJerkLimitNoStreams).
+  bool jerk_path_streams = true;
 };
 
 /// Parses the optional `planner:` section of a rig file's root node (defaults when absent). Keys:
