@@ -122,7 +122,7 @@ endif()
 #     found by the 10^5 run; the guard's march finds it (no flagged row left in either).
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
 # MAX_FLAGGED <n> caps its flagged rows (PLANNER_MAX_FLAGGED); JERK_PATH_STREAMS draws the path-mode
-# streams jerk-limited too (PLANNER_JERK_PATH_STREAMS=1).
+# streams jerk-limited too (PLANNER_JERK_PATH_STREAMS=1; the property test's default).
 function(stewart_add_property_case seed case count filter labels)
   cmake_parse_arguments(PARSE_ARGV 5 arg "JERK_PATH_STREAMS" "MAX_FLAGGED" "")
   add_test(NAME test_planner_property_case_${seed}_${case}
@@ -162,3 +162,13 @@ stewart_add_property_case(7 424 425 *Streams* property JERK_PATH_STREAMS)
 stewart_add_property_case(20261213 2822 2823 *Streams* property JERK_PATH_STREAMS)
 stewart_add_property_case(20261223 48427 48428 *Streams* property MAX_FLAGGED 0)
 stewart_add_property_case(20261223 61684 61685 *Streams* property MAX_FLAGGED 0)
+stewart_add_property_case(20261213 3530 3531 *Streams* property JERK_PATH_STREAMS)
+stewart_add_property_case(20261213 3989 3990 *Streams* property JERK_PATH_STREAMS)
+stewart_add_property_case(20261213 7425 7426 *Streams* property JERK_PATH_STREAMS)
+stewart_add_property_case(20261213 7827 7828 *Streams* property JERK_PATH_STREAMS)
+stewart_add_property_case(20261213 8236 8237 *Streams* property JERK_PATH_STREAMS)
+stewart_add_property_case(20261213 8570 8571 *Streams* property JERK_PATH_STREAMS)
+stewart_add_property_case(20261213 2784 2785 *Streams* property JERK_PATH_STREAMS)
+stewart_add_property_case(20261213 7150 7151 *Streams* property JERK_PATH_STREAMS)
+stewart_add_property_case(20261213 8755 8756 *Streams* property JERK_PATH_STREAMS)
+stewart_add_property_case(20261213 3643 3644 *Streams* property JERK_PATH_STREAMS)
