@@ -33,7 +33,7 @@ endforeach()
 # ... and with a jerk limit on the moves (every commanded length within all three limits).
 add_test(NAME stewart_plan_moves_jerk
          COMMAND stewart-plan -c ${PROJECT_SOURCE_DIR}/config/rigs/paper-rig.yaml
-                 -t ${PROJECT_SOURCE_DIR}/tools/stewart-plan/examples/moves.yaml --jerk-moves 5)
+                 -t ${PROJECT_SOURCE_DIR}/tools/stewart-plan/examples/moves.yaml --jerk 5)
 set_tests_properties(stewart_plan_moves_jerk PROPERTIES
   PASS_REGULAR_EXPRESSION "limit 5 m/s\\^3; finite differences of the commanded lengths\\), 0 cycles above, 0 with empty"
   FAIL_REGULAR_EXPRESSION "rejected  |NUMERICAL|[1-9][0-9]* infeasible cycles|[1-9][0-9]* cycles above")

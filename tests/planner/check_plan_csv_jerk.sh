@@ -9,7 +9,7 @@ set -euo pipefail
 plan=$1 rig=$2 targets=$3 jerk=$4 vel=$5 acc=$6
 csv=$(mktemp /tmp/stewart-plan-jerk.XXXXXX.csv)
 trap 'rm -f "$csv"' EXIT
-"$plan" -c "$rig" -t "$targets" --jerk-moves "$jerk" -o "$csv" >/dev/null
+"$plan" -c "$rig" -t "$targets" --jerk "$jerk" -o "$csv" >/dev/null
 awk -F, -v J="$jerk" -v V="$vel" -v A="$acc" -v ts=0.002 '
   NR == 1 { for (i = 1; i <= NF; ++i) if ($i ~ /^l[1-6]$/) col[substr($i, 2)] = i; next }
   {

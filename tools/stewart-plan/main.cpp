@@ -5,7 +5,7 @@
 // summary on stdout.
 //
 //   stewart-plan -c config/rigs/paper-rig.yaml -t moves.yaml -o plan.csv [--scaling none] [--stream-mode follow]
-//                [--jerk-moves 5]
+//                [--jerk 5]
 #include <CLI/CLI.hpp>
 
 #include <fstream>
@@ -25,9 +25,9 @@ int main(int argc, char** argv) {
                  "samples) or follow (head for the newest sample)")
       ->check(CLI::IsMember({"path", "follow"}));
   double jerk = 0;
-  app.add_option("--jerk-moves", jerk, "plan with a leg jerk limit [m/s^3] (third order, docs/jerk.md): moves, "
-                 "retargets, stops and follow-mode streams are jerk-limited; path-mode stream samples are refused "
-                 "(as with a finite limits.jerk in the rig file)")
+  app.add_option("--jerk,--jerk-moves", jerk, "plan with a leg jerk limit [m/s^3] (third order, docs/jerk.md), as a "
+                 "finite limits.jerk in the rig file does: moves, retargets, stops and streams in both modes are "
+                 "jerk-limited (path-mode streams unless the rig file sets planner.jerk_path_streams: false)")
       ->check(CLI::PositiveNumber);
   CLI11_PARSE(app, argc, argv);
   try {
