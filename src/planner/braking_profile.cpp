@@ -14,6 +14,7 @@ void BrakingProfile::build(const LocalPath& path, const Kinematics& kin, double 
                            int nodes, double limit_scale) noexcept {
   n_ = std::clamp(nodes, 2, kMaxNodes);
   jerk_capped_ = false;
+  both_ends_ = false;
   s_a_ = s_a;
   s_b_ = std::max(s_b, s_a);
   const double h = (s_b_ - s_a_) / (n_ - 1);
@@ -38,9 +39,11 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
   s_b = std::max(s_b, s_a);
   const bool capped = jerk.j_limit < kNoVelocityBound;
   // Not an extension of the last build, or that build covered no length (a stream path of fewer than
-  // four points holds its start, with no derivatives yet), or its jerk caps differ: from scratch.
-  if (n_ < 2 || s_b_ <= s_[0] || s_a < s_[0] || s_b < s_b_ || capped != jerk_capped_) n_ = 0;
+  // four points holds its start, with no derivatives yet), or its jerk caps or braking rule differ:
+  // from scratch.
+  if (n_ < 2 || s_b_ <= s_[0] || s_a < s_[0] || s_b < s_b_ || capped != jerk_capped_ || both_ends_ == capped) n_ = 0;
   jerk_capped_ = capped;
+  both_ends_ = !capped;
   // Nodes wholly behind s_a are dropped (the last node at or before s_a stays, for interpolation).
   int behind = 0;
   while (behind + 1 < n_ && s_[behind + 1] <= s_a) ++behind;
@@ -109,14 +112,27 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     // a- of compute_bounds, one line per leg with |T'_j| > kZeroTangent), concave, so its minimum over
     // the range is at an end. The condition at the fast end, x <= v_next^2 + 2 margin h D(x), holds on
     // an interval of x from v_next^2 on; its upper end is the first crossing of one leg's line, exactly.
+    // Streams (second order) take the smaller deceleration of the interval's two ends: their a- can
+    // narrow several-fold within one node spacing (115 to 35 1/s^2 in 0.08 of s near a stream's end),
+    // and braking read at the start of the interval only then arrives too fast.
     const double x_next = v2_[i + 1];
     const PathBounds slow = compute_bounds(dT, ddT, std::sqrt(x_next), lim.velocity, lim.acceleration);
     const double reach = 2.0 * margin * h;
-    double x_max = x_next + reach * std::max(0.0, -slow.a_minus);  // the slow end's deceleration
-    for (int j = 0; j < 6; ++j) {
-      if (std::abs(dT[j]) <= kZeroTangent) continue;
-      const double gain = 1.0 - reach * ddT[j] / dT[j];  // x gain <= x_next + reach A / |T'_j|
-      if (gain > 0) x_max = std::min(x_max, (x_next + reach * lim.acceleration / std::abs(dT[j])) / gain);
+    double slow_deceleration = -slow.a_minus;
+    if (both_ends_) {
+      const PathBounds slow_next =
+          compute_bounds(dT_[i + 1], ddT_[i + 1], std::sqrt(x_next), lim.velocity, lim.acceleration);
+      slow_deceleration = std::min(slow_deceleration, -slow_next.a_minus);
+    }
+    double x_max = x_next + reach * std::max(0.0, slow_deceleration);  // the slow end's deceleration
+    for (int end = 0; end <= (both_ends_ ? 1 : 0); ++end) {
+      const LegVector& dTe = dT_[i + end];
+      const LegVector& ddTe = ddT_[i + end];
+      for (int j = 0; j < 6; ++j) {
+        if (std::abs(dTe[j]) <= kZeroTangent) continue;
+        const double gain = 1.0 - reach * ddTe[j] / dTe[j];  // x gain <= x_next + reach A / |T'_j|
+        if (gain > 0) x_max = std::min(x_max, (x_next + reach * lim.acceleration / std::abs(dTe[j])) / gain);
+      }
     }
     x_max = std::max(x_max, x_next);
     // The cap is the smaller of the bounds at both ends of the interval (a drop of va+ between two

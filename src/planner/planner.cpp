@@ -1331,13 +1331,19 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
       const double a0 = (r - 1.5 * sdot * ts) / (ts * ts);
       const double a1 = -sdot / ts - a0;
       if (a0 >= b.a_minus && a0 <= b.a_plus) {
-        // a1 is applied next period near s_end: check it against the bounds there (at s_end the
-        // current bounds can be meaningless, e.g. where a stream path starts with zero tangent).
-        Eval end;
-        evaluate(s_end, end);
+        // a1 is applied next period, from s_k+1 to s_end: check it against the bounds at both (at s_end
+        // the current bounds can be meaningless, e.g. where a stream path starts with zero tangent; a
+        // path that hardly moves the legs near its end has a+ of 10^4 1/s^2, and a0 of that size
+        // reaches s_k+1 at a speed whose bounds there are infeasible: a flagged row).
         const LegLimits lim = planning_limits();
-        const PathBounds be = compute_bounds(end.dT, end.ddT, sdot + a0 * ts, lim.velocity, lim.acceleration);
-        if (a1 >= be.a_minus && a1 <= be.a_plus) a = a0;
+        const double v1 = sdot + a0 * ts;
+        auto a1_fits_at = [&](double s_at) {
+          Eval e;
+          evaluate(s_at, e);
+          const PathBounds be = compute_bounds(e.dT, e.ddT, v1, lim.velocity, lim.acceleration);
+          return a1 >= be.a_minus && a1 <= be.a_plus;
+        };
+        if (a1_fits_at(s_end) && a1_fits_at(std::min(s_end, state_.s + (sdot + 0.5 * a0 * ts) * ts))) a = a0;
       }
     }
   }

@@ -120,6 +120,11 @@ endif()
 #   seed 20261223 stream cases 48427 (follow mode, 786 Hz, 6.0 m/s^3) and 61684 (follow mode, 12.3 Hz,
 #     16.5 m/s^3): flagged on the jerk where the checker finds a next length within all three limits,
 #     found by the 10^5 run; the guard's march finds it (no flagged row left in either).
+#   seed 20261213 stream cases 3080, 6325, 6396, 9313 and 9923 (path mode, no jerk limit, 10-49 Hz):
+#     braking onto a known path began late where a- narrowed within one node spacing of the braking
+#     profile (|a| 1.02-4.53 times the limit on a flagged row; the checker fails such a row where the
+#     path up to it was known when the speed last rose). The profile brakes over an interval with the
+#     smaller deceleration of its two ends now.
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
 # MAX_FLAGGED <n> caps its flagged rows (PLANNER_MAX_FLAGGED); JERK_PATH_STREAMS draws the path-mode
 # streams jerk-limited too (PLANNER_JERK_PATH_STREAMS=1).
@@ -162,3 +167,8 @@ stewart_add_property_case(7 424 425 *Streams* property JERK_PATH_STREAMS)
 stewart_add_property_case(20261213 2822 2823 *Streams* property JERK_PATH_STREAMS)
 stewart_add_property_case(20261223 48427 48428 *Streams* property MAX_FLAGGED 0)
 stewart_add_property_case(20261223 61684 61685 *Streams* property MAX_FLAGGED 0)
+stewart_add_property_case(20261213 3080 3081 *Streams* property)
+stewart_add_property_case(20261213 6325 6326 *Streams* property)
+stewart_add_property_case(20261213 6396 6397 *Streams* property)
+stewart_add_property_case(20261213 9313 9314 *Streams* property)
+stewart_add_property_case(20261213 9923 9924 *Streams* property)

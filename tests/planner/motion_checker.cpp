@@ -126,6 +126,13 @@ std::string MotionChecker::add(const planner::PlannerOutput& row) {
           4.0 * kLengthRoundOff / (ts * ts), std::isfinite(lim.jerk), stats_.flagged_over, stats_.worst_acceleration_ratio,
           stats_.worst_unflagged_acceleration_ratio);
   }
+  if (known_path_braking_ && n_ >= 2 && flag_cur_ && row.path_id == path_cur_ && row.s <= known_at_rise_) {
+    const double a = (l - 2.0 * l_cur_ + l_prev_).cwiseAbs().maxCoeff() / (ts * ts);
+    if (a > lim.acceleration + 4.0 * kLengthRoundOff / (ts * ts))
+      why << "leg acceleration " << a << " m/s^2 > limit " << lim.acceleration << " (ratio " << a / lim.acceleration
+          << ") on the previous row, flagged infeasible, braking onto a path known (up to s = " << known_at_rise_
+          << ") since the speed last rose; ";
+  }
   if (std::isfinite(lim.jerk) && n_ >= 3) {
     judge("jerk", "m/s^3", (l - 3.0 * (l_cur_ - l_prev_) - l_prev2_).cwiseAbs().maxCoeff() / (ts * ts * ts),
           lim.jerk, jerk_tolerance(ts), false, stats_.flagged_jerk_over, stats_.worst_jerk_ratio,
@@ -150,6 +157,11 @@ std::string MotionChecker::add(const planner::PlannerOutput& row) {
   l_prev2_ = n_ >= 2 ? l_prev_ : (n_ >= 1 ? l_cur_ : l);
   l_prev_ = n_ >= 1 ? l_cur_ : l;
   l_cur_ = l;
+  // (a stream path only grows at its end, but a tentative closing segment can be taken back: the
+  // smallest end since the rise is what stayed known)
+  const bool rose = n_ == 0 || row.path_id != path_cur_ || row.sdot > sdot_cur_;
+  known_at_rise_ = rose ? row.s_end : std::min(known_at_rise_, row.s_end);
+  sdot_cur_ = row.sdot;
   s_cur_ = row.s;
   path_cur_ = row.path_id;
   flag_cur_ = row.infeasible;

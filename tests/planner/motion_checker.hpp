@@ -16,6 +16,9 @@
 //                                     accepted on those alone: whether a next length within all three
 //                                     limits existed there is counted (an avoidable jerk excess, one
 //                                     period ahead), not failed (docs/jerk.md, "What holds");
+// on a path-mode stream without a jerk limit (judge_braking_on_known_path), a flagged row's acceleration
+// is hard too where the path up to its next length was already known when the path speed last rose:
+// the planner chose that speed with the path ahead in view, so braking onto it was its own to do;
 // plus: no NaN, stroke never exceeded, sdot >= 0, s never decreasing on one path. It never reads the
 // planner's own derivative columns (velocities / accelerations) nor its bounds. To judge a flag it
 // evaluates the planner's current path with the kinematics (inverse kinematics only).
@@ -59,6 +62,11 @@ class MotionChecker {
   std::string add(const planner::PlannerOutput& row);
   /// After the run: the plan ended at rest (the last two commanded lengths equal). "" or the reason.
   std::string ended_at_rest() const;
+  /// Path-mode streams without a jerk limit: a row flagged infeasible with an acceleration above the
+  /// limit fails when its next length lies on the part of the path that was known (up to s_end, and
+  /// unchanged since) at the last row whose path speed rose. A sample that reveals a sharp turn
+  /// only after the platform stopped speeding up can still make a row genuinely infeasible.
+  void judge_braking_on_known_path(bool on) noexcept { known_path_braking_ = on; }
   /// Forget the history (after a reset(), which may start anywhere).
   void restart() noexcept { n_ = 0; }
 
@@ -75,6 +83,9 @@ class MotionChecker {
   double s_cur_ = 0;
   std::uint32_t path_cur_ = 0;
   bool flag_cur_ = false;
+  bool known_path_braking_ = false;
+  double sdot_cur_ = 0;
+  double known_at_rise_ = 0;  // end of the path known (and unchanged since) when sdot last rose
   std::uint64_t n_ = 0;  // rows seen since restart
   MotionStats stats_;
 };

@@ -218,6 +218,7 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
     if (!p.check_pose(start).empty()) start = home;
     ASSERT_TRUE(p.reset(start));
     test::MotionChecker check(p);
+    check.judge_braking_on_known_path(mode == StreamMode::kPath && jerk == 0);
     // Sum of 1-3 sines in random pose directions, peak pose speed about factor * v_leg.
     const int terms = 1 + static_cast<int>(3 * u01(rng));
     std::vector<Vec6> dir(terms);

@@ -114,6 +114,9 @@ class BrakingProfile {
   // cap_ by fold_jerk_caps
   std::array<double, kMaxNodes> node_jerk_cap_{};
   bool jerk_capped_ = false;  // node_jerk_cap_ holds the caps of the nodes
+  // the backward pass brakes over an interval with the smaller deceleration of its two ends (a
+  // second-order adaptive build), else with its first node's
+  bool both_ends_ = false;
   double s_a_ = 0, s_b_ = 0;
   int n_ = 0;
 };
