@@ -10,11 +10,30 @@
 
 namespace stewart::planner {
 
+namespace {
+
+// Deceleration available at x = sdot^2 [1/s^2] with T', T'' at one point: max(0, min_j (A / |T'_j| +
+// (T''_j / T'_j) x)) over the legs with |T'_j| > kZeroTangent (kNoVelocityBound when none).
+double deceleration_at(const LegVector& dT, const LegVector& ddT, double x, double acceleration) noexcept {
+  double least = kNoVelocityBound;
+  for (int j = 0; j < 6; ++j) {
+    if (std::abs(dT[j]) <= kZeroTangent) continue;
+    least = std::min(least, acceleration / std::abs(dT[j]) + ddT[j] / dT[j] * x);
+  }
+  return std::max(0.0, least);
+}
+
+double rest_bound(const LegVector& dT, const LegVector& ddT, const LegLimits& lim) noexcept {
+  return planned_speed_bound(compute_bounds(dT, ddT, 0.0, lim.velocity, lim.acceleration));
+}
+
+}  // namespace
+
 void BrakingProfile::build(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
                            int nodes, double limit_scale) noexcept {
   n_ = std::clamp(nodes, 2, kMaxNodes);
   jerk_capped_ = false;
-  both_ends_ = false;
+  whole_interval_ = false;
   s_a_ = s_a;
   s_b_ = std::max(s_b, s_a);
   const double h = (s_b_ - s_a_) / (n_ - 1);
@@ -41,9 +60,12 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
   // Not an extension of the last build, or that build covered no length (a stream path of fewer than
   // four points holds its start, with no derivatives yet), or its jerk caps or braking rule differ:
   // from scratch.
-  if (n_ < 2 || s_b_ <= s_[0] || s_a < s_[0] || s_b < s_b_ || capped != jerk_capped_ || both_ends_ == capped) n_ = 0;
+  if (n_ < 2 || s_b_ <= s_[0] || s_a < s_[0] || s_b < s_b_ || capped != jerk_capped_ || whole_interval_ == capped) {
+    n_ = 0;
+    first_clamped_ = -1;
+  }
   jerk_capped_ = capped;
-  both_ends_ = !capped;
+  whole_interval_ = !capped;
   // Nodes wholly behind s_a are dropped (the last node at or before s_a stays, for interpolation).
   int behind = 0;
   while (behind + 1 < n_ && s_[behind + 1] <= s_a) ++behind;
@@ -53,13 +75,20 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     std::copy(cap_.begin() + behind, cap_.begin() + n_, cap_.begin());
     std::copy(dT_.begin() + behind, dT_.begin() + n_, dT_.begin());
     std::copy(ddT_.begin() + behind, ddT_.begin() + n_, ddT_.begin());
+    std::copy(mid_dT_.begin() + behind, mid_dT_.begin() + n_, mid_dT_.begin());
+    std::copy(mid_ddT_.begin() + behind, mid_ddT_.begin() + n_, mid_ddT_.begin());
+    std::copy(node_bound_.begin() + behind, node_bound_.begin() + n_, node_bound_.begin());
+    std::copy(mid_bound_.begin() + behind, mid_bound_.begin() + n_, mid_bound_.begin());
     std::copy(node_jerk_cap_.begin() + behind, node_jerk_cap_.begin() + n_, node_jerk_cap_.begin());
     n_ -= behind;
+    first_clamped_ -= behind;
   }
   s_a_ = n_ > 0 ? std::max(s_a, s_[0]) : s_a;
-  // The old end node was placed at the old s_b, not by the spacing rule: the nodes continue from the
-  // one before it, as a build from scratch would place them.
-  if (n_ >= 2 && s_b > s_b_) --n_;
+  // The old end node was placed at the old s_b, not by the spacing rule (and so were the nodes that
+  // halved its interval): the nodes continue from the one before them, as a build from scratch would
+  // place them.
+  if (n_ >= 2 && s_b > s_b_) n_ = first_clamped_ >= 0 ? std::max(first_clamped_, 1) : n_ - 1;
+  first_clamped_ = -1;
   // Nodes from the last one on (or from s_a), each at most leg_step of leg travel after the one before.
   const int kept = n_;
   PathPoint p;
@@ -69,11 +98,29 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     if (n_ > 0) {
       if (s >= s_b) break;
       const double tangent = std::max(dT_[n_ - 1].cwiseAbs().maxCoeff(), kZeroTangent);
-      s = std::min(s_b, s + std::min(leg_step / tangent, max_step));
+      const double step = std::min(leg_step / tangent, max_step);
+      if (s + step >= s_b && first_clamped_ < 0) first_clamped_ = n_;
+      s = std::min(s_b, s + step);
     }
     s_[n_] = s;
     path.eval(s, p);
     kin.path_derivatives(p.pose, p.d1, p.d2, T, dT_[n_], ddT_[n_]);
+    if (whole_interval_) {
+      node_bound_[n_] = rest_bound(dT_[n_], ddT_[n_], kin.limits());
+      if (n_ > 0) {
+        place_middle(path, kin, n_ - 1);
+        // Where the decelerations differ much between the three, they can dip further between them (a
+        // kink where the binding leg changes): the middle becomes the node, and the interval is halved.
+        for (int k = 0; k < kMaxRefinements && uneven_interval(n_ - 1, kin.limits()); ++k) {
+          s = 0.5 * (s_[n_ - 1] + s);
+          s_[n_] = s;
+          dT_[n_] = mid_dT_[n_ - 1];
+          ddT_[n_] = mid_ddT_[n_ - 1];
+          node_bound_[n_] = mid_bound_[n_ - 1];
+          place_middle(path, kin, n_ - 1);
+        }
+      }
+    }
     // (the central difference: a stream's T''' jumps at the spline's joins, where nodes can sit; the
     // one-sided difference of apply_jerk_caps took one side only there, and flagged more rows)
     if (capped) node_jerk_cap_[n_] = jerk_node_cap(n_, path_third_derivative(path, kin, s_[n_]), jerk);
@@ -86,6 +133,9 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     s_[1] = s_[0];
     dT_[1] = dT_[0];
     ddT_[1] = ddT_[0];
+    mid_dT_[0] = dT_[0];
+    mid_ddT_[0] = ddT_[0];
+    node_bound_[1] = mid_bound_[0] = node_bound_[0];
     node_jerk_cap_[1] = node_jerk_cap_[0];
     n_ = 2;
   }
@@ -93,6 +143,36 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
   // the backward pass from the new end reproduces one of them exactly: from there on back it would
   // repeat itself.
   if (n_ > kept) backward_pass(kin, margin, 1.0, std::max(kept - 1, 0));
+}
+
+
+void BrakingProfile::place_middle(const LocalPath& path, const Kinematics& kin, int i) noexcept {
+  PathPoint p;
+  LegVector T;
+  path.eval(0.5 * (s_[i] + s_[i + 1]), p);
+  kin.path_derivatives(p.pose, p.d1, p.d2, T, mid_dT_[i], mid_ddT_[i]);
+  mid_bound_[i] = rest_bound(mid_dT_[i], mid_ddT_[i], kin.limits());
+}
+
+bool BrakingProfile::uneven_interval(int i, const LegLimits& lim) const noexcept {
+  const LegVector* dT[3] = {&dT_[i], &mid_dT_[i], &dT_[i + 1]};
+  const LegVector* ddT[3] = {&ddT_[i], &mid_ddT_[i], &ddT_[i + 1]};
+  // at rest and at the interval's speed cap: the two ends of the speeds braking meets there
+  const double cap = std::min({node_bound_[i], mid_bound_[i], node_bound_[i + 1]});
+  const double h = s_[i + 1] - s_[i];
+  for (const double x : {0.0, cap * cap}) {
+    double lo = kNoVelocityBound, hi = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double d = deceleration_at(*dT[k], *ddT[k], x, lim.acceleration);
+      lo = std::min(lo, d);
+      hi = std::max(hi, d);
+    }
+    // (an interval whose deceleration, even kUnevenRatio below its smallest, stops the platform from
+    // its speed cap within the interval cannot bind: near a stream's start a tiny T' gives a- of 10^4
+    // 1/s^2 and more, changing several-fold per node)
+    if (hi > kUnevenRatio * lo && 2.0 * h * lo < kUnevenRatio * cap * cap) return true;
+  }
+  return false;
 }
 
 void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double limit_scale,
@@ -112,22 +192,24 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     // a- of compute_bounds, one line per leg with |T'_j| > kZeroTangent), concave, so its minimum over
     // the range is at an end. The condition at the fast end, x <= v_next^2 + 2 margin h D(x), holds on
     // an interval of x from v_next^2 on; its upper end is the first crossing of one leg's line, exactly.
-    // Streams (second order) take the smaller deceleration of the interval's two ends: their a- can
-    // narrow several-fold within one node spacing (115 to 35 1/s^2 in 0.08 of s near a stream's end),
-    // and braking read at the start of the interval only then arrives too fast.
+    // Streams (second order) take the smallest deceleration of the interval's start, middle and end:
+    // their a- can narrow several-fold within one node spacing (near a stream's end, or with a dip
+    // inside the interval where T'' turns), and braking read at the start of the interval only then
+    // arrives too fast.
     const double x_next = v2_[i + 1];
-    const PathBounds slow = compute_bounds(dT, ddT, std::sqrt(x_next), lim.velocity, lim.acceleration);
     const double reach = 2.0 * margin * h;
-    double slow_deceleration = -slow.a_minus;
-    if (both_ends_) {
-      const PathBounds slow_next =
-          compute_bounds(dT_[i + 1], ddT_[i + 1], std::sqrt(x_next), lim.velocity, lim.acceleration);
-      slow_deceleration = std::min(slow_deceleration, -slow_next.a_minus);
-    }
-    double x_max = x_next + reach * std::max(0.0, slow_deceleration);  // the slow end's deceleration
-    for (int end = 0; end <= (both_ends_ ? 1 : 0); ++end) {
-      const LegVector& dTe = dT_[i + end];
-      const LegVector& ddTe = ddT_[i + end];
+    const int points = whole_interval_ ? 3 : 1;
+    const LegVector* point_dT[3] = {&dT, &mid_dT_[i], &dT_[i + 1]};
+    const LegVector* point_ddT[3] = {&ddT, &mid_ddT_[i], &ddT_[i + 1]};
+    // the slow end's deceleration
+    double slow_deceleration =
+        std::max(0.0, -compute_bounds(dT, ddT, std::sqrt(x_next), lim.velocity, lim.acceleration).a_minus);
+    for (int k = 1; k < points; ++k)
+      slow_deceleration = std::min(slow_deceleration, deceleration_at(*point_dT[k], *point_ddT[k], x_next, lim.acceleration));
+    double x_max = x_next + reach * slow_deceleration;
+    for (int k = 0; k < points; ++k) {
+      const LegVector& dTe = *point_dT[k];
+      const LegVector& ddTe = *point_ddT[k];
       for (int j = 0; j < 6; ++j) {
         if (std::abs(dTe[j]) <= kZeroTangent) continue;
         const double gain = 1.0 - reach * ddTe[j] / dTe[j];  // x gain <= x_next + reach A / |T'_j|
@@ -137,8 +219,9 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     x_max = std::max(x_max, x_next);
     // The cap is the smaller of the bounds at both ends of the interval (a drop of va+ between two
     // nodes is then seen from the node before it).
-    const PathBounds next_rest = compute_bounds(dT_[i + 1], ddT_[i + 1], 0.0, lim.velocity, lim.acceleration);
-    const double cap = std::min(planned_speed_bound(slow), planned_speed_bound(next_rest));
+    // (The bounds v+ and va+ do not depend on the speed; a second-order adaptive build keeps them.)
+    const double cap = whole_interval_ ? std::min({node_bound_[i], mid_bound_[i], node_bound_[i + 1]})
+                                       : std::min(rest_bound(dT, ddT, lim), rest_bound(dT_[i + 1], ddT_[i + 1], lim));
     cap_[i] = cap;
     if (i + 2 == n_) cap_[i + 1] = cap;
     const double v2 = std::min(x_max, cap * cap);

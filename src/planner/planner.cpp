@@ -1330,13 +1330,15 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
     if (r >= 0 && r <= 2.0 * sdot * ts + std::max(0.0, b.a_plus) * ts * ts) {
       const double a0 = (r - 1.5 * sdot * ts) / (ts * ts);
       const double a1 = -sdot / ts - a0;
-      if (a0 >= b.a_minus && a0 <= b.a_plus) {
+      // A path that hardly moves the legs near its end has a+ of 10^4-10^5 1/s^2: the two periods
+      // then reach far, and a0 > 0 would leap to a speed far above the speed bound (5 -> 297 1/s with
+      // v_filter 137 and V+ 192 at s_k+1): its rows were flagged, |a| up to 1.5 times the limit. The
+      // landing does not speed up beyond the filter's bound.
+      const double v1 = sdot + a0 * ts;
+      if (a0 >= b.a_minus && a0 <= b.a_plus && v1 <= std::max(sdot, v_filter)) {
         // a1 is applied next period, from s_k+1 to s_end: check it against the bounds at both (at s_end
-        // the current bounds can be meaningless, e.g. where a stream path starts with zero tangent; a
-        // path that hardly moves the legs near its end has a+ of 10^4 1/s^2, and a0 of that size
-        // reaches s_k+1 at a speed whose bounds there are infeasible: a flagged row).
+        // the current bounds can be meaningless, e.g. where a stream path starts with zero tangent).
         const LegLimits lim = planning_limits();
-        const double v1 = sdot + a0 * ts;
         auto a1_fits_at = [&](double s_at) {
           Eval e;
           evaluate(s_at, e);

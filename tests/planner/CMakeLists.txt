@@ -120,11 +120,15 @@ endif()
 #   seed 20261223 stream cases 48427 (follow mode, 786 Hz, 6.0 m/s^3) and 61684 (follow mode, 12.3 Hz,
 #     16.5 m/s^3): flagged on the jerk where the checker finds a next length within all three limits,
 #     found by the 10^5 run; the guard's march finds it (no flagged row left in either).
-#   seed 20261213 stream cases 3080, 6325, 6396, 9313 and 9923 (path mode, no jerk limit, 10-49 Hz):
+#   seed 20261213 stream cases 3080, 6325, 6396 (path mode, no jerk limit, 10-28 Hz):
 #     braking onto a known path began late where a- narrowed within one node spacing of the braking
-#     profile (|a| 1.02-4.53 times the limit on a flagged row; the checker fails such a row where the
+#     profile (|a| 2.8-4.5 times the limit on a flagged row; the checker fails such a row where the
 #     path up to it was known when the speed last rose). The profile brakes over an interval with the
 #     smaller deceleration of its two ends now.
+#   seed 20261213 stream cases 9313, 9923 and seed 7 stream case 1375 (path mode, no jerk limit, 33-197
+#     Hz): a path that hardly moves the legs near its end (a+ 10^4-10^5 1/s^2) landed in two periods
+#     at a speed whose bounds at s_k+1 were infeasible (|a| 1.02-1.08 times the limit on the last
+#     row); the landing checks its second acceleration at s_k+1 too now.
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
 # MAX_FLAGGED <n> caps its flagged rows (PLANNER_MAX_FLAGGED); JERK_PATH_STREAMS draws the path-mode
 # streams jerk-limited too (PLANNER_JERK_PATH_STREAMS=1).
@@ -172,3 +176,4 @@ stewart_add_property_case(20261213 6325 6326 *Streams* property)
 stewart_add_property_case(20261213 6396 6397 *Streams* property)
 stewart_add_property_case(20261213 9313 9314 *Streams* property)
 stewart_add_property_case(20261213 9923 9924 *Streams* property)
+stewart_add_property_case(7 1375 1376 *Streams* property)

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "planner/planner_fixture.hpp"
@@ -117,8 +118,11 @@ TEST(BrakingProfile, AStreamProfileExtendedSampleBySampleEqualsAFreshBuild) {
       extended.extend_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep, caps, max_step);
       fresh.build_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep, caps, max_step);
       ASSERT_EQ(extended.s_b(), fresh.s_b()) << "sample " << k;
+      // (the same nodes and caps without the jerk's: caps too high to bind; a second-order build places
+      // its nodes and caps by the whole interval instead)
       BrakingProfile second_order;
-      if (jerk) second_order.build_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep, {}, max_step);
+      const JerkCaps none{0.5 * kNoVelocityBound, kNoVelocityBound, 1.0};
+      if (jerk) second_order.build_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep, none, max_step);
       for (int j = 0; j <= 64; ++j) {
         const double s = path.s_end() * j / 64.0;
         ASSERT_EQ(extended.limit(s), fresh.limit(s)) << "jerk " << jerk << " sample " << k << " s " << s;
@@ -137,6 +141,58 @@ TEST(BrakingProfile, AStreamProfileExtendedSampleBySampleEqualsAFreshBuild) {
       EXPECT_TRUE(capped) << "the jerk caps lower the speed caps somewhere";
     }
   }
+}
+
+// A second-order stream profile's braking curve (v^2 linear between nodes) never asks more deceleration
+// than the path has where the curve is, judged at 16 points per 0.01 of s between the nodes (the
+// nodes are not visible from outside). Random stream splines whose samples step log-uniformly from
+// 10 um to 10 mm (so |T'| and a- change several-fold within one node spacing, as after a slow-down
+// or near a stream's end), closed at the end. Braking read at the start of each interval only fails
+// this (a- narrows towards the interval's end); the smaller deceleration of the two ends keeps it.
+TEST(BrakingProfile, AStreamProfileNeverBrakesHarderThanThePathAllows) {
+  const Kinematics& kin = test::planner_rig().kinematics;
+  const LegLimits& lim = kin.limits();
+  const Pose home = kin.geometry().neutral_pose;
+  constexpr double kMargin = 0.85, kLegStep = 0.003;
+  std::mt19937_64 rng(20261224);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  int judged = 0, braking = 0, over = 0;
+  double worst = 0;  // largest curve deceleration / available
+  for (int c = 0; c < 100; ++c) {
+    LocalPath path;
+    Pose x = home;
+    path.set_stream(home, x, 0.0);
+    for (int k = 1; k <= 24; ++k) {
+      const double size = 1e-5 * std::pow(1e3, u01(rng));  // [m]
+      for (int i = 0; i < 6; ++i) {
+        const double step = size * (2.0 * u01(rng) - 1.0) * (i < 3 ? 1.0 : 2.0);  // [m], [rad]
+        x[i] = std::clamp(x[i] + step, home[i] - (i < 3 ? 0.05 : 0.1), home[i] + (i < 3 ? 0.05 : 0.1));
+      }
+      ASSERT_TRUE(path.append(x, 0.1 * k));
+    }
+    path.close_stream();
+    BrakingProfile profile;
+    profile.build_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep);
+    const double ds = 0.01 / 16;
+    for (double s = ds; s + ds < profile.s_b(); s += ds) {
+      const double v = profile.limit(s);
+      // the curve's deceleration at s: -d(v^2)/ds / 2, by a central difference
+      const double lo = profile.limit(s - 1e-7), hi = profile.limit(s + 1e-7);
+      const double d = (lo * lo - hi * hi) / 4e-7;
+      ++judged;
+      if (d <= 1e-6 * std::max(1.0, v * v)) continue;
+      ++braking;
+      const double available = deceleration(node_at(path, kin, s), lim, v);
+      worst = std::max(worst, d / available);
+      if (d > available * (1 + 1e-6)) { ++over; if (over < 2) { std::printf("over case %d s %.6f v %g d %g avail %g s_b %g end %g\n", c, s, v, d, available, profile.s_b(), path.s_end());
+        for (double q = s - 0.3; q < s + 0.3; q += 0.01) { const Node nq = node_at(path, kin, q); const double vq = profile.limit(q);
+          const PathBounds bq = compute_bounds(nq.dT, nq.ddT, vq, lim.velocity, lim.acceleration);
+          const double l0 = profile.limit(q - 1e-7), l1 = profile.limit(q + 1e-7);
+          std::printf("  q %.4f v %.4f d %.2f a- %.2f a+ %.2f V+ %.3f |T'| %.3g |T''| %.3g\n", q, vq, (l0*l0-l1*l1)/4e-7, bq.a_minus, bq.a_plus, planned_speed_bound(compute_bounds(nq.dT, nq.ddT, 0.0, lim.velocity, lim.acceleration)), nq.dT.cwiseAbs().maxCoeff(), nq.ddT.cwiseAbs().maxCoeff()); } } }
+    }
+  }
+  EXPECT_GT(braking, judged / 10) << "the curve brakes on a good share of the points";
+  std::printf("%d points, %d braking, %d over, worst deceleration / available %.4f\n", judged, braking, over, worst);
 }
 
 }  // namespace

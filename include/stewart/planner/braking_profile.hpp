@@ -38,6 +38,10 @@ class BrakingProfile {
  public:
   static constexpr int kMaxNodes = 129;
   static constexpr double kMaxAdaptiveStep = 0.25;  ///< largest node spacing of build_adaptive [-]
+  /// Second-order adaptive builds: an interval whose decelerations at its start, middle and end differ
+  /// by more than kUnevenRatio (at rest or at its speed bound) is halved, at most kMaxRefinements times.
+  static constexpr double kUnevenRatio = 1.5;
+  static constexpr int kMaxRefinements = 0;
 
   /// Backward pass over [s_a, s_b] of `path` with `nodes` evenly spaced nodes (2..kMaxNodes), at rest at
   /// s_b. margin in (0, 1] scales the deceleration used; limit_scale in (0, 1] the leg velocity and
@@ -101,6 +105,10 @@ class BrakingProfile {
   /// Speeds from the last node back; stops at a node below `unchanged_below` whose old speed it
   /// reproduces exactly (0: the whole profile).
   void backward_pass(const Kinematics& kin, double margin, double limit_scale, int unchanged_below = 0) noexcept;
+  /// The decelerations at the start, middle and end of interval i differ by more than kUnevenRatio.
+  bool uneven_interval(int i, const LegLimits& lim) const noexcept;
+  /// T', T'' and the speed bound in the middle of interval i. RT-safe.
+  void place_middle(const LocalPath& path, const Kinematics& kin, int i) noexcept;
   /// Lowers the interval caps from interval `from` on by the nodes' jerk caps (node_jerk_cap_). RT-safe.
   void fold_jerk_caps(int from) noexcept;
   /// The jerk cap of node i (apply_jerk_caps) from T''' [m] there. RT-safe.
@@ -110,13 +118,19 @@ class BrakingProfile {
   std::array<double, kMaxNodes> v2_{};             // limit^2 at the nodes
   std::array<double, kMaxNodes> cap_{};            // speed cap over [s_i, s_i+1] (the last: its interval's)
   std::array<LegVector, kMaxNodes> dT_{}, ddT_{};  // T', T'' at the nodes
+  // whole_interval_: T', T'' in the middle of [s_i, s_i+1]; planned_speed_bound (at rest: it does not
+  // depend on the speed) at the nodes and the middles
+  std::array<LegVector, kMaxNodes> mid_dT_{}, mid_ddT_{};
+  std::array<double, kMaxNodes> node_bound_{}, mid_bound_{};
   // jerk caps at the nodes (apply_jerk_caps, or an adaptive build with finite jerk caps), folded into
   // cap_ by fold_jerk_caps
   std::array<double, kMaxNodes> node_jerk_cap_{};
   bool jerk_capped_ = false;  // node_jerk_cap_ holds the caps of the nodes
-  // the backward pass brakes over an interval with the smaller deceleration of its two ends (a
-  // second-order adaptive build), else with its first node's
-  bool both_ends_ = false;
+  // the backward pass brakes over an interval with the smallest deceleration (and caps the speed by
+  // the smallest bound) of its start, middle and end (a second-order adaptive build), else with its
+  // first node's
+  bool whole_interval_ = false;
+  int first_clamped_ = -1;  // the first node whose step the end s_b shortened (-1: none)
   double s_a_ = 0, s_b_ = 0;
   int n_ = 0;
 };
