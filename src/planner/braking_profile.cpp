@@ -60,10 +60,7 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
   // Not an extension of the last build, or that build covered no length (a stream path of fewer than
   // four points holds its start, with no derivatives yet), or its jerk caps or braking rule differ:
   // from scratch.
-  if (n_ < 2 || s_b_ <= s_[0] || s_a < s_[0] || s_b < s_b_ || capped != jerk_capped_ || whole_interval_ == capped) {
-    n_ = 0;
-    first_clamped_ = -1;
-  }
+  if (n_ < 2 || s_b_ <= s_[0] || s_a < s_[0] || s_b < s_b_ || capped != jerk_capped_ || whole_interval_ == capped) n_ = 0;
   jerk_capped_ = capped;
   whole_interval_ = !capped;
   // Nodes wholly behind s_a are dropped (the last node at or before s_a stays, for interpolation).
@@ -81,14 +78,11 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     std::copy(mid_bound_.begin() + behind, mid_bound_.begin() + n_, mid_bound_.begin());
     std::copy(node_jerk_cap_.begin() + behind, node_jerk_cap_.begin() + n_, node_jerk_cap_.begin());
     n_ -= behind;
-    first_clamped_ -= behind;
   }
   s_a_ = n_ > 0 ? std::max(s_a, s_[0]) : s_a;
-  // The old end node was placed at the old s_b, not by the spacing rule (and so were the nodes that
-  // halved its interval): the nodes continue from the one before them, as a build from scratch would
-  // place them.
-  if (n_ >= 2 && s_b > s_b_) n_ = first_clamped_ >= 0 ? std::max(first_clamped_, 1) : n_ - 1;
-  first_clamped_ = -1;
+  // The old end node was placed at the old s_b, not by the spacing rule: the nodes continue from the
+  // one before it, as a build from scratch would place them.
+  if (n_ >= 2 && s_b > s_b_) --n_;
   // Nodes from the last one on (or from s_a), each at most leg_step of leg travel after the one before.
   const int kept = n_;
   PathPoint p;
@@ -98,28 +92,14 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     if (n_ > 0) {
       if (s >= s_b) break;
       const double tangent = std::max(dT_[n_ - 1].cwiseAbs().maxCoeff(), kZeroTangent);
-      const double step = std::min(leg_step / tangent, max_step);
-      if (s + step >= s_b && first_clamped_ < 0) first_clamped_ = n_;
-      s = std::min(s_b, s + step);
+      s = std::min(s_b, s + std::min(leg_step / tangent, max_step));
     }
     s_[n_] = s;
     path.eval(s, p);
     kin.path_derivatives(p.pose, p.d1, p.d2, T, dT_[n_], ddT_[n_]);
     if (whole_interval_) {
       node_bound_[n_] = rest_bound(dT_[n_], ddT_[n_], kin.limits());
-      if (n_ > 0) {
-        place_middle(path, kin, n_ - 1);
-        // Where the decelerations differ much between the three, they can dip further between them (a
-        // kink where the binding leg changes): the middle becomes the node, and the interval is halved.
-        for (int k = 0; k < kMaxRefinements && uneven_interval(n_ - 1, kin.limits()); ++k) {
-          s = 0.5 * (s_[n_ - 1] + s);
-          s_[n_] = s;
-          dT_[n_] = mid_dT_[n_ - 1];
-          ddT_[n_] = mid_ddT_[n_ - 1];
-          node_bound_[n_] = mid_bound_[n_ - 1];
-          place_middle(path, kin, n_ - 1);
-        }
-      }
+      if (n_ > 0) place_middle(path, kin, n_ - 1);  // the interval that ends here
     }
     // (the central difference: a stream's T''' jumps at the spline's joins, where nodes can sit; the
     // one-sided difference of apply_jerk_caps took one side only there, and flagged more rows)
@@ -145,34 +125,12 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
   if (n_ > kept) backward_pass(kin, margin, 1.0, std::max(kept - 1, 0));
 }
 
-
 void BrakingProfile::place_middle(const LocalPath& path, const Kinematics& kin, int i) noexcept {
   PathPoint p;
   LegVector T;
   path.eval(0.5 * (s_[i] + s_[i + 1]), p);
   kin.path_derivatives(p.pose, p.d1, p.d2, T, mid_dT_[i], mid_ddT_[i]);
   mid_bound_[i] = rest_bound(mid_dT_[i], mid_ddT_[i], kin.limits());
-}
-
-bool BrakingProfile::uneven_interval(int i, const LegLimits& lim) const noexcept {
-  const LegVector* dT[3] = {&dT_[i], &mid_dT_[i], &dT_[i + 1]};
-  const LegVector* ddT[3] = {&ddT_[i], &mid_ddT_[i], &ddT_[i + 1]};
-  // at rest and at the interval's speed cap: the two ends of the speeds braking meets there
-  const double cap = std::min({node_bound_[i], mid_bound_[i], node_bound_[i + 1]});
-  const double h = s_[i + 1] - s_[i];
-  for (const double x : {0.0, cap * cap}) {
-    double lo = kNoVelocityBound, hi = 0;
-    for (int k = 0; k < 3; ++k) {
-      const double d = deceleration_at(*dT[k], *ddT[k], x, lim.acceleration);
-      lo = std::min(lo, d);
-      hi = std::max(hi, d);
-    }
-    // (an interval whose deceleration, even kUnevenRatio below its smallest, stops the platform from
-    // its speed cap within the interval cannot bind: near a stream's start a tiny T' gives a- of 10^4
-    // 1/s^2 and more, changing several-fold per node)
-    if (hi > kUnevenRatio * lo && 2.0 * h * lo < kUnevenRatio * cap * cap) return true;
-  }
-  return false;
 }
 
 void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double limit_scale,
@@ -201,9 +159,8 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     const int points = whole_interval_ ? 3 : 1;
     const LegVector* point_dT[3] = {&dT, &mid_dT_[i], &dT_[i + 1]};
     const LegVector* point_ddT[3] = {&ddT, &mid_ddT_[i], &ddT_[i + 1]};
-    // the slow end's deceleration
-    double slow_deceleration =
-        std::max(0.0, -compute_bounds(dT, ddT, std::sqrt(x_next), lim.velocity, lim.acceleration).a_minus);
+    const PathBounds slow = compute_bounds(dT, ddT, std::sqrt(x_next), lim.velocity, lim.acceleration);
+    double slow_deceleration = std::max(0.0, -slow.a_minus);  // the slow end's
     for (int k = 1; k < points; ++k)
       slow_deceleration = std::min(slow_deceleration, deceleration_at(*point_dT[k], *point_ddT[k], x_next, lim.acceleration));
     double x_max = x_next + reach * slow_deceleration;
@@ -221,7 +178,7 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     // nodes is then seen from the node before it).
     // (The bounds v+ and va+ do not depend on the speed; a second-order adaptive build keeps them.)
     const double cap = whole_interval_ ? std::min({node_bound_[i], mid_bound_[i], node_bound_[i + 1]})
-                                       : std::min(rest_bound(dT, ddT, lim), rest_bound(dT_[i + 1], ddT_[i + 1], lim));
+                                       : std::min(planned_speed_bound(slow), rest_bound(dT_[i + 1], ddT_[i + 1], lim));
     cap_[i] = cap;
     if (i + 2 == n_) cap_[i + 1] = cap;
     const double v2 = std::min(x_max, cap * cap);

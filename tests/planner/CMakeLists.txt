@@ -120,15 +120,17 @@ endif()
 #   seed 20261223 stream cases 48427 (follow mode, 786 Hz, 6.0 m/s^3) and 61684 (follow mode, 12.3 Hz,
 #     16.5 m/s^3): flagged on the jerk where the checker finds a next length within all three limits,
 #     found by the 10^5 run; the guard's march finds it (no flagged row left in either).
-#   seed 20261213 stream cases 3080, 6325, 6396 (path mode, no jerk limit, 10-28 Hz):
-#     braking onto a known path began late where a- narrowed within one node spacing of the braking
-#     profile (|a| 2.8-4.5 times the limit on a flagged row; the checker fails such a row where the
-#     path up to it was known when the speed last rose). The profile brakes over an interval with the
-#     smaller deceleration of its two ends now.
+#   seed 20261213 stream cases 3080, 6325, 6396 (path mode, no jerk limit, 10-28 Hz): braking onto the
+#     end of a known path began late (6396: a- narrowed from 115 to 35 1/s^2 within one node spacing
+#     of the braking profile; |a| 2.8-4.5 times the limit on a flagged row; the checker fails such a
+#     row where the path up to it was known when the speed last rose). A second-order stream profile
+#     brakes over an interval with the smallest deceleration of its start, middle and end now (6396
+#     fails without it; 3080 and 6325 also pass with the landing rules below alone).
 #   seed 20261213 stream cases 9313, 9923 and seed 7 stream case 1375 (path mode, no jerk limit, 33-197
 #     Hz): a path that hardly moves the legs near its end (a+ 10^4-10^5 1/s^2) landed in two periods
-#     at a speed whose bounds at s_k+1 were infeasible (|a| 1.02-1.08 times the limit on the last
-#     row); the landing checks its second acceleration at s_k+1 too now.
+#     with a0 > 0, leaping far above the speed bound (5 -> 297 1/s), to a state whose bounds at s_k+1
+#     were infeasible (|a| 1.02-1.08 times the limit on the last row); the landing checks its second
+#     acceleration at s_k+1 too and does not speed up beyond the filter's bound now.
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
 # MAX_FLAGGED <n> caps its flagged rows (PLANNER_MAX_FLAGGED); JERK_PATH_STREAMS draws the path-mode
 # streams jerk-limited too (PLANNER_JERK_PATH_STREAMS=1).

@@ -143,21 +143,21 @@ TEST(BrakingProfile, AStreamProfileExtendedSampleBySampleEqualsAFreshBuild) {
   }
 }
 
-// A second-order stream profile's braking curve (v^2 linear between nodes) never asks more deceleration
-// than the path has where the curve is, judged at 16 points per 0.01 of s between the nodes (the
-// nodes are not visible from outside). Random stream splines whose samples step log-uniformly from
-// 10 um to 10 mm (so |T'| and a- change several-fold within one node spacing, as after a slow-down
-// or near a stream's end), closed at the end. Braking read at the start of each interval only fails
-// this (a- narrows towards the interval's end); the smaller deceleration of the two ends keeps it.
-TEST(BrakingProfile, AStreamProfileNeverBrakesHarderThanThePathAllows) {
+// A second-order stream profile's braking curve (v^2 linear between nodes) against the deceleration the
+// path has where the curve is, at 16 points per 0.01 of s (the nodes are not visible from outside).
+// Random stream splines whose samples step log-uniformly from 10 um to 10 mm in all six coordinates, so
+// that |T'| and a- change several-fold within one node spacing, closed at the end. Braking read at the
+// start of each interval only (as moves do) asks more than the path has at 14 % of the braking points;
+// the smallest deceleration of the interval's start, middle and end leaves 6.7e-5 of them (a kink of
+// a- where the binding leg changes can still dip between the three points by more than the margin).
+TEST(BrakingProfile, AStreamProfileBrakesWithinThePathsDeceleration) {
   const Kinematics& kin = test::planner_rig().kinematics;
   const LegLimits& lim = kin.limits();
   const Pose home = kin.geometry().neutral_pose;
   constexpr double kMargin = 0.85, kLegStep = 0.003;
   std::mt19937_64 rng(20261224);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  int judged = 0, braking = 0, over = 0;
-  double worst = 0;  // largest curve deceleration / available
+  long judged = 0, braking = 0, over = 0;
   for (int c = 0; c < 100; ++c) {
     LocalPath path;
     Pose x = home;
@@ -182,17 +182,12 @@ TEST(BrakingProfile, AStreamProfileNeverBrakesHarderThanThePathAllows) {
       ++judged;
       if (d <= 1e-6 * std::max(1.0, v * v)) continue;
       ++braking;
-      const double available = deceleration(node_at(path, kin, s), lim, v);
-      worst = std::max(worst, d / available);
-      if (d > available * (1 + 1e-6)) { ++over; if (over < 2) { std::printf("over case %d s %.6f v %g d %g avail %g s_b %g end %g\n", c, s, v, d, available, profile.s_b(), path.s_end());
-        for (double q = s - 0.3; q < s + 0.3; q += 0.01) { const Node nq = node_at(path, kin, q); const double vq = profile.limit(q);
-          const PathBounds bq = compute_bounds(nq.dT, nq.ddT, vq, lim.velocity, lim.acceleration);
-          const double l0 = profile.limit(q - 1e-7), l1 = profile.limit(q + 1e-7);
-          std::printf("  q %.4f v %.4f d %.2f a- %.2f a+ %.2f V+ %.3f |T'| %.3g |T''| %.3g\n", q, vq, (l0*l0-l1*l1)/4e-7, bq.a_minus, bq.a_plus, planned_speed_bound(compute_bounds(nq.dT, nq.ddT, 0.0, lim.velocity, lim.acceleration)), nq.dT.cwiseAbs().maxCoeff(), nq.ddT.cwiseAbs().maxCoeff()); } } }
+      if (d > deceleration(node_at(path, kin, s), lim, v) * (1 + 1e-6)) ++over;
     }
   }
+  std::printf("%ld points, %ld braking, %ld asking more than the path has\n", judged, braking, over);
   EXPECT_GT(braking, judged / 10) << "the curve brakes on a good share of the points";
-  std::printf("%d points, %d braking, %d over, worst deceleration / available %.4f\n", judged, braking, over, worst);
+  EXPECT_LT(over, braking / 5000) << "braking onto the path ahead asks more than it has";
 }
 
 }  // namespace

@@ -38,10 +38,6 @@ class BrakingProfile {
  public:
   static constexpr int kMaxNodes = 129;
   static constexpr double kMaxAdaptiveStep = 0.25;  ///< largest node spacing of build_adaptive [-]
-  /// Second-order adaptive builds: an interval whose decelerations at its start, middle and end differ
-  /// by more than kUnevenRatio (at rest or at its speed bound) is halved, at most kMaxRefinements times.
-  static constexpr double kUnevenRatio = 1.5;
-  static constexpr int kMaxRefinements = 0;
 
   /// Backward pass over [s_a, s_b] of `path` with `nodes` evenly spaced nodes (2..kMaxNodes), at rest at
   /// s_b. margin in (0, 1] scales the deceleration used; limit_scale in (0, 1] the leg velocity and
@@ -105,8 +101,6 @@ class BrakingProfile {
   /// Speeds from the last node back; stops at a node below `unchanged_below` whose old speed it
   /// reproduces exactly (0: the whole profile).
   void backward_pass(const Kinematics& kin, double margin, double limit_scale, int unchanged_below = 0) noexcept;
-  /// The decelerations at the start, middle and end of interval i differ by more than kUnevenRatio.
-  bool uneven_interval(int i, const LegLimits& lim) const noexcept;
   /// T', T'' and the speed bound in the middle of interval i. RT-safe.
   void place_middle(const LocalPath& path, const Kinematics& kin, int i) noexcept;
   /// Lowers the interval caps from interval `from` on by the nodes' jerk caps (node_jerk_cap_). RT-safe.
@@ -130,7 +124,6 @@ class BrakingProfile {
   // the smallest bound) of its start, middle and end (a second-order adaptive build), else with its
   // first node's
   bool whole_interval_ = false;
-  int first_clamped_ = -1;  // the first node whose step the end s_b shortened (-1: none)
   double s_a_ = 0, s_b_ = 0;
   int n_ = 0;
 };
