@@ -1330,22 +1330,23 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
     if (r >= 0 && r <= 2.0 * sdot * ts + std::max(0.0, b.a_plus) * ts * ts) {
       const double a0 = (r - 1.5 * sdot * ts) / (ts * ts);
       const double a1 = -sdot / ts - a0;
-      // A path that hardly moves the legs near its end has a+ of 10^4-10^5 1/s^2: the two periods
-      // then reach far, and a0 > 0 would leap to a speed far above the speed bound (5 -> 297 1/s with
-      // v_filter 137 and V+ 192 at s_k+1): its rows were flagged, |a| up to 1.5 times the limit. The
-      // landing does not speed up beyond the filter's bound.
-      const double v1 = sdot + a0 * ts;
-      if (a0 >= b.a_minus && a0 <= b.a_plus && v1 <= std::max(sdot, v_filter)) {
+      if (a0 >= b.a_minus && a0 <= b.a_plus) {
         // a1 is applied next period, from s_k+1 to s_end: check it against the bounds at both (at s_end
-        // the current bounds can be meaningless, e.g. where a stream path starts with zero tangent).
+        // the current bounds can be meaningless, e.g. where a stream path starts with zero tangent). A
+        // path that hardly moves the legs near its end has a+ of 10^4-10^5 1/s^2: the two periods then
+        // reach far, and a0 > 0 leapt to a speed far above the bound at s_k+1 (5 -> 297 1/s against V+
+        // 192), or to where a1 was outside the bounds there: flagged rows, |a| up to 1.5 times the
+        // limit. So a landing that speeds up stays within V+ at s_k+1 too.
         const LegLimits lim = planning_limits();
-        auto a1_fits_at = [&](double s_at) {
+        const double v1 = sdot + a0 * ts;
+        auto fits_at = [&](double s_at, bool speed) {
           Eval e;
           evaluate(s_at, e);
           const PathBounds be = compute_bounds(e.dT, e.ddT, v1, lim.velocity, lim.acceleration);
-          return a1 >= be.a_minus && a1 <= be.a_plus;
+          return a1 >= be.a_minus && a1 <= be.a_plus && (!speed || v1 <= std::max(sdot, be.V_plus));
         };
-        if (a1_fits_at(s_end) && a1_fits_at(std::min(s_end, state_.s + (sdot + 0.5 * a0 * ts) * ts))) a = a0;
+        const double s1 = std::min(s_end, state_.s + (sdot + 0.5 * a0 * ts) * ts);
+        if (fits_at(s_end, false) && fits_at(s1, true)) a = a0;
       }
     }
   }

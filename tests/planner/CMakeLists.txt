@@ -130,7 +130,13 @@ endif()
 #     Hz): a path that hardly moves the legs near its end (a+ 10^4-10^5 1/s^2) landed in two periods
 #     with a0 > 0, leaping far above the speed bound (5 -> 297 1/s), to a state whose bounds at s_k+1
 #     were infeasible (|a| 1.02-1.08 times the limit on the last row); the landing checks its second
-#     acceleration at s_k+1 too and does not speed up beyond the filter's bound now.
+#     acceleration at s_k+1 too now.
+#   seed 20261223 stream cases 2483 (path mode, 557 Hz, stopped) and 2298 (path mode, 30 Hz, samples
+#     at the start pose: a path that moves no leg): 2483 landed from s' = 5 with a0 = +1.5e5 1/s^2 to
+#     s' = 297.5 at s_k+1, where V+ was 192 (|a| 1.05 times the limit on the last row); a landing that
+#     speeds up stays within V+ at s_k+1 now. 2298 never moves without the landing's leap (its
+#     profile holds s' at 0): bounding the leap by the filter's speed bound instead left it streaming
+#     at s = 0 for ever.
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
 # MAX_FLAGGED <n> caps its flagged rows (PLANNER_MAX_FLAGGED); JERK_PATH_STREAMS draws the path-mode
 # streams jerk-limited too (PLANNER_JERK_PATH_STREAMS=1).
@@ -179,3 +185,5 @@ stewart_add_property_case(20261213 6396 6397 *Streams* property)
 stewart_add_property_case(20261213 9313 9314 *Streams* property)
 stewart_add_property_case(20261213 9923 9924 *Streams* property)
 stewart_add_property_case(7 1375 1376 *Streams* property)
+stewart_add_property_case(20261223 2298 2299 *Streams* property)
+stewart_add_property_case(20261223 2483 2484 *Streams* property)
