@@ -46,7 +46,10 @@ class BrakingProfile {
              int nodes, double limit_scale = 1.0) noexcept;
   /// Nodes from s_a on, each at most leg_step [m] of leg travel (and kMaxAdaptiveStep of s) after the
   /// previous, up to s_b or kMaxNodes (then the last node counts as the end of the path). Full leg
-  /// limits (streams).
+  /// limits (streams). Without jerk caps (a second-order stream) the path is also evaluated in the
+  /// middle of every interval, and the interval brakes with the smallest deceleration and is capped by
+  /// the smallest speed bound of its start, middle and end (with jerk caps, and in build(): its start's
+  /// deceleration, both ends' bounds).
   void build_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
                       double leg_step, const JerkCaps& jerk = {}, double max_step = kMaxAdaptiveStep) noexcept;
   /// build_adaptive(path, kin, s_a, s_b, ...) reusing the nodes of the last build_adaptive() or
