@@ -121,8 +121,9 @@ endif()
 #     16.5 m/s^3): flagged on the jerk where the checker finds a next length within all three limits,
 #     found by the 10^5 run; the guard's march finds it (no flagged row left in either).
 #   seed 20261213 stream cases 3080, 6325, 6396 (path mode, no jerk limit, 10-28 Hz): braking onto the
-#     end of a known path began late (6396: a- narrowed from 115 to 35 1/s^2 within one node spacing
-#     of the braking profile; |a| 2.8-4.5 times the limit on a flagged row; the checker fails such a
+#     end of a known path began late (6396: a- narrowed from 115 to 35 1/s^2 over the last 0.48 of s,
+#     falling in every node interval of the braking profile, which read each interval at its start;
+#     |a| 2.8-4.5 times the limit on a flagged row; the checker fails such a
 #     row where the path up to it was known when the speed last rose). A second-order stream profile
 #     brakes over an interval with the smallest deceleration of its start, middle and end now (6396
 #     fails without it; 3080 and 6325 also pass with the landing rules below alone).
