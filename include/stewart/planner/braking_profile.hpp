@@ -70,8 +70,13 @@ class BrakingProfile {
   /// (1 - share) of `acceleration` [m/s^2] for braking. Call after build(). RT-safe.
   void apply_jerk_caps(const LocalPath& path, const Kinematics& kin, double j_limit, double acceleration,
                        double share) noexcept;
-  /// No constraint (before the first build).
-  void clear() noexcept { n_ = 0; }
+  /// No constraint (before the first build). s_a() and s_b() read 0 again: a caller that skips an
+  /// extension while s_b() equals the known end would otherwise skip the first build of a path whose
+  /// end equals the old profile's (a stream's first segment ends at 1, as every move does).
+  void clear() noexcept {
+    n_ = 0;
+    s_a_ = s_b_ = 0;
+  }
 
   /// Speed limit at s [1/s]: kNoVelocityBound before s_a (or when not built), 0 at and beyond s_b,
   /// v^2 interpolated linearly between nodes (exact for constant deceleration).
