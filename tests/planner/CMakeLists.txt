@@ -5,6 +5,7 @@ target_link_libraries(test_planner_units PRIVATE stewart::core stewart::test_sup
 gtest_discover_tests(test_planner_units)
 
 add_executable(test_planner test_planner.cpp test_planner_limits.cpp test_planner_jerk.cpp test_braking_profile.cpp
+                            test_planner_stream_braking.cpp
                             planner_fixture.cpp motion_checker.cpp)
 target_compile_definitions(test_planner PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 target_link_libraries(test_planner PRIVATE stewart::core stewart::test_support GTest::gtest_main stewart::warnings)
