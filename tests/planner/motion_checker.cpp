@@ -128,7 +128,7 @@ std::string MotionChecker::add(const planner::PlannerOutput& row) {
   }
   if (known_path_braking_ && n_ >= 2 && flag_cur_ && row.path_id == path_cur_ && row.s <= known_at_rise_) {
     const double a = (l - 2.0 * l_cur_ + l_prev_).cwiseAbs().maxCoeff() / (ts * ts);
-    if (a > lim.acceleration + 4.0 * kLengthRoundOff / (ts * ts))
+    if (a > known_path_allowed_ * lim.acceleration + 4.0 * kLengthRoundOff / (ts * ts))
       why << "leg acceleration " << a << " m/s^2 > limit " << lim.acceleration << " (ratio " << a / lim.acceleration
           << ") on the previous row, flagged infeasible, braking onto a path known (up to s = " << known_at_rise_
           << ") since the speed last rose; ";

@@ -66,7 +66,11 @@ class MotionChecker {
   /// limit fails when its next length lies on the part of the path that was known (up to s_end, and
   /// unchanged since) at the last row whose path speed rose. A sample that reveals a sharp turn
   /// only after the platform stopped speeding up can still make a row genuinely infeasible.
-  void judge_braking_on_known_path(bool on) noexcept { known_path_braking_ = on; }
+  /// `allowed` [-]: such a row fails above this multiple of the limit (1: at the limit).
+  void judge_braking_on_known_path(bool on, double allowed = 1.0) noexcept {
+    known_path_braking_ = on;
+    known_path_allowed_ = allowed;
+  }
   /// Forget the history (after a reset(), which may start anywhere).
   void restart() noexcept { n_ = 0; }
 
@@ -84,6 +88,7 @@ class MotionChecker {
   std::uint32_t path_cur_ = 0;
   bool flag_cur_ = false;
   bool known_path_braking_ = false;
+  double known_path_allowed_ = 1.0;
   double sdot_cur_ = 0;
   double known_at_rise_ = 0;  // end of the path known (and unchanged since) when sdot last rose
   std::uint64_t n_ = 0;  // rows seen since restart

@@ -119,6 +119,13 @@ bool jerk_path_streams_requested() {
   return v != nullptr && std::string(v) == "1";
 }
 
+// PLANNER_MAX_ACCEL_EXCESS=x: a second-order path stream's flagged row on a path known since the speed
+// last rose fails above x times the acceleration limit (default 1; MotionChecker::judge_braking_on_known_path).
+double known_path_excess_allowed() {
+  const char* v = std::getenv("PLANNER_MAX_ACCEL_EXCESS");
+  return v != nullptr ? std::strtod(v, nullptr) : 1.0;
+}
+
 // Cases to run: all, or only PLANNER_CASE.
 bool selected(std::uint64_t c) {
   const char* only = std::getenv("PLANNER_CASE");
@@ -218,7 +225,7 @@ TEST(PlannerProperty, RandomStreamsStayWithinTheLimits) {
     if (!p.check_pose(start).empty()) start = home;
     ASSERT_TRUE(p.reset(start));
     test::MotionChecker check(p);
-    check.judge_braking_on_known_path(mode == StreamMode::kPath && jerk == 0);
+    check.judge_braking_on_known_path(mode == StreamMode::kPath && jerk == 0, known_path_excess_allowed());
     // Sum of 1-3 sines in random pose directions, peak pose speed about factor * v_leg.
     const int terms = 1 + static_cast<int>(3 * u01(rng));
     std::vector<Vec6> dir(terms);
