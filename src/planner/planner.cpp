@@ -1374,13 +1374,22 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
       const double a0 = (r - 1.5 * sdot * ts) / (ts * ts);
       const double a1 = -sdot / ts - a0;
       if (a0 >= b.a_minus && a0 <= b.a_plus) {
-        // a1 is applied next period near s_end: check it against the bounds there (at s_end the
-        // current bounds can be meaningless, e.g. where a stream path starts with zero tangent).
-        Eval end;
-        evaluate(s_end, end);
+        // a1 is applied next period, from s_k+1 to s_end: check it against the bounds at both (at s_end
+        // the current bounds can be meaningless, e.g. where a stream path starts with zero tangent). A
+        // path that hardly moves the legs near its end has a+ of 10^4-10^5 1/s^2: the two periods then
+        // reach far, and a0 > 0 leapt to a speed far above the bound at s_k+1 (5 -> 297 1/s against V+
+        // 192), or to where a1 was outside the bounds there: flagged rows, |a| up to 1.5 times the
+        // limit. So a landing that speeds up stays within V+ at s_k+1 too.
         const LegLimits lim = planning_limits();
-        const PathBounds be = compute_bounds(end.dT, end.ddT, sdot + a0 * ts, lim.velocity, lim.acceleration);
-        if (a1 >= be.a_minus && a1 <= be.a_plus) a = a0;
+        const double v1 = sdot + a0 * ts;
+        auto fits_at = [&](double s_at, bool speed) {
+          Eval e;
+          evaluate(s_at, e);
+          const PathBounds be = compute_bounds(e.dT, e.ddT, v1, lim.velocity, lim.acceleration);
+          return a1 >= be.a_minus && a1 <= be.a_plus && (!speed || v1 <= std::max(sdot, be.V_plus));
+        };
+        const double s1 = std::min(s_end, state_.s + (sdot + 0.5 * a0 * ts) * ts);
+        if (fits_at(s_end, false) && fits_at(s1, true)) a = a0;
       }
     }
   }

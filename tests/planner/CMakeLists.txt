@@ -5,6 +5,7 @@ target_link_libraries(test_planner_units PRIVATE stewart::core stewart::test_sup
 gtest_discover_tests(test_planner_units)
 
 add_executable(test_planner test_planner.cpp test_planner_limits.cpp test_planner_jerk.cpp test_braking_profile.cpp
+                            test_planner_stream_braking.cpp
                             planner_fixture.cpp motion_checker.cpp)
 target_compile_definitions(test_planner PRIVATE STEWART_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STEWART_TEST_CACHE_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 target_link_libraries(test_planner PRIVATE stewart::core stewart::test_support GTest::gtest_main stewart::warnings)
@@ -120,6 +121,24 @@ endif()
 #   seed 20261223 stream cases 48427 (follow mode, 786 Hz, 6.0 m/s^3) and 61684 (follow mode, 12.3 Hz,
 #     16.5 m/s^3): flagged on the jerk where the checker finds a next length within all three limits,
 #     found by the 10^5 run; the guard's march finds it (no flagged row left in either).
+#   seed 20261213 stream cases 3080, 6325, 6396 (path mode, no jerk limit, 10-28 Hz): braking onto the
+#     end of a known path began late (6396: a- narrowed from 115 to 35 1/s^2 over the last 0.48 of s,
+#     falling in every node interval of the braking profile, which read each interval at its start;
+#     |a| 2.8-4.5 times the limit on a flagged row; the checker fails such a
+#     row where the path up to it was known when the speed last rose). A second-order stream profile
+#     brakes over an interval with the smallest deceleration of its start, middle and end now (6396
+#     fails without it; 3080 and 6325 also pass with the landing rules below alone).
+#   seed 20261213 stream cases 9313, 9923 and seed 7 stream case 1375 (path mode, no jerk limit, 33-197
+#     Hz): a path that hardly moves the legs near its end (a+ 10^4-10^5 1/s^2) landed in two periods
+#     with a0 > 0, leaping far above the speed bound (5 -> 297 1/s), to a state whose bounds at s_k+1
+#     were infeasible (|a| 1.02-1.08 times the limit on the last row); the landing checks its second
+#     acceleration at s_k+1 too now.
+#   seed 20261223 stream cases 2483 (path mode, 557 Hz, stopped) and 2298 (path mode, 30 Hz, samples
+#     at the start pose: a path that moves no leg): 2483 landed from s' = 5 with a0 = +1.5e5 1/s^2 to
+#     s' = 297.5 at s_k+1, where V+ was 192 (|a| 1.05 times the limit on the last row); a landing that
+#     speeds up stays within V+ at s_k+1 now. 2298 never moves without the landing's leap (its
+#     profile holds s' at 0): bounding the leap by the filter's speed bound instead left it streaming
+#     at s = 0 for ever.
 # One case of a property run replayed alone: ctest test_planner_property_case_<seed>_<case>.
 # MAX_FLAGGED <n> caps its flagged rows (PLANNER_MAX_FLAGGED); JERK_PATH_STREAMS draws the path-mode
 # streams jerk-limited too (PLANNER_JERK_PATH_STREAMS=1; the property test's default).
@@ -172,3 +191,11 @@ stewart_add_property_case(20261213 2784 2785 *Streams* property JERK_PATH_STREAM
 stewart_add_property_case(20261213 7150 7151 *Streams* property JERK_PATH_STREAMS)
 stewart_add_property_case(20261213 8755 8756 *Streams* property JERK_PATH_STREAMS)
 stewart_add_property_case(20261213 3643 3644 *Streams* property JERK_PATH_STREAMS)
+stewart_add_property_case(20261213 3080 3081 *Streams* property)
+stewart_add_property_case(20261213 6325 6326 *Streams* property)
+stewart_add_property_case(20261213 6396 6397 *Streams* property)
+stewart_add_property_case(20261213 9313 9314 *Streams* property)
+stewart_add_property_case(20261213 9923 9924 *Streams* property)
+stewart_add_property_case(7 1375 1376 *Streams* property)
+stewart_add_property_case(20261223 2298 2299 *Streams* property)
+stewart_add_property_case(20261223 2483 2484 *Streams* property)

@@ -46,7 +46,10 @@ class BrakingProfile {
              int nodes, double limit_scale = 1.0) noexcept;
   /// Nodes from s_a on, each at most leg_step [m] of leg travel (and kMaxAdaptiveStep of s) after the
   /// previous, up to s_b or kMaxNodes (then the last node counts as the end of the path). Full leg
-  /// limits (streams).
+  /// limits (streams). Without jerk caps (a second-order stream) the path is also evaluated in the
+  /// middle of every interval, and the interval brakes with the smallest deceleration and is capped by
+  /// the smallest speed bound of its start, middle and end (with jerk caps, and in build(): its start's
+  /// deceleration, both ends' bounds).
   void build_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
                       double leg_step, const JerkCaps& jerk = {}, double max_step = kMaxAdaptiveStep) noexcept;
   /// build_adaptive(path, kin, s_a, s_b, ...) reusing the nodes of the last build_adaptive() or
@@ -67,8 +70,13 @@ class BrakingProfile {
   /// (1 - share) of `acceleration` [m/s^2] for braking. Call after build(). RT-safe.
   void apply_jerk_caps(const LocalPath& path, const Kinematics& kin, double j_limit, double acceleration,
                        double share) noexcept;
-  /// No constraint (before the first build).
-  void clear() noexcept { n_ = 0; }
+  /// No constraint (before the first build). s_a() and s_b() read 0 again: a caller that skips an
+  /// extension while s_b() equals the known end would otherwise skip the first build of a path whose
+  /// end equals the old profile's (a stream's first segment ends at 1, as every move does).
+  void clear() noexcept {
+    n_ = 0;
+    s_a_ = s_b_ = 0;
+  }
 
   /// Speed limit at s [1/s]: kNoVelocityBound before s_a (or when not built), 0 at and beyond s_b,
   /// v^2 interpolated linearly between nodes (exact for constant deceleration).
@@ -101,6 +109,8 @@ class BrakingProfile {
   /// Speeds from the last node back; stops at a node below `unchanged_below` whose old speed it
   /// reproduces exactly (0: the whole profile).
   void backward_pass(const Kinematics& kin, double margin, double limit_scale, int unchanged_below = 0) noexcept;
+  /// T', T'' and the speed bound in the middle of interval i. RT-safe.
+  void place_middle(const LocalPath& path, const Kinematics& kin, int i) noexcept;
   /// Lowers the interval caps from interval `from` on by the nodes' jerk caps (node_jerk_cap_). RT-safe.
   void fold_jerk_caps(int from) noexcept;
   /// Jerk caps of a stream's profile: the smallest speed cap planned_speed_bound [1/s] at
@@ -115,10 +125,18 @@ class BrakingProfile {
   std::array<double, kMaxNodes> v2_{};             // limit^2 at the nodes
   std::array<double, kMaxNodes> cap_{};            // speed cap over [s_i, s_i+1] (the last: its interval's)
   std::array<LegVector, kMaxNodes> dT_{}, ddT_{};  // T', T'' at the nodes
+  // whole_interval_: T', T'' in the middle of [s_i, s_i+1]; planned_speed_bound (at rest: it does not
+  // depend on the speed) at the nodes and the middles
+  std::array<LegVector, kMaxNodes> mid_dT_{}, mid_ddT_{};
+  std::array<double, kMaxNodes> node_bound_{}, mid_bound_{};
   // jerk caps at the nodes (apply_jerk_caps, or an adaptive build with finite jerk caps), folded into
   // cap_ by fold_jerk_caps
   std::array<double, kMaxNodes> node_jerk_cap_{};
   bool jerk_capped_ = false;  // node_jerk_cap_ holds the caps of the nodes
+  // the backward pass brakes over an interval with the smallest deceleration (and caps the speed by
+  // the smallest bound) of its start, middle and end (a second-order adaptive build), else with its
+  // first node's
+  bool whole_interval_ = false;
   double s_a_ = 0, s_b_ = 0;
   int n_ = 0;
 };
