@@ -199,3 +199,11 @@ stewart_add_property_case(20261213 9923 9924 *Streams* property)
 stewart_add_property_case(7 1375 1376 *Streams* property)
 stewart_add_property_case(20261223 2298 2299 *Streams* property)
 stewart_add_property_case(20261223 2483 2484 *Streams* property)
+# Known failures (label known_failure; CI leaves them out, `ctest -L known_failure` replays them): seed
+# 20261223 second-order path streams 408 and 55006 (seen with the second-order path streams' check of
+# braking onto a known path in a 10^5 run; 92071 of that run draws a jerk limit now), flagged with |a| 1.39-1.52 times
+# the limit while braking onto a path known since the speed last rose: V+ swings several-fold from one
+# cycle to the next and dips between the three points per interval of the stream profile (docs/planner.md,
+# "Braking onto a known stream path").
+stewart_add_property_case(20261223 408 409 *Streams* "property;known_failure")
+stewart_add_property_case(20261223 55006 55007 *Streams* "property;known_failure")
