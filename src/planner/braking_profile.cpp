@@ -71,10 +71,13 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     s_[n_] = s;
     path.eval(s, p);
     kin.path_derivatives(p.pose, p.d1, p.d2, T, dT_[n_], ddT_[n_]);
-    // (the central difference: a stream's T''' jumps at the spline's joins, where nodes can sit; the
-    // one-sided difference of apply_jerk_caps took one side only there, and flagged more rows)
+    // (the worse side: a stream's T''' jumps at the spline's joins, where nodes sit when they are a
+    // control point apart; the one-sided difference of apply_jerk_caps took one side only there, and
+    // the central difference the mean of both: a 100 Hz heave and roll stream at 5 m/s^3 cruised at
+    // the caps of the joins, 110, into a segment whose own cap was 93, and the jerk bounds turned
+    // same-signed, |j| 14 times the limit on a flagged row)
     if (capped) {
-      node_jerk_cap_[n_] = jerk_node_cap(n_, path_third_derivative(path, kin, s_[n_]), jerk);
+      node_jerk_cap_[n_] = jerk_node_cap(n_, path_third_derivative_worse_side(path, kin, s_[n_], ddT_[n_]), jerk);
       if (n_ > 0)
         node_jerk_cap_[n_] = std::min(node_jerk_cap_[n_], speed_cap_between(path, kin, s_[n_ - 1], s));
     }

@@ -48,6 +48,16 @@ LegVector path_third_derivative_from(const LocalPath& path, const Kinematics& ki
   return (ddT_at_s - second_derivative_at(path, kin, s - h)) / h;
 }
 
+LegVector path_third_derivative_worse_side(const LocalPath& path, const Kinematics& kin, double s,
+                                           const LegVector& ddT_at_s, double h) noexcept {
+  if (!(path.s_end() - path.s_begin() > h)) return LegVector::Zero();  // a hold (or shorter than the step)
+  LegVector worse = LegVector::Zero();
+  if (s + h <= path.s_end()) worse = ((second_derivative_at(path, kin, s + h) - ddT_at_s) / h).cwiseAbs();
+  if (s - h >= path.s_begin())
+    worse = worse.cwiseMax(((ddT_at_s - second_derivative_at(path, kin, s - h)) / h).cwiseAbs());
+  return worse;
+}
+
 JerkBounds compute_jerk_bounds(const LegVector& dT, const LegVector& ddT, const LegVector& dddT, double sdot,
                                double sddot, double j_limit) noexcept {
   JerkBounds b;

@@ -42,6 +42,14 @@ LegVector path_third_derivative(const LocalPath& path, const Kinematics& kin, do
 LegVector path_third_derivative_from(const LocalPath& path, const Kinematics& kin, double s,
                                      const LegVector& ddT_at_s, double h = kThirdDerivativeStep) noexcept;
 
+/// |T'''| [m] leg by leg on the worse of the two sides of s: the larger of the one-sided differences
+/// (T''(s + h) - T''(s)) / h and (T''(s) - T''(s - h)) / h, from a T''(s) already known (one side
+/// only within h of an end of the path). At a join of a stream's B-spline segments, where P''' jumps,
+/// this is the larger of the two segments' (the central difference gives their mean, which can be far
+/// below one of them). Two extra path and kinematics evaluations, as path_third_derivative. RT-safe.
+LegVector path_third_derivative_worse_side(const LocalPath& path, const Kinematics& kin, double s,
+                                           const LegVector& ddT_at_s, double h = kThirdDerivativeStep) noexcept;
+
 /// Leg jerks l''' = T' s''' + 3 T'' s' s'' + T''' s'^3 [m/s^3]. RT-safe.
 inline LegVector leg_jerks(const LegVector& dT, const LegVector& ddT, const LegVector& dddT, double sdot,
                            double sddot, double sdddot) noexcept {
