@@ -1020,8 +1020,14 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
   // planned, rode the full rise curve and ran into the end, seed 7 chain case 7, |j| 89 times the
   // limit. It stays a stop until the path changes: taken cycle by cycle, the wider bounds of the stop
   // put the state below its braking curve, the next cycle sped up with the narrower ones, and the
-  // two alternated up to the end.)
-  const bool end_braking = mode_ == Mode::kMove && !follow_.active && end_braking_path_ == path_id_;
+  // two alternated up to the end. So is a closed path-mode stream's stop onto its last sample: the
+  // demo's heave and roll stream at 5 m/s^3 planned it with the bounds at its current s'' and
+  // speed, and where the samples converge onto the last one (T' going to 0) those swung from one
+  // cycle to the next (j+ 9.6e5, 3.8e5, -1.9e5 1/s^3 within 4 ms at s' 88): the speed reached zero
+  // 0.009 control points short of the end with s'' at -2700, |j| 1.31 times the limit on a flagged
+  // row.)
+  const bool end_braking = end_braking_path_ == path_id_ && ((mode_ == Mode::kMove && !follow_.active) ||
+                                                             (mode_ == Mode::kStream && path_.stream_closed()));
   const bool stopping =
       jerk_blends_ && (mode_ == Mode::kStopping || (follow_.active && must_brake_for_target()) || end_braking);
   // (a path-mode stream above the filter's cap of the last period slows down to it: its s'' stays

@@ -489,21 +489,19 @@ TEST(JerkPlanner, FeasiblePathStreamStaysWithinAllThreeLimits) {
 // roll 2 deg sin(2 pi 0.4 t) from the neutral pose, ramped in and out by a smoothstep over 1.5 s,
 // written as the demo writes it (heave to 1e-6 m, roll to 1e-5 deg), then closed; on the rig file's
 // planner (blends and jerk path streams on). At 5 and 20 m/s^3 it is within all three limits at its
-// own rate: every sample taken, the plan ends on the last sample, no row flagged at 20 m/s^3 and one
-// at 5 m/s^3 (below), velocity and acceleration within their limits on every row. The rounding
-// to 1e-6 m alone adds up to 4e-6 m to a B-spline segment's third difference, about 4 m/s^3 of
-// heave jerk at 100 samples a second (seen failing before the jerk caps of a stream profile's nodes
-// took the worse side of a join, |j| 14 times the limit on a flagged row at 5 m/s^3, where the
-// jerk bounds turned same-signed in a segment whose own cap was below the caps of its two joins).
+// own rate: every sample taken, no row flagged, the plan ends on the last sample. The rounding to
+// 1e-6 m alone adds up to 4e-6 m to a B-spline segment's third difference, about 4 m/s^3 of heave
+// jerk at 100 samples a second. Seen failing at 5 m/s^3 before the jerk caps of a stream profile's
+// nodes took the worse side of a join (|j| 14 times the limit on a flagged row at s 479.2, where the
+// jerk bounds turned same-signed in a segment whose own cap was below the caps of its two joins), and
+// before a closed stream's stop onto its end planned its jerk bounds over its own s'' range (one
+// flagged row at the very end, |j| 1.31 times the limit: the speed reached zero 0.009 control points
+// short of the end with s'' at -2700).
 // At 2 m/s^3 the stream itself asks more than the limit at its own rate (the smoothstep's second
 // derivative jumps at 1.5 and 4.5 s: about 4 m/s^3 of heave jerk over one sample interval, and the
 // rounding as much again): playback falls behind and samples are refused kTooFarBehind; velocity and
-// acceleration stay within their limits on every row; 5 rows are flagged (jerk only).
-// At 5 m/s^3 one row is flagged at the very end (|j| 1.3 times the limit): the samples converge onto
-// the last one (T' goes to 0), where the jerk bounds on s''' swing by orders of magnitude from one
-// cycle to the next (j+ from 9.6e5 to 3.8e5, -1.9e5 and 1.9e5 1/s^3 within 6 ms at s' 88); the
-// jerk-limited stop planned with the rates of its start falls behind, reaches zero speed 0.009
-// control points short of the end with s'' at -2700 and moves on from there.
+// acceleration stay within their limits on every row; a few rows are flagged (jerk only), in the stop
+// onto the last sample taken.
 TEST(JerkPlanner, DemoHeaveAndRollPathStreamKeepsTheLimits) {
   for (const double jerk : {2.0, 5.0, 20.0}) {
     AtHome at(jerk, true, true);
@@ -530,9 +528,8 @@ TEST(JerkPlanner, DemoHeaveAndRollPathStreamKeepsTheLimits) {
     EXPECT_LE(check.stats().worst_unflagged_jerk_ratio, 1.0 + 1e-6) << "J " << jerk;
     if (jerk >= 5.0) {
       EXPECT_EQ(r.accepted, st.arrivals.size()) << "J " << jerk;
-      // (at 5 m/s^3 one row at the end of the closed stream, where the samples converge: see above)
-      EXPECT_LE(check.stats().flagged, jerk == 5.0 ? 1u : 0u) << "J " << jerk;
-      EXPECT_LE(check.stats().worst_jerk_ratio, jerk == 5.0 ? 1.5 : 1.0 + 1e-6) << "J " << jerk;
+      EXPECT_EQ(check.stats().flagged, 0u) << "J " << jerk;
+      EXPECT_LE(check.stats().worst_jerk_ratio, 1.0 + 1e-6) << "J " << jerk;
     } else {
       EXPECT_GT(r.too_far, 0u) << "J " << jerk << ": the stream asks more jerk than 2 m/s^3 at its rate";
       EXPECT_LE(check.stats().flagged, 10u) << "J " << jerk;
