@@ -207,3 +207,6 @@ stewart_add_property_case(20261223 2483 2484 *Streams* property)
 # "Braking onto a known stream path").
 stewart_add_property_case(20261223 408 409 *Streams* "property;known_failure")
 stewart_add_property_case(20261223 55006 55007 *Streams* "property;known_failure")
+# Known failure (label known_failure): seed 20261223 jerk path stream 28100 (432 Hz, 3.9x, 1.95 m/s^3),
+# flagged on row 128 with |a| 2.14 times the limit (found by the 10^5 run with jerk path streams on).
+stewart_add_property_case(20261223 28100 28101 *Streams* "property;known_failure")
