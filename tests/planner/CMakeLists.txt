@@ -200,13 +200,17 @@ stewart_add_property_case(7 1375 1376 *Streams* property)
 stewart_add_property_case(20261223 2298 2299 *Streams* property)
 stewart_add_property_case(20261223 2483 2484 *Streams* property)
 # Known failures (label known_failure; CI leaves them out, `ctest -L known_failure` replays them): seed
-# 20261223 second-order path streams 408 and 55006 (seen with the second-order path streams' check of
-# braking onto a known path in a 10^5 run; 92071 of that run draws a jerk limit now), flagged with |a| 1.39-1.52 times
+# 20261223 second-order path streams 408, 55006 and 61129 (514-985 Hz; found by the second-order path
+# streams' check of braking onto a known path in a 10^5 run), flagged with |a| 1.39-1.52 times
 # the limit while braking onto a path known since the speed last rose: V+ swings several-fold from one
 # cycle to the next and dips between the three points per interval of the stream profile (docs/planner.md,
 # "Braking onto a known stream path").
 stewart_add_property_case(20261223 408 409 *Streams* "property;known_failure")
 stewart_add_property_case(20261223 55006 55007 *Streams* "property;known_failure")
+stewart_add_property_case(20261223 61129 61130 *Streams* "property;known_failure")
 # Known failure (label known_failure): seed 20261223 jerk path stream 28100 (432 Hz, 3.9x, 1.95 m/s^3),
 # flagged on row 128 with |a| 2.14 times the limit (found by the 10^5 run with jerk path streams on).
 stewart_add_property_case(20261223 28100 28101 *Streams* "property;known_failure")
+# Known failure: seed 20261223 jerk path stream 93287 (592 Hz, 0.22x, 10.2 m/s^3, closed), flagged with
+# |a| 1.0098 times the limit (the same 10^5 run).
+stewart_add_property_case(20261223 93287 93288 *Streams* "property;known_failure")
