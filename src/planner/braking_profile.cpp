@@ -296,6 +296,18 @@ double BrakingProfile::min_deceleration(double a, double b, double v, double acc
   return least;
 }
 
+bool BrakingProfile::constant_stop_below_caps(double s, double v, double s_end) const noexcept {
+  const double rest = s_end - s;
+  if (n_ < 2 || !(rest > 0)) return true;
+  // (from the interval holding s to the last one that starts before s_end)
+  const int first = std::max(static_cast<int>(std::upper_bound(s_.data(), s_.data() + n_, s) - s_.data()) - 1, 0);
+  for (int i = first; i + 1 < n_ && s_[i] < s_end; ++i) {
+    const double x = std::max(s_[i], s);
+    if (v * std::sqrt(std::max(0.0, (s_end - x) / rest)) > cap_[i]) return false;
+  }
+  return true;
+}
+
 double BrakingProfile::max_curvature(double a, double b) const noexcept {
   double most = 0;
   if (n_ == 0) return most;

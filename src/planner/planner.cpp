@@ -1284,7 +1284,10 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
       if (bk.feasible()) decel = std::max(decel, bk.a_minus);
       if (!bk.feasible() || v_land > planned_speed_bound(bk)) land_fits = false;
     }
-    land_fits = land_fits && a_land >= decel;
+    // (and below the profile's caps on every node interval of the way: seed 20261223 case 28100 began a
+    // landing at 432 Hz from s' 268 through a wall of V+ 7 narrower than a quarter of its way, between
+    // two look-out points, and met it with |a| 2.14 times the limit)
+    land_fits = land_fits && a_land >= decel && profile().constant_stop_below_caps(x.s, x.sdot, s_end);
   }
   land_fits = land_fits || !on_stream || landing_on;
   // (judged at the filter's next state, one period ahead: a landing can go wrong within one period)

@@ -207,6 +207,7 @@ stewart_add_property_case(20261223 2483 2484 *Streams* property)
 # "Braking onto a known stream path").
 stewart_add_property_case(20261223 408 409 *Streams* "property;known_failure")
 stewart_add_property_case(20261223 55006 55007 *Streams* "property;known_failure")
-# Known failure (label known_failure): seed 20261223 jerk path stream 28100 (432 Hz, 3.9x, 1.95 m/s^3),
-# flagged on row 128 with |a| 2.14 times the limit (found by the 10^5 run with jerk path streams on).
-stewart_add_property_case(20261223 28100 28101 *Streams* "property;known_failure")
+# Seed 20261223 jerk path stream 28100 (432 Hz, 3.9x, 1.95 m/s^3): a second-order landing through a wall
+# of V+ between its look-out points, |a| 2.14 times the limit on a flagged row (docs/jerk.md, "Path-mode
+# streams", item 12).
+stewart_add_property_case(20261223 28100 28101 *Streams* "property")

@@ -98,6 +98,13 @@ class BrakingProfile {
   /// below cap_floor [1/s]: a wall of V+ the speed has to come down to anyway.
   double min_deceleration(double a, double b, double v, double acceleration, double cap_floor = 0) const noexcept;
 
+  /// Jerk limit: whether the constant deceleration from speed v [1/s] at s onto rest at s_end,
+  /// v^2 (s_end - x) / (s_end - s) at x, passes every node interval that meets [s, s_end] below its
+  /// speed cap (at its highest speed there, where it enters the interval). A second-order landing's
+  /// look-out: a wall of V+ narrower than its look-out points lies between them, not between nodes.
+  /// true when not built. RT-safe.
+  bool constant_stop_below_caps(double s, double v, double s_end) const noexcept;
+
   /// Largest |T''_j| [m] at the nodes of the intervals that meet [a, b]: how much curvature a speed-up
   /// from a meets before it can have come down again. 0 when not built. RT-safe.
   double max_curvature(double a, double b) const noexcept;
