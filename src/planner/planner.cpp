@@ -1316,9 +1316,24 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // The curve brakes onto the end of the path too: it is the criterion only while the stop onto the end
   // is not looked at, a_land above half the deceleration bound, where the end's part of the curve is
   // above the speed)
-  const bool over_curve = (a_land >= kRelaxedLookOutShare * decel_ahead || !land_fits) &&
-                          f.next.sdot * kJerkModeShare > v_filter &&
-                          f.next.sdot > profile().limit(f.next.s) && x.sdot > profile().limit(x.s);
+  bool over_curve = (a_land >= kRelaxedLookOutShare * decel_ahead || !land_fits) &&
+                    f.next.sdot * kJerkModeShare > v_filter && f.next.sdot > profile().limit(f.next.s);
+  if (over_curve && !(x.sdot > profile().limit(x.s))) {
+    // (the margin's room above the curve, about (1 / sqrt(margin) - 1) v, is smaller than the curve
+    // falls in a period, margin |a-| Ts, at speeds below about 10 |a-| Ts (margin 0.85): there a next
+    // state above the curve is taken over now unless one second-order period from it, at the
+    // deceleration bound there, is back under the curve. Seed 20261223 case 93287: a stream's end moved
+    // on past a wall of V+ just behind the old end, the filter's slow-down to the wall's cap, at -1.6e4
+    // 1/s^2 against a curve falling at -5.8e4, crossed the curve from 4.4 below it to 91 above, and the
+    // full deceleration that followed met the wall at s' 159 against a V+ of 30: |a| 1.01 times the
+    // limit on a flagged row)
+    Eval e;
+    evaluate(f.next.s, e);
+    const LegLimits lim = planning_limits();
+    const PathBounds at_next = compute_bounds(e.dT, e.ddT, f.next.sdot, lim.velocity, lim.acceleration);
+    over_curve = !at_next.feasible() ||
+                 f.next.sdot + at_next.a_minus * ts > profile().limit(f.next.s + f.next.sdot * ts);
+  }
   // (a path-mode stream: also when the jerk bounds force the speed up, j- > 0, while it is above the
   // filter's cap: near a reversal of the stream's path, where T''' s'^3 outgrows the limit, the speed
   // would run away above V+)

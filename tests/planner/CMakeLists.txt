@@ -208,10 +208,10 @@ stewart_add_property_case(20261223 2483 2484 *Streams* property)
 stewart_add_property_case(20261223 408 409 *Streams* "property;known_failure")
 stewart_add_property_case(20261223 55006 55007 *Streams* "property;known_failure")
 stewart_add_property_case(20261223 61129 61130 *Streams* "property;known_failure")
-# Known failure: seed 20261223 jerk path stream 93287 (592 Hz, 0.22x, 10.2 m/s^3, closed), flagged with
-# |a| 1.0098 times the limit (the same 10^5 run): the stream's end moves on every cycle, the
-# second-order steps run into a wall of V+ (30 against s' 159, the bounds empty at s 73.1).
-stewart_add_property_case(20261223 93287 93288 *Streams* "property;known_failure")
+# Seed 20261223 jerk path stream 93287 (592 Hz, 0.22x, 10.2 m/s^3, closed): the end moved on past a wall
+# of V+, and one period across the braking curve left no room to brake onto it, |a| 1.0098 times the
+# limit on a flagged row (docs/jerk.md, "Path-mode streams", item 13).
+stewart_add_property_case(20261223 93287 93288 *Streams* "property")
 # Seed 20261223 jerk path stream 28100 (432 Hz, 3.9x, 1.95 m/s^3): a second-order landing through a wall
 # of V+ between its look-out points, |a| 2.14 times the limit on a flagged row (docs/jerk.md, "Path-mode
 # streams", item 12).
