@@ -1014,28 +1014,28 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
   // braking margin of the bounds over the range), and the range on that speed: a few fixed-point
   // steps, each raising the top speed (a lower rate, a higher speed), from the current bounds' rate.
   const double margin = config_.braking_margin;
-  // (a stop: requested, the follow braking, or the filter's stop onto the end of a move's path once
-  // begun: its s'' stays between its peak deceleration and max(s'', 0). The a- corner narrowed j+ of
-  // a move's stop onto its end to a fiftieth of the rate at s'': the stop fell deeper than it
-  // planned, rode the full rise curve and ran into the end, seed 7 chain case 7, |j| 89 times the
-  // limit. It stays a stop until the path changes: taken cycle by cycle, the wider bounds of the stop
-  // put the state below its braking curve, the next cycle sped up with the narrower ones, and the
-  // two alternated up to the end. So is a closed path-mode stream's stop onto its last sample: the
-  // demo's heave and roll stream at 5 m/s^3 planned it with the bounds at its current s'' and
-  // speed, and where the samples converge onto the last one (T' going to 0) those swung from one
-  // cycle to the next (j+ 9.6e5, 3.8e5, -1.9e5 1/s^3 within 4 ms at s' 88): the speed reached zero
-  // 0.009 control points short of the end with s'' at -2700, |j| 1.31 times the limit on a flagged
-  // row.)
+  // A motion that brakes towards a known lower speed keeps its s'' between that braking's peak
+  // deceleration and max(s'', 0): a stop towards rest (requested, the follow braking, or the filter's
+  // stop onto the end of a move's path or of a closed path-mode stream once begun), a path-mode stream
+  // above the filter's cap of the last period towards that cap.
+  // (The a- corner narrowed j+ of a move's stop onto its end to a fiftieth of the rate at s'': the stop
+  // fell deeper than it planned, rode the full rise curve and ran into the end, seed 7 chain case 7,
+  // |j| 89 times the limit. The stop onto the end stays a stop until the path changes: taken cycle by
+  // cycle, the wider bounds of the stop put the state below its braking curve, the next cycle sped up
+  // with the narrower ones, and the two alternated up to the end. The demo's heave and roll stream at
+  // 5 m/s^3 planned its stop onto the last sample with the bounds at its current s'' and speed, and
+  // where the samples converge onto the last one (T' going to 0) those swung from one cycle to the
+  // next (j+ 9.6e5, 3.8e5, -1.9e5 1/s^3 within 4 ms at s' 88): the speed reached zero 0.009 control
+  // points short of the end with s'' at -2700, |j| 1.31 times the limit on a flagged row. Seed
+  // 20261213 case 8755 planned a slow-down from s' 92 to a cap of 12 with the a- corner at -4.6e4
+  // against its s'' of -6000, its j+ fell to a tenth, and the speed reached zero with s'' at -3500.)
   const bool end_braking = end_braking_path_ == path_id_ && ((mode_ == Mode::kMove && !follow_.active) ||
                                                              (mode_ == Mode::kStream && path_.stream_closed()));
-  const bool stopping =
-      jerk_blends_ && (mode_ == Mode::kStopping || (follow_.active && must_brake_for_target()) || end_braking);
-  // (a path-mode stream above the filter's cap of the last period slows down to it: its s'' stays
-  // between that slow-down's peak and max(s'', 0) too; seed 20261213 case 8755 planned a slow-down
-  // from s' 92 to a cap of 12 with the a- corner at -4.6e4 against its s'' of -6000, its j+ fell to a
-  // tenth, and the speed reached zero with s'' at -3500)
+  const bool stopping = mode_ == Mode::kStopping || (follow_.active && must_brake_for_target()) || end_braking;
   const double v_cap = last_good_.v_filter;
-  const bool slowing = jerk_blends_ && !stopping && mode_ == Mode::kStream && v_cap > 0 && sdot > v_cap;
+  const double v_lower = stopping ? 0.0 : v_cap;
+  const bool brakes_to_lower_speed =
+      jerk_blends_ && (stopping || (mode_ == Mode::kStream && v_cap > 0 && sdot > v_cap));
   JerkBounds result = jb;
   double fall_rate = -jb.j_minus;
   for (int pass = 0; pass < kJerkRangePasses; ++pass) {
@@ -1049,15 +1049,15 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
     // 0.034 instead of 0.35 1/s^3 and ran on out of the envelope of its samples)
     const BrakingRates stop_rates{std::max(-result.j_minus, 1e-9), std::max(margin * result.j_plus, 1e-9),
                                   std::max(-b.a_minus, 1e-9)};
-    const double a_low = stopping  ? std::min(sddot_, -stop_profile(sdot, sddot_, stop_rates).peak)
-                         : slowing ? std::min(sddot_, -stop_profile(sdot - v_cap, sddot_, stop_rates).peak)
-                                   : b.a_minus;
+    const double a_low = brakes_to_lower_speed
+                             ? std::min(sddot_, -stop_profile(sdot - v_lower, sddot_, stop_rates).peak)
+                             : b.a_minus;
     // (jerk blends: the forward law raises s'' no higher than the fall onto the speed bound allows,
     // sqrt(2 |j-| (v_high - s')), which near the bound is far below a+; the a+ corner at speed on a
     // curved path would leave a stop almost no fall rate)
-    // (a stop, requested or the follow braking, never rises: its s'' stays at or below max(s'', 0))
+    // (braking towards a lower speed never rises: its s'' stays at or below max(s'', 0))
     const double a_top = !jerk_blends_ ? b.a_plus
-                         : stopping || slowing
+                         : brakes_to_lower_speed
                              ? std::max(sddot_, 0.0)
                              : std::clamp(std::sqrt(2.0 * fall_rate * std::max(v_high - sdot, 0.0)),
                                           std::max(sddot_, 0.0), std::max(b.a_plus, 0.0));
@@ -1214,11 +1214,8 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
       reach_rates.jerk_up = std::max(reach_rates.jerk_up, floor);
     }
   }
-  auto reach_from = [&](double v) {
-    return slow_down_reach(v, a_high, reach_rates) +
-           speed_after_ramp_down(v, a_high, reach_rates.jerk_down) * ts;
-  };
-  const double reach = reach_from(v_high);
+  const double reach = slow_down_reach(v_high, a_high, reach_rates) +
+                       speed_after_ramp_down(v_high, a_high, reach_rates.jerk_down) * ts;
   double v_filter = kJerkModeShare * std::min(v_scaled, c.lambda * profile().min_cap(x.s, x.s + reach));
   // (a path-mode stream: and below the second-order braking curve onto the end, v^2 = 2 margin D d with
   // D along the path, so that the second-order landing always has room)
