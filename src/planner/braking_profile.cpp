@@ -77,9 +77,12 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     std::copy(node_bound_.begin() + behind, node_bound_.begin() + n_, node_bound_.begin());
     std::copy(mid_bound_.begin() + behind, mid_bound_.begin() + n_, mid_bound_.begin());
     std::copy(node_jerk_cap_.begin() + behind, node_jerk_cap_.begin() + n_, node_jerk_cap_.begin());
+    std::copy(speed_bound_at_.begin() + behind, speed_bound_at_.begin() + n_, speed_bound_at_.begin());
+    std::copy(speed_bound_inside_.begin() + behind, speed_bound_inside_.begin() + n_, speed_bound_inside_.begin());
     n_ -= behind;
   }
   s_a_ = n_ > 0 ? std::max(s_a, s_[0]) : s_a;
+  speed_bounds_kept_ = capped;
   // The old end node was placed at the old s_b, not by the spacing rule: the nodes continue from the
   // one before it, as a build from scratch would place them.
   if (n_ >= 2 && s_b > s_b_) --n_;
@@ -108,8 +111,9 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     // same-signed, |j| 14 times the limit on a flagged row)
     if (capped) {
       node_jerk_cap_[n_] = jerk_node_cap(n_, path_third_derivative_worse_side(path, kin, s_[n_], ddT_[n_]), jerk);
-      if (n_ > 0)
-        node_jerk_cap_[n_] = std::min(node_jerk_cap_[n_], speed_cap_between(path, kin, s_[n_ - 1], s));
+      speed_bound_at_[n_] = rest_bound(dT_[n_], ddT_[n_], kin.limits());
+      speed_bound_inside_[n_] = n_ > 0 ? speed_cap_between(path, kin, s_[n_ - 1], s) : kNoVelocityBound;
+      node_jerk_cap_[n_] = std::min(node_jerk_cap_[n_], speed_bound_inside_[n_]);
     }
     ++n_;
   }
@@ -124,6 +128,8 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     mid_ddT_[0] = ddT_[0];
     node_bound_[1] = mid_bound_[0] = node_bound_[0];
     node_jerk_cap_[1] = node_jerk_cap_[0];
+    speed_bound_at_[1] = speed_bound_at_[0];
+    speed_bound_inside_[1] = speed_bound_inside_[0];
     n_ = 2;
   }
   // The speeds of the kept nodes (but the last, which braked onto the old end) are still valid where
@@ -240,6 +246,7 @@ double BrakingProfile::jerk_node_cap(int i, const LegVector& dddT, const JerkCap
 void BrakingProfile::apply_jerk_caps(const LocalPath& path, const Kinematics& kin, double j_limit,
                                      double acceleration, double share) noexcept {
   const JerkCaps jerk{j_limit, acceleration, share};
+  speed_bounds_kept_ = false;
   for (int i = 0; i < n_; ++i)
     node_jerk_cap_[i] = jerk_node_cap(i, path_third_derivative_from(path, kin, s_[i], ddT_[i]), jerk);
   jerk_capped_ = true;
@@ -303,7 +310,14 @@ bool BrakingProfile::constant_stop_below_caps(double s, double v, double s_end) 
   const int first = std::max(static_cast<int>(std::upper_bound(s_.data(), s_.data() + n_, s) - s_.data()) - 1, 0);
   for (int i = first; i + 1 < n_ && s_[i] < s_end; ++i) {
     const double x = std::max(s_[i], s);
-    if (v * std::sqrt(std::max(0.0, (s_end - x) / rest)) > cap_[i]) return false;
+    // (the jerk caps are not the landing's: they held seed 20261223 case 5613's speed at 138.9 over
+    // the last two control points, where V+ was above 1000, and case 52921's interval holding s below
+    // the speed that min_cap lets rise towards the next interval's cap; the landing did not begin, and
+    // the stop ran into the end with |a| 1.54 and 7.4 times the limit)
+    const double cap = jerk_capped_ && speed_bounds_kept_
+                           ? std::min({speed_bound_at_[i], speed_bound_at_[i + 1], speed_bound_inside_[i + 1]})
+                           : cap_[i];
+    if (v * std::sqrt(std::max(0.0, (s_end - x) / rest)) > cap) return false;
   }
   return true;
 }

@@ -216,3 +216,12 @@ stewart_add_property_case(20261223 93287 93288 *Streams* "property")
 # of V+ between its look-out points, |a| 2.14 times the limit on a flagged row (docs/jerk.md, "Path-mode
 # streams", item 12).
 stewart_add_property_case(20261223 28100 28101 *Streams* "property")
+# Seed 20261223 jerk path streams 5613, 17065, 47898, 52921, 53092 and 82222 (|a| up to 7.4 times the
+# limit on flagged rows): the landing's look-out held the constant stop below the jerk caps too and did
+# not begin (docs/jerk.md, "Path-mode streams", items 12 and 13).
+stewart_add_property_case(20261223 5613 5614 *Streams* "property")
+stewart_add_property_case(20261223 17065 17066 *Streams* "property")
+stewart_add_property_case(20261223 47898 47899 *Streams* "property")
+stewart_add_property_case(20261223 52921 52922 *Streams* "property")
+stewart_add_property_case(20261223 53092 53093 *Streams* "property")
+stewart_add_property_case(20261223 82222 82223 *Streams* "property")

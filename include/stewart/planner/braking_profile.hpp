@@ -100,9 +100,11 @@ class BrakingProfile {
 
   /// Jerk limit: whether the constant deceleration from speed v [1/s] at s onto rest at s_end,
   /// v^2 (s_end - x) / (s_end - s) at x, passes every node interval that meets [s, s_end] below its
-  /// speed cap (at its highest speed there, where it enters the interval). A second-order landing's
+  /// speed bound (at its highest speed there, where it enters the interval). A second-order landing's
   /// look-out: a wall of V+ narrower than its look-out points lies between them, not between nodes.
-  /// true when not built. RT-safe.
+  /// The bound of an interval of a jerk-capped adaptive build is planned_speed_bound at its ends and
+  /// inner points, without the jerk caps (the landing gives up the jerk limit, not the acceleration
+  /// limit); of any other build, its speed cap. true when not built. RT-safe.
   bool constant_stop_below_caps(double s, double v, double s_end) const noexcept;
 
   /// Largest |T''_j| [m] at the nodes of the intervals that meet [a, b]: how much curvature a speed-up
@@ -140,6 +142,11 @@ class BrakingProfile {
   // cap_ by fold_jerk_caps
   std::array<double, kMaxNodes> node_jerk_cap_{};
   bool jerk_capped_ = false;  // node_jerk_cap_ holds the caps of the nodes
+  // a jerk-capped adaptive build: the speed bound planned_speed_bound (at rest) at the nodes, and the
+  // smallest at the kJerkCapInnerPoints points inside the interval that ends at the node (node 0:
+  // kNoVelocityBound), without the jerk caps (constant_stop_below_caps)
+  std::array<double, kMaxNodes> speed_bound_at_{}, speed_bound_inside_{};
+  bool speed_bounds_kept_ = false;
   // the backward pass brakes over an interval with the smallest deceleration (and caps the speed by
   // the smallest bound) of its start, middle and end (a second-order adaptive build), else with its
   // first node's
