@@ -78,7 +78,8 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     std::copy(mid_bound_.begin() + behind, mid_bound_.begin() + n_, mid_bound_.begin());
     std::copy(node_jerk_cap_.begin() + behind, node_jerk_cap_.begin() + n_, node_jerk_cap_.begin());
     std::copy(speed_bound_at_.begin() + behind, speed_bound_at_.begin() + n_, speed_bound_at_.begin());
-    std::copy(speed_bound_inside_.begin() + behind, speed_bound_inside_.begin() + n_, speed_bound_inside_.begin());
+    std::copy(speed_bound_inside_.begin() + behind, speed_bound_inside_.begin() + n_,
+              speed_bound_inside_.begin());
     n_ -= behind;
   }
   s_a_ = n_ > 0 ? std::max(s_a, s_[0]) : s_a;
@@ -314,9 +315,10 @@ bool BrakingProfile::constant_stop_below_caps(double s, double v, double s_end) 
     // the last two control points, where V+ was above 1000, and case 52921's interval holding s below
     // the speed that min_cap lets rise towards the next interval's cap; the landing did not begin, and
     // the stop ran into the end with |a| 1.54 and 7.4 times the limit)
-    const double cap = jerk_capped_ && speed_bounds_kept_
-                           ? std::min({speed_bound_at_[i], speed_bound_at_[i + 1], speed_bound_inside_[i + 1]})
-                           : cap_[i];
+    const double cap =
+        jerk_capped_ && speed_bounds_kept_
+            ? std::min({speed_bound_at_[i], speed_bound_at_[i + 1], speed_bound_inside_[i + 1]})
+            : cap_[i];
     if (v * std::sqrt(std::max(0.0, (s_end - x) / rest)) > cap) return false;
   }
   return true;

@@ -1031,7 +1031,8 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
   // against its s'' of -6000, its j+ fell to a tenth, and the speed reached zero with s'' at -3500.)
   const bool end_braking = end_braking_path_ == path_id_ && ((mode_ == Mode::kMove && !follow_.active) ||
                                                              (mode_ == Mode::kStream && path_.stream_closed()));
-  const bool stopping = mode_ == Mode::kStopping || (follow_.active && must_brake_for_target()) || end_braking;
+  const bool stopping =
+      mode_ == Mode::kStopping || (follow_.active && must_brake_for_target()) || end_braking;
   const double v_cap = last_good_.v_filter;
   const double v_lower = stopping ? 0.0 : v_cap;
   const bool brakes_to_lower_speed =
