@@ -318,6 +318,15 @@ double BrakingProfile::max_curvature(double a, double b) const noexcept {
   return most;
 }
 
+double BrakingProfile::min_limit(double a, double b) const noexcept {
+  double least = std::min(limit(a), limit(b));
+  if (n_ == 0 || !(b > a)) return least;
+  // (v^2 is linear between nodes: the smallest value over [a, b] is at an end or at a node inside)
+  const int first = static_cast<int>(std::upper_bound(s_.data(), s_.data() + n_, a) - s_.data());
+  for (int i = first; i < n_ && s_[i] < b && s_[i] < s_b_; ++i) least = std::min(least, std::sqrt(v2_[i]));
+  return least;
+}
+
 double BrakingProfile::limit(double s) const noexcept {
   if (n_ == 0 || s < s_a_) return kNoVelocityBound;
   if (s >= s_b_) return 0.0;

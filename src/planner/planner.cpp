@@ -961,7 +961,7 @@ Reference Planner::reference() noexcept {
   return {state_.s, 0.0};
 }
 
-double Planner::filter_speed_bound(double v_scaled) const noexcept {
+double Planner::filter_speed_bound(double v_scaled, bool whole_window) const noexcept {
   const double ts = config_.ts;
   const double sdot = state_.sdot;
   // The profile is a continuous-time braking curve; braking in whole periods travels up to half a
@@ -970,10 +970,15 @@ double Planner::filter_speed_bound(double v_scaled) const noexcept {
   // guess sdot_k+1 = sdot_k.
   // Near the end of the profile the extra look-ahead is at most half the distance left, so that the
   // bound stays positive until the two-period landing takes over.
+  // whole_window: the smallest limit from s_k+1 to there. Where the caps dip and rise again (a valley
+  // of V+) the far end can lie past the valley while s_k+1 lies in it: a 966 Hz stream moving s by 1.6
+  // per period read 882 1/s at 0.8 past s_k+1, where the profile allowed 540 and V+ was 568, and
+  // arrived there at 882 with empty bounds (|a| 1.52 times the limit).
   const BrakingProfile& profile = profiles_[static_cast<std::size_t>(active_profile_)];
   auto profile_bound = [&](double v_next) {
     const double s_next = state_.s + 0.5 * (sdot + v_next) * ts;
-    return profile.limit(s_next + std::min(0.5 * v_next * ts, 0.5 * std::max(0.0, profile.s_b() - s_next)));
+    const double s_read = s_next + std::min(0.5 * v_next * ts, 0.5 * std::max(0.0, profile.s_b() - s_next));
+    return whole_window ? profile.min_limit(s_next, s_read) : profile.limit(s_read);
   };
   double v_filter = std::min(v_scaled, profile_bound(sdot));
   v_filter = std::min(v_scaled, profile_bound(std::max(v_filter, 0.0)));
@@ -1352,7 +1357,7 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
   // The braking profile bounds the speed at the end of this period (where s will be), so that the
   // platform can always come to rest at the end of the known path within the bounds ahead.
   if (mode_ == Mode::kStream) extend_stream_profile();
-  const double v_filter = filter_speed_bound(v_scaled);
+  const double v_filter = filter_speed_bound(v_scaled, true);
   c.v_filter = v_filter;
   const double lv = b.feasible() ? 0.0 : least_violation_acceleration(cur_.dT, cur_.ddT, sdot);
   double a = 0;

@@ -199,15 +199,14 @@ stewart_add_property_case(20261213 9923 9924 *Streams* property)
 stewart_add_property_case(7 1375 1376 *Streams* property)
 stewart_add_property_case(20261223 2298 2299 *Streams* property)
 stewart_add_property_case(20261223 2483 2484 *Streams* property)
-# Known failures (label known_failure; CI leaves them out, `ctest -L known_failure` replays them): seed
-# 20261223 second-order path streams 408, 55006 and 61129 (514-985 Hz; found by the second-order path
-# streams' check of braking onto a known path in a 10^5 run), flagged with |a| 1.39-1.52 times
-# the limit while braking onto a path known since the speed last rose: V+ swings several-fold from one
-# cycle to the next and dips between the three points per interval of the stream profile (docs/planner.md,
-# "Braking onto a known stream path").
-stewart_add_property_case(20261223 408 409 *Streams* "property;known_failure")
-stewart_add_property_case(20261223 55006 55007 *Streams* "property;known_failure")
-stewart_add_property_case(20261223 61129 61130 *Streams* "property;known_failure")
+# Seed 20261223 second-order path streams 408, 55006 and 61129 (514-985 Hz, s moving 0.7-1.6 per
+# period): the filter's speed bound read the braking profile only half a period beyond s_k+1, past a
+# valley of the caps that s_k+1 lay in, and the platform arrived in it above V+ with empty bounds (|a|
+# 1.39-1.52 times the limit on a flagged row of a known path); it now reads the smallest limit over that
+# window (docs/planner.md, "Braking onto a known stream path").
+stewart_add_property_case(20261223 408 409 *Streams* "property")
+stewart_add_property_case(20261223 55006 55007 *Streams* "property")
+stewart_add_property_case(20261223 61129 61130 *Streams* "property")
 # Known failure: seed 20261223 jerk path stream 93287 (592 Hz, 0.22x, 10.2 m/s^3, closed), flagged with
 # |a| 1.0098 times the limit (the same 10^5 run): the stream's end moves on every cycle, the
 # second-order steps run into a wall of V+ (30 against s' 159, the bounds empty at s 73.1).

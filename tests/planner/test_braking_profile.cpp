@@ -3,7 +3,8 @@
 // The braking profile's backward pass, judged against its own definition at every node: braking from
 // the node's speed reaches the next node's speed at margin * (the smaller deceleration of the two speed
 // ends), and no speed 1e-6 faster would (unless the node sits at its speed cap). Random straight and curved (Hermite) paths on the paper rig, evenly spaced nodes; and a stream
-// profile extended sample by sample equals the one built from scratch at every sample.
+// profile extended sample by sample equals the one built from scratch at every sample; min_limit against
+// limit over its window.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -188,6 +189,53 @@ TEST(BrakingProfile, AStreamProfileBrakesWithinThePathsDeceleration) {
   std::printf("%ld points, %ld braking, %ld asking more than the path has\n", judged, braking, over);
   EXPECT_GT(braking, judged / 10) << "the curve brakes on a good share of the points";
   EXPECT_LT(over, braking / 5000) << "braking onto the path ahead asks more than it has";
+}
+
+// min_limit(a, b), the second-order filter's reading of the profile over the half period after s_k+1,
+// against limit() at 4096 points per unit of s in windows of 0.1-2 (a fast stream moves s by up to 2 per
+// period): never above limit() anywhere in the window (a reading at the window's far end alone, past a
+// valley of the caps, would be; round-off 1e-12), and within 1 % of the smallest limit() seen (not needlessly low).
+// Stream splines as in the test above, whose caps dip and rise again within fractions of a segment.
+TEST(BrakingProfile, MinLimitIsTheSmallestLimitOverItsWindow) {
+  const Kinematics& kin = test::planner_rig().kinematics;
+  const Pose home = kin.geometry().neutral_pose;
+  constexpr double kMargin = 0.85, kLegStep = 0.003;
+  std::mt19937_64 rng(20261225);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  long windows = 0, valleys = 0;  // valleys: windows whose smallest limit is below both ends'
+  for (int c = 0; c < 50; ++c) {
+    LocalPath path;
+    Pose x = home;
+    path.set_stream(home, x, 0.0);
+    for (int k = 1; k <= 24; ++k) {
+      const double size = 1e-5 * std::pow(1e3, u01(rng));  // [m]
+      for (int i = 0; i < 6; ++i) {
+        const double step = size * (2.0 * u01(rng) - 1.0) * (i < 3 ? 1.0 : 2.0);  // [m], [rad]
+        x[i] = std::clamp(x[i] + step, home[i] - (i < 3 ? 0.05 : 0.1), home[i] + (i < 3 ? 0.05 : 0.1));
+      }
+      ASSERT_TRUE(path.append(x, 0.1 * k));
+    }
+    path.close_stream();
+    BrakingProfile profile;
+    profile.build_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep);
+    for (int w = 0; w < 40; ++w) {
+      const double a = profile.s_b() * u01(rng), b = a + 0.1 * std::pow(20.0, u01(rng));
+      const double least = profile.min_limit(a, b);
+      const int points = static_cast<int>(std::ceil((b - a) * 4096));
+      double seen = kNoVelocityBound;
+      for (int k = 0; k <= points; ++k) {
+        const double s = a + (b - a) * k / points;
+        const double v = profile.limit(s);
+        ASSERT_LE(least, v * (1 + 1e-12)) << "case " << c << " window [" << a << ", " << b << "] at s " << s;
+        seen = std::min(seen, v);
+      }
+      EXPECT_GE(least, 0.99 * seen) << "case " << c << " window [" << a << ", " << b << "]";
+      ++windows;
+      if (seen < 0.99 * std::min(profile.limit(a), profile.limit(b))) ++valleys;
+    }
+  }
+  std::printf("%ld windows, %ld with a valley inside\n", windows, valleys);
+  EXPECT_GT(valleys, windows / 20) << "valleys inside the window occur, so the first assertion was exercised";
 }
 
 }  // namespace

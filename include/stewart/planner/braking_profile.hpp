@@ -81,6 +81,8 @@ class BrakingProfile {
   /// Speed limit at s [1/s]: kNoVelocityBound before s_a (or when not built), 0 at and beyond s_b,
   /// v^2 interpolated linearly between nodes (exact for constant deceleration).
   double limit(double s) const noexcept;
+  /// Smallest limit(s) [1/s] over [a, b] (b >= a). RT-safe.
+  double min_limit(double a, double b) const noexcept;
 
   /// Smallest speed cap [1/s] (planned_speed_bound at both ends of a node interval, without the braking
   /// part) over the node intervals that meet [a, b]: what a jerk-limited speed has to be below before

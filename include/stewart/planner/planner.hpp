@@ -536,8 +536,9 @@ class Planner {
   void adopt_handed_over() noexcept;
   double velocity_scaling(double& kappa, WorkspaceLevel& level) const noexcept;
   Reference reference() noexcept;
-  /// The speed bound given to the filter: min(v_scaled, braking profile at s_k+1). Both filters.
-  double filter_speed_bound(double v_scaled) const noexcept;
+  /// The speed bound given to the filter: min(v_scaled, braking profile half a period beyond s_k+1;
+  /// whole_window: its smallest value from s_k+1 to there, the second-order filter's). Both filters.
+  double filter_speed_bound(double v_scaled, bool whole_window = false) const noexcept;
   /// Path-mode stream: the braking profile extended to the known end (with the jerk caps when
   /// jerk-limited). Both filters.
   void extend_stream_profile() noexcept;
