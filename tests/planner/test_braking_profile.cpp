@@ -43,6 +43,25 @@ bool reaches(const Node& n, const LegLimits& lim, double v, double v_next, doubl
   return v * v <= v_next * v_next + 2.0 * margin * d * h;
 }
 
+// A closed stream spline of 24 samples from `home` whose samples step log-uniformly from 10 um to 10 mm
+// in all six coordinates (angles twice that in rad), within 5 cm / 0.1 rad of home: |T'| and a- change
+// several-fold within one node spacing. false when a sample was refused.
+bool random_step_stream(std::mt19937_64& rng, const Pose& home, LocalPath& path) {
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  Pose x = home;
+  path.set_stream(home, x, 0.0);
+  for (int k = 1; k <= 24; ++k) {
+    const double size = 1e-5 * std::pow(1e3, u01(rng));  // [m]
+    for (int i = 0; i < 6; ++i) {
+      const double step = size * (2.0 * u01(rng) - 1.0) * (i < 3 ? 1.0 : 2.0);  // [m], [rad]
+      x[i] = std::clamp(x[i] + step, home[i] - (i < 3 ? 0.05 : 0.1), home[i] + (i < 3 ? 0.05 : 0.1));
+    }
+    if (!path.append(x, 0.1 * k)) return false;
+  }
+  path.close_stream();
+  return true;
+}
+
 TEST(BrakingProfile, EveryNodeIsTheFastestSpeedThatStillStopsAtTheEnd) {
   const Kinematics& kin = test::planner_rig().kinematics;
   const LegLimits& lim = kin.limits();
@@ -146,8 +165,7 @@ TEST(BrakingProfile, AStreamProfileExtendedSampleBySampleEqualsAFreshBuild) {
 
 // A second-order stream profile's braking curve (v^2 linear between nodes) against the deceleration the
 // path has where the curve is, at 16 points per 0.01 of s (the nodes are not visible from outside).
-// Random stream splines whose samples step log-uniformly from 10 um to 10 mm in all six coordinates, so
-// that |T'| and a- change several-fold within one node spacing, closed at the end. Braking read at the
+// Stream splines of random_step_stream (|T'| and a- change several-fold within one node spacing). Braking read at the
 // start of each interval only (as moves do) asks more than the path has at 14 % of the braking points;
 // the smallest deceleration of the interval's start, middle and end leaves 6.7e-5 of them (a kink of
 // a- where the binding leg changes can still dip between the three points by more than the margin).
@@ -157,21 +175,10 @@ TEST(BrakingProfile, AStreamProfileBrakesWithinThePathsDeceleration) {
   const Pose home = kin.geometry().neutral_pose;
   constexpr double kMargin = 0.85, kLegStep = 0.003;
   std::mt19937_64 rng(20261224);
-  std::uniform_real_distribution<double> u01(0.0, 1.0);
   long judged = 0, braking = 0, over = 0;
   for (int c = 0; c < 100; ++c) {
     LocalPath path;
-    Pose x = home;
-    path.set_stream(home, x, 0.0);
-    for (int k = 1; k <= 24; ++k) {
-      const double size = 1e-5 * std::pow(1e3, u01(rng));  // [m]
-      for (int i = 0; i < 6; ++i) {
-        const double step = size * (2.0 * u01(rng) - 1.0) * (i < 3 ? 1.0 : 2.0);  // [m], [rad]
-        x[i] = std::clamp(x[i] + step, home[i] - (i < 3 ? 0.05 : 0.1), home[i] + (i < 3 ? 0.05 : 0.1));
-      }
-      ASSERT_TRUE(path.append(x, 0.1 * k));
-    }
-    path.close_stream();
+    ASSERT_TRUE(random_step_stream(rng, home, path));
     BrakingProfile profile;
     profile.build_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep);
     const double ds = 0.01 / 16;
@@ -195,7 +202,7 @@ TEST(BrakingProfile, AStreamProfileBrakesWithinThePathsDeceleration) {
 // against limit() at 4096 points per unit of s in windows of 0.1-2 (a fast stream moves s by up to 2 per
 // period): never above limit() anywhere in the window (a reading at the window's far end alone, past a
 // valley of the caps, would be; round-off 1e-12), and within 1 % of the smallest limit() seen (not needlessly low).
-// Stream splines as in the test above, whose caps dip and rise again within fractions of a segment.
+// Stream splines of random_step_stream, whose caps dip and rise again within fractions of a segment.
 TEST(BrakingProfile, MinLimitIsTheSmallestLimitOverItsWindow) {
   const Kinematics& kin = test::planner_rig().kinematics;
   const Pose home = kin.geometry().neutral_pose;
@@ -205,17 +212,7 @@ TEST(BrakingProfile, MinLimitIsTheSmallestLimitOverItsWindow) {
   long windows = 0, valleys = 0;  // valleys: windows whose smallest limit is below both ends'
   for (int c = 0; c < 50; ++c) {
     LocalPath path;
-    Pose x = home;
-    path.set_stream(home, x, 0.0);
-    for (int k = 1; k <= 24; ++k) {
-      const double size = 1e-5 * std::pow(1e3, u01(rng));  // [m]
-      for (int i = 0; i < 6; ++i) {
-        const double step = size * (2.0 * u01(rng) - 1.0) * (i < 3 ? 1.0 : 2.0);  // [m], [rad]
-        x[i] = std::clamp(x[i] + step, home[i] - (i < 3 ? 0.05 : 0.1), home[i] + (i < 3 ? 0.05 : 0.1));
-      }
-      ASSERT_TRUE(path.append(x, 0.1 * k));
-    }
-    path.close_stream();
+    ASSERT_TRUE(random_step_stream(rng, home, path));
     BrakingProfile profile;
     profile.build_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep);
     for (int w = 0; w < 40; ++w) {
