@@ -215,3 +215,8 @@ stewart_add_property_case(20261223 93287 93288 *Streams* "property;known_failure
 # of V+ between its look-out points, |a| 2.14 times the limit on a flagged row (docs/jerk.md, "Path-mode
 # streams", item 12).
 stewart_add_property_case(20261223 28100 28101 *Streams* "property")
+# Seed 20261223 second-order path stream 83732 (950 Hz, s moving 1.3 per period): the step, braking
+# with a- where its period begins, fell behind a profile whose deceleration grew along that travel,
+# and reached a wall of V+ above it (|a| 1.33 times the limit on a flagged row of a known path); the
+# stream profile brakes with the path's deceleration up to 1.5 periods of travel before each interval.
+stewart_add_property_case(20261223 83732 83733 *Streams* property)
