@@ -4,8 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <utility>
 
 #include "stewart/planner/bounds.hpp"
 #include "stewart/planner/jerk_bounds.hpp"
@@ -23,20 +21,6 @@ double deceleration_at(const LegVector& dT, const LegVector& ddT, double x, doub
     least = std::min(least, acceleration / std::abs(dT[j]) + ddT[j] / dT[j] * x);
   }
   return std::max(0.0, least);
-}
-
-// Largest x = sdot^2 [1/s^2] with x <= x_next + reach (A / |T'_j| + (T''_j / T'_j) x) on every leg with
-// |T'_j| > kZeroTangent (the fast end of braking over an interval, one point's legs; infinity when no
-// line crosses: x is a squared speed, and kNoVelocityBound would cap it).
-double leg_lines_reach(const LegVector& dT, const LegVector& ddT, double x_next, double reach,
-                       double acceleration) noexcept {
-  double x_max = std::numeric_limits<double>::infinity();
-  for (int j = 0; j < 6; ++j) {
-    if (std::abs(dT[j]) <= kZeroTangent) continue;
-    const double gain = 1.0 - reach * ddT[j] / dT[j];  // x gain <= x_next + reach A / |T'_j|
-    if (gain > 0) x_max = std::min(x_max, (x_next + reach * acceleration / std::abs(dT[j])) / gain);
-  }
-  return x_max;
 }
 
 double rest_bound(const LegVector& dT, const LegVector& ddT, const LegLimits& lim) noexcept {
@@ -187,29 +171,21 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     for (int k = 1; k < points; ++k)
       slow_deceleration = std::min(slow_deceleration, deceleration_at(*point_dT[k], *point_ddT[k], x_next, lim.acceleration));
     double x_max = x_next + reach * slow_deceleration;
-    for (int k = 0; k < points; ++k)
-      x_max = std::min(x_max, leg_lines_reach(*point_dT[k], *point_ddT[k], x_next, reach, lim.acceleration));
+    for (int k = 0; k < points; ++k) {
+      const LegVector& dTe = *point_dT[k];
+      const LegVector& ddTe = *point_ddT[k];
+      for (int j = 0; j < 6; ++j) {
+        if (std::abs(dTe[j]) <= kZeroTangent) continue;
+        const double gain = 1.0 - reach * ddTe[j] / dTe[j];  // x gain <= x_next + reach A / |T'_j|
+        if (gain > 0) x_max = std::min(x_max, (x_next + reach * lim.acceleration / std::abs(dTe[j])) / gain);
+      }
+    }
+    x_max = std::max(x_max, x_next);
     // The cap is the smaller of the bounds at both ends of the interval (a drop of va+ between two
     // nodes is then seen from the node before it).
     // (The bounds v+ and va+ do not depend on the speed; a second-order adaptive build keeps them.)
     const double cap = whole_interval_ ? std::min({node_bound_[i], mid_bound_[i], node_bound_[i + 1]})
                                        : std::min(planned_speed_bound(slow), rest_bound(dT_[i + 1], ddT_[i + 1], lim));
-    // A second-order step applies the deceleration of the point where its period begins over the
-    // whole period, and its speed bound reads this curve up to 1.5 periods of travel ahead: the curve
-    // over this interval also brakes with the path's deceleration at the nodes and middles up to that
-    // travel (at the fastest speed here) before it. (At 950 Hz a stream moves s by 1.3 per period, five
-    // nodes, over which a- grew by a quarter: the curve asked 6300 1/s^2 where the step had 5890, fell
-    // behind and met a wall of V+ above it.)
-    if (whole_interval_ && step_period_ > 0) {
-      const double travel = kStepLookBack * std::sqrt(std::min(x_max, cap * cap)) * step_period_;
-      for (int b = i - 1; b >= 0 && s_[b + 1] > s_[i] - travel; --b) {
-        for (const auto& [dTb, ddTb] : {std::pair{&mid_dT_[b], &mid_ddT_[b]}, std::pair{&dT_[b], &ddT_[b]}}) {
-          x_max = std::min(x_max, x_next + reach * deceleration_at(*dTb, *ddTb, x_next, lim.acceleration));
-          x_max = std::min(x_max, leg_lines_reach(*dTb, *ddTb, x_next, reach, lim.acceleration));
-        }
-      }
-    }
-    x_max = std::max(x_max, x_next);
     cap_[i] = cap;
     if (i + 2 == n_) cap_[i + 1] = cap;
     const double v2 = std::min(x_max, cap * cap);

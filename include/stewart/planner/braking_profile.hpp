@@ -111,12 +111,6 @@ class BrakingProfile {
   /// from a meets before it can have come down again. 0 when not built. RT-safe.
   double max_curvature(double a, double b) const noexcept;
 
-  /// Second-order stream (an adaptive build without jerk caps): the period [s] of the step that follows
-  /// the profile; braking over an interval then also uses the path's deceleration up to
-  /// kStepLookBack periods of travel before it (0, the default: none). Set before the build or
-  /// extension that it is to apply to.
-  void set_step_period(double seconds) noexcept { step_period_ = seconds; }
-
   double s_a() const noexcept { return s_a_; }
   double s_b() const noexcept { return s_b_; }
 
@@ -133,9 +127,6 @@ class BrakingProfile {
   /// control point apart, and V+ can dip between two). RT-safe.
   static double speed_cap_between(const LocalPath& path, const Kinematics& kin, double a, double b) noexcept;
   static constexpr int kJerkCapInnerPoints = 3;
-  /// Periods of travel before an interval whose decelerations it brakes with (set_step_period): the
-  /// step's bound reads the curve half a period beyond the end of its period.
-  static constexpr double kStepLookBack = 1.5;
   /// The jerk cap of node i (apply_jerk_caps) from T''' [m] there. RT-safe.
   double jerk_node_cap(int i, const LegVector& dddT, const JerkCaps& jerk) const noexcept;
 
@@ -155,7 +146,6 @@ class BrakingProfile {
   // the smallest bound) of its start, middle and end (a second-order adaptive build), else with its
   // first node's
   bool whole_interval_ = false;
-  double step_period_ = 0;  // [s], set_step_period
   double s_a_ = 0, s_b_ = 0;
   int n_ = 0;
 };
