@@ -217,7 +217,7 @@ stewart_add_property_case(20261223 93287 93288 *Streams* "property;known_failure
 stewart_add_property_case(20261223 28100 28101 *Streams* "property")
 # Known failure: seed 20261223 second-order path stream 83732 (950 Hz, s moving 1.3 per period), |a|
 # 1.33 times the limit on a flagged row of a known path: the step, braking with a- where its period
-# begins, falls behind a profile whose deceleration grows by a quarter along that travel, and meets a
+# begins, falls behind a profile whose deceleration grows by 40 % along that travel, and meets a
 # wall of V+ above it (passes on e8f1c52 by a different trajectory; docs/planner.md, "Braking onto a
 # known stream path").
 stewart_add_property_case(20261223 83732 83733 *Streams* "property;known_failure")
