@@ -972,7 +972,7 @@ double Planner::filter_speed_bound(double v_scaled, bool whole_window) const noe
   // bound stays positive until the two-period landing takes over.
   // whole_window: the smallest limit from s_k+1 to there. Where the caps dip and rise again (a valley
   // of V+) the far end can lie past the valley while s_k+1 lies in it: a 966 Hz stream moving s by 1.6
-  // per period read 882 1/s at 0.8 past s_k+1, where the profile allowed 540 and V+ was 568, and
+  // per period read 882 1/s at 0.88 past s_k+1, where the profile allowed 544 and V+ was 568, and
   // arrived there at 882 with empty bounds (|a| 1.52 times the limit).
   const BrakingProfile& profile = profiles_[static_cast<std::size_t>(active_profile_)];
   auto profile_bound = [&](double v_next) {
