@@ -230,3 +230,7 @@ stewart_add_property_case(20261223 82222 82223 *Streams* "property")
 # wall of V+ above it (passes on e8f1c52 by a different trajectory; docs/planner.md, "Braking onto a
 # known stream path").
 stewart_add_property_case(20261223 83732 83733 *Streams* "property;known_failure")
+# Known failure: seed 20261224 jerk follow stream 4819 (13.6 Hz, 0.15x, 1.05 m/s^3): its stop reaches zero
+# speed with s'' still at -2.3 (s 0.0357 of a blend), and that row is flagged on the jerk (2.1 times the
+# limit) although a next length within all three limits exists.
+stewart_add_property_case(20261224 4819 4820 *Streams* "property;known_failure")
