@@ -1485,13 +1485,19 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
     s_new = commanded_length_guard(next.s, s_end, kin_->limits(), c);
   }
   const double ds_filter = next.s - state_.s;
+  // (jerk limit: a guarded step more than twice the filter's is a leap along the path, across a turn of
+  // the legs, as a return is: seed 7 stream case 1999, a stream's last samples, where a step of 0.33 in
+  // s from rest read by the steps in s as s' 248 against a V+ of 100, and |a| 1.46 times the limit
+  // followed)
+  constexpr double kGuardLeapShare = 2.0;
+  const bool leapt_ahead = jerk_limited_ && s_new - state_.s > kGuardLeapShare * std::max(ds_filter, 0.0);
   if (s_new != next.s && jerk_limited_ &&
       std::abs(s_new - next.s) <= kSmallCorrection * std::max(ds_filter, 0.0)) {
     // Jerk limit, a small correction (round-off of the bounds moving within the period): the filter's
     // (sdot, sddot) stay; an estimate from the corrected steps would be worse than the filter's state.
     c.length_guarded = true;
     next.s = s_new;
-  } else if (s_new != next.s && c.path_return) {
+  } else if (s_new != next.s && (c.path_return || leapt_ahead)) {
     // Past a turn of the path the steps in s say nothing of the motion: the speed is the legs' step along
     // the tangent there, and the filter starts that part at zero s''.
     c.length_guarded = true;

@@ -230,6 +230,5 @@ stewart_add_property_case(20261223 82222 82223 *Streams* "property")
 # wall of V+ above it (passes on e8f1c52 by a different trajectory; docs/planner.md, "Braking onto a
 # known stream path").
 stewart_add_property_case(20261223 83732 83733 *Streams* "property;known_failure")
-# Jerk path stream (121 Hz, 0.36x, 45 m/s^3) onto its last sample, where T' goes to 0: the length guard
-# halts s at 51.45 (s' 61 -> 0), then a guarded leap of 0.33 at s' 248 and |a| 1.457 times the limit on a flagged row.
-stewart_add_property_case(7 1999 2000 *Streams* "property;known_failure")
+# Jerk path stream (121 Hz, 0.36x, 45 m/s^3): a guard's leap across a turn of the legs read as s' 248, |a| 1.457x (jerk.md item 14).
+stewart_add_property_case(7 1999 2000 *Streams* "property")
