@@ -234,5 +234,6 @@ stewart_add_property_case(20261223 83732 83733 *Streams* "property;known_failure
 # speed with s'' still at -2.3 (s 0.0357 of a blend), and that row is flagged on the jerk (2.1 times the
 # limit) although a next length within all three limits exists.
 stewart_add_property_case(20261224 4819 4820 *Streams* "property;known_failure")
-# Jerk path stream (121 Hz, 0.36x, 45 m/s^3): a guard's leap across a turn of the legs read as s' 248, |a| 1.457x (jerk.md item 14).
+# Seed 7 jerk path stream 1999 (121 Hz, 0.36x, 45 m/s^3): the commanded-length guard's leap across a
+# turn of the legs was read as s' 248, |a| 1.457 times the limit (docs/jerk.md, "Path-mode streams", item 14).
 stewart_add_property_case(7 1999 2000 *Streams* "property")
