@@ -237,3 +237,7 @@ stewart_add_property_case(20261224 4819 4820 *Streams* "property;known_failure")
 # Seed 7 jerk path stream 1999 (121 Hz, 0.36x, 45 m/s^3): the commanded-length guard's leap across a
 # turn of the legs was read as s' 248, |a| 1.457 times the limit (docs/jerk.md, "Path-mode streams", item 14).
 stewart_add_property_case(7 1999 2000 *Streams* "property")
+# Known failure: seed 20261223 jerk path stream 68638 (188 Hz, 0.12x, 2.3 m/s^3, stopped): with the guard's
+# leap taken as a return past a turn (item 14) a row at s 23.2 is flagged although a next length within
+# all three limits exists (it passes without item 14, which fixes |a| 1.46x in seed 7 case 1999).
+stewart_add_property_case(20261223 68638 68639 *Streams* "property;known_failure")
