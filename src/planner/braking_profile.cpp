@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "stewart/planner/bounds.hpp"
 #include "stewart/planner/jerk_bounds.hpp"
@@ -12,14 +13,11 @@ namespace stewart::planner {
 
 namespace {
 
-// Deceleration available at x = sdot^2 [1/s^2] with T', T'' at one point: max(0, min_j (A / |T'_j| +
-// (T''_j / T'_j) x)) over the legs with |T'_j| > kZeroTangent (kNoVelocityBound when none).
-double deceleration_at(const LegVector& dT, const LegVector& ddT, double x, double acceleration) noexcept {
+// Deceleration available at x = sdot^2 [1/s^2] from a point's leg lines (BrakingProfile::Lines):
+// max(0, min_j (A / |T'_j| + (T''_j / T'_j) x)) (kNoVelocityBound when no leg has |T'_j| > kZeroTangent).
+double deceleration_at(const BrakingProfile::Lines& lines, double x) noexcept {
   double least = kNoVelocityBound;
-  for (int j = 0; j < 6; ++j) {
-    if (std::abs(dT[j]) <= kZeroTangent) continue;
-    least = std::min(least, acceleration / std::abs(dT[j]) + ddT[j] / dT[j] * x);
-  }
+  for (int j = 0; j < 6; ++j) least = std::min(least, lines.rest[j] + lines.slope[j] * x);
   return std::max(0.0, least);
 }
 
@@ -43,6 +41,7 @@ void BrakingProfile::build(const LocalPath& path, const Kinematics& kin, double 
     path.eval(s_[i], p);
     LegVector T;
     kin.path_derivatives(p.pose, p.d1, p.d2, T, dT_[i], ddT_[i]);
+    set_lines(i, false, kin.limits().acceleration * limit_scale);
   }
   backward_pass(kin, margin, limit_scale);
 }
@@ -76,6 +75,8 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     std::copy(mid_ddT_.begin() + behind, mid_ddT_.begin() + n_, mid_ddT_.begin());
     std::copy(node_bound_.begin() + behind, node_bound_.begin() + n_, node_bound_.begin());
     std::copy(mid_bound_.begin() + behind, mid_bound_.begin() + n_, mid_bound_.begin());
+    std::copy(lines_.begin() + behind, lines_.begin() + n_, lines_.begin());
+    std::copy(mid_lines_.begin() + behind, mid_lines_.begin() + n_, mid_lines_.begin());
     std::copy(node_jerk_cap_.begin() + behind, node_jerk_cap_.begin() + n_, node_jerk_cap_.begin());
     std::copy(speed_bound_at_.begin() + behind, speed_bound_at_.begin() + n_, speed_bound_at_.begin());
     std::copy(speed_bound_inside_.begin() + behind, speed_bound_inside_.begin() + n_,
@@ -101,6 +102,7 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     s_[n_] = s;
     path.eval(s, p);
     kin.path_derivatives(p.pose, p.d1, p.d2, T, dT_[n_], ddT_[n_]);
+    set_lines(n_, false, kin.limits().acceleration);
     if (whole_interval_) {
       node_bound_[n_] = rest_bound(dT_[n_], ddT_[n_], kin.limits());
       if (n_ > 0) place_middle(path, kin, n_ - 1);  // the interval that ends here
@@ -128,6 +130,7 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     mid_dT_[0] = dT_[0];
     mid_ddT_[0] = ddT_[0];
     node_bound_[1] = mid_bound_[0] = node_bound_[0];
+    lines_[1] = mid_lines_[0] = lines_[0];
     node_jerk_cap_[1] = node_jerk_cap_[0];
     speed_bound_at_[1] = speed_bound_at_[0];
     speed_bound_inside_[1] = speed_bound_inside_[0];
@@ -145,6 +148,18 @@ void BrakingProfile::place_middle(const LocalPath& path, const Kinematics& kin, 
   path.eval(0.5 * (s_[i] + s_[i + 1]), p);
   kin.path_derivatives(p.pose, p.d1, p.d2, T, mid_dT_[i], mid_ddT_[i]);
   mid_bound_[i] = rest_bound(mid_dT_[i], mid_ddT_[i], kin.limits());
+  set_lines(i, true, kin.limits().acceleration);
+}
+
+void BrakingProfile::set_lines(int i, bool middle, double acceleration) noexcept {
+  const LegVector& dT = middle ? mid_dT_[i] : dT_[i];
+  const LegVector& ddT = middle ? mid_ddT_[i] : ddT_[i];
+  Lines& lines = middle ? mid_lines_[i] : lines_[i];
+  for (int j = 0; j < 6; ++j) {
+    const bool moves = std::abs(dT[j]) > kZeroTangent;
+    lines.rest[j] = moves ? acceleration / std::abs(dT[j]) : std::numeric_limits<double>::infinity();
+    lines.slope[j] = moves ? ddT[j] / dT[j] : 0.0;
+  }
 }
 
 void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double limit_scale,
@@ -171,28 +186,43 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     const double x_next = v2_[i + 1];
     const double reach = 2.0 * margin * h;
     const int points = whole_interval_ ? 3 : 1;
-    const LegVector* point_dT[3] = {&dT, &mid_dT_[i], &dT_[i + 1]};
-    const LegVector* point_ddT[3] = {&ddT, &mid_ddT_[i], &ddT_[i + 1]};
+    const Lines* point_lines[3] = {&lines_[i], &mid_lines_[i], &lines_[i + 1]};
     const PathBounds slow = compute_bounds(dT, ddT, std::sqrt(x_next), lim.velocity, lim.acceleration);
     double slow_deceleration = std::max(0.0, -slow.a_minus);  // the slow end's
-    for (int k = 1; k < points; ++k)
-      slow_deceleration = std::min(slow_deceleration, deceleration_at(*point_dT[k], *point_ddT[k], x_next, lim.acceleration));
+    for (int k = 1; k < points; ++k) slow_deceleration = std::min(slow_deceleration, deceleration_at(*point_lines[k], x_next));
     double x_max = x_next + reach * slow_deceleration;
     for (int k = 0; k < points; ++k) {
-      const LegVector& dTe = *point_dT[k];
-      const LegVector& ddTe = *point_ddT[k];
+      const Lines& lines = *point_lines[k];
       for (int j = 0; j < 6; ++j) {
-        if (std::abs(dTe[j]) <= kZeroTangent) continue;
-        const double gain = 1.0 - reach * ddTe[j] / dTe[j];  // x gain <= x_next + reach A / |T'_j|
-        if (gain > 0) x_max = std::min(x_max, (x_next + reach * lim.acceleration / std::abs(dTe[j])) / gain);
+        // x gain <= x_next + reach A / |T'_j| (a leg that does not move, A / |T'_j| infinite, never
+        // binds; reach is 0 only on an interval of no length)
+        const double gain = 1.0 - reach * lines.slope[j];
+        if (gain > 0 && reach > 0) x_max = std::min(x_max, (x_next + reach * lines.rest[j]) / gain);
       }
     }
-    x_max = std::max(x_max, x_next);
     // The cap is the smaller of the bounds at both ends of the interval (a drop of va+ between two
     // nodes is then seen from the node before it).
     // (The bounds v+ and va+ do not depend on the speed; a second-order adaptive build keeps them.)
     const double cap = whole_interval_ ? std::min({node_bound_[i], mid_bound_[i], node_bound_[i + 1]})
                                        : std::min(planned_speed_bound(slow), rest_bound(dT_[i + 1], ddT_[i + 1], lim));
+    // A second-order step brakes with the deceleration where its period begins over the whole period,
+    // and its speed bound reads this curve up to half a period beyond that period's end: the curve over
+    // this interval also stays within the path's deceleration at the nodes and middles up to
+    // kStepLookBack periods of travel (at the fastest speed here) before it, read at both ends of the
+    // speed range (D is concave in x) from the lines, without a division. (At 950 Hz a stream moves s
+    // by 1.3 per period, five nodes, over which a- grew by 40 %: the curve asked 6300 1/s^2 where the
+    // step had 5890, fell behind and met a wall of V+ above it.)
+    if (whole_interval_ && step_period_ > 0) {
+      const double x_fast = std::max(x_next, std::min(x_max, cap * cap));
+      const double back = s_[i] - kStepLookBack * std::sqrt(x_fast) * step_period_;
+      double behind = kNoVelocityBound;
+      for (int b = i - 1; b >= 0 && s_[b + 1] > back; --b) {
+        for (const Lines* lines : {&mid_lines_[b], &lines_[b]})
+          behind = std::min({behind, deceleration_at(*lines, x_next), deceleration_at(*lines, x_fast)});
+      }
+      x_max = std::min(x_max, x_next + reach * behind);
+    }
+    x_max = std::max(x_max, x_next);
     cap_[i] = cap;
     if (i + 2 == n_) cap_[i + 1] = cap;
     const double v2 = std::min(x_max, cap * cap);

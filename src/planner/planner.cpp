@@ -1369,7 +1369,11 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
   const double s_end = path_.s_end();
   // The braking profile bounds the speed at the end of this period (where s will be), so that the
   // platform can always come to rest at the end of the known path within the bounds ahead.
-  if (mode_ == Mode::kStream) extend_stream_profile();
+  // (the profile's look-back of the step's travel: see BrakingProfile::set_step_period)
+  if (mode_ == Mode::kStream) {
+    profile().set_step_period(ts);
+    extend_stream_profile();
+  }
   const double v_filter = filter_speed_bound(v_scaled, true);
   c.v_filter = v_filter;
   const double lv = b.feasible() ? 0.0 : least_violation_acceleration(cur_.dT, cur_.ddT, sdot);

@@ -37,6 +37,15 @@ struct JerkCaps {
 class BrakingProfile {
  public:
   static constexpr int kMaxNodes = 129;
+
+  /// The deceleration of one point of the path as lines in x = sdot^2, D(x) = max(0, min_j (rest_j +
+  /// slope_j x)): rest_j = A / |T'_j| [1/s^2] and slope_j = T''_j / T'_j [-] (a leg with |T'_j| <=
+  /// kZeroTangent: infinity and 0, it never binds). Kept per node and middle, so that the backward pass
+  /// reads them without a division.
+  struct Lines {
+    LegVector rest = LegVector::Zero();
+    LegVector slope = LegVector::Zero();
+  };
   static constexpr double kMaxAdaptiveStep = 0.25;  ///< largest node spacing of build_adaptive [-]
 
   /// Backward pass over [s_a, s_b] of `path` with `nodes` evenly spaced nodes (2..kMaxNodes), at rest at
@@ -113,6 +122,12 @@ class BrakingProfile {
   /// from a meets before it can have come down again. 0 when not built. RT-safe.
   double max_curvature(double a, double b) const noexcept;
 
+  /// Second-order stream (an adaptive build without jerk caps): the period [s] of the step that follows
+  /// the profile. Braking over an interval then also stays within the path's deceleration up to
+  /// kStepLookBack periods of travel before the interval (0, the default: no look-back). Set before the
+  /// build or extension that it is to apply to. RT-safe.
+  void set_step_period(double seconds) noexcept { step_period_ = seconds; }
+
   double s_a() const noexcept { return s_a_; }
   double s_b() const noexcept { return s_b_; }
 
@@ -129,6 +144,12 @@ class BrakingProfile {
   /// control point apart, and V+ can dip between two). RT-safe.
   static double speed_cap_between(const LocalPath& path, const Kinematics& kin, double a, double b) noexcept;
   static constexpr int kJerkCapInnerPoints = 3;
+  /// Periods of travel before an interval whose deceleration it brakes within (set_step_period): a
+  /// second-order step brakes with the deceleration where its period begins, and its speed bound reads
+  /// the curve up to half a period beyond the end of that period.
+  static constexpr double kStepLookBack = 1.5;
+  /// lines_[i] (or mid_lines_[i], middle) from dT_/ddT_ (mid_dT_/mid_ddT_) with acceleration A [m/s^2].
+  void set_lines(int i, bool middle, double acceleration) noexcept;
   /// The jerk cap of node i (apply_jerk_caps) from T''' [m] there. RT-safe.
   double jerk_node_cap(int i, const LegVector& dddT, const JerkCaps& jerk) const noexcept;
 
@@ -140,6 +161,9 @@ class BrakingProfile {
   // depend on the speed) at the nodes and the middles
   std::array<LegVector, kMaxNodes> mid_dT_{}, mid_ddT_{};
   std::array<double, kMaxNodes> node_bound_{}, mid_bound_{};
+  // the deceleration lines at the nodes and (whole_interval_) the middles, with the acceleration limit
+  // of the build (limit_scale included)
+  std::array<Lines, kMaxNodes> lines_{}, mid_lines_{};
   // jerk caps at the nodes (apply_jerk_caps, or an adaptive build with finite jerk caps), folded into
   // cap_ by fold_jerk_caps
   std::array<double, kMaxNodes> node_jerk_cap_{};
@@ -153,6 +177,7 @@ class BrakingProfile {
   // the smallest bound) of its start, middle and end (a second-order adaptive build), else with its
   // first node's
   bool whole_interval_ = false;
+  double step_period_ = 0;  // [s], set_step_period
   double s_a_ = 0, s_b_ = 0;
   int n_ = 0;
 };
