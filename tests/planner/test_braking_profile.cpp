@@ -114,8 +114,9 @@ TEST(BrakingProfile, EveryNodeIsTheFastestSpeedThatStillStopsAtTheEnd) {
 // A stream spline grown sample by sample (a random walk around the neutral pose, steps up to 6 mm, about one node each): the
 // profile extended after each sample is the profile built from scratch over the same path, at 64
 // points of it. (With s_a fixed the two place their nodes alike, so they must agree exactly.)
-// Also with the jerk caps of a jerk-limited path-mode stream (5 m/s^3, 0.6 m/s^2, share 0.7, nodes up to
-// one control point apart): the speed caps (min_cap) of the extended profile equal a fresh build's.
+// Second order with a 2 ms step period (set_step_period). Also with the jerk caps of a jerk-limited
+// path-mode stream (5 m/s^3, 0.6 m/s^2, share 0.7, nodes up to one control point apart): the speed caps
+// (min_cap) of the extended profile equal a fresh build's.
 TEST(BrakingProfile, AStreamProfileExtendedSampleBySampleEqualsAFreshBuild) {
   const Kinematics& kin = test::planner_rig().kinematics;
   const Pose home = kin.geometry().neutral_pose;
@@ -129,6 +130,11 @@ TEST(BrakingProfile, AStreamProfileExtendedSampleBySampleEqualsAFreshBuild) {
     Pose x = home;
     path.set_stream(home, x, 0.0);
     BrakingProfile extended, fresh;
+    // (second order as the planner runs it: with the step period's look-back)
+    if (!jerk) {
+      extended.set_step_period(0.002);
+      fresh.set_step_period(0.002);
+    }
     int compared = 0;
     bool capped = false;  // some jerk cap below the second-order caps
     for (int k = 1; k <= 60; ++k) {
@@ -165,10 +171,11 @@ TEST(BrakingProfile, AStreamProfileExtendedSampleBySampleEqualsAFreshBuild) {
 
 // A second-order stream profile's braking curve (v^2 linear between nodes) against the deceleration the
 // path has where the curve is, at 16 points per 0.01 of s (the nodes are not visible from outside).
-// Stream splines of random_step_stream (|T'| and a- change several-fold within one node spacing). Braking read at the
-// start of each interval only (as moves do) asks more than the path has at 14 % of the braking points;
-// the smallest deceleration of the interval's start, middle and end leaves 6.7e-5 of them (a kink of
-// a- where the binding leg changes can still dip between the three points by more than the margin).
+// Stream splines of random_step_stream (|T'| and a- change several-fold within one node spacing).
+// Braking read at the start of each interval only (as moves do) asks more than the path has at 14 % of
+// the braking points; the smallest deceleration of the interval's start, middle and end leaves 6.7e-5
+// of them (a kink of a- where the binding leg changes can still dip between the three points by more
+// than the margin).
 TEST(BrakingProfile, AStreamProfileBrakesWithinThePathsDeceleration) {
   const Kinematics& kin = test::planner_rig().kinematics;
   const LegLimits& lim = kin.limits();
@@ -198,10 +205,54 @@ TEST(BrakingProfile, AStreamProfileBrakesWithinThePathsDeceleration) {
   EXPECT_LT(over, braking / 5000) << "braking onto the path ahead asks more than it has";
 }
 
+// With a step period (set_step_period), the braking curve of a second-order stream profile against the
+// path's deceleration up to 1.5 periods of travel before each point (at 0, 0.5 and 1.5 periods, at the
+// curve's speed there): a step that begins there brakes with that deceleration over its whole period,
+// towards the curve read that far ahead. Stream splines of random_step_stream at a 2 ms period, 16
+// points per 0.01 of s. Without the period the curve asks more than that at many points.
+TEST(BrakingProfile, WithAStepPeriodTheCurveBrakesWithinTheDecelerationBehindIt) {
+  const Kinematics& kin = test::planner_rig().kinematics;
+  const LegLimits& lim = kin.limits();
+  const Pose home = kin.geometry().neutral_pose;
+  constexpr double kMargin = 0.85, kLegStep = 0.003, kPeriod = 0.002;
+  long over[2] = {0, 0}, braking = 0;
+  for (int with_period = 0; with_period < 2; ++with_period) {
+    std::mt19937_64 rng(20261226);
+    for (int c = 0; c < 20; ++c) {
+      LocalPath path;
+      ASSERT_TRUE(random_step_stream(rng, home, path));
+      BrakingProfile profile;
+      profile.set_step_period(with_period ? kPeriod : 0.0);
+      profile.build_adaptive(path, kin, 0.0, path.s_end(), kMargin, kLegStep);
+      const double ds = 0.01 / 16;
+      for (double s = ds; s + ds < profile.s_b(); s += ds) {
+        const double v = profile.limit(s);
+        const double lo = profile.limit(s - 1e-7), hi = profile.limit(s + 1e-7);
+        const double d = (lo * lo - hi * hi) / 4e-7;  // the curve's deceleration at s
+        if (d <= 1e-6 * std::max(1.0, v * v)) continue;
+        if (with_period) ++braking;
+        for (const double periods : {0.0, 0.5, 1.5}) {
+          const double behind = std::max(0.0, s - periods * v * kPeriod);
+          if (d > deceleration(node_at(path, kin, behind), lim, v) * (1 + 1e-6)) {
+            ++over[with_period];
+            break;
+          }
+        }
+      }
+    }
+  }
+  std::printf("%ld braking points; asking more than the path has behind: %ld without the period, %ld with\n",
+              braking, over[0], over[1]);
+  EXPECT_GT(braking, 10000);
+  EXPECT_GT(over[0], 10 * over[1]) << "the period's look-back lowers the curve where a- grows along s";
+  EXPECT_LT(over[1], braking / 10000);
+}
+
 // min_limit(a, b), the second-order filter's reading of the profile over the half period after s_k+1,
 // against limit() at 4096 points per unit of s in windows of 0.1-2 (a fast stream moves s by up to 2 per
 // period): never above limit() anywhere in the window (a reading at the window's far end alone, past a
-// valley of the caps, would be; round-off 1e-12), and within 1 % of the smallest limit() seen (not needlessly low).
+// valley of the caps, would be; round-off 1e-12), and within 1 % of the smallest limit() seen (not
+// needlessly low).
 // Stream splines of random_step_stream, whose caps dip and rise again within fractions of a segment.
 TEST(BrakingProfile, MinLimitIsTheSmallestLimitOverItsWindow) {
   const Kinematics& kin = test::planner_rig().kinematics;
