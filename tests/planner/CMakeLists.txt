@@ -224,12 +224,13 @@ stewart_add_property_case(20261223 47898 47899 *Streams* "property")
 stewart_add_property_case(20261223 52921 52922 *Streams* "property")
 stewart_add_property_case(20261223 53092 53093 *Streams* "property")
 stewart_add_property_case(20261223 82222 82223 *Streams* "property")
-# Known failure: seed 20261223 second-order path stream 83732 (950 Hz, s moving 1.3 per period), |a|
-# 1.33 times the limit on a flagged row of a known path: the step, braking with a- where its period
-# begins, falls behind a profile whose deceleration grows by 40 % along that travel, and meets a
-# wall of V+ above it (passes on e8f1c52 by a different trajectory; docs/planner.md, "Braking onto a
-# known stream path").
-stewart_add_property_case(20261223 83732 83733 *Streams* "property;known_failure")
+# Seed 20261223 second-order path stream 83732 (950 Hz, s moving 1.3 per period): the step, braking with
+# a- where its period begins, fell behind a profile whose deceleration grew by 40 % along that travel,
+# and met a wall of V+ above it (|a| 1.33 times the limit on a flagged row of a known path) where the
+# profile braked with each interval's own deceleration; each interval also brakes within the path's
+# deceleration up to 1.5 periods of the step's travel before it
+# (docs/planner.md, "Braking onto a known stream path").
+stewart_add_property_case(20261223 83732 83733 *Streams* "property")
 # Known failure: seed 20261224 jerk follow stream 4819 (13.6 Hz, 0.15x, 1.05 m/s^3): its stop reaches zero
 # speed with s'' still at -2.3 (s 0.0357 of a blend), and that row is flagged on the jerk (2.1 times the
 # limit) although a next length within all three limits exists.
