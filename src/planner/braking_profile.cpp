@@ -21,6 +21,21 @@ double deceleration_at(const BrakingProfile::Lines& lines, double x) noexcept {
   return std::max(0.0, least);
 }
 
+// Braking over a reach [1/s^2 per (1/s^2)] = 2 margin h from x to x_next = sdot^2 at the interval's
+// end within one point's deceleration at the fast end: the largest x <= x_max with x <= x_next + reach
+// (rest_j + slope_j x) on every leg (the first crossing of a leg's line; x - reach D(x) is convex, so the
+// condition holds on an interval of x from x_next on). A line is divided out only where it binds below
+// x_max.
+double reach_within_lines(const BrakingProfile::Lines& lines, double x_next, double reach, double x_max) noexcept {
+  if (!(reach > 0)) return x_max;  // (an interval of no length)
+  for (int j = 0; j < 6; ++j) {
+    const double gain = 1.0 - reach * lines.slope[j];  // x gain <= x_next + reach A / |T'_j|
+    const double room = x_next + reach * lines.rest[j];  // (infinite for a leg that does not move)
+    if (gain > 0 && x_max * gain > room) x_max = room / gain;
+  }
+  return x_max;
+}
+
 double rest_bound(const LegVector& dT, const LegVector& ddT, const LegLimits& lim) noexcept {
   return planned_speed_bound(compute_bounds(dT, ddT, 0.0, lim.velocity, lim.acceleration));
 }
@@ -191,15 +206,7 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     double slow_deceleration = std::max(0.0, -slow.a_minus);  // the slow end's
     for (int k = 1; k < points; ++k) slow_deceleration = std::min(slow_deceleration, deceleration_at(*point_lines[k], x_next));
     double x_max = x_next + reach * slow_deceleration;
-    for (int k = 0; k < points; ++k) {
-      const Lines& lines = *point_lines[k];
-      for (int j = 0; j < 6; ++j) {
-        // x gain <= x_next + reach A / |T'_j| (a leg that does not move, A / |T'_j| infinite, never
-        // binds; reach is 0 only on an interval of no length)
-        const double gain = 1.0 - reach * lines.slope[j];
-        if (gain > 0 && reach > 0) x_max = std::min(x_max, (x_next + reach * lines.rest[j]) / gain);
-      }
-    }
+    for (int k = 0; k < points; ++k) x_max = reach_within_lines(*point_lines[k], x_next, reach, x_max);
     // The cap is the smaller of the bounds at both ends of the interval (a drop of va+ between two
     // nodes is then seen from the node before it).
     // (The bounds v+ and va+ do not depend on the speed; a second-order adaptive build keeps them.)
@@ -208,19 +215,20 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     // A second-order step brakes with the deceleration where its period begins over the whole period,
     // and its speed bound reads this curve up to half a period beyond that period's end: the curve over
     // this interval also stays within the path's deceleration at the nodes and middles up to
-    // kStepLookBack periods of travel (at the fastest speed here) before it, read at both ends of the
-    // speed range (D is concave in x) from the lines, without a division. (At 950 Hz a stream moves s
-    // by 1.3 per period, five nodes, over which a- grew by 40 %: the curve asked 6300 1/s^2 where the
-    // step had 5890, fell behind and met a wall of V+ above it.)
+    // kStepLookBack periods of travel (at the fastest speed here) before it, at both ends of the speed
+    // range as above. (At 950 Hz a stream moves s by 1.3 per period, five nodes, over which a- grew by
+    // 40 %: the curve asked 6300 1/s^2 where the step had 5890, fell behind and met a wall of V+ above
+    // it.) (Read at the fastest speed, not at the crossing, a point behind a wall of V+ has no
+    // deceleration left there, and the curve stayed at the speed of the interval's end: at rest, short
+    // of the end of the path.)
     if (whole_interval_ && step_period_ > 0) {
-      const double x_fast = std::max(x_next, std::min(x_max, cap * cap));
-      const double back = s_[i] - kStepLookBack * std::sqrt(x_fast) * step_period_;
-      double behind = kNoVelocityBound;
+      const double back = s_[i] - kStepLookBack * std::sqrt(std::min(x_max, cap * cap)) * step_period_;
       for (int b = i - 1; b >= 0 && s_[b + 1] > back; --b) {
-        for (const Lines* lines : {&mid_lines_[b], &lines_[b]})
-          behind = std::min({behind, deceleration_at(*lines, x_next), deceleration_at(*lines, x_fast)});
+        for (const Lines* lines : {&mid_lines_[b], &lines_[b]}) {
+          x_max = std::min(x_max, x_next + reach * deceleration_at(*lines, x_next));
+          x_max = reach_within_lines(*lines, x_next, reach, x_max);
+        }
       }
-      x_max = std::min(x_max, x_next + reach * behind);
     }
     x_max = std::max(x_max, x_next);
     cap_[i] = cap;
