@@ -41,7 +41,7 @@ class BrakingProfile {
   /// The deceleration of one point of the path as lines in x = sdot^2, D(x) = max(0, min_j (rest_j +
   /// slope_j x)): rest_j = A / |T'_j| [1/s^2] and slope_j = T''_j / T'_j [-] (a leg with |T'_j| <=
   /// kZeroTangent: infinity and 0, it never binds). Kept per node and middle, so that the backward pass
-  /// reads them without a division.
+  /// reads a point's deceleration without a division (it divides only for a line that binds).
   struct Lines {
     LegVector rest = LegVector::Zero();
     LegVector slope = LegVector::Zero();
@@ -58,7 +58,8 @@ class BrakingProfile {
   /// limits (streams). Without jerk caps (a second-order stream) the path is also evaluated in the
   /// middle of every interval, and the interval brakes with the smallest deceleration and is capped by
   /// the smallest speed bound of its start, middle and end (with jerk caps, and in build(): its start's
-  /// deceleration, both ends' bounds).
+  /// deceleration, both ends' bounds), and with a step period (set_step_period) also within the
+  /// deceleration of the nodes and middles up to kStepLookBack periods of travel before it.
   void build_adaptive(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
                       double leg_step, const JerkCaps& jerk = {}, double max_step = kMaxAdaptiveStep) noexcept;
   /// build_adaptive(path, kin, s_a, s_b, ...) reusing the nodes of the last build_adaptive() or
