@@ -209,13 +209,15 @@ TEST(BrakingProfile, AStreamProfileBrakesWithinThePathsDeceleration) {
 // path's deceleration up to 1.5 periods of travel before each point (at 0, 0.5 and 1.5 periods, at the
 // curve's speed there): a step that begins there brakes with that deceleration over its whole period,
 // towards the curve read that far ahead. Stream splines of random_step_stream at a 2 ms period, 16
-// points per 0.01 of s. Without the period the curve asks more than that at many points.
+// points per 0.01 of s. Without the period the curve asks more than that at many points. With it the
+// curve stays above rest short of the end of the path (a look-back read at the interval's fastest speed,
+// not at the crossing, held it at rest behind a wall of V+).
 TEST(BrakingProfile, WithAStepPeriodTheCurveBrakesWithinTheDecelerationBehindIt) {
   const Kinematics& kin = test::planner_rig().kinematics;
   const LegLimits& lim = kin.limits();
   const Pose home = kin.geometry().neutral_pose;
   constexpr double kMargin = 0.85, kLegStep = 0.003, kPeriod = 0.002;
-  long over[2] = {0, 0}, braking = 0;
+  long over[2] = {0, 0}, braking = 0, at_rest = 0;
   for (int with_period = 0; with_period < 2; ++with_period) {
     std::mt19937_64 rng(20261226);
     for (int c = 0; c < 20; ++c) {
@@ -227,6 +229,7 @@ TEST(BrakingProfile, WithAStepPeriodTheCurveBrakesWithinTheDecelerationBehindIt)
       const double ds = 0.01 / 16;
       for (double s = ds; s + ds < profile.s_b(); s += ds) {
         const double v = profile.limit(s);
+        if (with_period && !(v > 0)) ++at_rest;
         const double lo = profile.limit(s - 1e-7), hi = profile.limit(s + 1e-7);
         const double d = (lo * lo - hi * hi) / 4e-7;  // the curve's deceleration at s
         if (d <= 1e-6 * std::max(1.0, v * v)) continue;
@@ -246,6 +249,7 @@ TEST(BrakingProfile, WithAStepPeriodTheCurveBrakesWithinTheDecelerationBehindIt)
   EXPECT_GT(braking, 10000);
   EXPECT_GT(over[0], 10 * over[1]) << "the period's look-back lowers the curve where a- grows along s";
   EXPECT_LT(over[1], braking / 10000);
+  EXPECT_EQ(at_rest, 0) << "the curve is at rest short of the end of the path";
 }
 
 // min_limit(a, b), the second-order filter's reading of the profile over the half period after s_k+1,
