@@ -26,10 +26,11 @@ double deceleration_at(const BrakingProfile::Lines& lines, double x) noexcept {
 // (rest_j + slope_j x) on every leg (the first crossing of a leg's line; x - reach D(x) is convex, so the
 // condition holds on an interval of x from x_next on). A line is divided out only where it binds below
 // x_max.
-double reach_within_lines(const BrakingProfile::Lines& lines, double x_next, double reach, double x_max) noexcept {
+double reach_within_lines(const BrakingProfile::Lines& lines, double x_next, double reach,
+                          double x_max) noexcept {
   if (!(reach > 0)) return x_max;  // (an interval of no length)
   for (int j = 0; j < 6; ++j) {
-    const double gain = 1.0 - reach * lines.slope[j];  // x gain <= x_next + reach A / |T'_j|
+    const double gain = 1.0 - reach * lines.slope[j];    // x gain <= x_next + reach A / |T'_j|
     const double room = x_next + reach * lines.rest[j];  // (infinite for a leg that does not move)
     if (gain > 0 && x_max * gain > room) x_max = room / gain;
   }
@@ -204,7 +205,8 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     const Lines* point_lines[3] = {&lines_[i], &mid_lines_[i], &lines_[i + 1]};
     const PathBounds slow = compute_bounds(dT, ddT, std::sqrt(x_next), lim.velocity, lim.acceleration);
     double slow_deceleration = std::max(0.0, -slow.a_minus);  // the slow end's
-    for (int k = 1; k < points; ++k) slow_deceleration = std::min(slow_deceleration, deceleration_at(*point_lines[k], x_next));
+    for (int k = 1; k < points; ++k)
+      slow_deceleration = std::min(slow_deceleration, deceleration_at(*point_lines[k], x_next));
     double x_max = x_next + reach * slow_deceleration;
     for (int k = 0; k < points; ++k) x_max = reach_within_lines(*point_lines[k], x_next, reach, x_max);
     // The cap is the smaller of the bounds at both ends of the interval (a drop of va+ between two

@@ -37,6 +37,7 @@ struct JerkCaps {
 class BrakingProfile {
  public:
   static constexpr int kMaxNodes = 129;
+  static constexpr double kMaxAdaptiveStep = 0.25;  ///< largest node spacing of build_adaptive [-]
 
   /// The deceleration of one point of the path as lines in x = sdot^2, D(x) = max(0, min_j (rest_j +
   /// slope_j x)): rest_j = A / |T'_j| [1/s^2] and slope_j = T''_j / T'_j [-] (a leg with |T'_j| <=
@@ -46,7 +47,6 @@ class BrakingProfile {
     LegVector rest = LegVector::Zero();
     LegVector slope = LegVector::Zero();
   };
-  static constexpr double kMaxAdaptiveStep = 0.25;  ///< largest node spacing of build_adaptive [-]
 
   /// Backward pass over [s_a, s_b] of `path` with `nodes` evenly spaced nodes (2..kMaxNodes), at rest at
   /// s_b. margin in (0, 1] scales the deceleration used; limit_scale in (0, 1] the leg velocity and
