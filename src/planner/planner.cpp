@@ -1034,10 +1034,15 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
   // points short of the end with s'' at -2700, |j| 1.31 times the limit on a flagged row. Seed
   // 20261213 case 8755 planned a slow-down from s' 92 to a cap of 12 with the a- corner at -4.6e4
   // against its s'' of -6000, its j+ fell to a tenth, and the speed reached zero with s'' at -3500.)
+  // (A path-mode stream whose filter stops onto a target at or behind s, ahead of its reference, is a
+  // stop towards rest too: seed 20261223 case 68638 slowed from s' 82 with s'' -1460 onto a target
+  // behind it; once the speed fell below the last cap, the a- corner narrowed j+ from 2.1e4 to 6.9e3
+  // 1/s^3 within a period, and the speed reached zero with s'' at -361.)
   const bool end_braking = end_braking_path_ == path_id_ && ((mode_ == Mode::kMove && !follow_.active) ||
                                                              (mode_ == Mode::kStream && path_.stream_closed()));
+  const bool stream_stop = mode_ == Mode::kStream && stream_stop_path_ == path_id_;
   const bool stopping =
-      mode_ == Mode::kStopping || (follow_.active && must_brake_for_target()) || end_braking;
+      mode_ == Mode::kStopping || (follow_.active && must_brake_for_target()) || end_braking || stream_stop;
   const double v_cap = last_good_.v_filter;
   const double v_lower = stopping ? 0.0 : v_cap;
   const bool brakes_to_lower_speed =
@@ -1067,7 +1072,14 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
                              ? std::max(sddot_, 0.0)
                              : std::clamp(std::sqrt(2.0 * fall_rate * std::max(v_high - sdot, 0.0)),
                                           std::max(sddot_, 0.0), std::max(b.a_plus, 0.0));
-    for (const double v : {sdot, std::max(sdot, v_top)}) {
+    // (a stop towards rest passes every speed down to zero, where the offsets that widened the bounds at
+    // speed are gone: seed 20261224 follow stream case 4819 planned its rise with j+ 657 1/s^3 at s' 1.43
+    // against 525 at rest, the bounds narrowed to 488 on the way, and the speed reached zero with s''
+    // at -2.3)
+    const double speeds[] = {sdot, std::max(sdot, v_top), 0.0};
+    const int corners = stopping && sdot > 0 ? 3 : 2;
+    for (int k = 0; k < corners; ++k) {
+      const double v = speeds[k];
       for (const double a : {sddot_, 0.0, a_low, a_top}) {
         const JerkBounds at = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, v, a, j_limit);
         over.j_minus = std::max(over.j_minus, at.j_minus);
@@ -1253,6 +1265,9 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   };
   const JerkFilterOutput f = filter_with(jb);
   c.jerk_next = f.next;
+  // (a path-mode stream that stops onto a target at or behind s: planning_jerk_bounds takes it as a stop
+  // towards rest next period)
+  stream_stop_path_ = mode_ == Mode::kStream && f.braking && target <= x.s ? path_id_ : 0;
   if (f.braking && target >= s_end) end_braking_path_ = path_id_;
   // The second-order guarantee: the velocity and acceleration limits hold along a stop on the end of
   // the path at a constant deceleration within the bounds, and below V+. When the jerk-limited motion
@@ -1295,7 +1310,11 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   land_fits = land_fits || !on_stream || landing_on;
   // (judged at the filter's next state, one period ahead: a landing can go wrong within one period)
   const double rest_next = s_end - f.next.s;
-  const bool next_at_rest = f.next.sdot <= 0 && rest_next >= 0;
+  // (an arrival within round-off, which commit_next lands exactly, is at rest: seed 20261213 follow
+  // stream case 1604 reached the end with s' 1.3e-10 from a speed of 9.5e-26 short of it, and the
+  // landing begun there, at -s'^2 / (2 (s_end - s)) = -2.9e-44 1/s^2, never arrived)
+  const bool next_at_rest =
+      rest_next >= 0 && (f.next.sdot <= 0 || (rest_next <= kArrivalTolerance && f.next.sdot <= kArrivalTolerance));
   // (a next state past the end, or on it still moving, is `late` below)
   const double a_land_next = !next_at_rest && rest_next > 0 ? -f.next.sdot * f.next.sdot / (2.0 * rest_next) : 0.0;
   // (once begun, the second-order landing goes on to the end: the jerk-limited stop cannot take over
