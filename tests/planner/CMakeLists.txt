@@ -230,14 +230,19 @@ stewart_add_property_case(20261223 82222 82223 *Streams* "property")
 # wall of V+ above it (passes on e8f1c52 by a different trajectory; docs/planner.md, "Braking onto a
 # known stream path").
 stewart_add_property_case(20261223 83732 83733 *Streams* "property;known_failure")
-# Known failure: seed 20261224 jerk follow stream 4819 (13.6 Hz, 0.15x, 1.05 m/s^3): its stop reaches zero
-# speed with s'' still at -2.3 (s 0.0357 of a blend), and that row is flagged on the jerk (2.1 times the
-# limit) although a next length within all three limits exists.
-stewart_add_property_case(20261224 4819 4820 *Streams* "property;known_failure")
+# Seed 20261224 jerk follow stream 4819 (13.6 Hz, 0.15x, 1.05 m/s^3): its follow braking planned its rise
+# with the jerk bounds at speed only, and the speed reached zero with s'' at -2.3, flagged where a next
+# length existed (docs/jerk.md, "In Planner::step", item 2).
+stewart_add_property_case(20261224 4819 4820 *Streams* "property")
 # Seed 7 jerk path stream 1999 (121 Hz, 0.36x, 45 m/s^3): the commanded-length guard's leap across a
 # turn of the legs was read as s' 248, |a| 1.457 times the limit (docs/jerk.md, "Path-mode streams", item 14).
 stewart_add_property_case(7 1999 2000 *Streams* "property")
-# Known failure: seed 20261223 jerk path stream 68638 (188 Hz, 0.12x, 2.3 m/s^3, stopped): with the guard's
-# leap taken as a return past a turn (item 14) a row at s 23.2 is flagged although a next length within
-# all three limits exists (it passes without item 14, which fixes |a| 1.46x in seed 7 case 1999).
-stewart_add_property_case(20261223 68638 68639 *Streams* "property;known_failure")
+# Seed 20261223 jerk path stream 68638 (188 Hz, 0.12x, 2.3 m/s^3, stopped): after the guard's leap across a
+# turn (item 14) its filter stopped onto a target behind it with the a- corner's narrow j+, and the speed
+# reached zero with s'' at -361, flagged where a next length existed (docs/jerk.md, "Path-mode streams",
+# item 15).
+stewart_add_property_case(20261223 68638 68639 *Streams* "property")
+# Seed 20261213 jerk follow stream 1604 (261 Hz, 0.95x, 5.55 m/s^3, cut off): with 4819's fix it reaches the
+# end of a blend with a round-off speed, and a second-order landing begun there never arrived (docs/jerk.md,
+# "In Planner::step", item 4a).
+stewart_add_property_case(20261213 1604 1605 *Streams* "property")
