@@ -1040,9 +1040,11 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
   // 1/s^3 within a period, and the speed reached zero with s'' at -361.)
   const bool end_braking = end_braking_path_ == path_id_ && ((mode_ == Mode::kMove && !follow_.active) ||
                                                              (mode_ == Mode::kStream && path_.stream_closed()));
-  const bool stream_stop = mode_ == Mode::kStream && stream_stop_path_ == path_id_;
-  const bool stopping =
-      mode_ == Mode::kStopping || (follow_.active && must_brake_for_target()) || end_braking || stream_stop;
+  // (a stop with no distance to keep, whose target is where it is or behind, rises at once and keeps no
+  // reserve but its rates: JerkFilter's stop below its margin's rise curve)
+  const bool stop_in_place = mode_ == Mode::kStopping || (follow_.active && must_brake_for_target()) ||
+                             (mode_ == Mode::kStream && stream_stop_path_ == path_id_);
+  const bool stopping = stop_in_place || end_braking;
   const double v_cap = last_good_.v_filter;
   const double v_lower = stopping ? 0.0 : v_cap;
   const bool brakes_to_lower_speed =
@@ -1072,12 +1074,14 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
                              ? std::max(sddot_, 0.0)
                              : std::clamp(std::sqrt(2.0 * fall_rate * std::max(v_high - sdot, 0.0)),
                                           std::max(sddot_, 0.0), std::max(b.a_plus, 0.0));
-    // (a stop towards rest passes every speed down to zero, where the offsets that widened the bounds at
+    // (a stop in place passes every speed down to zero, where the offsets that widened the bounds at
     // speed are gone: seed 20261224 follow stream case 4819 planned its rise with j+ 657 1/s^3 at s' 1.43
     // against 525 at rest, the bounds narrowed to 488 on the way, and the speed reached zero with s''
-    // at -2.3)
+    // at -2.3. Not a stop onto the end, which keeps its margin's rise as the reserve: planned with the
+    // rates at rest too, a move's stop onto a blend's end rode the full rise curve and reached zero
+    // speed 1e-5 short of the end, JerkPlanner.RetargetBlendsFromTheCurrentAcceleration)
     const double speeds[] = {sdot, std::max(sdot, v_top), 0.0};
-    const int corners = stopping && sdot > 0 ? 3 : 2;
+    const int corners = stop_in_place && sdot > 0 ? 3 : 2;
     for (int k = 0; k < corners; ++k) {
       const double v = speeds[k];
       for (const double a : {sddot_, 0.0, a_low, a_top}) {
