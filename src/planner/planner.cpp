@@ -1049,11 +1049,23 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
   const double v_lower = stopping ? 0.0 : v_cap;
   const bool brakes_to_lower_speed =
       jerk_blends_ && (stopping || (mode_ == Mode::kStream && v_cap > 0 && sdot > v_cap));
+  // (a stop in place passes every speed down to zero, where the offsets that widened the bounds at
+  // speed are gone, whatever s'': seed 20261224 follow stream case 4819 planned its rise with j+ 657
+  // 1/s^3 at s' 1.43 against 525 at rest, the bounds narrowed to 488 on the way, and the speed reached
+  // zero with s'' at -2.3. Not a stop onto the end, which keeps its margin's rise as the reserve:
+  // planned with the rates at rest too, a move's stop onto a blend's end rode the full rise curve and
+  // reached zero speed 1e-5 short of the end, JerkPlanner.RetargetBlendsFromTheCurrentAcceleration)
+  JerkBounds base = jb;
+  if (stop_in_place && sdot > 0) {
+    const JerkBounds at_rest = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, 0.0, 0.0, j_limit);
+    base.j_minus = std::max(base.j_minus, at_rest.j_minus);
+    base.j_plus = std::min(base.j_plus, at_rest.j_plus);
+  }
   JerkBounds result = jb;
   double fall_rate = -jb.j_minus;
   for (int pass = 0; pass < kJerkRangePasses; ++pass) {
     const double v_top = std::min(v_high, speed_after_ramp_down(sdot, sddot_, std::max(fall_rate, 1e-9)));
-    JerkBounds over = jb;
+    JerkBounds over = base;
     // (a stop falls no lower than its peak deceleration, planned with the last range's rates as the
     // filter brakes: the full fall rate and deceleration, the rise at the margin; a stop already rising
     // stays between s'' and 0. The a- corner took the rates at a deceleration the stop never reaches,
@@ -1074,16 +1086,7 @@ JerkBounds Planner::planning_jerk_bounds(const PathBounds& b, double v_high, con
                              ? std::max(sddot_, 0.0)
                              : std::clamp(std::sqrt(2.0 * fall_rate * std::max(v_high - sdot, 0.0)),
                                           std::max(sddot_, 0.0), std::max(b.a_plus, 0.0));
-    // (a stop in place passes every speed down to zero, where the offsets that widened the bounds at
-    // speed are gone: seed 20261224 follow stream case 4819 planned its rise with j+ 657 1/s^3 at s' 1.43
-    // against 525 at rest, the bounds narrowed to 488 on the way, and the speed reached zero with s''
-    // at -2.3. Not a stop onto the end, which keeps its margin's rise as the reserve: planned with the
-    // rates at rest too, a move's stop onto a blend's end rode the full rise curve and reached zero
-    // speed 1e-5 short of the end, JerkPlanner.RetargetBlendsFromTheCurrentAcceleration)
-    const double speeds[] = {sdot, std::max(sdot, v_top), 0.0};
-    const int corners = stop_in_place && sdot > 0 ? 3 : 2;
-    for (int k = 0; k < corners; ++k) {
-      const double v = speeds[k];
+    for (const double v : {sdot, std::max(sdot, v_top)}) {
       for (const double a : {sddot_, 0.0, a_low, a_top}) {
         const JerkBounds at = compute_jerk_bounds(cur_.dT, cur_.ddT, dddT, v, a, j_limit);
         over.j_minus = std::max(over.j_minus, at.j_minus);
