@@ -1320,8 +1320,8 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // (an arrival within round-off, which commit_next lands exactly, is at rest: seed 20261213 follow
   // stream case 1604 reached the end with s' 1.3e-10 from a speed of 9.5e-26 short of it, and the
   // landing begun there, at -s'^2 / (2 (s_end - s)) = -2.9e-44 1/s^2, never arrived)
-  const bool next_at_rest =
-      rest_next >= 0 && (f.next.sdot <= 0 || (rest_next <= kArrivalTolerance && f.next.sdot <= kArrivalTolerance));
+  const bool arrives = rest_next <= kArrivalTolerance && f.next.sdot <= kArrivalTolerance;
+  const bool next_at_rest = rest_next >= 0 && (f.next.sdot <= 0 || arrives);
   // (a next state past the end, or on it still moving, is `late` below)
   const double a_land_next = !next_at_rest && rest_next > 0 ? -f.next.sdot * f.next.sdot / (2.0 * rest_next) : 0.0;
   // (once begun, the second-order landing goes on to the end: the jerk-limited stop cannot take over
