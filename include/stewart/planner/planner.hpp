@@ -633,7 +633,7 @@ class Planner {
   std::int64_t stream_cursor_ = 0;  // control point whose time interval holds the reference
   std::uint32_t path_id_ = 0;
   std::uint32_t end_braking_path_ = 0;      // jerk limit: the move's path whose end the filter brakes onto
-  std::uint32_t stream_stop_path_ = 0;     // jerk limit: the path-mode stream's path whose filter stops onto
+  std::uint32_t stream_stop_path_ = 0;      // jerk limit: the path-mode stream's path whose filter stops onto
                                             // a target at or behind s (the last period)
   std::uint32_t relaxed_landing_path_ = 0;  // jerk limit: the path whose end is landed on second order
   double relaxed_landing_end_ = 0;          // and that end (a stream's known end moves on)
