@@ -1368,6 +1368,8 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // would run away above V+)
   const bool forced_up = mode_ == Mode::kStream && jb.j_minus > 0 && f.next.sdot > v_filter;
   const bool over_cap = f.next.sdot > v_plus || forced_up || over_curve;
+  // (commit_next lands from here instead where the guard moves the filter's next state past the landing)
+  if (land_fits && a_land >= decel) c.landing_decel = decel;
   if (!landing && !over_cap) return;
   double a2 = b.a_plus;
   if (landing) a2 = std::min(a2, a_land);
@@ -1377,15 +1379,18 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   a2 = std::max({a2, b.a_minus, -x.sdot / ts});
   c.jerk_relaxed = true;
   c.v_filter = std::min(v_filter, v_plus);
-  if (landing && x.sdot / -a2 <= ts && a2 == a_land) {
-    c.jerk_next = {s_end, 0.0, 0.0};
-  } else {
-    // (a2 = -s' / Ts stops the speed within the period: exactly zero, not the round-off of s' + a2 Ts,
-    // 1.4e-17 at seed 20261213 case 2784, from which a landing latched onto an end 4.8e-6 ahead took
-    // the constant deceleration s'^2 / (2 (s_end - s)) = 2e-29 and never arrived)
-    const double v_next = a2 == -x.sdot / ts ? 0.0 : std::max(x.sdot + a2 * ts, 0.0);
-    c.jerk_next = {x.s + x.sdot * ts + 0.5 * a2 * ts * ts, v_next, a2};
-  }
+  c.jerk_next = second_order_next(a2, landing && a2 == a_land);
+}
+
+JerkFilterState Planner::second_order_next(double a2, bool lands) const noexcept {
+  const double ts = config_.ts;
+  const FilterState& x = state_;
+  if (lands && x.sdot / -a2 <= ts) return {path_.s_end(), 0.0, 0.0};
+  // (a2 = -s' / Ts stops the speed within the period: exactly zero, not the round-off of s' + a2 Ts,
+  // 1.4e-17 at seed 20261213 case 2784, from which a landing latched onto an end 4.8e-6 ahead took
+  // the constant deceleration s'^2 / (2 (s_end - s)) = 2e-29 and never arrived)
+  const double v_next = a2 == -x.sdot / ts ? 0.0 : std::max(x.sdot + a2 * ts, 0.0);
+  return {x.s + x.sdot * ts + 0.5 * a2 * ts * ts, v_next, a2};
 }
 
 double Planner::path_acceleration(const PathBounds& b, const Reference& ref, double v_scaled,
@@ -1541,6 +1546,24 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
     next.sdot = std::max(0.0, (3.0 * ds - ds_before) / (2.0 * ts));
     // (jerk limit: the filter goes on from the acceleration of the last two steps)
     if (jerk_limited_) next_sddot = next.sdot > 0 ? (ds - ds_before) / (ts * ts) : 0.0;
+  }
+  // (jerk limit: a guarded state past the landing the filter's own next state left room for is the
+  // second-order landing from s_k instead: seed 20261226 case 3938, the guard's jerk window after a
+  // return under the braking curve took back half its deceleration, and the next state was 3530 1/s^2
+  // from the end against a bound of 3400; docs/jerk.md, "Path-mode streams" item 16)
+  if (jerk_limited_ && !c.jerk_relaxed && c.landing_decel < 0 && !c.path_return && next.sdot > 0) {
+    const double rest_next = s_end - next.s;
+    if (rest_next <= 0 || -next.sdot * next.sdot / (2.0 * rest_next) < kRelaxedLandingShare * c.landing_decel) {
+      const double a_land = -sdot * sdot / (2.0 * (s_end - state_.s));
+      const double a2 = std::max({a_land, c.bounds.a_minus, -sdot / ts});
+      relaxed_landing_path_ = path_id_;
+      relaxed_landing_end_ = s_end;
+      c.jerk_relaxed = true;
+      c.length_guarded = c.infeasible = c.end_clamped = c.velocity_guarded = false;
+      c.jerk_next = second_order_next(a2, a2 == a_land);
+      commit_next(a, c);
+      return;
+    }
   }
   if (c.jerk_relaxed) {
     // (the second-order step: flagged when its jerk is above the limit)

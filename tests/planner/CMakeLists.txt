@@ -246,3 +246,8 @@ stewart_add_property_case(20261223 68638 68639 *Streams* "property")
 # end of a blend with a round-off speed, and a second-order landing begun there never arrived (docs/jerk.md,
 # "In Planner::step", item 4a).
 stewart_add_property_case(20261213 1604 1605 *Streams* "property")
+# Seed 20261226 jerk path stream 3938 (89.5 Hz, 1.41x, 1.38 m/s^3, closed): after a return under the braking
+# curve the guard's jerk window took back half its deceleration, and the guarded state had no room left for
+# the second-order landing onto the last sample: |a| 1.21 times the limit (docs/jerk.md, "Path-mode streams",
+# item 16).
+stewart_add_property_case(20261226 3938 3939 *Streams* "property")
