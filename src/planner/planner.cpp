@@ -1369,7 +1369,10 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   const bool forced_up = mode_ == Mode::kStream && jb.j_minus > 0 && f.next.sdot > v_filter;
   const bool over_cap = f.next.sdot > v_plus || forced_up || over_curve;
   // (commit_next lands from here instead where the guard moves the filter's next state past the landing)
-  if (land_fits && a_land >= decel) c.landing_decel = decel;
+  if (on_stream && land_fits && a_land >= decel) {
+    c.landing_decel = decel;
+    c.landing_end = s_end;
+  }
   if (!landing && !over_cap) return;
   double a2 = b.a_plus;
   if (landing) a2 = std::min(a2, a_land);
@@ -1379,13 +1382,13 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   a2 = std::max({a2, b.a_minus, -x.sdot / ts});
   c.jerk_relaxed = true;
   c.v_filter = std::min(v_filter, v_plus);
-  c.jerk_next = second_order_next(a2, landing && a2 == a_land);
+  c.jerk_next = second_order_next(a2, landing && a2 == a_land, s_end);
 }
 
-JerkFilterState Planner::second_order_next(double a2, bool lands) const noexcept {
+JerkFilterState Planner::second_order_next(double a2, bool lands, double s_end) const noexcept {
   const double ts = config_.ts;
   const FilterState& x = state_;
-  if (lands && x.sdot / -a2 <= ts) return {path_.s_end(), 0.0, 0.0};
+  if (lands && x.sdot / -a2 <= ts) return {s_end, 0.0, 0.0};
   // (a2 = -s' / Ts stops the speed within the period: exactly zero, not the round-off of s' + a2 Ts,
   // 1.4e-17 at seed 20261213 case 2784, from which a landing latched onto an end 4.8e-6 ahead took
   // the constant deceleration s'^2 / (2 (s_end - s)) = 2e-29 and never arrived)
@@ -1552,15 +1555,17 @@ void Planner::commit_next(double a, Cycle& c) noexcept {
   // return under the braking curve took back half its deceleration, and the next state was 3530 1/s^2
   // from the end against a bound of 3400; docs/jerk.md, "Path-mode streams" item 16)
   if (jerk_limited_ && !c.jerk_relaxed && c.landing_decel < 0 && !c.path_return && next.sdot > 0) {
-    const double rest_next = s_end - next.s;
-    if (rest_next <= 0 || -next.sdot * next.sdot / (2.0 * rest_next) < kRelaxedLandingShare * c.landing_decel) {
-      const double a_land = -sdot * sdot / (2.0 * (s_end - state_.s));
+    const double rest_next = c.landing_end - next.s;
+    const bool arrives = std::abs(rest_next) <= kArrivalTolerance && next.sdot <= kArrivalTolerance;
+    if (!arrives && (rest_next <= 0 || -next.sdot * next.sdot / (2.0 * rest_next) <
+                                           kRelaxedLandingShare * c.landing_decel)) {
+      const double a_land = -sdot * sdot / (2.0 * (c.landing_end - state_.s));
       const double a2 = std::max({a_land, c.bounds.a_minus, -sdot / ts});
       relaxed_landing_path_ = path_id_;
-      relaxed_landing_end_ = s_end;
+      relaxed_landing_end_ = c.landing_end;
       c.jerk_relaxed = true;
       c.length_guarded = c.infeasible = c.end_clamped = c.velocity_guarded = false;
-      c.jerk_next = second_order_next(a2, a2 == a_land);
+      c.jerk_next = second_order_next(a2, a2 == a_land, c.landing_end);
       commit_next(a, c);
       return;
     }

@@ -335,7 +335,8 @@ class Planner {
     bool end_clamped = false;
     bool jerk_relaxed = false;  // jerk limit: the second-order step (PlannerOutput::jerk_relaxed)
     bool path_return = false;   // jerk limit: the guard's length lies past a turn of the path
-    double landing_decel = 0;   // jerk limit: the bound a landing from s_k fits within [1/s^2] (0: none)
+    // jerk limit, path-mode stream: the bound a landing from s_k fits within [1/s^2] (0: none), its end
+    double landing_decel = 0, landing_end = 0;
   };
   struct FollowState {
     bool active = false;      // a follow stream runs
@@ -550,8 +551,8 @@ class Planner {
   /// Phase 5 with a jerk limit: the third-order filter's next state into c.jerk_next.
   void path_jerk(const PathBounds& b, const Reference& ref, double v_scaled, Cycle& c) noexcept;
   void commit_next(double a, Cycle& c) noexcept;
-  // The second-order step's state at k+1 from s_k at a2 [1/s^2]; `lands`: a landing onto the end. RT-safe.
-  JerkFilterState second_order_next(double a2, bool lands) const noexcept;
+  // The second-order step's state at k+1 from s_k at a2 [1/s^2]; `lands`: a landing onto s_end. RT-safe.
+  JerkFilterState second_order_next(double a2, bool lands, double s_end) const noexcept;
   /// s_k+1 near s_try whose T(s_k+1) has finite differences within `lim` (c.next evaluated there).
   double commanded_length_guard(double s_try, double s_end, const LegLimits& lim, Cycle& c) noexcept;
   // The steps of the commanded-length guard.
