@@ -46,8 +46,7 @@ double rest_bound(const LegVector& dT, const LegVector& ddT, const LegLimits& li
 void BrakingProfile::build(const LocalPath& path, const Kinematics& kin, double s_a, double s_b, double margin,
                            int nodes, double limit_scale) noexcept {
   n_ = std::clamp(nodes, 2, kMaxNodes);
-  jerk_capped_ = false;
-  whole_interval_ = false;
+  kind_ = Kind::kUniform;
   s_a_ = s_a;
   s_b_ = std::max(s_b, s_a);
   const double h = (s_b_ - s_a_) / (n_ - 1);
@@ -72,12 +71,12 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
                                      double margin, double leg_step, const JerkCaps& jerk, double max_step) noexcept {
   s_b = std::max(s_b, s_a);
   const bool capped = jerk.j_limit < kNoVelocityBound;
+  const Kind kind = capped ? Kind::kStreamJerkCapped : Kind::kStream;
   // Not an extension of the last build, or that build covered no length (a stream path of fewer than
   // four points holds its start, with no derivatives yet), or its jerk caps or braking rule differ:
   // from scratch.
-  if (n_ < 2 || s_b_ <= s_[0] || s_a < s_[0] || s_b < s_b_ || capped != jerk_capped_ || whole_interval_ == capped) n_ = 0;
-  jerk_capped_ = capped;
-  whole_interval_ = !capped;
+  if (n_ < 2 || s_b_ <= s_[0] || s_a < s_[0] || s_b < s_b_ || kind != kind_) n_ = 0;
+  kind_ = kind;
   // Nodes wholly behind s_a are dropped (the last node at or before s_a stays, for interpolation).
   int behind = 0;
   while (behind + 1 < n_ && s_[behind + 1] <= s_a) ++behind;
@@ -100,7 +99,6 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     n_ -= behind;
   }
   s_a_ = n_ > 0 ? std::max(s_a, s_[0]) : s_a;
-  speed_bounds_kept_ = capped;
   // The old end node was placed at the old s_b, not by the spacing rule: the nodes continue from the
   // one before it, as a build from scratch would place them.
   if (n_ >= 2 && s_b > s_b_) --n_;
@@ -119,7 +117,7 @@ void BrakingProfile::extend_adaptive(const LocalPath& path, const Kinematics& ki
     path.eval(s, p);
     kin.path_derivatives(p.pose, p.d1, p.d2, T, dT_[n_], ddT_[n_]);
     set_lines(n_, false, kin.limits().acceleration);
-    if (whole_interval_) {
+    if (whole_interval()) {
       node_bound_[n_] = rest_bound(dT_[n_], ddT_[n_], kin.limits());
       if (n_ > 0) place_middle(path, kin, n_ - 1);  // the interval that ends here
     }
@@ -201,7 +199,7 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     // arrives too fast.
     const double x_next = v2_[i + 1];
     const double reach = 2.0 * margin * h;
-    const int points = whole_interval_ ? 3 : 1;
+    const int points = whole_interval() ? 3 : 1;
     const Lines* point_lines[3] = {&lines_[i], &mid_lines_[i], &lines_[i + 1]};
     const PathBounds slow = compute_bounds(dT, ddT, std::sqrt(x_next), lim.velocity, lim.acceleration);
     double slow_deceleration = std::max(0.0, -slow.a_minus);  // the slow end's
@@ -212,8 +210,9 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     // The cap is the smaller of the bounds at both ends of the interval (a drop of va+ between two
     // nodes is then seen from the node before it).
     // (The bounds v+ and va+ do not depend on the speed; a second-order adaptive build keeps them.)
-    const double cap = whole_interval_ ? std::min({node_bound_[i], mid_bound_[i], node_bound_[i + 1]})
-                                       : std::min(planned_speed_bound(slow), rest_bound(dT_[i + 1], ddT_[i + 1], lim));
+    const double cap = whole_interval()
+                           ? std::min({node_bound_[i], mid_bound_[i], node_bound_[i + 1]})
+                           : std::min(planned_speed_bound(slow), rest_bound(dT_[i + 1], ddT_[i + 1], lim));
     // A second-order step brakes with the deceleration where its period begins over the whole period,
     // and its speed bound reads this curve up to half a period beyond that period's end: the curve over
     // this interval also stays within the path's deceleration at the nodes and middles up to
@@ -223,7 +222,7 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     // it.) (Read at the fastest speed, not at the crossing, a point behind a wall of V+ has no
     // deceleration left there, and the curve stayed at the speed of the interval's end: at rest, short
     // of the end of the path.)
-    if (whole_interval_ && step_period_ > 0) {
+    if (whole_interval() && step_period_ > 0) {
       const double back = s_[i] - kStepLookBack * std::sqrt(std::min(x_max, cap * cap)) * step_period_;
       for (int b = i - 1; b >= 0 && s_[b + 1] > back; --b) {
         for (const Lines* lines : {&mid_lines_[b], &lines_[b]}) {
@@ -241,7 +240,7 @@ void BrakingProfile::backward_pass(const Kinematics& kin, double margin, double 
     v2_[i] = v2;
   }
   // (the jerk caps lower the caps of the intervals, not the braking speeds)
-  if (jerk_capped_) fold_jerk_caps(first_changed);
+  if (jerk_capped()) fold_jerk_caps(first_changed);
 }
 
 void BrakingProfile::fold_jerk_caps(int from) noexcept {
@@ -287,10 +286,9 @@ double BrakingProfile::jerk_node_cap(int i, const LegVector& dddT, const JerkCap
 void BrakingProfile::apply_jerk_caps(const LocalPath& path, const Kinematics& kin, double j_limit,
                                      double acceleration, double share) noexcept {
   const JerkCaps jerk{j_limit, acceleration, share};
-  speed_bounds_kept_ = false;
   for (int i = 0; i < n_; ++i)
     node_jerk_cap_[i] = jerk_node_cap(i, path_third_derivative_from(path, kin, s_[i], ddT_[i]), jerk);
-  jerk_capped_ = true;
+  kind_ = Kind::kUniformJerkCapped;
   fold_jerk_caps(0);
 }
 
@@ -356,7 +354,7 @@ bool BrakingProfile::constant_stop_below_caps(double s, double v, double s_end) 
     // the speed that min_cap lets rise towards the next interval's cap; the landing did not begin, and
     // the stop ran into the end with |a| 1.54 and 7.4 times the limit)
     const double cap =
-        jerk_capped_ && speed_bounds_kept_
+        kind_ == Kind::kStreamJerkCapped
             ? std::min({speed_bound_at_[i], speed_bound_at_[i + 1], speed_bound_inside_[i + 1]})
             : cap_[i];
     if (v * std::sqrt(std::max(0.0, (s_end - x) / rest)) > cap) return false;

@@ -220,6 +220,13 @@ void Planner::evaluate(double s, Eval& e) const noexcept {
   kin_->path_derivatives(e.p.pose, e.p.d1, e.p.d2, e.T, e.dT, e.ddT);
 }
 
+PathBounds Planner::bounds_at(double s, double sdot) const noexcept {
+  Eval e;
+  evaluate(s, e);
+  const LegLimits lim = planning_limits();
+  return compute_bounds(e.dT, e.ddT, sdot, lim.velocity, lim.acceleration);
+}
+
 namespace {
 
 // Smallest and largest value on [0, 1] of the cubic Hermite interpolant with values y0, y1 and
@@ -961,7 +968,7 @@ Reference Planner::reference() noexcept {
   return {state_.s, 0.0};
 }
 
-double Planner::filter_speed_bound(double v_scaled, bool whole_window) const noexcept {
+double Planner::filter_speed_bound(double v_scaled, ProfileReading reading) const noexcept {
   const double ts = config_.ts;
   const double sdot = state_.sdot;
   // The profile is a continuous-time braking curve; braking in whole periods travels up to half a
@@ -970,15 +977,16 @@ double Planner::filter_speed_bound(double v_scaled, bool whole_window) const noe
   // guess sdot_k+1 = sdot_k.
   // Near the end of the profile the extra look-ahead is at most half the distance left, so that the
   // bound stays positive until the two-period landing takes over.
-  // whole_window: the smallest limit from s_k+1 to there. Where the caps dip and rise again (a valley
-  // of V+) the far end can lie past the valley while s_k+1 lies in it: a 966 Hz stream moving s by 1.6
-  // per period read 882 1/s at 0.88 past s_k+1, where the profile allowed 544 and V+ was 568, and
-  // arrived there at 882 with empty bounds (|a| 1.52 times the limit).
+  // kSmallestOverWindow: the smallest limit from s_k+1 to there. Where the caps dip and rise again (a
+  // valley of V+) the far end can lie past the valley while s_k+1 lies in it: a 966 Hz stream moving s
+  // by 1.6 per period read 882 1/s at 0.88 past s_k+1, where the profile allowed 544 and V+ was 568,
+  // and arrived there at 882 with empty bounds (|a| 1.52 times the limit).
   const BrakingProfile& profile = profiles_[static_cast<std::size_t>(active_profile_)];
   auto profile_bound = [&](double v_next) {
     const double s_next = state_.s + 0.5 * (sdot + v_next) * ts;
     const double s_read = s_next + std::min(0.5 * v_next * ts, 0.5 * std::max(0.0, profile.s_b() - s_next));
-    return whole_window ? profile.min_limit(s_next, s_read) : profile.limit(s_read);
+    return reading == ProfileReading::kSmallestOverWindow ? profile.min_limit(s_next, s_read)
+                                                          : profile.limit(s_read);
   };
   double v_filter = std::min(v_scaled, profile_bound(sdot));
   v_filter = std::min(v_scaled, profile_bound(std::max(v_filter, 0.0)));
@@ -1128,11 +1136,7 @@ double slow_down_reach(double v, double a, const BrakingRates& rates) noexcept {
 double Planner::end_rest_deceleration() noexcept {
   const double s_end = path_.s_end();
   if (end_rest_bound_path_ != path_id_ || end_rest_bound_end_ != s_end) {
-    Eval e;
-    evaluate(s_end, e);
-    const LegLimits lim = planning_limits();
-    const PathBounds at_rest = compute_bounds(e.dT, e.ddT, 0.0, lim.velocity, lim.acceleration);
-    end_rest_bound_ = at_rest.a_minus;
+    end_rest_bound_ = bounds_at(s_end, 0.0).a_minus;
     end_rest_bound_path_ = path_id_;
     end_rest_bound_end_ = s_end;
   }
@@ -1299,13 +1303,10 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   // whose bound was -87 and reached the wall with |a| 1.003 times the limit)
   bool land_fits = true;
   if (a_land < kRelaxedLookOutShare * decel_ahead || landing_on) {
-    const LegLimits lim = planning_limits();
     for (int k = 1; k <= kRelaxedLandingPoints; ++k) {
       const double u = static_cast<double>(k) / kRelaxedLandingPoints;
-      Eval e;
-      evaluate(x.s + u * rest, e);
       const double v_land = x.sdot * std::sqrt(1.0 - u);
-      const PathBounds bk = compute_bounds(e.dT, e.ddT, v_land, lim.velocity, lim.acceleration);
+      const PathBounds bk = bounds_at(x.s + u * rest, v_land);
       if (bk.feasible()) decel = std::max(decel, bk.a_minus);
       if (!bk.feasible() || v_land > planned_speed_bound(bk)) land_fits = false;
     }
@@ -1356,10 +1357,7 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
     // 1/s^2 against a curve falling at -5.8e4, crossed the curve from 4.4 below it to 91 above, and the
     // full deceleration that followed met the wall at s' 159 against a V+ of 30: |a| 1.01 times the
     // limit on a flagged row)
-    Eval e;
-    evaluate(f.next.s, e);
-    const LegLimits lim = planning_limits();
-    const PathBounds at_next = compute_bounds(e.dT, e.ddT, f.next.sdot, lim.velocity, lim.acceleration);
+    const PathBounds at_next = bounds_at(f.next.s, f.next.sdot);
     over_curve = !at_next.feasible() ||
                  f.next.sdot + at_next.a_minus * ts > profile().limit(f.next.s + f.next.sdot * ts);
   }
@@ -1378,7 +1376,8 @@ void Planner::path_jerk(const PathBounds& b, const Reference& ref, double v_scal
   if (landing) a2 = std::min(a2, a_land);
   const double cap = forced_up ? std::min(v_plus, v_filter) : v_plus;
   if (over_cap) a2 = std::min(a2, (cap - x.sdot) / ts);
-  if (over_curve) a2 = std::min(a2, (filter_speed_bound(v_plus) - x.sdot) / ts);
+  if (over_curve)
+    a2 = std::min(a2, (filter_speed_bound(v_plus, ProfileReading::kAtLookAheadPoint) - x.sdot) / ts);
   a2 = std::max({a2, b.a_minus, -x.sdot / ts});
   c.jerk_relaxed = true;
   c.v_filter = std::min(v_filter, v_plus);
@@ -1408,7 +1407,7 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
     profile().set_step_period(ts);
     extend_stream_profile();
   }
-  const double v_filter = filter_speed_bound(v_scaled, true);
+  const double v_filter = filter_speed_bound(v_scaled, ProfileReading::kSmallestOverWindow);
   c.v_filter = v_filter;
   const double lv = b.feasible() ? 0.0 : least_violation_acceleration(cur_.dT, cur_.ddT, sdot);
   double a = 0;
@@ -1445,12 +1444,9 @@ double Planner::path_acceleration(const PathBounds& b, const Reference& ref, dou
         // reach far, and a0 > 0 leapt to a speed far above the bound at s_k+1 (5 -> 297 1/s against V+
         // 192), or to where a1 was outside the bounds there: flagged rows, |a| up to 1.5 times the
         // limit. So a landing that speeds up stays within V+ at s_k+1 too.
-        const LegLimits lim = planning_limits();
         const double v1 = sdot + a0 * ts;
         auto fits_at = [&](double s_at, bool speed) {
-          Eval e;
-          evaluate(s_at, e);
-          const PathBounds be = compute_bounds(e.dT, e.ddT, v1, lim.velocity, lim.acceleration);
+          const PathBounds be = bounds_at(s_at, v1);
           return a1 >= be.a_minus && a1 <= be.a_plus && (!speed || v1 <= std::max(sdot, be.V_plus));
         };
         const double s1 = std::min(s_end, state_.s + (sdot + 0.5 * a0 * ts) * ts);

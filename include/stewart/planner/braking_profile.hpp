@@ -158,26 +158,35 @@ class BrakingProfile {
   std::array<double, kMaxNodes> v2_{};             // limit^2 at the nodes
   std::array<double, kMaxNodes> cap_{};            // speed cap over [s_i, s_i+1] (the last: its interval's)
   std::array<LegVector, kMaxNodes> dT_{}, ddT_{};  // T', T'' at the nodes
-  // whole_interval_: T', T'' in the middle of [s_i, s_i+1]; planned_speed_bound (at rest: it does not
+  // whole_interval(): T', T'' in the middle of [s_i, s_i+1]; planned_speed_bound (at rest: it does not
   // depend on the speed) at the nodes and the middles
   std::array<LegVector, kMaxNodes> mid_dT_{}, mid_ddT_{};
   std::array<double, kMaxNodes> node_bound_{}, mid_bound_{};
-  // the deceleration lines at the nodes and (whole_interval_) the middles, with the acceleration limit
+  // the deceleration lines at the nodes and (whole_interval()) the middles, with the acceleration limit
   // of the build (limit_scale included)
   std::array<Lines, kMaxNodes> lines_{}, mid_lines_{};
   // jerk caps at the nodes (apply_jerk_caps, or an adaptive build with finite jerk caps), folded into
   // cap_ by fold_jerk_caps
   std::array<double, kMaxNodes> node_jerk_cap_{};
-  bool jerk_capped_ = false;  // node_jerk_cap_ holds the caps of the nodes
   // a jerk-capped adaptive build: the speed bound planned_speed_bound (at rest) at the nodes, and the
   // smallest at the kJerkCapInnerPoints points inside the interval that ends at the node (node 0:
   // kNoVelocityBound), without the jerk caps (constant_stop_below_caps)
   std::array<double, kMaxNodes> speed_bound_at_{}, speed_bound_inside_{};
-  bool speed_bounds_kept_ = false;
-  // the backward pass brakes over an interval with the smallest deceleration (and caps the speed by
-  // the smallest bound) of its start, middle and end (a second-order adaptive build), else with its
-  // first node's
-  bool whole_interval_ = false;
+  // What the last build made of the profile.
+  enum class Kind {
+    kUniform,            // build(): an interval brakes with its first node's deceleration
+    kUniformJerkCapped,  // build() then apply_jerk_caps: node_jerk_cap_ holds the nodes' caps
+    // a second-order adaptive build: an interval brakes with the smallest deceleration (and caps the
+    // speed by the smallest bound) of its start, middle and end
+    kStream,
+    // an adaptive build with jerk caps: node_jerk_cap_, speed_bound_at_ and speed_bound_inside_ hold
+    kStreamJerkCapped,
+  };
+  Kind kind_ = Kind::kUniform;
+  bool jerk_capped() const noexcept {
+    return kind_ == Kind::kUniformJerkCapped || kind_ == Kind::kStreamJerkCapped;
+  }
+  bool whole_interval() const noexcept { return kind_ == Kind::kStream; }
   double step_period_ = 0;  // [s], set_step_period
   double s_a_ = 0, s_b_ = 0;
   int n_ = 0;

@@ -466,6 +466,8 @@ class Planner {
   static constexpr double kDetourBoxSlack = 0.01;
 
   void evaluate(double s, Eval& e) const noexcept;
+  /// The path bounds at s for the path speed sdot [1/s], under the planning limits. RT-safe.
+  PathBounds bounds_at(double s, double sdot) const noexcept;
   /// True when the cubic Hermite blend (x0, m0) -> (target, m1) on u in [0, 1] keeps every pose
   /// coordinate within [lo - slack, hi + slack] (closed form: the extremes of each cubic). RT-safe.
   bool blend_within(const Pose& x0, const Vec6& m0, const Pose& target, const Vec6& m1, const Pose& lo,
@@ -538,9 +540,13 @@ class Planner {
   void adopt_handed_over() noexcept;
   double velocity_scaling(double& kappa, WorkspaceLevel& level) const noexcept;
   Reference reference() noexcept;
-  /// The speed bound given to the filter: min(v_scaled, braking profile half a period beyond s_k+1;
-  /// whole_window: its smallest value from s_k+1 to there, the second-order filter's). Both filters.
-  double filter_speed_bound(double v_scaled, bool whole_window = false) const noexcept;
+  /// Where filter_speed_bound reads the braking profile: at the look-ahead point half a period beyond
+  /// s_k+1 (the jerk-limited step's return under the curve), or its smallest value from s_k+1 to that
+  /// point (the second-order filter's speed bound).
+  enum class ProfileReading { kAtLookAheadPoint, kSmallestOverWindow };
+  /// The speed bound given to the filter: min(v_scaled, the braking profile read as `reading` says).
+  /// RT-safe.
+  double filter_speed_bound(double v_scaled, ProfileReading reading) const noexcept;
   /// Path-mode stream: the braking profile extended to the known end (with the jerk caps when
   /// jerk-limited). Both filters.
   void extend_stream_profile() noexcept;
