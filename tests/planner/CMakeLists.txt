@@ -252,3 +252,8 @@ stewart_add_property_case(20261213 1604 1605 *Streams* "property")
 # the second-order landing onto the last sample: |a| 1.21 times the limit (docs/jerk.md, "Path-mode streams",
 # item 16).
 stewart_add_property_case(20261226 3938 3939 *Streams* "property")
+# Seed 20261226 second-order path stream 3431 (728 Hz, 1.07x, 0.12 s): |a| 1.25 times the limit on a flagged
+# row braking onto a known path (117 cycles) before each stream profile interval also braked within the
+# deceleration behind it; with that look-back it runs 126 cycles with no flagged row (docs/planner.md,
+# "Braking onto a known stream path").
+stewart_add_property_case(20261226 3431 3432 *Streams* "property")
